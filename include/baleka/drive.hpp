@@ -1,0 +1,103 @@
+// Drive: one AMC DigiFlex servo drive and its motor (thesis sec. 6.6), in current mode.
+//
+// Equivalent DC motor (R, L, Kt = Ke, supply voltage, back-EMF from shaft speed) under the
+// drive's PI current loop, run at the loop rate with an exact update of the R-L circuit for
+// a voltage held over each loop period, saturated at the supply. Limits: the command
+// clamped to the peak current; the continuous-current foldback of amc_protocol.md sec. 10;
+// an optional cut-out that latches a fault and inhibits the bridge. The encoder counts
+// 2000 per revolution (x4 quadrature of the 500-line HEDL-5640) and the velocity estimate
+// is a tracking observer on those counts, reported in DS1 units.
+//
+// Units: A, V, ohm, H, s, rad; the shaft angle is in the drive's own sense (positive current
+// produces positive torque and counts up) and 0 at the calibration pose.
+#pragma once
+
+#include <cstdint>
+
+namespace baleka {
+
+struct DriveParams {
+  // Motor (T-Motor U10 Plus, equivalent DC model).
+  double resistance_ohm = 0.0475;
+  double inductance_h = 35e-6;
+  double kt_nm_per_a = 0.08;
+  double ke_v_s_per_rad = 0.08;
+  double supply_v = 40.0;
+  // Current loop: DriveWare gains; Kp in V/A, Ki in V/(A ms) (see README "Drive").
+  double loop_hz = 20000.0;
+  double kp = 0.277;
+  double ki = 0.262;
+  // Limits.
+  double peak_current_a = 60.0;
+  double continuous_current_a = 30.0;
+  double peak_time_s = 2.0;
+  double foldback_time_s = 10.0;
+  bool cutout_enabled = false;
+  double cutout_trip_time_s = 0.010;   // demand above the limit this long trips
+  double cutout_current_a = 0.0;       // > 0: trip threshold; 0: the folded limit
+  // Encoder and velocity estimate.
+  int counts_per_rev = 2000;
+  double velocity_bandwidth_hz = 150.0;  // tracking observer, critically damped
+  double velocity_window_s = 0.0;        // > 0: plain count difference over this window
+  // ideal: the current equals the clamped command, no electrical dynamics.
+  bool ideal = false;
+};
+
+class Drive {
+ public:
+  explicit Drive(const DriveParams& p = {});
+  void reset(double shaft_angle_rad = 0.0);
+
+  // Command in amps (the value written to 0x45/0x02, decoded).
+  void set_command(double amps) { command_a_ = amps; }
+  double command() const { return command_a_; }
+
+  // One loop period: sample the encoder at the period's start, run the PI loop, integrate
+  // the R-L circuit with the shaft speed held. shaft_angle is in the drive's sense.
+  void tick(double shaft_angle_rad, double shaft_speed_rad_s);
+  double loop_period_s() const { return h_; }
+
+  // Mean actual current since the last call (A) and the time it covers; resets the mean.
+  double take_mean_current();
+  double current() const { return i_; }           // actual winding current, A
+  double torque_nm(double amps) const { return p_.kt_nm_per_a * amps; }
+
+  // Encoder and feedback registers.
+  std::int32_t position_counts() const { return counts_ - zero_offset_; }
+  double velocity_counts_per_s() const { return vel_est_; }
+  void zero_position() { zero_offset_ = counts_; }
+
+  // Limits and bridge.
+  double limit_a() const { return limit_a_; }           // present folded limit
+  double foldback_state_s() const { return fold_tau_; }  // tau of the foldback model
+  bool limiting() const { return limiting_; }            // demand clamped this period
+  bool foldback_active() const { return limit_a_ < p_.peak_current_a; }
+  bool fault() const { return fault_; }
+  bool bridge_enabled() const { return bridge_enabled_ && !fault_; }
+  void set_bridge(bool enabled) { bridge_enabled_ = enabled; }
+  void reset_events() { fault_ = false; trip_timer_ = 0; }
+  std::uint64_t cutouts() const { return cutouts_; }
+  double max_abs_current() const { return max_abs_i_; }
+
+  const DriveParams& params() const { return p_; }
+
+ private:
+  DriveParams p_;
+  double h_;
+  double kp_v_per_a_, ki_v_per_a_s_;
+  double command_a_ = 0, i_ = 0, integ_v_ = 0;
+  double fold_tau_ = 0, limit_a_ = 60, trip_timer_ = 0;
+  bool limiting_ = false, fault_ = false, bridge_enabled_ = false;
+  std::uint64_t cutouts_ = 0;
+  double sum_i_dt_ = 0, sum_dt_ = 0, max_abs_i_ = 0;
+  // Encoder.
+  double counts_per_rad_;
+  std::int64_t counts_ = 0, zero_offset_ = 0;
+  double obs_x_ = 0, obs_v_ = 0, vel_est_ = 0, k1_, k2_;
+  // Window estimator: ring of past counts.
+  static constexpr int kMaxWindow = 512;
+  std::int64_t ring_[kMaxWindow] = {};
+  int ring_len_ = 1, ring_pos_ = 0, ring_fill_ = 0;
+};
+
+}  // namespace baleka

@@ -1,0 +1,73 @@
+// Metrics: the headline numbers of a run, computed from ground-truth signals at the physics
+// rate as shared/design.md defines them (contact debounce, hops, apex, windowed peak force,
+// impulse, natural frequency, damping ratio, tracking correlation). SI units.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace baleka {
+
+// Signals recorded each physics step.
+struct RunRecord {
+  std::vector<double> t, body_z, grf_z, body_floor_fz, true_r, foot_x, foot_z;
+  std::vector<int> phase;
+  std::vector<double> r_meas, r_cmd, s_cmd, f_r, f_s, i1, i2;
+  void reserve(std::size_t n);
+};
+
+struct Hop {
+  double t_launch_s = -1, t_liftoff_s = 0, t_touchdown_s = 0, apex_height_m = 0, peak_grf_n = 0;
+};
+
+// --- building blocks, tested on synthetic signals ---
+struct ContactChange {
+  double t;
+  bool on;  // true: touchdown, false: lift-off
+};
+// On the floor while f > threshold; a change counts only if the new state lasts `debounce_s`.
+std::vector<ContactChange> contact_changes(const std::vector<double>& t,
+                                           const std::vector<double>& f, bool initially_on,
+                                           double threshold = 5.0, double debounce_s = 0.002);
+// The largest moving mean of x over `window_s` (samples uniformly spaced).
+double windowed_peak(const std::vector<double>& t, const std::vector<double>& x, double window_s);
+// Integral of x over [t0, t0 + span] (trapezoid).
+double integral(const std::vector<double>& t, const std::vector<double>& x, double t0, double span);
+// Natural frequency (rad/s) from the first two full cycles after t0, by up-crossings of x
+// about the mean of those cycles; nullopt if fewer than two cycles.
+std::optional<double> natural_frequency(const std::vector<double>& t, const std::vector<double>& x,
+                                        double t0 = 0.0);
+// Damping ratio by logarithmic decrement (thesis eq. 5.11) over the first `n` peaks after t0.
+std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
+                                    double t0 = 0.0, int n = 2);
+double pearson(const std::vector<double>& a, const std::vector<double>& b);
+
+struct MetricsOptions {
+  double total_mass_kg = 2.2;
+  double gravity = 9.81;
+  std::vector<int> launch_phases;  // phase indices that count as a launch
+  std::vector<int> flight_phases;  // phase indices that count as flight (recovery time)
+  bool oscillation = false;        // spring-damper tests: frequency and damping of true r
+  bool tracking = false;           // trajectory tests: rho_x, rho_y, error
+  bool hops = true;
+  bool foot_starts_on_floor = true;
+};
+
+// One metric: name, value; absent metrics are not listed.
+struct Metric {
+  std::string name;
+  double value;
+};
+
+struct Metrics {
+  std::vector<Metric> values;
+  std::vector<Hop> hops;
+  const double* find(const std::string& name) const;
+  void add(const std::string& name, double v) { values.push_back({name, v}); }
+};
+
+Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt);
+
+}  // namespace baleka

@@ -1,0 +1,53 @@
+// Recorder: writes a run's results (trajectory.csv at the log rate, bus.csv, summary.json)
+// with locale-independent, deterministic number formatting.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "baleka/metrics.hpp"
+#include "baleka/runner.hpp"
+
+namespace baleka {
+
+// Append a double to `out` as the shortest text that reads back to the same value.
+void append_number(std::string* out, double v);
+
+class TrajectoryWriter {
+ public:
+  // Header: t, phase, body_z, phi1, phi2, r, theta, r_cmd, f_r, f_s, i_cmd1, i_cmd2, i1, i2,
+  // tau1, tau2, grf_z, foot_x, foot_z (phi*, r, theta as the firmware measured them).
+  explicit TrajectoryWriter(const std::string& path);
+  ~TrajectoryWriter();
+  void write(const StepSample& s);
+  bool ok() const { return f_ != nullptr; }
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string line_;
+};
+
+void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames);
+
+// A tiny JSON writer: objects with string, number, bool, list values; deterministic order.
+class Json {
+ public:
+  Json& begin_object(const std::string& key = "");
+  Json& end_object();
+  Json& begin_array(const std::string& key);
+  Json& end_array();
+  Json& num(const std::string& key, double v);
+  Json& str(const std::string& key, const std::string& v);
+  Json& boolean(const std::string& key, bool v);
+  const std::string& text() const { return s_; }
+
+ private:
+  void key(const std::string& k);
+  std::string s_;
+  std::vector<bool> first_{};
+};
+
+bool write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace baleka

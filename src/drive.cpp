@@ -1,0 +1,126 @@
+#include "baleka/drive.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace baleka {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+Drive::Drive(const DriveParams& p) : p_(p) {
+  h_ = 1.0 / p_.loop_hz;
+  kp_v_per_a_ = p_.kp;
+  ki_v_per_a_s_ = p_.ki * 1000.0;  // V/(A ms) -> V/(A s)
+  counts_per_rad_ = p_.counts_per_rev / (2.0 * kPi);
+  const double w = 2.0 * kPi * p_.velocity_bandwidth_hz;
+  k1_ = 2.0 * w;  // critically damped second-order tracking loop
+  k2_ = w * w;
+  if (p_.velocity_window_s > 0) {
+    ring_len_ = std::clamp(static_cast<int>(std::lround(p_.velocity_window_s * p_.loop_hz)), 1,
+                           kMaxWindow - 1);
+  }
+  reset();
+}
+
+void Drive::reset(double shaft_angle_rad) {
+  command_a_ = i_ = integ_v_ = 0;
+  fold_tau_ = 0;
+  limit_a_ = p_.peak_current_a;
+  trip_timer_ = 0;
+  limiting_ = fault_ = false;
+  bridge_enabled_ = false;
+  cutouts_ = 0;
+  sum_i_dt_ = sum_dt_ = max_abs_i_ = 0;
+  counts_ = static_cast<std::int64_t>(std::floor(shaft_angle_rad * counts_per_rad_ + 0.5));
+  zero_offset_ = 0;
+  obs_x_ = static_cast<double>(counts_);
+  obs_v_ = vel_est_ = 0;
+  for (auto& c : ring_) c = counts_;
+  ring_pos_ = 0;
+  ring_fill_ = 0;
+}
+
+void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
+  // Encoder: the count of the edge most recently passed (calibrated so 0 rad is count 0).
+  counts_ = static_cast<std::int64_t>(std::floor(shaft_angle_rad * counts_per_rad_ + 0.5));
+  if (p_.velocity_window_s > 0) {
+    ring_[ring_pos_] = counts_;
+    const int oldest = (ring_pos_ + kMaxWindow - ring_len_) % kMaxWindow;
+    const int span = std::min(ring_fill_, ring_len_);
+    vel_est_ = span > 0 ? static_cast<double>(counts_ - ring_[oldest]) / (ring_len_ * h_) : 0.0;
+    if (ring_fill_ < ring_len_) vel_est_ = 0.0;
+    ring_pos_ = (ring_pos_ + 1) % kMaxWindow;
+    if (ring_fill_ < kMaxWindow) ++ring_fill_;
+  } else {
+    const double e = static_cast<double>(counts_) - obs_x_;
+    obs_x_ += h_ * (obs_v_ + k1_ * e);
+    obs_v_ += h_ * k2_ * e;
+    vel_est_ = obs_v_;
+  }
+
+  // Foldback (amc_protocol.md sec. 10): tau rises while the demand exceeds I_cont.
+  const double demand = std::clamp(command_a_, -p_.peak_current_a, p_.peak_current_a);
+  const double tmax = p_.peak_time_s + p_.foldback_time_s;
+  fold_tau_ += std::fabs(demand) > p_.continuous_current_a ? h_ : -h_;
+  fold_tau_ = std::clamp(fold_tau_, 0.0, tmax);
+  if (fold_tau_ <= p_.peak_time_s || p_.foldback_time_s <= 0) {
+    limit_a_ = fold_tau_ > p_.peak_time_s ? p_.continuous_current_a : p_.peak_current_a;
+  } else {
+    limit_a_ = p_.peak_current_a - (p_.peak_current_a - p_.continuous_current_a) *
+                                       (fold_tau_ - p_.peak_time_s) / p_.foldback_time_s;
+  }
+  const double ref = std::clamp(demand, -limit_a_, limit_a_);
+  limiting_ = std::fabs(command_a_) > limit_a_;
+
+  // Cut-out: the demand above the threshold for longer than the trip time.
+  if (p_.cutout_enabled && !fault_) {
+    const double thr = p_.cutout_current_a > 0 ? p_.cutout_current_a : limit_a_;
+    trip_timer_ = std::fabs(command_a_) > thr ? trip_timer_ + h_ : 0.0;
+    if (trip_timer_ >= p_.cutout_trip_time_s) {
+      fault_ = true;
+      ++cutouts_;
+    }
+  }
+
+  double i_mean;
+  if (!bridge_enabled()) {
+    // Bridge off: the winding current collapses through the freewheel diodes within a period.
+    i_ = 0;
+    integ_v_ = 0;
+    i_mean = 0;
+  } else if (p_.ideal) {
+    i_ = ref;
+    i_mean = ref;
+  } else {
+    // PI on the measured current; the voltage is held over the period (PWM average).
+    const double e = ref - i_;
+    double v = kp_v_per_a_ * e + integ_v_;
+    const double vmax = p_.supply_v;
+    if (v > vmax || v < -vmax) {
+      v = std::clamp(v, -vmax, vmax);  // saturated: do not integrate further (anti-windup)
+    } else {
+      integ_v_ += ki_v_per_a_s_ * e * h_;
+    }
+    // Exact R-L update with the back-EMF held: i -> i_ss + (i0 - i_ss) exp(-h R / L).
+    const double R = p_.resistance_ohm, L = p_.inductance_h;
+    const double i_ss = (v - p_.ke_v_s_per_rad * shaft_speed_rad_s) / R;
+    const double a = std::exp(-h_ * R / L);
+    const double i0 = i_;
+    i_ = i_ss + (i0 - i_ss) * a;
+    i_mean = i_ss + (i0 - i_ss) * (L / (R * h_)) * (1.0 - a);
+  }
+  sum_i_dt_ += i_mean * h_;
+  sum_dt_ += h_;
+  max_abs_i_ = std::max(max_abs_i_, std::fabs(i_mean));
+  max_abs_i_ = std::max(max_abs_i_, std::fabs(i_));
+}
+
+double Drive::take_mean_current() {
+  const double m = sum_dt_ > 0 ? sum_i_dt_ / sum_dt_ : i_;
+  sum_i_dt_ = sum_dt_ = 0;
+  return m;
+}
+
+}  // namespace baleka

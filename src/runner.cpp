@@ -1,0 +1,204 @@
+#include "baleka/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace baleka {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
+
+std::int64_t to_ns(double s) { return std::llround(s * 1e9); }
+}  // namespace
+
+Runner::Runner(const RunConfig& cfg, Controller* controller)
+    : cfg_(cfg),
+      ctl_(controller),
+      plant_(cfg.plant),
+      drives_{Drive(cfg.drive), Drive(cfg.drive)},
+      fw_(cfg.firmware, controller) {
+  dt_ns_ = to_ns(cfg.plant.timestep_s);
+  h_ns_ = to_ns(1.0 / cfg.drive.loop_hz);
+  if (h_ns_ <= 0 || dt_ns_ % h_ns_ != 0)
+    throw std::invalid_argument("the drive loop period must divide the physics timestep");
+  if (cfg.firmware.period_ns % dt_ns_ != 0)
+    throw std::invalid_argument("the physics timestep must divide the control period");
+  ticks_per_step_ = static_cast<int>(dt_ns_ / h_ns_);
+  end_ns_ = to_ns(cfg.duration_s);
+  for (int m = 0; m < 2; ++m) {
+    const std::uint64_t base = cfg.seed * 1000003ull + static_cast<std::uint64_t>(m) * 17;
+    tx_[m] = std::make_unique<SerialChannel>(cfg.link, base + 1, static_cast<std::uint8_t>(m), 0);
+    rx_[m] = std::make_unique<SerialChannel>(cfg.link, base + 2, static_cast<std::uint8_t>(m), 1);
+    eps_[m] = std::make_unique<DriveEndpoint>(&drives_[m], cfg.endpoint, base + 3);
+    if (cfg.capture) {
+      tx_[m]->set_capture(&capture_);
+      rx_[m]->set_capture(&capture_);
+    }
+  }
+  if (cfg.capture) capture_.reserve(1 << 14);
+  plant_.reset(cfg.init);
+  const MotorAngles q = plant_.motor_angles();
+  const double phi[2] = {q.phi1, q.phi2};
+  for (int m = 0; m < 2; ++m) drives_[m].reset(kDriveSign[m] * (phi[m] - kPi));
+  if (cfg.ideal_bus)
+    for (auto& d : drives_) d.set_bridge(true);
+  fw_.reset();
+  std::sort(cfg_.events.begin(), cfg_.events.end(),
+            [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
+}
+
+bool Runner::done() const { return t_ns_ >= end_ns_; }
+
+void Runner::process_until(std::int64_t T) {
+  if (cfg_.ideal_bus) return;
+  for (;;) {
+    std::int64_t best = kNever;
+    int kind = -1, which = 0;
+    for (int m = 0; m < 2; ++m) {
+      const std::int64_t a = rx_[m]->next_delivery_ns();
+      if (a < best) best = a, kind = 0, which = m;
+    }
+    for (int m = 0; m < 2; ++m) {
+      const std::int64_t a = tx_[m]->next_delivery_ns();
+      if (a < best) best = a, kind = 1, which = m;
+    }
+    for (int m = 0; m < 2; ++m) {
+      const std::int64_t a = eps_[m]->next_reply_ns();
+      if (a < best) best = a, kind = 2, which = m;
+    }
+    const std::int64_t f = fw_.next_event_ns();
+    if (f < best) best = f, kind = 3;
+    if (best > T || kind < 0) return;
+    switch (kind) {
+      case 0:
+        fw_.on_rx_frame(which, rx_[which]->pop(), *rx_[which]);
+        break;
+      case 1:
+        eps_[which]->on_frame(tx_[which]->pop(), *tx_[which]);
+        break;
+      case 2:
+        eps_[which]->send_reply(rx_[which].get());
+        break;
+      case 3:
+        fw_.process(best, {tx_[0].get(), tx_[1].get()}, {rx_[0].get(), rx_[1].get()});
+        break;
+    }
+  }
+}
+
+void Runner::ideal_control(std::int64_t t) {
+  if (!cfg_.ideal_bus || t < next_ideal_ns_) return;
+  next_ideal_ns_ += cfg_.firmware.period_ns;
+  ControlInput in;
+  for (int m = 0; m < 2; ++m) {
+    in.fb.counts[m] = drives_[m].position_counts();
+    in.fb.velocity_ds1[m] = amc::counts_per_s_to_ds1(drives_[m].velocity_counts_per_s());
+    in.fb.current_dc1[m] = amc::current_to_dc1(drives_[m].current());
+  }
+  in.dt_s = static_cast<double>(cfg_.firmware.period_ns) * 1e-9;
+  in.cycle = ideal_cycles_++;
+  in.trigger = fw_.trigger();
+  ctl_->step(in, &ideal_out_);
+  if (ideal_out_.kill_bridge) {
+    for (auto& d : drives_) d.set_bridge(false);
+  }
+  for (int m = 0; m < 2; ++m) drives_[m].set_command(ideal_out_.current_a[m]);
+}
+
+void Runner::apply_events() {
+  const double now = time_s() + 1e-12;
+  while (next_event_ < cfg_.events.size() && cfg_.events[next_event_].t_s <= now) {
+    const TimedEvent& e = cfg_.events[next_event_++];
+    switch (e.kind) {
+      case TimedEvent::Kind::trigger:
+        fw_.set_trigger(true);
+        break;
+      case TimedEvent::Kind::trigger_off:
+        fw_.set_trigger(false);
+        break;
+      case TimedEvent::Kind::set:
+        if (!ctl_->set(e.key, e.value))
+          throw std::invalid_argument("controller does not know the key '" + e.key + "'");
+        break;
+      case TimedEvent::Kind::body_force:
+        plant_.set_body_force(e.value);
+        body_force_until_ns_ = t_ns_ + to_ns(e.value2);
+        break;
+      case TimedEvent::Kind::faults:
+        for (int m = 0; m < 2; ++m) {
+          tx_[m]->set_fault_rates(e.value, e.value2);
+          rx_[m]->set_fault_rates(e.value, e.value2);
+        }
+        break;
+      case TimedEvent::Kind::lock_body:
+        plant_.set_body_locked(true);
+        break;
+      case TimedEvent::Kind::release_body:
+        plant_.set_body_locked(false);
+        break;
+    }
+  }
+  if (body_force_until_ns_ >= 0 && t_ns_ >= body_force_until_ns_) {
+    plant_.set_body_force(0);
+    body_force_until_ns_ = -1;
+  }
+}
+
+const StepSample& Runner::step() {
+  apply_events();
+  const MotorAngles q = plant_.motor_angles();
+  const auto w = plant_.motor_velocities();
+  const double phi[2] = {q.phi1, q.phi2};
+  const std::int64_t t0 = t_ns_;
+  for (int k = 0; k < ticks_per_step_; ++k) {
+    const std::int64_t tk = t0 + k * h_ns_;
+    process_until(tk);
+    ideal_control(tk);
+    const double dt = static_cast<double>(tk - t0) * 1e-9;
+    for (int m = 0; m < 2; ++m) {
+      const double angle = kDriveSign[m] * (phi[m] - kPi + w[m] * dt);
+      drives_[m].tick(angle, kDriveSign[m] * w[m]);
+    }
+  }
+  std::array<double, 2> tau{};
+  for (int m = 0; m < 2; ++m) {
+    s_.i[m] = drives_[m].take_mean_current();
+    s_.i_cmd[m] = drives_[m].command();
+    tau[m] = kDriveSign[m] * drives_[m].torque_nm(s_.i[m]);
+  }
+  s_.tau = tau;
+  plant_.step(tau);
+  t_ns_ = t0 + dt_ns_;
+
+  s_.t = time_s();
+  s_.truth = plant_.truth();
+  const Polar tp = to_polar({s_.truth.foot_x, s_.truth.foot_z});
+  s_.true_r = tp.r;
+  s_.true_theta = tp.theta;
+  s_.control_cycle = (t_ns_ % cfg_.firmware.period_ns) == 0;
+  if (cfg_.ideal_bus) {
+    s_.controller_ran = ideal_cycles_ > last_fw_runs_;
+    last_fw_runs_ = ideal_cycles_;
+    s_.diag = ideal_out_.diag;
+  } else {
+    const auto& c = fw_.counters();
+    s_.controller_ran = c.controller_runs > last_fw_runs_;
+    last_fw_runs_ = c.controller_runs;
+    s_.diag = fw_.last_output().diag;
+  }
+  if (!cfg_.ideal_bus && s_.control_cycle) {
+    const std::int64_t l = eps_[1]->last_latency_ns();
+    if (l >= 0 && fw_.counters().controller_runs > last_fw_cycles_) {
+      lat_sum_ += static_cast<double>(l);
+      ++lat_n_;
+      lat_max_ = std::max(lat_max_, l);
+    }
+    last_fw_cycles_ = fw_.counters().controller_runs;
+  }
+  return s_;
+}
+
+}  // namespace baleka

@@ -1,0 +1,5 @@
+#include "baleka/paths.hpp"
+
+namespace baleka {
+const char* version() { return BALEKA_VERSION; }
+}  // namespace baleka

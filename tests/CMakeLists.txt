@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+function(baleka_test name)
+  add_executable(${name} ${name}.cpp ${ARGN})
+  target_link_libraries(${name} PRIVATE baleka GTest::gtest_main baleka_warnings)
+  target_compile_definitions(${name} PRIVATE BALEKA_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+baleka_test(test_kinematics)
+baleka_test(test_model)
+baleka_test(test_crc_frames)
+baleka_test(test_drive)
+baleka_test(test_bus_firmware)
+baleka_test(test_control)
+baleka_test(test_closed_loop)
+baleka_test(test_metrics)
+baleka_test(test_cli)
+target_compile_definitions(test_cli PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
+  BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_cli baleka_cli)
+
+# A separate tiny project finds the installed package and links baleka::baleka.
+add_test(NAME install_find_package
+  COMMAND ${CMAKE_COMMAND}
+    -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${PROJECT_BINARY_DIR}
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_check
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
+set_tests_properties(install_find_package PROPERTIES TIMEOUT 600)

@@ -1,0 +1,199 @@
+// The MJCF model against the analytic kinematics and the rig's measured numbers.
+#include <gtest/gtest.h>
+
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "baleka/plant.hpp"
+
+using namespace baleka;
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+struct Extremes {
+  double loop = 0, penetration = 0, min_r = 1, max_r = 0;
+};
+
+// Run n steps with fixed joint torques, tracking the worst loop error and penetration.
+Extremes run(Plant& p, int n, std::array<double, 2> tau) {
+  Extremes e;
+  for (int i = 0; i < n; ++i) {
+    p.step(tau);
+    const auto t = p.truth();
+    e.loop = std::max(e.loop, t.loop_error_m);
+    e.penetration = std::max(e.penetration, t.foot_penetration_m);
+    const double r = std::hypot(t.foot_x, t.foot_z);
+    e.min_r = std::min(e.min_r, r);
+    e.max_r = std::max(e.max_r, r);
+  }
+  return e;
+}
+}  // namespace
+
+TEST(Model, TotalMassIsTwoPointTwoKilograms) {
+  Plant p;
+  EXPECT_NEAR(p.total_mass_kg(), 2.2, 0.01);
+}
+
+TEST(Model, FootSiteMatchesForwardMapAcrossTheWorkspace) {
+  for (double d : {0.0, 0.03}) {
+    PlantParams pp;
+    pp.motor_spacing_m = d;
+    Plant p(pp);
+    LegGeometry g = p.geometry();
+    int n = 0;
+    for (double p1 = 0.6; p1 <= 3.2; p1 += 0.1) {
+      for (double p2 = 0.6; p2 <= 3.2; p2 += 0.1) {
+        const auto f = exact_forward(g, {p1, p2});
+        if (!f.ok()) continue;
+        const Polar pol = to_polar(f.value);
+        if (pol.r < 0.165 || pol.r > 0.435) continue;  // inside the hard stops
+        InitialState s;
+        s.r_m = pol.r;
+        s.theta_rad = pol.theta;
+        s.hip_height_m = 1.0;
+        s.body_locked = true;
+        p.reset(s);
+        const auto m = p.motor_angles();
+        ASSERT_NEAR(m.phi1, p1, 1e-9);
+        ASSERT_NEAR(m.phi2, p2, 1e-9);
+        const auto t = p.truth();
+        if (d == 0.0) {
+          const auto c = to_xy(forward(g, m).value);
+          EXPECT_NEAR(t.foot_x, c.x, 1e-5);
+          EXPECT_NEAR(t.foot_z, c.y, 1e-5);
+        } else {
+          EXPECT_NEAR(t.foot_x, f.value.x, 1e-5);
+          EXPECT_NEAR(t.foot_z, f.value.y, 1e-5);
+        }
+        EXPECT_LT(t.loop_error_m, 1e-9);
+        ++n;
+      }
+    }
+    EXPECT_GT(n, 200);
+  }
+}
+
+TEST(Model, FreeFallOnTheGuideIsNinePointFiveOne) {
+  // The leg is held stiff (a joint PD, as the controller would), so the whole 2.2 kg falls
+  // together; a limp leg would swing against the body as the guide's friction brakes it.
+  Plant p;
+  InitialState s;
+  s.hip_height_m = 1.5;
+  s.r_m = 0.3;
+  p.reset(s);
+  const MotorAngles q0 = p.motor_angles();
+  const int n = static_cast<int>(0.3 / p.timestep_s());
+  double v1 = 0;
+  for (int i = 0; i < n; ++i) {
+    const auto q = p.motor_angles();
+    const auto w = p.motor_velocities();
+    p.step({-40 * (q.phi1 - q0.phi1) - 0.5 * w[0], -40 * (q.phi2 - q0.phi2) - 0.5 * w[1]});
+    if (i == n / 3) v1 = p.truth().body_vz;
+  }
+  const double a = -(p.truth().body_vz - v1) / (p.timestep_s() * (n - 1 - n / 3));
+  std::printf("free fall: %.4f m/s^2\n", a);
+  EXPECT_NEAR(a, 9.51, 0.05);
+}
+
+TEST(Model, PassiveDropKeepsTheLoopClosedAndTheStopsHold) {
+  for (double dt : {0.0005, 0.0002}) {
+    PlantParams pp;
+    pp.timestep_s = dt;
+    Plant p(pp);
+    InitialState s;
+    s.r_m = 0.3;
+    s.theta_rad = 0.1;
+    s.foot_clearance_m = 0.5;
+    p.reset(s);
+    const Extremes e = run(p, static_cast<int>(1.0 / dt), {0, 0});
+    std::printf("dt %.4f: passive 0.5 m drop: loop %.2e m, penetration %.2f mm, r %.4f..%.4f\n",
+                dt, e.loop, e.penetration * 1e3, e.min_r, e.max_r);
+    // Asserted at the default timestep; the 0.5 ms figures are reported for the README.
+    if (dt == PlantParams{}.timestep_s) {
+      EXPECT_LT(e.loop, 1e-4);
+      EXPECT_LT(e.penetration, 0.003);
+    }
+    EXPECT_GT(e.min_r, 0.151);  // the r = 0.16 m stop holds short of the singular r = 0.15 m
+  }
+}
+
+TEST(Model, FullTorqueStepsKeepTheLoopClosed) {
+  // 4.8 N m = 60 A x 0.08 N m/A on both motors, alternating direction every 50 ms.
+  for (double dt : {0.0005, 0.0002}) {
+    for (bool on_floor : {true, false}) {
+      PlantParams pp;
+      pp.timestep_s = dt;
+      Plant p(pp);
+      InitialState s;
+      s.r_m = 0.3;
+      s.theta_rad = 0.0;
+      if (on_floor) {
+        s.foot_clearance_m = 0.0;
+      } else {
+        s.hip_height_m = 0.6;
+        s.body_locked = true;
+      }
+      p.reset(s);
+      if (on_floor) run(p, static_cast<int>(0.3 / dt), {0, 0});  // settle on the floor
+      Extremes e;
+      for (int k = 0; k < 6; ++k) {
+        const double sgn = k % 2 ? 1.0 : -1.0;
+        // Opposite torques on the mirrored hinges move r (extend or compress).
+        const Extremes x = run(p, static_cast<int>(0.05 / dt), {4.8 * sgn, 4.8 * sgn});
+        e.loop = std::max(e.loop, x.loop);
+        e.min_r = std::min(e.min_r, x.min_r);
+      }
+      std::printf("dt %.4f: 4.8 N m steps, foot %s: loop %.2e m, min r %.4f\n", dt,
+                  on_floor ? "on floor" : "in air", e.loop, e.min_r);
+      if (dt == PlantParams{}.timestep_s) {
+        EXPECT_LT(e.loop, on_floor ? 1e-4 : 5e-4);
+      }
+      EXPECT_GT(e.min_r, 0.151);
+    }
+  }
+}
+
+TEST(Model, BodyLockHoldsTheHeight) {
+  Plant p;
+  InitialState s;
+  s.hip_height_m = 0.6;
+  s.body_locked = true;
+  p.reset(s);
+  for (int i = 0; i < 1000; ++i) p.step({0.5, 0.5});
+  EXPECT_NEAR(p.truth().body_z, 0.6, 1e-4);
+}
+
+TEST(Model, EffectiveRadialMassAtThirtyCentimetres) {
+  Plant p;
+  InitialState s;
+  s.hip_height_m = 0.6;
+  s.r_m = 0.3;
+  s.body_locked = true;
+  p.reset(s);
+  const double m = p.effective_radial_mass_kg();
+  std::printf("effective radial mass at r = 0.3 m: %.4f kg\n", m);
+  // Less than the 0.466 kg of leg parts (the upper links turn slower than the foot moves).
+  EXPECT_GT(m, 0.1);
+  EXPECT_LT(m, 0.47);
+}
+
+TEST(Model, UnreachableInitialStateIsAnError) {
+  Plant p;
+  InitialState s;
+  s.r_m = 0.6;
+  s.hip_height_m = 1;
+  EXPECT_THROW(p.reset(s), std::invalid_argument);
+}
+
+TEST(Model, InstabilityIsAnErrorWithTheTime) {
+  Plant p;
+  InitialState s;
+  s.hip_height_m = 1.0;
+  p.reset(s);
+  p.step({0, 0});
+  EXPECT_THROW(p.step({NAN, 0}), SimulationError);
+}
