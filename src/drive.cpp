@@ -14,9 +14,6 @@ Drive::Drive(const DriveParams& p) : p_(p) {
   kp_v_per_a_ = p_.kp;
   ki_v_per_a_s_ = p_.ki * 1000.0;  // V/(A ms) -> V/(A s)
   counts_per_rad_ = p_.counts_per_rev / (2.0 * kPi);
-  const double w = 2.0 * kPi * p_.velocity_bandwidth_hz;
-  k1_ = 2.0 * w;  // critically damped second-order tracking loop
-  k2_ = w * w;
   if (p_.velocity_window_s > 0) {
     ring_len_ = std::clamp(static_cast<int>(std::lround(p_.velocity_window_s * p_.loop_hz)), 1,
                            kMaxWindow - 1);
@@ -35,8 +32,9 @@ void Drive::reset(double shaft_angle_rad) {
   sum_i_dt_ = sum_dt_ = max_abs_i_ = 0;
   counts_ = static_cast<std::int64_t>(std::floor(shaft_angle_rad * counts_per_rad_ + 0.5));
   zero_offset_ = 0;
-  obs_x_ = static_cast<double>(counts_);
-  obs_v_ = vel_est_ = 0;
+  vel_est_ = 0;
+  t_ = 0;
+  edge_head_ = edge_n_ = 0;
   for (auto& c : ring_) c = counts_;
   ring_pos_ = 0;
   ring_fill_ = 0;
@@ -44,21 +42,50 @@ void Drive::reset(double shaft_angle_rad) {
 
 void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
   // Encoder: the count of the edge most recently passed (calibrated so 0 rad is count 0).
+  const std::int64_t prev = counts_;
   counts_ = static_cast<std::int64_t>(std::floor(shaft_angle_rad * counts_per_rad_ + 0.5));
   if (p_.velocity_window_s > 0) {
     ring_[ring_pos_] = counts_;
     const int oldest = (ring_pos_ + kMaxWindow - ring_len_) % kMaxWindow;
-    const int span = std::min(ring_fill_, ring_len_);
-    vel_est_ = span > 0 ? static_cast<double>(counts_ - ring_[oldest]) / (ring_len_ * h_) : 0.0;
-    if (ring_fill_ < ring_len_) vel_est_ = 0.0;
+    vel_est_ = ring_fill_ >= ring_len_
+                   ? static_cast<double>(counts_ - ring_[oldest]) / (ring_len_ * h_)
+                   : 0.0;
     ring_pos_ = (ring_pos_ + 1) % kMaxWindow;
     if (ring_fill_ < kMaxWindow) ++ring_fill_;
   } else {
-    const double e = static_cast<double>(counts_) - obs_x_;
-    obs_x_ += h_ * (obs_v_ + k1_ * e);
-    obs_v_ += h_ * k2_ * e;
-    vel_est_ = obs_v_;
+    if (counts_ != prev) {
+      // Time-stamp the last edge crossed, from the shaft's motion over this period.
+      const double edge_angle =
+          (static_cast<double>(counts_) + (counts_ > prev ? -0.5 : 0.5)) / counts_per_rad_;
+      double te = t_;
+      if (shaft_speed_rad_s != 0)
+        te = t_ - (shaft_angle_rad - edge_angle) / shaft_speed_rad_s;
+      te = std::clamp(te, t_ - h_, t_);
+      edge_head_ = (edge_head_ + 1) % kEdges;
+      edge_t_[edge_head_] = te;
+      edge_c_[edge_head_] = counts_;
+      if (edge_n_ < kEdges) ++edge_n_;
+    }
+    vel_est_ = 0;
+    if (edge_n_ >= 2 && t_ - edge_t_[edge_head_] < p_.velocity_timeout_s) {
+      // The newest edge and the latest edge at least a window before it.
+      int k = 1;
+      int idx = edge_head_;
+      for (; k < edge_n_; ++k) {
+        idx = (edge_head_ - k + kEdges) % kEdges;
+        if (edge_t_[edge_head_] - edge_t_[idx] >= p_.velocity_mt_window_s) break;
+      }
+      const double dt = edge_t_[edge_head_] - edge_t_[idx];
+      if (dt > 0 && edge_t_[edge_head_] - edge_t_[idx] < p_.velocity_timeout_s) {
+        vel_est_ = static_cast<double>(edge_c_[edge_head_] - edge_c_[idx]) / dt;
+        // Slowing down: no edge for longer than the mean interval bounds the speed.
+        const double since = t_ - edge_t_[edge_head_];
+        const double n = std::fabs(static_cast<double>(edge_c_[edge_head_] - edge_c_[idx]));
+        if (since > dt / n) vel_est_ = std::copysign(std::min(std::fabs(vel_est_), 1.0 / since), vel_est_);
+      }
+    }
   }
+  t_ += h_;
 
   // Foldback (amc_protocol.md sec. 10): tau rises while the demand exceeds I_cont.
   const double demand = std::clamp(command_a_, -p_.peak_current_a, p_.peak_current_a);

@@ -5,8 +5,9 @@
 // a voltage held over each loop period, saturated at the supply. Limits: the command
 // clamped to the peak current; the continuous-current foldback of amc_protocol.md sec. 10;
 // an optional cut-out that latches a fault and inhibits the bridge. The encoder counts
-// 2000 per revolution (x4 quadrature of the 500-line HEDL-5640) and the velocity estimate
-// is a tracking observer on those counts, reported in DS1 units.
+// 2000 per revolution (x4 quadrature of the 500-line HEDL-5640); the velocity estimate is
+// the M/T method (counts between time-stamped edges over at least a window), reported in
+// DS1 units, or optionally a plain count difference over a window (a coarser drive).
 //
 // Units: A, V, ohm, H, s, rad; the shaft angle is in the drive's own sense (positive current
 // produces positive torque and counts up) and 0 at the calibration pose.
@@ -37,8 +38,9 @@ struct DriveParams {
   double cutout_current_a = 0.0;       // > 0: trip threshold; 0: the folded limit
   // Encoder and velocity estimate.
   int counts_per_rev = 2000;
-  double velocity_bandwidth_hz = 150.0;  // tracking observer, critically damped
-  double velocity_window_s = 0.0;        // > 0: plain count difference over this window
+  double velocity_mt_window_s = 0.002;   // M/T: edges at least this far apart
+  double velocity_timeout_s = 0.02;      // no edge for this long: speed 0
+  double velocity_window_s = 0.0;        // > 0: plain count difference instead (coarser)
   // ideal: the current equals the clamped command, no electrical dynamics.
   bool ideal = false;
 };
@@ -93,7 +95,12 @@ class Drive {
   // Encoder.
   double counts_per_rad_;
   std::int64_t counts_ = 0, zero_offset_ = 0;
-  double obs_x_ = 0, obs_v_ = 0, vel_est_ = 0, k1_, k2_;
+  double vel_est_ = 0, t_ = 0;
+  // M/T estimator: ring of (edge time, count).
+  static constexpr int kEdges = 256;
+  double edge_t_[kEdges] = {};
+  std::int64_t edge_c_[kEdges] = {};
+  int edge_head_ = 0, edge_n_ = 0;
   // Window estimator: ring of past counts.
   static constexpr int kMaxWindow = 512;
   std::int64_t ring_[kMaxWindow] = {};
