@@ -102,37 +102,33 @@ double mean_between(const std::vector<double>& t, const std::vector<double>& x, 
 std::optional<double> natural_frequency(const std::vector<double>& t, const std::vector<double>& x,
                                         double t0) {
   if (t.size() < 4) return std::nullopt;
-  // Start from the mean over the whole record after t0, refine over the two cycles found.
-  double m = mean_between(t, x, t0, t.back() + 1);
-  std::vector<double> c;
-  for (int it = 0; it < 4; ++it) {
-    c = upcrossings(t, x, m, t0, 3);
-    if (c.size() < 3) return std::nullopt;
-    m = mean_between(t, x, c[0], c[2]);
-  }
-  c = upcrossings(t, x, m, t0, 3);
+  // Level: start from the equilibrium (the mean of the record's last fifth), then the mean of
+  // the two full cycles found; keep the equilibrium if a decaying record leaves too few
+  // crossings about the cycles' mean.
+  const double eq = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
+  std::vector<double> c = upcrossings(t, x, eq, t0, 3);
   if (c.size() < 3) return std::nullopt;
+  const double m = mean_between(t, x, c[0], c[2]);
+  const std::vector<double> c2 = upcrossings(t, x, m, t0, 3);
+  if (c2.size() == 3) c = c2;
   return 2.0 * kPi / ((c[2] - c[0]) / 2.0);
 }
 
 std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
                                     double t0, int n) {
-  // Peaks above the mean of the oscillation (the record's tail mean after t0).
-  const double m = mean_between(t, x, t0, t.back() + 1);
+  if (t.size() < 4) return std::nullopt;
+  // Equilibrium: the mean of the last fifth of the record.
+  const double m = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
   std::vector<double> peaks;
-  for (std::size_t i = 1; i + 1 < x.size(); ++i) {
+  for (std::size_t i = 1; i + 1 < x.size() && static_cast<int>(peaks.size()) <= n; ++i) {
     if (t[i] < t0) continue;
     if (x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > m) {
-      // Keep one peak per half-cycle above the mean: the largest before x crosses m again.
-      if (!peaks.empty() && peaks.size() % 1 == 0) {
-      }
       peaks.push_back(x[i] - m);
-      // Skip to the next down-crossing.
-      while (i + 1 < x.size() && x[i] > m) ++i;
+      while (i + 1 < x.size() && x[i] > m) ++i;  // one peak per excursion above m
     }
-    if (static_cast<int>(peaks.size()) > n) break;
   }
-  if (static_cast<int>(peaks.size()) <= n || peaks[0] <= 0 || peaks[static_cast<std::size_t>(n)] <= 0)
+  if (static_cast<int>(peaks.size()) <= n || peaks[0] <= 0 ||
+      peaks[static_cast<std::size_t>(n)] <= 0)
     return std::nullopt;
   const double d = std::log(peaks[0] / peaks[static_cast<std::size_t>(n)]);
   return d / std::sqrt((2.0 * kPi * n) * (2.0 * kPi * n) + d * d);

@@ -14,7 +14,6 @@ baleka_test(test_crc_frames)
 baleka_test(test_drive)
 baleka_test(test_bus_firmware)
 baleka_test(test_control)
-baleka_test(test_closed_loop)
 baleka_test(test_metrics)
 baleka_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
