@@ -2,7 +2,6 @@
 // period and, as the baseline, bare MuJoCo stepping of the same model for the same 5 ms.
 // Run: ./build/bench/baleka_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
-
 #include <mujoco/mujoco.h>
 
 #include "baleka/amc_frame.hpp"
@@ -36,7 +35,8 @@ BENCHMARK(BM_Crc16Xmodem14Bytes);
 
 static void BM_EncodeCurrentCommand(benchmark::State& st) {
   std::int32_t v = 546;
-  for (auto _ : st) benchmark::DoNotOptimize(amc::encode_write_i32(3, amc::kCurrentCommand, v++, 14));
+  for (auto _ : st)
+    benchmark::DoNotOptimize(amc::encode_write_i32(3, amc::kCurrentCommand, v++, 14));
 }
 BENCHMARK(BM_EncodeCurrentCommand);
 

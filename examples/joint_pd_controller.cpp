@@ -17,8 +17,8 @@ class JointPdController : public baleka::Controller {
       auto it = p.find(k);
       return it == p.end() ? d : it->second;
     };
-    kp_ = get("kp", 20.0);   // N m / rad
-    kd_ = get("kd", 0.5);    // N m s / rad
+    kp_ = get("kp", 20.0);  // N m / rad
+    kd_ = get("kd", 0.5);   // N m s / rad
     clamp_ = get("clamp_a", 58.0);
     const auto q = baleka::inverse({}, {get("r", 0.3), get("theta", 0.0)});
     target_[0] = q.value.phi1;
@@ -51,8 +51,8 @@ class JointPdController : public baleka::Controller {
   double target_[2];
 };
 
-const bool kRegistered = baleka::register_controller(
-    "joint_pd", [](const baleka::ControllerParams& p) {
+const bool kRegistered =
+    baleka::register_controller("joint_pd", [](const baleka::ControllerParams& p) {
       return std::unique_ptr<baleka::Controller>(new JointPdController(p));
     });
 

@@ -78,8 +78,8 @@ Bytes encode_read(std::uint8_t seq, Reg reg, std::uint8_t words, std::size_t pad
   return encode_request(kDriveAddress, seq, kCmdRead, reg, words, nullptr, pad_to);
 }
 
-Bytes encode_reply(std::uint8_t seq, std::uint8_t status1, std::uint8_t status2,
-                   std::uint8_t words, const std::uint8_t* data) {
+Bytes encode_reply(std::uint8_t seq, std::uint8_t status1, std::uint8_t status2, std::uint8_t words,
+                   const std::uint8_t* data) {
   Bytes out;
   if (words > kMaxWords) words = kMaxWords;
   out.b[0] = kSof;
@@ -101,7 +101,9 @@ Bytes encode_reply(std::uint8_t seq, std::uint8_t status1, std::uint8_t status2,
 std::int32_t current_to_command(double amps, const Scale& s) {
   return saturate_i32(amps * 32768.0 / s.cmd_peak_a);
 }
-double command_to_current(std::int32_t raw, const Scale& s) { return raw * s.cmd_peak_a / 32768.0; }
+double command_to_current(std::int32_t raw, const Scale& s) {
+  return raw * s.cmd_peak_a / 32768.0;
+}
 
 std::int16_t current_to_dc1(double amps, const Scale& s) {
   double v = amps * 8192.0 / s.peak_a;
@@ -109,7 +111,9 @@ std::int16_t current_to_dc1(double amps, const Scale& s) {
   if (v < -32768.0) v = -32768.0;
   return static_cast<std::int16_t>(std::lround(v));
 }
-double dc1_to_current(std::int16_t raw, const Scale& s) { return raw * s.peak_a / 8192.0; }
+double dc1_to_current(std::int16_t raw, const Scale& s) {
+  return raw * s.peak_a / 8192.0;
+}
 
 std::int32_t counts_per_s_to_ds1(double cps, const Scale& s) {
   const double v = std::round(cps * 131072.0 / (s.interpolation * s.switching_hz));

@@ -75,13 +75,20 @@ bool VirtualModelController::set(const std::string& key, double v) {
       const auto d2 = rest.find('.');
       if (d2 == std::string::npos) return false;
       const std::string axis = rest.substr(0, d2), g = rest.substr(d2 + 1);
-      AxisGains* a = axis == "radial" ? &sp.radial : axis == "tangential" ? &sp.tangential : nullptr;
+      AxisGains* a = axis == "radial"       ? &sp.radial
+                     : axis == "tangential" ? &sp.tangential
+                                            : nullptr;
       if (!a) return false;
-      if (g == "ks") a->ks = v;
-      else if (g == "kd") a->kd = v;
-      else if (g == "ki") a->ki = v;
-      else if (g == "scale") a->scale = v;
-      else return false;
+      if (g == "ks")
+        a->ks = v;
+      else if (g == "kd")
+        a->kd = v;
+      else if (g == "ki")
+        a->ki = v;
+      else if (g == "scale")
+        a->scale = v;
+      else
+        return false;
     }
     any = true;
   }
@@ -104,9 +111,9 @@ void VirtualModelController::step(const ControlInput& in, ControlOutput* out) {
   dg.phi1 = x.phi1;
   dg.phi2 = x.phi2;
   out->kill_bridge = false;
-  if (killed_ || (c_.phi_window_enabled &&
-                  (x.phi1 < c_.phi_window_lo_rad || x.phi1 > c_.phi_window_hi_rad ||
-                   x.phi2 < c_.phi_window_lo_rad || x.phi2 > c_.phi_window_hi_rad))) {
+  if (killed_ ||
+      (c_.phi_window_enabled && (x.phi1 < c_.phi_window_lo_rad || x.phi1 > c_.phi_window_hi_rad ||
+                                 x.phi2 < c_.phi_window_lo_rad || x.phi2 > c_.phi_window_hi_rad))) {
     killed_ = true;
     out->kill_bridge = true;
     out->current_a = {0, 0};

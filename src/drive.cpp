@@ -58,8 +58,7 @@ void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
       const double edge_angle =
           (static_cast<double>(counts_) + (counts_ > prev ? -0.5 : 0.5)) / counts_per_rad_;
       double te = t_;
-      if (shaft_speed_rad_s != 0)
-        te = t_ - (shaft_angle_rad - edge_angle) / shaft_speed_rad_s;
+      if (shaft_speed_rad_s != 0) te = t_ - (shaft_angle_rad - edge_angle) / shaft_speed_rad_s;
       te = std::clamp(te, t_ - h_, t_);
       edge_head_ = (edge_head_ + 1) % kEdges;
       edge_t_[edge_head_] = te;
@@ -81,7 +80,8 @@ void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
         // Slowing down: no edge for longer than the mean interval bounds the speed.
         const double since = t_ - edge_t_[edge_head_];
         const double n = std::fabs(static_cast<double>(edge_c_[edge_head_] - edge_c_[idx]));
-        if (since > dt / n) vel_est_ = std::copysign(std::min(std::fabs(vel_est_), 1.0 / since), vel_est_);
+        if (since > dt / n)
+          vel_est_ = std::copysign(std::min(std::fabs(vel_est_), 1.0 / since), vel_est_);
       }
     }
   }

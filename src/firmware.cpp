@@ -167,7 +167,7 @@ void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,
 void Firmware::on_rx_frame(int m, const WireFrame& f, const SerialChannel& ch) {
   if (f.dropped) return;
   for (std::size_t k = 0; k < f.n; ++k) {
-    if (rx_len_[m] >= p_.rx_buffer_bytes) return;  // DMA in normal mode: buffer full
+    if (rx_len_[m] >= p_.rx_buffer_bytes) return;                // DMA in normal mode: buffer full
     if (ch.byte_end_ns(f.t_start_ns, k) <= flush_ns_) continue;  // before the DMA was armed
     rx_[m][rx_len_[m]++] = f.bytes[k];
   }
@@ -206,9 +206,9 @@ std::uint8_t Firmware::parse_buffer(const std::uint8_t* buf, std::size_t n, int 
     if (k == 0) {
       fb->current_dc1[motor] = static_cast<std::int16_t>(d[0] | (d[1] << 8));
     } else {
-      const std::uint32_t u = static_cast<std::uint32_t>(d[0]) | (static_cast<std::uint32_t>(d[1]) << 8) |
-                              (static_cast<std::uint32_t>(d[2]) << 16) |
-                              (static_cast<std::uint32_t>(d[3]) << 24);
+      const std::uint32_t u =
+          static_cast<std::uint32_t>(d[0]) | (static_cast<std::uint32_t>(d[1]) << 8) |
+          (static_cast<std::uint32_t>(d[2]) << 16) | (static_cast<std::uint32_t>(d[3]) << 24);
       if (k == 1)
         fb->counts[motor] = static_cast<std::int32_t>(u);
       else

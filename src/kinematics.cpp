@@ -140,9 +140,13 @@ KinResult<Eigen::Matrix2d> jacobian_arc(const LegGeometry& g, const MotorAngles&
   return out;
 }
 
-FootXY to_xy(const Polar& p) { return {p.r * std::sin(p.theta), -p.r * std::cos(p.theta)}; }
+FootXY to_xy(const Polar& p) {
+  return {p.r * std::sin(p.theta), -p.r * std::cos(p.theta)};
+}
 
-Polar to_polar(const FootXY& f) { return {std::hypot(f.x, f.y), std::atan2(f.x, -f.y)}; }
+Polar to_polar(const FootXY& f) {
+  return {std::hypot(f.x, f.y), std::atan2(f.x, -f.y)};
+}
 
 KinResult<FootXY> exact_forward(const LegGeometry& g, const MotorAngles& q) {
   KinResult<FootXY> out;

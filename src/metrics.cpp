@@ -7,7 +7,9 @@ namespace baleka {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-bool contains(const std::vector<int>& v, int x) { return std::find(v.begin(), v.end(), x) != v.end(); }
+bool contains(const std::vector<int>& v, int x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
 }  // namespace
 
 void RunRecord::reserve(std::size_t n) {
@@ -24,8 +26,8 @@ const double* Metrics::find(const std::string& name) const {
 }
 
 std::vector<ContactChange> contact_changes(const std::vector<double>& t,
-                                           const std::vector<double>& f, bool on,
-                                           double threshold, double debounce_s) {
+                                           const std::vector<double>& f, bool on, double threshold,
+                                           double debounce_s) {
   std::vector<ContactChange> out;
   std::size_t i = 0;
   const std::size_t n = std::min(t.size(), f.size());
@@ -54,7 +56,8 @@ double windowed_peak(const std::vector<double>& t, const std::vector<double>& x,
   const std::size_t n = std::min(t.size(), x.size());
   if (n == 0) return 0;
   const double dt = n > 1 ? (t[n - 1] - t[0]) / static_cast<double>(n - 1) : window;
-  const std::size_t w = std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(window / dt)));
+  const std::size_t w =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(window / dt)));
   double sum = 0, best = -1e300;
   for (std::size_t i = 0; i < n; ++i) {
     sum += x[i];
@@ -65,7 +68,8 @@ double windowed_peak(const std::vector<double>& t, const std::vector<double>& x,
   return best;
 }
 
-double integral(const std::vector<double>& t, const std::vector<double>& x, double t0, double span) {
+double integral(const std::vector<double>& t, const std::vector<double>& x, double t0,
+                double span) {
   double s = 0;
   for (std::size_t i = 1; i < t.size() && i < x.size(); ++i) {
     const double a = std::max(t[i - 1], t0), b = std::min(t[i], t0 + span);
@@ -90,7 +94,8 @@ std::vector<double> upcrossings(const std::vector<double>& t, const std::vector<
   return c;
 }
 
-double mean_between(const std::vector<double>& t, const std::vector<double>& x, double a, double b) {
+double mean_between(const std::vector<double>& t, const std::vector<double>& x, double a,
+                    double b) {
   double s = 0;
   std::size_t k = 0;
   for (std::size_t i = 0; i < t.size(); ++i)
@@ -193,7 +198,8 @@ Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt) {
       // Peak GRF of this hop's landing: 5 ms moving mean over the next 100 ms.
       std::vector<double> tt, ff;
       for (std::size_t i = 0; i < n; ++i)
-        if (t[i] >= h.t_touchdown_s && t[i] <= h.t_touchdown_s + 0.1) tt.push_back(t[i]), ff.push_back(rec.grf_z[i]);
+        if (t[i] >= h.t_touchdown_s && t[i] <= h.t_touchdown_s + 0.1)
+          tt.push_back(t[i]), ff.push_back(rec.grf_z[i]);
       h.peak_grf_n = tt.empty() ? 0 : windowed_peak(tt, ff, 0.005);
       if (h.apex_height_m > 0.002) M.hops.push_back(h);
     }

@@ -32,8 +32,8 @@ int PhaseTable::find(const char* name) const {
 }
 
 namespace {
-VmSetpoint sp(double ks_r, double kd_r, double ks_s, double kd_s, double r_cmd,
-              double ki_r = 0, double k_s = 1) {
+VmSetpoint sp(double ks_r, double kd_r, double ks_s, double kd_s, double r_cmd, double ki_r = 0,
+              double k_s = 1) {
   VmSetpoint s;
   s.radial = {ks_r, kd_r, ki_r, 1.0};
   s.tangential = {ks_s, kd_s, 0.0, k_s};
@@ -139,7 +139,8 @@ bool PhaseMachine::update(const PhaseInputs& in, bool* trigger) {
     const Transition& tr = t_.transitions[static_cast<std::size_t>(k)];
     if (tr.from != phase_) continue;
     bool ok = true;
-    for (int g = 0; g < tr.nguards && ok; ++g) ok = holds(tr.guards[static_cast<std::size_t>(g)], in, *trigger);
+    for (int g = 0; g < tr.nguards && ok; ++g)
+      ok = holds(tr.guards[static_cast<std::size_t>(g)], in, *trigger);
     if (!ok) continue;
     if (tr.consume_trigger) *trigger = false;
     phase_ = tr.to;

@@ -27,7 +27,9 @@ void scale_body(mjModel* m, int body, double factor) {
 }
 }  // namespace
 
-std::string default_model_path() { return find_data_file("models/baleka.xml"); }
+std::string default_model_path() {
+  return find_data_file("models/baleka.xml");
+}
 
 Plant::Plant(const PlantParams& p) {
   const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
@@ -117,15 +119,17 @@ Plant::~Plant() {
   if (m_) mj_deleteModel(m_);
 }
 
-double Plant::foot_radius_m() const { return m_->geom_size[3 * geom_foot_]; }
+double Plant::foot_radius_m() const {
+  return m_->geom_size[3 * geom_foot_];
+}
 
 void Plant::reset(const InitialState& init) {
   const FootXY foot = to_xy({init.r_m, init.theta_rad});
   const auto q = exact_inverse(geom_, foot);
   if (!q.ok()) {
     std::ostringstream os;
-    os << "initial leg state r=" << init.r_m << " m, theta=" << init.theta_rad
-       << " rad is " << to_string(q.status) << " with motor spacing d=" << geom_.d << " m";
+    os << "initial leg state r=" << init.r_m << " m, theta=" << init.theta_rad << " rad is "
+       << to_string(q.status) << " with motor spacing d=" << geom_.d << " m";
     throw std::invalid_argument(os.str());
   }
   const auto knees = knee_angles(geom_, q.value);
@@ -187,10 +191,16 @@ void Plant::check_warnings() {
     if (!std::isfinite(d_->qpos[i])) throw SimulationError("NaN in the state", d_->time);
 }
 
-double Plant::time_s() const { return d_->time; }
-double Plant::timestep_s() const { return m_->opt.timestep; }
+double Plant::time_s() const {
+  return d_->time;
+}
+double Plant::timestep_s() const {
+  return m_->opt.timestep;
+}
 
-MotorAngles Plant::motor_angles() const { return {d_->qpos[q_phi1_], d_->qpos[q_phi2_]}; }
+MotorAngles Plant::motor_angles() const {
+  return {d_->qpos[q_phi1_], d_->qpos[q_phi2_]};
+}
 
 std::array<double, 2> Plant::motor_velocities() const {
   return {d_->qvel[v_phi1_], d_->qvel[v_phi2_]};

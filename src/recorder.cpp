@@ -34,10 +34,25 @@ TrajectoryWriter::~TrajectoryWriter() {
 void TrajectoryWriter::write(const StepSample& s) {
   if (!f_) return;
   line_.clear();
-  const double vals[] = {s.t, static_cast<double>(s.diag.phase), s.truth.body_z, s.diag.phi1,
-                         s.diag.phi2, s.diag.r, s.diag.theta, s.diag.r_cmd, s.diag.f_r,
-                         s.diag.f_s, s.i_cmd[0], s.i_cmd[1], s.i[0], s.i[1], s.tau[0], s.tau[1],
-                         s.truth.grf_z, s.truth.foot_x, s.truth.foot_z};
+  const double vals[] = {s.t,
+                         static_cast<double>(s.diag.phase),
+                         s.truth.body_z,
+                         s.diag.phi1,
+                         s.diag.phi2,
+                         s.diag.r,
+                         s.diag.theta,
+                         s.diag.r_cmd,
+                         s.diag.f_r,
+                         s.diag.f_s,
+                         s.i_cmd[0],
+                         s.i_cmd[1],
+                         s.i[0],
+                         s.i[1],
+                         s.tau[0],
+                         s.tau[1],
+                         s.truth.grf_z,
+                         s.truth.foot_x,
+                         s.truth.foot_z};
   bool first = true;
   for (double v : vals) {
     if (!first) line_ += ',';

@@ -11,7 +11,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 
-std::int64_t to_ns(double s) { return std::llround(s * 1e9); }
+std::int64_t to_ns(double s) {
+  return std::llround(s * 1e9);
+}
 }  // namespace
 
 Runner::Runner(const RunConfig& cfg, Controller* controller)
@@ -50,7 +52,9 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
             [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
 }
 
-bool Runner::done() const { return t_ns_ >= end_ns_; }
+bool Runner::done() const {
+  return t_ns_ >= end_ns_;
+}
 
 void Runner::process_until(std::int64_t T) {
   if (cfg_.ideal_bus) return;

@@ -1,5 +1,7 @@
 #include "baleka/paths.hpp"
 
 namespace baleka {
-const char* version() { return BALEKA_VERSION; }
+const char* version() {
+  return BALEKA_VERSION;
+}
 }  // namespace baleka

@@ -56,8 +56,10 @@ VmResult VirtualModel::step(const VmState& x, const VmSetpoint& sp, double dt) {
     const double js = p_.joint_scale;
     const double e1 = c1 - x.phi1, e2 = c2 - x.phi2;
     const double E1 = integrate(0, e1, dt, sp.radial.ki), E2 = integrate(1, e2, dt, sp.radial.ki);
-    const double t1 = js * (sp.radial.ks * (x.phi1 - c1) + sp.radial.kd * x.dphi1 - sp.radial.ki * E1);
-    const double t2 = js * (sp.radial.ks * (x.phi2 - c2) + sp.radial.kd * x.dphi2 - sp.radial.ki * E2);
+    const double t1 =
+        js * (sp.radial.ks * (x.phi1 - c1) + sp.radial.kd * x.dphi1 - sp.radial.ki * E1);
+    const double t2 =
+        js * (sp.radial.ks * (x.phi2 - c2) + sp.radial.kd * x.dphi2 - sp.radial.ki * E2);
     out.tau1 = sp.radial.scale * t1;
     out.tau2 = sp.radial.scale * t2;
     out.r_dot = a * (x.dphi1 + x.dphi2);

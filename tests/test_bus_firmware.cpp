@@ -1,7 +1,6 @@
 // The emulated bus and firmware cycle: frame timing, the 5 ms budget, drops, overruns,
 // sample-to-actuation latency, and the torque the plant receives.
 #include <gtest/gtest.h>
-
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -54,14 +53,14 @@ TEST(Bus, DefaultCycleFitsAndReportsItsLatency) {
   Runner r(air_config(), &ctl);
   run_all(r);
   const auto& c = r.firmware().counters();
-  std::printf("cycles %llu, runs %llu, skipped %llu, dropped %llu/%llu, overruns %llu; "
-              "sample-to-actuation mean %.3f ms, max %.3f ms\n",
-              (unsigned long long)c.cycles, (unsigned long long)c.controller_runs,
-              (unsigned long long)c.skipped_cycles,
-              (unsigned long long)r.endpoint(0).counters().dropped_requests,
-              (unsigned long long)r.endpoint(1).counters().dropped_requests,
-              (unsigned long long)c.overruns, r.mean_latency_ns() * 1e-6,
-              r.max_latency_ns() * 1e-6);
+  std::printf(
+      "cycles %llu, runs %llu, skipped %llu, dropped %llu/%llu, overruns %llu; "
+      "sample-to-actuation mean %.3f ms, max %.3f ms\n",
+      (unsigned long long)c.cycles, (unsigned long long)c.controller_runs,
+      (unsigned long long)c.skipped_cycles,
+      (unsigned long long)r.endpoint(0).counters().dropped_requests,
+      (unsigned long long)r.endpoint(1).counters().dropped_requests, (unsigned long long)c.overruns,
+      r.mean_latency_ns() * 1e-6, r.max_latency_ns() * 1e-6);
   EXPECT_EQ(c.cycles, 200u);
   // The first cycle also carries the set-up commands (write enable, bridge enable): their
   // acks fill the firmware's 50-byte RX buffer before the velocity reply, so it is skipped,

@@ -136,7 +136,7 @@ TEST(PhaseMachine, DefaultTableTransitionsFireOnTheirGuardsOnly) {
   in.r_dot = -1.0;
   for (int i = 0; i < 15; ++i) pm.update(in, &trig);
   EXPECT_EQ(pm.phase(), flight);  // compressing, but still within the in-air recovery time
-  pm.update(in, &trig);  // 16 cycles = 0.08 s
+  pm.update(in, &trig);           // 16 cycles = 0.08 s
   EXPECT_EQ(pm.phase(), landing);
   in.r_dot = 0;
   for (int i = 0; i < 199; ++i) pm.update(in, &trig);

@@ -23,7 +23,9 @@ std::vector<std::uint8_t> hex(const std::string& s) {
     v.push_back(static_cast<std::uint8_t>(std::stoul(h.substr(i, 2), nullptr, 16)));
   return v;
 }
-std::vector<std::uint8_t> vec(const Bytes& b) { return {b.data(), b.data() + b.size()}; }
+std::vector<std::uint8_t> vec(const Bytes& b) {
+  return {b.data(), b.data() + b.size()};
+}
 std::vector<Frame> decode_all(FrameKind k, const std::vector<std::uint8_t>& bytes) {
   StreamDecoder d(k);
   std::vector<Frame> out;
@@ -46,14 +48,19 @@ TEST(Frames, FirmwareFramesByteForByte) {
   // shared/firmware.md sec. 1.2 (14-byte padded frames of the final firmware).
   EXPECT_EQ(vec(encode_write_i32(0b0011, kCurrentCommand, current_to_command(1.0), 14)),
             hex("A53F0E450202D919 22020000B446"));
-  EXPECT_EQ(vec(encode_write_u16(0b0001, kControlWord, 1, 14)), hex("A53F06010001CBB6010033310000"));
+  EXPECT_EQ(vec(encode_write_u16(0b0001, kControlWord, 1, 14)),
+            hex("A53F06010001CBB6010033310000"));
   EXPECT_EQ(vec(encode_write_u16(0b0010, kWriteAccess, 0x000F, 14)),
             hex("A53F0A07000136240F00103E0000"));
-  EXPECT_EQ(vec(encode_write_u16(0b0100, kControlWord, 0, 14)), hex("A53F120100011AE0000000000000"));
-  EXPECT_EQ(vec(encode_write_i32(0b0000, kControlWord, 8, 14)), hex("A53F0201000231240800000085C3"));
+  EXPECT_EQ(vec(encode_write_u16(0b0100, kControlWord, 0, 14)),
+            hex("A53F120100011AE0000000000000"));
+  EXPECT_EQ(vec(encode_write_i32(0b0000, kControlWord, 8, 14)),
+            hex("A53F0201000231240800000085C3"));
   EXPECT_EQ(vec(encode_read(0b1100, kMeasuredCurrent, 1, 14)), hex("A53F311003019772000000000000"));
-  EXPECT_EQ(vec(encode_read(0b1111, kMeasuredPosition, 2, 14)), hex("A53F3D120002D310000000000000"));
-  EXPECT_EQ(vec(encode_read(0b0101, kMeasuredVelocity, 2, 14)), hex("A53F151102025EAF000000000000"));
+  EXPECT_EQ(vec(encode_read(0b1111, kMeasuredPosition, 2, 14)),
+            hex("A53F3D120002D310000000000000"));
+  EXPECT_EQ(vec(encode_read(0b0101, kMeasuredVelocity, 2, 14)),
+            hex("A53F151102025EAF000000000000"));
   EXPECT_EQ(vec(encode_write_u16(0b1001, kConfigSet, 1, 14)), hex("A53F26D10001996C010033310000"));
 }
 
@@ -63,7 +70,8 @@ TEST(Frames, PublicDriveCodeFrames) {
   EXPECT_EQ(vec(encode_write_u16(0, kControlWord, 0)), hex("A53F0201000101470000 0000"));
   EXPECT_EQ(vec(encode_write_u16(0, kControlWord, 1)), hex("A53F02010001014701003331"));
   EXPECT_EQ(vec(encode_write_i32(0, kPositionCommand, 0)), hex("A53F02450002F049000000000000"));
-  EXPECT_EQ(vec(encode_write_i32(0, kPositionCommand, 0x000AAAAB)), hex("A53F02450002F049ABAA0A0061FF"));
+  EXPECT_EQ(vec(encode_write_i32(0, kPositionCommand, 0x000AAAAB)),
+            hex("A53F02450002F049ABAA0A0061FF"));
   EXPECT_EQ(vec(encode_read(0, kMeasuredVelocity, 2)), hex("A53F011102028FF9"));
   EXPECT_EQ(vec(encode_read(0, kMeasuredCurrent, 1)), hex("A53F01100301BB9B"));
   EXPECT_EQ(vec(encode_read(0, kCurrentDemand, 1)), hex("A53F0110020188AA"));
@@ -76,7 +84,8 @@ TEST(Frames, PublicDriveCodeFrames) {
 }
 
 TEST(Frames, DecodeBackAndUnits) {
-  const auto req = decode_all(FrameKind::request, vec(encode_write_i32(3, kCurrentCommand, 546, 14)));
+  const auto req =
+      decode_all(FrameKind::request, vec(encode_write_i32(3, kCurrentCommand, 546, 14)));
   ASSERT_EQ(req.size(), 1u);
   EXPECT_EQ(req[0].seq, 3);
   EXPECT_EQ(req[0].cmd, kCmdWrite);

@@ -74,7 +74,10 @@ TEST(Metrics, HopApexFromRestHeight) {
     if (s >= 0.5) {
       const double tau = s - 0.5;
       z = 0.3 + v0 * tau - 0.5 * g * tau * tau;
-      if (z > 0.3) f = 0; else z = 0.3;
+      if (z > 0.3)
+        f = 0;
+      else
+        z = 0.3;
       ph = z > 0.3 ? 2 : 3;
     }
     r.t.push_back(s);

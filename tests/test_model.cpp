@@ -1,6 +1,5 @@
 // The MJCF model against the analytic kinematics and the rig's measured numbers.
 #include <gtest/gtest.h>
-
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -110,8 +109,8 @@ TEST(Model, PassiveDropKeepsTheLoopClosedAndTheStopsHold) {
     s.foot_clearance_m = 0.5;
     p.reset(s);
     const Extremes e = run(p, static_cast<int>(1.0 / dt), {0, 0});
-    std::printf("dt %.4f: passive 0.5 m drop: loop %.2e m, penetration %.2f mm, r %.4f..%.4f\n",
-                dt, e.loop, e.penetration * 1e3, e.min_r, e.max_r);
+    std::printf("dt %.4f: passive 0.5 m drop: loop %.2e m, penetration %.2f mm, r %.4f..%.4f\n", dt,
+                e.loop, e.penetration * 1e3, e.min_r, e.max_r);
     // Asserted at the default timestep; the 0.5 ms figures are reported for the README.
     if (dt == PlantParams{}.timestep_s) {
       EXPECT_LT(e.loop, 1e-4);

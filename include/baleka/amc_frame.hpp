@@ -72,12 +72,12 @@ struct Bytes {
 // A decoded frame (request or reply).
 struct Frame {
   std::uint8_t address = 0;
-  std::uint8_t seq = 0;       // 0..15
-  std::uint8_t cmd = 0;       // command bits 0..3
-  std::uint8_t index = 0;     // request: parameter index; reply: status 1
-  std::uint8_t offset = 0;    // request: word offset;     reply: status 2
-  std::uint8_t words = 0;     // word count
-  std::uint8_t ndata = 0;     // data bytes present (0 or 2 * words)
+  std::uint8_t seq = 0;     // 0..15
+  std::uint8_t cmd = 0;     // command bits 0..3
+  std::uint8_t index = 0;   // request: parameter index; reply: status 1
+  std::uint8_t offset = 0;  // request: word offset;     reply: status 2
+  std::uint8_t words = 0;   // word count
+  std::uint8_t ndata = 0;   // data bytes present (0 or 2 * words)
   std::array<std::uint8_t, 2 * kMaxWords> data{};
   std::uint8_t status1() const { return index; }
   std::uint8_t status2() const { return offset; }
@@ -98,8 +98,8 @@ Bytes encode_write_i32(std::uint8_t seq, Reg reg, std::int32_t value, std::size_
 Bytes encode_write_u16(std::uint8_t seq, Reg reg, std::uint16_t value, std::size_t pad_to = 0);
 Bytes encode_read(std::uint8_t seq, Reg reg, std::uint8_t words, std::size_t pad_to = 0);
 // A reply; command bits 2 when data follows, 0 when empty.
-Bytes encode_reply(std::uint8_t seq, std::uint8_t status1, std::uint8_t status2,
-                   std::uint8_t words, const std::uint8_t* data);
+Bytes encode_reply(std::uint8_t seq, std::uint8_t status1, std::uint8_t status2, std::uint8_t words,
+                   const std::uint8_t* data);
 
 // Unit conversions (drive peak rating 60 A, switching frequency 20 kHz).
 struct Scale {
@@ -110,9 +110,9 @@ struct Scale {
 };
 std::int32_t current_to_command(double amps, const Scale& s = {});  // 2^15 / 60 per A
 double command_to_current(std::int32_t raw, const Scale& s = {});
-std::int16_t current_to_dc1(double amps, const Scale& s = {});       // 2^13 / 60 per A
+std::int16_t current_to_dc1(double amps, const Scale& s = {});  // 2^13 / 60 per A
 double dc1_to_current(std::int16_t raw, const Scale& s = {});
-std::int32_t counts_per_s_to_ds1(double cps, const Scale& s = {});   // 2^17 / (KI KS)
+std::int32_t counts_per_s_to_ds1(double cps, const Scale& s = {});  // 2^17 / (KI KS)
 double ds1_to_counts_per_s(std::int32_t raw, const Scale& s = {});
 
 enum class FrameKind { request, reply };

@@ -24,19 +24,19 @@ struct DriveFeedback {
 
 struct ControlInput {
   DriveFeedback fb;
-  double dt_s = 0.005;       // control period
-  std::uint64_t cycle = 0;   // control cycles since start
-  bool trigger = false;      // external trigger (the GUI's op 31)
+  double dt_s = 0.005;      // control period
+  std::uint64_t cycle = 0;  // control cycles since start
+  bool trigger = false;     // external trigger (the GUI's op 31)
 };
 
 struct ControlDiagnostics {
   int phase = 0;
-  double phi1 = 0, phi2 = 0;      // rad, decoded
-  double r = 0, theta = 0, s = 0; // m, rad, m
-  double r_dot = 0, s_dot = 0;    // m/s
-  double r_cmd = 0, s_cmd = 0;    // set-points, m
-  double f_r = 0, f_s = 0;        // virtual forces (after scale), N
-  double tau1 = 0, tau2 = 0;      // J^T F, N m
+  double phi1 = 0, phi2 = 0;       // rad, decoded
+  double r = 0, theta = 0, s = 0;  // m, rad, m
+  double r_dot = 0, s_dot = 0;     // m/s
+  double r_cmd = 0, s_cmd = 0;     // set-points, m
+  double f_r = 0, f_s = 0;         // virtual forces (after scale), N
+  double tau1 = 0, tau2 = 0;       // J^T F, N m
   double i_unclamped1 = 0, i_unclamped2 = 0;
   bool saturated1 = false, saturated2 = false;
   bool kinematics_valid = true;

@@ -34,13 +34,13 @@ struct DriveParams {
   double peak_time_s = 2.0;
   double foldback_time_s = 10.0;
   bool cutout_enabled = false;
-  double cutout_trip_time_s = 0.010;   // demand above the limit this long trips
-  double cutout_current_a = 0.0;       // > 0: trip threshold; 0: the folded limit
+  double cutout_trip_time_s = 0.010;  // demand above the limit this long trips
+  double cutout_current_a = 0.0;      // > 0: trip threshold; 0: the folded limit
   // Encoder and velocity estimate.
   int counts_per_rev = 2000;
-  double velocity_mt_window_s = 0.002;   // M/T: edges at least this far apart
-  double velocity_timeout_s = 0.02;      // no edge for this long: speed 0
-  double velocity_window_s = 0.0;        // > 0: plain count difference instead (coarser)
+  double velocity_mt_window_s = 0.002;  // M/T: edges at least this far apart
+  double velocity_timeout_s = 0.02;     // no edge for this long: speed 0
+  double velocity_window_s = 0.0;       // > 0: plain count difference instead (coarser)
   // ideal: the current equals the clamped command, no electrical dynamics.
   bool ideal = false;
 };
@@ -61,7 +61,7 @@ class Drive {
 
   // Mean actual current since the last call (A) and the time it covers; resets the mean.
   double take_mean_current();
-  double current() const { return i_; }           // actual winding current, A
+  double current() const { return i_; }  // actual winding current, A
   double torque_nm(double amps) const { return p_.kt_nm_per_a * amps; }
 
   // Encoder and feedback registers.
@@ -70,14 +70,17 @@ class Drive {
   void zero_position() { zero_offset_ = counts_; }
 
   // Limits and bridge.
-  double limit_a() const { return limit_a_; }           // present folded limit
+  double limit_a() const { return limit_a_; }            // present folded limit
   double foldback_state_s() const { return fold_tau_; }  // tau of the foldback model
   bool limiting() const { return limiting_; }            // demand clamped this period
   bool foldback_active() const { return limit_a_ < p_.peak_current_a; }
   bool fault() const { return fault_; }
   bool bridge_enabled() const { return bridge_enabled_ && !fault_; }
   void set_bridge(bool enabled) { bridge_enabled_ = enabled; }
-  void reset_events() { fault_ = false; trip_timer_ = 0; }
+  void reset_events() {
+    fault_ = false;
+    trip_timer_ = 0;
+  }
   std::uint64_t cutouts() const { return cutouts_; }
   double max_abs_current() const { return max_abs_i_; }
 

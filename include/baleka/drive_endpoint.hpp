@@ -20,9 +20,9 @@
 namespace baleka {
 
 struct EndpointParams {
-  double latency_us = 150.0;         // request end -> reply start
-  double latency_jitter_us = 0.0;    // uniform in [0, jitter]
-  bool reply_on_frame_error = false; // answer a bad-CRC frame with status 0x08 (else silent)
+  double latency_us = 150.0;          // request end -> reply start
+  double latency_jitter_us = 0.0;     // uniform in [0, jitter]
+  bool reply_on_frame_error = false;  // answer a bad-CRC frame with status 0x08 (else silent)
   std::uint8_t address = amc::kDriveAddress;
   amc::Scale scale{};
 };
@@ -32,8 +32,8 @@ class DriveEndpoint {
   struct Counters {
     std::uint64_t requests = 0;
     std::uint64_t replies = 0;
-    std::uint64_t dropped_requests = 0;   // arrived while busy
-    std::uint64_t write_refused = 0;      // no write access
+    std::uint64_t dropped_requests = 0;  // arrived while busy
+    std::uint64_t write_refused = 0;     // no write access
     std::uint64_t current_commands = 0;
   };
 

@@ -28,8 +28,8 @@ enum class KinStatus {
 const char* to_string(KinStatus s);
 
 struct Polar {
-  double r = 0.0;      // m
-  double theta = 0.0;  // rad
+  double r = 0.0;                         // m
+  double theta = 0.0;                     // rad
   double s() const { return r * theta; }  // arc length, m
 };
 

@@ -32,16 +32,16 @@ class SimulationError : public std::runtime_error {
 
 // Parameters applied to the compiled model at load time.
 struct PlantParams {
-  std::string model_path;           // empty: the installed/source models/baleka.xml
-  double timestep_s = 0.0002;       // physics step; contact and loop solref follow at 2 x dt
-  double motor_spacing_m = 0.0;     // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
-  double body_mass_kg = -1.0;       // < 0: keep the model's 1.73447 kg
-  double leg_mass_scale = 1.0;      // multiplies every leg part's mass and inertia
-  double guide_friction_n = 0.66;   // Coulomb friction of the linear guide
-  double motor_friction_nm = 0.0;   // Coulomb friction on phi1/phi2 (off by default)
-  double knee_friction_nm = 0.0;    // Coulomb friction on the passive knees (off by default)
-  double motor_damping_nm_s = 0.0;  // viscous friction on phi1/phi2 (off by default)
-  double armature_kg_m2 = 3.424e-4; // rotor inertia of each motor
+  std::string model_path;            // empty: the installed/source models/baleka.xml
+  double timestep_s = 0.0002;        // physics step; contact and loop solref follow at 2 x dt
+  double motor_spacing_m = 0.0;      // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
+  double body_mass_kg = -1.0;        // < 0: keep the model's 1.73447 kg
+  double leg_mass_scale = 1.0;       // multiplies every leg part's mass and inertia
+  double guide_friction_n = 0.66;    // Coulomb friction of the linear guide
+  double motor_friction_nm = 0.0;    // Coulomb friction on phi1/phi2 (off by default)
+  double knee_friction_nm = 0.0;     // Coulomb friction on the passive knees (off by default)
+  double motor_damping_nm_s = 0.0;   // viscous friction on phi1/phi2 (off by default)
+  double armature_kg_m2 = 3.424e-4;  // rotor inertia of each motor
   double gravity_m_s2 = 9.81;
 };
 
@@ -56,13 +56,13 @@ struct InitialState {
 };
 
 struct GroundTruth {
-  double body_z = 0.0;        // height of site hip above the floor, m
-  double body_vz = 0.0;       // m/s
-  double foot_x = 0.0;        // site foot relative to site hip, m
-  double foot_z = 0.0;        // m
-  double grf_z = 0.0;         // vertical force of the floor on the foot, N
-  double body_floor_fz = 0.0; // vertical force of the floor on the body, N
-  double loop_error_m = 0.0;  // distance between the two lower-link tips
+  double body_z = 0.0;              // height of site hip above the floor, m
+  double body_vz = 0.0;             // m/s
+  double foot_x = 0.0;              // site foot relative to site hip, m
+  double foot_z = 0.0;              // m
+  double grf_z = 0.0;               // vertical force of the floor on the foot, N
+  double body_floor_fz = 0.0;       // vertical force of the floor on the body, N
+  double loop_error_m = 0.0;        // distance between the two lower-link tips
   double foot_penetration_m = 0.0;  // max(0, foot radius - foot centre height)
 };
 
@@ -80,8 +80,8 @@ class Plant {
 
   double time_s() const;
   double timestep_s() const;
-  MotorAngles motor_angles() const;                 // rad
-  std::array<double, 2> motor_velocities() const;   // rad/s
+  MotorAngles motor_angles() const;                // rad
+  std::array<double, 2> motor_velocities() const;  // rad/s
   GroundTruth truth() const;
   LegGeometry geometry() const { return geom_; }
   double total_mass_kg() const;

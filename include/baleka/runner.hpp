@@ -27,9 +27,9 @@ struct TimedEvent {
   enum class Kind { trigger, trigger_off, set, body_force, faults, lock_body, release_body };
   double t_s = 0;
   Kind kind = Kind::trigger;
-  std::string key;           // set: controller key
-  double value = 0;          // set: value; body_force: N; faults: bit-error rate
-  double value2 = 0;         // body_force: duration s; faults: frame-drop rate
+  std::string key;    // set: controller key
+  double value = 0;   // set: value; body_force: N; faults: bit-error rate
+  double value2 = 0;  // body_force: duration s; faults: frame-drop rate
 };
 
 struct RunConfig {
@@ -48,15 +48,15 @@ struct RunConfig {
 
 // What one physics step did (ground truth and the loop's signals), for logs and metrics.
 struct StepSample {
-  double t = 0;                   // time at the end of the step, s
+  double t = 0;  // time at the end of the step, s
   GroundTruth truth{};
-  std::array<double, 2> i_cmd{};  // drive commands, A
-  std::array<double, 2> i{};      // mean actual current over the step, A
-  std::array<double, 2> tau{};    // applied joint torques, N m
+  std::array<double, 2> i_cmd{};      // drive commands, A
+  std::array<double, 2> i{};          // mean actual current over the step, A
+  std::array<double, 2> tau{};        // applied joint torques, N m
   double true_r = 0, true_theta = 0;  // from the true foot position
-  bool control_cycle = false;     // a control period ended with this step
+  bool control_cycle = false;         // a control period ended with this step
   bool controller_ran = false;
-  ControlDiagnostics diag{};      // last controller output
+  ControlDiagnostics diag{};  // last controller output
 };
 
 class Runner {

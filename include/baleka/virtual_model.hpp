@@ -36,9 +36,9 @@ struct VirtualModelParams {
   double kt_nm_per_a = 0.08;
   std::array<double, 2> polarity{+1.0, -1.0};  // I1 = +tau1 / Kt, I2 = -tau2 / Kt
   double current_clamp_a = 58.0;
-  double joint_scale = 0.01;         // joint topology constants scale (sec. 9.3.2)
-  double integral_limit = 1.0;       // |E| clamp (firmware: +-1; thesis: anti-windup bound)
-  double r_min = 0.15, r_max = 0.45; // set-point limits (sec. 8.9.1)
+  double joint_scale = 0.01;          // joint topology constants scale (sec. 9.3.2)
+  double integral_limit = 1.0;        // |E| clamp (firmware: +-1; thesis: anti-windup bound)
+  double r_min = 0.15, r_max = 0.45;  // set-point limits (sec. 8.9.1)
 };
 
 struct VmState {

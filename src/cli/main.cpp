@@ -1,4 +1,6 @@
 // baleka: the command-line tool.
+#include <mujoco/mujoco.h>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -7,8 +9,6 @@
 #include <filesystem>
 #include <string>
 #include <vector>
-
-#include <mujoco/mujoco.h>
 
 #include "baleka/metrics.hpp"
 #include "baleka/paths.hpp"
@@ -62,8 +62,11 @@ int cmd_drop(int argc, char** argv) {
       std::fputs(kDropUsage, stdout);
       return 0;
     }
-    double* target = a == "--height" ? &height : a == "--duration" ? &duration
-                   : a == "--ks" ? &ks : a == "--kd" ? &kd : nullptr;
+    double* target = a == "--height"     ? &height
+                     : a == "--duration" ? &duration
+                     : a == "--ks"       ? &ks
+                     : a == "--kd"       ? &kd
+                                         : nullptr;
     if (target || a == "--out") {
       if (i + 1 >= argc) return usage_error(a + " needs a value", kDropUsage);
       if (a == "--out") {
@@ -75,8 +78,10 @@ int cmd_drop(int argc, char** argv) {
     }
     return usage_error("unknown option '" + a + "'", kDropUsage);
   }
-  if (!(height >= 0 && height <= 1.0)) return usage_error("--height must be in [0, 1] m", kDropUsage);
-  if (!(duration > 0 && duration <= 60)) return usage_error("--duration must be in (0, 60] s", kDropUsage);
+  if (!(height >= 0 && height <= 1.0))
+    return usage_error("--height must be in [0, 1] m", kDropUsage);
+  if (!(duration > 0 && duration <= 60))
+    return usage_error("--duration must be in (0, 60] s", kDropUsage);
   if (!(ks >= 0 && kd >= 0)) return usage_error("--ks and --kd must not be negative", kDropUsage);
 
   using namespace baleka;
@@ -125,21 +130,24 @@ int cmd_drop(int argc, char** argv) {
     const Metrics m = compute_metrics(rec, mo);
     const auto ch = contact_changes(rec.t, rec.grf_z, false);
     const auto& fc = r.firmware().counters();
-    std::printf("baleka %s, MuJoCo %s: drop from %.3f m foot clearance, ks %.1f N/m, kd %.1f N s/m\n",
-                version(), mj_versionString(), height, ks, kd);
+    std::printf(
+        "baleka %s, MuJoCo %s: drop from %.3f m foot clearance, ks %.1f N/m, kd %.1f N s/m\n",
+        version(), mj_versionString(), height, ks, kd);
     std::printf("  touchdown          %s\n",
                 ch.empty() ? "none" : (std::to_string(ch[0].t).substr(0, 5) + " s").c_str());
     std::printf("  peak GRF (5 ms)    %.1f N\n", *m.find("peak_grf_n"));
     std::printf("  min leg radius     %.4f m (true)\n", *m.find("min_leg_radius_m"));
-    std::printf("  final hip height   %.4f m, leg r %.4f m\n", rec.body_z.back(), rec.true_r.back());
+    std::printf("  final hip height   %.4f m, leg r %.4f m\n", rec.body_z.back(),
+                rec.true_r.back());
     std::printf("  body hit floor     %s\n", *m.find("body_ground_contact") > 0 ? "yes" : "no");
     std::printf("  loop-closure error %.2e m max, foot penetration %.2f mm max\n", max_loop,
                 max_pen * 1e3);
-    std::printf("  bus: %llu cycles, %llu controller runs, %llu skipped, %llu CRC errors, "
-                "sample-to-actuation %.2f ms\n",
-                (unsigned long long)fc.cycles, (unsigned long long)fc.controller_runs,
-                (unsigned long long)fc.skipped_cycles, (unsigned long long)fc.crc_errors,
-                r.mean_latency_ns() * 1e-6);
+    std::printf(
+        "  bus: %llu cycles, %llu controller runs, %llu skipped, %llu CRC errors, "
+        "sample-to-actuation %.2f ms\n",
+        (unsigned long long)fc.cycles, (unsigned long long)fc.controller_runs,
+        (unsigned long long)fc.skipped_cycles, (unsigned long long)fc.crc_errors,
+        r.mean_latency_ns() * 1e-6);
     if (!out.empty()) {
       Json j;
       j.begin_object().str("scenario", "drop").begin_object("metrics");

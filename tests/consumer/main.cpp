@@ -1,7 +1,6 @@
 // A user's program: loads the installed model and checks one forward-map value.
 #include <baleka/kinematics.hpp>
 #include <baleka/plant.hpp>
-
 #include <cmath>
 #include <cstdio>
 
@@ -11,5 +10,6 @@ int main(int argc, char** argv) {
   baleka::Plant plant(p);
   const auto fk = baleka::forward({}, {3.14159265358979, 3.14159265358979});
   std::printf("mass %.4f kg, straight-leg r %.4f m\n", plant.total_mass_kg(), fk.value.r);
-  return std::fabs(fk.value.r - 0.45) < 1e-9 && std::fabs(plant.total_mass_kg() - 2.2) < 0.01 ? 0 : 1;
+  return std::fabs(fk.value.r - 0.45) < 1e-9 && std::fabs(plant.total_mass_kg() - 2.2) < 0.01 ? 0
+                                                                                              : 1;
 }
