@@ -121,11 +121,10 @@ void VirtualModelController::step(const ControlInput& in, ControlOutput* out) {
   }
 
   // Phase transitions on this cycle's measurements (and last cycle's virtual force).
-  const auto fk = forward(c_.vm.geometry, {x.phi1, x.phi2});
-  const auto J = jacobian(c_.vm.geometry, {x.phi1, x.phi2});
+  const LegMeasure leg = vm_.measure(x);
   PhaseInputs pin;
-  pin.r = fk.value.r;
-  pin.r_dot = J.value(0, 0) * (x.dphi1 + x.dphi2);
+  pin.r = leg.fk.value.r;
+  pin.r_dot = leg.r_dot();
   pin.f_r = last_f_r_;
   pin.dt_s = in.dt_s;
   pm_.update(pin, &trigger_latch_);
@@ -140,7 +139,7 @@ void VirtualModelController::step(const ControlInput& in, ControlOutput* out) {
     sp.s_cmd = p.r * p.theta;
     ++traj_i_;
   }
-  const VmResult res = vm_.step(x, sp, in.dt_s);
+  const VmResult res = vm_.step(x, leg, sp, in.dt_s);
   last_f_r_ = res.f_r;
   out->current_a = res.current;
   dg.phase = pm_.phase();

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cstring>
-#include <limits>
 
 #include "baleka/crc.hpp"
 
@@ -21,7 +20,6 @@ constexpr std::uint8_t kSeqReadPosition = 0b1111;
 constexpr std::uint8_t kSeqReadVelocity = 0b0101;
 constexpr std::uint8_t kSeqZero = 0b0000;
 constexpr std::uint8_t kAllFresh = 0x3F;
-constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 }  // namespace
 
 Firmware::Firmware(const FirmwareParams& p, Controller* controller) : p_(p), ctl_(controller) {

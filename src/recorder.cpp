@@ -6,6 +6,24 @@
 
 namespace baleka {
 
+void record_step(RunRecord* rec, const StepSample& s) {
+  rec->t.push_back(s.t);
+  rec->body_z.push_back(s.truth.body_z);
+  rec->grf_z.push_back(s.truth.grf_z);
+  rec->body_floor_fz.push_back(s.truth.body_floor_fz);
+  rec->true_r.push_back(s.true_r);
+  rec->foot_x.push_back(s.truth.foot_x);
+  rec->foot_z.push_back(s.truth.foot_z);
+  rec->phase.push_back(s.diag.phase);
+  rec->r_meas.push_back(s.diag.r);
+  rec->r_cmd.push_back(s.diag.r_cmd);
+  rec->s_cmd.push_back(s.diag.s_cmd);
+  rec->f_r.push_back(s.diag.f_r);
+  rec->f_s.push_back(s.diag.f_s);
+  rec->i1.push_back(s.i[0]);
+  rec->i2.push_back(s.i[1]);
+}
+
 void append_number(std::string* out, double v) {
   if (!std::isfinite(v)) {
     *out += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");

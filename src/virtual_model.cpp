@@ -33,11 +33,21 @@ double VirtualModel::integrate(int axis, double e, double dt, double ki) {
   return E_[axis];
 }
 
-VmResult VirtualModel::step(const VmState& x, const VmSetpoint& sp, double dt) {
-  VmResult out;
+LegMeasure VirtualModel::measure(const VmState& x) const {
+  LegMeasure m;
   const MotorAngles q{x.phi1, x.phi2};
-  const auto fk = forward(p_.geometry, q);
-  const auto J = jacobian(p_.geometry, q);
+  m.fk = forward(p_.geometry, q);
+  m.J = jacobian(p_.geometry, q);
+  m.dphi1 = x.dphi1;
+  m.dphi2 = x.dphi2;
+  return m;
+}
+
+VmResult VirtualModel::step(const VmState& x, const LegMeasure& leg, const VmSetpoint& sp,
+                            double dt) {
+  VmResult out;
+  const auto& fk = leg.fk;
+  const auto& J = leg.J;
   if (!fk.ok() || !J.ok()) {
     out.valid = false;
     return out;
@@ -92,10 +102,10 @@ VmResult VirtualModel::step(const VmState& x, const VmSetpoint& sp, double dt) {
       const double es = sp.s_cmd - out.s;
       const double Es = integrate(1, es, dt, sp.tangential.ki);
       f1 = sp.tangential.ks * (out.s - sp.s_cmd) + sp.tangential.kd * s_dot - sp.tangential.ki * Es;
-      const auto Js = jacobian_arc(p_.geometry, q);
+      // d(r, s)/d(phi): row 2 is (a theta + r/2, a theta - r/2), as jacobian_arc.
       const double F0 = sp.radial.scale * f0, F1 = sp.tangential.scale * f1;
-      out.tau1 = Js.value(0, 0) * F0 + Js.value(1, 0) * F1;
-      out.tau2 = Js.value(0, 1) * F0 + Js.value(1, 1) * F1;
+      out.tau1 = a * F0 + (a * out.theta + 0.5 * out.r) * F1;
+      out.tau2 = a * F0 + (a * out.theta - 0.5 * out.r) * F1;
     } else {
       const double th_cmd = sp.s_cmd / r_cmd;
       out.s_dot = s_dot_true;

@@ -11,6 +11,9 @@
 
 namespace baleka {
 
+// Append one physics step's signals to the record the metrics are computed from.
+void record_step(RunRecord* rec, const StepSample& s);
+
 // Append a double to `out` as the shortest text that reads back to the same value.
 void append_number(std::string* out, double v);
 

@@ -60,12 +60,24 @@ struct VmResult {
   bool valid = true;
 };
 
+// The leg's kinematics at one measurement, computed once per control period.
+struct LegMeasure {
+  KinResult<Polar> fk;
+  KinResult<Eigen::Matrix2d> J;  // d(r, theta)/d(phi1, phi2)
+  double r_dot() const { return J.value(0, 0) * (dphi1 + dphi2); }
+  double dphi1 = 0, dphi2 = 0;
+};
+
 class VirtualModel {
  public:
   explicit VirtualModel(const VirtualModelParams& p = {}) : p_(p) {}
   void reset();
-  // One control period of dt seconds.
-  VmResult step(const VmState& x, const VmSetpoint& sp, double dt);
+  LegMeasure measure(const VmState& x) const;
+  // One control period of dt seconds, from a measurement of x.
+  VmResult step(const VmState& x, const LegMeasure& leg, const VmSetpoint& sp, double dt);
+  VmResult step(const VmState& x, const VmSetpoint& sp, double dt) {
+    return step(x, measure(x), sp, dt);
+  }
   const VirtualModelParams& params() const { return p_; }
   std::array<double, 2> integral() const { return {E_[0], E_[1]}; }
 

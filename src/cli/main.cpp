@@ -109,18 +109,7 @@ int cmd_drop(int argc, char** argv) {
     double max_loop = 0, max_pen = 0;
     while (!r.done()) {
       const StepSample& s = r.step();
-      rec.t.push_back(s.t);
-      rec.body_z.push_back(s.truth.body_z);
-      rec.grf_z.push_back(s.truth.grf_z);
-      rec.body_floor_fz.push_back(s.truth.body_floor_fz);
-      rec.true_r.push_back(s.true_r);
-      rec.foot_x.push_back(s.truth.foot_x);
-      rec.foot_z.push_back(s.truth.foot_z);
-      rec.phase.push_back(s.diag.phase);
-      rec.r_meas.push_back(s.diag.r);
-      rec.r_cmd.push_back(s.diag.r_cmd);
-      rec.s_cmd.push_back(s.diag.s_cmd);
-      rec.f_r.push_back(s.diag.f_r);
+      record_step(&rec, s);
       max_loop = std::max(max_loop, s.truth.loop_error_m);
       max_pen = std::max(max_pen, s.truth.foot_penetration_m);
       if (traj && s.control_cycle) traj->write(s);
