@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
+#include <memory>
 #include <sstream>
 #include <vector>
 
@@ -31,10 +33,55 @@ std::string default_model_path() {
   return find_data_file("models/baleka.xml");
 }
 
+namespace {
+std::string read_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw std::runtime_error("cannot read model '" + path + "'");
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Adds a hinge `lashN` right after joint `phiN` in the same body, about the same axis, limited
+// to +-play/2: the body (the upper link) then turns by phiN + lashN while the actuator and
+// the armature (the rotor) act on phiN alone.
+std::string add_backlash(std::string xml, double play) {
+  for (const std::string n : {"1", "2"}) {
+    const std::string tag = "<joint name=\"phi" + n + "\"";
+    const auto at = xml.find(tag);
+    if (at == std::string::npos) throw std::runtime_error("model has no joint phi" + n);
+    const auto end = xml.find("/>", at);
+    const auto ax = xml.find("axis=\"", at);
+    if (end == std::string::npos || ax == std::string::npos || ax > end)
+      throw std::runtime_error("joint phi" + n + " has no axis");
+    const auto ax_end = xml.find('"', ax + 6);
+    const std::string axis = xml.substr(ax + 6, ax_end - ax - 6);
+    std::ostringstream j;
+    j.precision(17);
+    j << "\n<joint name=\"lash" << n << "\" type=\"hinge\" axis=\"" << axis << "\" range=\""
+      << -0.5 * play << " " << 0.5 * play << "\" limited=\"true\" solreflimit=\"0.0001 1\" armature=\"1e-6\"/>";
+    xml.insert(end + 2, j.str());
+  }
+  return xml;
+}
+}  // namespace
+
 Plant::Plant(const PlantParams& p) {
   const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
   char err[1024] = {0};
-  m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+  if (p.backlash_rad > 0) {
+    const std::string xml = add_backlash(read_text(path), p.backlash_rad);
+    auto vfs = std::make_unique<mjVFS>();
+    mj_defaultVFS(vfs.get());
+    const char* name = "baleka_backlash.xml";
+    if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0)
+      throw std::runtime_error("cannot make the model in memory");
+    std::memcpy(vfs->filedata[vfs->nfile - 1], xml.data(), xml.size());
+    m_ = mj_loadXML(name, vfs.get(), err, sizeof(err));
+    mj_deleteVFS(vfs.get());
+  } else {
+    m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+  }
   if (!m_) throw std::runtime_error("cannot load model '" + path + "': " + err);
   d_ = mj_makeData(m_);
 
@@ -51,6 +98,10 @@ Plant::Plant(const PlantParams& p) {
   v_slider_ = m_->jnt_dofadr[j_slider];
   v_phi1_ = m_->jnt_dofadr[j_phi1];
   v_phi2_ = m_->jnt_dofadr[j_phi2];
+  if (p.backlash_rad > 0) {
+    q_lash1_ = m_->jnt_qposadr[id_or_throw(m_, mjOBJ_JOINT, "lash1")];
+    q_lash2_ = m_->jnt_qposadr[id_or_throw(m_, mjOBJ_JOINT, "lash2")];
+  }
   site_hip_ = id_or_throw(m_, mjOBJ_SITE, "hip");
   site_foot_ = id_or_throw(m_, mjOBJ_SITE, "foot");
   site_foot2_ = id_or_throw(m_, mjOBJ_SITE, "foot2");
@@ -62,6 +113,7 @@ Plant::Plant(const PlantParams& p) {
   const int b_upper1 = id_or_throw(m_, mjOBJ_BODY, "upper1");
   const int b_upper2 = id_or_throw(m_, mjOBJ_BODY, "upper2");
   const int b_lower1 = id_or_throw(m_, mjOBJ_BODY, "lower1");
+  body_lower1_ = b_lower1;
   const int b_lower2 = id_or_throw(m_, mjOBJ_BODY, "lower2");
 
   // Link lengths from the model itself.
@@ -225,6 +277,11 @@ GroundTruth Plant::truth() const {
                              (foot[1] - foot2[1]) * (foot[1] - foot2[1]) +
                              (foot[2] - foot2[2]) * (foot[2] - foot2[2]));
   t.foot_penetration_m = std::max(0.0, foot_radius_m() - foot[2]);
+  t.foot_world_x = foot[0];
+  const double* R = d_->xmat + 9 * body_lower1_;
+  t.foot_roll_rad = std::atan2(R[2], R[0]);
+  t.link_angles = {d_->qpos[q_phi1_] + (q_lash1_ >= 0 ? d_->qpos[q_lash1_] : 0.0),
+                   d_->qpos[q_phi2_] + (q_lash2_ >= 0 ? d_->qpos[q_lash2_] : 0.0)};
   for (int i = 0; i < d_->ncon; ++i) {
     const mjContact& c = d_->contact[i];
     int other;

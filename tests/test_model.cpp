@@ -196,3 +196,39 @@ TEST(Model, InstabilityIsAnErrorWithTheTime) {
   p.step({0, 0});
   EXPECT_THROW(p.step({NAN, 0}), SimulationError);
 }
+
+TEST(Model, BacklashLetsTheRotorTurnThroughThePlayBeforeTheLinkFollows) {
+  EXPECT_EQ(Plant().model()->nq, 5);  // off by default: no extra joints
+  PlantParams pp;
+  pp.backlash_rad = 0.02;
+  Plant p(pp);
+  EXPECT_EQ(p.model()->nq, 7);
+  InitialState s;
+  s.hip_height_m = 0.8;
+  s.r_m = 0.3;
+  s.body_locked = true;
+  p.reset(s);
+  const MotorAngles q0 = p.motor_angles();
+  const auto l0 = p.truth().link_angles;
+  // 0.1 N m on the rotors (3.4e-4 kg m^2): they cross the 0.02 rad play in about 12 ms
+  // while the links, pulled only by their weight, barely move.
+  double max_play = 0, link_move_early = 0, rotor_move_early = 0;
+  for (int i = 0; i < static_cast<int>(0.2 / p.timestep_s()); ++i) {
+    p.step({0.1, 0.1});
+    const auto q = p.motor_angles();
+    const auto t = p.truth();
+    max_play = std::max(max_play, std::fabs(t.link_angles[0] - q.phi1));
+    if (p.time_s() <= 0.006) {
+      rotor_move_early = std::fabs(q.phi1 - q0.phi1);
+      link_move_early = std::fabs(t.link_angles[0] - l0[0]);
+    }
+  }
+  std::printf("backlash 0.02 rad: rotor %.4f rad, link %.4f rad after 6 ms; max play %.4f rad\n",
+              rotor_move_early, link_move_early, max_play);
+  EXPECT_GT(rotor_move_early, 0.003);
+  EXPECT_LT(link_move_early, 0.3 * rotor_move_early);
+  EXPECT_NEAR(max_play, 0.01, 0.002);  // engaged at the end of the play, held by the limit
+  // Motor angles still agree with the links' geometry within the play.
+  const auto fk = forward(p.geometry(), p.motor_angles()).value;
+  EXPECT_NEAR(std::hypot(p.truth().foot_x, p.truth().foot_z), fk.r, 0.01);
+}

@@ -42,6 +42,9 @@ struct PlantParams {
   double knee_friction_nm = 0.0;     // Coulomb friction on the passive knees (off by default)
   double motor_damping_nm_s = 0.0;   // viscous friction on phi1/phi2 (off by default)
   double armature_kg_m2 = 3.424e-4;  // rotor inertia of each motor
+  // Backlash between each motor's rotor and its upper link: total play in rad (0: none).
+  // The link turns freely within +-play/2 of the rotor; the encoder reads the rotor.
+  double backlash_rad = 0.0;
   double gravity_m_s2 = 9.81;
 };
 
@@ -64,6 +67,9 @@ struct GroundTruth {
   double body_floor_fz = 0.0;       // vertical force of the floor on the body, N
   double loop_error_m = 0.0;        // distance between the two lower-link tips
   double foot_penetration_m = 0.0;  // max(0, foot radius - foot centre height)
+  double foot_world_x = 0.0;        // foot centre, world x, m
+  double foot_roll_rad = 0.0;       // rotation of the foot's link about world +y
+  std::array<double, 2> link_angles{};  // upper-link angles (rotor + backlash play), rad
 };
 
 class Plant {
@@ -105,6 +111,8 @@ class Plant {
   LegGeometry geom_;
   int q_slider_ = 0, q_phi1_ = 0, q_phi2_ = 0, q_knee1_ = 0, q_knee2_ = 0;
   int v_slider_ = 0, v_phi1_ = 0, v_phi2_ = 0;
+  int q_lash1_ = -1, q_lash2_ = -1;  // present only with backlash
+  int body_lower1_ = 0;
   int site_hip_ = 0, site_foot_ = 0, site_foot2_ = 0;
   int geom_floor_ = 0, geom_foot_ = 0, body_body_ = 0, eq_lock_ = 0;
   std::array<int, 8> warn_seen_{};
