@@ -15,6 +15,7 @@ baleka_test(test_drive)
 baleka_test(test_bus_firmware)
 baleka_test(test_control)
 baleka_test(test_metrics)
+baleka_test(test_closed_loop)
 baleka_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
   BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
