@@ -73,7 +73,9 @@ void Firmware::send(int m, std::int64_t t, const Bytes& b, std::array<SerialChan
 
 void Firmware::end_cycle_checks() {
   if (c_.cycles == 0) return;
-  if (cycle_late_ || cycle_last_end_ns_ > next_cycle_) ++c_.overruns;
+  // Late frames, traffic past the period's end, or a plan the period cut short.
+  if (cycle_late_ || cycle_last_end_ns_ > next_cycle_ || iplan_ < nplan_) ++c_.overruns;
+  if (iplan_ < nplan_ && plan_[nplan_ - 1].act == Act::parse) ++c_.skipped_cycles;
 }
 
 void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,

@@ -147,3 +147,183 @@ TEST(ClosedLoop, ReleasedFromThirteenCentimetresAsInTheThesis) {
               *w, std::sqrt(300 / m));
   EXPECT_GT(*w, 0.7 * std::sqrt(300 / m));  // large swing: the mass changes along the stroke
 }
+
+TEST(ClosedLoop, StaticFootForceFollowsTheSpring) {
+  // Thesis 9.2: foot on the floor, body held, radial spring 200 N/m pushed past the contact.
+  const double ks = 200;
+  const double r_contact = 0.30;
+  std::vector<double> dr, grf;
+  for (double d : {0.0, 0.05, 0.10, 0.15}) {
+    VirtualModelController ctl(hold(ks, 10, r_contact + d));
+    RunConfig c;
+    c.init.r_m = r_contact;
+    c.init.foot_clearance_m = 0.0;  // the hip is placed so the foot just touches
+    c.init.body_locked = true;
+    c.duration_s = 1.0;
+    Runner r(c, &ctl);
+    double f = 0, imax_err = 0;
+    int n = 0;
+    while (!r.done()) {
+      const StepSample& s = r.step();
+      if (s.t < 0.8) continue;
+      f += s.truth.grf_z;
+      ++n;
+      // The drive currents are the Jacobian's: I = polarity J^T F / Kt (clamped to 58 A).
+      const double p1 = s.diag.phi1, p2 = s.diag.phi2;
+      const auto J = jacobian_arc({}, {p1, p2}).value;
+      const double t1 = J(0, 0) * s.diag.f_r + J(1, 0) * s.diag.f_s;
+      const double t2 = J(0, 1) * s.diag.f_r + J(1, 1) * s.diag.f_s;
+      imax_err = std::max(imax_err, std::fabs(s.i[0] - t1 / 0.08));
+      imax_err = std::max(imax_err, std::fabs(s.i[1] + t2 / 0.08));
+    }
+    EXPECT_LT(imax_err, 0.1);
+    dr.push_back(d);
+    grf.push_back(f / n);
+  }
+  // Least-squares line through (dr, grf).
+  double mx = 0, my = 0;
+  for (std::size_t i = 0; i < dr.size(); ++i) mx += dr[i], my += grf[i];
+  mx /= dr.size();
+  my /= dr.size();
+  double sxy = 0, sxx = 0;
+  for (std::size_t i = 0; i < dr.size(); ++i) {
+    sxy += (dr[i] - mx) * (grf[i] - my);
+    sxx += (dr[i] - mx) * (dr[i] - mx);
+  }
+  const double slope = sxy / sxx, offset = my - slope * mx;
+  std::printf("static force: slope %.1f N/m (ks %.0f; load cell 185.54), offset %.2f N "
+              "(thesis -5.0 N); GRF %.1f %.1f %.1f %.1f N\n",
+              slope, ks, offset, grf[0], grf[1], grf[2], grf[3]);
+  EXPECT_NEAR(slope, ks, 0.05 * ks);
+}
+
+TEST(ClosedLoop, MeasuredCurrentReachesTheCommandWithinOneControlPeriod) {
+  // Thesis 9.7: a step in the commanded force (set-point 0.30 -> 0.36 m at 0.5 s).
+  VirtualModelController ctl(hold(300, 10, 0.30));
+  RunConfig c = air(0.30, 0.8);
+  TimedEvent e;
+  e.t_s = 0.5;
+  e.kind = TimedEvent::Kind::set;
+  e.key = "hold.r_cmd";
+  e.value = 0.36;
+  c.events.push_back(e);
+  Runner r(c, &ctl);
+  double cmd_before = 0, worst = 0;
+  while (!r.done()) {
+    const StepSample& s = r.step();
+    // At the end of each control period the drive's current equals the command it was given.
+    if (s.control_cycle && s.t > 0.5 && s.t < 0.6) {
+      worst = std::max(worst, std::fabs(s.i[0] - s.i_cmd[0]) / std::max(1.0, std::fabs(s.i_cmd[0])));
+    }
+    if (s.t < 0.5) cmd_before = s.i_cmd[0];
+  }
+  std::printf("current step: command %.2f A before, worst end-of-period error %.2f %%\n",
+              cmd_before, 100 * worst);
+  EXPECT_LT(worst, 0.02);
+}
+
+TEST(ClosedLoop, DefaultPhaseTableHopsAndComesToRest) {
+  VmControllerConfig v;  // table 9.1
+  VirtualModelController ctl(v);
+  RunConfig c;
+  c.init.foot_clearance_m = 0.0;
+  c.init.r_m = 0.217;  // about the stance rest radius under the body's weight
+  c.duration_s = 4.0;
+  TimedEvent e;
+  e.t_s = 0.6;
+  e.kind = TimedEvent::Kind::trigger;
+  c.events.push_back(e);
+  Runner r(c, &ctl);
+  RunRecord rec;
+  double max_loop = 0;
+  while (!r.done()) {
+    const StepSample& s = r.step();
+    record_step(&rec, s);
+    max_loop = std::max(max_loop, s.truth.loop_error_m);
+  }
+  MetricsOptions mo;
+  const PhaseTable& t = ctl.phase_machine().table();
+  mo.launch_phases = {t.find("launch")};
+  mo.flight_phases = {t.find("flight")};
+  const Metrics m = compute_metrics(rec, mo);
+  ASSERT_FALSE(m.hops.empty());
+  const Hop& h = m.hops.front();
+  double landing_min_r = 1;
+  for (std::size_t i = 0; i < rec.t.size(); ++i)
+    if (rec.t[i] >= h.t_touchdown_s && rec.t[i] < h.t_touchdown_s + 0.2)
+      landing_min_r = std::min(landing_min_r, rec.true_r[i]);
+  std::printf("jump: apex %.3f m (thesis 0.4 text, 0.294 video), launch %.3f s, recovery %.3f s, "
+              "landing min r %.3f m (thesis 0.24), peak virtual force %.0f N, loop %.1e m\n",
+              h.apex_height_m, *m.find("launch_duration_s"), *m.find("recovery_time_s"),
+              landing_min_r, *m.find("peak_virtual_force_n"), max_loop);
+  EXPECT_GE(h.apex_height_m, 0.1);
+  EXPECT_GT(*m.find("min_leg_radius_m"), 0.165);  // the r = 0.16 m stop is never reached
+  EXPECT_EQ(*m.find("body_ground_contact"), 0.0);
+  const auto end = r.plant().truth();
+  EXPECT_LT(std::fabs(end.body_vz), 1e-3);                  // at rest...
+  EXPECT_NEAR(end.grf_z, r.plant().total_mass_kg() * 9.81, 1.0);  // ...on its foot
+  EXPECT_LT(max_loop, 1e-4);
+}
+
+TEST(ClosedLoop, FootCreepStaysUnderTwoMillimetresPerStance) {
+  // Through a 0.5 m drop and a 60 A launch: slip of the contact point (rolling removed).
+  VmControllerConfig v;
+  VirtualModelController ctl(v);
+  RunConfig c;
+  c.init.foot_clearance_m = 0.5;
+  c.init.r_m = 0.30;
+  c.duration_s = 3.0;
+  TimedEvent e;
+  e.t_s = 1.6;
+  e.kind = TimedEvent::Kind::trigger;
+  c.events.push_back(e);
+  Runner r(c, &ctl);
+  const double rho = r.plant().foot_radius_m();
+  bool on = false;
+  double x0 = 0, worst = 0, stance_worst = 0;
+  int stances = 0;
+  while (!r.done()) {
+    const GroundTruth& g = r.step().truth;
+    const double x = g.foot_world_x - rho * g.foot_roll_rad;  // material contact point
+    const bool now = g.grf_z > 5.0;
+    if (now && !on) {
+      x0 = x;
+      ++stances;
+      stance_worst = 0;
+    }
+    if (now) {
+      stance_worst = std::max(stance_worst, std::fabs(x - x0));
+      worst = std::max(worst, stance_worst);
+    }
+    on = now;
+  }
+  std::printf("foot creep: worst %.2f mm per stance over %d contacts\n", worst * 1e3, stances);
+  EXPECT_GE(stances, 2);
+  EXPECT_LT(worst, 0.002);
+}
+
+TEST(ClosedLoop, ExampleControllerHoldsTheLeg) {
+  auto ctl = make_controller("joint_pd", {{"r", 0.32}, {"kp", 20}, {"kd", 0.4}});
+  ASSERT_TRUE(ctl) << "examples/joint_pd_controller.cpp is linked into the tests";
+  Runner r(air(0.28, 1.0), ctl.get());
+  while (!r.done()) r.step();
+  EXPECT_NEAR(std::hypot(r.plant().truth().foot_x, r.plant().truth().foot_z), 0.32, 0.01);
+}
+
+TEST(ClosedLoop, KilohertzControlWithTheIdealBus) {
+  VirtualModelController ctl(hold(300, 5, 0.30));
+  RunConfig c = air(0.32, 0.5);
+  c.ideal_bus = true;
+  c.firmware.period_ns = 1'000'000;
+  Runner r(c, &ctl);
+  while (!r.done()) r.step();
+  EXPECT_EQ(r.ideal_cycles(), 500u);
+  // With the real bus the three padded reads alone take over a millisecond: overruns.
+  VirtualModelController ctl2(hold(300, 5, 0.30));
+  RunConfig c2 = air(0.32, 0.1);
+  c2.firmware.period_ns = 1'000'000;
+  Runner r2(c2, &ctl2);
+  while (!r2.done()) r2.step();
+  EXPECT_GT(r2.firmware().counters().overruns, 90u);
+  EXPECT_EQ(r2.firmware().counters().controller_runs, 0u);
+}
