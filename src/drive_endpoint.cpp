@@ -16,11 +16,25 @@ void DriveEndpoint::on_frame(const WireFrame& f, const SerialChannel& ch) {
   for (std::size_t k = 0; k < f.n; ++k) {
     const std::size_t before = dec_.pending();
     if (before == 0) in_frame_start = k;
+    const auto crc_before = dec_.counters().header_crc_errors + dec_.counters().data_crc_errors;
     dec_.feed(&f.bytes[k], 1, [&](const Frame& req) {
       const std::size_t len = kHeaderBytes + (req.ndata ? req.ndata + 2u : 0u);
       const std::size_t first = k + 1 >= len ? k + 1 - len : in_frame_start;
       handle(req, ch.byte_end_ns(f.t_start_ns, first), ch.byte_end_ns(f.t_start_ns, k));
     });
+    const auto crc_after = dec_.counters().header_crc_errors + dec_.counters().data_crc_errors;
+    if (crc_after != crc_before && p_.reply_on_frame_error && !pending_) {
+      // Optional: answer a frame with a bad CRC with status 0x08, header only.
+      const std::int64_t t = ch.byte_end_ns(f.t_start_ns, k);
+      if (ch.byte_end_ns(f.t_start_ns, in_frame_start) >= busy_until_ns_) {
+        pending_ = true;
+        pending_req_ = Frame{};
+        pending_status_ = kFrameError;
+        reply_at_ns_ = t + std::llround(p_.latency_us * 1e3);
+        busy_until_ns_ = reply_at_ns_;
+        ++c_.frame_errors_answered;
+      }
+    }
   }
 }
 

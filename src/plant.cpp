@@ -59,7 +59,8 @@ std::string add_backlash(std::string xml, double play) {
     std::ostringstream j;
     j.precision(17);
     j << "\n<joint name=\"lash" << n << "\" type=\"hinge\" axis=\"" << axis << "\" range=\""
-      << -0.5 * play << " " << 0.5 * play << "\" limited=\"true\" solreflimit=\"0.0001 1\" armature=\"1e-6\"/>";
+      << -0.5 * play << " " << 0.5 * play
+      << "\" limited=\"true\" solreflimit=\"0.0001 1\" armature=\"1e-6\"/>";
     xml.insert(end + 2, j.str());
   }
   return xml;

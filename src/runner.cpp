@@ -193,14 +193,15 @@ const StepSample& Runner::step() {
     last_fw_runs_ = c.controller_runs;
     s_.diag = fw_.last_output().diag;
   }
-  if (!cfg_.ideal_bus && s_.control_cycle) {
-    const std::int64_t l = eps_[1]->last_latency_ns();
-    if (l >= 0 && fw_.counters().controller_runs > last_fw_cycles_) {
-      lat_sum_ += static_cast<double>(l);
+  s_.latency_ns = -1;
+  if (!cfg_.ideal_bus && eps_[0]->counters().current_commands != last_commands_) {
+    last_commands_ = eps_[0]->counters().current_commands;
+    s_.latency_ns = eps_[0]->last_latency_ns();
+    if (s_.latency_ns >= 0) {
+      lat_sum_ += static_cast<double>(s_.latency_ns);
       ++lat_n_;
-      lat_max_ = std::max(lat_max_, l);
+      lat_max_ = std::max(lat_max_, s_.latency_ns);
     }
-    last_fw_cycles_ = fw_.counters().controller_runs;
   }
   return s_;
 }

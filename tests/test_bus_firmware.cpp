@@ -90,31 +90,107 @@ TEST(Bus, SlowBaudReportsOverrunsAndSkippedCyclesWithoutStretchingThePeriod) {
 }
 
 TEST(Bus, LongDriveLatencyDropsRequestsAndTheCountersSaySo) {
-  // Find where drops begin as the latency grows; the default must be well short of it.
-  double threshold = -1;
-  for (double lat = 100; lat <= 700; lat += 20) {
+  // As the latency grows, first the last read's reply misses the parse (Td after the read),
+  // then the drive is still busy when the next request arrives and drops it.
+  double missing_at = -1, drops_at = -1;
+  for (double lat = 100; lat <= 1200; lat += 20) {
     VirtualModelController ctl(hold());
     RunConfig cfg = air_config(0.1);
     cfg.endpoint.latency_us = lat;
     Runner r(cfg, &ctl);
     run_all(r);
-    const auto drops = r.endpoint(0).counters().dropped_requests;
-    const auto skipped = r.firmware().counters().skipped_cycles;
-    if ((drops > 0 || skipped > 1) && threshold < 0) {
-      threshold = lat;
-      std::printf("first losses at latency %.0f us: %llu dropped requests, %llu skipped cycles\n",
-                  lat, (unsigned long long)drops, (unsigned long long)skipped);
-    }
+    if (missing_at < 0 && r.firmware().counters().skipped_cycles > 1) missing_at = lat;
+    if (drops_at < 0 && r.endpoint(0).counters().dropped_requests > 0) drops_at = lat;
   }
-  EXPECT_GT(threshold, EndpointParams{}.latency_us + 50);
-  EXPECT_LT(threshold, 600);
+  std::printf(
+      "latency at which replies first miss the parse: %.0f us; drive drops begin: %.0f us\n",
+      missing_at, drops_at);
+  EXPECT_GT(missing_at, EndpointParams{}.latency_us + 50);
+  EXPECT_LT(missing_at, 600);
+  EXPECT_GT(drops_at, missing_at);
   VirtualModelController ctl(hold());
   RunConfig cfg = air_config(0.2);
-  cfg.endpoint.latency_us = 900;
+  cfg.endpoint.latency_us = drops_at;
   Runner r(cfg, &ctl);
   run_all(r);
   EXPECT_GT(r.endpoint(0).counters().dropped_requests, 0u);
   EXPECT_GT(r.firmware().counters().skipped_cycles, 1u);
+}
+
+namespace {
+// A drive endpoint on its own, with a request channel in and a reply channel out.
+struct Bench1 {
+  Drive drive;
+  DriveEndpoint ep;
+  SerialChannel in{LinkParams{}, 1, 0, 0}, out{LinkParams{}, 2, 0, 1};
+  amc::StreamDecoder dec{amc::FrameKind::reply};
+  std::int64_t t = 0;
+  explicit Bench1(EndpointParams p = {}) : ep(&drive, p, 3) {}
+  std::vector<amc::Frame> send(const amc::Bytes& b) {
+    in.send(t, b.data(), b.size());
+    ep.on_frame(in.pop(), in);
+    std::vector<amc::Frame> got;
+    if (ep.next_reply_ns() != INT64_MAX) {
+      ep.send_reply(&out);
+      const WireFrame f = out.pop();
+      dec.feed(f.bytes.data(), f.n, [&](const amc::Frame& fr) { got.push_back(fr); });
+    }
+    t += 1'000'000;
+    return got;
+  }
+};
+}  // namespace
+
+TEST(Endpoint, WritesNeedWriteAccessAndUnknownRegistersAreRefused) {
+  using namespace amc;
+  Bench1 b;
+  auto r = b.send(encode_write_i32(3, kCurrentCommand, current_to_command(5.0), 14));
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].status1(), kNoWriteAccess);
+  EXPECT_EQ(r[0].seq, 3);
+  EXPECT_EQ(b.drive.command(), 0.0);  // not acted on
+  r = b.send(encode_write_u16(2, kWriteAccess, 0x000F, 14));
+  EXPECT_EQ(r[0].status1(), kComplete);
+  EXPECT_EQ(r[0].words, 0);
+  r = b.send(encode_write_i32(3, kCurrentCommand, current_to_command(5.0), 14));
+  EXPECT_EQ(r[0].status1(), kComplete);
+  EXPECT_NEAR(b.drive.command(), 5.0, 0.002);
+  r = b.send(encode_read(7, Reg{0x99, 0x00}, 1, 14));
+  EXPECT_EQ(r[0].status1(), kInvalidCommand);
+  r = b.send(encode_read(12, kMeasuredPosition, 2, 14));
+  EXPECT_EQ(r[0].cmd, kReplyData);  // data follows
+  EXPECT_EQ(r[0].seq, 12);
+  EXPECT_EQ(b.ep.counters().write_refused, 1u);
+}
+
+TEST(Endpoint, FrameErrorsAreSilentOrAnsweredWithStatus8) {
+  using namespace amc;
+  auto bad = encode_read(12, kMeasuredPosition, 2, 14);
+  bad.b[4] ^= 0x01;  // header CRC now fails
+  Bench1 silent;
+  EXPECT_TRUE(silent.send(bad).empty());
+  EndpointParams p;
+  p.reply_on_frame_error = true;
+  Bench1 loud(p);
+  const auto r = loud.send(bad);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].status1(), kFrameError);
+  EXPECT_EQ(loud.ep.counters().frame_errors_answered, 1u);
+}
+
+TEST(Bus, EveryCycleReportsItsSampleToActuationLatency) {
+  VirtualModelController ctl(hold());
+  Runner r(air_config(0.5), &ctl);
+  int cycles_with_latency = 0;
+  while (!r.done()) {
+    const StepSample& s = r.step();
+    if (s.latency_ns >= 0) {
+      ++cycles_with_latency;
+      EXPECT_GT(s.latency_ns, 1'500'000);
+      EXPECT_LT(s.latency_ns, 2'100'000);
+    }
+  }
+  EXPECT_EQ(cycles_with_latency, 99);  // every controlled cycle but the set-up one
 }
 
 TEST(Bus, PlantTorqueIsKtTimesTheMeanActualCurrent) {

@@ -87,9 +87,10 @@ TEST(ClosedLoop, SpringDamperNaturalFrequencyIsSqrtKOverM) {
     const auto w = natural_frequency(rec.t, rec.true_r);
     ASSERT_TRUE(w.has_value());
     const double w0 = std::sqrt(ks / m);
-    std::printf("ks %.0f: omega %.2f rad/s, sqrt(ks/m_eff) %.2f (m_eff %.3f kg; thesis with "
-                "0.5 kg: %.2f)\n",
-                ks, *w, w0, m, std::sqrt(ks / 0.5));
+    std::printf(
+        "ks %.0f: omega %.2f rad/s, sqrt(ks/m_eff) %.2f (m_eff %.3f kg; thesis with "
+        "0.5 kg: %.2f)\n",
+        ks, *w, w0, m, std::sqrt(ks / 0.5));
     EXPECT_NEAR(*w, w0, 0.05 * w0);
   }
 }
@@ -191,9 +192,10 @@ TEST(ClosedLoop, StaticFootForceFollowsTheSpring) {
     sxx += (dr[i] - mx) * (dr[i] - mx);
   }
   const double slope = sxy / sxx, offset = my - slope * mx;
-  std::printf("static force: slope %.1f N/m (ks %.0f; load cell 185.54), offset %.2f N "
-              "(thesis -5.0 N); GRF %.1f %.1f %.1f %.1f N\n",
-              slope, ks, offset, grf[0], grf[1], grf[2], grf[3]);
+  std::printf(
+      "static force: slope %.1f N/m (ks %.0f; load cell 185.54), offset %.2f N "
+      "(thesis -5.0 N); GRF %.1f %.1f %.1f %.1f N\n",
+      slope, ks, offset, grf[0], grf[1], grf[2], grf[3]);
   EXPECT_NEAR(slope, ks, 0.05 * ks);
 }
 
@@ -213,7 +215,8 @@ TEST(ClosedLoop, MeasuredCurrentReachesTheCommandWithinOneControlPeriod) {
     const StepSample& s = r.step();
     // At the end of each control period the drive's current equals the command it was given.
     if (s.control_cycle && s.t > 0.5 && s.t < 0.6) {
-      worst = std::max(worst, std::fabs(s.i[0] - s.i_cmd[0]) / std::max(1.0, std::fabs(s.i_cmd[0])));
+      worst =
+          std::max(worst, std::fabs(s.i[0] - s.i_cmd[0]) / std::max(1.0, std::fabs(s.i_cmd[0])));
     }
     if (s.t < 0.5) cmd_before = s.i_cmd[0];
   }
@@ -252,15 +255,16 @@ TEST(ClosedLoop, DefaultPhaseTableHopsAndComesToRest) {
   for (std::size_t i = 0; i < rec.t.size(); ++i)
     if (rec.t[i] >= h.t_touchdown_s && rec.t[i] < h.t_touchdown_s + 0.2)
       landing_min_r = std::min(landing_min_r, rec.true_r[i]);
-  std::printf("jump: apex %.3f m (thesis 0.4 text, 0.294 video), launch %.3f s, recovery %.3f s, "
-              "landing min r %.3f m (thesis 0.24), peak virtual force %.0f N, loop %.1e m\n",
-              h.apex_height_m, *m.find("launch_duration_s"), *m.find("recovery_time_s"),
-              landing_min_r, *m.find("peak_virtual_force_n"), max_loop);
+  std::printf(
+      "jump: apex %.3f m (thesis 0.4 text, 0.294 video), launch %.3f s, recovery %.3f s, "
+      "landing min r %.3f m (thesis 0.24), peak virtual force %.0f N, loop %.1e m\n",
+      h.apex_height_m, *m.find("launch_duration_s"), *m.find("recovery_time_s"), landing_min_r,
+      *m.find("peak_virtual_force_n"), max_loop);
   EXPECT_GE(h.apex_height_m, 0.1);
   EXPECT_GT(*m.find("min_leg_radius_m"), 0.165);  // the r = 0.16 m stop is never reached
   EXPECT_EQ(*m.find("body_ground_contact"), 0.0);
   const auto end = r.plant().truth();
-  EXPECT_LT(std::fabs(end.body_vz), 1e-3);                  // at rest...
+  EXPECT_LT(std::fabs(end.body_vz), 1e-3);                        // at rest...
   EXPECT_NEAR(end.grf_z, r.plant().total_mass_kg() * 9.81, 1.0);  // ...on its foot
   EXPECT_LT(max_loop, 1e-4);
 }

@@ -35,6 +35,7 @@ class DriveEndpoint {
     std::uint64_t dropped_requests = 0;  // arrived while busy
     std::uint64_t write_refused = 0;     // no write access
     std::uint64_t current_commands = 0;
+    std::uint64_t frame_errors_answered = 0;  // with reply_on_frame_error
   };
 
   DriveEndpoint(Drive* drive, const EndpointParams& p, std::uint64_t seed);

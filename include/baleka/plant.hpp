@@ -59,16 +59,16 @@ struct InitialState {
 };
 
 struct GroundTruth {
-  double body_z = 0.0;              // height of site hip above the floor, m
-  double body_vz = 0.0;             // m/s
-  double foot_x = 0.0;              // site foot relative to site hip, m
-  double foot_z = 0.0;              // m
-  double grf_z = 0.0;               // vertical force of the floor on the foot, N
-  double body_floor_fz = 0.0;       // vertical force of the floor on the body, N
-  double loop_error_m = 0.0;        // distance between the two lower-link tips
-  double foot_penetration_m = 0.0;  // max(0, foot radius - foot centre height)
-  double foot_world_x = 0.0;        // foot centre, world x, m
-  double foot_roll_rad = 0.0;       // rotation of the foot's link about world +y
+  double body_z = 0.0;                  // height of site hip above the floor, m
+  double body_vz = 0.0;                 // m/s
+  double foot_x = 0.0;                  // site foot relative to site hip, m
+  double foot_z = 0.0;                  // m
+  double grf_z = 0.0;                   // vertical force of the floor on the foot, N
+  double body_floor_fz = 0.0;           // vertical force of the floor on the body, N
+  double loop_error_m = 0.0;            // distance between the two lower-link tips
+  double foot_penetration_m = 0.0;      // max(0, foot radius - foot centre height)
+  double foot_world_x = 0.0;            // foot centre, world x, m
+  double foot_roll_rad = 0.0;           // rotation of the foot's link about world +y
   std::array<double, 2> link_angles{};  // upper-link angles (rotor + backlash play), rad
 };
 

@@ -56,6 +56,9 @@ struct StepSample {
   double true_r = 0, true_theta = 0;  // from the true foot position
   bool control_cycle = false;         // a control period ended with this step
   bool controller_ran = false;
+  // Sample-to-actuation latency of a current command that took effect in this step: from the
+  // drive sampling the position it reported to the new command being applied (ns); -1: none.
+  std::int64_t latency_ns = -1;
   ControlDiagnostics diag{};  // last controller output
 };
 
@@ -98,7 +101,7 @@ class Runner {
   std::size_t next_event_ = 0;
   std::int64_t body_force_until_ns_ = -1;
   std::int64_t next_ideal_ns_ = 0;
-  std::uint64_t ideal_cycles_ = 0, last_fw_runs_ = 0, last_fw_cycles_ = 0;
+  std::uint64_t ideal_cycles_ = 0, last_fw_runs_ = 0, last_commands_ = 0;
   double lat_sum_ = 0;
   std::uint64_t lat_n_ = 0;
   std::int64_t lat_max_ = 0;
