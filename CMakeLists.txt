@@ -53,6 +53,7 @@ add_library(baleka SHARED
   src/recorder.cpp
   src/metrics.cpp
   src/scenario.cpp
+  src/experiment.cpp
   src/paths.cpp
   src/version.cpp
 )

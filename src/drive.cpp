@@ -132,9 +132,19 @@ void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
     }
     // Exact R-L update with the back-EMF held: i -> i_ss + (i0 - i_ss) exp(-h R / L).
     const double R = p_.resistance_ohm, L = p_.inductance_h;
-    const double i_ss = (v - p_.ke_v_s_per_rad * shaft_speed_rad_s) / R;
     const double a = std::exp(-h_ * R / L);
     const double i0 = i_;
+    const double emf = p_.ke_v_s_per_rad * shaft_speed_rad_s;
+    double i_ss = (v - emf) / R;
+    // Cycle-by-cycle peak protection: never let the winding current end a period beyond the
+    // peak rating; solve the voltage that lands exactly on it instead.
+    const double i_end = i_ss + (i0 - i_ss) * a;
+    if (std::fabs(i_end) > p_.peak_current_a) {
+      const double target = std::copysign(p_.peak_current_a, i_end);
+      i_ss = (target - i0 * a) / (1.0 - a);
+      v = std::clamp(R * i_ss + emf, -p_.supply_v, p_.supply_v);
+      i_ss = (v - emf) / R;
+    }
     i_ = i_ss + (i0 - i_ss) * a;
     i_mean = i_ss + (i0 - i_ss) * (L / (R * h_)) * (1.0 - a);
   }

@@ -177,6 +177,7 @@ std::uint8_t Firmware::parse_buffer(const std::uint8_t* buf, std::size_t n, int 
                                     DriveFeedback* fb, std::uint64_t* crc_errors) {
   std::uint8_t bits = 0;
   int matches = 0;
+  std::size_t parsed_end = 0;
   for (std::size_t i = 0; i + 1 < n && matches < 5; ++i) {
     if (buf[i] != kSof || buf[i + 1] != kMasterAddress) continue;
     ++matches;
@@ -200,9 +201,12 @@ std::uint8_t Firmware::parse_buffer(const std::uint8_t* buf, std::size_t n, int 
     const std::uint8_t* d = buf + i + 8;
     const std::uint16_t crc = crc16_xmodem(d, len);
     if (d[len] != (crc >> 8) || d[len + 1] != (crc & 0xFF)) {
-      if (crc_errors) ++*crc_errors;
+      // A start pattern inside the data of a reply already parsed is no frame of its own:
+      // it still uses up one of the five matches, as on the robot, but is not a CRC error.
+      if (crc_errors && i >= parsed_end) ++*crc_errors;
       continue;
     }
+    parsed_end = i + 8 + len + 2;
     if (k == 0) {
       fb->current_dc1[motor] = static_cast<std::int16_t>(d[0] | (d[1] << 8));
     } else {

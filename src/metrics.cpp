@@ -211,17 +211,29 @@ Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt) {
       M.add("energy_per_mass_j_per_kg", opt.gravity * apex);
       const Hop& h0 = M.hops.front();
       M.add("impact_impulse_n_s", integral(t, rec.grf_z, h0.t_touchdown_s, 0.020));
-      if (M.hops.size() >= 3) {
-        std::vector<double> periods;
-        for (std::size_t k = 1; k < M.hops.size(); ++k)
-          periods.push_back(M.hops[k].t_liftoff_s - M.hops[k - 1].t_liftoff_s);
-        double mean = 0;
-        for (double p : periods) mean += p;
-        mean /= static_cast<double>(periods.size());
-        double dev = 0;
-        for (double p : periods) dev = std::max(dev, std::fabs(p - mean));
-        M.add("hop_time_shift_pct", 100.0 * dev / mean);
-      }
+    }
+    if (!launches.empty()) M.add("launches", static_cast<double>(launches.size()));
+    // Hop periods are launch to launch: the last launch-phase entry before each hop whose apex
+    // is at least a quarter of the highest (so a bounce, or a thrust within one landing, is not
+    // counted as a hop of its own).
+    double top = 0;
+    for (const Hop& h : M.hops) top = std::max(top, h.apex_height_m);
+    std::vector<double> hop_launches;
+    for (const Hop& h : M.hops)
+      if (h.apex_height_m >= 0.25 * top && h.t_launch_s >= 0 &&
+          (hop_launches.empty() || h.t_launch_s > hop_launches.back()))
+        hop_launches.push_back(h.t_launch_s);
+    if (hop_launches.size() >= 3) {
+      std::vector<double> periods;
+      for (std::size_t k = 1; k < hop_launches.size(); ++k)
+        periods.push_back(hop_launches[k] - hop_launches[k - 1]);
+      double mean = 0;
+      for (double p : periods) mean += p;
+      mean /= static_cast<double>(periods.size());
+      double dev = 0;
+      for (double p : periods) dev = std::max(dev, std::fabs(p - mean));
+      M.add("hop_time_shift_pct", 100.0 * dev / mean);
+      M.add("hop_period_s", mean);
     }
     if (!launches.empty() && !launch_end.empty()) {
       for (double e : launch_end)
@@ -257,7 +269,8 @@ Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt) {
     std::vector<double> tx, ty, fx, fz;
     double err = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double rc = rec.r_cmd[i], th = rc > 0 ? rec.s_cmd[i] / rc : 0;
+      if (t[i] < opt.tracking_start_s || rec.r_cmd[i] <= 0) continue;
+      const double rc = rec.r_cmd[i], th = rec.s_cmd[i] / rc;
       const double x = rc * std::sin(th), y = -rc * std::cos(th);
       tx.push_back(x);
       ty.push_back(y);
@@ -268,6 +281,41 @@ Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt) {
     M.add("rho_x", pearson(tx, fx));
     M.add("rho_y", pearson(ty, fz));
     M.add("max_tracking_error_m", err);
+  }
+  if (opt.force_calibration) {
+    // Plateaus of constant r_cmd: the mean GRF over each plateau's last 30 % against the
+    // offset from the first plateau's set-point (the contact), fitted by least squares.
+    std::vector<double> off, f;
+    std::size_t a = 0;
+    for (std::size_t i = 1; i <= n; ++i) {
+      if (i < n && rec.r_cmd[i] == rec.r_cmd[a]) continue;
+      if (rec.r_cmd[a] != 0 && t[i - 1] - t[a] > 0.2) {
+        const double from = t[a] + 0.7 * (t[i - 1] - t[a]);
+        double sum = 0;
+        int k = 0;
+        for (std::size_t j = a; j < i; ++j)
+          if (t[j] >= from) sum += rec.grf_z[j], ++k;
+        off.push_back(rec.r_cmd[a]);
+        f.push_back(sum / k);
+      }
+      a = i;
+    }
+    if (off.size() >= 2) {
+      const double r0 = off.front();
+      double mx = 0, my = 0;
+      for (std::size_t i = 0; i < off.size(); ++i) mx += off[i] - r0, my += f[i];
+      mx /= off.size();
+      my /= off.size();
+      double sxy = 0, sxx = 0;
+      for (std::size_t i = 0; i < off.size(); ++i) {
+        sxy += (off[i] - r0 - mx) * (f[i] - my);
+        sxx += (off[i] - r0 - mx) * (off[i] - r0 - mx);
+      }
+      if (sxx > 0) {
+        M.add("force_gradient_n_per_m", sxy / sxx);
+        M.add("force_offset_n", my - sxy / sxx * mx);
+      }
+    }
   }
   M.add("sim_time_s", t.back());
   return M;

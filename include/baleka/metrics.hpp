@@ -51,6 +51,8 @@ struct MetricsOptions {
   std::vector<int> flight_phases;  // phase indices that count as flight (recovery time)
   bool oscillation = false;        // spring-damper tests: frequency and damping of true r
   bool tracking = false;           // trajectory tests: rho_x, rho_y, error
+  bool force_calibration = false;
+  double tracking_start_s = 0;     // tracking metrics from this time on  // GRF against set-point offset over r_cmd plateaus
   bool hops = true;
   bool foot_starts_on_floor = true;
 };

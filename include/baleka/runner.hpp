@@ -73,6 +73,7 @@ class Runner {
 
   Plant& plant() { return plant_; }
   Drive& drive(int m) { return drives_[static_cast<std::size_t>(m)]; }
+  const Drive& drive(int m) const { return drives_[static_cast<std::size_t>(m)]; }
   const DriveEndpoint& endpoint(int m) const { return *eps_[static_cast<std::size_t>(m)]; }
   const Firmware& firmware() const { return fw_; }
   const SerialChannel& tx(int m) const { return *tx_[static_cast<std::size_t>(m)]; }

@@ -1,22 +1,24 @@
 // baleka: the command-line tool.
+#include <unistd.h>
+
 #include <mujoco/mujoco.h>
 
-#include <cerrno>
-#include <cmath>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "baleka/metrics.hpp"
+#include "baleka/experiment.hpp"
 #include "baleka/paths.hpp"
-#include "baleka/recorder.hpp"
-#include "baleka/runner.hpp"
-#include "baleka/vm_controller.hpp"
+#include "baleka/scenario.hpp"
 
 namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
 
 const char* kUsage =
     "usage: baleka [--help] [--version] <command> [options]\n"
@@ -25,27 +27,84 @@ const char* kUsage =
     "two current-limited AMC drives, the byte-level RS-485 bus and the 200 Hz firmware.\n"
     "\n"
     "commands:\n"
-    "  drop      drop the leg onto the floor under the stance spring-damper and report it\n"
+    "  run       run scenarios, write results to out/<name>/ and print their headline numbers\n"
+    "  check     run scenarios and compare their metrics with their expect: blocks\n"
+    "  validate  parse and check scenarios without running them\n"
+    "  schema    print every scenario key (the text of docs/scenarios.md)\n"
     "\n"
-    "Run 'baleka <command> --help' for a command's options.\n";
+    "Run 'baleka <command> --help' for a command's options.\n"
+    "Exit codes: 0 success, 1 an expectation failed, 2 bad usage or invalid input,\n"
+    "3 the simulation failed (MuJoCo instability); over several scenarios the worst wins.\n";
 
-const char* kDropUsage =
-    "usage: baleka drop [--height M] [--duration S] [--ks N_PER_M] [--kd N_S_PER_M] [--out DIR]\n"
+const char* kRunUsage =
+    "usage: baleka run SCENARIO.yaml... [--out DIR] [--set KEY=VALUE]... [--capture]\n"
     "\n"
-    "Drops the robot on its guide with the foot M metres above the floor (default 0.5) while\n"
-    "the virtual-model controller holds a radial spring-damper (default 632.8 N/m, 15 N s/m,\n"
-    "set-point r = 0.30 m; the thesis's impact spring), closing the loop through the drives\n"
-    "and the emulated bus for S seconds (default 1.5). Prints what happened; with --out\n"
-    "also writes DIR/trajectory.csv (200 Hz) and DIR/summary.json.\n"
-    "Exit codes: 0 done, 2 bad usage, 3 the simulation failed.\n";
+    "Runs each scenario and writes trajectory.csv, summary.json, run.json and\n"
+    "scenario.resolved.yaml (and bus.csv with --capture, every frame on the wire) into\n"
+    "out/<scenario name>/, or DIR (one scenario only). DIR always holds the last complete\n"
+    "result: a failed or interrupted run leaves its output in DIR.partial/.\n"
+    "--set overrides any scenario key by its dotted path, e.g. --set drive.peak_current_a=30.\n";
 
-bool parse_double(const char* s, double* out) {
-  char* end = nullptr;
-  errno = 0;
-  const double v = std::strtod(s, &end);
-  if (errno || end == s || *end) return false;
-  *out = v;
-  return true;
+const char* kCheckUsage =
+    "usage: baleka check SCENARIO.yaml... [--set KEY=VALUE]...\n"
+    "\n"
+    "Runs each scenario (without writing results) and prints one row per expected metric:\n"
+    "value, bound, pass or FAIL. Exit 0 when all pass, 1 when any falls outside.\n";
+
+const char* kValidateUsage =
+    "usage: baleka validate SCENARIO.yaml... [--set KEY=VALUE]...\n"
+    "\n"
+    "Parses and checks each scenario without running it; prints the resolved scenario of a\n"
+    "single file with --print.\n";
+
+int rank(int code) {
+  switch (code) {
+    case 0: return 0;
+    case 1: return 1;
+    case 3: return 2;
+    case 2: return 3;
+    default: return 4;
+  }
+}
+int worst(int a, int b) { return rank(a) >= rank(b) ? a : b; }
+
+struct Args {
+  std::vector<std::string> files, sets;
+  std::string out;
+  bool capture = false, print = false, help = false;
+  std::string error;
+};
+
+Args parse(int argc, char** argv, bool allow_out) {
+  Args a;
+  for (int i = 0; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--help" || s == "-h") {
+      a.help = true;
+    } else if (s == "--set" || s == "--out") {
+      if (i + 1 >= argc) {
+        a.error = s + " needs a value";
+        return a;
+      }
+      if (s == "--out" && !allow_out) {
+        a.error = "unknown option '--out'";
+        return a;
+      }
+      (s == "--set" ? a.sets.push_back(argv[++i]) : void(a.out = argv[++i]));
+    } else if (s.rfind("--set=", 0) == 0) {
+      a.sets.push_back(s.substr(6));
+    } else if (s == "--capture" && allow_out) {
+      a.capture = true;
+    } else if (s == "--print") {
+      a.print = true;
+    } else if (!s.empty() && s[0] == '-') {
+      a.error = "unknown option '" + s + "'";
+      return a;
+    } else {
+      a.files.push_back(s);
+    }
+  }
+  return a;
 }
 
 int usage_error(const std::string& msg, const char* usage) {
@@ -53,106 +112,176 @@ int usage_error(const std::string& msg, const char* usage) {
   return 2;
 }
 
-int cmd_drop(int argc, char** argv) {
-  double height = 0.5, duration = 1.5, ks = 632.8, kd = 15;
-  std::string out;
-  for (int i = 0; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(kDropUsage, stdout);
-      return 0;
-    }
-    double* target = a == "--height"     ? &height
-                     : a == "--duration" ? &duration
-                     : a == "--ks"       ? &ks
-                     : a == "--kd"       ? &kd
-                                         : nullptr;
-    if (target || a == "--out") {
-      if (i + 1 >= argc) return usage_error(a + " needs a value", kDropUsage);
-      if (a == "--out") {
-        out = argv[++i];
-      } else if (!parse_double(argv[++i], target)) {
-        return usage_error(a + ": not a number: '" + argv[i] + "'", kDropUsage);
-      }
+std::string command_line(int argc, char** argv) {
+  std::string s = "baleka";
+  for (int i = 0; i < argc; ++i) (s += ' ') += argv[i];
+  return s;
+}
+
+// A progress bar on a terminal, for runs that take over a second.
+struct Progress {
+  std::string name;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  bool shown = false;
+  bool tty = isatty(STDERR_FILENO) != 0;
+  void operator()(double f) {
+    if (!tty) return;
+    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (el < 1.0) return;
+    shown = true;
+    const int w = 30, k = static_cast<int>(f * w);
+    std::fprintf(stderr, "\r%-28s [%s%s] %3.0f%%  %.1f s", name.c_str(), std::string(k, '#').c_str(),
+                 std::string(w - k, '.').c_str(), 100 * f, el);
+    std::fflush(stderr);
+  }
+  void done() {
+    if (shown) std::fprintf(stderr, "\r%*s\r", 70, "");
+  }
+};
+
+bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {
+  try {
+    *s = baleka::load_scenario(f, sets);
+    return true;
+  } catch (const baleka::ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", f.c_str(), e.what());
+  }
+  return false;
+}
+
+const char* fmt(const baleka::Metrics& m, const char* key, const char* f, char* buf) {
+  const double* v = m.find(key);
+  if (!v) return "-";
+  std::snprintf(buf, 32, f, *v);
+  return buf;
+}
+
+int cmd_run(int argc, char** argv, const std::string& cl) {
+  const Args a = parse(argc, argv, true);
+  if (a.help) return std::fputs(kRunUsage, stdout), 0;
+  if (!a.error.empty()) return usage_error(a.error, kRunUsage);
+  if (a.files.empty()) return usage_error("no scenario given", kRunUsage);
+  if (!a.out.empty() && a.files.size() > 1) return usage_error("--out takes one scenario only", kRunUsage);
+  int code = 0;
+  struct Row {
+    std::string name;
+    baleka::Metrics m;
+    double wall, sim;
+    int code;
+  };
+  std::vector<Row> rows;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& f : a.files) {
+    baleka::Scenario s;
+    if (!load(f, a.sets, &s)) {
+      code = worst(code, 2);
       continue;
     }
-    return usage_error("unknown option '" + a + "'", kDropUsage);
+    const std::string dir = a.out.empty() ? "out/" + s.name : a.out;
+    Progress bar{s.name};
+    baleka::RunOptions o;
+    o.capture = a.capture;
+    o.command_line = cl;
+    o.stop = &g_stop;
+    o.progress = [&](double x) { bar(x); };
+    baleka::RunOutcome r;
+    try {
+      r = baleka::run_to_directory(s, dir, o);
+    } catch (const std::exception& e) {
+      bar.done();
+      std::fprintf(stderr, "baleka: %s: %s\n", f.c_str(), e.what());
+      code = worst(code, 2);
+      continue;
+    }
+    bar.done();
+    if (r.exit_code != 0) {
+      std::fprintf(stderr, "baleka: %s: %s; partial results in %s.partial/\n", s.name.c_str(),
+                   r.error.c_str(), dir.c_str());
+      if (r.exit_code == 130) return 130;
+      code = worst(code, r.exit_code);
+    }
+    rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, r.exit_code});
+    std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s, r.wall_time_s,
+                dir.c_str());
   }
-  if (!(height >= 0 && height <= 1.0))
-    return usage_error("--height must be in [0, 1] m", kDropUsage);
-  if (!(duration > 0 && duration <= 60))
-    return usage_error("--duration must be in (0, 60] s", kDropUsage);
-  if (!(ks >= 0 && kd >= 0)) return usage_error("--ks and --kd must not be negative", kDropUsage);
+  if (!rows.empty()) {
+    char b[8][32];
+    std::printf("\n%-34s %9s %9s %10s %9s %8s %8s %8s\n", "scenario", "apex m", "peak GRF", "peak F_v",
+                "min r m", "omega", "rho_x", "skipped");
+    for (const auto& r : rows)
+      std::printf("%-34s %9s %9s %10s %9s %8s %8s %8s\n", r.name.c_str(),
+                  fmt(r.m, "apex_height_m", "%.3f", b[0]), fmt(r.m, "peak_grf_n", "%.1f", b[1]),
+                  fmt(r.m, "peak_virtual_force_n", "%.1f", b[2]), fmt(r.m, "min_leg_radius_m", "%.3f", b[3]),
+                  fmt(r.m, "natural_frequency_rad_s", "%.2f", b[4]), fmt(r.m, "rho_x", "%.3f", b[5]),
+                  fmt(r.m, "skipped_cycles", "%.0f", b[6]));
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%zu scenario(s) in %.1f s\n", rows.size(), wall);
+  }
+  return code;
+}
 
-  using namespace baleka;
-  RunConfig cfg;
-  cfg.init.r_m = 0.30;
-  cfg.init.foot_clearance_m = height;
-  cfg.duration_s = duration;
-  VmControllerConfig vc;
-  PhaseTable t;
-  VmSetpoint sp;
-  sp.radial = {ks, kd, 0, 1};
-  sp.tangential = {400, 5, 0, 1};
-  sp.r_cmd = 0.30;
-  t.add_phase("hold", sp);
-  vc.phases = t;
-  VirtualModelController ctl(vc);
-  try {
-    Runner r(cfg, &ctl);
-    RunRecord rec;
-    std::unique_ptr<TrajectoryWriter> traj;
-    if (!out.empty()) {
-      std::filesystem::create_directories(out);
-      traj = std::make_unique<TrajectoryWriter>(out + "/trajectory.csv");
+int cmd_check(int argc, char** argv, const std::string& cl) {
+  const Args a = parse(argc, argv, false);
+  if (a.help) return std::fputs(kCheckUsage, stdout), 0;
+  if (!a.error.empty()) return usage_error(a.error, kCheckUsage);
+  if (a.files.empty()) return usage_error("no scenario given", kCheckUsage);
+  int code = 0;
+  int npass = 0, nfail = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& f : a.files) {
+    baleka::Scenario s;
+    if (!load(f, a.sets, &s)) {
+      code = worst(code, 2);
+      continue;
     }
-    double max_loop = 0, max_pen = 0;
-    while (!r.done()) {
-      const StepSample& s = r.step();
-      record_step(&rec, s);
-      max_loop = std::max(max_loop, s.truth.loop_error_m);
-      max_pen = std::max(max_pen, s.truth.foot_penetration_m);
-      if (traj && s.control_cycle) traj->write(s);
+    Progress bar{s.name};
+    baleka::RunOptions o;
+    o.command_line = cl;
+    o.stop = &g_stop;
+    o.progress = [&](double x) { bar(x); };
+    const baleka::RunOutcome r = baleka::simulate(s, o);
+    bar.done();
+    if (r.exit_code == 130) return 130;
+    if (r.exit_code != 0) {
+      std::fprintf(stderr, "baleka: %s: %s\n", s.name.c_str(), r.error.c_str());
+      code = worst(code, r.exit_code);
+      continue;
     }
-    MetricsOptions mo;
-    mo.hops = false;
-    const Metrics m = compute_metrics(rec, mo);
-    const auto ch = contact_changes(rec.t, rec.grf_z, false);
-    const auto& fc = r.firmware().counters();
-    std::printf(
-        "baleka %s, MuJoCo %s: drop from %.3f m foot clearance, ks %.1f N/m, kd %.1f N s/m\n",
-        version(), mj_versionString(), height, ks, kd);
-    std::printf("  touchdown          %s\n",
-                ch.empty() ? "none" : (std::to_string(ch[0].t).substr(0, 5) + " s").c_str());
-    std::printf("  peak GRF (5 ms)    %.1f N\n", *m.find("peak_grf_n"));
-    std::printf("  min leg radius     %.4f m (true)\n", *m.find("min_leg_radius_m"));
-    std::printf("  final hip height   %.4f m, leg r %.4f m\n", rec.body_z.back(),
-                rec.true_r.back());
-    std::printf("  body hit floor     %s\n", *m.find("body_ground_contact") > 0 ? "yes" : "no");
-    std::printf("  loop-closure error %.2e m max, foot penetration %.2f mm max\n", max_loop,
-                max_pen * 1e3);
-    std::printf(
-        "  bus: %llu cycles, %llu controller runs, %llu skipped, %llu CRC errors, "
-        "sample-to-actuation %.2f ms\n",
-        (unsigned long long)fc.cycles, (unsigned long long)fc.controller_runs,
-        (unsigned long long)fc.skipped_cycles, (unsigned long long)fc.crc_errors,
-        r.mean_latency_ns() * 1e-6);
-    if (!out.empty()) {
-      Json j;
-      j.begin_object().str("scenario", "drop").begin_object("metrics");
-      for (const auto& v : m.values) j.num(v.name, v.value);
-      j.end_object().end_object();
-      write_text_file(out + "/summary.json", j.text());
-      std::printf("  wrote %s/trajectory.csv, %s/summary.json\n", out.c_str(), out.c_str());
+    if (s.expect.empty()) std::printf("%-30s (no expect block)\n", s.name.c_str());
+    for (const auto& e : s.expect) {
+      const double* v = r.metrics.find(e.metric);
+      const bool ok = v && e.holds(*v);
+      ok ? ++npass : ++nfail;
+      if (!ok) code = worst(code, 1);
+      std::printf("%-30s %-26s %12.6g  [%.6g, %.6g]  %s\n", s.name.c_str(), e.metric.c_str(), v ? *v : NAN,
+                  e.lo(), e.hi(), ok ? "pass" : (v ? "FAIL" : "FAIL (absent)"));
     }
-  } catch (const SimulationError& e) {
-    std::fprintf(stderr, "baleka: simulation failed: %s\n", e.what());
-    return 3;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka: %s\n", e.what());
-    return 2;
   }
-  return 0;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("check: %d passed, %d failed (%zu scenario(s), %.1f s)\n", npass, nfail, a.files.size(), wall);
+  return code;
+}
+
+int cmd_validate(int argc, char** argv) {
+  const Args a = parse(argc, argv, false);
+  if (a.help) return std::fputs(kValidateUsage, stdout), 0;
+  if (!a.error.empty()) return usage_error(a.error, kValidateUsage);
+  if (a.files.empty()) return usage_error("no scenario given", kValidateUsage);
+  int code = 0;
+  for (const auto& f : a.files) {
+    baleka::Scenario s;
+    if (!load(f, a.sets, &s)) {
+      code = 2;
+      continue;
+    }
+    if (a.print && a.files.size() == 1)
+      std::fputs(s.resolved.c_str(), stdout);
+    else
+      std::printf("%s: ok (%s)\n", f.c_str(), s.name.c_str());
+  }
+  return code;
 }
 
 }  // namespace
@@ -162,15 +291,18 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, stderr);
     return 2;
   }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
   const std::string a = argv[1];
-  if (a == "--help" || a == "-h" || a == "help") {
-    std::fputs(kUsage, stdout);
-    return 0;
-  }
+  const std::string cl = command_line(argc - 1, argv + 1);
+  if (a == "--help" || a == "-h" || a == "help") return std::fputs(kUsage, stdout), 0;
   if (a == "--version") {
     std::printf("baleka %s (MuJoCo %s)\n", baleka::version(), mj_versionString());
     return 0;
   }
-  if (a == "drop") return cmd_drop(argc - 2, argv + 2);
+  if (a == "run") return cmd_run(argc - 2, argv + 2, cl);
+  if (a == "check") return cmd_check(argc - 2, argv + 2, cl);
+  if (a == "validate") return cmd_validate(argc - 2, argv + 2);
+  if (a == "schema") return std::fputs(baleka::schema_markdown().c_str(), stdout), 0;
   return usage_error("unknown command '" + a + "'", kUsage);
 }

@@ -1,0 +1,42 @@
+// Experiment: runs a scenario to its results.
+//
+// simulate() steps the closed loop and computes the metrics; run_to_directory() also writes
+// trajectory.csv, summary.json, run.json, scenario.resolved.yaml (and bus.csv with capture)
+// into a temporary directory beside DIR and renames it over DIR only when complete. A run
+// that fails or is interrupted leaves its output in DIR.partial/ with the reason in run.json,
+// and DIR untouched. Exit codes: 0 done, 3 the simulation failed, 130 interrupted.
+#pragma once
+
+#include <csignal>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "baleka/metrics.hpp"
+#include "baleka/scenario.hpp"
+
+namespace baleka {
+
+struct RunOptions {
+  bool capture = false;  // bus.csv
+  std::string command_line;
+  std::function<void(double done_fraction)> progress;  // called about 100 times a run
+  const volatile std::sig_atomic_t* stop = nullptr;    // set by a signal handler
+};
+
+struct RunOutcome {
+  int exit_code = 0;     // 0 done, 3 simulation failed, 130 interrupted
+  std::string error;     // what failed
+  Metrics metrics;
+  double wall_time_s = 0;
+  double sim_time_s = 0;
+  std::string summary_json;  // the text of summary.json
+};
+
+// Simulate without writing files (trajectory rows go to `on_row` if given).
+RunOutcome simulate(const Scenario& s, const RunOptions& opt = {},
+                    const std::function<void(const StepSample&)>& on_row = {},
+                    std::vector<CaptureRecord>* capture = nullptr);
+RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt = {});
+
+}  // namespace baleka

@@ -1,0 +1,87 @@
+// Scenario: a YAML experiment file read into typed configuration.
+//
+// Strict: an unknown key, a wrong type, a missing or out-of-range value, or an inconsistent
+// combination (periods that do not nest, an unreachable leg, two initial heights) throws
+// ScenarioError whose message is `file:line: key: what is wrong`. `--set a.b.c=value`
+// overrides any key before validation. Every default is filled in, in schema order, so the
+// resolved scenario (resolved_yaml) reruns the same result exactly. The same schema writes
+// docs/scenarios.md (schema_markdown).
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "baleka/controller.hpp"
+#include "baleka/metrics.hpp"
+#include "baleka/runner.hpp"
+#include "baleka/vm_controller.hpp"
+
+namespace baleka {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(const std::string& file, int line, const std::string& key, const std::string& msg);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string key_;
+};
+
+// A bound on one metric: value +- tolerance (relative and/or absolute), or [min, max].
+struct Expectation {
+  std::string metric;
+  double value = 0, tol_pct = 0, tol_abs = 0;
+  double min = 0, max = 0;
+  bool range = false;
+  bool holds(double v) const;
+  double lo() const;
+  double hi() const;
+};
+
+// A named change of keys under which the scenario's check must fail (its regression guard).
+struct Perturbation {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> sets;  // key, value
+};
+
+struct RenderConfig {
+  bool enabled = false;
+  double fps = 30;
+  int width = 640, height = 480;
+  std::string camera = "side";
+  bool shadows = false;
+};
+
+struct Scenario {
+  std::string file;
+  std::string name, description;
+  RunConfig run{};
+  std::string controller = "virtual_model";
+  ControllerParams controller_params;
+  VmControllerConfig vm{};
+  MetricsOptions metrics{};
+  double log_rate_hz = 200;
+  bool current_tracking = false;  // the current_tracking_error_pct metric
+  RenderConfig render{};
+  std::vector<Expectation> expect;
+  std::vector<Perturbation> perturbations;
+  std::string resolved;  // the resolved YAML text
+};
+
+// Load, override, validate and resolve. Throws ScenarioError.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
+// The controller the scenario selects (the virtual model or a registered one).
+std::unique_ptr<Controller> make_scenario_controller(const Scenario& s);
+// docs/scenarios.md: every key with its type, unit, default and range.
+std::string schema_markdown();
+// Names of every metric a scenario can expect.
+const std::vector<std::string>& metric_names();
+
+}  // namespace baleka

@@ -1,0 +1,16 @@
+name: circle_ki800
+description: >
+  Circle tracking (thesis 9.8, table 9.2): the foot follows the firmware's circle (radius
+  0.1 m about r = 0.35 m, 10 s a turn) with ks 800 / kd 20 on both axes and Ki = 800, on the
+  final firmware's law (its two-sample "integral", which table 9.2's results came from;
+  its k_s = 0.1 on the arc axis).
+  Body held in the air.
+duration_s: 11.0
+initial: {r_m: 0.25, hip_height_m: 0.7, body_locked: true}
+controller:
+  law: firmware
+  table: custom
+  phases:
+    - {name: track, radial: {ks: 800, kd: 20, ki: 800}, tangential: {ks: 800, kd: 20, ki: 800, scale: 0.1}, r_cmd: 0.25}
+trajectory: {type: circle, center_r_m: 0.35, radius_m: 0.1, period_s: 10.0, start_s: 1.0}
+metrics: {hops: false, tracking: true}

@@ -1,0 +1,14 @@
+name: drop_ks500_kd10
+description: >
+  Drop test (thesis 9.4, fig. 9.8): released with the foot 0.5 m above the floor onto a radial
+  spring of 500 N/m and 10 N s/m (set-point r = 0.30 m, arc 400 / 5), thesis law. Drives at
+  AMC's defaults. The rest of the fig. 9.8 grid: baleka run with --set
+  controller.phases.0.radial.ks=K --set controller.phases.0.radial.kd=D.
+duration_s: 1.5
+initial: {r_m: 0.30, foot_clearance_m: 0.5}
+controller:
+  law: thesis
+  table: custom
+  phases:
+    - {name: hold, radial: {ks: 500, kd: 10}, tangential: {ks: 400, kd: 5}, r_cmd: 0.30}
+metrics: {hops: true}

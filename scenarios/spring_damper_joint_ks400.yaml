@@ -1,0 +1,14 @@
+name: spring_damper_joint_ks400
+description: >
+  Joint spring-damper test (thesis 9.3.2, fig. 5.2): torsional springs of 400 (scaled by
+  0.01: 4.0 N m/rad) on phi1 and phi2 about the angles of r = 0.30 m, body held in the
+  air, released 0.13 m out as in the thesis. Thesis law.
+duration_s: 1.5
+initial: {r_m: 0.43, hip_height_m: 0.6, body_locked: true}
+controller:
+  law: thesis
+  topology: joint
+  table: custom
+  phases:
+    - {name: hold, radial: {ks: 400, kd: 0}, r_cmd: 0.30}
+metrics: {hops: false, oscillation: true}

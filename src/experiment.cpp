@@ -1,0 +1,181 @@
+#include "baleka/experiment.hpp"
+
+#include <unistd.h>
+
+#include <mujoco/mujoco.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+
+#include "baleka/paths.hpp"
+#include "baleka/recorder.hpp"
+
+namespace baleka {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void add_run_counters(const Runner& r, const Scenario& s, Metrics* m, double max_i, double max_cmd,
+                      std::uint64_t saturated, std::uint32_t clipped) {
+  const auto& fc = r.firmware().counters();
+  std::uint64_t faults = 0, dropped = 0;
+  for (int k = 0; k < 2; ++k) {
+    faults += r.drive(k).cutouts();
+    dropped += r.endpoint(k).counters().dropped_requests;
+  }
+  m->add("drive_faults", static_cast<double>(faults));
+  if (!s.run.ideal_bus) {
+    m->add("crc_errors", static_cast<double>(fc.crc_errors));
+    m->add("dropped_requests", static_cast<double>(dropped));
+    m->add("skipped_cycles", static_cast<double>(fc.skipped_cycles));
+    m->add("missing_replies", static_cast<double>(fc.missing_replies));
+    m->add("overruns", static_cast<double>(fc.overruns));
+    m->add("mean_latency_ms", r.mean_latency_ns() * 1e-6);
+  }
+  m->add("saturated_cycles", static_cast<double>(saturated));
+  m->add("max_current_a", max_i);
+  m->add("peak_current_cmd_a", max_cmd);
+  if (!s.vm.trajectory.empty()) m->add("clipped_points", clipped);
+}
+
+std::string summary_text(const Scenario& s, const Metrics& m) {
+  Json j;
+  j.begin_object().str("scenario", s.name).begin_object("metrics");
+  for (const auto& v : m.values) j.num(v.name, v.value);
+  if (s.metrics.hops) j.num("hops", static_cast<double>(m.hops.size()));
+  j.end_object();
+  if (s.metrics.hops) j.begin_array("hops");
+  for (const auto& h : m.hops) {
+    j.begin_object()
+        .num("t_launch_s", h.t_launch_s)
+        .num("t_liftoff_s", h.t_liftoff_s)
+        .num("t_touchdown_s", h.t_touchdown_s)
+        .num("apex_height_m", h.apex_height_m)
+        .num("peak_grf_n", h.peak_grf_n)
+        .end_object();
+  }
+  if (s.metrics.hops) j.end_array();
+  j.end_object();
+  return j.text();
+}
+
+std::string run_json(const Scenario& s, const RunOptions& o, const RunOutcome& out, bool partial) {
+  Json j;
+  j.begin_object()
+      .str("scenario", s.name)
+      .str("baleka_version", version())
+      .str("mujoco_version", mj_versionString())
+      .str("command_line", o.command_line)
+      .num("wall_time_s", out.wall_time_s)
+      .num("sim_time_s", out.sim_time_s)
+      .num("real_time_factor", out.wall_time_s > 0 ? out.sim_time_s / out.wall_time_s : 0)
+      .boolean("partial", partial);
+  if (partial) j.str("reason", out.error);
+  j.end_object();
+  return j.text();
+}
+
+}  // namespace
+
+RunOutcome simulate(const Scenario& s, const RunOptions& opt,
+                    const std::function<void(const StepSample&)>& on_row,
+                    std::vector<CaptureRecord>* capture) {
+  RunOutcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto ctl = make_scenario_controller(s);
+  RunConfig cfg = s.run;
+  cfg.capture = capture != nullptr;
+  Runner r(cfg, ctl.get());
+  RunRecord rec;
+  rec.reserve(static_cast<std::size_t>(cfg.duration_s / cfg.plant.timestep_s) + 2);
+  const std::int64_t log_period = std::llround(1e9 / s.log_rate_hz);
+  double max_i = 0, max_cmd = 0;
+  std::uint64_t saturated = 0;
+  std::uint32_t clipped = 0;
+  double track_err = 0;
+  const double total = cfg.duration_s;
+  double next_progress = 0;
+  try {
+    while (!r.done()) {
+      const StepSample& st = r.step();
+      record_step(&rec, st);
+      for (int k = 0; k < 2; ++k) {
+        max_i = std::max(max_i, std::fabs(st.i[k]));
+        max_cmd = std::max(max_cmd, std::fabs(st.i_cmd[k]));
+      }
+      if (st.controller_ran) {
+        if (st.diag.saturated1 || st.diag.saturated2) ++saturated;
+        clipped = st.diag.clipped_points;
+      }
+      if (st.control_cycle) {
+        // End of a control period: the drive's current against the command it holds.
+        if (std::fabs(st.i_cmd[0]) > 0.5)
+          track_err = std::max(track_err, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
+        if (on_row && r.time_ns() % log_period == 0) on_row(st);
+      }
+      if (opt.progress && st.t >= next_progress) {
+        opt.progress(st.t / total);
+        next_progress += total / 100.0;
+      }
+      if (opt.stop && *opt.stop) {
+        out.exit_code = 130;
+        out.error = "interrupted at t = " + std::to_string(st.t) + " s";
+        break;
+      }
+    }
+  } catch (const SimulationError& e) {
+    out.exit_code = 3;
+    out.error = e.what();
+  }
+  out.sim_time_s = r.time_s();
+  out.metrics = compute_metrics(rec, s.metrics);
+  if (!out.metrics.hops.empty()) {
+    const double td = out.metrics.hops.front().t_touchdown_s;
+    double mr = 1;
+    for (std::size_t i = 0; i < rec.t.size(); ++i)
+      if (rec.t[i] >= td && rec.t[i] < td + 0.2) mr = std::min(mr, rec.true_r[i]);
+    if (mr < 1) out.metrics.add("landing_min_leg_radius_m", mr);
+  }
+  add_run_counters(r, s, &out.metrics, max_i, max_cmd, saturated, clipped);
+  if (s.current_tracking) out.metrics.add("current_tracking_error_pct", 100.0 * track_err);
+  if (capture) *capture = r.capture();
+  out.summary_json = summary_text(s, out.metrics);
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt) {
+  const fs::path final_dir = fs::path(dir).lexically_normal();
+  if (final_dir.has_parent_path()) fs::create_directories(final_dir.parent_path());
+  const fs::path tmp = final_dir.string() + ".tmp-" + std::to_string(::getpid());
+  const fs::path partial = final_dir.string() + ".partial";
+  fs::remove_all(tmp);
+  fs::create_directories(tmp);
+  RunOutcome out;
+  {
+    TrajectoryWriter traj((tmp / "trajectory.csv").string());
+    std::vector<CaptureRecord> cap;
+    out = simulate(s, opt, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
+    if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
+  }
+  write_text_file((tmp / "scenario.resolved.yaml").string(), s.resolved);
+  write_text_file((tmp / "summary.json").string(), out.summary_json);
+  const bool partial_run = out.exit_code != 0;
+  write_text_file((tmp / "run.json").string(), run_json(s, opt, out, partial_run));
+  if (partial_run) {
+    fs::remove_all(partial);
+    fs::rename(tmp, partial);
+    return out;
+  }
+  const fs::path old = final_dir.string() + ".old-" + std::to_string(::getpid());
+  if (fs::exists(final_dir)) fs::rename(final_dir, old);
+  fs::rename(tmp, final_dir);
+  fs::remove_all(old);
+  fs::remove_all(partial);
+  return out;
+}
+
+}  // namespace baleka
