@@ -14,3 +14,10 @@ controller:
     - {name: track, radial: {ks: 800, kd: 20, ki: 10}, tangential: {ks: 800, kd: 20, ki: 10, scale: 0.1}, r_cmd: 0.25}
 trajectory: {type: circle, center_r_m: 0.35, radius_m: 0.1, period_s: 10.0, start_s: 1.0}
 metrics: {hops: false, tracking: true}
+expect:
+  rho_x: {value: 0.99995, tol_pct: 5}
+  rho_y: {value: 0.99865, tol_pct: 5}
+  rms_tracking_error_m: {value: 0.0065303, tol_pct: 5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 400, controller.phases.0.tangential.ks: 400}

@@ -14,3 +14,10 @@ controller:
     - {name: track, radial: {ks: 800, kd: 20, ki: 200}, tangential: {ks: 800, kd: 20, ki: 200, scale: 0.1}, r_cmd: 0.25}
 trajectory: {type: circle, center_r_m: 0.35, radius_m: 0.1, period_s: 10.0, start_s: 1.0}
 metrics: {hops: false, tracking: true}
+expect:
+  rho_x: {value: 0.99984, tol_pct: 5}
+  rho_y: {value: 0.99896, tol_pct: 5}
+  rms_tracking_error_m: {value: 0.0051151, tol_pct: 5}
+perturbations:
+  - name: Ki 0
+    set: {controller.phases.0.radial.ki: 0, controller.phases.0.tangential.ki: 0}

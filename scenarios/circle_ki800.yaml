@@ -14,3 +14,9 @@ controller:
     - {name: track, radial: {ks: 800, kd: 20, ki: 800}, tangential: {ks: 800, kd: 20, ki: 800, scale: 0.1}, r_cmd: 0.25}
 trajectory: {type: circle, center_r_m: 0.35, radius_m: 0.1, period_s: 10.0, start_s: 1.0}
 metrics: {hops: false, tracking: true}
+expect:
+  rho_x: {min: -1, max: 0.9}  # unstable on the firmware law in this frictionless model (docs/fidelity.md)
+  rho_y: {min: -1, max: 0.9}  # unstable on the firmware law in this frictionless model (docs/fidelity.md)
+perturbations:
+  - name: Ki 0
+    set: {controller.phases.0.radial.ki: 0, controller.phases.0.tangential.ki: 0}

@@ -15,3 +15,8 @@ events:
   - {t_s: 0.5, type: set, key: hold.r_cmd, value: 0.36}
   - {t_s: 1.0, type: set, key: hold.r_cmd, value: 0.30}
 metrics: {hops: false, current_tracking: true}
+expect:
+  current_tracking_error_pct: {min: 0, max: 5}  # within one control period: under 5 % of the command
+perturbations:
+  - name: weak current loop (Kp, Ki / 20)
+    set: {drive.kp: 0.01385, drive.ki: 0.0131}

@@ -12,3 +12,10 @@ controller:
   phases:
     - {name: hold, radial: {ks: 500, kd: 10}, tangential: {ks: 400, kd: 5}, r_cmd: 0.30}
 metrics: {hops: true}
+expect:
+  peak_virtual_force_n: {value: 81.106, tol_pct: 5}
+  peak_grf_n: {value: 307.15, tol_pct: 5}
+  min_leg_radius_m: {value: 0.15658, tol_pct: 5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 250}

@@ -12,3 +12,10 @@ controller:
   phases:
     - {name: hold, radial: {ks: 632.8, kd: 15}, tangential: {ks: 400, kd: 5}, r_cmd: 0.30}
 metrics: {hops: true}
+expect:
+  peak_virtual_force_n: {value: 99.367, tol_pct: 5}
+  peak_grf_n: {value: 222.72, tol_pct: 5}
+  min_leg_radius_m: {value: 0.15805, tol_pct: 5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 316.4}

@@ -12,3 +12,10 @@ controller:
   phases:
     - {name: hold, radial: {ks: 800, kd: 0}, tangential: {ks: 400, kd: 5}, r_cmd: 0.30}
 metrics: {hops: true}
+expect:
+  peak_virtual_force_n: {value: 114.95, tol_pct: 5}
+  peak_grf_n: {value: 686.47, tol_pct: 5}
+  min_leg_radius_m: {value: 0.15619, tol_pct: 5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 400}

@@ -16,3 +16,9 @@ events:
   - {t_s: 2.0, type: set, key: hold.r_cmd, value: 0.40}
   - {t_s: 3.0, type: set, key: hold.r_cmd, value: 0.45}
 metrics: {hops: false, force_calibration: true}
+expect:
+  force_gradient_n_per_m: {value: 199.94, tol_pct: 5}
+  force_offset_n: {value: 3.22, tol_abs: 0.5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 100}

@@ -26,3 +26,10 @@ controller:
     - {from: crouch, to: thrust, when: [{var: trigger, value: 1}]}
 events:
   - {t_s: 0.5, type: trigger}
+expect:
+  apex_height_m: {value: 0.25603, tol_pct: 5}
+  hop_period_s: {value: 0.55125, tol_pct: 5}
+  peak_virtual_force_n: {value: 267.58, tol_pct: 5}
+perturbations:
+  - name: peak current 30 A
+    set: {drive.peak_current_a: 30}

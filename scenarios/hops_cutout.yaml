@@ -26,3 +26,9 @@ controller:
     - {from: crouch, to: thrust, when: [{var: trigger, value: 1}]}
 events:
   - {t_s: 0.5, type: trigger}
+expect:
+  drive_faults: {min: 2, max: 2}
+  apex_height_m: {value: 0.19895, tol_pct: 5}
+perturbations:
+  - name: no cut-out
+    set: {drive.cutout: false}

@@ -8,3 +8,8 @@ initial: {r_m: 0.25, foot_clearance_m: 0.0}
 controller: {law: firmware, table: continuous_hop}
 events:
   - {t_s: 0.5, type: trigger}
+expect:
+  apex_height_m: {value: 0.20058, tol_pct: 5}
+perturbations:
+  - name: peak current 30 A
+    set: {drive.peak_current_a: 30}

@@ -11,3 +11,13 @@ controller: {law: firmware, table: thesis_jump}
 events:
   - {t_s: 0.0, type: set, key: all.tangential.scale, value: 0.1}
   - {t_s: 0.6, type: trigger}
+expect:
+  apex_height_m: {value: 0.40321, tol_pct: 5}
+  peak_virtual_force_n: {value: 307.54, tol_pct: 5}
+  launch_duration_s: {value: 0.115, tol_pct: 5}
+  recovery_time_s: {value: 0.1198, tol_pct: 10}  # whole control periods: 5 % is less than one
+  landing_min_leg_radius_m: {value: 0.17392, tol_pct: 5}
+  peak_current_cmd_a: {value: 57.999, tol_pct: 5}
+perturbations:
+  - name: peak current 30 A
+    set: {drive.peak_current_a: 30}

@@ -8,3 +8,9 @@ initial: {r_m: 0.25, foot_clearance_m: 0.0}
 controller: {law: firmware, table: listing9}
 events:
   - {t_s: 0.2, type: trigger}
+expect:
+  apex_height_m: {value: 0.3929, tol_pct: 5}
+  launches: {min: 2, max: 2}
+perturbations:
+  - name: crouch of 2000 cycles
+    set: {controller.transitions.1.when.0.value: 2000}

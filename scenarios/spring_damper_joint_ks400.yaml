@@ -12,3 +12,8 @@ controller:
   phases:
     - {name: hold, radial: {ks: 400, kd: 0}, r_cmd: 0.30}
 metrics: {hops: false, oscillation: true}
+expect:
+  natural_frequency_rad_s: {value: 37.115, tol_pct: 5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 200}

@@ -12,3 +12,9 @@ controller:
   phases:
     - {name: hold, radial: {ks: 200, kd: 0}, tangential: {ks: 300, kd: 10}, r_cmd: 0.30}
 metrics: {hops: false, oscillation: true}
+expect:
+  natural_frequency_rad_s: {value: 20.484, tol_pct: 5}
+  min_leg_radius_m: {value: 0.17791, tol_pct: 5}
+perturbations:
+  - name: ks halved
+    set: {controller.phases.0.radial.ks: 100}

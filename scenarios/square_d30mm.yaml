@@ -16,3 +16,10 @@ controller:
     - {name: track, radial: {ks: 800, kd: 20, ki: 500}, tangential: {ks: 800, kd: 20, ki: 500}, r_cmd: 0.44}
 trajectory: {type: square, half_width_m: 0.1, y_low_m: -0.45, y_high_m: -0.25, side_s: 5.0, start_s: 1.0}
 metrics: {hops: false, tracking: true}
+expect:
+  max_tracking_error_m: {value: 0.035708, tol_pct: 5}
+  clipped_points: {min: 1112, max: 1112}
+  rho_x: {value: 0.99893, tol_pct: 5}
+perturbations:
+  - name: coaxial motors (d = 0)
+    set: {model.motor_spacing_m: 0}

@@ -267,7 +267,7 @@ Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt) {
   }
   if (opt.tracking) {
     std::vector<double> tx, ty, fx, fz;
-    double err = 0;
+    double err = 0, sq = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (t[i] < opt.tracking_start_s || rec.r_cmd[i] <= 0) continue;
       const double rc = rec.r_cmd[i], th = rec.s_cmd[i] / rc;
@@ -276,11 +276,14 @@ Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt) {
       ty.push_back(y);
       fx.push_back(rec.foot_x[i]);
       fz.push_back(rec.foot_z[i]);
-      err = std::max(err, std::hypot(x - rec.foot_x[i], y - rec.foot_z[i]));
+      const double e = std::hypot(x - rec.foot_x[i], y - rec.foot_z[i]);
+      err = std::max(err, e);
+      sq += e * e;
     }
     M.add("rho_x", pearson(tx, fx));
     M.add("rho_y", pearson(ty, fz));
     M.add("max_tracking_error_m", err);
+    if (!tx.empty()) M.add("rms_tracking_error_m", std::sqrt(sq / static_cast<double>(tx.size())));
   }
   if (opt.force_calibration) {
     // Plateaus of constant r_cmd: the mean GRF over each plateau's last 30 % against the

@@ -240,12 +240,18 @@ const std::vector<Field>& schema() {
 
 struct Ctx {
   std::string file;
+  std::set<std::string> overridden;  // keys given with --set
+  bool from_set(const std::string& key) const {
+    for (const auto& o : overridden)
+      if (key == o || key.rfind(o + ".", 0) == 0) return true;
+    return false;
+  }
   int line(const YAML::Node& n) const {
     const YAML::Mark m = n.Mark();
     return m.is_null() ? 0 : m.line + 1;
   }
   [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& msg) const {
-    const int l = at.IsDefined() ? line(at) : 0;
+    const int l = at.IsDefined() && !from_set(key) ? line(at) : 0;
     throw ScenarioError(l > 0 ? file : "--set", l, key, msg);
   }
 };
@@ -595,12 +601,12 @@ const std::vector<std::string>& metric_names() {
       "rho_y", "max_tracking_error_m", "drive_faults", "crc_errors", "dropped_requests", "skipped_cycles",
       "missing_replies", "overruns", "saturated_cycles", "max_current_a", "clipped_points",
       "mean_latency_ms", "peak_current_cmd_a", "sim_time_s", "landing_min_leg_radius_m",
-      "current_tracking_error_pct", "hop_period_s", "launches", "force_gradient_n_per_m", "force_offset_n"};
+      "current_tracking_error_pct", "hop_period_s", "launches", "force_gradient_n_per_m", "force_offset_n", "rms_tracking_error_m"};
   return n;
 }
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
-  Ctx ctx{path};
+  Ctx ctx{path, {}};
   YAML::Node root;
   {
     std::ifstream f(path, std::ios::binary);
@@ -617,12 +623,33 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     }
     if (!root.IsMap()) throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
   }
+  // A built-in phase table is written out into the document first, so --set can reach its
+  // phases and transitions like any other key.
+  {
+    YAML::Node c = root["controller"];
+    if (c.IsDefined() && !c.IsNull() && !c.IsMap()) ctx.fail(c, "controller", "expected a map");
+    const std::string table = c.IsMap() && c["table"].IsDefined() && c["table"].IsScalar() ? c["table"].Scalar() : "thesis_jump";
+    const bool builtin = table == "thesis_jump" || table == "listing9" || table == "continuous_hop";
+    if (builtin) {
+      if (c.IsMap() && (c["phases"].IsDefined() || c["transitions"].IsDefined()))
+        ctx.fail(c["phases"].IsDefined() ? c["phases"] : c["transitions"], "controller.phases",
+                 "phases and transitions need table: custom");
+      const std::string init = c.IsMap() && c["initial_phase"].IsDefined() ? c["initial_phase"].as<std::string>() : "";
+      YAML::Node ctl = root["controller"];
+      write_table(table == "listing9" ? listing9_table() : table == "continuous_hop" ? continuous_hop_table() : thesis_jump_table(), ctl);
+      if (!init.empty()) ctl["initial_phase"] = init;
+      ctl["table"] = "custom";
+    }
+  }
   // Overrides in a fixed order (by key), so their order on the command line does not matter.
   std::vector<std::string> sorted = sets;
   std::stable_sort(sorted.begin(), sorted.end(), [](const std::string& a, const std::string& b) {
     return a.substr(0, a.find('=')) < b.substr(0, b.find('='));
   });
-  for (const auto& s : sorted) apply_set(root, s);
+  for (const auto& s : sorted) {
+    apply_set(root, s);
+    ctx.overridden.insert(s.substr(0, s.find('=')));
+  }
 
   YAML::Node r = resolve_map(root, schema(), "", ctx);
 
@@ -725,22 +752,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   vm.vm.integral_limit = D(c["integral_limit"]);
   vm.vm.joint_scale = D(c["joint_scale"]);
   vm.phi_window_enabled = B(c["phi_window"]);
-  const std::string table = S(c["table"]);
-  if (table == "custom") {
-    vm.phases = read_table(c, ctx, at(root, "controller"));
-  } else {
-    if (c["phases"].size() || c["transitions"].size())
-      ctx.fail(at(root, "controller.phases"), "controller.phases", "phases and transitions need table: custom");
-    vm.phases = table == "listing9" ? listing9_table() : table == "continuous_hop" ? continuous_hop_table() : thesis_jump_table();
-    const std::string init = S(c["initial_phase"]);
-    write_table(vm.phases, r["controller"]);
-    r["controller"]["table"] = "custom";
-    if (!init.empty()) {
-      r["controller"]["initial_phase"] = init;
-      vm.phases.initial = vm.phases.find(init.c_str());
-      if (vm.phases.initial < 0) ctx.fail(at(root, "controller.initial_phase"), "controller.initial_phase", "no phase named '" + init + "'");
-    }
-  }
+  vm.phases = read_table(c, ctx, at(root, "controller"));
   for (auto it = c["params"].begin(); it != c["params"].end(); ++it) {
     double v;
     if (!as_number(it->second, &v)) ctx.fail(at(root, "controller.params"), "controller.params." + S(it->first), "expected a number");

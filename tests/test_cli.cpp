@@ -1,5 +1,10 @@
-// The command-line tool as a user runs it: help, version, bad input, results, determinism.
+// The command-line tool as a user runs it: help, bad input, results, determinism, the
+// temporary-directory rule, and the committed scenarios' checks and their perturbations.
 #include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -9,7 +14,14 @@
 #include <sstream>
 #include <string>
 
+#include "baleka/scenario.hpp"
+
+namespace fs = std::filesystem;
+
 namespace {
+const std::string kData = BALEKA_TEST_DATA_DIR;
+const std::string kSrc = BALEKA_SOURCE_DIR;
+
 int run(const std::string& args, std::string* out = nullptr) {
   const std::string cmd = std::string(BALEKA_CLI) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
@@ -20,11 +32,16 @@ int run(const std::string& args, std::string* out = nullptr) {
   if (out) *out = s;
   return WEXITSTATUS(rc);
 }
-std::string slurp(const std::string& path) {
+std::string slurp(const fs::path& path) {
   std::ifstream f(path, std::ios::binary);
   std::stringstream ss;
   ss << f.rdbuf();
   return ss.str();
+}
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("baleka_cli_" + name + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
 }
 }  // namespace
 
@@ -34,33 +51,133 @@ TEST(Cli, HelpAndVersion) {
   EXPECT_NE(out.find("usage: baleka"), std::string::npos);
   EXPECT_EQ(run("--version", &out), 0);
   EXPECT_NE(out.find("MuJoCo 2.2.2"), std::string::npos);
-  EXPECT_EQ(run("drop --help", &out), 0);
-  EXPECT_NE(out.find("--height"), std::string::npos);
-}
-
-TEST(Cli, BadUsageExitsTwo) {
-  std::string out;
+  for (const char* verb : {"run", "check", "validate"}) {
+    EXPECT_EQ(run(std::string(verb) + " --help", &out), 0) << verb;
+    EXPECT_NE(out.find(std::string("usage: baleka ") + verb), std::string::npos);
+  }
   EXPECT_EQ(run("", &out), 2);
   EXPECT_EQ(run("frobnicate", &out), 2);
-  EXPECT_EQ(run("drop --height banana", &out), 2);
-  EXPECT_NE(out.find("--height: not a number"), std::string::npos);
-  EXPECT_EQ(run("drop --height 5", &out), 2);
-  EXPECT_EQ(run("drop --nope", &out), 2);
+  EXPECT_EQ(run("run", &out), 2);
+  EXPECT_EQ(run("run --nope x.yaml", &out), 2);
 }
 
-TEST(Cli, DropWritesResultsDeterministically) {
-  const auto dir = std::filesystem::temp_directory_path() / "baleka_cli_test";
-  std::filesystem::remove_all(dir);
+TEST(Cli, MalformedScenariosNameTheLineAndKeepEarlierResults) {
+  const fs::path dir = scratch("malformed");
   std::string out;
-  ASSERT_EQ(run("drop --height 0.3 --duration 1 --out " + (dir / "a").string(), &out), 0) << out;
-  ASSERT_EQ(run("drop --height 0.3 --duration 1 --out " + (dir / "b").string(), &out), 0) << out;
-  const std::string a = slurp((dir / "a" / "trajectory.csv").string());
-  EXPECT_EQ(a, slurp((dir / "b" / "trajectory.csv").string()));
-  EXPECT_EQ(slurp((dir / "a" / "summary.json").string()),
-            slurp((dir / "b" / "summary.json").string()));
-  // 1 s at 200 Hz plus the header.
-  EXPECT_EQ(std::count(a.begin(), a.end(), '\n'), 201);
-  EXPECT_NE(out.find("touchdown"), std::string::npos);
-  EXPECT_NE(out.find("body hit floor     no"), std::string::npos);
-  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0) << out;
+  const std::string before = slurp(dir / "summary.json");
+  struct Case {
+    const char* file;
+    const char* expect;  // in the one-line message
+  } cases[] = {
+      {"unknown_key.yaml", "unknown_key.yaml:5: initial.radius: unknown key"},
+      {"wrong_type.yaml", "wrong_type.yaml:4: drive.peak_current_a: expected a number"},
+      {"missing_value.yaml", "missing_value.yaml:4: events.0.t_s: missing"},
+      {"out_of_range.yaml", "out_of_range.yaml:4: model.body_mass_kg: out of range"},
+      {"empty.yaml", "empty.yaml:1: (file): the file is empty"},
+      {"not_yaml.yaml", "not_yaml.yaml:"},
+      {"no_such_file.yaml", "no_such_file.yaml: (file): cannot open the file"},
+      {"bad_nesting.yaml", "bad_nesting.yaml:4: physics.timestep_s: must be a whole number of drive-loop"},
+  };
+  for (const auto& c : cases) {
+    EXPECT_EQ(run("run " + kData + "/" + c.file + " --out " + dir.string(), &out), 2) << c.file;
+    EXPECT_NE(out.find(c.expect), std::string::npos) << c.file << ": " << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << c.file << ": " << out;
+    EXPECT_EQ(run("validate " + kData + "/" + c.file, &out), 2) << c.file;
+  }
+  EXPECT_EQ(run("run " + kData + "/tiny.yaml --set initial.r_m=banana --out " + dir.string(), &out), 2);
+  EXPECT_NE(out.find("--set: initial.r_m: expected a number"), std::string::npos) << out;
+  EXPECT_EQ(slurp(dir / "summary.json"), before);  // the earlier result survives intact
+  fs::remove_all(dir);
+}
+
+TEST(Cli, RunsAreDeterministicAndTheResolvedScenarioRerunsExactly) {
+  const fs::path dir = scratch("determinism");
+  std::string out;
+  const std::string f = kData + "/tiny.yaml";
+  ASSERT_EQ(run("run " + f + " --capture --out " + (dir / "a").string(), &out), 0) << out;
+  ASSERT_EQ(run("run " + f + " --out " + (dir / "b").string(), &out), 0) << out;
+  ASSERT_EQ(run("run " + (dir / "a" / "scenario.resolved.yaml").string() + " --out " + (dir / "c").string(), &out), 0)
+      << out;
+  for (const char* file : {"trajectory.csv", "summary.json"}) {
+    EXPECT_EQ(slurp(dir / "a" / file), slurp(dir / "b" / file)) << file;
+    EXPECT_EQ(slurp(dir / "a" / file), slurp(dir / "c" / file)) << file;
+  }
+  // --set order does not matter.
+  ASSERT_EQ(run("run " + f + " --set drive.kp=0.3 --set bus.latency_us=120 --out " + (dir / "d").string()), 0);
+  ASSERT_EQ(run("run " + f + " --set bus.latency_us=120 --set drive.kp=0.3 --out " + (dir / "e").string()), 0);
+  EXPECT_EQ(slurp(dir / "d" / "trajectory.csv"), slurp(dir / "e" / "trajectory.csv"));
+  const std::string traj = slurp(dir / "a" / "trajectory.csv");
+  EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), 1 + 80);  // 0.4 s at 200 Hz
+  EXPECT_EQ(traj.substr(0, traj.find('\n')),
+            "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,foot_x,foot_z");
+  const std::string bus = slurp(dir / "a" / "bus.csv");
+  EXPECT_EQ(bus.rfind("t_start_ns,t_end_ns,link,dir,bytes\n", 0), 0u);
+  EXPECT_NE(bus.find(",m1,tx,A53F311003019772000000000000"), std::string::npos);  // READ_CURRENT
+  EXPECT_NE(slurp(dir / "a" / "run.json").find("\"real_time_factor\""), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "a.partial"));
+  fs::remove_all(dir);
+}
+
+TEST(Cli, InterruptLeavesThePartialResultAndTheLastCompleteOne) {
+  const fs::path dir = scratch("interrupt");
+  std::string out;
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0);
+  const std::string before = slurp(dir / "summary.json");
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string o = dir.string();
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(BALEKA_CLI, BALEKA_CLI, "run", (kData + "/tiny.yaml").c_str(), "--set", "duration_s=300",
+          "--out", o.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  usleep(600000);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(slurp(dir / "summary.json"), before);
+  const std::string rj = slurp(fs::path(dir.string() + ".partial") / "run.json");
+  EXPECT_NE(rj.find("\"partial\": true"), std::string::npos) << rj;
+  EXPECT_NE(rj.find("interrupted"), std::string::npos) << rj;
+  fs::remove_all(dir);
+  fs::remove_all(dir.string() + ".partial");
+}
+
+TEST(Cli, CheckReportsPassAndFail) {
+  std::string out;
+  EXPECT_EQ(run("check " + kData + "/tiny.yaml", &out), 0) << out;
+  EXPECT_NE(out.find("min_leg_radius_m"), std::string::npos);
+  EXPECT_NE(out.find("1 passed, 0 failed"), std::string::npos);
+  EXPECT_EQ(run("check " + kData + "/tiny.yaml --set expect.min_leg_radius_m.min=0.4", &out), 1) << out;
+  EXPECT_NE(out.find("FAIL"), std::string::npos);
+  // The worst exit wins: bad input (2) over a failed expectation (1).
+  EXPECT_EQ(run("check " + kData + "/tiny.yaml " + kData + "/wrong_type.yaml --set expect.min_leg_radius_m.min=0.4", &out), 2);
+}
+
+TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
+  int checked = 0;
+  for (const auto& e : fs::directory_iterator(kSrc + "/scenarios")) {
+    if (e.path().extension() != ".yaml") continue;
+    const baleka::Scenario s = baleka::load_scenario(e.path().string());
+    ASSERT_FALSE(s.expect.empty()) << e.path() << " has no expect block";
+    ASSERT_FALSE(s.perturbations.empty()) << e.path() << " names no perturbation";
+    for (const auto& p : s.perturbations) {
+      std::string sets;
+      for (const auto& kv : p.sets) sets += " --set " + kv.first + "=" + kv.second;
+      std::string out;
+      EXPECT_EQ(run("check " + e.path().string() + sets, &out), 1)
+          << s.name << " still passes under '" << p.name << "':\n" << out;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
+TEST(Cli, SchemaDocIsGeneratedFromTheLoader) {
+  std::string out;
+  ASSERT_EQ(run("schema", &out), 0);
+  EXPECT_EQ(slurp(kSrc + "/docs/scenarios.md"), out) << "regenerate: baleka schema > docs/scenarios.md";
 }

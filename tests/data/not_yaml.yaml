@@ -1,0 +1,2 @@
+name: [unclosed
+duration_s: {
