@@ -71,7 +71,7 @@ target_compile_definitions(baleka PRIVATE
   BALEKA_INSTALL_DATA_DIR="${BALEKA_INSTALL_DATA_DIR}")
 
 # --- the command-line tool ---
-add_executable(baleka_cli src/cli/main.cpp)
+add_executable(baleka_cli src/cli/main.cpp src/cli/fidelity.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_warnings)
 

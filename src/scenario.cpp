@@ -108,6 +108,7 @@ const std::vector<Field>& schema() {
     v.push_back(group(
         "drive",
         {num("loop_hz", "20000", 1000, 200000, "Hz", "current-loop rate (its period divides the timestep)"),
+         num("kt_nm_per_a", "0.08", 0.001, 1, "N m/A", "the motors' torque constant (= Ke); the controller assumes 0.08"),
          num("kp", "0.277", 0, 100, "V/A", "DriveWare current-loop Kp"),
          num("ki", "0.262", 0, 100, "V/(A ms)", "DriveWare current-loop Ki"),
          num("supply_v", "40", 1, 100, "V", "bus voltage (two 5S LiPo)"),
@@ -696,6 +697,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   const YAML::Node dr = r["drive"];
   DriveParams& dp = rc.drive;
   dp.loop_hz = D(dr["loop_hz"]);
+  dp.kt_nm_per_a = dp.ke_v_s_per_rad = D(dr["kt_nm_per_a"]);
   dp.kp = D(dr["kp"]);
   dp.ki = D(dr["ki"]);
   dp.supply_v = D(dr["supply_v"]);

@@ -35,3 +35,9 @@ set_tests_properties(install_find_package PROPERTIES TIMEOUT 600)
 file(GLOB BALEKA_SCENARIOS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
 add_test(NAME check_committed_scenarios COMMAND baleka_cli check ${BALEKA_SCENARIOS})
 set_tests_properties(check_committed_scenarios PROPERTIES TIMEOUT 600)
+
+# docs/fidelity.md is generated: it must equal what `baleka fidelity` prints today.
+add_test(NAME fidelity_doc_is_generated
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:baleka_cli> -DDOC=${PROJECT_SOURCE_DIR}/docs/fidelity.md
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_output.cmake)
+set_tests_properties(fidelity_doc_is_generated PROPERTIES TIMEOUT 600)

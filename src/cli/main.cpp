@@ -14,6 +14,7 @@
 #include "baleka/experiment.hpp"
 #include "baleka/paths.hpp"
 #include "baleka/scenario.hpp"
+#include "fidelity.hpp"
 
 namespace {
 
@@ -31,6 +32,7 @@ const char* kUsage =
     "  check     run scenarios and compare their metrics with their expect: blocks\n"
     "  validate  parse and check scenarios without running them\n"
     "  schema    print every scenario key (the text of docs/scenarios.md)\n"
+    "  fidelity  run the thesis scenarios and print the model beside the thesis (docs/fidelity.md)\n"
     "\n"
     "Run 'baleka <command> --help' for a command's options.\n"
     "Exit codes: 0 success, 1 an expectation failed, 2 bad usage or invalid input,\n"
@@ -304,5 +306,14 @@ int main(int argc, char** argv) {
   if (a == "check") return cmd_check(argc - 2, argv + 2, cl);
   if (a == "validate") return cmd_validate(argc - 2, argv + 2);
   if (a == "schema") return std::fputs(baleka::schema_markdown().c_str(), stdout), 0;
+  if (a == "fidelity") {
+    try {
+      std::fputs(fidelity_markdown().c_str(), stdout);
+      return 0;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "baleka: fidelity: %s\n", e.what());
+      return 2;
+    }
+  }
   return usage_error("unknown command '" + a + "'", kUsage);
 }
