@@ -16,6 +16,9 @@ set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+find_package(PNG REQUIRED)
 
 # Warnings as errors on project code only.
 add_library(baleka_warnings INTERFACE)
@@ -54,6 +57,9 @@ add_library(baleka SHARED
   src/metrics.cpp
   src/scenario.cpp
   src/experiment.cpp
+  src/render.cpp
+  src/plot.cpp
+  src/png_writer.cpp
   src/paths.cpp
   src/version.cpp
 )
@@ -64,7 +70,7 @@ target_include_directories(baleka PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(baleka
   PUBLIC baleka_control mujoco::mujoco yaml-cpp
-  PRIVATE $<BUILD_INTERFACE:baleka_warnings>)
+  PRIVATE PkgConfig::OSMESA PNG::PNG $<BUILD_INTERFACE:baleka_warnings>)
 target_compile_definitions(baleka PRIVATE
   BALEKA_VERSION="${PROJECT_VERSION}"
   BALEKA_SOURCE_DATA_DIR="${BALEKA_SOURCE_DATA_DIR}"

@@ -7,6 +7,7 @@
 #include "baleka/amc_frame.hpp"
 #include "baleka/crc.hpp"
 #include "baleka/kinematics.hpp"
+#include "baleka/render.hpp"
 #include "baleka/runner.hpp"
 #include "baleka/vm_controller.hpp"
 
@@ -81,3 +82,26 @@ static void BM_BareMujocoPeriod(benchmark::State& st) {
     for (int i = 0; i < steps; ++i) p.step({0.3, -0.3});
 }
 BENCHMARK(BM_BareMujocoPeriod)->Unit(benchmark::kMicrosecond);
+
+static void BM_RenderFrame640x480(benchmark::State& st) {
+  // Update scene + render + read back, no shadows or multisampling (the default).
+  Plant p;
+  InitialState s;
+  s.foot_clearance_m = 0.0;
+  p.reset(s);
+  FrameRenderer r(p.model(), FrameOptions{});
+  const bool png = st.range(0) != 0;
+  const std::string path = "/tmp/baleka_bench_frame.png";
+  for (auto _ : st) {
+    r.render(p.data(), "t = 0.000 s\nphase stance\nr = 0.300 m");
+    if (png) r.write(path);
+  }
+  st.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderFrame640x480)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("png")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();

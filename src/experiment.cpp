@@ -1,8 +1,7 @@
 #include "baleka/experiment.hpp"
 
-#include <unistd.h>
-
 #include <mujoco/mujoco.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -10,7 +9,9 @@
 #include <memory>
 
 #include "baleka/paths.hpp"
+#include "baleka/plot.hpp"
 #include "baleka/recorder.hpp"
+#include "baleka/render.hpp"
 
 namespace baleka {
 
@@ -98,10 +99,41 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
   double track_err = 0;
   const double total = cfg.duration_s;
   double next_progress = 0;
+  // Frames: frame k at k / fps, taken at the first physics step at or after it.
+  std::unique_ptr<FrameRenderer> frames;
+  std::int64_t frame_k = 0;
+  const bool rendering = (s.render.enabled || opt.render) && !opt.frames_dir.empty();
   try {
+    if (rendering) {
+      FrameOptions fo;
+      fo.width = s.render.width;
+      fo.height = s.render.height;
+      fo.camera = s.render.camera;
+      fo.shadows = s.render.shadows;
+      frames = std::make_unique<FrameRenderer>(r.plant().model(), fo);
+      fs::create_directories(opt.frames_dir);
+    }
+    auto frame = [&](const StepSample& st) {
+      char text[160];
+      const char* phase =
+          s.controller == "virtual_model" && st.diag.phase >= 0 &&
+                  st.diag.phase < s.vm.phases.nphases
+              ? s.vm.phases.phases[static_cast<std::size_t>(st.diag.phase)].name.data()
+              : "-";
+      std::snprintf(text, sizeof text, "t = %.3f s\nphase %s\nr = %.3f m", st.t, phase, st.diag.r);
+      frames->render(r.plant().data(), text);
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%05lld.png", static_cast<long long>(frame_k));
+      frames->write(opt.frames_dir + name);
+      ++frame_k;
+    };
     while (!r.done()) {
       const StepSample& st = r.step();
       record_step(&rec, st);
+      if (frames) {
+        const std::int64_t due = std::llround(static_cast<double>(frame_k) * 1e9 / s.render.fps);
+        if (r.time_ns() >= due) frame(st);
+      }
       for (int k = 0; k < 2; ++k) {
         max_i = std::max(max_i, std::fabs(st.i[k]));
         max_cmd = std::max(max_cmd, std::fabs(st.i_cmd[k]));
@@ -113,7 +145,8 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
       if (st.control_cycle) {
         // End of a control period: the drive's current against the command it holds.
         if (std::fabs(st.i_cmd[0]) > 0.5)
-          track_err = std::max(track_err, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
+          track_err =
+              std::max(track_err, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
         if (on_row && r.time_ns() % log_period == 0) on_row(st);
       }
       if (opt.progress && st.t >= next_progress) {
@@ -142,6 +175,15 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
   add_run_counters(r, s, &out.metrics, max_i, max_cmd, saturated, clipped);
   if (s.current_tracking) out.metrics.add("current_tracking_error_pct", 100.0 * track_err);
   if (capture) *capture = r.capture();
+  if (!opt.plots_dir.empty()) {
+    PlotOptions po;
+    po.title = s.name;
+    po.peak_current_a = s.run.drive.peak_current_a;
+    po.continuous_current_a = s.run.drive.continuous_current_a;
+    po.thesis_jump_video = s.plot_thesis_jump;
+    po.tracking = s.metrics.tracking;
+    write_plots(opt.plots_dir, rec, out.metrics, po);
+  }
   out.summary_json = summary_text(s, out.metrics);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
@@ -158,7 +200,11 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
   {
     TrajectoryWriter traj((tmp / "trajectory.csv").string());
     std::vector<CaptureRecord> cap;
-    out = simulate(s, opt, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
+    RunOptions o = opt;
+    o.frames_dir = (tmp / "frames").string();
+    o.plots_dir = (tmp / "plots").string();
+    out = simulate(
+        s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
     if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
   }
   write_text_file((tmp / "scenario.resolved.yaml").string(), s.resolved);

@@ -14,7 +14,7 @@ bool contains(const std::vector<int>& v, int x) {
 
 void RunRecord::reserve(std::size_t n) {
   for (auto* v : {&t, &body_z, &grf_z, &body_floor_fz, &true_r, &foot_x, &foot_z, &r_meas, &r_cmd,
-                  &s_cmd, &f_r, &f_s, &i1, &i2})
+                  &s_cmd, &f_r, &f_s, &i1, &i2, &i_cmd1, &i_cmd2})
     v->reserve(n);
   phase.reserve(n);
 }

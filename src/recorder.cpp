@@ -22,6 +22,8 @@ void record_step(RunRecord* rec, const StepSample& s) {
   rec->f_s.push_back(s.diag.f_s);
   rec->i1.push_back(s.i[0]);
   rec->i2.push_back(s.i[1]);
+  rec->i_cmd1.push_back(s.i_cmd[0]);
+  rec->i_cmd2.push_back(s.i_cmd[1]);
 }
 
 void append_number(std::string* out, double v) {

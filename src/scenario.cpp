@@ -1,7 +1,5 @@
 #include "baleka/scenario.hpp"
 
-#include "baleka/recorder.hpp"
-
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -10,6 +8,8 @@
 #include <map>
 #include <set>
 #include <sstream>
+
+#include "baleka/recorder.hpp"
 
 namespace baleka {
 
@@ -32,8 +32,8 @@ struct Field {
   bool required = false;
 };
 
-Field num(const std::string& k, const std::string& def, double lo, double hi, const std::string& unit,
-          const std::string& doc, bool lo_open = false) {
+Field num(const std::string& k, const std::string& def, double lo, double hi,
+          const std::string& unit, const std::string& doc, bool lo_open = false) {
   Field f{k, Kind::number, def, lo, hi, lo_open, unit, doc};
   return f;
 }
@@ -65,7 +65,8 @@ Field list(const std::string& k, std::vector<Field> item, const std::string& doc
 }
 
 std::vector<Field> gains_fields(const std::string& ks, const std::string& kd) {
-  return {num("ks", ks, 0, 1e5, "N/m", "spring constant (joint topology: N m/rad before the 0.01 scale)"),
+  return {num("ks", ks, 0, 1e5, "N/m",
+              "spring constant (joint topology: N m/rad before the 0.01 scale)"),
           num("kd", kd, 0, 1e4, "N s/m", "damping constant"),
           num("ki", "0", 0, 1e5, "", "integral gain"),
           num("scale", "1", 0, 10, "", "axis scale factor (the firmware's k_r, k_s)")};
@@ -79,7 +80,8 @@ const std::vector<Field>& schema() {
     v.push_back(name);
     v.push_back(str("description", "\"\"", "what the scenario reproduces"));
     v.push_back(num("duration_s", "2.0", 0, 600, "s", "simulated time", true));
-    v.push_back(integer("seed", "1", 0, 4e18, "seed of every random draw (faults, latency jitter)"));
+    v.push_back(
+        integer("seed", "1", 0, 4e18, "seed of every random draw (faults, latency jitter)"));
     v.push_back(group(
         "model",
         {num("motor_spacing_m", "0.0", 0, 0.1, "m", "distance d between the motor axes (fig. 4.1)"),
@@ -88,14 +90,16 @@ const std::vector<Field>& schema() {
          num("guide_friction_n", "0.66", 0, 50, "N", "Coulomb friction of the linear guide"),
          num("motor_friction_nm", "0.0", 0, 5, "N m", "Coulomb friction on each motor hinge"),
          num("knee_friction_nm", "0.0", 0, 5, "N m", "Coulomb friction on each knee"),
-         num("motor_damping_nm_s", "0.0", 0, 5, "N m s/rad", "viscous friction on each motor hinge"),
+         num("motor_damping_nm_s", "0.0", 0, 5, "N m s/rad",
+             "viscous friction on each motor hinge"),
          num("backlash_rad", "0.0", 0, 0.2, "rad", "play between each rotor and its upper link"),
          num("armature_kg_m2", "3.424e-4", 0, 0.1, "kg m^2", "rotor inertia of each motor")},
         "the robot on its rig"));
-    v.push_back(group("physics",
-                      {num("timestep_s", "0.0002", 1e-5, 0.005, "s",
-                           "physics step; divides the control period, a multiple of the drive loop")},
-                      "MuJoCo"));
+    v.push_back(
+        group("physics",
+              {num("timestep_s", "0.0002", 1e-5, 0.005, "s",
+                   "physics step; divides the control period, a multiple of the drive loop")},
+              "MuJoCo"));
     v.push_back(group(
         "initial",
         {num("r_m", "0.30", 0.16, 0.44, "m", "leg radius"),
@@ -107,8 +111,10 @@ const std::vector<Field>& schema() {
         "the state at t = 0, at rest on the closed chain"));
     v.push_back(group(
         "drive",
-        {num("loop_hz", "20000", 1000, 200000, "Hz", "current-loop rate (its period divides the timestep)"),
-         num("kt_nm_per_a", "0.08", 0.001, 1, "N m/A", "the motors' torque constant (= Ke); the controller assumes 0.08"),
+        {num("loop_hz", "20000", 1000, 200000, "Hz",
+             "current-loop rate (its period divides the timestep)"),
+         num("kt_nm_per_a", "0.08", 0.001, 1, "N m/A",
+             "the motors' torque constant (= Ke); the controller assumes 0.08"),
          num("kp", "0.277", 0, 100, "V/A", "DriveWare current-loop Kp"),
          num("ki", "0.262", 0, 100, "V/(A ms)", "DriveWare current-loop Ki"),
          num("supply_v", "40", 1, 100, "V", "bus voltage (two 5S LiPo)"),
@@ -119,8 +125,10 @@ const std::vector<Field>& schema() {
          boolean("cutout", "false", "trip and latch a fault when the demand stays above the limit"),
          num("cutout_trip_time_s", "0.010", 0, 10, "s", "how long above the threshold trips"),
          num("cutout_current_a", "0", 0, 200, "A", "trip threshold; 0: the folded limit"),
-         num("velocity_mt_window_s", "0.002", 1e-4, 0.1, "s", "M/T velocity: edges at least this far apart"),
-         num("velocity_window_s", "0", 0, 0.025, "s", "> 0: plain count difference instead (coarser)"),
+         num("velocity_mt_window_s", "0.002", 1e-4, 0.1, "s",
+             "M/T velocity: edges at least this far apart"),
+         num("velocity_window_s", "0", 0, 0.025, "s",
+             "> 0: plain count difference instead (coarser)"),
          boolean("ideal", "false", "current = clamped command, no electrical dynamics")},
         "both AMC drives and their motors"));
     v.push_back(group(
@@ -143,15 +151,17 @@ const std::vector<Field>& schema() {
          group("tangential", gains_fields("0", "0"), "arc-length (s) or theta gains"),
          num("r_cmd", "0.30", 0.15, 0.45, "m", "radial set-point"),
          num("s_cmd", "0.0", -0.5, 0.5, "m", "arc-length set-point"),
-         choice("on_entry_trigger", "keep", {"keep", "set", "clear"}, "set or clear the trigger on entry")},
+         choice("on_entry_trigger", "keep", {"keep", "set", "clear"},
+                "set or clear the trigger on entry")},
         "");
     phase_item.children[0].required = true;
-    Field guard = group("guard",
-                        {choice("var", "", {"r", "r_dot", "f_r", "cycles_in_phase", "seconds_in_phase", "trigger"},
-                                "guarded quantity (m, m/s, N, cycles, s, 0/1)"),
-                         choice("cmp", "\">=\"", {">=", ">", "<=", "<"}, "comparison"),
-                         num("value", "", -1e9, 1e9, "", "threshold")},
-                        "");
+    Field guard = group(
+        "guard",
+        {choice("var", "", {"r", "r_dot", "f_r", "cycles_in_phase", "seconds_in_phase", "trigger"},
+                "guarded quantity (m, m/s, N, cycles, s, 0/1)"),
+         choice("cmp", "\">=\"", {">=", ">", "<=", "<"}, "comparison"),
+         num("value", "", -1e9, 1e9, "", "threshold")},
+        "");
     guard.children[0].required = true;
     guard.children[2].required = true;
     Field tr_item = group("transition",
@@ -161,14 +171,17 @@ const std::vector<Field>& schema() {
                           "");
     tr_item.children[0].required = true;
     tr_item.children[1].required = true;
-    Field params{"params", Kind::numbermap, "", 0, 0, false, "", "numeric parameters of a registered controller"};
+    Field params{"params", Kind::numbermap, "", 0,
+                 0,        false,           "", "numeric parameters of a registered controller"};
     v.push_back(group(
         "controller",
         {str("name", "virtual_model", "registered controller name"),
          choice("law", "thesis", {"thesis", "firmware"}, "control law of the virtual model"),
-         choice("topology", "full_leg_arc", {"full_leg_arc", "full_leg_theta", "joint"}, "virtual-model topology"),
+         choice("topology", "full_leg_arc", {"full_leg_arc", "full_leg_theta", "joint"},
+                "virtual-model topology"),
          choice("velocity", "jacobian", {"jacobian", "backward_difference"}, "velocity source"),
-         num("rate_hz", "200", 1, 5000, "Hz", "control rate (its period is a multiple of the timestep)"),
+         num("rate_hz", "200", 1, 5000, "Hz",
+             "control rate (its period is a multiple of the timestep)"),
          num("current_clamp_a", "58", 0, 200, "A", "current clamp before the drive"),
          num("integral_limit", "1.0", 0, 1e6, "", "bound of the integral state"),
          num("joint_scale", "0.01", 0, 10, "", "joint-topology constants scale"),
@@ -177,8 +190,7 @@ const std::vector<Field>& schema() {
                 "built-in phase table, or `custom` for phases/transitions below"),
          list("phases", phase_item.children, "custom phases (filled with the built-in table's)"),
          list("transitions", tr_item.children, "custom transitions"),
-         str("initial_phase", "\"\"", "phase to start in (default: the table's)"),
-         params},
+         str("initial_phase", "\"\"", "phase to start in (default: the table's)"), params},
         "the controller"));
     v.push_back(group("trajectory",
                       {choice("type", "none", {"none", "circle", "square"}, "foot set-point table"),
@@ -194,9 +206,12 @@ const std::vector<Field>& schema() {
     Field ev = group(
         "event",
         {num("t_s", "", 0, 600, "s", "time"),
-         choice("type", "", {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body"},
+         choice("type", "",
+                {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body"},
                 "what happens"),
-         str("key", "\"\"", "set: controller key (<phase|all>.<radial|tangential>.<ks|kd|ki|scale>, <phase>.r_cmd)"),
+         str("key", "\"\"",
+             "set: controller key (<phase|all>.<radial|tangential>.<ks|kd|ki|scale>, "
+             "<phase>.r_cmd)"),
          num("value", "0", -1e9, 1e9, "", "set: value; force: vertical force on the body (N)"),
          num("duration_s", "0", 0, 600, "s", "force: how long"),
          num("bit_error_rate", "0", 0, 0.1, "1/bit", "faults: new bit-error rate"),
@@ -205,7 +220,9 @@ const std::vector<Field>& schema() {
     ev.children[0].required = true;
     ev.children[1].required = true;
     v.push_back(list("events", ev.children, "the event timeline"));
-    v.push_back(group("logging", {num("rate_hz", "200", 1, 5000, "Hz", "trajectory.csv rows per second (divides the control rate)")},
+    v.push_back(group("logging",
+                      {num("rate_hz", "200", 1, 5000, "Hz",
+                           "trajectory.csv rows per second (divides the control rate)")},
                       "outputs"));
     v.push_back(group("render",
                       {boolean("enabled", "false", "write frames/frame_NNNNN.png"),
@@ -213,17 +230,23 @@ const std::vector<Field>& schema() {
                        integer("width", "640", 16, 4096, "image width, px"),
                        integer("height", "480", 16, 4096, "image height, px"),
                        str("camera", "side", "camera name (side, front)"),
-                       boolean("shadows", "false", "shadows and multisampling (slower)")},
+                       boolean("shadows", "false", "shadows and multisampling (slower)"),
+                       boolean("thesis_jump_video", "false",
+                               "overlay the thesis's jump video (table E.1) on the height plot")},
                       "headless renders"));
-    v.push_back(group("metrics",
-                      {Field{"launch_phases", Kind::list, "", 0, 0, false, "", "phase names that count as a launch"},
-                       Field{"flight_phases", Kind::list, "", 0, 0, false, "", "phase names that count as flight"},
-                       boolean("hops", "true", "hop metrics (apex, launch, recovery)"),
-                       boolean("oscillation", "false", "natural frequency and damping of the true r"),
-                       boolean("tracking", "false", "rho_x, rho_y and tracking error"),
-                       boolean("force_calibration", "false", "fit of the true GRF against the set-point offset"),
-                       boolean("current_tracking", "false", "drive current against its command at each period's end")},
-                      "which metrics apply"));
+    v.push_back(group(
+        "metrics",
+        {Field{"launch_phases", Kind::list, "", 0, 0, false, "",
+               "phase names that count as a launch"},
+         Field{"flight_phases", Kind::list, "", 0, 0, false, "",
+               "phase names that count as flight"},
+         boolean("hops", "true", "hop metrics (apex, launch, recovery)"),
+         boolean("oscillation", "false", "natural frequency and damping of the true r"),
+         boolean("tracking", "false", "rho_x, rho_y and tracking error"),
+         boolean("force_calibration", "false", "fit of the true GRF against the set-point offset"),
+         boolean("current_tracking", "false",
+                 "drive current against its command at each period's end")},
+        "which metrics apply"));
     v.push_back(Field{"expect", Kind::expectmap, "", 0, 0, false, "",
                       "metric: {value, tol_pct | tol_abs} or {min, max}"});
     Field pert = group("perturbation",
@@ -251,13 +274,16 @@ struct Ctx {
     const YAML::Mark m = n.Mark();
     return m.is_null() ? 0 : m.line + 1;
   }
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& msg) const {
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
+                         const std::string& msg) const {
     const int l = at.IsDefined() && !from_set(key) ? line(at) : 0;
     throw ScenarioError(l > 0 ? file : "--set", l, key, msg);
   }
 };
 
-std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+std::string join(const std::string& a, const std::string& b) {
+  return a.empty() ? b : a + "." + b;
+}
 
 bool as_number(const YAML::Node& n, double* v) {
   if (!n.IsScalar()) return false;
@@ -270,18 +296,23 @@ bool as_number(const YAML::Node& n, double* v) {
 }
 
 // Validates `in` against `fields` and returns the resolved map in schema order.
-YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields, const std::string& path,
-                       const Ctx& ctx);
+YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
+                       const std::string& path, const Ctx& ctx);
 
-YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string& path, const Ctx& ctx) {
+YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string& path,
+                         const Ctx& ctx) {
   switch (f.kind) {
     case Kind::number: {
       double v;
-      if (!as_number(n, &v)) ctx.fail(n, path, "expected a number, got '" + (n.IsScalar() ? n.Scalar() : "a " + std::string(n.IsMap() ? "map" : "list")) + "'");
+      if (!as_number(n, &v))
+        ctx.fail(n, path,
+                 "expected a number, got '" +
+                     (n.IsScalar() ? n.Scalar() : "a " + std::string(n.IsMap() ? "map" : "list")) +
+                     "'");
       if (v < f.lo || v > f.hi || (f.lo_open && v == f.lo)) {
         std::ostringstream os;
-        os << "out of range: " << v << " not in " << (f.lo_open ? "(" : "[") << f.lo << ", " << f.hi << "]"
-           << (f.unit.empty() ? "" : " " + f.unit);
+        os << "out of range: " << v << " not in " << (f.lo_open ? "(" : "[") << f.lo << ", " << f.hi
+           << "]" << (f.unit.empty() ? "" : " " + f.unit);
         ctx.fail(n, path, os.str());
       }
       return n;
@@ -304,10 +335,12 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
       if (!n.IsScalar()) ctx.fail(n, path, "expected a string");
       return n;
     case Kind::choice: {
-      if (!n.IsScalar() || std::find(f.choices.begin(), f.choices.end(), n.Scalar()) == f.choices.end()) {
+      if (!n.IsScalar() ||
+          std::find(f.choices.begin(), f.choices.end(), n.Scalar()) == f.choices.end()) {
         std::string c;
         for (const auto& x : f.choices) c += (c.empty() ? "" : ", ") + x;
-        ctx.fail(n, path, "expected one of " + c + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+        ctx.fail(n, path,
+                 "expected one of " + c + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
       }
       return n;
     }
@@ -344,19 +377,20 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
       if (n.IsNull()) return out;
       if (!n.IsMap()) ctx.fail(n, path, "expected a map of metric: bound");
       const auto& names = metric_names();
-      static const std::vector<Field> bound = {num("value", "", -1e12, 1e12, "", ""),
-                                               num("tol_pct", "", 0, 1000, "%", ""),
-                                               num("tol_abs", "", 0, 1e12, "", ""),
-                                               num("min", "", -1e12, 1e12, "", ""),
-                                               num("max", "", -1e12, 1e12, "", "")};
+      static const std::vector<Field> bound = {
+          num("value", "", -1e12, 1e12, "", ""), num("tol_pct", "", 0, 1000, "%", ""),
+          num("tol_abs", "", 0, 1e12, "", ""), num("min", "", -1e12, 1e12, "", ""),
+          num("max", "", -1e12, 1e12, "", "")};
       for (auto it = n.begin(); it != n.end(); ++it) {
         const std::string k = it->first.as<std::string>();
         const std::string p = join(path, k);
         if (std::find(names.begin(), names.end(), k) == names.end())
           ctx.fail(it->first, p, "unknown metric (see docs/scenarios.md)");
         YAML::Node b = resolve_map(it->second, bound, p, ctx);
-        const bool has_v = b["value"].IsDefined(), has_r = b["min"].IsDefined() || b["max"].IsDefined();
-        if (has_v == has_r) ctx.fail(it->second, p, "give either value with tol_pct/tol_abs, or min/max");
+        const bool has_v = b["value"].IsDefined(),
+                   has_r = b["min"].IsDefined() || b["max"].IsDefined();
+        if (has_v == has_r)
+          ctx.fail(it->second, p, "give either value with tol_pct/tol_abs, or min/max");
         if (has_r && !(b["min"].IsDefined() && b["max"].IsDefined()))
           ctx.fail(it->second, p, "a range needs both min and max");
         if (has_v && !b["tol_pct"].IsDefined() && !b["tol_abs"].IsDefined())
@@ -369,10 +403,11 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
   return n;
 }
 
-YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields, const std::string& path,
-                       const Ctx& ctx) {
+YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
+                       const std::string& path, const Ctx& ctx) {
   YAML::Node out(YAML::NodeType::Map);
-  if (in.IsDefined() && !in.IsNull() && !in.IsMap()) ctx.fail(in, path.empty() ? "(top)" : path, "expected a map");
+  if (in.IsDefined() && !in.IsNull() && !in.IsMap())
+    ctx.fail(in, path.empty() ? "(top)" : path, "expected a map");
   if (in.IsMap()) {
     for (auto it = in.begin(); it != in.end(); ++it) {
       const std::string k = it->first.as<std::string>();
@@ -431,12 +466,14 @@ void apply_set(YAML::Node root, const std::string& spec) {
     const bool idx = !parts[i].empty() && std::all_of(parts[i].begin(), parts[i].end(), ::isdigit);
     if (cur.IsSequence() && idx) {
       const std::size_t k = std::stoul(parts[i]);
-      if (k >= cur.size()) throw ScenarioError("--set", 0, key, "index " + parts[i] + " out of range");
+      if (k >= cur.size())
+        throw ScenarioError("--set", 0, key, "index " + parts[i] + " out of range");
       chain.push_back(cur[k]);
     } else {
       if (cur.IsDefined() && !cur.IsNull() && !cur.IsMap())
         throw ScenarioError("--set", 0, key, "'" + parts[i] + "' is not inside a map");
-      if (!cur[parts[i]].IsDefined() || cur[parts[i]].IsNull()) cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      if (!cur[parts[i]].IsDefined() || cur[parts[i]].IsNull())
+        cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
       chain.push_back(cur[parts[i]]);
     }
   }
@@ -453,13 +490,20 @@ void apply_set(YAML::Node root, const std::string& spec) {
 
 // ---------------------------------------------------------------- conversion
 
-double D(const YAML::Node& n) { return n.as<double>(); }
-bool B(const YAML::Node& n) { return n.as<bool>(); }
-std::string S(const YAML::Node& n) { return n.as<std::string>(); }
+double D(const YAML::Node& n) {
+  return n.as<double>();
+}
+bool B(const YAML::Node& n) {
+  return n.as<bool>();
+}
+std::string S(const YAML::Node& n) {
+  return n.as<std::string>();
+}
 
 VmSetpoint to_setpoint(const YAML::Node& p) {
   VmSetpoint sp;
-  for (auto [key, g] : {std::pair<const char*, AxisGains*>{"radial", &sp.radial}, {"tangential", &sp.tangential}}) {
+  for (auto [key, g] :
+       {std::pair<const char*, AxisGains*>{"radial", &sp.radial}, {"tangential", &sp.tangential}}) {
     *g = {D(p[key]["ks"]), D(p[key]["kd"]), D(p[key]["ki"]), D(p[key]["scale"])};
   }
   sp.r_cmd = D(p["r_cmd"]);
@@ -497,7 +541,8 @@ void write_table(const PhaseTable& t, YAML::Node ctl) {
     n["on_entry_trigger"] = p.on_entry_trigger < 0 ? "keep" : p.on_entry_trigger ? "set" : "clear";
     phases.push_back(n);
   }
-  static const char* vars[] = {"r", "r_dot", "f_r", "cycles_in_phase", "seconds_in_phase", "trigger"};
+  static const char* vars[] = {"r",      "r_dot", "f_r", "cycles_in_phase", "seconds_in_phase",
+                               "trigger"};
   static const char* cmps[] = {">=", ">", "<=", "<"};
   for (int i = 0; i < t.ntransitions; ++i) {
     const Transition& tr = t.transitions[static_cast<std::size_t>(i)];
@@ -527,20 +572,28 @@ PhaseTable read_table(const YAML::Node& ctl, const Ctx& ctx, const YAML::Node& s
   const YAML::Node ph = ctl["phases"], tr = ctl["transitions"];
   if (ph.size() == 0) ctx.fail(src, "controller.phases", "a custom table needs at least one phase");
   if (ph.size() > PhaseTable::kMaxPhases) ctx.fail(src, "controller.phases", "at most 8 phases");
-  if (tr.size() > PhaseTable::kMaxTransitions) ctx.fail(src, "controller.transitions", "at most 16 transitions");
+  if (tr.size() > PhaseTable::kMaxTransitions)
+    ctx.fail(src, "controller.transitions", "at most 16 transitions");
   std::set<std::string> seen;
   for (std::size_t i = 0; i < ph.size(); ++i) {
     const std::string name = S(ph[i]["name"]);
-    if (name.size() >= 24) ctx.fail(src, "controller.phases." + std::to_string(i) + ".name", "at most 23 characters");
-    if (!seen.insert(name).second) ctx.fail(src, "controller.phases." + std::to_string(i) + ".name", "duplicate phase '" + name + "'");
+    if (name.size() >= 24)
+      ctx.fail(src, "controller.phases." + std::to_string(i) + ".name", "at most 23 characters");
+    if (!seen.insert(name).second)
+      ctx.fail(src, "controller.phases." + std::to_string(i) + ".name",
+               "duplicate phase '" + name + "'");
     const std::string e = S(ph[i]["on_entry_trigger"]);
     t.add_phase(name.c_str(), to_setpoint(ph[i]), e == "keep" ? -1 : e == "set" ? 1 : 0);
   }
   static const std::map<std::string, GuardVar> vars = {
-      {"r", GuardVar::r}, {"r_dot", GuardVar::r_dot}, {"f_r", GuardVar::f_r},
-      {"cycles_in_phase", GuardVar::cycles_in_phase}, {"seconds_in_phase", GuardVar::seconds_in_phase},
+      {"r", GuardVar::r},
+      {"r_dot", GuardVar::r_dot},
+      {"f_r", GuardVar::f_r},
+      {"cycles_in_phase", GuardVar::cycles_in_phase},
+      {"seconds_in_phase", GuardVar::seconds_in_phase},
       {"trigger", GuardVar::trigger}};
-  static const std::map<std::string, Cmp> cmps = {{">=", Cmp::ge}, {">", Cmp::gt}, {"<=", Cmp::le}, {"<", Cmp::lt}};
+  static const std::map<std::string, Cmp> cmps = {
+      {">=", Cmp::ge}, {">", Cmp::gt}, {"<=", Cmp::le}, {"<", Cmp::lt}};
   for (std::size_t i = 0; i < tr.size(); ++i) {
     const std::string p = "controller.transitions." + std::to_string(i);
     const int from = t.find(S(tr[i]["from"]).c_str()), to = t.find(S(tr[i]["to"]).c_str());
@@ -564,7 +617,9 @@ PhaseTable read_table(const YAML::Node& ctl, const Ctx& ctx, const YAML::Node& s
   return t;
 }
 
-std::int64_t ns(double s) { return std::llround(s * 1e9); }
+std::int64_t ns(double s) {
+  return std::llround(s * 1e9);
+}
 
 // Source node for error locations: the key in the original file if present.
 YAML::Node at(const YAML::Node& root, const std::string& dotted) {
@@ -581,12 +636,15 @@ YAML::Node at(const YAML::Node& root, const std::string& dotted) {
 
 ScenarioError::ScenarioError(const std::string& file, int line, const std::string& key,
                              const std::string& msg)
-    : std::runtime_error((line > 0 ? file + ":" + std::to_string(line) : file) + ": " + key + ": " + msg),
+    : std::runtime_error((line > 0 ? file + ":" + std::to_string(line) : file) + ": " + key + ": " +
+                         msg),
       file_(file),
       line_(line),
       key_(key) {}
 
-bool Expectation::holds(double v) const { return std::isfinite(v) && v >= lo() && v <= hi(); }
+bool Expectation::holds(double v) const {
+  return std::isfinite(v) && v >= lo() && v <= hi();
+}
 double Expectation::lo() const {
   return range ? min : value - std::max(std::fabs(value) * tol_pct / 100.0, tol_abs);
 }
@@ -595,14 +653,42 @@ double Expectation::hi() const {
 }
 
 const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> n = {
-      "apex_height_m", "peak_grf_n", "peak_virtual_force_n", "min_leg_radius_m", "body_ground_contact",
-      "jump_energy_j", "energy_per_mass_j_per_kg", "impact_impulse_n_s", "launch_duration_s",
-      "recovery_time_s", "hops", "hop_time_shift_pct", "natural_frequency_rad_s", "damping_ratio", "rho_x",
-      "rho_y", "max_tracking_error_m", "drive_faults", "crc_errors", "dropped_requests", "skipped_cycles",
-      "missing_replies", "overruns", "saturated_cycles", "max_current_a", "clipped_points",
-      "mean_latency_ms", "peak_current_cmd_a", "sim_time_s", "landing_min_leg_radius_m",
-      "current_tracking_error_pct", "hop_period_s", "launches", "force_gradient_n_per_m", "force_offset_n", "rms_tracking_error_m"};
+  static const std::vector<std::string> n = {"apex_height_m",
+                                             "peak_grf_n",
+                                             "peak_virtual_force_n",
+                                             "min_leg_radius_m",
+                                             "body_ground_contact",
+                                             "jump_energy_j",
+                                             "energy_per_mass_j_per_kg",
+                                             "impact_impulse_n_s",
+                                             "launch_duration_s",
+                                             "recovery_time_s",
+                                             "hops",
+                                             "hop_time_shift_pct",
+                                             "natural_frequency_rad_s",
+                                             "damping_ratio",
+                                             "rho_x",
+                                             "rho_y",
+                                             "max_tracking_error_m",
+                                             "drive_faults",
+                                             "crc_errors",
+                                             "dropped_requests",
+                                             "skipped_cycles",
+                                             "missing_replies",
+                                             "overruns",
+                                             "saturated_cycles",
+                                             "max_current_a",
+                                             "clipped_points",
+                                             "mean_latency_ms",
+                                             "peak_current_cmd_a",
+                                             "sim_time_s",
+                                             "landing_min_leg_radius_m",
+                                             "current_tracking_error_pct",
+                                             "hop_period_s",
+                                             "launches",
+                                             "force_gradient_n_per_m",
+                                             "force_offset_n",
+                                             "rms_tracking_error_m"};
   return n;
 }
 
@@ -622,22 +708,29 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     } catch (const YAML::ParserException& e) {
       throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
     }
-    if (!root.IsMap()) throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
+    if (!root.IsMap())
+      throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
   }
   // A built-in phase table is written out into the document first, so --set can reach its
   // phases and transitions like any other key.
   {
     YAML::Node c = root["controller"];
     if (c.IsDefined() && !c.IsNull() && !c.IsMap()) ctx.fail(c, "controller", "expected a map");
-    const std::string table = c.IsMap() && c["table"].IsDefined() && c["table"].IsScalar() ? c["table"].Scalar() : "thesis_jump";
+    const std::string table = c.IsMap() && c["table"].IsDefined() && c["table"].IsScalar()
+                                  ? c["table"].Scalar()
+                                  : "thesis_jump";
     const bool builtin = table == "thesis_jump" || table == "listing9" || table == "continuous_hop";
     if (builtin) {
       if (c.IsMap() && (c["phases"].IsDefined() || c["transitions"].IsDefined()))
         ctx.fail(c["phases"].IsDefined() ? c["phases"] : c["transitions"], "controller.phases",
                  "phases and transitions need table: custom");
-      const std::string init = c.IsMap() && c["initial_phase"].IsDefined() ? c["initial_phase"].as<std::string>() : "";
+      const std::string init =
+          c.IsMap() && c["initial_phase"].IsDefined() ? c["initial_phase"].as<std::string>() : "";
       YAML::Node ctl = root["controller"];
-      write_table(table == "listing9" ? listing9_table() : table == "continuous_hop" ? continuous_hop_table() : thesis_jump_table(), ctl);
+      write_table(table == "listing9"         ? listing9_table()
+                  : table == "continuous_hop" ? continuous_hop_table()
+                                              : thesis_jump_table(),
+                  ctl);
       if (!init.empty()) ctl["initial_phase"] = init;
       ctl["table"] = "custom";
     }
@@ -680,9 +773,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   rc.init.r_m = D(in["r_m"]);
   rc.init.theta_rad = D(in["theta_rad"]);
   rc.init.body_locked = B(in["body_locked"]);
-  const bool has_hip = in["hip_height_m"].IsDefined(), has_foot = in["foot_clearance_m"].IsDefined();
+  const bool has_hip = in["hip_height_m"].IsDefined(),
+             has_foot = in["foot_clearance_m"].IsDefined();
   if (has_hip && has_foot)
-    ctx.fail(at(root, "initial.foot_clearance_m"), "initial", "give hip_height_m or foot_clearance_m, not both");
+    ctx.fail(at(root, "initial.foot_clearance_m"), "initial",
+             "give hip_height_m or foot_clearance_m, not both");
   if (has_hip) rc.init.hip_height_m = D(in["hip_height_m"]);
   rc.init.foot_clearance_m = has_foot ? D(in["foot_clearance_m"]) : (has_hip ? -1.0 : 0.0);
   if (!has_hip && !has_foot) r["initial"]["foot_clearance_m"] = 0.0;
@@ -712,7 +807,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   dp.velocity_window_s = D(dr["velocity_window_s"]);
   dp.ideal = B(dr["ideal"]);
   if (dp.continuous_current_a > dp.peak_current_a)
-    ctx.fail(at(root, "drive.continuous_current_a"), "drive.continuous_current_a", "exceeds peak_current_a");
+    ctx.fail(at(root, "drive.continuous_current_a"), "drive.continuous_current_a",
+             "exceeds peak_current_a");
   rc.endpoint.scale.peak_a = dp.peak_current_a;
 
   const YAML::Node bu = r["bus"];
@@ -740,7 +836,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     ctx.fail(at(root, "controller.rate_hz"), "controller.rate_hz",
              "the control period must be a whole number of physics steps");
   if (logp % period != 0)
-    ctx.fail(at(root, "logging.rate_hz"), "logging.rate_hz", "the logging period must be a whole number of control periods");
+    ctx.fail(at(root, "logging.rate_hz"), "logging.rate_hz",
+             "the logging period must be a whole number of control periods");
   rc.firmware.period_ns = period;
   sc.log_rate_hz = D(r["logging"]["rate_hz"]);
 
@@ -748,8 +845,11 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   VmControllerConfig& vm = sc.vm;
   vm.vm.law = S(c["law"]) == "firmware" ? Law::firmware : Law::thesis;
   const std::string topo = S(c["topology"]);
-  vm.vm.topology = topo == "joint" ? Topology::joint : topo == "full_leg_theta" ? Topology::full_leg_theta : Topology::full_leg_arc;
-  vm.vm.velocity = S(c["velocity"]) == "backward_difference" ? VelocitySource::backward_difference : VelocitySource::jacobian;
+  vm.vm.topology = topo == "joint"            ? Topology::joint
+                   : topo == "full_leg_theta" ? Topology::full_leg_theta
+                                              : Topology::full_leg_arc;
+  vm.vm.velocity = S(c["velocity"]) == "backward_difference" ? VelocitySource::backward_difference
+                                                             : VelocitySource::jacobian;
   vm.vm.current_clamp_a = D(c["current_clamp_a"]);
   vm.vm.integral_limit = D(c["integral_limit"]);
   vm.vm.joint_scale = D(c["joint_scale"]);
@@ -757,11 +857,14 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   vm.phases = read_table(c, ctx, at(root, "controller"));
   for (auto it = c["params"].begin(); it != c["params"].end(); ++it) {
     double v;
-    if (!as_number(it->second, &v)) ctx.fail(at(root, "controller.params"), "controller.params." + S(it->first), "expected a number");
+    if (!as_number(it->second, &v))
+      ctx.fail(at(root, "controller.params"), "controller.params." + S(it->first),
+               "expected a number");
     sc.controller_params[S(it->first)] = v;
   }
   if (sc.controller != "virtual_model" && !make_controller(sc.controller, sc.controller_params))
-    ctx.fail(at(root, "controller.name"), "controller.name", "no controller registered as '" + sc.controller + "'");
+    ctx.fail(at(root, "controller.name"), "controller.name",
+             "no controller registered as '" + sc.controller + "'");
 
   const YAML::Node tj = r["trajectory"];
   const std::string tt = S(tj["type"]);
@@ -770,25 +873,32 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     const double start = D(tj["start_s"]);
     const double len = std::max(0.0, rc.duration_s - start);
     vm.trajectory = tt == "circle"
-                        ? circle_trajectory(D(tj["center_r_m"]), D(tj["radius_m"]), D(tj["period_s"]), rate, len)
-                        : square_trajectory(D(tj["half_width_m"]), D(tj["y_low_m"]), D(tj["y_high_m"]), D(tj["side_s"]), rate, len);
+                        ? circle_trajectory(D(tj["center_r_m"]), D(tj["radius_m"]),
+                                            D(tj["period_s"]), rate, len)
+                        : square_trajectory(D(tj["half_width_m"]), D(tj["y_low_m"]),
+                                            D(tj["y_high_m"]), D(tj["side_s"]), rate, len);
     // Hold the first point until the table starts.
     const auto first = vm.trajectory.empty() ? TrajectoryPoint{0, -0.3} : vm.trajectory.front();
-    vm.trajectory.insert(vm.trajectory.begin(), static_cast<std::size_t>(std::llround(start * rate)), first);
+    vm.trajectory.insert(vm.trajectory.begin(),
+                         static_cast<std::size_t>(std::llround(start * rate)), first);
   }
 
   const YAML::Node ev = r["events"];
-  auto probe = sc.controller == "virtual_model" ? std::unique_ptr<Controller>(new VirtualModelController(vm))
-                                                : make_controller(sc.controller, sc.controller_params);
+  auto probe = sc.controller == "virtual_model"
+                   ? std::unique_ptr<Controller>(new VirtualModelController(vm))
+                   : make_controller(sc.controller, sc.controller_params);
   for (std::size_t i = 0; i < ev.size(); ++i) {
     const std::string p = "events." + std::to_string(i);
     TimedEvent e;
     e.t_s = D(ev[i]["t_s"]);
     const std::string type = S(ev[i]["type"]);
     static const std::map<std::string, TimedEvent::Kind> kinds = {
-        {"trigger", TimedEvent::Kind::trigger}, {"trigger_off", TimedEvent::Kind::trigger_off},
-        {"set", TimedEvent::Kind::set}, {"force", TimedEvent::Kind::body_force},
-        {"faults", TimedEvent::Kind::faults}, {"lock_body", TimedEvent::Kind::lock_body},
+        {"trigger", TimedEvent::Kind::trigger},
+        {"trigger_off", TimedEvent::Kind::trigger_off},
+        {"set", TimedEvent::Kind::set},
+        {"force", TimedEvent::Kind::body_force},
+        {"faults", TimedEvent::Kind::faults},
+        {"lock_body", TimedEvent::Kind::lock_body},
         {"release_body", TimedEvent::Kind::release_body}};
     e.kind = kinds.at(type);
     e.key = S(ev[i]["key"]);
@@ -799,10 +909,13 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       e.value2 = D(ev[i]["frame_drop_rate"]);
     }
     if (e.kind == TimedEvent::Kind::set && !probe->set(e.key, e.value)) {
-      const YAML::Node src = root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root;
+      const YAML::Node src =
+          root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root;
       ctx.fail(src, p + ".key", "the controller has no key '" + e.key + "'");
     }
-    if (e.t_s > rc.duration_s) ctx.fail(root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root, p + ".t_s", "after the end of the run");
+    if (e.t_s > rc.duration_s)
+      ctx.fail(root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root,
+               p + ".t_s", "after the end of the run");
     rc.events.push_back(e);
   }
 
@@ -813,6 +926,9 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.render.height = rd["height"].as<int>();
   sc.render.camera = S(rd["camera"]);
   sc.render.shadows = B(rd["shadows"]);
+  sc.plot_thesis_jump = B(rd["thesis_jump_video"]);
+  if (sc.render.camera != "side" && sc.render.camera != "front" && sc.render.camera != "free")
+    ctx.fail(at(root, "render.camera"), "render.camera", "expected side, front or free");
 
   const YAML::Node mt = r["metrics"];
   auto names_to_idx = [&](const YAML::Node& l, const std::string& key, std::vector<int>* out) {
@@ -839,7 +955,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.metrics.force_calibration = B(mt["force_calibration"]);
   sc.metrics.tracking_start_s = tt != "none" ? D(tj["start_s"]) : 0.0;
   sc.current_tracking = B(mt["current_tracking"]);
-  sc.metrics.foot_starts_on_floor = !rc.init.body_locked && rc.init.foot_clearance_m >= 0 && rc.init.foot_clearance_m < 0.002;
+  sc.metrics.foot_starts_on_floor =
+      !rc.init.body_locked && rc.init.foot_clearance_m >= 0 && rc.init.foot_clearance_m < 0.002;
   sc.metrics.total_mass_kg = rc.plant.body_mass_kg + 0.46553 * rc.plant.leg_mass_scale;
 
   for (auto it = r["expect"].begin(); it != r["expect"].end(); ++it) {
@@ -861,7 +978,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     Perturbation p;
     p.name = S(r["perturbations"][i]["name"]);
     const YAML::Node st = r["perturbations"][i]["set"];
-    for (auto it = st.begin(); it != st.end(); ++it) p.sets.push_back({S(it->first), S(it->second)});
+    for (auto it = st.begin(); it != st.end(); ++it)
+      p.sets.push_back({S(it->first), S(it->second)});
     sc.perturbations.push_back(p);
   }
 
@@ -872,7 +990,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 }
 
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s) {
-  if (s.controller == "virtual_model") return std::unique_ptr<Controller>(new VirtualModelController(s.vm));
+  if (s.controller == "virtual_model")
+    return std::unique_ptr<Controller>(new VirtualModelController(s.vm));
   return make_controller(s.controller, s.controller_params);
 }
 
@@ -886,15 +1005,35 @@ void doc_rows(const std::vector<Field>& fs, const std::string& path, std::string
     }
     std::string type, range;
     switch (f.kind) {
-      case Kind::number: type = "number"; break;
-      case Kind::integer: type = "integer"; break;
-      case Kind::boolean: type = "bool"; break;
-      case Kind::string: type = "string"; break;
-      case Kind::choice: type = "one of"; for (const auto& c : f.choices) range += (range.empty() ? "" : ", ") + std::string("`") + c + "`"; break;
-      case Kind::list: type = f.children.empty() ? "list of names" : "list"; break;
-      case Kind::numbermap: type = "map key: value"; break;
-      case Kind::expectmap: type = "map metric: bound"; break;
-      case Kind::map: type = "map"; break;
+      case Kind::number:
+        type = "number";
+        break;
+      case Kind::integer:
+        type = "integer";
+        break;
+      case Kind::boolean:
+        type = "bool";
+        break;
+      case Kind::string:
+        type = "string";
+        break;
+      case Kind::choice:
+        type = "one of";
+        for (const auto& c : f.choices)
+          range += (range.empty() ? "" : ", ") + std::string("`") + c + "`";
+        break;
+      case Kind::list:
+        type = f.children.empty() ? "list of names" : "list";
+        break;
+      case Kind::numbermap:
+        type = "map key: value";
+        break;
+      case Kind::expectmap:
+        type = "map metric: bound";
+        break;
+      case Kind::map:
+        type = "map";
+        break;
     }
     if (f.kind == Kind::number || f.kind == Kind::integer) {
       std::ostringstream os;
@@ -902,7 +1041,10 @@ void doc_rows(const std::vector<Field>& fs, const std::string& path, std::string
       range = os.str();
     }
     *out += "| `" + p + "` | " + type + " | " + (f.unit.empty() ? "" : f.unit) + " | " +
-            (f.required ? "required" : f.def.empty() ? "(none)" : "`" + f.def + "`") + " | " + range + " | " + f.doc + " |\n";
+            (f.required      ? "required"
+             : f.def.empty() ? "(none)"
+                             : "`" + f.def + "`") +
+            " | " + range + " | " + f.doc + " |\n";
     if (f.kind == Kind::list && !f.children.empty()) doc_rows(f.children, p + "[]", out);
   }
 }
@@ -914,12 +1056,14 @@ std::string schema_markdown() {
       "Generated by `baleka schema` from the loader's schema; do not edit by hand.\n"
       "Every key is optional unless marked required; a missing key takes its default, and the\n"
       "run writes the scenario with every default filled in as `scenario.resolved.yaml`.\n"
-      "Override any key with `--set a.b.c=value` (list items by index: `controller.phases.1.r_cmd`).\n\n"
+      "Override any key with `--set a.b.c=value` (list items by index: "
+      "`controller.phases.1.r_cmd`).\n\n"
       "| key | type | unit | default | range | meaning |\n| --- | --- | --- | --- | --- | --- |\n";
   doc_rows(schema(), "", &s);
   s += "\n## Metrics an `expect` block can bound\n\n";
   for (const auto& n : metric_names()) s += "- `" + n + "`\n";
-  s += "\nA bound is `{value: V, tol_pct: P}` (and/or `tol_abs: A`; the wider wins) or `{min: A, max: B}`.\n";
+  s += "\nA bound is `{value: V, tol_pct: P}` (and/or `tol_abs: A`; the wider wins) or `{min: A, "
+       "max: B}`.\n";
   return s;
 }
 

@@ -18,6 +18,7 @@ baleka_test(test_metrics)
 baleka_test(test_closed_loop)
 target_link_libraries(test_closed_loop PRIVATE -Wl,--whole-archive baleka_examples -Wl,--no-whole-archive)
 baleka_test(test_alloc)
+baleka_test(test_render)
 baleka_test(test_cli)
 target_compile_definitions(test_cli PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
   BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

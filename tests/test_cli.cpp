@@ -1,7 +1,6 @@
 // The command-line tool as a user runs it: help, bad input, results, determinism, the
 // temporary-directory rule, and the committed scenarios' checks and their perturbations.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -39,7 +38,8 @@ std::string slurp(const fs::path& path) {
   return ss.str();
 }
 fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("baleka_cli_" + name + "_" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("baleka_cli_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -77,7 +77,8 @@ TEST(Cli, MalformedScenariosNameTheLineAndKeepEarlierResults) {
       {"empty.yaml", "empty.yaml:1: (file): the file is empty"},
       {"not_yaml.yaml", "not_yaml.yaml:"},
       {"no_such_file.yaml", "no_such_file.yaml: (file): cannot open the file"},
-      {"bad_nesting.yaml", "bad_nesting.yaml:4: physics.timestep_s: must be a whole number of drive-loop"},
+      {"bad_nesting.yaml",
+       "bad_nesting.yaml:4: physics.timestep_s: must be a whole number of drive-loop"},
   };
   for (const auto& c : cases) {
     EXPECT_EQ(run("run " + kData + "/" + c.file + " --out " + dir.string(), &out), 2) << c.file;
@@ -85,7 +86,8 @@ TEST(Cli, MalformedScenariosNameTheLineAndKeepEarlierResults) {
     EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << c.file << ": " << out;
     EXPECT_EQ(run("validate " + kData + "/" + c.file, &out), 2) << c.file;
   }
-  EXPECT_EQ(run("run " + kData + "/tiny.yaml --set initial.r_m=banana --out " + dir.string(), &out), 2);
+  EXPECT_EQ(run("run " + kData + "/tiny.yaml --set initial.r_m=banana --out " + dir.string(), &out),
+            2);
   EXPECT_NE(out.find("--set: initial.r_m: expected a number"), std::string::npos) << out;
   EXPECT_EQ(slurp(dir / "summary.json"), before);  // the earlier result survives intact
   fs::remove_all(dir);
@@ -97,20 +99,28 @@ TEST(Cli, RunsAreDeterministicAndTheResolvedScenarioRerunsExactly) {
   const std::string f = kData + "/tiny.yaml";
   ASSERT_EQ(run("run " + f + " --capture --out " + (dir / "a").string(), &out), 0) << out;
   ASSERT_EQ(run("run " + f + " --out " + (dir / "b").string(), &out), 0) << out;
-  ASSERT_EQ(run("run " + (dir / "a" / "scenario.resolved.yaml").string() + " --out " + (dir / "c").string(), &out), 0)
+  ASSERT_EQ(run("run " + (dir / "a" / "scenario.resolved.yaml").string() + " --out " +
+                    (dir / "c").string(),
+                &out),
+            0)
       << out;
   for (const char* file : {"trajectory.csv", "summary.json"}) {
     EXPECT_EQ(slurp(dir / "a" / file), slurp(dir / "b" / file)) << file;
     EXPECT_EQ(slurp(dir / "a" / file), slurp(dir / "c" / file)) << file;
   }
   // --set order does not matter.
-  ASSERT_EQ(run("run " + f + " --set drive.kp=0.3 --set bus.latency_us=120 --out " + (dir / "d").string()), 0);
-  ASSERT_EQ(run("run " + f + " --set bus.latency_us=120 --set drive.kp=0.3 --out " + (dir / "e").string()), 0);
+  ASSERT_EQ(run("run " + f + " --set drive.kp=0.3 --set bus.latency_us=120 --out " +
+                (dir / "d").string()),
+            0);
+  ASSERT_EQ(run("run " + f + " --set bus.latency_us=120 --set drive.kp=0.3 --out " +
+                (dir / "e").string()),
+            0);
   EXPECT_EQ(slurp(dir / "d" / "trajectory.csv"), slurp(dir / "e" / "trajectory.csv"));
   const std::string traj = slurp(dir / "a" / "trajectory.csv");
   EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), 1 + 80);  // 0.4 s at 200 Hz
   EXPECT_EQ(traj.substr(0, traj.find('\n')),
-            "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,foot_x,foot_z");
+            "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
+            "foot_x,foot_z");
   const std::string bus = slurp(dir / "a" / "bus.csv");
   EXPECT_EQ(bus.rfind("t_start_ns,t_end_ns,link,dir,bytes\n", 0), 0u);
   EXPECT_NE(bus.find(",m1,tx,A53F311003019772000000000000"), std::string::npos);  // READ_CURRENT
@@ -151,10 +161,14 @@ TEST(Cli, CheckReportsPassAndFail) {
   EXPECT_EQ(run("check " + kData + "/tiny.yaml", &out), 0) << out;
   EXPECT_NE(out.find("min_leg_radius_m"), std::string::npos);
   EXPECT_NE(out.find("1 passed, 0 failed"), std::string::npos);
-  EXPECT_EQ(run("check " + kData + "/tiny.yaml --set expect.min_leg_radius_m.min=0.4", &out), 1) << out;
+  EXPECT_EQ(run("check " + kData + "/tiny.yaml --set expect.min_leg_radius_m.min=0.4", &out), 1)
+      << out;
   EXPECT_NE(out.find("FAIL"), std::string::npos);
   // The worst exit wins: bad input (2) over a failed expectation (1).
-  EXPECT_EQ(run("check " + kData + "/tiny.yaml " + kData + "/wrong_type.yaml --set expect.min_leg_radius_m.min=0.4", &out), 2);
+  EXPECT_EQ(run("check " + kData + "/tiny.yaml " + kData +
+                    "/wrong_type.yaml --set expect.min_leg_radius_m.min=0.4",
+                &out),
+            2);
 }
 
 TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
@@ -169,7 +183,8 @@ TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
       for (const auto& kv : p.sets) sets += " --set " + kv.first + "=" + kv.second;
       std::string out;
       EXPECT_EQ(run("check " + e.path().string() + sets, &out), 1)
-          << s.name << " still passes under '" << p.name << "':\n" << out;
+          << s.name << " still passes under '" << p.name << "':\n"
+          << out;
       ++checked;
     }
   }
@@ -179,5 +194,6 @@ TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
 TEST(Cli, SchemaDocIsGeneratedFromTheLoader) {
   std::string out;
   ASSERT_EQ(run("schema", &out), 0);
-  EXPECT_EQ(slurp(kSrc + "/docs/scenarios.md"), out) << "regenerate: baleka schema > docs/scenarios.md";
+  EXPECT_EQ(slurp(kSrc + "/docs/scenarios.md"), out)
+      << "regenerate: baleka schema > docs/scenarios.md";
 }

@@ -22,11 +22,14 @@ struct RunOptions {
   std::string command_line;
   std::function<void(double done_fraction)> progress;  // called about 100 times a run
   const volatile std::sig_atomic_t* stop = nullptr;    // set by a signal handler
+  bool render = false;     // frames even if the scenario's render block is off
+  std::string frames_dir;  // where frames go (when rendering)
+  std::string plots_dir;   // where the standard plots go (empty: none)
 };
 
 struct RunOutcome {
-  int exit_code = 0;     // 0 done, 3 simulation failed, 130 interrupted
-  std::string error;     // what failed
+  int exit_code = 0;  // 0 done, 3 simulation failed, 130 interrupted
+  std::string error;  // what failed
   Metrics metrics;
   double wall_time_s = 0;
   double sim_time_s = 0;

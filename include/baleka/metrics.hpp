@@ -14,7 +14,7 @@ namespace baleka {
 struct RunRecord {
   std::vector<double> t, body_z, grf_z, body_floor_fz, true_r, foot_x, foot_z;
   std::vector<int> phase;
-  std::vector<double> r_meas, r_cmd, s_cmd, f_r, f_s, i1, i2;
+  std::vector<double> r_meas, r_cmd, s_cmd, f_r, f_s, i1, i2, i_cmd1, i_cmd2;
   void reserve(std::size_t n);
 };
 
@@ -52,7 +52,8 @@ struct MetricsOptions {
   bool oscillation = false;        // spring-damper tests: frequency and damping of true r
   bool tracking = false;           // trajectory tests: rho_x, rho_y, error
   bool force_calibration = false;
-  double tracking_start_s = 0;     // tracking metrics from this time on  // GRF against set-point offset over r_cmd plateaus
+  double tracking_start_s =
+      0;  // tracking metrics from this time on  // GRF against set-point offset over r_cmd plateaus
   bool hops = true;
   bool foot_starts_on_floor = true;
 };

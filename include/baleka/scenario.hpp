@@ -69,6 +69,7 @@ struct Scenario {
   MetricsOptions metrics{};
   double log_rate_hz = 200;
   bool current_tracking = false;  // the current_tracking_error_pct metric
+  bool plot_thesis_jump = false;  // overlay table E.1 on the height plot
   RenderConfig render{};
   std::vector<Expectation> expect;
   std::vector<Perturbation> perturbations;

@@ -61,7 +61,8 @@ std::string fidelity_markdown() {
     s += "| " + exp + " | " + thesis + " | " + model + " | " + flipped + " | " + why + " |\n";
   };
   auto header = [&](const std::string& title) {
-    s += "\n## " + title + "\n\n| quantity | thesis | model | flipped | what explains the gap |\n"
+    s += "\n## " + title +
+         "\n\n| quantity | thesis | model | flipped | what explains the gap |\n"
          "| --- | --- | --- | --- | --- |\n";
   };
 
@@ -72,32 +73,39 @@ std::string fidelity_markdown() {
     const std::string sc = std::string("spring_damper_ks") + ks;
     const double w = R.get(sc, "natural_frequency_rad_s");
     const double wf = R.get(sc, "natural_frequency_rad_s", kFriction);
-    row("omega0, ks " + std::string(ks) + ", 0.13 m release (rad/s)", std::string(th[k++]) + " (theory, 0.5 kg); measured within 14 %",
-        f(w, "%.2f"), f(wf, "%.2f") + " (friction on)",
+    row("omega0, ks " + std::string(ks) + ", 0.13 m release (rad/s)",
+        std::string(th[k++]) + " (theory, 0.5 kg); measured within 14 %", f(w, "%.2f"),
+        f(wf, "%.2f") + " (friction on)",
         "The model's effective radial mass at r = 0.3 m is 0.332 kg, not 0.5 kg, which alone would "
-        "raise omega by 23 %; the 0.13 m swing runs into the stroke's ends where the mass grows, and "
-        "the frequency falls back near the 0.5 kg figure. Small swings match sqrt(k / 0.332) within "
+        "raise omega by 23 %; the 0.13 m swing runs into the stroke's ends where the mass grows, "
+        "and "
+        "the frequency falls back near the 0.5 kg figure. Small swings match sqrt(k / 0.332) "
+        "within "
         "5 % (closed-loop test).");
   }
   for (const char* ks : {"300", "400"}) {
     const std::string sc = std::string("spring_damper_joint_ks") + ks;
-    row("omega0, joint topology ks " + std::string(ks) + " (rad/s)", std::string(ks) == "300" ? "24.49" : "28.28",
+    row("omega0, joint topology ks " + std::string(ks) + " (rad/s)",
+        std::string(ks) == "300" ? "24.49" : "28.28",
         f(R.get(sc, "natural_frequency_rad_s"), "%.2f"),
         f(R.get(sc, "natural_frequency_rad_s", kFriction), "%.2f") + " (friction on)",
-        "The thesis used the radial formula sqrt(ks / 0.5 kg); the joint springs (ks x 0.01 N m/rad) act "
-        "on the motor links' inertia through the closed chain, so the model's frequency differs by design.");
+        "The thesis used the radial formula sqrt(ks / 0.5 kg); the joint springs (ks x 0.01 N "
+        "m/rad) act "
+        "on the motor links' inertia through the closed chain, so the model's frequency differs by "
+        "design.");
   }
   row("undamped test", "oscillated unstably (9.3.3)",
-      "grows: zeta " + f(R.get("spring_damper_ks200", "damping_ratio"), "%.3f") + " at ks 200",
-      "-", "The 5 ms sample-and-hold plus the 1.7 ms bus latency act as a negative damper k tau "
-           "(zeta shift -omega tau / 2, tested against the measured latency).");
+      "grows: zeta " + f(R.get("spring_damper_ks200", "damping_ratio"), "%.3f") + " at ks 200", "-",
+      "The 5 ms sample-and-hold plus the 1.7 ms bus latency act as a negative damper k tau "
+      "(zeta shift -omega tau / 2, tested against the measured latency).");
 
   header("Force calibration (9.2)");
   const double g = R.get("force_calibration", "force_gradient_n_per_m");
-  const double gkt = R.get("force_calibration", "force_gradient_n_per_m", {"drive.kt_nm_per_a=0.0742"});
+  const double gkt =
+      R.get("force_calibration", "force_gradient_n_per_m", {"drive.kt_nm_per_a=0.0742"});
   row("force gradient (N/m)", "200 estimated, 185.54 load cell", f(g, "%.1f"),
-      f(R.get("force_calibration", "force_gradient_n_per_m", kFriction), "%.1f") + " friction on, " +
-          f(gkt, "%.1f") + " motor Kt 0.0742",
+      f(R.get("force_calibration", "force_gradient_n_per_m", kFriction), "%.1f") +
+          " friction on, " + f(gkt, "%.1f") + " motor Kt 0.0742",
       "The model's motor has exactly the Kt the controller assumes, so the gradient is the spring. "
       "Friction does not change a static load; a motor Kt 7 % under the controller's 0.08 (an "
       "earlier study found 0.072, sec. 6.6.3) gives the load cell's figure.");
@@ -109,10 +117,14 @@ std::string fidelity_markdown() {
   for (const char* sc : {"drop_ks500_kd10", "drop_ks632_kd15", "drop_ks800_kd0"}) {
     row(std::string(sc) + ": min leg radius (m)", "usable, no bottoming reported",
         f(R.get(sc, "min_leg_radius_m"), "%.3f"),
-        f(R.get(sc, "min_leg_radius_m", {"initial.foot_clearance_m=0.21"}), "%.3f") + " (from 0.21 m)",
-        "10.5 J arrive at the foot, but a 500-800 N/m spring over the 0.14 m left to the stop stores "
-        "only 5-8 J: the leg reaches its r = 0.16 m stop. The thesis's own impact speed (about 2 m/s "
-        "from video, sec. 5.3.2) is a 0.21 m fall; from there the damped springs stay off the stop.");
+        f(R.get(sc, "min_leg_radius_m", {"initial.foot_clearance_m=0.21"}), "%.3f") +
+            " (from 0.21 m)",
+        "10.5 J arrive at the foot, but a 500-800 N/m spring over the 0.14 m left to the stop "
+        "stores "
+        "only 5-8 J: the leg reaches its r = 0.16 m stop. The thesis's own impact speed (about 2 "
+        "m/s "
+        "from video, sec. 5.3.2) is a 0.21 m fall; from there the damped springs stay off the "
+        "stop.");
   }
 
   header("Jump, table 9.1 (9.5)");
@@ -121,21 +133,28 @@ std::string fidelity_markdown() {
   const Sets khz = {"bus.ideal=true", "controller.rate_hz=1000", "logging.rate_hz=1000"};
   const Sets p30 = {"drive.peak_current_a=30"};
   row("apex (m)", "0.4 (text), 0.294 (video)", f(R.get(j, "apex_height_m"), "%.3f"),
-      f(R.get(j, "apex_height_m", ib), "%.3f") + " ideal bus, " + f(R.get(j, "apex_height_m", khz), "%.3f") +
-          " 1 kHz, " + f(R.get(j, "apex_height_m", kFriction), "%.3f") + " friction on, " +
+      f(R.get(j, "apex_height_m", ib), "%.3f") + " ideal bus, " +
+          f(R.get(j, "apex_height_m", khz), "%.3f") + " 1 kHz, " +
+          f(R.get(j, "apex_height_m", kFriction), "%.3f") + " friction on, " +
           f(R.get(j, "apex_height_m", p30), "%.3f") + " at 30 A",
       "The model matches the text's 0.4 m, not the video's 0.294 m. Joint friction costs " +
           f(R.get(j, "apex_height_m") - R.get(j, "apex_height_m", kFriction), "%.3f") +
-          " m and a 30 A limit " + f(R.get(j, "apex_height_m") - R.get(j, "apex_height_m", p30), "%.3f") +
-          " m: the video's apex lies between, and the model cannot tell which loss the rig had. The bus "
+          " m and a 30 A limit " +
+          f(R.get(j, "apex_height_m") - R.get(j, "apex_height_m", p30), "%.3f") +
+          " m: the video's apex lies between, and the model cannot tell which loss the rig had. "
+          "The bus "
           "and the control rate matter little: the launch is saturated at the clamp either way.");
-  row("jump energy (J)", "8.63", f(R.get(j, "jump_energy_j"), "%.2f"), "-", "m g h of the apex above.");
-  row("launch force command (N)", "-270 (saturated at 60 A)", f(R.get(j, "peak_virtual_force_n"), "%.0f") + " (magnitude)",
-      "-", "1726.6 N/m x (0.40 - 0.22 m): the same saturated command; its sign convention is the leg's force against its displacement.");
+  row("jump energy (J)", "8.63", f(R.get(j, "jump_energy_j"), "%.2f"), "-",
+      "m g h of the apex above.");
+  row("launch force command (N)", "-270 (saturated at 60 A)",
+      f(R.get(j, "peak_virtual_force_n"), "%.0f") + " (magnitude)", "-",
+      "1726.6 N/m x (0.40 - 0.22 m): the same saturated command; its sign convention is the leg's "
+      "force against its displacement.");
   row("launch duration (s)", "about 0.010", f(R.get(j, "launch_duration_s"), "%.3f"),
       f(R.get(j, "launch_duration_s", khz), "%.3f") + " 1 kHz",
       "Here the launch lasts from the phase entry to r >= 0.38 m: the whole 0.18 m extension under "
-      "the 58 A clamp. The thesis's 10 ms is the saturated thrust it saw at the end of that stroke.");
+      "the 58 A clamp. The thesis's 10 ms is the saturated thrust it saw at the end of that "
+      "stroke.");
   row("leg recovery (s)", "0.015", f(R.get(j, "recovery_time_s"), "%.3f"),
       f(R.get(j, "recovery_time_s", ib), "%.3f") + " ideal bus",
       "The model's figure is the design's settling time (|r - r_cmd| under 5 mm for good): "
@@ -148,22 +167,25 @@ std::string fidelity_markdown() {
       "stop, less than the 8.7 J of the jump, so the leg lands close to its stop, and still does "
       "from the lower apex of the 30 A run. The thesis's 0.24 m implies far less energy at impact "
       "than its apex, which this model does not reproduce.");
-  row("peak drive current command (A)", "60 (saturated)", f(R.get(j, "peak_current_cmd_a"), "%.1f"), "-",
-      "The firmware's 58 A clamp, encoded to the drive.");
+  row("peak drive current command (A)", "60 (saturated)", f(R.get(j, "peak_current_cmd_a"), "%.1f"),
+      "-", "The firmware's 58 A clamp, encoded to the drive.");
 
   header("Consecutive jumps (9.6)");
   const std::string h = "hops_continuous";
   row("apex (m)", "0.25", f(R.get(h, "apex_height_m"), "%.3f"),
       f(R.get("hops_firmware_bak", "apex_height_m"), "%.3f") + " (logic exactly as written)",
-      "The continuous hop with a 0.15 s hold in the catch; as written, the catch re-triggers in the air.");
+      "The continuous hop with a 0.15 s hold in the catch; as written, the catch re-triggers in "
+      "the air.");
   row("hop period (s)", "about 0.7", f(R.get(h, "hop_period_s"), "%.3f"),
       f(R.get(h, "hop_period_s", kFriction), "%.3f") + " friction on",
       "Launch to launch of the hops. A 0.25 m hop spends 2 sqrt(2 h / g) = 0.45 s in the air; the "
       "model's stance between hops is short, the thesis's about 0.25 s longer.");
   row("time shift (%)", "8.57 (21 with the outlier)", f(R.get(h, "hop_time_shift_pct"), "%.1f"),
       f(R.get(h, "hop_time_shift_pct", kFriction), "%.1f") + " friction on",
-      "The largest deviation includes the first hop, launched from rest rather than from a landing.");
-  row("mean peak foot force (N)", "130 (virtual)", f(R.get(h, "peak_virtual_force_n"), "%.0f") + " (peak)", "-",
+      "The largest deviation includes the first hop, launched from rest rather than from a "
+      "landing.");
+  row("mean peak foot force (N)", "130 (virtual)",
+      f(R.get(h, "peak_virtual_force_n"), "%.0f") + " (peak)", "-",
       "The model reports the peak of the virtual force, not its mean over hops.");
 
   header("Current tracking (9.7)");
@@ -174,23 +196,29 @@ std::string fidelity_markdown() {
       "the firmware reading the current one cycle after commanding it.");
 
   header("Circle tracking, firmware law (9.8, table 9.2)");
-  const char* rx[] = {"0.672 / 0.446", "0.631 / 0.488", "0.847 / 0.632", "0.864 / 0.725", "0.822 / 0.722"};
+  const char* rx[] = {"0.672 / 0.446", "0.631 / 0.488", "0.847 / 0.632", "0.864 / 0.725",
+                      "0.822 / 0.722"};
   k = 0;
   for (const char* ki : {"5", "10", "200", "500", "800"}) {
     const std::string sc = std::string("circle_ki") + ki;
     row("rho_x / rho_y, Ki " + std::string(ki), rx[k++],
         f(R.get(sc, "rho_x"), "%.3f") + " / " + f(R.get(sc, "rho_y"), "%.3f"),
-        f(R.get(sc, "rho_x", kFriction), "%.3f") + " / " + f(R.get(sc, "rho_y", kFriction), "%.3f") + " friction on",
-        "The model's encoder and drive are noise-free, so tracking correlates almost perfectly where "
-        "stable. The firmware's two-sample \"integral\" adds 2 Ki of delayed stiffness: at Ki >= 500 the "
-        "frictionless model goes unstable, and the rig's mechanical impedance (friction on) restores it.");
+        f(R.get(sc, "rho_x", kFriction), "%.3f") + " / " +
+            f(R.get(sc, "rho_y", kFriction), "%.3f") + " friction on",
+        "The model's encoder and drive are noise-free, so tracking correlates almost perfectly "
+        "where "
+        "stable. The firmware's two-sample \"integral\" adds 2 Ki of delayed stiffness: at Ki >= "
+        "500 the "
+        "frictionless model goes unstable, and the rig's mechanical impedance (friction on) "
+        "restores it.");
   }
   header("Square tracking with motor spacing d = 30 mm (9.8.2)");
   const double e30 = R.get("square_d30mm", "max_tracking_error_m");
   const double e0 = R.get("square_d30mm", "max_tracking_error_m", {"model.motor_spacing_m=0"});
   row("max tracking error (m)", "distortion about 0.01 at the corners", f(e30, "%.4f"),
       f(e0, "%.4f") + " with d = 0",
-      "The difference, " + f(e30 - e0, "%.4f") + " m, is the coaxial-kinematics distortion; the rest is "
-      "the corners at r = 0.461 m, out of reach and clipped to the r = 0.44 m stop.");
+      "The difference, " + f(e30 - e0, "%.4f") +
+          " m, is the coaxial-kinematics distortion; the rest is "
+          "the corners at r = 0.461 m, out of reach and clipped to the r = 0.44 m stop.");
   return s;
 }

@@ -1,11 +1,11 @@
 // baleka: the command-line tool.
-#include <unistd.h>
-
 #include <mujoco/mujoco.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -19,7 +19,9 @@
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) { g_stop = 1; }
+void on_signal(int) {
+  g_stop = 1;
+}
 
 const char* kUsage =
     "usage: baleka [--help] [--version] <command> [options]\n"
@@ -32,19 +34,24 @@ const char* kUsage =
     "  check     run scenarios and compare their metrics with their expect: blocks\n"
     "  validate  parse and check scenarios without running them\n"
     "  schema    print every scenario key (the text of docs/scenarios.md)\n"
-    "  fidelity  run the thesis scenarios and print the model beside the thesis (docs/fidelity.md)\n"
+    "  fidelity  run the thesis scenarios and print the model beside the thesis "
+    "(docs/fidelity.md)\n"
     "\n"
     "Run 'baleka <command> --help' for a command's options.\n"
     "Exit codes: 0 success, 1 an expectation failed, 2 bad usage or invalid input,\n"
     "3 the simulation failed (MuJoCo instability); over several scenarios the worst wins.\n";
 
 const char* kRunUsage =
-    "usage: baleka run SCENARIO.yaml... [--out DIR] [--set KEY=VALUE]... [--capture]\n"
+    "usage: baleka run SCENARIO.yaml... [--out DIR] [--set KEY=VALUE]... [--capture] [--render]\n"
+    "                  [--video]\n"
     "\n"
     "Runs each scenario and writes trajectory.csv, summary.json, run.json and\n"
     "scenario.resolved.yaml (and bus.csv with --capture, every frame on the wire) into\n"
     "out/<scenario name>/, or DIR (one scenario only). DIR always holds the last complete\n"
     "result: a failed or interrupted run leaves its output in DIR.partial/.\n"
+    "Every run writes its standard plots in plots/. --render (or the scenario's render block)\n"
+    "writes frames/frame_NNNNN.png at render.fps from render.camera; --video also assembles\n"
+    "them into video.mp4 when ffmpeg is on the PATH.\n"
     "--set overrides any scenario key by its dotted path, e.g. --set drive.peak_current_a=30.\n";
 
 const char* kCheckUsage =
@@ -61,19 +68,26 @@ const char* kValidateUsage =
 
 int rank(int code) {
   switch (code) {
-    case 0: return 0;
-    case 1: return 1;
-    case 3: return 2;
-    case 2: return 3;
-    default: return 4;
+    case 0:
+      return 0;
+    case 1:
+      return 1;
+    case 3:
+      return 2;
+    case 2:
+      return 3;
+    default:
+      return 4;
   }
 }
-int worst(int a, int b) { return rank(a) >= rank(b) ? a : b; }
+int worst(int a, int b) {
+  return rank(a) >= rank(b) ? a : b;
+}
 
 struct Args {
   std::vector<std::string> files, sets;
   std::string out;
-  bool capture = false, print = false, help = false;
+  bool capture = false, print = false, help = false, render = false, video = false;
   std::string error;
 };
 
@@ -97,6 +111,10 @@ Args parse(int argc, char** argv, bool allow_out) {
       a.sets.push_back(s.substr(6));
     } else if (s == "--capture" && allow_out) {
       a.capture = true;
+    } else if (s == "--render" && allow_out) {
+      a.render = true;
+    } else if (s == "--video" && allow_out) {
+      a.video = a.render = true;
     } else if (s == "--print") {
       a.print = true;
     } else if (!s.empty() && s[0] == '-') {
@@ -128,18 +146,36 @@ struct Progress {
   bool tty = isatty(STDERR_FILENO) != 0;
   void operator()(double f) {
     if (!tty) return;
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double el =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (el < 1.0) return;
     shown = true;
     const int w = 30, k = static_cast<int>(f * w);
-    std::fprintf(stderr, "\r%-28s [%s%s] %3.0f%%  %.1f s", name.c_str(), std::string(k, '#').c_str(),
-                 std::string(w - k, '.').c_str(), 100 * f, el);
+    std::fprintf(stderr, "\r%-28s [%s%s] %3.0f%%  %.1f s", name.c_str(),
+                 std::string(k, '#').c_str(), std::string(w - k, '.').c_str(), 100 * f, el);
     std::fflush(stderr);
   }
   void done() {
     if (shown) std::fprintf(stderr, "\r%*s\r", 70, "");
   }
 };
+
+// Assemble DIR/frames into DIR/video.mp4 with ffmpeg, if there is one.
+void make_video(const std::string& dir, double fps) {
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "baleka: no ffmpeg on the PATH: frames are in %s/frames/, no video made\n",
+                 dir.c_str());
+    return;
+  }
+  char cmd[1024];
+  std::snprintf(
+      cmd, sizeof cmd,
+      "ffmpeg -loglevel error -y -framerate %g -i '%s/frames/frame_%%05d.png' -pix_fmt yuv420p "
+      "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s/video.mp4'",
+      fps, dir.c_str(), dir.c_str());
+  if (std::system(cmd) != 0)
+    std::fprintf(stderr, "baleka: ffmpeg failed; the frames are in %s/frames/\n", dir.c_str());
+}
 
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {
   try {
@@ -165,7 +201,8 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
   if (a.help) return std::fputs(kRunUsage, stdout), 0;
   if (!a.error.empty()) return usage_error(a.error, kRunUsage);
   if (a.files.empty()) return usage_error("no scenario given", kRunUsage);
-  if (!a.out.empty() && a.files.size() > 1) return usage_error("--out takes one scenario only", kRunUsage);
+  if (!a.out.empty() && a.files.size() > 1)
+    return usage_error("--out takes one scenario only", kRunUsage);
   int code = 0;
   struct Row {
     std::string name;
@@ -185,6 +222,7 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
     Progress bar{s.name};
     baleka::RunOptions o;
     o.capture = a.capture;
+    o.render = a.render;
     o.command_line = cl;
     o.stop = &g_stop;
     o.progress = [&](double x) { bar(x); };
@@ -205,20 +243,23 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
       code = worst(code, r.exit_code);
     }
     rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, r.exit_code});
-    std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s, r.wall_time_s,
-                dir.c_str());
+    if (a.video && r.exit_code == 0) make_video(dir, s.render.fps);
+    std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s,
+                r.wall_time_s, dir.c_str());
   }
   if (!rows.empty()) {
     char b[8][32];
-    std::printf("\n%-34s %9s %9s %10s %9s %8s %8s %8s\n", "scenario", "apex m", "peak GRF", "peak F_v",
-                "min r m", "omega", "rho_x", "skipped");
+    std::printf("\n%-34s %9s %9s %10s %9s %8s %8s %8s\n", "scenario", "apex m", "peak GRF",
+                "peak F_v", "min r m", "omega", "rho_x", "skipped");
     for (const auto& r : rows)
       std::printf("%-34s %9s %9s %10s %9s %8s %8s %8s\n", r.name.c_str(),
                   fmt(r.m, "apex_height_m", "%.3f", b[0]), fmt(r.m, "peak_grf_n", "%.1f", b[1]),
-                  fmt(r.m, "peak_virtual_force_n", "%.1f", b[2]), fmt(r.m, "min_leg_radius_m", "%.3f", b[3]),
-                  fmt(r.m, "natural_frequency_rad_s", "%.2f", b[4]), fmt(r.m, "rho_x", "%.3f", b[5]),
-                  fmt(r.m, "skipped_cycles", "%.0f", b[6]));
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+                  fmt(r.m, "peak_virtual_force_n", "%.1f", b[2]),
+                  fmt(r.m, "min_leg_radius_m", "%.3f", b[3]),
+                  fmt(r.m, "natural_frequency_rad_s", "%.2f", b[4]),
+                  fmt(r.m, "rho_x", "%.3f", b[5]), fmt(r.m, "skipped_cycles", "%.0f", b[6]));
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("%zu scenario(s) in %.1f s\n", rows.size(), wall);
   }
   return code;
@@ -257,12 +298,13 @@ int cmd_check(int argc, char** argv, const std::string& cl) {
       const bool ok = v && e.holds(*v);
       ok ? ++npass : ++nfail;
       if (!ok) code = worst(code, 1);
-      std::printf("%-30s %-26s %12.6g  [%.6g, %.6g]  %s\n", s.name.c_str(), e.metric.c_str(), v ? *v : NAN,
-                  e.lo(), e.hi(), ok ? "pass" : (v ? "FAIL" : "FAIL (absent)"));
+      std::printf("%-30s %-26s %12.6g  [%.6g, %.6g]  %s\n", s.name.c_str(), e.metric.c_str(),
+                  v ? *v : NAN, e.lo(), e.hi(), ok ? "pass" : (v ? "FAIL" : "FAIL (absent)"));
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("check: %d passed, %d failed (%zu scenario(s), %.1f s)\n", npass, nfail, a.files.size(), wall);
+  std::printf("check: %d passed, %d failed (%zu scenario(s), %.1f s)\n", npass, nfail,
+              a.files.size(), wall);
   return code;
 }
 

@@ -1,0 +1,63 @@
+// Render: headless images through MuJoCo's renderer on an OSMesa context (no X, no GPU).
+//
+// FrameRenderer draws the scene from a named camera (or a free one) at the configured size,
+// with a text overlay, and writes PNGs with rows the right way up. FigureRenderer draws
+// mjvFigure plots off-screen. One OSMesa context serves the process; creating either renderer
+// costs a context set-up, so a run that does not render never creates one.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+struct mjModel_;
+struct mjData_;
+struct mjvFigure_;
+
+namespace baleka {
+
+struct FrameOptions {
+  int width = 640, height = 480;
+  std::string camera = "side";  // a model camera name, or "free"
+  double free_azimuth = 90, free_elevation = -10, free_distance = 1.6;
+  double free_lookat[3] = {0, 0, 0.35};
+  bool shadows = false;  // shadows and 4x multisampling: nicer, about 3x slower
+};
+
+class FrameRenderer {
+ public:
+  FrameRenderer(const mjModel_* m, const FrameOptions& o);
+  ~FrameRenderer();
+  FrameRenderer(const FrameRenderer&) = delete;
+  FrameRenderer& operator=(const FrameRenderer&) = delete;
+  // Render the state in d with `overlay` text (lines separated by '\n') in the top left.
+  void render(const mjData_* d, const std::string& overlay);
+  // The last image, RGB, rows top first.
+  const std::vector<unsigned char>& image() const { return top_down_; }
+  bool write(const std::string& path) const;
+  int width() const;
+  int height() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+  std::vector<unsigned char> top_down_;
+};
+
+class FigureRenderer {
+ public:
+  FigureRenderer(int width, int height);
+  ~FigureRenderer();
+  FigureRenderer(const FigureRenderer&) = delete;
+  FigureRenderer& operator=(const FigureRenderer&) = delete;
+  // Draw the figure over the whole image and write it as PNG.
+  bool write(mjvFigure_* fig, const std::string& path);
+  // The last figure's pixels, RGB, rows top first.
+  void last_pixels(std::vector<unsigned char>* out) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> p_;
+};
+
+}  // namespace baleka

@@ -1,0 +1,113 @@
+// Headless frames and plots: sizes, orientation, content, frame timing and determinism.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "baleka/experiment.hpp"
+#include "baleka/plant.hpp"
+#include "baleka/render.hpp"
+
+using namespace baleka;
+namespace fs = std::filesystem;
+
+namespace {
+struct NoDisplay {
+  NoDisplay() { unsetenv("DISPLAY"); }
+} no_display;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+// Width and height from a PNG's IHDR chunk.
+std::pair<int, int> png_size(const std::string& png) {
+  auto be = [&](std::size_t o) {
+    return (static_cast<unsigned char>(png[o]) << 24) |
+           (static_cast<unsigned char>(png[o + 1]) << 16) |
+           (static_cast<unsigned char>(png[o + 2]) << 8) | static_cast<unsigned char>(png[o + 3]);
+  };
+  return {be(16), be(20)};
+}
+double mean_brightness(const std::vector<unsigned char>& img, int w, int y0, int y1) {
+  double s = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) s += img[(static_cast<std::size_t>(y) * w + x) * 3 + c];
+  return s / (3.0 * w * (y1 - y0));
+}
+}  // namespace
+
+TEST(Render, FrameHasItsSizeTheFloorBelowAndTheLegInIt) {
+  Plant p;
+  InitialState s;
+  s.foot_clearance_m = 0.0;
+  s.r_m = 0.3;
+  p.reset(s);
+  FrameOptions o;
+  o.width = 320;
+  o.height = 240;
+  FrameRenderer r(p.model(), o);
+  r.render(p.data(), "t = 0");
+  ASSERT_EQ(r.width(), 320);
+  ASSERT_EQ(r.height(), 240);
+  const auto& img = r.image();
+  // Rows top first: the floor (lit, checkered) fills the bottom, the background the top.
+  EXPECT_GT(mean_brightness(img, 320, 200, 240), mean_brightness(img, 320, 0, 40) + 20);
+  // The leg moved: the image changes.
+  const std::vector<unsigned char> before = img;
+  InitialState s2 = s;
+  s2.r_m = 0.42;
+  p.reset(s2);
+  r.render(p.data(), "t = 0");
+  EXPECT_NE(before, r.image());
+  // The same state renders the same pixels.
+  const std::vector<unsigned char> again = r.image();
+  r.render(p.data(), "t = 0");
+  EXPECT_EQ(again, r.image());
+}
+
+TEST(Render, RunWritesFramesAtTheFrameRateDeterministically) {
+  const fs::path dir = fs::temp_directory_path() / ("baleka_render_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const std::string f = std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml";
+  const Scenario sc = load_scenario(f, {"render.enabled=true", "render.fps=24", "render.width=160",
+                                        "render.height=120", "duration_s=0.5"});
+  ASSERT_EQ(run_to_directory(sc, (dir / "a").string()).exit_code, 0);
+  ASSERT_EQ(run_to_directory(sc, (dir / "b").string()).exit_code, 0);
+  std::vector<fs::path> frames;
+  for (const auto& e : fs::directory_iterator(dir / "a" / "frames")) frames.push_back(e.path());
+  std::sort(frames.begin(), frames.end());
+  EXPECT_NEAR(static_cast<double>(frames.size()), 0.5 * 24, 1.0);
+  std::string prev;
+  int differing = 0;
+  for (const auto& fr : frames) {
+    const std::string a = slurp(fr);
+    EXPECT_EQ(png_size(a), std::make_pair(160, 120));
+    EXPECT_EQ(a, slurp(dir / "b" / "frames" / fr.filename())) << fr;  // byte-identical rerun
+    if (!prev.empty() && a != prev) ++differing;
+    prev = a;
+  }
+  EXPECT_GE(differing, static_cast<int>(frames.size()) - 2);  // the leg falls and lands
+  for (const char* plot : {"height.png", "forces.png", "currents.png", "radius.png"}) {
+    const std::string a = slurp(dir / "a" / "plots" / plot);
+    ASSERT_FALSE(a.empty()) << plot;
+    EXPECT_EQ(png_size(a), std::make_pair(1000, 500));
+    EXPECT_EQ(a, slurp(dir / "b" / "plots" / plot));
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Render, NoRenderingUnlessAsked) {
+  const fs::path dir = fs::temp_directory_path() / ("baleka_norender_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const Scenario sc = load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml");
+  ASSERT_EQ(run_to_directory(sc, dir.string()).exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir / "frames"));
+  EXPECT_TRUE(fs::exists(dir / "plots" / "height.png"));
+  fs::remove_all(dir);
+}
