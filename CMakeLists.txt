@@ -10,6 +10,15 @@ endif()
 
 option(BALEKA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BALEKA_BUILD_BENCH "Build the Google Benchmark targets" ON)
+option(BALEKA_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BALEKA_FUZZ "Build the libFuzzer targets (needs clang; implies the sanitizers)" OFF)
+if(BALEKA_SANITIZE OR BALEKA_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(BALEKA_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 include(GNUInstallDirs)
 set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
@@ -111,3 +120,12 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/balekaConfigVersion
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/balekaConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/balekaConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baleka)
+
+# libFuzzer targets (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON
+if(BALEKA_FUZZ)
+  foreach(t fuzz_amc_decoder fuzz_firmware_parser fuzz_scenario_loader)
+    add_executable(${t} fuzz/${t}.cpp)
+    target_link_options(${t} PRIVATE -fsanitize=fuzzer)
+    target_link_libraries(${t} PRIVATE baleka baleka_warnings)
+  endforeach()
+endif()

@@ -23,6 +23,10 @@ int id_or_throw(const mjModel* m, int type, const char* name) {
   return id;
 }
 
+// MuJoCo's warnings go here instead of stdout; the plant turns them into errors.
+thread_local std::string g_last_warning;
+void on_mujoco_warning(const char* msg) { g_last_warning = msg ? msg : ""; }
+
 void scale_body(mjModel* m, int body, double factor) {
   m->body_mass[body] *= factor;
   for (int k = 0; k < 3; ++k) m->body_inertia[3 * body + k] *= factor;
@@ -68,6 +72,7 @@ std::string add_backlash(std::string xml, double play) {
 }  // namespace
 
 Plant::Plant(const PlantParams& p) {
+  mju_user_warning = on_mujoco_warning;
   const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
   char err[1024] = {0};
   if (p.backlash_rad > 0) {
@@ -219,6 +224,7 @@ void Plant::set_body_force(double fz_n) {
 void Plant::step(const std::array<double, 2>& tau) {
   d_->ctrl[0] = tau[0];
   d_->ctrl[1] = tau[1];
+  step_start_s_ = d_->time;
   mj_step(m_, d_);
   check_warnings();
 }
@@ -236,8 +242,12 @@ void Plant::check_warnings() {
   for (const auto& w : kChecked) {
     if (d_->warning[w.id].number > 0) {
       std::ostringstream os;
-      os << "MuJoCo instability at t = " << d_->time << " s: " << w.what;
-      throw SimulationError(os.str(), d_->time);
+      // MuJoCo has reset the state (and its clock): report the step that failed.
+      const double t = step_start_s_ + m_->opt.timestep;
+      os << "MuJoCo instability at t = " << t << " s: " << w.what;
+      if (!g_last_warning.empty()) os << " (" << g_last_warning << ")";
+      g_last_warning.clear();
+      throw SimulationError(os.str(), t);
     }
   }
   for (int i = 0; i < m_->nq; ++i)

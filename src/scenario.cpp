@@ -212,7 +212,7 @@ const std::vector<Field>& schema() {
          str("key", "\"\"",
              "set: controller key (<phase|all>.<radial|tangential>.<ks|kd|ki|scale>, "
              "<phase>.r_cmd)"),
-         num("value", "0", -1e9, 1e9, "", "set: value; force: vertical force on the body (N)"),
+         num("value", "0", -1e13, 1e13, "", "set: value; force: vertical force on the body (N)"),
          num("duration_s", "0", 0, 600, "s", "force: how long"),
          num("bit_error_rate", "0", 0, 0.1, "1/bit", "faults: new bit-error rate"),
          num("frame_drop_rate", "0", 0, 1, "1/frame", "faults: new frame-drop rate")},
@@ -692,7 +692,23 @@ const std::vector<std::string>& metric_names() {
   return n;
 }
 
+namespace {
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets);
+}
+
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  try {
+    return load_scenario_impl(path, sets);
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const YAML::Exception& e) {
+    // A shape the schema did not foresee (say, a map where a key's name should be).
+    throw ScenarioError(path, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
+  }
+}
+
+namespace {
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets) {
   Ctx ctx{path, {}};
   YAML::Node root;
   {
@@ -988,6 +1004,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   sc.resolved = std::string(em.c_str()) + "\n";
   return sc;
 }
+}  // namespace
 
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s) {
   if (s.controller == "virtual_model")

@@ -33,7 +33,7 @@ add_test(NAME install_find_package
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 600)
 
 # The committed scenarios pass their checks (the regression gate).
-file(GLOB BALEKA_SCENARIOS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml)
+file(GLOB BALEKA_SCENARIOS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml ${PROJECT_SOURCE_DIR}/scenarios/faults/*.yaml)
 add_test(NAME check_committed_scenarios COMMAND baleka_cli check ${BALEKA_SCENARIOS})
 set_tests_properties(check_committed_scenarios PROPERTIES TIMEOUT 600)
 

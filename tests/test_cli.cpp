@@ -156,6 +156,28 @@ TEST(Cli, InterruptLeavesThePartialResultAndTheLastCompleteOne) {
   fs::remove_all(dir.string() + ".partial");
 }
 
+TEST(Cli, InstabilityExitsThreeNamingTheTimeAndKeepsThePartialLog) {
+  const fs::path dir = scratch("instability");
+  std::string out;
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0);
+  const std::string before = slurp(dir / "summary.json");
+  // 1e12 N on the body: MuJoCo flags a bad acceleration (and would silently reset the state).
+  EXPECT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string() +
+                    " --set 'events=[{t_s: 0.1, type: force, value: 1e12, duration_s: 0.1}]'",
+                &out),
+            3)
+      << out;
+  EXPECT_NE(out.find("MuJoCo instability at t = 0.1002 s"), std::string::npos) << out;
+  EXPECT_EQ(out.find("WARNING"), std::string::npos) << "MuJoCo's own print leaked: " << out;
+  const fs::path partial = dir.string() + ".partial";
+  EXPECT_NE(slurp(partial / "run.json").find("\"partial\": true"), std::string::npos);
+  const std::string traj = slurp(partial / "trajectory.csv");
+  EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), 1 + 20);  // the log up to 0.1 s
+  EXPECT_EQ(slurp(dir / "summary.json"), before);
+  fs::remove_all(dir);
+  fs::remove_all(partial);
+}
+
 TEST(Cli, CheckReportsPassAndFail) {
   std::string out;
   EXPECT_EQ(run("check " + kData + "/tiny.yaml", &out), 0) << out;
@@ -173,7 +195,7 @@ TEST(Cli, CheckReportsPassAndFail) {
 
 TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
   int checked = 0;
-  for (const auto& e : fs::directory_iterator(kSrc + "/scenarios")) {
+  for (const auto& e : fs::recursive_directory_iterator(kSrc + "/scenarios")) {
     if (e.path().extension() != ".yaml") continue;
     const baleka::Scenario s = baleka::load_scenario(e.path().string());
     ASSERT_FALSE(s.expect.empty()) << e.path() << " has no expect block";
@@ -188,7 +210,7 @@ TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
       ++checked;
     }
   }
-  EXPECT_GE(checked, 20);
+  EXPECT_GE(checked, 28);
 }
 
 TEST(Cli, SchemaDocIsGeneratedFromTheLoader) {

@@ -116,6 +116,7 @@ class Plant {
   int site_hip_ = 0, site_foot_ = 0, site_foot2_ = 0;
   int geom_floor_ = 0, geom_foot_ = 0, body_body_ = 0, eq_lock_ = 0;
   std::array<int, 8> warn_seen_{};
+  double step_start_s_ = 0;
 };
 
 // The model file found from the working directory, the source tree or the install prefix.

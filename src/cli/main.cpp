@@ -241,9 +241,10 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
                    r.error.c_str(), dir.c_str());
       if (r.exit_code == 130) return 130;
       code = worst(code, r.exit_code);
+      continue;
     }
     rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, r.exit_code});
-    if (a.video && r.exit_code == 0) make_video(dir, s.render.fps);
+    if (a.video) make_video(dir, s.render.fps);
     std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s,
                 r.wall_time_s, dir.c_str());
   }
