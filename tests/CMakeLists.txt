@@ -24,13 +24,16 @@ target_compile_definitions(test_cli PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli
   BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli baleka_cli)
 
-# A separate tiny project finds the installed package and links baleka::baleka.
+# A separate tiny project finds the installed package and links baleka::baleka (not in the
+# sanitizer build, whose library needs the sanitizer runtime in every program linking it).
+if(NOT BALEKA_SANITIZE)
 add_test(NAME install_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${PROJECT_BINARY_DIR}
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_check
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 600)
+endif()
 
 # The committed scenarios pass their checks (the regression gate).
 file(GLOB BALEKA_SCENARIOS ${PROJECT_SOURCE_DIR}/scenarios/*.yaml ${PROJECT_SOURCE_DIR}/scenarios/faults/*.yaml)
@@ -42,3 +45,12 @@ add_test(NAME fidelity_doc_is_generated
   COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:baleka_cli> -DDOC=${PROJECT_SOURCE_DIR}/docs/fidelity.md
     -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_output.cmake)
 set_tests_properties(fidelity_doc_is_generated PROPERTIES TIMEOUT 600)
+
+# The fuzz entry points, renamed, replaying their corpora and committed regression inputs.
+baleka_test(test_fuzz_regressions ${PROJECT_SOURCE_DIR}/fuzz/fuzz_amc_decoder.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/fuzz_firmware_parser.cpp ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scenario_loader.cpp)
+target_compile_definitions(test_fuzz_regressions PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+foreach(t amc_decoder firmware_parser scenario_loader)
+  set_source_files_properties(${PROJECT_SOURCE_DIR}/fuzz/fuzz_${t}.cpp PROPERTIES
+    COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=fuzz_${t})
+endforeach()

@@ -13,6 +13,9 @@ namespace {
 std::atomic<long> g_allocs{0};
 }
 
+// The replacements pair malloc with free on purpose; GCC's heuristic cannot see that.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t n) {
   ++g_allocs;
   if (void* p = std::malloc(n ? n : 1)) return p;

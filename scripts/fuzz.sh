@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets with clang (installing clang and its runtime when missing) in
+# build-fuzz/ and runs each for FUZZ_SECONDS (default 60) from the committed seed corpus.
+# A crash or hang fails the script and leaves its input in build-fuzz/artifacts/: commit it
+# under fuzz/regressions/<target>/ so test_fuzz_regressions replays it from then on.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SECONDS_EACH="${FUZZ_SECONDS:-60}"
+missing=()
+for p in clang libclang-rt-14-dev; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_BUILD_TESTS=OFF \
+  -DBALEKA_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+cmake --build build-fuzz -j"$(nproc)"
+export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
+mkdir -p build-fuzz/artifacts
+for t in amc_decoder firmware_parser scenario_loader; do
+  work="build-fuzz/corpus/$t"
+  mkdir -p "$work"
+  cp -n fuzz/corpus/$t/* "$work"/ 2>/dev/null || true
+  [ -d fuzz/regressions/$t ] && cp -n fuzz/regressions/$t/* "$work"/ 2>/dev/null || true
+  [ "$t" = scenario_loader ] && cp -n scenarios/*.yaml scenarios/faults/*.yaml "$work"/
+  echo "fuzz: $t for ${SECONDS_EACH} s"
+  start=$(date +%s)
+  ./build-fuzz/fuzz_$t -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=4096 \
+    -artifact_prefix=build-fuzz/artifacts/$t- -print_final_stats=1 "$work" 2> build-fuzz/fuzz_$t.log \
+    || { tail -40 build-fuzz/fuzz_$t.log; exit 1; }
+  grep -E "stat::number_of_executed_units|stat::peak_rss_mb" build-fuzz/fuzz_$t.log | sed "s/^/fuzz: $t: /"
+  echo "fuzz: $t: $(( $(date +%s) - start )) s"
+done
