@@ -1,17 +1,52 @@
 // Micro-benchmarks: kinematics, CRC and frames, the controller step, one closed-loop control
 // period and, as the baseline, bare MuJoCo stepping of the same model for the same 5 ms.
-// Run: ./build/bench/baleka_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+// Run: scripts/bench.sh (repeated, interleaved, medians; JSON in build/bench/bench.json).
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <new>
+
 #include "baleka/amc_frame.hpp"
 #include "baleka/crc.hpp"
+#include "baleka/experiment.hpp"
+#include "baleka/firmware.hpp"
 #include "baleka/kinematics.hpp"
+#include "baleka/paths.hpp"
+#include "baleka/recorder.hpp"
 #include "baleka/render.hpp"
 #include "baleka/runner.hpp"
+#include "baleka/scenario.hpp"
 #include "baleka/vm_controller.hpp"
 
 using namespace baleka;
+
+// Counting allocator: the closed-loop benchmarks report heap allocations per control period.
+static std::atomic<long> g_allocs{0};
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+  ++g_allocs;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t n) {
+  return operator new(n);
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  std::free(p);
+}
 
 static void BM_ForwardKinematics(benchmark::State& st) {
   MotorAngles q{1.8, 1.7};
@@ -56,27 +91,101 @@ static void BM_ControllerStep(benchmark::State& st) {
 }
 BENCHMARK(BM_ControllerStep)->Arg(0)->Arg(1)->ArgName("firmware_law");
 
-static void BM_ClosedLoopPeriod(benchmark::State& st) {
-  // One 5 ms control period: physics, drives, bus, firmware, controller (no logging).
+static void BM_StreamDecoderCycle(benchmark::State& st) {
+  // One cycle's replies on a link as the firmware's RX buffer holds them (I, pos, vel).
+  std::vector<std::uint8_t> bytes;
+  const std::uint8_t d2[2] = {0x89, 0x00}, d4[4] = {0x10, 0x27, 0x00, 0x00};
+  for (const auto& b : {amc::encode_reply(12, 1, 0, 1, d2), amc::encode_reply(15, 1, 0, 2, d4),
+                        amc::encode_reply(5, 1, 0, 2, d4)})
+    bytes.insert(bytes.end(), b.data(), b.data() + b.size());
+  amc::StreamDecoder dec(amc::FrameKind::reply);
+  int n = 0;
+  for (auto _ : st) dec.feed(bytes.data(), bytes.size(), [&](const amc::Frame&) { ++n; });
+  benchmark::DoNotOptimize(n);
+}
+BENCHMARK(BM_StreamDecoderCycle);
+
+static void BM_FirmwareParseCycle(benchmark::State& st) {
+  std::vector<std::uint8_t> bytes;
+  const std::uint8_t d2[2] = {0x89, 0x00}, d4[4] = {0x10, 0x27, 0x00, 0x00};
+  for (const auto& b : {amc::encode_reply(12, 1, 0, 1, d2), amc::encode_reply(15, 1, 0, 2, d4),
+                        amc::encode_reply(5, 1, 0, 2, d4)})
+    bytes.insert(bytes.end(), b.data(), b.data() + b.size());
+  DriveFeedback fb;
+  std::uint64_t crc = 0;
+  for (auto _ : st)
+    benchmark::DoNotOptimize(Firmware::parse_buffer(bytes.data(), bytes.size(), 0, &fb, &crc));
+}
+BENCHMARK(BM_FirmwareParseCycle);
+
+static void BM_DriveTick(benchmark::State& st) {
+  // One 50 us current-loop update: encoder, M/T velocity, foldback, PI, exact R-L step.
+  Drive d;
+  d.set_bridge(true);
+  d.set_command(20.0);
+  double a = 0;
+  for (auto _ : st) {
+    d.tick(a, 12.0);
+    a += 6e-4;
+  }
+  benchmark::DoNotOptimize(d.current());
+}
+BENCHMARK(BM_DriveTick);
+
+namespace {
+RunConfig period_config() {
   RunConfig cfg;
   cfg.init.foot_clearance_m = 0.0;
   cfg.init.r_m = 0.3;
   cfg.duration_s = 1e9;
-  VirtualModelController ctl(VmControllerConfig{});
-  Runner r(cfg, &ctl);
-  const int steps = static_cast<int>(0.005 / cfg.plant.timestep_s + 0.5);
-  for (auto _ : st)
-    for (int i = 0; i < steps; ++i) benchmark::DoNotOptimize(r.step());
+  return cfg;
 }
-BENCHMARK(BM_ClosedLoopPeriod)->Unit(benchmark::kMicrosecond);
+}  // namespace
+
+static void BM_ClosedLoopPeriod(benchmark::State& st) {
+  // One 5 ms control period: physics, drives, bus, firmware, controller; logging optional
+  // (the run record the metrics use plus a trajectory.csv row).
+  // logging 0: none; 1: the run record and trajectory.csv, as a run does; 2: only the CSV.
+  const int logging = static_cast<int>(st.range(0));
+  VirtualModelController ctl(VmControllerConfig{});
+  Runner r(period_config(), &ctl);
+  const int steps = static_cast<int>(0.005 / r.config().plant.timestep_s + 0.5);
+  TrajectoryWriter traj("/dev/null");
+  RunRecord rec;
+  rec.reserve(1 << 22);
+  for (int i = 0; i < 100; ++i) r.step();  // started
+  const long a0 = g_allocs;
+  std::int64_t periods = 0;
+  for (auto _ : st) {
+    for (int i = 0; i < steps; ++i) {
+      const StepSample& s = r.step();
+      if (logging == 1) record_step(&rec, s);
+      if (logging && s.control_cycle) traj.write(s);
+    }
+    ++periods;
+    if (rec.t.size() > (1u << 22) - 64) {
+      rec = RunRecord{};
+      rec.reserve(1 << 22);
+    }
+  }
+  st.counters["allocs_per_period"] =
+      static_cast<double>(g_allocs - a0) / static_cast<double>(periods);
+}
+BENCHMARK(BM_ClosedLoopPeriod)
+    ->Arg(0)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("logging")
+    ->Unit(benchmark::kMicrosecond);
 
 static void BM_BareMujocoPeriod(benchmark::State& st) {
-  // The same model and timestep, 5 ms of mj_step with constant torques.
+  // The same model and timestep, 5 ms of mj_step with the torques of a standing leg.
   Plant p;
   InitialState s;
   s.foot_clearance_m = 0.0;
   s.r_m = 0.3;
   p.reset(s);
+  for (int i = 0; i < 100; ++i) p.step({0.3, -0.3});
   const int steps = static_cast<int>(0.005 / p.timestep_s() + 0.5);
   for (auto _ : st)
     for (int i = 0; i < steps; ++i) p.step({0.3, -0.3});
@@ -105,3 +214,39 @@ BENCHMARK(BM_RenderFrame640x480)
     ->ArgName("png")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// Every committed scenario as the tool runs it (no files): wall time per run and its
+// real-time factor (simulated seconds per wall second).
+static void BM_Scenario(benchmark::State& st, std::string path) {
+  const Scenario sc = load_scenario(path);
+  double sim = 0, wall = 0;
+  for (auto _ : st) {
+    const RunOutcome o = simulate(sc);
+    sim += o.sim_time_s;
+    wall += o.wall_time_s;
+  }
+  st.counters["real_time_factor"] = wall > 0 ? sim / wall : 0;
+}
+
+int main(int argc, char** argv) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> files;
+  for (const char* dir : {"scenarios", "scenarios/faults"}) {
+    const fs::path d = find_data_file(dir);
+    if (fs::exists(d))
+      for (const auto& e : fs::directory_iterator(d))
+        if (e.path().extension() == ".yaml") files.push_back(e.path().string());
+  }
+  std::sort(files.begin(), files.end());
+  for (const auto& f : files)
+    benchmark::RegisterBenchmark(("BM_Scenario/" + fs::path(f).stem().string()).c_str(),
+                                 BM_Scenario, f)
+        ->Unit(benchmark::kMillisecond)
+        ->Iterations(1)
+        ->UseRealTime();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
