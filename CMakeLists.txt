@@ -66,6 +66,7 @@ add_library(baleka SHARED
   src/metrics.cpp
   src/scenario.cpp
   src/experiment.cpp
+  src/sweep.cpp
   src/render.cpp
   src/plot.cpp
   src/png_writer.cpp

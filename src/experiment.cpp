@@ -202,7 +202,7 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
     std::vector<CaptureRecord> cap;
     RunOptions o = opt;
     o.frames_dir = (tmp / "frames").string();
-    o.plots_dir = (tmp / "plots").string();
+    o.plots_dir = opt.plots ? (tmp / "plots").string() : "";
     out = simulate(
         s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
     if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);

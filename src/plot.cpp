@@ -220,6 +220,28 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   return out;
 }
 
+bool write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+                     const std::vector<double>& x, const std::vector<double>& y) {
+  FigureRenderer R(1000, 500);
+  std::vector<std::size_t> idx(x.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> xs, ys;
+  for (std::size_t i : idx) xs.push_back(x[i]), ys.push_back(y[i]);
+  Fig f(title, xlabel);
+  f.line(title, xs, ys);
+  f.f->flg_legend = 0;
+  f.finish();
+  return R.write(f.f.get(), path);
+}
+
+bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+                    const std::string& ylabel, const std::vector<std::string>& xs,
+                    const std::vector<std::string>& ys, const std::vector<double>& value) {
+  FigureRenderer R(1000, 600);
+  return R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value);
+}
+
 bool write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
                       const std::vector<Panel>& panels, int cols, int pw, int ph) {
   if (panels.empty()) return false;

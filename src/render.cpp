@@ -3,6 +3,8 @@
 #include <GL/osmesa.h>
 #include <mujoco/mujoco.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
@@ -143,6 +145,71 @@ bool FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
   mjr_figure(p_->vp, fig, &p_->con);
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
   return write_png(path, p_->rgb.data(), p_->vp.width, p_->vp.height, true);
+}
+
+namespace {
+void viridis(double t, float* rgb) {
+  static const float c[5][3] = {{0.267f, 0.005f, 0.329f}, {0.229f, 0.322f, 0.546f}, {0.128f, 0.567f, 0.551f},
+                                {0.369f, 0.789f, 0.383f}, {0.993f, 0.906f, 0.144f}};
+  t = std::min(1.0, std::max(0.0, t)) * 4.0;
+  const int k = std::min(3, static_cast<int>(t));
+  const float f = static_cast<float>(t - k);
+  for (int i = 0; i < 3; ++i) rgb[i] = c[k][i] + f * (c[k + 1][i] - c[k][i]);
+}
+}  // namespace
+
+bool FigureRenderer::write_heat_map(const std::string& path, const std::string& title,
+                                    const std::string& xlabel, const std::string& ylabel,
+                                    const std::vector<std::string>& xs, const std::vector<std::string>& ys,
+                                    const std::vector<double>& value) {
+  mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
+  const int W = p_->vp.width, H = p_->vp.height;
+  mjr_rectangle(p_->vp, 1, 1, 1, 1);
+  double lo = 1e300, hi = -1e300;
+  for (double v : value)
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  const int left = 150, right = 130, top = 50, bottom = 70;
+  const int gw = W - left - right, gh = H - top - bottom;
+  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+  // mjr_text draws in the last viewport set; an invisible full-size rectangle restores it.
+  auto full = [&] { mjr_rectangle(p_->vp, 1, 1, 1, 0); };
+  auto txt = [&](const std::string& t, int x, int y) {
+    full();
+    mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W, static_cast<float>(y) / H, 0, 0, 0);
+  };
+  char buf[64];
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      const double v = value[static_cast<std::size_t>(j) * nx + i];
+      float c[3] = {0.8f, 0.8f, 0.8f};
+      if (std::isfinite(v)) viridis(hi > lo ? (v - lo) / (hi - lo) : 0.5, c);
+      const mjrRect r{left + i * gw / nx, bottom + j * gh / ny, gw / nx - 1, gh / ny - 1};
+      mjr_rectangle(r, c[0], c[1], c[2], 1);
+      if (std::isfinite(v) && gw / nx > 50) {
+        std::snprintf(buf, sizeof buf, "%.3g", v);
+        const bool dark = (c[0] + c[1] + c[2]) < 1.4f;
+        full();
+        mjr_text(mjFONT_NORMAL, buf, &p_->con, static_cast<float>(r.left + 6) / W,
+                 static_cast<float>(r.bottom + r.height / 2 - 6) / H, dark ? 1.f : 0.f, dark ? 1.f : 0.f, dark ? 1.f : 0.f);
+      }
+    }
+  for (int i = 0; i < nx; ++i) txt(xs[static_cast<std::size_t>(i)], left + i * gw / nx + 4, bottom - 22);
+  for (int j = 0; j < ny; ++j) txt(ys[static_cast<std::size_t>(j)], 10, bottom + j * gh / ny + gh / ny / 2 - 6);
+  txt(title, left, H - 30);
+  txt("x: " + xlabel, left, 12);
+  txt("y: " + ylabel, 10, H - 30 - 22);
+  // The colour scale.
+  for (int k = 0; k < 20; ++k) {
+    float c[3];
+    viridis(k / 19.0, c);
+    mjr_rectangle(mjrRect{W - right + 30, bottom + k * gh / 20, 25, gh / 20}, c[0], c[1], c[2], 1);
+  }
+  std::snprintf(buf, sizeof buf, "%.3g", lo);
+  txt(buf, W - right + 60, bottom);
+  std::snprintf(buf, sizeof buf, "%.3g", hi);
+  txt(buf, W - right + 60, bottom + gh - 14);
+  mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
+  return write_png(path, p_->rgb.data(), W, H, true);
 }
 
 void FigureRenderer::last_pixels(std::vector<unsigned char>* out) const {

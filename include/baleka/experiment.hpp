@@ -25,6 +25,7 @@ struct RunOptions {
   bool render = false;     // frames even if the scenario's render block is off
   std::string frames_dir;  // where frames go (when rendering)
   std::string plots_dir;   // where the standard plots go (empty: none)
+  bool plots = true;        // run_to_directory: write plots/ (off in sweep workers)
 };
 
 struct RunOutcome {

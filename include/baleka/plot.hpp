@@ -24,6 +24,14 @@ struct PlotOptions {
 std::vector<std::string> write_plots(const std::string& dir, const RunRecord& rec, const Metrics& m,
                                      const PlotOptions& o);
 
+// A metric over one swept axis.
+bool write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+                     const std::vector<double>& x, const std::vector<double>& y);
+// A metric over two swept axes: cell (i, j) = value[j * xs.size() + i]; NaN cells stay grey.
+bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+                    const std::string& ylabel, const std::vector<std::string>& xs,
+                    const std::vector<std::string>& ys, const std::vector<double>& value);
+
 // One panel per (label, t, x) series, for grids such as fig. 9.8's drops.
 struct Panel {
   std::string label;

@@ -52,6 +52,10 @@ class FigureRenderer {
   FigureRenderer& operator=(const FigureRenderer&) = delete;
   // Draw the figure over the whole image and write it as PNG.
   bool write(mjvFigure_* fig, const std::string& path);
+  // A heat map with labels, drawn with MuJoCo's rectangles and fonts.
+  bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+                      const std::string& ylabel, const std::vector<std::string>& xs,
+                      const std::vector<std::string>& ys, const std::vector<double>& value);
   // The last figure's pixels, RGB, rows top first.
   void last_pixels(std::vector<unsigned char>* out) const;
 

@@ -14,6 +14,7 @@
 #include "baleka/experiment.hpp"
 #include "baleka/paths.hpp"
 #include "baleka/scenario.hpp"
+#include "baleka/sweep.hpp"
 #include "fidelity.hpp"
 
 namespace {
@@ -309,6 +310,107 @@ int cmd_check(int argc, char** argv, const std::string& cl) {
   return code;
 }
 
+const char* kSweepUsage =
+    "usage: baleka sweep SWEEP.yaml [--jobs N] [--out DIR] [--keep-runs] [--shard I/N]\n"
+    "       baleka sweep SWEEP.yaml --slurm [--shards N] [--out DIR] [--submit]\n"
+    "       baleka sweep merge DIR... [--out DIR]\n"
+    "\n"
+    "Runs every point of the sweep (the axes' product) on N workers (default: all cores) into\n"
+    "DIR (default out/sweeps/<name>/): results.csv (a row per point: the swept values, the\n"
+    "metrics, status and error), plot.png when the sweep asks for one, and with --keep-runs\n"
+    "each point's result directory in runs/. Rerunning resumes: finished points are skipped.\n"
+    "--shard I/N runs only the points with index % N == I (0 <= I < N). --slurm writes\n"
+    "DIR/sweep.sbatch, a job array over N shards (default 4); --submit also submits it with\n"
+    "sbatch. merge gathers shard directories into the results.csv a local run would give.\n";
+
+int cmd_sweep(int argc, char** argv) {
+  std::vector<std::string> files;
+  std::string out;
+  int jobs = 0, shard = 0, shards = 1, slurm_shards = 4;
+  bool keep = false, slurm = false, submit = false, merge = false;
+  for (int i = 0; i < argc; ++i) {
+    const std::string s = argv[i];
+    auto value = [&](int* v) {
+      if (i + 1 >= argc) return false;
+      char* end = nullptr;
+      const long x = std::strtol(argv[++i], &end, 10);
+      if (*end || x < 0 || x > 100000) return false;
+      *v = static_cast<int>(x);
+      return true;
+    };
+    if (s == "--help" || s == "-h") return std::fputs(kSweepUsage, stdout), 0;
+    if (i == 0 && s == "merge") merge = true;
+    else if (s == "--jobs") { if (!value(&jobs) || jobs < 1) return usage_error("--jobs needs a number >= 1", kSweepUsage); }
+    else if (s == "--shards") { if (!value(&slurm_shards) || slurm_shards < 1) return usage_error("--shards needs a number >= 1", kSweepUsage); }
+    else if (s == "--out") { if (i + 1 >= argc) return usage_error("--out needs a value", kSweepUsage); out = argv[++i]; }
+    else if (s == "--keep-runs") keep = true;
+    else if (s == "--slurm") slurm = true;
+    else if (s == "--submit") submit = true;
+    else if (s == "--shard") {
+      if (i + 1 >= argc || std::sscanf(argv[i + 1], "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 0 || shard >= shards)
+        return usage_error("--shard needs I/N with 0 <= I < N", kSweepUsage);
+      ++i;
+    } else if (!s.empty() && s[0] == '-') return usage_error("unknown option '" + s + "'", kSweepUsage);
+    else files.push_back(s);
+  }
+  try {
+    if (merge) {
+      if (files.empty()) return usage_error("merge needs result directories", kSweepUsage);
+      const baleka::Sweep sw = baleka::load_sweep(files.front() + "/sweep.yaml");
+      const std::string dest = out.empty() ? "out/sweeps/" + sw.name : out;
+      const std::size_t n = baleka::merge_sweep(sw, files, dest);
+      std::printf("merged %zu points into %s/results.csv\n", n, dest.c_str());
+      return 0;
+    }
+    if (files.size() != 1) return usage_error("give one sweep file", kSweepUsage);
+    const baleka::Sweep sw = baleka::load_sweep(files.front());
+    const std::string dir = out.empty() ? "out/sweeps/" + sw.name : out;
+    if (slurm) {
+      namespace fs = std::filesystem;
+      fs::create_directories(dir);
+      const std::string bin = fs::canonical("/proc/self/exe").string();
+      const std::string script = dir + "/sweep.sbatch";
+      std::FILE* f = std::fopen(script.c_str(), "w");
+      if (!f) throw std::runtime_error("cannot write " + script);
+      std::fputs(baleka::slurm_script(sw, fs::absolute(files.front()).string(), fs::absolute(dir).string(), slurm_shards, bin).c_str(), f);
+      std::fclose(f);
+      std::printf("wrote %s (%zu points, %d shards)\n", script.c_str(), sw.points(), slurm_shards);
+      if (submit) {
+        const std::string cmd = "sbatch --parsable '" + script + "'";
+        const int rc = std::system(cmd.c_str());
+        if (rc != 0) {
+          std::fprintf(stderr, "baleka: sbatch failed (is Slurm installed and running?)\n");
+          return 2;
+        }
+      }
+      return 0;
+    }
+    Progress bar{sw.name};
+    baleka::SweepOptions o;
+    o.jobs = jobs;
+    o.shard = shard;
+    o.shards = shards;
+    o.keep_runs = keep;
+    o.progress = [&](std::size_t done, std::size_t total, double eta) {
+      if (!bar.tty) return;
+      bar.shown = true;
+      std::fprintf(stderr, "\r%-28s %zu / %zu points  ETA %.0f s   ", sw.name.c_str(), done, total, eta);
+      std::fflush(stderr);
+    };
+    const baleka::SweepSummary r = baleka::run_sweep(sw, dir, o);
+    bar.done();
+    std::printf("%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s -> %s/results.csv\n",
+                sw.name.c_str(), r.total, r.run, r.skipped, r.failed, r.wall_s, dir.c_str());
+    return 0;
+  } catch (const baleka::ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "baleka: sweep: %s\n", e.what());
+    return 2;
+  }
+}
+
 int cmd_validate(int argc, char** argv) {
   const Args a = parse(argc, argv, false);
   if (a.help) return std::fputs(kValidateUsage, stdout), 0;
@@ -348,6 +450,7 @@ int main(int argc, char** argv) {
   if (a == "run") return cmd_run(argc - 2, argv + 2, cl);
   if (a == "check") return cmd_check(argc - 2, argv + 2, cl);
   if (a == "validate") return cmd_validate(argc - 2, argv + 2);
+  if (a == "sweep") return cmd_sweep(argc - 2, argv + 2);
   if (a == "schema") return std::fputs(baleka::schema_markdown().c_str(), stdout), 0;
   if (a == "fidelity") {
     try {

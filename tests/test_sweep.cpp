@@ -1,0 +1,131 @@
+// Sweeps: points and seeds, parallel determinism, shards merged byte for byte, resume after a
+// kill, failing points recorded, bad sweep files named by line.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "baleka/scenario.hpp"
+#include "baleka/sweep.hpp"
+
+using namespace baleka;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kData = BALEKA_TEST_DATA_DIR;
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+fs::path scratch(const std::string& n) {
+  const fs::path d = fs::temp_directory_path() / ("baleka_sweep_" + n + "_" + std::to_string(getpid()));
+  fs::remove_all(d);
+  return d;
+}
+}  // namespace
+
+TEST(Sweep, PointsAreTheAxesProductWithSeededSamples) {
+  const Sweep s = load_sweep(kData + "/sweep_small.yaml");
+  ASSERT_EQ(s.points(), 6u);
+  EXPECT_EQ(s.point(0)[0], "400");
+  EXPECT_EQ(s.point(5)[0], "900");
+  EXPECT_EQ(s.point(1)[1], s.point(3)[1]);  // the same jitter sample across ks
+  const Sweep again = load_sweep(kData + "/sweep_small.yaml");
+  EXPECT_EQ(s.point(4), again.point(4));
+  EXPECT_NE(s.point_seed(0), s.point_seed(1));
+  EXPECT_EQ(s.point_seed(2), again.point_seed(2));
+}
+
+TEST(Sweep, ResultsDoNotDependOnWorkersAndShardsMergeByteForByte) {
+  const Sweep s = load_sweep(kData + "/sweep_small.yaml");
+  const fs::path d = scratch("workers");
+  SweepOptions one;
+  one.jobs = 1;
+  SweepOptions two;
+  two.jobs = 2;
+  ASSERT_EQ(run_sweep(s, (d / "one").string(), one).failed, 0u);
+  run_sweep(s, (d / "two").string(), two);
+  const std::string local = slurp(d / "one" / "results.csv");
+  EXPECT_EQ(local, slurp(d / "two" / "results.csv"));
+  EXPECT_EQ(std::count(local.begin(), local.end(), '\n'), 1 + 6);
+  for (int k = 0; k < 3; ++k) {
+    SweepOptions sh;
+    sh.shard = k;
+    sh.shards = 3;
+    EXPECT_EQ(run_sweep(s, (d / ("shard-" + std::to_string(k))).string(), sh).total, 2u);
+  }
+  EXPECT_EQ(merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string(), (d / "shard-2").string()},
+                        (d / "merged").string()),
+            6u);
+  EXPECT_EQ(slurp(d / "merged" / "results.csv"), local);
+  EXPECT_TRUE(fs::exists(d / "merged" / "plot.png"));
+  EXPECT_THROW(merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string()}, (d / "bad").string()),
+               std::runtime_error);  // a shard missing
+  fs::remove_all(d);
+}
+
+TEST(Sweep, KilledHalfwayAndRerunLosesNothingAndRedoesNothing) {
+  const fs::path d = scratch("resume");
+  const std::string sweep = kData + "/sweep_small.yaml";
+  // The reference: one uninterrupted run.
+  const Sweep s = load_sweep(sweep);
+  run_sweep(s, (d / "ref").string(), SweepOptions{});
+  // A run killed while it works (SIGKILL: nothing can tidy up).
+  const std::string out = (d / "killed").string();
+  const pid_t pid2 = fork();
+  if (pid2 == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(BALEKA_CLI, BALEKA_CLI, "sweep", sweep.c_str(), "--jobs", "1", "--out", out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Kill once some but not all points are done.
+  std::size_t done = 0;
+  for (int i = 0; i < 400 && done < 2; ++i) {
+    usleep(10000);
+    done = 0;
+    if (fs::exists(fs::path(out) / "points"))
+      for (const auto& e : fs::directory_iterator(fs::path(out) / "points")) done += e.path().extension() == ".csv";
+  }
+  kill(pid2, SIGKILL);
+  waitpid(pid2, nullptr, 0);
+  std::size_t finished = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "points")) finished += e.path().extension() == ".csv";
+  ASSERT_GE(finished, 2u);
+  ASSERT_LT(finished, 6u);
+  const SweepSummary r = run_sweep(s, out, SweepOptions{});
+  EXPECT_EQ(r.skipped, finished);       // nothing finished is redone
+  EXPECT_EQ(r.run, 6u - finished);      // and the rest is run
+  EXPECT_EQ(slurp(fs::path(out) / "results.csv"), slurp(d / "ref" / "results.csv"));  // nothing lost
+  fs::remove_all(d);
+}
+
+TEST(Sweep, AFailingPointIsRecordedAndTheSweepGoesOn) {
+  const fs::path d = scratch("failing");
+  const Sweep s = load_sweep(kData + "/sweep_failing.yaml");
+  const SweepSummary r = run_sweep(s, d.string(), SweepOptions{});
+  EXPECT_EQ(r.failed, 1u);
+  const std::string csv = slurp(d / "results.csv");
+  EXPECT_NE(csv.find("0,0.30,"), std::string::npos);
+  EXPECT_NE(csv.find(",ok,"), std::string::npos);
+  EXPECT_NE(csv.find("1,0.50,,invalid,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("initial.r_m: out of range"), std::string::npos) << csv;
+  fs::remove_all(d);
+}
+
+TEST(Sweep, BadSweepFilesNameTheLine) {
+  try {
+    load_sweep(kData + "/sweep_bad.yaml");
+    FAIL() << "accepted a bad sweep";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("sweep_bad.yaml:5: metrics.1: unknown metric"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_sweep(kData + "/no_such_sweep.yaml"), ScenarioError);
+}
