@@ -197,6 +197,16 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
   }
 }
 
+// The sweep file beside its results, with its base scenario made absolute, so `merge` (and a
+// rerun) can read it from there.
+void write_sweep_copy(const Sweep& s, const std::string& dir) {
+  YAML::Node root = YAML::LoadFile(s.file);
+  root["base"] = fs::absolute(s.base).lexically_normal().string();
+  YAML::Emitter em;
+  em << root;
+  write_atomic(dir + "/sweep.yaml", std::string(em.c_str()) + "\n");
+}
+
 }  // namespace
 
 std::size_t Sweep::points() const {
@@ -332,7 +342,7 @@ Sweep load_sweep(const std::string& path) {
 SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOptions& o) {
   SweepSummary sum;
   fs::create_directories(dir + "/points");
-  if (s.file != dir + "/sweep.yaml") fs::copy_file(s.file, dir + "/sweep.yaml", fs::copy_options::overwrite_existing);
+  write_sweep_copy(s, dir);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> todo;
   std::size_t mine = 0;
@@ -394,7 +404,7 @@ std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs, co
     if (!rows.count(i)) throw std::runtime_error("point " + std::to_string(i) + " is missing from the shards");
   fs::create_directories(out + "/points");
   for (const auto& kv : rows) write_atomic(point_path(out, kv.first), kv.second);
-  fs::copy_file(s.file, out + "/sweep.yaml", fs::copy_options::overwrite_existing);
+  write_sweep_copy(s, out);
   write_results(s, rows, out);
   return rows.size();
 }
@@ -412,7 +422,7 @@ std::string slurm_script(const Sweep& s, const std::string& sweep_file, const st
     << "#SBATCH --output=" << dir << "/slurm-%A_%a.out\n"
     << "set -euo pipefail\n"
     << "exec '" << bin << "' sweep '" << sweep_file << "' --jobs 1 --shard \"${SLURM_ARRAY_TASK_ID}/" << shards
-    << "\" --out '" << dir << "/shard-${SLURM_ARRAY_TASK_ID}'\n";
+    << "\" --out \"" << dir << "/shard-${SLURM_ARRAY_TASK_ID}\"\n";
   return o.str();
 }
 

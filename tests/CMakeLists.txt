@@ -57,3 +57,9 @@ foreach(t amc_decoder firmware_parser scenario_loader)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/fuzz/fuzz_${t}.cpp PROPERTIES
     COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=fuzz_${t})
 endforeach()
+
+# The sweep as a real Slurm job array (skipped, code 77, where no Slurm cluster is up).
+add_test(NAME slurm_job_array_sweep
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:baleka_cli>
+    ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep_small.yaml ${CMAKE_CURRENT_BINARY_DIR}/slurm_work)
+set_tests_properties(slurm_job_array_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
