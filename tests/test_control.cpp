@@ -185,3 +185,24 @@ TEST(Controller, DecodesCountsAsTheFirmwareAndClipsTrajectories) {
   EXPECT_STREQ(other->name(), "virtual_model");
   EXPECT_EQ(make_controller("no_such_controller", {}), nullptr);
 }
+
+TEST(Controller, PhiWindowAsksForABridgeKillOnlyWhenEnabled) {
+  for (bool enabled : {false, true}) {
+    VmControllerConfig c;
+    c.phi_window_enabled = enabled;
+    VirtualModelController ctl(c);
+    ControlInput in;
+    // phi1 = pi - c1 pi / 1000: c1 = 900 puts phi1 at 18 deg, outside [25, 195] deg.
+    in.fb.counts = {900, -300};
+    ControlOutput out;
+    ctl.step(in, &out);
+    EXPECT_EQ(out.kill_bridge, enabled);
+    if (enabled) {
+      EXPECT_EQ(out.current_a[0], 0.0);
+    }
+    // Inside the window nothing is killed (and once killed, it stays killed).
+    in.fb.counts = {300, -300};
+    ctl.step(in, &out);
+    EXPECT_EQ(out.kill_bridge, enabled);
+  }
+}

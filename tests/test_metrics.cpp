@@ -103,3 +103,79 @@ TEST(Metrics, HopApexFromRestHeight) {
   EXPECT_EQ(m.find("natural_frequency_rad_s"), nullptr);  // absent, not zero
   (void)kPi;
 }
+
+namespace {
+// A record of n samples at 0.5 ms with every column filled.
+RunRecord blank(std::size_t n) {
+  RunRecord r;
+  for (std::size_t i = 0; i < n; ++i) {
+    r.t.push_back(i * 0.0005);
+    for (auto* v : {&r.body_z, &r.grf_z, &r.body_floor_fz, &r.true_r, &r.foot_x, &r.foot_z, &r.r_meas,
+                    &r.r_cmd, &r.s_cmd, &r.f_r, &r.f_s, &r.i1, &r.i2, &r.i_cmd1, &r.i_cmd2})
+      v->push_back(0.0);
+    r.phase.push_back(0);
+  }
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
+  // Three hops launched at 0.5, 1.2 and 2.0 s (periods 0.7 and 0.8 s): launch phase (1) lasts
+  // 10 ms, then flight (2) where r settles to within 5 mm 30 ms after the flight entry.
+  RunRecord r = blank(6000);
+  const double launches[] = {0.5, 1.2, 2.0};
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    const double t = r.t[i];
+    r.grf_z[i] = 20;
+    r.body_z[i] = 0.3;
+    r.r_cmd[i] = 0.3;
+    r.r_meas[i] = 0.3;
+    for (double tl : launches) {
+      if (t >= tl && t < tl + 0.010) r.phase[i] = 1;
+      if (t >= tl + 0.010 && t < tl + 0.3) {
+        r.phase[i] = 2;
+        r.r_meas[i] = t < tl + 0.040 ? 0.32 : 0.301;  // recovered 30 ms into flight
+      }
+      if (t >= tl + 0.02 && t < tl + 0.22) {
+        r.grf_z[i] = 0;
+        const double tau = t - tl - 0.02;
+        r.body_z[i] = 0.3 + 1.0 * tau - 0.5 * 10.0 * tau * tau;  // apex 0.05 m at tau = 0.1
+      }
+    }
+  }
+  MetricsOptions o;
+  o.launch_phases = {1};
+  o.flight_phases = {2};
+  const Metrics m = compute_metrics(r, o);
+  ASSERT_EQ(m.hops.size(), 3u);
+  EXPECT_NEAR(*m.find("launch_duration_s"), 0.010, 1e-9);
+  EXPECT_NEAR(*m.find("recovery_time_s"), 0.030, 0.001);
+  EXPECT_NEAR(*m.find("apex_height_m"), 0.05, 1e-3);
+  EXPECT_NEAR(*m.find("hop_period_s"), 0.75, 1e-9);
+  EXPECT_NEAR(*m.find("hop_time_shift_pct"), 100.0 * 0.05 / 0.75, 1e-6);
+  EXPECT_EQ(*m.find("launches"), 3.0);
+  // Impulse over the first 20 ms after the first touchdown (at 0.72 s): 20 N x 0.02 s.
+  EXPECT_NEAR(*m.find("impact_impulse_n_s"), 0.4, 0.01);
+}
+
+TEST(Metrics, ForceGradientFromPlateausAndTrackingError) {
+  RunRecord r = blank(8000);
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    const int step = static_cast<int>(r.t[i]);  // set-point plateaus of 1 s
+    r.r_cmd[i] = 0.30 + 0.05 * step;
+    r.grf_z[i] = -5.0 + 185.0 * 0.05 * step;  // 185 N/m with a -5 N offset
+    // Tracking: the foot 3 mm to the right of a target at (0, -r).
+    r.foot_x[i] = 0.003;
+    r.foot_z[i] = -r.r_cmd[i];
+  }
+  MetricsOptions o;
+  o.hops = false;
+  o.force_calibration = true;
+  o.tracking = true;
+  const Metrics m = compute_metrics(r, o);
+  EXPECT_NEAR(*m.find("force_gradient_n_per_m"), 185.0, 1e-6);
+  EXPECT_NEAR(*m.find("force_offset_n"), -5.0, 1e-6);
+  EXPECT_NEAR(*m.find("max_tracking_error_m"), 0.003, 1e-9);
+  EXPECT_NEAR(*m.find("rms_tracking_error_m"), 0.003, 1e-9);
+  EXPECT_NEAR(*m.find("rho_y"), 1.0, 1e-9);
+}
