@@ -110,6 +110,10 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
       fo.height = s.render.height;
       fo.camera = s.render.camera;
       fo.shadows = s.render.shadows;
+      fo.free_azimuth = s.render.azimuth_deg;
+      fo.free_elevation = s.render.elevation_deg;
+      fo.free_distance = s.render.distance_m;
+      fo.free_lookat[2] = s.render.lookat_z_m;
       frames = std::make_unique<FrameRenderer>(r.plant().model(), fo);
       fs::create_directories(opt.frames_dir);
     }

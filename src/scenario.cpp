@@ -229,7 +229,11 @@ const std::vector<Field>& schema() {
                        num("fps", "30", 1, 240, "Hz", "frame rate"),
                        integer("width", "640", 16, 4096, "image width, px"),
                        integer("height", "480", 16, 4096, "image height, px"),
-                       str("camera", "side", "camera name (side, front)"),
+                       str("camera", "side", "camera: side, front, or free (placed by the keys below)"),
+                       num("azimuth_deg", "90", -360, 360, "deg", "free camera: azimuth"),
+                       num("elevation_deg", "-10", -90, 90, "deg", "free camera: elevation"),
+                       num("distance_m", "1.6", 0.1, 20, "m", "free camera: distance from the look-at point"),
+                       num("lookat_z_m", "0.35", -1, 3, "m", "free camera: height of the look-at point"),
                        boolean("shadows", "false", "shadows and multisampling (slower)"),
                        boolean("thesis_jump_video", "false",
                                "overlay the thesis's jump video (table E.1) on the height plot")},
@@ -942,6 +946,10 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   sc.render.height = rd["height"].as<int>();
   sc.render.camera = S(rd["camera"]);
   sc.render.shadows = B(rd["shadows"]);
+  sc.render.azimuth_deg = D(rd["azimuth_deg"]);
+  sc.render.elevation_deg = D(rd["elevation_deg"]);
+  sc.render.distance_m = D(rd["distance_m"]);
+  sc.render.lookat_z_m = D(rd["lookat_z_m"]);
   sc.plot_thesis_jump = B(rd["thesis_jump_video"]);
   if (sc.render.camera != "side" && sc.render.camera != "front" && sc.render.camera != "free")
     ctx.fail(at(root, "render.camera"), "render.camera", "expected side, front or free");

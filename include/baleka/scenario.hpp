@@ -57,6 +57,7 @@ struct RenderConfig {
   int width = 640, height = 480;
   std::string camera = "side";
   bool shadows = false;
+  double azimuth_deg = 90, elevation_deg = -10, distance_m = 1.6, lookat_z_m = 0.35;  // free camera
 };
 
 struct Scenario {
