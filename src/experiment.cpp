@@ -179,6 +179,17 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
   add_run_counters(r, s, &out.metrics, max_i, max_cmd, saturated, clipped);
   if (s.current_tracking) out.metrics.add("current_tracking_error_pct", 100.0 * track_err);
   if (capture) *capture = r.capture();
+  if (!opt.series.empty()) {
+    const std::vector<double>* v = opt.series == "true_r"   ? &rec.true_r
+                                   : opt.series == "body_z" ? &rec.body_z
+                                   : opt.series == "grf_z"  ? &rec.grf_z
+                                                            : &rec.r_meas;
+    const std::size_t step = std::max<std::size_t>(1, rec.t.size() / 400);
+    for (std::size_t i = 0; i < rec.t.size(); i += step) {
+      out.series_t.push_back(rec.t[i]);
+      out.series_v.push_back((*v)[i]);
+    }
+  }
   if (!opt.plots_dir.empty()) {
     PlotOptions po;
     po.title = s.name;

@@ -59,10 +59,10 @@ std::string header(const Sweep& s) {
   return h + ",status,error\n";
 }
 
-std::string point_path(const std::string& dir, std::size_t i) {
+std::string point_path(const std::string& dir, std::size_t i, const char* ext = ".csv") {
   char b[32];
   std::snprintf(b, sizeof b, "%06zu", i);
-  return dir + "/points/" + b + ".csv";
+  return dir + "/points/" + b + ext;
 }
 
 void write_atomic(const std::string& path, const std::string& text) {
@@ -81,8 +81,8 @@ std::string slurp(const std::string& p) {
   return ss.str();
 }
 
-// One point: its row of results.csv.
-std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, bool keep) {
+// One point: its row of results.csv (and its signal for the panel grid, if asked).
+std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, bool keep, std::string* series) {
   const auto vals = s.point(i);
   std::vector<std::string> sets = s.sets;
   for (std::size_t k = 0; k < s.axes.size(); ++k)
@@ -93,14 +93,23 @@ std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
   try {
     const Scenario sc = load_scenario(s.base, sets);
     RunOutcome o;
+    RunOptions so;
+    so.series = s.plot_panels;
     if (keep) {
       char b[32];
       std::snprintf(b, sizeof b, "/runs/%06zu", i);
-      RunOptions ro;
-      ro.plots = false;  // one OpenGL context, and it lives on the main thread
-      o = run_to_directory(sc, dir + b, ro);
+      so.plots = false;  // one OpenGL context, and it lives on the main thread
+      o = run_to_directory(sc, dir + b, so);
     } else {
-      o = simulate(sc);
+      o = simulate(sc, so);
+    }
+    if (series && !s.plot_panels.empty()) {
+      for (std::size_t k = 0; k < o.series_t.size(); ++k) {
+        append_number(series, o.series_t[k]);
+        *series += ',';
+        append_number(series, o.series_v[k]);
+        *series += '\n';
+      }
     }
     m = o.metrics;
     if (o.exit_code != 0) {
@@ -151,6 +160,35 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
   std::string text = header(s);
   for (const auto& kv : rows) text += kv.second;
   write_atomic(dir + "/results.csv", text);
+  if (!s.plot_panels.empty()) {
+    std::vector<Panel> panels;
+    for (const auto& kv : rows) {
+      Panel p;
+      const auto vals = s.point(kv.first);
+      for (std::size_t k = 0; k < s.axes.size(); ++k) {
+        std::string key = s.axes[k].key;
+        key = key.substr(key.rfind('.') + 1);
+        p.label += (p.label.empty() ? "" : ", ") + key + " " + vals[k];
+      }
+      std::istringstream in(slurp(point_path(dir, kv.first, ".series")));
+      for (std::string line; std::getline(in, line);) {
+        const auto c = line.find(',');
+        if (c == std::string::npos) continue;
+        p.t.push_back(std::stod(line.substr(0, c)));
+        p.x.push_back(std::stod(line.substr(c + 1)));
+      }
+      panels.push_back(p);
+    }
+    const int cols = static_cast<int>(s.axes.back().values.size());
+    try {
+      const std::string label = s.plot_panels == "true_r"   ? "leg radius r (m), true"
+                                : s.plot_panels == "body_z" ? "hip height (m)"
+                                : s.plot_panels == "grf_z"  ? "ground reaction force (N)"
+                                                            : "leg radius r (m), measured";
+      write_panel_grid(dir + "/panels.png", s.name, label, panels, std::min(cols, 6));
+    } catch (const std::exception&) {
+    }
+  }
   if (s.plot_metric.empty()) return;
   // The picture: a line over one axis or a heat map over two.
   const auto col = [&](const std::string& key) -> int {
@@ -327,6 +365,15 @@ Sweep load_sweep(const std::string& path) {
     s.metrics.push_back(n);
   }
   if (const YAML::Node pl = root["plot"]) {
+    for (auto it = pl.begin(); it != pl.end(); ++it) {
+      const std::string k2 = it->first.as<std::string>();
+      if (k2 != "metric" && k2 != "x" && k2 != "y" && k2 != "panels") fail(it->first, "plot." + k2, "unknown key (known: metric, x, y, panels)");
+    }
+    if (pl["panels"]) {
+      s.plot_panels = pl["panels"].as<std::string>();
+      if (s.plot_panels != "true_r" && s.plot_panels != "body_z" && s.plot_panels != "grf_z" && s.plot_panels != "r_meas")
+        fail(pl["panels"], "plot.panels", "expected one of true_r, body_z, grf_z, r_meas");
+    }
     if (!pl["metric"] || !pl["x"]) fail(pl, "plot", "needs metric and x (and y for a heat map)");
     s.plot_metric = pl["metric"].as<std::string>();
     s.plot_x = pl["x"].as<std::string>();
@@ -364,9 +411,11 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
     for (;;) {
       const std::size_t k = next++;
       if (k >= todo.size()) return;
-      const std::string row = run_point(s, todo[k], dir, o.keep_runs);
+      std::string series;
+      const std::string row = run_point(s, todo[k], dir, o.keep_runs, &series);
       if (row.find(",ok,") == std::string::npos) ++failed;
-      write_atomic(point_path(dir, todo[k]), row);
+      if (!s.plot_panels.empty()) write_atomic(point_path(dir, todo[k], ".series"), series);
+      write_atomic(point_path(dir, todo[k]), row);  // last: a point is done when its row exists
       const std::size_t d = ++done;
       if (o.progress) {
         std::lock_guard<std::mutex> lock(mu);
@@ -404,6 +453,10 @@ std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs, co
     if (!rows.count(i)) throw std::runtime_error("point " + std::to_string(i) + " is missing from the shards");
   fs::create_directories(out + "/points");
   for (const auto& kv : rows) write_atomic(point_path(out, kv.first), kv.second);
+  for (const auto& d : dirs)
+    for (const auto& kv : rows)
+      if (fs::exists(point_path(d, kv.first, ".series")))
+        write_atomic(point_path(out, kv.first, ".series"), slurp(point_path(d, kv.first, ".series")));
   write_sweep_copy(s, out);
   write_results(s, rows, out);
   return rows.size();

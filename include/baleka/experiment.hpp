@@ -26,6 +26,7 @@ struct RunOptions {
   std::string frames_dir;  // where frames go (when rendering)
   std::string plots_dir;   // where the standard plots go (empty: none)
   bool plots = true;        // run_to_directory: write plots/ (off in sweep workers)
+  std::string series;       // a signal to return decimated: true_r, body_z, grf_z or r_meas
 };
 
 struct RunOutcome {
@@ -35,6 +36,7 @@ struct RunOutcome {
   double wall_time_s = 0;
   double sim_time_s = 0;
   std::string summary_json;  // the text of summary.json
+  std::vector<double> series_t, series_v;  // RunOptions::series, at most 400 samples
 };
 
 // Simulate without writing files (trajectory rows go to `on_row` if given).

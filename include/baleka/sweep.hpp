@@ -28,6 +28,7 @@ struct Sweep {
   std::vector<std::string> metrics;
   std::vector<std::string> sets;  // fixed overrides applied to every point
   std::string plot_metric, plot_x, plot_y;  // plot_y empty: a line over plot_x
+  std::string plot_panels;  // a signal (true_r, body_z, grf_z, r_meas): one panel per point
   std::size_t points() const;
   // The axis values of point i (one per axis).
   std::vector<std::string> point(std::size_t i) const;
