@@ -195,8 +195,12 @@ TEST(Cli, CheckReportsPassAndFail) {
 
 TEST(Cli, CommittedScenariosFailUnderTheirNamedPerturbations) {
   int checked = 0;
-  for (const auto& e : fs::recursive_directory_iterator(kSrc + "/scenarios")) {
-    if (e.path().extension() != ".yaml") continue;
+  std::vector<fs::path> files;
+  for (const char* dir : {"/scenarios", "/scenarios/faults"})
+    for (const auto& e : fs::directory_iterator(kSrc + dir))
+      if (e.path().extension() == ".yaml") files.push_back(e.path());
+  for (const auto& path : files) {
+    const fs::directory_entry e(path);
     const baleka::Scenario s = baleka::load_scenario(e.path().string());
     ASSERT_FALSE(s.expect.empty()) << e.path() << " has no expect block";
     ASSERT_FALSE(s.perturbations.empty()) << e.path() << " names no perturbation";

@@ -129,3 +129,14 @@ TEST(Sweep, BadSweepFilesNameTheLine) {
   }
   EXPECT_THROW(load_sweep(kData + "/no_such_sweep.yaml"), ScenarioError);
 }
+
+TEST(Sweep, CommittedExamplesLoad) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(BALEKA_TEST_DATA_DIR).parent_path().parent_path() / "scenarios" / "sweeps")) {
+    if (e.path().extension() != ".yaml") continue;
+    const Sweep s = load_sweep(e.path().string());
+    EXPECT_GT(s.points(), 1u) << e.path();
+    ++n;
+  }
+  EXPECT_EQ(n, 3);
+}
