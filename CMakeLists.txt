@@ -46,6 +46,7 @@ add_library(baleka_control STATIC
   src/drive_endpoint.cpp
   src/serial_link.cpp
   src/firmware.cpp
+  src/bus_system.cpp
   src/virtual_model.cpp
   src/phase_machine.cpp
   src/controller.cpp

@@ -11,6 +11,7 @@
 #include <new>
 
 #include "baleka/amc_frame.hpp"
+#include "baleka/bus_system.hpp"
 #include "baleka/crc.hpp"
 #include "baleka/experiment.hpp"
 #include "baleka/firmware.hpp"
@@ -56,6 +57,15 @@ static void BM_ForwardKinematics(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_ForwardKinematics);
+
+static void BM_InverseKinematics(benchmark::State& st) {
+  Polar p{0.3, 0.1};
+  for (auto _ : st) {
+    benchmark::DoNotOptimize(inverse({}, p));
+    p.r += 1e-12;
+  }
+}
+BENCHMARK(BM_InverseKinematics);
 
 static void BM_Jacobian(benchmark::State& st) {
   MotorAngles q{1.8, 1.7};
@@ -117,6 +127,22 @@ static void BM_FirmwareParseCycle(benchmark::State& st) {
     benchmark::DoNotOptimize(Firmware::parse_buffer(bytes.data(), bytes.size(), 0, &fb, &crc));
 }
 BENCHMARK(BM_FirmwareParseCycle);
+
+static void BM_FirmwareBusCycle(benchmark::State& st) {
+  // One 5 ms firmware cycle on both links: 8 request frames, their replies byte by byte
+  // through the drives' decoders, the firmware's parse, the controller and the current
+  // writes, scheduled by frames (no physics, the drives not ticking).
+  VirtualModelController ctl(VmControllerConfig{});
+  Drive d1, d2;
+  d1.set_bridge(true);
+  d2.set_bridge(true);
+  BusSystem bus(LinkParams{}, EndpointParams{}, FirmwareParams{}, {&d1, &d2}, &ctl, 1, false);
+  std::int64_t t = 0;
+  bus.process_until(t += 5'000'000);  // the set-up cycle
+  for (auto _ : st) bus.process_until(t += 5'000'000);
+  if (bus.firmware().counters().skipped_cycles > 1) st.SkipWithError("cycles were skipped");
+}
+BENCHMARK(BM_FirmwareBusCycle)->Unit(benchmark::kMicrosecond);
 
 static void BM_DriveTick(benchmark::State& st) {
   // One 50 us current-loop update: encoder, M/T velocity, foldback, PI, exact R-L step.

@@ -9,7 +9,6 @@ namespace baleka {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
 
 std::int64_t to_ns(double s) {
   return std::llround(s * 1e9);
@@ -21,7 +20,8 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
       ctl_(controller),
       plant_(cfg.plant),
       drives_{Drive(cfg.drive), Drive(cfg.drive)},
-      fw_(cfg.firmware, controller) {
+      bus_(cfg.link, cfg.endpoint, cfg.firmware, {&drives_[0], &drives_[1]}, controller, cfg.seed,
+           cfg.capture) {
   dt_ns_ = to_ns(cfg.plant.timestep_s);
   h_ns_ = to_ns(1.0 / cfg.drive.loop_hz);
   if (h_ns_ <= 0 || dt_ns_ % h_ns_ != 0)
@@ -30,24 +30,12 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
     throw std::invalid_argument("the physics timestep must divide the control period");
   ticks_per_step_ = static_cast<int>(dt_ns_ / h_ns_);
   end_ns_ = to_ns(cfg.duration_s);
-  for (int m = 0; m < 2; ++m) {
-    const std::uint64_t base = cfg.seed * 1000003ull + static_cast<std::uint64_t>(m) * 17;
-    tx_[m] = std::make_unique<SerialChannel>(cfg.link, base + 1, static_cast<std::uint8_t>(m), 0);
-    rx_[m] = std::make_unique<SerialChannel>(cfg.link, base + 2, static_cast<std::uint8_t>(m), 1);
-    eps_[m] = std::make_unique<DriveEndpoint>(&drives_[m], cfg.endpoint, base + 3);
-    if (cfg.capture) {
-      tx_[m]->set_capture(&capture_);
-      rx_[m]->set_capture(&capture_);
-    }
-  }
-  if (cfg.capture) capture_.reserve(1 << 14);
   plant_.reset(cfg.init);
   const MotorAngles q = plant_.motor_angles();
   const double phi[2] = {q.phi1, q.phi2};
   for (int m = 0; m < 2; ++m) drives_[m].reset(kDriveSign[m] * (phi[m] - kPi));
   if (cfg.ideal_bus)
     for (auto& d : drives_) d.set_bridge(true);
-  fw_.reset();
   std::sort(cfg_.events.begin(), cfg_.events.end(),
             [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
 }
@@ -57,40 +45,7 @@ bool Runner::done() const {
 }
 
 void Runner::process_until(std::int64_t T) {
-  if (cfg_.ideal_bus) return;
-  for (;;) {
-    std::int64_t best = kNever;
-    int kind = -1, which = 0;
-    for (int m = 0; m < 2; ++m) {
-      const std::int64_t a = rx_[m]->next_delivery_ns();
-      if (a < best) best = a, kind = 0, which = m;
-    }
-    for (int m = 0; m < 2; ++m) {
-      const std::int64_t a = tx_[m]->next_delivery_ns();
-      if (a < best) best = a, kind = 1, which = m;
-    }
-    for (int m = 0; m < 2; ++m) {
-      const std::int64_t a = eps_[m]->next_reply_ns();
-      if (a < best) best = a, kind = 2, which = m;
-    }
-    const std::int64_t f = fw_.next_event_ns();
-    if (f < best) best = f, kind = 3;
-    if (best > T || kind < 0) return;
-    switch (kind) {
-      case 0:
-        fw_.on_rx_frame(which, rx_[which]->pop(), *rx_[which]);
-        break;
-      case 1:
-        eps_[which]->on_frame(tx_[which]->pop(), *tx_[which]);
-        break;
-      case 2:
-        eps_[which]->send_reply(rx_[which].get());
-        break;
-      case 3:
-        fw_.process(best, {tx_[0].get(), tx_[1].get()}, {rx_[0].get(), rx_[1].get()});
-        break;
-    }
-  }
+  if (!cfg_.ideal_bus) bus_.process_until(T);
 }
 
 void Runner::ideal_control(std::int64_t t) {
@@ -104,7 +59,7 @@ void Runner::ideal_control(std::int64_t t) {
   }
   in.dt_s = static_cast<double>(cfg_.firmware.period_ns) * 1e-9;
   in.cycle = ideal_cycles_++;
-  in.trigger = fw_.trigger();
+  in.trigger = bus_.firmware().trigger();
   ctl_->step(in, &ideal_out_);
   if (ideal_out_.kill_bridge) {
     for (auto& d : drives_) d.set_bridge(false);
@@ -118,10 +73,10 @@ void Runner::apply_events() {
     const TimedEvent& e = cfg_.events[next_event_++];
     switch (e.kind) {
       case TimedEvent::Kind::trigger:
-        fw_.set_trigger(true);
+        bus_.firmware().set_trigger(true);
         break;
       case TimedEvent::Kind::trigger_off:
-        fw_.set_trigger(false);
+        bus_.firmware().set_trigger(false);
         break;
       case TimedEvent::Kind::set:
         if (!ctl_->set(e.key, e.value))
@@ -132,10 +87,7 @@ void Runner::apply_events() {
         body_force_until_ns_ = t_ns_ + to_ns(e.value2);
         break;
       case TimedEvent::Kind::faults:
-        for (int m = 0; m < 2; ++m) {
-          tx_[m]->set_fault_rates(e.value, e.value2);
-          rx_[m]->set_fault_rates(e.value, e.value2);
-        }
+        bus_.set_fault_rates(e.value, e.value2);
         break;
       case TimedEvent::Kind::lock_body:
         plant_.set_body_locked(true);
@@ -188,15 +140,15 @@ const StepSample& Runner::step() {
     last_fw_runs_ = ideal_cycles_;
     s_.diag = ideal_out_.diag;
   } else {
-    const auto& c = fw_.counters();
+    const auto& c = bus_.firmware().counters();
     s_.controller_ran = c.controller_runs > last_fw_runs_;
     last_fw_runs_ = c.controller_runs;
-    s_.diag = fw_.last_output().diag;
+    s_.diag = bus_.firmware().last_output().diag;
   }
   s_.latency_ns = -1;
-  if (!cfg_.ideal_bus && eps_[0]->counters().current_commands != last_commands_) {
-    last_commands_ = eps_[0]->counters().current_commands;
-    s_.latency_ns = eps_[0]->last_latency_ns();
+  if (!cfg_.ideal_bus && bus_.endpoint(0).counters().current_commands != last_commands_) {
+    last_commands_ = bus_.endpoint(0).counters().current_commands;
+    s_.latency_ns = bus_.endpoint(0).last_latency_ns();
     if (s_.latency_ns >= 0) {
       lat_sum_ += static_cast<double>(s_.latency_ns);
       ++lat_n_;

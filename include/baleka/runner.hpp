@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/bus_system.hpp"
 #include "baleka/controller.hpp"
 #include "baleka/drive.hpp"
 #include "baleka/drive_endpoint.hpp"
@@ -74,10 +75,10 @@ class Runner {
   Plant& plant() { return plant_; }
   Drive& drive(int m) { return drives_[static_cast<std::size_t>(m)]; }
   const Drive& drive(int m) const { return drives_[static_cast<std::size_t>(m)]; }
-  const DriveEndpoint& endpoint(int m) const { return *eps_[static_cast<std::size_t>(m)]; }
-  const Firmware& firmware() const { return fw_; }
-  const SerialChannel& tx(int m) const { return *tx_[static_cast<std::size_t>(m)]; }
-  const std::vector<CaptureRecord>& capture() const { return capture_; }
+  const DriveEndpoint& endpoint(int m) const { return bus_.endpoint(m); }
+  const Firmware& firmware() const { return bus_.firmware(); }
+  const SerialChannel& tx(int m) const { return bus_.tx(m); }
+  const std::vector<CaptureRecord>& capture() const { return bus_.capture(); }
   // Sample-to-actuation latency statistics over control cycles (ns).
   double mean_latency_ns() const { return lat_n_ ? lat_sum_ / lat_n_ : 0.0; }
   std::int64_t max_latency_ns() const { return lat_max_; }
@@ -93,10 +94,7 @@ class Runner {
   Controller* ctl_;
   Plant plant_;
   std::array<Drive, 2> drives_;
-  std::array<std::unique_ptr<SerialChannel>, 2> tx_, rx_;
-  std::array<std::unique_ptr<DriveEndpoint>, 2> eps_;
-  Firmware fw_;
-  std::vector<CaptureRecord> capture_;
+  BusSystem bus_;
   std::int64_t t_ns_ = 0, dt_ns_, h_ns_, end_ns_;
   int ticks_per_step_;
   std::size_t next_event_ = 0;
