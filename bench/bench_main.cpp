@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <new>
 
+#include "../tests/support/counting_new.hpp"
 #include "baleka/amc_frame.hpp"
 #include "baleka/bus_system.hpp"
 #include "baleka/crc.hpp"
@@ -24,30 +25,6 @@
 #include "baleka/vm_controller.hpp"
 
 using namespace baleka;
-
-// Counting allocator: the closed-loop benchmarks report heap allocations per control period.
-static std::atomic<long> g_allocs{0};
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 static void BM_ForwardKinematics(benchmark::State& st) {
   MotorAngles q{1.8, 1.7};
@@ -180,7 +157,7 @@ static void BM_ClosedLoopPeriod(benchmark::State& st) {
   RunRecord rec;
   rec.reserve(1 << 22);
   for (int i = 0; i < 100; ++i) r.step();  // started
-  const long a0 = g_allocs;
+  const long a0 = heap_allocations();
   std::int64_t periods = 0;
   for (auto _ : st) {
     for (int i = 0; i < steps; ++i) {
@@ -195,7 +172,7 @@ static void BM_ClosedLoopPeriod(benchmark::State& st) {
     }
   }
   st.counters["allocs_per_period"] =
-      static_cast<double>(g_allocs - a0) / static_cast<double>(periods);
+      static_cast<double>(heap_allocations() - a0) / static_cast<double>(periods);
 }
 BENCHMARK(BM_ClosedLoopPeriod)
     ->Arg(0)

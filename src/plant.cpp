@@ -25,7 +25,9 @@ int id_or_throw(const mjModel* m, int type, const char* name) {
 
 // MuJoCo's warnings go here instead of stdout; the plant turns them into errors.
 thread_local std::string g_last_warning;
-void on_mujoco_warning(const char* msg) { g_last_warning = msg ? msg : ""; }
+void on_mujoco_warning(const char* msg) {
+  g_last_warning = msg ? msg : "";
+}
 
 void scale_body(mjModel* m, int body, double factor) {
   m->body_mass[body] *= factor;

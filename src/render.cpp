@@ -149,8 +149,11 @@ bool FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
 
 namespace {
 void viridis(double t, float* rgb) {
-  static const float c[5][3] = {{0.267f, 0.005f, 0.329f}, {0.229f, 0.322f, 0.546f}, {0.128f, 0.567f, 0.551f},
-                                {0.369f, 0.789f, 0.383f}, {0.993f, 0.906f, 0.144f}};
+  static const float c[5][3] = {{0.267f, 0.005f, 0.329f},
+                                {0.229f, 0.322f, 0.546f},
+                                {0.128f, 0.567f, 0.551f},
+                                {0.369f, 0.789f, 0.383f},
+                                {0.993f, 0.906f, 0.144f}};
   t = std::min(1.0, std::max(0.0, t)) * 4.0;
   const int k = std::min(3, static_cast<int>(t));
   const float f = static_cast<float>(t - k);
@@ -160,7 +163,8 @@ void viridis(double t, float* rgb) {
 
 bool FigureRenderer::write_heat_map(const std::string& path, const std::string& title,
                                     const std::string& xlabel, const std::string& ylabel,
-                                    const std::vector<std::string>& xs, const std::vector<std::string>& ys,
+                                    const std::vector<std::string>& xs,
+                                    const std::vector<std::string>& ys,
                                     const std::vector<double>& value) {
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   const int W = p_->vp.width, H = p_->vp.height;
@@ -175,7 +179,8 @@ bool FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   auto full = [&] { mjr_rectangle(p_->vp, 1, 1, 1, 0); };
   auto txt = [&](const std::string& t, int x, int y) {
     full();
-    mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W, static_cast<float>(y) / H, 0, 0, 0);
+    mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W,
+             static_cast<float>(y) / H, 0, 0, 0);
   };
   char buf[64];
   for (int i = 0; i < nx; ++i)
@@ -190,11 +195,14 @@ bool FigureRenderer::write_heat_map(const std::string& path, const std::string& 
         const bool dark = (c[0] + c[1] + c[2]) < 1.4f;
         full();
         mjr_text(mjFONT_NORMAL, buf, &p_->con, static_cast<float>(r.left + 6) / W,
-                 static_cast<float>(r.bottom + r.height / 2 - 6) / H, dark ? 1.f : 0.f, dark ? 1.f : 0.f, dark ? 1.f : 0.f);
+                 static_cast<float>(r.bottom + r.height / 2 - 6) / H, dark ? 1.f : 0.f,
+                 dark ? 1.f : 0.f, dark ? 1.f : 0.f);
       }
     }
-  for (int i = 0; i < nx; ++i) txt(xs[static_cast<std::size_t>(i)], left + i * gw / nx + 4, bottom - 22);
-  for (int j = 0; j < ny; ++j) txt(ys[static_cast<std::size_t>(j)], 10, bottom + j * gh / ny + gh / ny / 2 - 6);
+  for (int i = 0; i < nx; ++i)
+    txt(xs[static_cast<std::size_t>(i)], left + i * gw / nx + 4, bottom - 22);
+  for (int j = 0; j < ny; ++j)
+    txt(ys[static_cast<std::size_t>(j)], 10, bottom + j * gh / ny + gh / ny / 2 - 6);
   txt(title, left, H - 30);
   txt("x: " + xlabel, left, 12);
   txt("y: " + ylabel, 10, H - 30 - 22);

@@ -27,7 +27,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-int line_of(const YAML::Node& n) { return n.Mark().is_null() ? 0 : n.Mark().line + 1; }
+int line_of(const YAML::Node& n) {
+  return n.Mark().is_null() ? 0 : n.Mark().line + 1;
+}
 
 std::string num_text(double v) {
   std::string s;
@@ -82,7 +84,8 @@ std::string slurp(const std::string& p) {
 }
 
 // One point: its row of results.csv (and its signal for the panel grid, if asked).
-std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, bool keep, std::string* series) {
+std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, bool keep,
+                      std::string* series) {
   const auto vals = s.point(i);
   std::vector<std::string> sets = s.sets;
   for (std::size_t k = 0; k < s.axes.size(); ++k)
@@ -140,9 +143,12 @@ std::vector<std::string> split_csv(const std::string& line) {
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (q) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-      else if (c == '"') q = false;
-      else cur += c;
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+        cur += '"', ++i;
+      else if (c == '"')
+        q = false;
+      else
+        cur += c;
     } else if (c == '"') {
       q = true;
     } else if (c == ',') {
@@ -156,7 +162,8 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
-void write_results(const Sweep& s, const std::map<std::size_t, std::string>& rows, const std::string& dir) {
+void write_results(const Sweep& s, const std::map<std::size_t, std::string>& rows,
+                   const std::string& dir) {
   std::string text = header(s);
   for (const auto& kv : rows) text += kv.second;
   write_atomic(dir + "/results.csv", text);
@@ -220,7 +227,8 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
         const std::string& b = r[static_cast<std::size_t>(yc)];
         if (std::find(xs.begin(), xs.end(), a) == xs.end()) xs.push_back(a);
         if (std::find(ys.begin(), ys.end(), b) == ys.end()) ys.push_back(b);
-        if (!r[static_cast<std::size_t>(mcol)].empty()) v[{a, b}] = std::stod(r[static_cast<std::size_t>(mcol)]);
+        if (!r[static_cast<std::size_t>(mcol)].empty())
+          v[{a, b}] = std::stod(r[static_cast<std::size_t>(mcol)]);
       }
       std::vector<double> grid(xs.size() * ys.size(), NAN);
       for (std::size_t i = 0; i < xs.size(); ++i)
@@ -228,7 +236,8 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
           auto it = v.find({xs[i], ys[j]});
           if (it != v.end()) grid[j * xs.size() + i] = it->second;
         }
-      write_heat_map(dir + "/plot.png", s.name + ": " + s.plot_metric, s.plot_x, s.plot_y, xs, ys, grid);
+      write_heat_map(dir + "/plot.png", s.name + ": " + s.plot_metric, s.plot_x, s.plot_y, xs, ys,
+                     grid);
     }
   } catch (const std::exception&) {
     // A picture is a convenience: results.csv stands without it.
@@ -281,13 +290,18 @@ Sweep load_sweep(const std::string& path) {
     throw ScenarioError(path, line_of(n), key, msg);
   };
   if (!root.IsMap()) fail(root, "(top)", "expected a map");
-  static const std::set<std::string> known = {"name", "description", "base", "seed", "axes", "metrics", "set", "plot"};
+  static const std::set<std::string> known = {"name", "description", "base", "seed",
+                                              "axes", "metrics",     "set",  "plot"};
   for (auto it = root.begin(); it != root.end(); ++it)
-    if (!known.count(it->first.as<std::string>())) fail(it->first, it->first.as<std::string>(), "unknown key (known: name, description, base, seed, axes, metrics, set, plot)");
+    if (!known.count(it->first.as<std::string>()))
+      fail(it->first, it->first.as<std::string>(),
+           "unknown key (known: name, description, base, seed, axes, metrics, set, plot)");
   if (!root["name"] || !root["name"].IsScalar()) fail(root, "name", "missing (required)");
   s.name = root["name"].as<std::string>();
-  if (!root["base"] || !root["base"].IsScalar()) fail(root, "base", "missing (required): the scenario to sweep");
-  s.base = (fs::path(path).parent_path() / root["base"].as<std::string>()).lexically_normal().string();
+  if (!root["base"] || !root["base"].IsScalar())
+    fail(root, "base", "missing (required): the scenario to sweep");
+  s.base =
+      (fs::path(path).parent_path() / root["base"].as<std::string>()).lexically_normal().string();
   if (root["seed"]) {
     try {
       s.seed = root["seed"].as<std::uint64_t>();
@@ -301,7 +315,8 @@ Sweep load_sweep(const std::string& path) {
       s.sets.push_back(it->first.as<std::string>() + "=" + it->second.as<std::string>());
   }
   const YAML::Node axes = root["axes"];
-  if (!axes || !axes.IsSequence() || axes.size() == 0) fail(axes ? axes : root, "axes", "expected a list of axes");
+  if (!axes || !axes.IsSequence() || axes.size() == 0)
+    fail(axes ? axes : root, "axes", "expected a list of axes");
   for (std::size_t k = 0; k < axes.size(); ++k) {
     const YAML::Node a = axes[k];
     const std::string p = "axes." + std::to_string(k);
@@ -316,12 +331,14 @@ Sweep load_sweep(const std::string& path) {
     int kinds = 0;
     for (auto it = a.begin(); it != a.end(); ++it) {
       const std::string k2 = it->first.as<std::string>();
-      if (k2 != "key" && k2 != "values" && k2 != "range" && k2 != "random") fail(it->first, p + "." + k2, "unknown key (known: key, values, range, random)");
+      if (k2 != "key" && k2 != "values" && k2 != "range" && k2 != "random")
+        fail(it->first, p + "." + k2, "unknown key (known: key, values, range, random)");
     }
     try {
       if (a["values"]) {
         ++kinds;
-        if (!a["values"].IsSequence() || a["values"].size() == 0) fail(a["values"], p + ".values", "expected a non-empty list");
+        if (!a["values"].IsSequence() || a["values"].size() == 0)
+          fail(a["values"], p + ".values", "expected a non-empty list");
         for (const auto& v : a["values"]) ax.values.push_back(v.as<std::string>());
       }
       if (a["range"]) {
@@ -330,14 +347,16 @@ Sweep load_sweep(const std::string& path) {
         const double from = r["from"].as<double>(), to = r["to"].as<double>();
         const int steps = r["steps"].as<int>();
         if (steps < 1 || steps > 100000) fail(r, p + ".range.steps", "out of range: 1..100000");
-        for (int i = 0; i < steps; ++i) ax.values.push_back(num_text(steps == 1 ? from : from + (to - from) * i / (steps - 1)));
+        for (int i = 0; i < steps; ++i)
+          ax.values.push_back(num_text(steps == 1 ? from : from + (to - from) * i / (steps - 1)));
       }
       if (a["random"]) {
         ++kinds;
         const YAML::Node r = a["random"];
         const double lo = r["min"].as<double>(), hi = r["max"].as<double>();
         const int count = r["count"].as<int>();
-        if (count < 1 || count > 100000 || !(hi >= lo)) fail(r, p + ".random", "needs min <= max and 1..100000 samples");
+        if (count < 1 || count > 100000 || !(hi >= lo))
+          fail(r, p + ".random", "needs min <= max and 1..100000 samples");
         std::mt19937_64 rng(splitmix64(s.seed ^ (0xA5A5ull + k)));
         std::uniform_real_distribution<double> u(lo, hi);
         for (int i = 0; i < count; ++i) ax.values.push_back(num_text(u(rng)));
@@ -357,29 +376,37 @@ Sweep load_sweep(const std::string& path) {
     s.axes.push_back(ax);
   }
   const YAML::Node m = root["metrics"];
-  if (!m || !m.IsSequence() || m.size() == 0) fail(m ? m : root, "metrics", "expected a list of metric names");
+  if (!m || !m.IsSequence() || m.size() == 0)
+    fail(m ? m : root, "metrics", "expected a list of metric names");
   const auto& names = metric_names();
   for (std::size_t k = 0; k < m.size(); ++k) {
     const std::string n = m[k].as<std::string>();
-    if (std::find(names.begin(), names.end(), n) == names.end()) fail(m[k], "metrics." + std::to_string(k), "unknown metric '" + n + "'");
+    if (std::find(names.begin(), names.end(), n) == names.end())
+      fail(m[k], "metrics." + std::to_string(k), "unknown metric '" + n + "'");
     s.metrics.push_back(n);
   }
   if (const YAML::Node pl = root["plot"]) {
     for (auto it = pl.begin(); it != pl.end(); ++it) {
       const std::string k2 = it->first.as<std::string>();
-      if (k2 != "metric" && k2 != "x" && k2 != "y" && k2 != "panels") fail(it->first, "plot." + k2, "unknown key (known: metric, x, y, panels)");
+      if (k2 != "metric" && k2 != "x" && k2 != "y" && k2 != "panels")
+        fail(it->first, "plot." + k2, "unknown key (known: metric, x, y, panels)");
     }
     if (pl["panels"]) {
       s.plot_panels = pl["panels"].as<std::string>();
-      if (s.plot_panels != "true_r" && s.plot_panels != "body_z" && s.plot_panels != "grf_z" && s.plot_panels != "r_meas")
+      if (s.plot_panels != "true_r" && s.plot_panels != "body_z" && s.plot_panels != "grf_z" &&
+          s.plot_panels != "r_meas")
         fail(pl["panels"], "plot.panels", "expected one of true_r, body_z, grf_z, r_meas");
     }
     if (!pl["metric"] || !pl["x"]) fail(pl, "plot", "needs metric and x (and y for a heat map)");
     s.plot_metric = pl["metric"].as<std::string>();
     s.plot_x = pl["x"].as<std::string>();
     if (pl["y"]) s.plot_y = pl["y"].as<std::string>();
-    if (std::find(s.metrics.begin(), s.metrics.end(), s.plot_metric) == s.metrics.end()) fail(pl["metric"], "plot.metric", "not among the sweep's metrics");
-    auto is_axis = [&](const std::string& k) { return std::any_of(s.axes.begin(), s.axes.end(), [&](const SweepAxis& a) { return a.key == k; }); };
+    if (std::find(s.metrics.begin(), s.metrics.end(), s.plot_metric) == s.metrics.end())
+      fail(pl["metric"], "plot.metric", "not among the sweep's metrics");
+    auto is_axis = [&](const std::string& k) {
+      return std::any_of(s.axes.begin(), s.axes.end(),
+                         [&](const SweepAxis& a) { return a.key == k; });
+    };
     if (!is_axis(s.plot_x)) fail(pl["x"], "plot.x", "not one of the axes");
     if (!s.plot_y.empty() && !is_axis(s.plot_y)) fail(pl["y"], "plot.y", "not one of the axes");
   }
@@ -403,7 +430,8 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
     todo.push_back(i);
   }
   sum.total = mine;
-  int jobs = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int jobs =
+      o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size())));
   std::atomic<std::size_t> next{0}, done{0}, failed{0};
   std::mutex mu;
@@ -419,8 +447,10 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
       const std::size_t d = ++done;
       if (o.progress) {
         std::lock_guard<std::mutex> lock(mu);
-        const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        o.progress(d + sum.skipped, mine, el / static_cast<double>(d) * static_cast<double>(todo.size() - d));
+        const double el =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        o.progress(d + sum.skipped, mine,
+                   el / static_cast<double>(d) * static_cast<double>(todo.size() - d));
       }
     }
   };
@@ -438,25 +468,30 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   return sum;
 }
 
-std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs, const std::string& out) {
+std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs,
+                        const std::string& out) {
   std::map<std::size_t, std::string> rows;
   for (const auto& d : dirs) {
-    if (!fs::exists(d + "/points")) throw std::runtime_error(d + ": no points/ directory (not a sweep result)");
+    if (!fs::exists(d + "/points"))
+      throw std::runtime_error(d + ": no points/ directory (not a sweep result)");
     for (const auto& e : fs::directory_iterator(d + "/points")) {
       if (e.path().extension() != ".csv") continue;
       const std::size_t i = std::stoul(e.path().stem().string());
-      if (rows.count(i)) throw std::runtime_error("point " + std::to_string(i) + " appears twice (in " + d + ")");
+      if (rows.count(i))
+        throw std::runtime_error("point " + std::to_string(i) + " appears twice (in " + d + ")");
       rows[i] = slurp(e.path().string());
     }
   }
   for (std::size_t i = 0; i < s.points(); ++i)
-    if (!rows.count(i)) throw std::runtime_error("point " + std::to_string(i) + " is missing from the shards");
+    if (!rows.count(i))
+      throw std::runtime_error("point " + std::to_string(i) + " is missing from the shards");
   fs::create_directories(out + "/points");
   for (const auto& kv : rows) write_atomic(point_path(out, kv.first), kv.second);
   for (const auto& d : dirs)
     for (const auto& kv : rows)
       if (fs::exists(point_path(d, kv.first, ".series")))
-        write_atomic(point_path(out, kv.first, ".series"), slurp(point_path(d, kv.first, ".series")));
+        write_atomic(point_path(out, kv.first, ".series"),
+                     slurp(point_path(d, kv.first, ".series")));
   write_sweep_copy(s, out);
   write_results(s, rows, out);
   return rows.size();
@@ -474,8 +509,9 @@ std::string slurm_script(const Sweep& s, const std::string& sweep_file, const st
     << "#SBATCH --cpus-per-task=1\n"
     << "#SBATCH --output=" << dir << "/slurm-%A_%a.out\n"
     << "set -euo pipefail\n"
-    << "exec '" << bin << "' sweep '" << sweep_file << "' --jobs 1 --shard \"${SLURM_ARRAY_TASK_ID}/" << shards
-    << "\" --out \"" << dir << "/shard-${SLURM_ARRAY_TASK_ID}\"\n";
+    << "exec '" << bin << "' sweep '" << sweep_file
+    << "' --jobs 1 --shard \"${SLURM_ARRAY_TASK_ID}/" << shards << "\" --out \"" << dir
+    << "/shard-${SLURM_ARRAY_TASK_ID}\"\n";
   return o.str();
 }
 

@@ -8,42 +8,17 @@
 
 #include "baleka/runner.hpp"
 #include "baleka/vm_controller.hpp"
-
-namespace {
-std::atomic<long> g_allocs{0};
-}
-
-// The replacements pair malloc with free on purpose; GCC's heuristic cannot see that.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  return operator new(n);
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "support/counting_new.hpp"
 
 using namespace baleka;
 
 TEST(Allocation, CounterSeesAllocations) {
-  const long before = g_allocs;
+  const long before = heap_allocations();
   auto* v = new std::vector<int>(100);
+  // Let both blocks escape, so the compiler may not elide the allocations.
+  asm volatile("" : : "r"(v), "r"(v->data()) : "memory");
   delete v;
-  EXPECT_GE(g_allocs - before, 2);  // the test can fail
+  EXPECT_GE(heap_allocations() - before, 2);  // the test can fail
 }
 
 TEST(Allocation, ControllerStepAllocatesNothing) {
@@ -54,7 +29,7 @@ TEST(Allocation, ControllerStepAllocatesNothing) {
     VirtualModelController ctl(c);
     ControlInput in;
     ControlOutput out;
-    const long before = g_allocs;
+    const long before = heap_allocations();
     for (int i = 0; i < 2000; ++i) {
       in.fb.counts = {-300 + i % 50, 300 - i % 40};
       in.fb.velocity_ds1 = {1000 - i, i};
@@ -62,7 +37,7 @@ TEST(Allocation, ControllerStepAllocatesNothing) {
       in.cycle = static_cast<std::uint64_t>(i);
       ctl.step(in, &out);
     }
-    EXPECT_EQ(g_allocs - before, 0);
+    EXPECT_EQ(heap_allocations() - before, 0);
   }
 }
 
@@ -80,7 +55,7 @@ TEST(Allocation, ClosedLoopPeriodAllocatesNothingOnceStarted) {
   cfg.events.push_back(e);
   Runner r(cfg, &ctl);
   for (int i = 0; i < 100; ++i) r.step();  // started
-  const long before = g_allocs;
+  const long before = heap_allocations();
   while (!r.done()) r.step();
-  EXPECT_EQ(g_allocs - before, 0);
+  EXPECT_EQ(heap_allocations() - before, 0);
 }

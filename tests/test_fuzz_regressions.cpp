@@ -22,7 +22,8 @@ int replay(const std::string& target, int (*fn)(const std::uint8_t*, std::size_t
     if (!fs::exists(dir)) continue;
     for (const auto& e : fs::directory_iterator(dir)) {
       std::ifstream f(e.path(), std::ios::binary);
-      const std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      const std::vector<char> bytes((std::istreambuf_iterator<char>(f)),
+                                    std::istreambuf_iterator<char>());
       fn(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
       ++n;
     }
@@ -31,6 +32,12 @@ int replay(const std::string& target, int (*fn)(const std::uint8_t*, std::size_t
 }
 }  // namespace
 
-TEST(FuzzRegressions, AmcDecoder) { EXPECT_GT(replay("amc_decoder", fuzz_amc_decoder), 0); }
-TEST(FuzzRegressions, FirmwareParser) { EXPECT_GT(replay("firmware_parser", fuzz_firmware_parser), 0); }
-TEST(FuzzRegressions, ScenarioLoader) { EXPECT_GT(replay("scenario_loader", fuzz_scenario_loader), 0); }
+TEST(FuzzRegressions, AmcDecoder) {
+  EXPECT_GT(replay("amc_decoder", fuzz_amc_decoder), 0);
+}
+TEST(FuzzRegressions, FirmwareParser) {
+  EXPECT_GT(replay("firmware_parser", fuzz_firmware_parser), 0);
+}
+TEST(FuzzRegressions, ScenarioLoader) {
+  EXPECT_GT(replay("scenario_loader", fuzz_scenario_loader), 0);
+}

@@ -110,8 +110,9 @@ RunRecord blank(std::size_t n) {
   RunRecord r;
   for (std::size_t i = 0; i < n; ++i) {
     r.t.push_back(i * 0.0005);
-    for (auto* v : {&r.body_z, &r.grf_z, &r.body_floor_fz, &r.true_r, &r.foot_x, &r.foot_z, &r.r_meas,
-                    &r.r_cmd, &r.s_cmd, &r.f_r, &r.f_s, &r.i1, &r.i2, &r.i_cmd1, &r.i_cmd2})
+    for (auto* v :
+         {&r.body_z, &r.grf_z, &r.body_floor_fz, &r.true_r, &r.foot_x, &r.foot_z, &r.r_meas,
+          &r.r_cmd, &r.s_cmd, &r.f_r, &r.f_s, &r.i1, &r.i2, &r.i_cmd1, &r.i_cmd2})
       v->push_back(0.0);
     r.phase.push_back(0);
   }

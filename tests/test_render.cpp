@@ -108,9 +108,10 @@ TEST(Render, FreeAndFrontCamerasFromTheScenario) {
   std::string first[2];
   int k = 0;
   for (const char* cam : {"render.camera=free", "render.camera=front"}) {
-    const Scenario sc = load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml",
-                                      {"render.enabled=true", cam, "render.fps=10", "render.width=96",
-                                       "render.height=72", "duration_s=0.1", "render.azimuth_deg=45"});
+    const Scenario sc =
+        load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml",
+                      {"render.enabled=true", cam, "render.fps=10", "render.width=96",
+                       "render.height=72", "duration_s=0.1", "render.azimuth_deg=45"});
     ASSERT_EQ(run_to_directory(sc, (dir / std::to_string(k)).string()).exit_code, 0);
     first[k] = slurp(dir / std::to_string(k) / "frames" / "frame_00000.png");
     EXPECT_EQ(png_size(first[k]), std::make_pair(96, 72));

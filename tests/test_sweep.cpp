@@ -1,7 +1,6 @@
 // Sweeps: points and seeds, parallel determinism, shards merged byte for byte, resume after a
 // kill, failing points recorded, bad sweep files named by line.
 #include <gtest/gtest.h>
-
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -25,7 +24,8 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 fs::path scratch(const std::string& n) {
-  const fs::path d = fs::temp_directory_path() / ("baleka_sweep_" + n + "_" + std::to_string(getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("baleka_sweep_" + n + "_" + std::to_string(getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -61,13 +61,15 @@ TEST(Sweep, ResultsDoNotDependOnWorkersAndShardsMergeByteForByte) {
     sh.shards = 3;
     EXPECT_EQ(run_sweep(s, (d / ("shard-" + std::to_string(k))).string(), sh).total, 2u);
   }
-  EXPECT_EQ(merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string(), (d / "shard-2").string()},
-                        (d / "merged").string()),
-            6u);
+  EXPECT_EQ(
+      merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string(), (d / "shard-2").string()},
+                  (d / "merged").string()),
+      6u);
   EXPECT_EQ(slurp(d / "merged" / "results.csv"), local);
   EXPECT_TRUE(fs::exists(d / "merged" / "plot.png"));
-  EXPECT_THROW(merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string()}, (d / "bad").string()),
-               std::runtime_error);  // a shard missing
+  EXPECT_THROW(
+      merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string()}, (d / "bad").string()),
+      std::runtime_error);  // a shard missing
   fs::remove_all(d);
 }
 
@@ -83,7 +85,8 @@ TEST(Sweep, KilledHalfwayAndRerunLosesNothingAndRedoesNothing) {
   if (pid2 == 0) {
     std::freopen("/dev/null", "w", stdout);
     std::freopen("/dev/null", "w", stderr);
-    execl(BALEKA_CLI, BALEKA_CLI, "sweep", sweep.c_str(), "--jobs", "1", "--out", out.c_str(), static_cast<char*>(nullptr));
+    execl(BALEKA_CLI, BALEKA_CLI, "sweep", sweep.c_str(), "--jobs", "1", "--out", out.c_str(),
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   // Kill once some but not all points are done.
@@ -92,18 +95,21 @@ TEST(Sweep, KilledHalfwayAndRerunLosesNothingAndRedoesNothing) {
     usleep(10000);
     done = 0;
     if (fs::exists(fs::path(out) / "points"))
-      for (const auto& e : fs::directory_iterator(fs::path(out) / "points")) done += e.path().extension() == ".csv";
+      for (const auto& e : fs::directory_iterator(fs::path(out) / "points"))
+        done += e.path().extension() == ".csv";
   }
   kill(pid2, SIGKILL);
   waitpid(pid2, nullptr, 0);
   std::size_t finished = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(out) / "points")) finished += e.path().extension() == ".csv";
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "points"))
+    finished += e.path().extension() == ".csv";
   ASSERT_GE(finished, 2u);
   ASSERT_LT(finished, 6u);
   const SweepSummary r = run_sweep(s, out, SweepOptions{});
-  EXPECT_EQ(r.skipped, finished);       // nothing finished is redone
-  EXPECT_EQ(r.run, 6u - finished);      // and the rest is run
-  EXPECT_EQ(slurp(fs::path(out) / "results.csv"), slurp(d / "ref" / "results.csv"));  // nothing lost
+  EXPECT_EQ(r.skipped, finished);   // nothing finished is redone
+  EXPECT_EQ(r.run, 6u - finished);  // and the rest is run
+  EXPECT_EQ(slurp(fs::path(out) / "results.csv"),
+            slurp(d / "ref" / "results.csv"));  // nothing lost
   fs::remove_all(d);
 }
 
@@ -125,14 +131,17 @@ TEST(Sweep, BadSweepFilesNameTheLine) {
     load_sweep(kData + "/sweep_bad.yaml");
     FAIL() << "accepted a bad sweep";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("sweep_bad.yaml:5: metrics.1: unknown metric"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sweep_bad.yaml:5: metrics.1: unknown metric"),
+              std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(load_sweep(kData + "/no_such_sweep.yaml"), ScenarioError);
 }
 
 TEST(Sweep, CommittedExamplesLoad) {
   int n = 0;
-  for (const auto& e : fs::directory_iterator(fs::path(BALEKA_TEST_DATA_DIR).parent_path().parent_path() / "scenarios" / "sweeps")) {
+  for (const auto& e : fs::directory_iterator(
+           fs::path(BALEKA_TEST_DATA_DIR).parent_path().parent_path() / "scenarios" / "sweeps")) {
     if (e.path().extension() != ".yaml") continue;
     const Sweep s = load_sweep(e.path().string());
     EXPECT_GT(s.points(), 1u) << e.path();

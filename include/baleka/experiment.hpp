@@ -25,8 +25,8 @@ struct RunOptions {
   bool render = false;     // frames even if the scenario's render block is off
   std::string frames_dir;  // where frames go (when rendering)
   std::string plots_dir;   // where the standard plots go (empty: none)
-  bool plots = true;        // run_to_directory: write plots/ (off in sweep workers)
-  std::string series;       // a signal to return decimated: true_r, body_z, grf_z or r_meas
+  bool plots = true;       // run_to_directory: write plots/ (off in sweep workers)
+  std::string series;      // a signal to return decimated: true_r, body_z, grf_z or r_meas
 };
 
 struct RunOutcome {
@@ -35,7 +35,7 @@ struct RunOutcome {
   Metrics metrics;
   double wall_time_s = 0;
   double sim_time_s = 0;
-  std::string summary_json;  // the text of summary.json
+  std::string summary_json;                // the text of summary.json
   std::vector<double> series_t, series_v;  // RunOptions::series, at most 400 samples
 };
 

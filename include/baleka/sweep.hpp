@@ -26,7 +26,7 @@ struct Sweep {
   std::uint64_t seed = 1;
   std::vector<SweepAxis> axes;
   std::vector<std::string> metrics;
-  std::vector<std::string> sets;  // fixed overrides applied to every point
+  std::vector<std::string> sets;            // fixed overrides applied to every point
   std::string plot_metric, plot_x, plot_y;  // plot_y empty: a line over plot_x
   std::string plot_panels;  // a signal (true_r, body_z, grf_z, r_meas): one panel per point
   std::size_t points() const;
@@ -39,9 +39,9 @@ struct Sweep {
 Sweep load_sweep(const std::string& path);
 
 struct SweepOptions {
-  int jobs = 0;            // workers; 0: all cores
+  int jobs = 0;               // workers; 0: all cores
   int shard = 0, shards = 1;  // run only points with index % shards == shard
-  bool keep_runs = false;  // each point's own result directory in DIR/runs/NNNNNN/
+  bool keep_runs = false;     // each point's own result directory in DIR/runs/NNNNNN/
   std::function<void(std::size_t done, std::size_t total, double eta_s)> progress;
 };
 
@@ -55,7 +55,8 @@ struct SweepSummary {
 SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOptions& o);
 // Gathers the points of several result directories into out/results.csv (and the plot).
 // Returns the number of points; throws if a point is missing or given twice.
-std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs, const std::string& out);
+std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs,
+                        const std::string& out);
 // A Slurm job-array script whose tasks run the shards and a final step that merges them.
 std::string slurm_script(const Sweep& s, const std::string& sweep_file, const std::string& dir,
                          int shards, const std::string& baleka_binary);

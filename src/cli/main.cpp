@@ -339,19 +339,31 @@ int cmd_sweep(int argc, char** argv) {
       return true;
     };
     if (s == "--help" || s == "-h") return std::fputs(kSweepUsage, stdout), 0;
-    if (i == 0 && s == "merge") merge = true;
-    else if (s == "--jobs") { if (!value(&jobs) || jobs < 1) return usage_error("--jobs needs a number >= 1", kSweepUsage); }
-    else if (s == "--shards") { if (!value(&slurm_shards) || slurm_shards < 1) return usage_error("--shards needs a number >= 1", kSweepUsage); }
-    else if (s == "--out") { if (i + 1 >= argc) return usage_error("--out needs a value", kSweepUsage); out = argv[++i]; }
-    else if (s == "--keep-runs") keep = true;
-    else if (s == "--slurm") slurm = true;
-    else if (s == "--submit") submit = true;
+    if (i == 0 && s == "merge")
+      merge = true;
+    else if (s == "--jobs") {
+      if (!value(&jobs) || jobs < 1) return usage_error("--jobs needs a number >= 1", kSweepUsage);
+    } else if (s == "--shards") {
+      if (!value(&slurm_shards) || slurm_shards < 1)
+        return usage_error("--shards needs a number >= 1", kSweepUsage);
+    } else if (s == "--out") {
+      if (i + 1 >= argc) return usage_error("--out needs a value", kSweepUsage);
+      out = argv[++i];
+    } else if (s == "--keep-runs")
+      keep = true;
+    else if (s == "--slurm")
+      slurm = true;
+    else if (s == "--submit")
+      submit = true;
     else if (s == "--shard") {
-      if (i + 1 >= argc || std::sscanf(argv[i + 1], "%d/%d", &shard, &shards) != 2 || shards < 1 || shard < 0 || shard >= shards)
+      if (i + 1 >= argc || std::sscanf(argv[i + 1], "%d/%d", &shard, &shards) != 2 || shards < 1 ||
+          shard < 0 || shard >= shards)
         return usage_error("--shard needs I/N with 0 <= I < N", kSweepUsage);
       ++i;
-    } else if (!s.empty() && s[0] == '-') return usage_error("unknown option '" + s + "'", kSweepUsage);
-    else files.push_back(s);
+    } else if (!s.empty() && s[0] == '-')
+      return usage_error("unknown option '" + s + "'", kSweepUsage);
+    else
+      files.push_back(s);
   }
   try {
     if (merge) {
@@ -372,7 +384,10 @@ int cmd_sweep(int argc, char** argv) {
       const std::string script = dir + "/sweep.sbatch";
       std::FILE* f = std::fopen(script.c_str(), "w");
       if (!f) throw std::runtime_error("cannot write " + script);
-      std::fputs(baleka::slurm_script(sw, fs::absolute(files.front()).string(), fs::absolute(dir).string(), slurm_shards, bin).c_str(), f);
+      std::fputs(baleka::slurm_script(sw, fs::absolute(files.front()).string(),
+                                      fs::absolute(dir).string(), slurm_shards, bin)
+                     .c_str(),
+                 f);
       std::fclose(f);
       std::printf("wrote %s (%zu points, %d shards)\n", script.c_str(), sw.points(), slurm_shards);
       if (submit) {
@@ -394,13 +409,15 @@ int cmd_sweep(int argc, char** argv) {
     o.progress = [&](std::size_t done, std::size_t total, double eta) {
       if (!bar.tty) return;
       bar.shown = true;
-      std::fprintf(stderr, "\r%-28s %zu / %zu points  ETA %.0f s   ", sw.name.c_str(), done, total, eta);
+      std::fprintf(stderr, "\r%-28s %zu / %zu points  ETA %.0f s   ", sw.name.c_str(), done, total,
+                   eta);
       std::fflush(stderr);
     };
     const baleka::SweepSummary r = baleka::run_sweep(sw, dir, o);
     bar.done();
-    std::printf("%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s -> %s/results.csv\n",
-                sw.name.c_str(), r.total, r.run, r.skipped, r.failed, r.wall_s, dir.c_str());
+    std::printf(
+        "%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s -> %s/results.csv\n",
+        sw.name.c_str(), r.total, r.run, r.skipped, r.failed, r.wall_s, dir.c_str());
     return 0;
   } catch (const baleka::ScenarioError& e) {
     std::fprintf(stderr, "%s\n", e.what());
