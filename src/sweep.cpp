@@ -457,6 +457,7 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   std::vector<std::thread> pool;
   for (int j = 0; j < jobs; ++j) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
+  sum.points_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.run = done;
   sum.failed = failed;
   // This directory's results: every point file present.

@@ -48,6 +48,7 @@ struct SweepOptions {
 struct SweepSummary {
   std::size_t total = 0, run = 0, skipped = 0, failed = 0;
   double wall_s = 0;
+  double points_wall_s = 0;  // of which running the points (not results.csv and the plot)
 };
 
 // Runs the points of this shard not yet done into dir, then writes dir/results.csv (the

@@ -416,8 +416,10 @@ int cmd_sweep(int argc, char** argv) {
     const baleka::SweepSummary r = baleka::run_sweep(sw, dir, o);
     bar.done();
     std::printf(
-        "%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s -> %s/results.csv\n",
-        sw.name.c_str(), r.total, r.run, r.skipped, r.failed, r.wall_s, dir.c_str());
+        "%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s, %.2f points/s -> "
+        "%s/results.csv\n",
+        sw.name.c_str(), r.total, r.run, r.skipped, r.failed, r.wall_s,
+        r.points_wall_s > 0 ? static_cast<double>(r.run) / r.points_wall_s : 0.0, dir.c_str());
     return 0;
   } catch (const baleka::ScenarioError& e) {
     std::fprintf(stderr, "%s\n", e.what());
