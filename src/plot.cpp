@@ -249,24 +249,20 @@ bool write_panel_grid(const std::string& path, const std::string& title, const s
   const int W = cols * pw, H = rows * ph;
   std::vector<unsigned char> img(static_cast<std::size_t>(3) * W * H, 255);
   FigureRenderer R(pw, ph);
-  const std::string tmp = path + ".panel.png";
   // Each panel is rendered on its own and pasted in; read back through a raw buffer.
   std::vector<unsigned char> buf(static_cast<std::size_t>(3) * pw * ph);
   for (std::size_t k = 0; k < panels.size(); ++k) {
-    Fig f(panels[k].label + (k == 0 ? "  [" + ylabel + "]" : ""), "time (s)");
+    Fig f(k == 0 ? title + ": " + ylabel + " | " + panels[k].label : panels[k].label, "time (s)");
     f.line(panels[k].label, panels[k].t, panels[k].x);
     f.f->flg_legend = 0;
     f.finish();
-    if (!R.write(f.f.get(), tmp)) return false;
-    // Re-read the panel from the renderer's last pixels.
+    R.draw(f.f.get());
     R.last_pixels(&buf);
     const int c = static_cast<int>(k) % cols, rw = static_cast<int>(k) / cols;
     for (int y = 0; y < ph; ++y)
       std::memcpy(&img[(static_cast<std::size_t>(rw * ph + y) * W + c * pw) * 3],
                   &buf[static_cast<std::size_t>(y) * pw * 3], static_cast<std::size_t>(pw) * 3);
   }
-  std::filesystem::remove(tmp);
-  (void)title;
   return write_png(path, img.data(), W, H, false);
 }
 

@@ -139,11 +139,15 @@ FigureRenderer::~FigureRenderer() {
   mj_deleteModel(p_->m);
 }
 
-bool FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
+void FigureRenderer::draw(mjvFigure_* fig) {
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
   mjr_figure(p_->vp, fig, &p_->con);
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
+}
+
+bool FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
+  draw(fig);
   return write_png(path, p_->rgb.data(), p_->vp.width, p_->vp.height, true);
 }
 

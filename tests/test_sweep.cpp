@@ -67,6 +67,8 @@ TEST(Sweep, ResultsDoNotDependOnWorkersAndShardsMergeByteForByte) {
       6u);
   EXPECT_EQ(slurp(d / "merged" / "results.csv"), local);
   EXPECT_TRUE(fs::exists(d / "merged" / "plot.png"));
+  EXPECT_TRUE(fs::exists(d / "merged" / "panels.png"));  // the shards' series came along
+  EXPECT_EQ(slurp(d / "merged" / "panels.png"), slurp(d / "one" / "panels.png"));
   EXPECT_THROW(
       merge_sweep(s, {(d / "shard-0").string(), (d / "shard-1").string()}, (d / "bad").string()),
       std::runtime_error);  // a shard missing

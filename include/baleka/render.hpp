@@ -50,7 +50,8 @@ class FigureRenderer {
   ~FigureRenderer();
   FigureRenderer(const FigureRenderer&) = delete;
   FigureRenderer& operator=(const FigureRenderer&) = delete;
-  // Draw the figure over the whole image and write it as PNG.
+  // Draw the figure over the whole image (pixels: last_pixels), or draw and write it as PNG.
+  void draw(mjvFigure_* fig);
   bool write(mjvFigure_* fig, const std::string& path);
   // A heat map with labels, drawn with MuJoCo's rectangles and fonts.
   bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
