@@ -197,11 +197,17 @@ const char* fmt(const baleka::Metrics& m, const char* key, const char* f, char* 
   return buf;
 }
 
+// --help, a parse error, or no scenario: the exit code; otherwise -1 (go on).
+int common_checks(const Args& a, const char* usage) {
+  if (a.help) return std::fputs(usage, stdout), 0;
+  if (!a.error.empty()) return usage_error(a.error, usage);
+  if (a.files.empty()) return usage_error("no scenario given", usage);
+  return -1;
+}
+
 int cmd_run(int argc, char** argv, const std::string& cl) {
   const Args a = parse(argc, argv, true);
-  if (a.help) return std::fputs(kRunUsage, stdout), 0;
-  if (!a.error.empty()) return usage_error(a.error, kRunUsage);
-  if (a.files.empty()) return usage_error("no scenario given", kRunUsage);
+  if (const int rc = common_checks(a, kRunUsage); rc >= 0) return rc;
   if (!a.out.empty() && a.files.size() > 1)
     return usage_error("--out takes one scenario only", kRunUsage);
   int code = 0;
@@ -269,9 +275,7 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
 
 int cmd_check(int argc, char** argv, const std::string& cl) {
   const Args a = parse(argc, argv, false);
-  if (a.help) return std::fputs(kCheckUsage, stdout), 0;
-  if (!a.error.empty()) return usage_error(a.error, kCheckUsage);
-  if (a.files.empty()) return usage_error("no scenario given", kCheckUsage);
+  if (const int rc = common_checks(a, kCheckUsage); rc >= 0) return rc;
   int code = 0;
   int npass = 0, nfail = 0;
   const auto t0 = std::chrono::steady_clock::now();
@@ -432,9 +436,7 @@ int cmd_sweep(int argc, char** argv) {
 
 int cmd_validate(int argc, char** argv) {
   const Args a = parse(argc, argv, false);
-  if (a.help) return std::fputs(kValidateUsage, stdout), 0;
-  if (!a.error.empty()) return usage_error(a.error, kValidateUsage);
-  if (a.files.empty()) return usage_error("no scenario given", kValidateUsage);
+  if (const int rc = common_checks(a, kValidateUsage); rc >= 0) return rc;
   int code = 0;
   for (const auto& f : a.files) {
     baleka::Scenario s;
