@@ -72,6 +72,7 @@ add_library(baleka SHARED
   src/plot.cpp
   src/png_writer.cpp
   src/paths.cpp
+  src/result_dir.cpp
   src/version.cpp
 )
 add_library(baleka::baleka ALIAS baleka)

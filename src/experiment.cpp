@@ -3,8 +3,11 @@
 #include <mujoco/mujoco.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 
@@ -12,6 +15,7 @@
 #include "baleka/plot.hpp"
 #include "baleka/recorder.hpp"
 #include "baleka/render.hpp"
+#include "baleka/result_dir.hpp"
 
 namespace baleka {
 
@@ -128,7 +132,7 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
       frames->render(r.plant().data(), text);
       char name[32];
       std::snprintf(name, sizeof name, "/frame_%05lld.png", static_cast<long long>(frame_k));
-      frames->write(opt.frames_dir + name);
+      frames->write(opt.frames_dir + name);  // throws OutputError: the run stops there
       ++frame_k;
     };
     while (!r.done()) {
@@ -158,7 +162,7 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
         next_progress += total / 100.0;
       }
       if (opt.stop && *opt.stop) {
-        out.exit_code = 130;
+        out.exit_code = 128 + *opt.stop;  // 130 SIGINT, 143 SIGTERM
         out.error = "interrupted at t = " + std::to_string(st.t) + " s";
         break;
       }
@@ -204,15 +208,64 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
   return out;
 }
 
+namespace {
+
+// DIR/frames into DIR/video.mp4 with ffmpeg, if there is one; a note when there is none.
+std::string make_video(const fs::path& dir, double fps) {
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0)
+    return "no ffmpeg on the PATH: no video made, the frames are in frames/";
+  char cmd[2048];
+  std::snprintf(
+      cmd, sizeof cmd,
+      "ffmpeg -loglevel error -y -framerate %g -i '%s/frames/frame_%%05d.png' -pix_fmt yuv420p "
+      "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s/video.mp4'",
+      fps, dir.c_str(), dir.c_str());
+  if (std::system(cmd) == 0) return "";
+  std::error_code ec;
+  fs::remove(dir / "video.mp4", ec);
+  return "ffmpeg failed: no video made, the frames are in frames/";
+}
+
+// The process's umask, read without changing it (umask(2) would race with other threads).
+fs::perms process_umask() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  unsigned mask = 022;
+  if (f) {
+    char line[128];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "Umask: %o", &mask) == 1) break;
+    std::fclose(f);
+  }
+  return static_cast<fs::perms>(mask & 0777);
+}
+
+// A fresh, uniquely named directory beside `final_dir`, with the permissions a new
+// directory would get (mkdtemp makes it private).
+fs::path make_temp_dir(const fs::path& final_dir) {
+  std::string templ = final_dir.string() + ".tmp-XXXXXX";
+  if (!::mkdtemp(templ.data())) throw OutputError(write_failure(templ, errno));
+  std::error_code ec;
+  fs::permissions(templ, fs::perms::all & ~process_umask(), ec);
+  return templ;
+}
+
+}  // namespace
+
 RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt) {
-  const fs::path final_dir = fs::path(dir).lexically_normal();
-  if (final_dir.has_parent_path()) fs::create_directories(final_dir.parent_path());
-  const fs::path tmp = final_dir.string() + ".tmp-" + std::to_string(::getpid());
+  const fs::path final_dir = result_path(dir);
   const fs::path partial = final_dir.string() + ".partial";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
+  // Refused before any work: baleka replaces only what it wrote itself.
+  check_replaceable(final_dir, ResultKind::run);
+  check_replaceable(partial, ResultKind::run, true);
+  if (final_dir.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(final_dir.parent_path(), ec);
+    if (ec) throw OutputError(write_failure(final_dir.parent_path().string(), ec.value()));
+  }
+  const fs::path tmp = make_temp_dir(final_dir);
   RunOutcome out;
-  {
+  try {
+    write_marker(tmp, ResultKind::run, false);
     TrajectoryWriter traj((tmp / "trajectory.csv").string());
     std::vector<CaptureRecord> cap;
     RunOptions o = opt;
@@ -220,22 +273,67 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
     o.plots_dir = opt.plots ? (tmp / "plots").string() : "";
     out = simulate(
         s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
+    traj.close();
     if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
+    write_file((tmp / "scenario.resolved.yaml").string(), s.resolved);
+    write_file((tmp / "summary.json").string(), out.summary_json);
+    if (out.exit_code == 0 && opt.video && fs::exists(tmp / "frames"))
+      out.note = make_video(tmp, s.render.fps);
+    write_file((tmp / "run.json").string(), run_json(s, opt, out, out.exit_code != 0));
+    if (out.exit_code == 0) write_marker(tmp, ResultKind::run, true);
+  } catch (const OutputError& e) {
+    out.exit_code = 4;
+    out.error = e.what();
+  } catch (const fs::filesystem_error& e) {
+    out.exit_code = 4;
+    out.error = e.what();
   }
-  write_text_file((tmp / "scenario.resolved.yaml").string(), s.resolved);
-  write_text_file((tmp / "summary.json").string(), out.summary_json);
-  const bool partial_run = out.exit_code != 0;
-  write_text_file((tmp / "run.json").string(), run_json(s, opt, out, partial_run));
-  if (partial_run) {
-    fs::remove_all(partial);
-    fs::rename(tmp, partial);
+  // Someone may have put files into DIR while it ran: check again before the swap.
+  if (out.exit_code == 0) {
+    try {
+      check_replaceable(final_dir, ResultKind::run);
+    } catch (const OutputRefused& e) {
+      out.exit_code = 2;
+      out.error = e.what();
+    }
+  }
+  if (out.exit_code != 0) {
+    // Keep what there is in DIR.partial/ with the reason; DIR stays as it was.
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    fs::rename(tmp, partial, ec);
+    if (ec) {
+      fs::remove_all(tmp, ec);
+      out.error += " (and the partial result could not be kept)";
+      return out;
+    }
+    // Name the files where they are now.
+    for (auto at = out.error.find(tmp.string()); at != std::string::npos;
+         at = out.error.find(tmp.string(), at + 1))
+      out.error.replace(at, tmp.string().size(), partial.string());
+    try {
+      write_file((partial / "run.json").string(), run_json(s, opt, out, true));
+    } catch (const OutputError&) {
+      // The disk is full: no half-written run.json; the reason still goes to the caller.
+      fs::remove(partial / "run.json", ec);
+    }
+    out.partial_dir = partial.string();
     return out;
   }
-  const fs::path old = final_dir.string() + ".old-" + std::to_string(::getpid());
-  if (fs::exists(final_dir)) fs::rename(final_dir, old);
-  fs::rename(tmp, final_dir);
-  fs::remove_all(old);
-  fs::remove_all(partial);
+  const fs::path old = tmp.string() + ".old";
+  std::error_code ec;
+  const bool had = fs::exists(fs::symlink_status(final_dir));
+  if (had) fs::rename(final_dir, old, ec);
+  if (!ec) fs::rename(tmp, final_dir, ec);
+  if (ec) {
+    if (had && !fs::exists(fs::symlink_status(final_dir))) fs::rename(old, final_dir);
+    fs::remove_all(tmp);
+    out.exit_code = 4;
+    out.error = write_failure(final_dir.string(), ec.value());
+    return out;
+  }
+  fs::remove_all(old, ec);
+  fs::remove_all(partial, ec);
   return out;
 }
 

@@ -130,7 +130,8 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   auto save = [&](Fig& f, const char* name) {
     f.finish();
     const std::string p = dir + "/" + name;
-    if (R.write(f.f.get(), p)) out.push_back(p);
+    R.write(f.f.get(), p);
+    out.push_back(p);
   };
   {
     // Height: above the rest height when hops are measured, with the thesis's video data.
@@ -220,7 +221,7 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   return out;
 }
 
-bool write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+void write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
                      const std::vector<double>& x, const std::vector<double>& y) {
   FigureRenderer R(1000, 500);
   std::vector<std::size_t> idx(x.size());
@@ -232,19 +233,19 @@ bool write_line_plot(const std::string& path, const std::string& title, const st
   f.line(title, xs, ys);
   f.f->flg_legend = 0;
   f.finish();
-  return R.write(f.f.get(), path);
+  R.write(f.f.get(), path);
 }
 
-bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
                     const std::vector<std::string>& ys, const std::vector<double>& value) {
   FigureRenderer R(1000, 600);
-  return R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value);
+  R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value);
 }
 
-bool write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
+void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
                       const std::vector<Panel>& panels, int cols, int pw, int ph) {
-  if (panels.empty()) return false;
+  if (panels.empty()) return;
   const int rows = (static_cast<int>(panels.size()) + cols - 1) / cols;
   const int W = cols * pw, H = rows * ph;
   std::vector<unsigned char> img(static_cast<std::size_t>(3) * W * H, 255);
@@ -263,7 +264,7 @@ bool write_panel_grid(const std::string& path, const std::string& title, const s
       std::memcpy(&img[(static_cast<std::size_t>(rw * ph + y) * W + c * pw) * 3],
                   &buf[static_cast<std::size_t>(y) * pw * 3], static_cast<std::size_t>(pw) * 3);
   }
-  return write_png(path, img.data(), W, H, false);
+  write_png(path, img.data(), W, H, false);
 }
 
 }  // namespace baleka

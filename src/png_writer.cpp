@@ -2,19 +2,38 @@
 
 #include <png.h>
 
+#include <cerrno>
+#include <csetjmp>
 #include <cstdio>
+#include <memory>
+
+#include "baleka/result_dir.hpp"
 
 namespace baleka {
 
-bool write_png(const std::string& path, const unsigned char* rgb, int w, int h, bool bottom_up) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return false;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+namespace {
+
+// libpng reports through these; the error handler longjmps back into write_png.
+struct PngError {
+  int err = 0;  // errno when the failure happened
+};
+void on_png_error(png_structp png, png_const_charp) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  if (e->err == 0) e->err = errno != 0 ? errno : EIO;
+  png_longjmp(png, 1);
+}
+void on_png_warning(png_structp, png_const_charp) {}
+
+// Encodes the image into f; 0 or the errno of the failure.
+int encode(std::FILE* f, const unsigned char* rgb, int w, int h, bool bottom_up) {
+  // On the heap: what the error handler writes must survive the longjmp.
+  const auto perr = std::make_unique<PngError>();
+  png_structp png =
+      png_create_write_struct(PNG_LIBPNG_VER_STRING, perr.get(), on_png_error, on_png_warning);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info || setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    std::fclose(f);
-    return false;
+    return perr->err != 0 ? perr->err : ENOMEM;
   }
   png_init_io(png, f);
   png_set_compression_level(png, 6);
@@ -29,7 +48,21 @@ bool write_png(const std::string& path, const unsigned char* rgb, int w, int h, 
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  return std::fclose(f) == 0;
+  return 0;
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const unsigned char* rgb, int w, int h, bool bottom_up) {
+  errno = 0;
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  if (!f) throw OutputError(write_failure(path, errno));
+  int err = encode(f, rgb, w, h, bottom_up);
+  errno = 0;
+  if (err == 0 && (std::fflush(f) != 0 || std::ferror(f))) err = errno != 0 ? errno : EIO;
+  errno = 0;
+  if (std::fclose(f) != 0 && err == 0) err = errno != 0 ? errno : EIO;
+  if (err != 0) throw OutputError(write_failure(path, err));
 }
 
 }  // namespace baleka

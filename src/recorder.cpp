@@ -2,7 +2,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
 
 namespace baleka {
 
@@ -37,22 +36,14 @@ void append_number(std::string* out, double v) {
   out->append(buf, r.ptr);
 }
 
-TrajectoryWriter::TrajectoryWriter(const std::string& path) {
-  f_ = std::fopen(path.c_str(), "wb");
-  if (f_)
-    std::fputs(
-        "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
-        "foot_x,foot_z\n",
-        f_);
+TrajectoryWriter::TrajectoryWriter(const std::string& path) : f_(path) {
+  f_.write(
+      "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
+      "foot_x,foot_z\n");
   line_.reserve(512);
 }
 
-TrajectoryWriter::~TrajectoryWriter() {
-  if (f_) std::fclose(f_);
-}
-
 void TrajectoryWriter::write(const StepSample& s) {
-  if (!f_) return;
   line_.clear();
   const double vals[] = {s.t,
                          static_cast<double>(s.diag.phase),
@@ -80,13 +71,12 @@ void TrajectoryWriter::write(const StepSample& s) {
     append_number(&line_, v);
   }
   line_ += '\n';
-  std::fwrite(line_.data(), 1, line_.size(), f_);
+  f_.write(line_);
 }
 
 void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames) {
-  std::FILE* f = std::fopen(path.c_str(), "wb");
-  if (!f) return;
-  std::fputs("t_start_ns,t_end_ns,link,dir,bytes\n", f);
+  OutputFile f(path);
+  f.write("t_start_ns,t_end_ns,link,dir,bytes\n");
   static const char* hex = "0123456789ABCDEF";
   std::string line;
   for (const auto& r : frames) {
@@ -101,9 +91,9 @@ void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& fr
       line += hex[r.bytes[k] & 15];
     }
     line += '\n';
-    std::fputs(line.c_str(), f);
+    f.write(line);
   }
-  std::fclose(f);
+  f.close();
 }
 
 void Json::key(const std::string& k) {
@@ -173,12 +163,6 @@ Json& Json::boolean(const std::string& k, bool v) {
   key(k);
   s_ += v ? "true" : "false";
   return *this;
-}
-
-bool write_text_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary);
-  f << text;
-  return static_cast<bool>(f);
 }
 
 }  // namespace baleka

@@ -102,8 +102,8 @@ void FrameRenderer::render(const mjData_* d, const std::string& overlay) {
     std::memcpy(top_down_.data() + row * y, p_->rgb.data() + row * (p_->vp.height - 1 - y), row);
 }
 
-bool FrameRenderer::write(const std::string& path) const {
-  return write_png(path, top_down_.data(), p_->vp.width, p_->vp.height, false);
+void FrameRenderer::write(const std::string& path) const {
+  write_png(path, top_down_.data(), p_->vp.width, p_->vp.height, false);
 }
 
 struct FigureRenderer::Impl {
@@ -146,9 +146,9 @@ void FigureRenderer::draw(mjvFigure_* fig) {
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
 }
 
-bool FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
+void FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
   draw(fig);
-  return write_png(path, p_->rgb.data(), p_->vp.width, p_->vp.height, true);
+  write_png(path, p_->rgb.data(), p_->vp.width, p_->vp.height, true);
 }
 
 namespace {
@@ -165,7 +165,7 @@ void viridis(double t, float* rgb) {
 }
 }  // namespace
 
-bool FigureRenderer::write_heat_map(const std::string& path, const std::string& title,
+void FigureRenderer::write_heat_map(const std::string& path, const std::string& title,
                                     const std::string& xlabel, const std::string& ylabel,
                                     const std::vector<std::string>& xs,
                                     const std::vector<std::string>& ys,
@@ -221,7 +221,7 @@ bool FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   std::snprintf(buf, sizeof buf, "%.3g", hi);
   txt(buf, W - right + 60, bottom + gh - 14);
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
-  return write_png(path, p_->rgb.data(), W, H, true);
+  write_png(path, p_->rgb.data(), W, H, true);
 }
 
 void FigureRenderer::last_pixels(std::vector<unsigned char>* out) const {

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -19,6 +20,7 @@
 #include "baleka/plot.hpp"
 #include "baleka/recorder.hpp"
 #include "baleka/render.hpp"
+#include "baleka/result_dir.hpp"
 #include "baleka/scenario.hpp"
 
 namespace baleka {
@@ -67,13 +69,19 @@ std::string point_path(const std::string& dir, std::size_t i, const char* ext = 
   return dir + "/points/" + b + ext;
 }
 
+// Throws OutputError when the text cannot be written whole (the old file then stays).
 void write_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
+  try {
+    write_file(tmp, text);
+  } catch (const OutputError&) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
   }
-  fs::rename(tmp, path);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw OutputError(write_failure(path, ec.value()));
 }
 
 std::string slurp(const std::string& p) {
@@ -103,6 +111,8 @@ std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
       std::snprintf(b, sizeof b, "/runs/%06zu", i);
       so.plots = false;  // one OpenGL context, and it lives on the main thread
       o = run_to_directory(sc, dir + b, so);
+      // A point whose files cannot be written is no result: the sweep stops there.
+      if (o.exit_code == 4) throw OutputError(o.error);
     } else {
       o = simulate(sc, so);
     }
@@ -122,6 +132,8 @@ std::string run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
   } catch (const ScenarioError& e) {
     status = "invalid";
     error = e.what();
+  } catch (const OutputError&) {
+    throw;
   } catch (const std::exception& e) {
     status = "failed";
     error = e.what();
@@ -162,6 +174,45 @@ std::vector<std::string> split_csv(const std::string& line) {
   return out;
 }
 
+std::size_t columns(const Sweep& s) {
+  return 1 + s.axes.size() + s.metrics.size() + 2;
+}
+
+// A point file's row if it is one this sweep wrote for point i: one line, the header's
+// number of fields, its index first and a status last but one. Empty otherwise.
+std::string read_point(const Sweep& s, const std::string& dir, std::size_t i) {
+  std::error_code ec;
+  const std::string p = point_path(dir, i);
+  if (!fs::is_regular_file(p, ec) || fs::file_size(p, ec) > (1u << 20)) return "";
+  const std::string row = slurp(p);
+  if (row.empty() || row.back() != '\n') return "";
+  const auto f = split_csv(row.substr(0, row.size() - 1));
+  if (f.size() != columns(s) || f.front() != std::to_string(i)) return "";
+  const std::string& status = f[f.size() - 2];
+  if (status != "ok" && status != "failed" && status != "invalid") return "";
+  for (std::size_t k = 0; k < s.axes.size(); ++k)
+    if (f[1 + k] != s.point(i)[k]) return "";  // another sweep's point
+  return row;
+}
+
+// The panel signal of a point: "t,x" lines; unreadable lines are skipped.
+Panel read_series(const std::string& path) {
+  Panel p;
+  std::istringstream in(slurp(path));
+  for (std::string line; std::getline(in, line);) {
+    const char* b = line.c_str();
+    char* e = nullptr;
+    const double t = std::strtod(b, &e);
+    if (e == b || *e != ',') continue;
+    const char* b2 = e + 1;
+    const double x = std::strtod(b2, &e);
+    if (e == b2 || *e != '\0') continue;
+    p.t.push_back(t);
+    p.x.push_back(x);
+  }
+  return p;
+}
+
 void write_results(const Sweep& s, const std::map<std::size_t, std::string>& rows,
                    const std::string& dir) {
   std::string text = header(s);
@@ -170,19 +221,12 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
   if (!s.plot_panels.empty()) {
     std::vector<Panel> panels;
     for (const auto& kv : rows) {
-      Panel p;
+      Panel p = read_series(point_path(dir, kv.first, ".series"));
       const auto vals = s.point(kv.first);
       for (std::size_t k = 0; k < s.axes.size(); ++k) {
         std::string key = s.axes[k].key;
         key = key.substr(key.rfind('.') + 1);
         p.label += (p.label.empty() ? "" : ", ") + key + " " + vals[k];
-      }
-      std::istringstream in(slurp(point_path(dir, kv.first, ".series")));
-      for (std::string line; std::getline(in, line);) {
-        const auto c = line.find(',');
-        if (c == std::string::npos) continue;
-        p.t.push_back(std::stod(line.substr(0, c)));
-        p.x.push_back(std::stod(line.substr(c + 1)));
       }
       panels.push_back(p);
     }
@@ -193,7 +237,10 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
                                 : s.plot_panels == "grf_z"  ? "ground reaction force (N)"
                                                             : "leg radius r (m), measured";
       write_panel_grid(dir + "/panels.png", s.name, label, panels, std::min(cols, 6));
+    } catch (const OutputError&) {
+      throw;
     } catch (const std::exception&) {
+      // A picture is a convenience: results.csv stands without it.
     }
   }
   if (s.plot_metric.empty()) return;
@@ -209,7 +256,10 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
   const int xc = col(s.plot_x), yc = s.plot_y.empty() ? -1 : col(s.plot_y);
   if (mcol < 0 || xc < 0) return;
   std::vector<std::vector<std::string>> parsed;
-  for (const auto& kv : rows) parsed.push_back(split_csv(kv.second));
+  for (const auto& kv : rows) {
+    auto f = split_csv(kv.second);
+    if (f.size() == columns(s)) parsed.push_back(std::move(f));
+  }
   try {
     if (yc < 0) {
       std::vector<double> x, y;
@@ -239,6 +289,8 @@ void write_results(const Sweep& s, const std::map<std::size_t, std::string>& row
       write_heat_map(dir + "/plot.png", s.name + ": " + s.plot_metric, s.plot_x, s.plot_y, xs, ys,
                      grid);
     }
+  } catch (const OutputError&) {
+    throw;
   } catch (const std::exception&) {
     // A picture is a convenience: results.csv stands without it.
   }
@@ -413,9 +465,18 @@ Sweep load_sweep(const std::string& path) {
   return s;
 }
 
+// A sweep's directory: new, empty, or a sweep result already (never a user's own folder).
+void prepare_sweep_dir(const std::string& dir) {
+  check_replaceable(result_path(dir), ResultKind::sweep);
+  std::error_code ec;
+  fs::create_directories(dir + "/points", ec);
+  if (ec) throw OutputError(write_failure(dir + "/points", ec.value()));
+  write_marker(dir, ResultKind::sweep, false);
+}
+
 SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOptions& o) {
   SweepSummary sum;
-  fs::create_directories(dir + "/points");
+  prepare_sweep_dir(dir);
   write_sweep_copy(s, dir);
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<std::size_t> todo;
@@ -423,10 +484,11 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   for (std::size_t i = 0; i < s.points(); ++i) {
     if (static_cast<int>(i % static_cast<std::size_t>(o.shards)) != o.shard) continue;
     ++mine;
-    if (fs::exists(point_path(dir, i))) {
+    if (!read_point(s, dir, i).empty()) {
       ++sum.skipped;
       continue;
     }
+    if (fs::exists(point_path(dir, i))) ++sum.unreadable;  // truncated, edited: run again
     todo.push_back(i);
   }
   sum.total = mine;
@@ -434,16 +496,26 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
       o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   jobs = std::min<int>(jobs, static_cast<int>(std::max<std::size_t>(1, todo.size())));
   std::atomic<std::size_t> next{0}, done{0}, failed{0};
+  std::atomic<bool> stop{false};
+  std::string write_error;  // the first point that could not be stored (disk full, ...)
   std::mutex mu;
   auto worker = [&] {
     for (;;) {
+      if (stop) return;
       const std::size_t k = next++;
       if (k >= todo.size()) return;
-      std::string series;
-      const std::string row = run_point(s, todo[k], dir, o.keep_runs, &series);
-      if (row.find(",ok,") == std::string::npos) ++failed;
-      if (!s.plot_panels.empty()) write_atomic(point_path(dir, todo[k], ".series"), series);
-      write_atomic(point_path(dir, todo[k]), row);  // last: a point is done when its row exists
+      try {
+        std::string series;
+        const std::string row = run_point(s, todo[k], dir, o.keep_runs, &series);
+        if (row.find(",ok,") == std::string::npos) ++failed;
+        if (!s.plot_panels.empty()) write_atomic(point_path(dir, todo[k], ".series"), series);
+        write_atomic(point_path(dir, todo[k]), row);  // last: a point is done when its row exists
+      } catch (const OutputError& e) {
+        std::lock_guard<std::mutex> lock(mu);
+        if (write_error.empty()) write_error = e.what();
+        stop = true;
+        return;
+      }
       const std::size_t d = ++done;
       if (o.progress) {
         std::lock_guard<std::mutex> lock(mu);
@@ -460,10 +532,13 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   sum.points_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   sum.run = done;
   sum.failed = failed;
-  // This directory's results: every point file present.
+  if (!write_error.empty())
+    throw OutputError(write_error + " (" + std::to_string(done) +
+                      " points stored; rerun to resume once there is room)");
+  // This directory's results: every valid point file present.
   std::map<std::size_t, std::string> rows;
   for (std::size_t i = 0; i < s.points(); ++i)
-    if (fs::exists(point_path(dir, i))) rows[i] = slurp(point_path(dir, i));
+    if (std::string row = read_point(s, dir, i); !row.empty()) rows[i] = std::move(row);
   write_results(s, rows, dir);
   sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return sum;
@@ -477,16 +552,27 @@ std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs,
       throw std::runtime_error(d + ": no points/ directory (not a sweep result)");
     for (const auto& e : fs::directory_iterator(d + "/points")) {
       if (e.path().extension() != ".csv") continue;
-      const std::size_t i = std::stoul(e.path().stem().string());
+      const std::string stem = e.path().stem().string();
+      if (stem.size() != 6 || stem.find_first_not_of("0123456789") != std::string::npos)
+        throw std::runtime_error(e.path().string() + ": not a point file of this sweep");
+      const std::size_t i = std::stoul(stem);
+      if (i >= s.points())
+        throw std::runtime_error(e.path().string() + ": point " + stem + " is beyond the sweep's " +
+                                 std::to_string(s.points()) + " points");
       if (rows.count(i))
         throw std::runtime_error("point " + std::to_string(i) + " appears twice (in " + d + ")");
-      rows[i] = slurp(e.path().string());
+      std::string row = read_point(s, d, i);
+      if (row.empty())
+        throw std::runtime_error(e.path().string() +
+                                 ": not a valid point of this sweep (empty, truncated or edited): "
+                                 "rerun that shard to replace it");
+      rows[i] = std::move(row);
     }
   }
   for (std::size_t i = 0; i < s.points(); ++i)
     if (!rows.count(i))
       throw std::runtime_error("point " + std::to_string(i) + " is missing from the shards");
-  fs::create_directories(out + "/points");
+  prepare_sweep_dir(out);
   for (const auto& kv : rows) write_atomic(point_path(out, kv.first), kv.second);
   for (const auto& d : dirs)
     for (const auto& kv : rows)

@@ -63,3 +63,10 @@ add_test(NAME slurm_job_array_sweep
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:baleka_cli>
     ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep_small.yaml ${CMAKE_CURRENT_BINARY_DIR}/slurm_work)
 set_tests_properties(slurm_job_array_sweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+
+# A full disk for real (a small tmpfs; skipped, code 77, where mounting is not allowed).
+add_test(NAME disk_full_keeps_results
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/disk_full_test.sh $<TARGET_FILE:baleka_cli>
+    ${PROJECT_SOURCE_DIR}/scenarios/jump_table91.yaml ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep_small.yaml
+    ${CMAKE_CURRENT_BINARY_DIR}/disk_full_work)
+set_tests_properties(disk_full_keeps_results PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -130,30 +131,102 @@ TEST(Cli, RunsAreDeterministicAndTheResolvedScenarioRerunsExactly) {
 }
 
 TEST(Cli, InterruptLeavesThePartialResultAndTheLastCompleteOne) {
-  const fs::path dir = scratch("interrupt");
-  std::string out;
-  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0);
-  const std::string before = slurp(dir / "summary.json");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string o = dir.string();
-    std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
-    execl(BALEKA_CLI, BALEKA_CLI, "run", (kData + "/tiny.yaml").c_str(), "--set", "duration_s=300",
-          "--out", o.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
+  // SIGINT exits 130 and SIGTERM 143 (128 + the signal), as a shell reports them.
+  for (const auto& [sig, code] : {std::pair<int, int>{SIGINT, 130}, {SIGTERM, 143}}) {
+    const fs::path dir = scratch("interrupt");
+    std::string out;
+    ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0);
+    const std::string before = slurp(dir / "summary.json");
+    const pid_t pid = fork();
+    if (pid == 0) {
+      const std::string o = dir.string();
+      std::freopen("/dev/null", "w", stdout);
+      std::freopen("/dev/null", "w", stderr);
+      execl(BALEKA_CLI, BALEKA_CLI, "run", (kData + "/tiny.yaml").c_str(), "--set",
+            "duration_s=300", "--out", o.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    usleep(600000);
+    kill(pid, sig);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    EXPECT_EQ(WEXITSTATUS(status), code) << "signal " << sig;
+    EXPECT_EQ(slurp(dir / "summary.json"), before);
+    const std::string rj = slurp(fs::path(dir.string() + ".partial") / "run.json");
+    EXPECT_NE(rj.find("\"partial\": true"), std::string::npos) << rj;
+    EXPECT_NE(rj.find("interrupted"), std::string::npos) << rj;
+    fs::remove_all(dir);
+    fs::remove_all(dir.string() + ".partial");
   }
-  usleep(600000);
-  kill(pid, SIGTERM);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  EXPECT_EQ(WEXITSTATUS(status), 130);
-  EXPECT_EQ(slurp(dir / "summary.json"), before);
-  const std::string rj = slurp(fs::path(dir.string() + ".partial") / "run.json");
-  EXPECT_NE(rj.find("\"partial\": true"), std::string::npos) << rj;
-  EXPECT_NE(rj.find("interrupted"), std::string::npos) << rj;
-  fs::remove_all(dir);
-  fs::remove_all(dir.string() + ".partial");
+}
+
+// Every file below dir with its contents, to compare a directory before and after.
+static std::map<std::string, std::string> tree(const fs::path& dir) {
+  std::map<std::string, std::string> t;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    t[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? slurp(e.path()) : "(dir)";
+  return t;
+}
+
+TEST(Cli, OutReplacesOnlyWhatBalekaWrote) {
+  const fs::path root = scratch("out_guard");
+  fs::create_directories(root);
+  const std::string tiny = kData + "/tiny.yaml";
+  std::string out;
+  // A user's folder with notes and the scenario itself (issue: `--out d` wiped both).
+  const fs::path d = root / "d";
+  fs::create_directories(d);
+  std::ofstream(d / "notes.txt") << "notes\n";
+  fs::copy_file(tiny, d / "tiny.yaml");
+  const auto before = tree(d);
+  EXPECT_EQ(run("run " + (d / "tiny.yaml").string() + " --out " + d.string(), &out), 2) << out;
+  EXPECT_NE(out.find("is not a baleka result: refusing to replace it"), std::string::npos) << out;
+  EXPECT_EQ(tree(d), before);
+  // A regular file stays a file.
+  const fs::path f = root / "f";
+  std::ofstream(f) << "keep me\n";
+  EXPECT_EQ(run("run " + tiny + " --out " + f.string(), &out), 2) << out;
+  EXPECT_NE(out.find("exists and is not a directory"), std::string::npos) << out;
+  EXPECT_EQ(slurp(f), "keep me\n");
+  // No name to write to.
+  EXPECT_EQ(run("run " + tiny + " --out .", &out), 2) << out;
+  EXPECT_EQ(run("run " + tiny + " --out /", &out), 2) << out;
+  // baleka's own result is replaced; a trailing slash names the same directory.
+  const fs::path r = root / "r";
+  ASSERT_EQ(run("run " + tiny + " --out " + r.string(), &out), 0) << out;
+  ASSERT_EQ(run("run " + tiny + " --set drive.kp=0.3 --out " + r.string() + "/", &out), 0) << out;
+  EXPECT_NE(slurp(r / "scenario.resolved.yaml").find("kp: 0.3"), std::string::npos);
+  EXPECT_EQ(std::distance(fs::directory_iterator(root), fs::directory_iterator()), 3)
+      << "no temporary or old directories left beside the results";
+  // ... but not once a user has added a file of their own to it.
+  std::ofstream(r / "plots" / "mine.txt") << "mine\n";
+  const auto with_mine = tree(r);
+  EXPECT_EQ(run("run " + tiny + " --out " + r.string(), &out), 2) << out;
+  EXPECT_NE(out.find("holds plots/mine.txt, which baleka did not write there"), std::string::npos)
+      << out;
+  EXPECT_EQ(tree(r), with_mine);
+  // An empty directory is taken.
+  const fs::path e = root / "e";
+  fs::create_directories(e);
+  EXPECT_EQ(run("run " + tiny + " --out " + e.string(), &out), 0) << out;
+  EXPECT_TRUE(fs::exists(e / "summary.json"));
+  // A sweep refuses a folder of the user's too.
+  EXPECT_EQ(run("sweep " + kData + "/sweep_small.yaml --out " + d.string(), &out), 2) << out;
+  EXPECT_NE(out.find("is not a sweep result: refusing to write into it"), std::string::npos) << out;
+  EXPECT_EQ(tree(d), before);
+  fs::remove_all(root);
+}
+
+TEST(Cli, AFailedWriteToTheStandardOutputIsAnError) {
+  const fs::path err = scratch("stdout_full");
+  for (const char* args : {"schema", "--help", "validate " BALEKA_TEST_DATA_DIR "/tiny.yaml"}) {
+    const std::string cmd =
+        std::string(BALEKA_CLI) + " " + args + " > /dev/full 2> " + err.string();
+    const int rc = std::system(cmd.c_str());
+    EXPECT_EQ(WEXITSTATUS(rc), 4) << args;
+    EXPECT_NE(slurp(err).find("cannot write the standard output"), std::string::npos) << args;
+  }
+  fs::remove(err);
 }
 
 TEST(Cli, InstabilityExitsThreeNamingTheTimeAndKeepsThePartialLog) {

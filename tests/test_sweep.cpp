@@ -151,3 +151,64 @@ TEST(Sweep, CommittedExamplesLoad) {
   }
   EXPECT_EQ(n, 3);
 }
+
+TEST(Sweep, ShortOrForeignPointFilesAreRunAgainAndMergeRefusesThem) {
+  // A zero-byte point file (a full disk, an editor) made every rerun and merge crash.
+  const fs::path d = scratch("short_points");
+  const Sweep s = load_sweep(kData + "/sweep_small.yaml");
+  run_sweep(s, (d / "a").string(), SweepOptions{});
+  const std::string good = slurp(d / "a" / "results.csv");
+  const fs::path points = d / "a" / "points";
+  std::ofstream(points / "000005.csv", std::ios::trunc).close();  // empty
+  std::ofstream(points / "000002.csv", std::ios::trunc) << "garbage\n";
+  const std::string row3 = slurp(points / "000003.csv");
+  std::ofstream(points / "000003.csv", std::ios::trunc) << row3.substr(0, row3.size() / 2);
+  // Point 4's row under point 1's name: the index and the axis values do not match.
+  fs::copy_file(points / "000004.csv", points / "000001.csv", fs::copy_options::overwrite_existing);
+  // merge names the file and refuses (exit 2 in the CLI, never a crash).
+  try {
+    merge_sweep(s, {(d / "a").string()}, (d / "m").string());
+    FAIL() << "merged a sweep with broken point files";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a valid point of this sweep"), std::string::npos)
+        << e.what();
+  }
+  const SweepSummary r = run_sweep(s, (d / "a").string(), SweepOptions{});
+  EXPECT_EQ(r.unreadable, 4u);
+  EXPECT_EQ(r.run, 4u);
+  EXPECT_EQ(r.skipped, 2u);
+  EXPECT_EQ(slurp(d / "a" / "results.csv"), good);  // the broken points were redone, exactly
+  EXPECT_EQ(merge_sweep(s, {(d / "a").string()}, (d / "m").string()), 6u);
+  EXPECT_EQ(slurp(d / "m" / "results.csv"), good);
+  // A point file beyond the sweep, or not named as one, is refused by merge too.
+  std::ofstream(points / "000099.csv") << "99,1,2,3,4,ok,\n";
+  EXPECT_THROW(merge_sweep(s, {(d / "a").string()}, (d / "m2").string()), std::runtime_error);
+  fs::remove(points / "000099.csv");
+  std::ofstream(points / "x.csv") << "\n";
+  EXPECT_THROW(merge_sweep(s, {(d / "a").string()}, (d / "m3").string()), std::runtime_error);
+  fs::remove_all(d);
+}
+
+TEST(Sweep, CliMergeOfABrokenShardExitsTwoAndNamesTheFile) {
+  const fs::path d = scratch("short_cli");
+  const std::string sweep = kData + "/sweep_small.yaml";
+  const std::string cli = BALEKA_CLI;
+  ASSERT_EQ(
+      std::system(
+          (cli + " sweep " + sweep + " --out " + (d / "a").string() + " > /dev/null 2>&1").c_str()),
+      0);
+  std::ofstream(d / "a" / "points" / "000005.csv", std::ios::trunc).close();
+  const std::string log = (d / "log").string();
+  int rc = std::system(
+      (cli + " sweep merge " + (d / "a").string() + " --out " + (d / "m").string() + " 2> " + log)
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  EXPECT_NE(slurp(log).find("000005.csv: not a valid point"), std::string::npos) << slurp(log);
+  rc = std::system(
+      (cli + " sweep " + sweep + " --out " + (d / "a").string() + " 2> " + log + " > /dev/null")
+          .c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 0);
+  EXPECT_NE(slurp(log).find("1 point file(s) were not valid rows"), std::string::npos)
+      << slurp(log);
+  fs::remove_all(d);
+}

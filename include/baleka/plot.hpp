@@ -20,15 +20,16 @@ struct PlotOptions {
 };
 
 // Writes height.png, forces.png, currents.png, radius.png, and when they apply hops.png
-// (every hop from its launch) and path.png (tracking) into dir. Returns the files written.
+// (every hop from its launch) and path.png (tracking) into dir. Returns the files written;
+// throws OutputError if one cannot be written (so do the functions below).
 std::vector<std::string> write_plots(const std::string& dir, const RunRecord& rec, const Metrics& m,
                                      const PlotOptions& o);
 
 // A metric over one swept axis.
-bool write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+void write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
                      const std::vector<double>& x, const std::vector<double>& y);
 // A metric over two swept axes: cell (i, j) = value[j * xs.size() + i]; NaN cells stay grey.
-bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
                     const std::vector<std::string>& ys, const std::vector<double>& value);
 
@@ -37,7 +38,7 @@ struct Panel {
   std::string label;
   std::vector<double> t, x;
 };
-bool write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
+void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
                       const std::vector<Panel>& panels, int cols, int panel_w = 320,
                       int panel_h = 220);
 

@@ -2,11 +2,11 @@
 // with locale-independent, deterministic number formatting.
 #pragma once
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "baleka/metrics.hpp"
+#include "baleka/result_dir.hpp"
 #include "baleka/runner.hpp"
 
 namespace baleka {
@@ -21,16 +21,17 @@ class TrajectoryWriter {
  public:
   // Header: t, phase, body_z, phi1, phi2, r, theta, r_cmd, f_r, f_s, i_cmd1, i_cmd2, i1, i2,
   // tau1, tau2, grf_z, foot_x, foot_z (phi*, r, theta as the firmware measured them).
+  // Throws OutputError if the file cannot be created.
   explicit TrajectoryWriter(const std::string& path);
-  ~TrajectoryWriter();
-  void write(const StepSample& s);
-  bool ok() const { return f_ != nullptr; }
+  void write(const StepSample& s);  // never throws; a failed write is reported by close()
+  void close() { f_.close(); }      // throws OutputError if any write failed
 
  private:
-  std::FILE* f_ = nullptr;
+  OutputFile f_;
   std::string line_;
 };
 
+// Every captured frame, a row each; throws OutputError if the file cannot be written.
 void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames);
 
 // A tiny JSON writer: objects with string, number, bool, list values; deterministic order.
@@ -50,7 +51,5 @@ class Json {
   std::string s_;
   std::vector<bool> first_{};
 };
-
-bool write_text_file(const std::string& path, const std::string& text);
 
 }  // namespace baleka

@@ -34,7 +34,8 @@ class FrameRenderer {
   void render(const mjData_* d, const std::string& overlay);
   // The last image, RGB, rows top first.
   const std::vector<unsigned char>& image() const { return top_down_; }
-  bool write(const std::string& path) const;
+  // Writes the last image as PNG; throws OutputError if it cannot.
+  void write(const std::string& path) const;
   int width() const;
   int height() const;
 
@@ -50,11 +51,12 @@ class FigureRenderer {
   ~FigureRenderer();
   FigureRenderer(const FigureRenderer&) = delete;
   FigureRenderer& operator=(const FigureRenderer&) = delete;
-  // Draw the figure over the whole image (pixels: last_pixels), or draw and write it as PNG.
+  // Draw the figure over the whole image (pixels: last_pixels), or draw and write it as PNG
+  // (throws OutputError if it cannot be written).
   void draw(mjvFigure_* fig);
-  bool write(mjvFigure_* fig, const std::string& path);
+  void write(mjvFigure_* fig, const std::string& path);
   // A heat map with labels, drawn with MuJoCo's rectangles and fonts.
-  bool write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+  void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                       const std::string& ylabel, const std::vector<std::string>& xs,
                       const std::vector<std::string>& ys, const std::vector<double>& value);
   // The last figure's pixels, RGB, rows top first.

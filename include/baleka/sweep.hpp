@@ -4,7 +4,7 @@
 // random samples {min, max, count}) over any scenario key, and the metrics to collect. Points
 // are the axes' Cartesian product, numbered in row-major order; a point's seed derives from
 // the sweep's seed and its index, so results do not depend on the number of workers or on
-// scheduling. Each finished point is stored as DIR/points/NNNNNN.json (written atomically):
+// scheduling. Each finished point is stored as DIR/points/NNNNNN.csv (written atomically):
 // a rerun skips them, and `merge` gathers shards' points into the same results.csv.
 #pragma once
 
@@ -47,15 +47,20 @@ struct SweepOptions {
 
 struct SweepSummary {
   std::size_t total = 0, run = 0, skipped = 0, failed = 0;
+  std::size_t unreadable = 0;  // point files found invalid (truncated, edited) and run again
   double wall_s = 0;
   double points_wall_s = 0;  // of which running the points (not results.csv and the plot)
 };
 
 // Runs the points of this shard not yet done into dir, then writes dir/results.csv (the
-// shard's points) and the plot when the sweep asks for one.
+// shard's points) and the plot when the sweep asks for one. dir must be new, empty or a
+// sweep result (else OutputRefused); a point file that is not a valid row of this sweep is
+// run again. Throws OutputError when a point or the results cannot be written (the points
+// stored so far stay, so a rerun resumes).
 SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOptions& o);
 // Gathers the points of several result directories into out/results.csv (and the plot).
-// Returns the number of points; throws if a point is missing or given twice.
+// Returns the number of points; throws if a point is missing, given twice, or its file is
+// not a valid row of this sweep (std::runtime_error naming the file).
 std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs,
                         const std::string& out);
 // A Slurm job-array script whose tasks run the shards and a final step that merges them.

@@ -2,6 +2,7 @@
 #include <mujoco/mujoco.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -13,15 +14,16 @@
 
 #include "baleka/experiment.hpp"
 #include "baleka/paths.hpp"
+#include "baleka/result_dir.hpp"
 #include "baleka/scenario.hpp"
 #include "baleka/sweep.hpp"
 #include "fidelity.hpp"
 
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
-void on_signal(int) {
-  g_stop = 1;
+volatile std::sig_atomic_t g_stop = 0;  // the number of the signal that asked to stop
+void on_signal(int sig) {
+  g_stop = sig;
 }
 
 const char* kUsage =
@@ -34,13 +36,16 @@ const char* kUsage =
     "  run       run scenarios, write results to out/<name>/ and print their headline numbers\n"
     "  check     run scenarios and compare their metrics with their expect: blocks\n"
     "  validate  parse and check scenarios without running them\n"
+    "  sweep     run a scenario over axes of its keys in parallel (and merge shards)\n"
     "  schema    print every scenario key (the text of docs/scenarios.md)\n"
     "  fidelity  run the thesis scenarios and print the model beside the thesis "
     "(docs/fidelity.md)\n"
     "\n"
     "Run 'baleka <command> --help' for a command's options.\n"
-    "Exit codes: 0 success, 1 an expectation failed, 2 bad usage or invalid input,\n"
-    "3 the simulation failed (MuJoCo instability); over several scenarios the worst wins.\n";
+    "Exit codes: 0 success, 1 an expectation failed, 2 bad usage or invalid input (or an\n"
+    "output directory baleka will not replace), 3 the simulation failed (MuJoCo instability),\n"
+    "4 the results could not be written (disk full, permissions); over several scenarios the\n"
+    "worst wins. 130 interrupted (SIGINT), 143 terminated (SIGTERM).\n";
 
 const char* kRunUsage =
     "usage: baleka run SCENARIO.yaml... [--out DIR] [--set KEY=VALUE]... [--capture] [--render]\n"
@@ -49,7 +54,9 @@ const char* kRunUsage =
     "Runs each scenario and writes trajectory.csv, summary.json, run.json and\n"
     "scenario.resolved.yaml (and bus.csv with --capture, every frame on the wire) into\n"
     "out/<scenario name>/, or DIR (one scenario only). DIR always holds the last complete\n"
-    "result: a failed or interrupted run leaves its output in DIR.partial/.\n"
+    "result: a failed or interrupted run, or one that cannot write its files, leaves its\n"
+    "output in DIR.partial/. DIR must be new, empty or an earlier baleka result: a directory\n"
+    "with anything else in it (or a file) is refused with exit 2 and left as it is.\n"
     "Every run writes its standard plots in plots/. --render (or the scenario's render block)\n"
     "writes frames/frame_NNNNN.png at render.fps from render.camera; --video also assembles\n"
     "them into video.mp4 when ffmpeg is on the PATH.\n"
@@ -75,10 +82,12 @@ int rank(int code) {
       return 1;
     case 3:
       return 2;
-    case 2:
+    case 4:
       return 3;
-    default:
+    case 2:
       return 4;
+    default:
+      return 5;
   }
 }
 int worst(int a, int b) {
@@ -161,23 +170,6 @@ struct Progress {
   }
 };
 
-// Assemble DIR/frames into DIR/video.mp4 with ffmpeg, if there is one.
-void make_video(const std::string& dir, double fps) {
-  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) {
-    std::fprintf(stderr, "baleka: no ffmpeg on the PATH: frames are in %s/frames/, no video made\n",
-                 dir.c_str());
-    return;
-  }
-  char cmd[1024];
-  std::snprintf(
-      cmd, sizeof cmd,
-      "ffmpeg -loglevel error -y -framerate %g -i '%s/frames/frame_%%05d.png' -pix_fmt yuv420p "
-      "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s/video.mp4'",
-      fps, dir.c_str(), dir.c_str());
-  if (std::system(cmd) != 0)
-    std::fprintf(stderr, "baleka: ffmpeg failed; the frames are in %s/frames/\n", dir.c_str());
-}
-
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {
   try {
     *s = baleka::load_scenario(f, sets);
@@ -230,28 +222,35 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
     baleka::RunOptions o;
     o.capture = a.capture;
     o.render = a.render;
+    o.video = a.video;
     o.command_line = cl;
     o.stop = &g_stop;
     o.progress = [&](double x) { bar(x); };
     baleka::RunOutcome r;
     try {
       r = baleka::run_to_directory(s, dir, o);
-    } catch (const std::exception& e) {
+    } catch (const baleka::OutputRefused& e) {
       bar.done();
       std::fprintf(stderr, "baleka: %s: %s\n", f.c_str(), e.what());
       code = worst(code, 2);
       continue;
+    } catch (const std::exception& e) {
+      bar.done();
+      std::fprintf(stderr, "baleka: %s: %s\n", f.c_str(), e.what());
+      code = worst(code, 4);
+      continue;
     }
     bar.done();
     if (r.exit_code != 0) {
-      std::fprintf(stderr, "baleka: %s: %s; partial results in %s.partial/\n", s.name.c_str(),
-                   r.error.c_str(), dir.c_str());
-      if (r.exit_code == 130) return 130;
+      std::fprintf(stderr, "baleka: %s: %s; %s\n", s.name.c_str(), r.error.c_str(),
+                   r.partial_dir.empty() ? "nothing kept"
+                                         : ("partial results in " + r.partial_dir + "/").c_str());
+      if (r.exit_code >= 128) return r.exit_code;
       code = worst(code, r.exit_code);
       continue;
     }
     rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, r.exit_code});
-    if (a.video) make_video(dir, s.render.fps);
+    if (!r.note.empty()) std::fprintf(stderr, "baleka: %s: %s\n", s.name.c_str(), r.note.c_str());
     std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s,
                 r.wall_time_s, dir.c_str());
   }
@@ -292,7 +291,7 @@ int cmd_check(int argc, char** argv, const std::string& cl) {
     o.progress = [&](double x) { bar(x); };
     const baleka::RunOutcome r = baleka::simulate(s, o);
     bar.done();
-    if (r.exit_code == 130) return 130;
+    if (r.exit_code >= 128) return r.exit_code;
     if (r.exit_code != 0) {
       std::fprintf(stderr, "baleka: %s: %s\n", s.name.c_str(), r.error.c_str());
       code = worst(code, r.exit_code);
@@ -419,6 +418,11 @@ int cmd_sweep(int argc, char** argv) {
     };
     const baleka::SweepSummary r = baleka::run_sweep(sw, dir, o);
     bar.done();
+    if (r.unreadable > 0)
+      std::fprintf(stderr,
+                   "baleka: sweep: %zu point file(s) were not valid rows of this sweep (truncated "
+                   "or edited) and were run again\n",
+                   r.unreadable);
     std::printf(
         "%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s, %.2f points/s -> "
         "%s/results.csv\n",
@@ -428,6 +432,9 @@ int cmd_sweep(int argc, char** argv) {
   } catch (const baleka::ScenarioError& e) {
     std::fprintf(stderr, "%s\n", e.what());
     return 2;
+  } catch (const baleka::OutputError& e) {
+    std::fprintf(stderr, "baleka: sweep: %s\n", e.what());
+    return 4;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "baleka: sweep: %s\n", e.what());
     return 2;
@@ -452,9 +459,7 @@ int cmd_validate(int argc, char** argv) {
   return code;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int dispatch(int argc, char** argv) {
   if (argc < 2) {
     std::fputs(kUsage, stderr);
     return 2;
@@ -483,4 +488,20 @@ int main(int argc, char** argv) {
     }
   }
   return usage_error("unknown command '" + a + "'", kUsage);
+}
+
+}  // namespace
+
+// Whatever a command printed must have reached its destination: `baleka schema > /dev/full`
+// fails (exit 4) rather than pretending.
+int main(int argc, char** argv) {
+  const int rc = dispatch(argc, argv);
+  errno = 0;
+  const bool flushed = std::fflush(stdout) == 0;
+  if (!flushed || std::ferror(stdout)) {
+    std::fprintf(stderr, "baleka: cannot write the standard output: %s\n",
+                 flushed ? "a write failed" : std::strerror(errno));
+    return worst(rc, 4);
+  }
+  return rc;
 }

@@ -1,0 +1,75 @@
+// Result directories: what baleka may replace, and file writes that report their failure.
+//
+// Every directory baleka writes results into carries a marker file, `.baleka-result`, made
+// first; a complete result also lists in it every file it holds (relative paths). baleka
+// replaces a directory only if it does not exist, is empty, or holds nothing but what baleka
+// wrote there (its marker lists every file). Anything else is refused before any work is
+// done, so `--out` can never delete a user's files.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace baleka {
+
+// A write that failed (disk full, permissions, ...): names the path and the system's reason.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A destination baleka will not replace (not its own output, a regular file, a bad name).
+class OutputRefused : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The marker file's name inside a result directory.
+inline constexpr const char* kResultMarker = ".baleka-result";
+
+// The kind of directory a marker stands for: a run's results or a sweep's.
+enum class ResultKind { run, sweep };
+
+// `dir` without trailing slashes; throws OutputRefused for an empty name, ".", "..", or a
+// name with a control character (newline, NUL, ...).
+std::filesystem::path result_path(const std::string& dir);
+
+// Throws OutputRefused (naming the reason) unless `dir` may be replaced: it does not exist,
+// is an empty directory, or is a result directory of `kind` whose marker lists every file
+// in it (or, for a run's partial or a sweep's directory, that carries the marker at all).
+// An empty marker (its writing failed on a full disk) counts as baleka's. A run directory
+// written before markers existed (nothing but a run's file names, and a run.json), or a
+// sweep directory with points/ and sweep.yaml, is accepted too.
+void check_replaceable(const std::filesystem::path& dir, ResultKind kind, bool partial = false);
+
+// Writes the marker of `kind` into dir; with `list_files`, followed by every file below dir.
+void write_marker(const std::filesystem::path& dir, ResultKind kind, bool list_files);
+
+// Writes `text` to `path` (created or truncated); throws OutputError with the reason.
+void write_file(const std::string& path, const std::string& text);
+
+// A buffered output file whose every write and the close are checked.
+class OutputFile {
+ public:
+  explicit OutputFile(const std::string& path);  // throws OutputError
+  ~OutputFile();
+  OutputFile(const OutputFile&) = delete;
+  OutputFile& operator=(const OutputFile&) = delete;
+  // Never throws: a failure is remembered and reported by close().
+  void write(const char* data, std::size_t n);
+  void write(const std::string& s) { write(s.data(), s.size()); }
+  // Flushes and closes; throws OutputError if any write or the close failed.
+  void close();
+
+ private:
+  std::FILE* f_ = nullptr;
+  std::string path_;
+  int errno_ = 0;
+};
+
+// "cannot write PATH: REASON" for the errno value `err`.
+std::string write_failure(const std::string& path, int err);
+
+}  // namespace baleka
