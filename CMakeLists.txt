@@ -21,7 +21,9 @@ if(BALEKA_FUZZ)
 endif()
 
 include(GNUInstallDirs)
-set(CMAKE_INSTALL_RPATH "${CMAKE_INSTALL_FULL_LIBDIR}")
+# Relative: an install to any prefix finds its own libbaleka.so.
+file(RELATIVE_PATH BALEKA_BIN_TO_LIB "${CMAKE_INSTALL_FULL_BINDIR}" "${CMAKE_INSTALL_FULL_LIBDIR}")
+set(CMAKE_INSTALL_RPATH "$ORIGIN/${BALEKA_BIN_TO_LIB}")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(mujoco REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -31,7 +33,7 @@ find_package(PNG REQUIRED)
 
 # Warnings as errors on project code only.
 add_library(baleka_warnings INTERFACE)
-target_compile_options(baleka_warnings INTERFACE -Wall -Wextra -Werror)
+target_compile_options(baleka_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedantic -Werror)
 
 # Data directory (models/, scenarios/) the tool falls back to when run from anywhere.
 set(BALEKA_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
@@ -81,8 +83,8 @@ target_include_directories(baleka PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(baleka
-  PUBLIC baleka_control mujoco::mujoco yaml-cpp
-  PRIVATE PkgConfig::OSMESA PNG::PNG $<BUILD_INTERFACE:baleka_warnings>)
+  PUBLIC baleka_control mujoco::mujoco
+  PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG $<BUILD_INTERFACE:baleka_warnings>)
 target_compile_definitions(baleka PRIVATE
   BALEKA_VERSION="${PROJECT_VERSION}"
   BALEKA_SOURCE_DATA_DIR="${BALEKA_SOURCE_DATA_DIR}"

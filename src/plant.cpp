@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -27,6 +29,15 @@ int id_or_throw(const mjModel* m, int type, const char* name) {
 thread_local std::string g_last_warning;
 void on_mujoco_warning(const char* msg) {
   g_last_warning = msg ? msg : "";
+}
+
+// MuJoCo's fatal errors (its default writes MUJOCO_LOG.TXT into the working directory and
+// waits for Enter): one line on stderr and exit 3, the simulation-failed code. MuJoCo may not
+// be returned into after an error, and it is C: no exception may cross it.
+[[noreturn]] void on_mujoco_error(const char* msg) {
+  std::fprintf(stderr, "baleka: MuJoCo error: %s\n", msg ? msg : "(no message)");
+  std::fflush(stderr);
+  std::_Exit(3);
 }
 
 void scale_body(mjModel* m, int body, double factor) {
@@ -75,6 +86,7 @@ std::string add_backlash(std::string xml, double play) {
 
 Plant::Plant(const PlantParams& p) {
   mju_user_warning = on_mujoco_warning;
+  mju_user_error = on_mujoco_error;
   const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
   char err[1024] = {0};
   if (p.backlash_rad > 0) {

@@ -327,6 +327,15 @@ std::uint64_t Sweep::point_seed(std::size_t i) const {
   return splitmix64(seed * 0x100000001B3ull + i) % 1000000007ull;
 }
 
+bool is_sweep_file(const std::string& path) {
+  try {
+    const YAML::Node root = YAML::LoadFile(path);
+    return root.IsMap() && (root["base"].IsDefined() || root["axes"].IsDefined());
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
 Sweep load_sweep(const std::string& path) {
   Sweep s;
   s.file = path;

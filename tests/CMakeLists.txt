@@ -70,3 +70,9 @@ add_test(NAME disk_full_keeps_results
     ${PROJECT_SOURCE_DIR}/scenarios/jump_table91.yaml ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep_small.yaml
     ${CMAKE_CURRENT_BINARY_DIR}/disk_full_work)
 set_tests_properties(disk_full_keeps_results PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# Behaviour unchanged: every committed scenario's outputs against the stored checksums.
+add_test(NAME output_checksums
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_checksums.sh $<TARGET_FILE:baleka_cli>
+    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/checksums_work)
+set_tests_properties(output_checksums PROPERTIES TIMEOUT 600)

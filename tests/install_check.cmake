@@ -12,6 +12,18 @@ foreach(f include/baleka/kinematics.hpp share/baleka/models/baleka.xml bin/balek
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
+# The installed tool runs from its prefix (a relative RPATH finds the installed library).
+execute_process(COMMAND ${WORK}/prefix/bin/baleka --version RESULT_VARIABLE rc
+  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc OR NOT out MATCHES "^baleka ")
+  message(FATAL_ERROR "the installed bin/baleka does not run: ${rc} ${out} ${err}")
+endif()
+execute_process(COMMAND ${WORK}/prefix/bin/baleka validate
+  ${WORK}/prefix/share/baleka/scenarios/jump_table91.yaml RESULT_VARIABLE rc
+  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "the installed bin/baleka cannot validate its own scenario: ${out} ${err}")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC}/tests/consumer -B ${WORK}/consumer
   -DCMAKE_PREFIX_PATH=${WORK}/prefix RESULT_VARIABLE rc)
 if(rc)

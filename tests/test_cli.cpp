@@ -50,6 +50,8 @@ TEST(Cli, HelpAndVersion) {
   std::string out;
   EXPECT_EQ(run("--help", &out), 0);
   EXPECT_NE(out.find("usage: baleka"), std::string::npos);
+  for (const char* verb : {"run", "check", "validate", "sweep", "schema", "fidelity"})
+    EXPECT_NE(out.find(std::string("\n  ") + verb + " "), std::string::npos) << verb;
   EXPECT_EQ(run("--version", &out), 0);
   EXPECT_NE(out.find("MuJoCo 2.2.2"), std::string::npos);
   for (const char* verb : {"run", "check", "validate"}) {
@@ -249,6 +251,26 @@ TEST(Cli, InstabilityExitsThreeNamingTheTimeAndKeepsThePartialLog) {
   EXPECT_EQ(slurp(dir / "summary.json"), before);
   fs::remove_all(dir);
   fs::remove_all(partial);
+}
+
+TEST(Cli, MuJoCoWritesNothingIntoTheWorkingDirectory) {
+  // Its warnings and errors go to baleka's handlers, never to MUJOCO_LOG.TXT.
+  const fs::path cwd = scratch("mujoco_log");
+  fs::create_directories(cwd);
+  const std::string cmd = "cd " + cwd.string() + " && " + BALEKA_CLI + " run " + kData +
+                          "/tiny.yaml --out r --set 'events=[{t_s: 0.1, type: force, value: "
+                          "1e12, duration_s: 0.1}]' > /dev/null 2>&1";
+  EXPECT_EQ(WEXITSTATUS(std::system(cmd.c_str())), 3);
+  EXPECT_FALSE(fs::exists(cwd / "MUJOCO_LOG.TXT"));
+  fs::remove_all(cwd);
+}
+
+TEST(Cli, ValidateTakesSweepFilesAsSweeps) {
+  std::string out;
+  EXPECT_EQ(run("validate " + kSrc + "/scenarios/sweeps/drop_grid.yaml", &out), 0) << out;
+  EXPECT_NE(out.find("ok (sweep drop_grid, 12 points)"), std::string::npos) << out;
+  EXPECT_EQ(run("validate " + kData + "/sweep_bad.yaml", &out), 2) << out;
+  EXPECT_NE(out.find("sweep_bad.yaml:5: metrics.1: unknown metric"), std::string::npos) << out;
 }
 
 TEST(Cli, CheckReportsPassAndFail) {

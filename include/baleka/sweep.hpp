@@ -37,6 +37,8 @@ struct Sweep {
 
 // Throws ScenarioError (file:line: key: what) on a bad sweep file.
 Sweep load_sweep(const std::string& path);
+// True for a YAML map with the keys a sweep file has and a scenario has not (base, axes).
+bool is_sweep_file(const std::string& path);
 
 struct SweepOptions {
   int jobs = 0;               // workers; 0: all cores

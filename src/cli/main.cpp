@@ -71,8 +71,8 @@ const char* kCheckUsage =
 const char* kValidateUsage =
     "usage: baleka validate SCENARIO.yaml... [--set KEY=VALUE]...\n"
     "\n"
-    "Parses and checks each scenario without running it; prints the resolved scenario of a\n"
-    "single file with --print.\n";
+    "Parses and checks each scenario (or sweep file) without running it; prints the resolved\n"
+    "scenario of a single file with --print.\n";
 
 int rank(int code) {
   switch (code) {
@@ -446,6 +446,16 @@ int cmd_validate(int argc, char** argv) {
   if (const int rc = common_checks(a, kValidateUsage); rc >= 0) return rc;
   int code = 0;
   for (const auto& f : a.files) {
+    if (baleka::is_sweep_file(f)) {
+      try {
+        const baleka::Sweep sw = baleka::load_sweep(f);
+        std::printf("%s: ok (sweep %s, %zu points)\n", f.c_str(), sw.name.c_str(), sw.points());
+      } catch (const baleka::ScenarioError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        code = 2;
+      }
+      continue;
+    }
     baleka::Scenario s;
     if (!load(f, a.sets, &s)) {
       code = 2;
