@@ -23,34 +23,35 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void add_run_counters(const Runner& r, const Scenario& s, Metrics* m, double max_i, double max_cmd,
-                      std::uint64_t saturated, std::uint32_t clipped) {
+RunCounters run_counters(const Runner& r, const Scenario& s, double max_i, double max_cmd,
+                         std::uint64_t saturated, std::uint32_t clipped, double track_err) {
+  RunCounters c;
+  c.measured = true;
+  c.bus = !s.run.ideal_bus;
+  c.trajectory = !s.vm.trajectory.empty();
+  c.current_tracking = s.current_tracking;
   const auto& fc = r.firmware().counters();
-  std::uint64_t faults = 0, dropped = 0;
   for (int k = 0; k < 2; ++k) {
-    faults += r.drive(k).cutouts();
-    dropped += r.endpoint(k).counters().dropped_requests;
+    c.drive_faults += static_cast<double>(r.drive(k).cutouts());
+    c.dropped_requests += static_cast<double>(r.endpoint(k).counters().dropped_requests);
   }
-  m->add("drive_faults", static_cast<double>(faults));
-  if (!s.run.ideal_bus) {
-    m->add("crc_errors", static_cast<double>(fc.crc_errors));
-    m->add("dropped_requests", static_cast<double>(dropped));
-    m->add("skipped_cycles", static_cast<double>(fc.skipped_cycles));
-    m->add("missing_replies", static_cast<double>(fc.missing_replies));
-    m->add("overruns", static_cast<double>(fc.overruns));
-    m->add("mean_latency_ms", r.mean_latency_ns() * 1e-6);
-  }
-  m->add("saturated_cycles", static_cast<double>(saturated));
-  m->add("max_current_a", max_i);
-  m->add("peak_current_cmd_a", max_cmd);
-  if (!s.vm.trajectory.empty()) m->add("clipped_points", clipped);
+  c.crc_errors = static_cast<double>(fc.crc_errors);
+  c.skipped_cycles = static_cast<double>(fc.skipped_cycles);
+  c.missing_replies = static_cast<double>(fc.missing_replies);
+  c.overruns = static_cast<double>(fc.overruns);
+  c.mean_latency_ms = r.mean_latency_ns() * 1e-6;
+  c.saturated_cycles = static_cast<double>(saturated);
+  c.max_current_a = max_i;
+  c.peak_current_cmd_a = max_cmd;
+  c.clipped_points = clipped;
+  c.current_tracking_error_pct = 100.0 * track_err;
+  return c;
 }
 
 std::string summary_text(const Scenario& s, const Metrics& m) {
   Json j;
   j.begin_object().str("scenario", s.name).begin_object("metrics");
   for (const auto& v : m.values) j.num(v.name, v.value);
-  if (s.metrics.hops) j.num("hops", static_cast<double>(m.hops.size()));
   j.end_object();
   if (s.metrics.hops) j.begin_array("hops");
   for (const auto& h : m.hops) {
@@ -172,16 +173,8 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     out.error = e.what();
   }
   out.sim_time_s = r.time_s();
-  out.metrics = compute_metrics(rec, s.metrics);
-  if (!out.metrics.hops.empty()) {
-    const double td = out.metrics.hops.front().t_touchdown_s;
-    double mr = 1;
-    for (std::size_t i = 0; i < rec.t.size(); ++i)
-      if (rec.t[i] >= td && rec.t[i] < td + 0.2) mr = std::min(mr, rec.true_r[i]);
-    if (mr < 1) out.metrics.add("landing_min_leg_radius_m", mr);
-  }
-  add_run_counters(r, s, &out.metrics, max_i, max_cmd, saturated, clipped);
-  if (s.current_tracking) out.metrics.add("current_tracking_error_pct", 100.0 * track_err);
+  out.metrics = compute_metrics(rec, s.metrics,
+                                run_counters(r, s, max_i, max_cmd, saturated, clipped, track_err));
   if (capture) *capture = r.capture();
   if (!opt.series.empty()) {
     const std::vector<double>* v = opt.series == "true_r"   ? &rec.true_r

@@ -381,7 +381,6 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
       YAML::Node out(YAML::NodeType::Map);
       if (n.IsNull()) return out;
       if (!n.IsMap()) ctx.fail(n, path, "expected a map of metric: bound");
-      const auto& names = metric_names();
       static const std::vector<Field> bound = {
           num("value", "", -1e12, 1e12, "", ""), num("tol_pct", "", 0, 1000, "%", ""),
           num("tol_abs", "", 0, 1e12, "", ""), num("min", "", -1e12, 1e12, "", ""),
@@ -389,8 +388,7 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
       for (auto it = n.begin(); it != n.end(); ++it) {
         const std::string k = it->first.as<std::string>();
         const std::string p = join(path, k);
-        if (std::find(names.begin(), names.end(), k) == names.end())
-          ctx.fail(it->first, p, "unknown metric (see docs/scenarios.md)");
+        if (!find_metric(k)) ctx.fail(it->first, p, "unknown metric (see docs/scenarios.md)");
         YAML::Node b = resolve_map(it->second, bound, p, ctx);
         const bool has_v = b["value"].IsDefined(),
                    has_r = b["min"].IsDefined() || b["max"].IsDefined();
@@ -655,46 +653,6 @@ double Expectation::lo() const {
 }
 double Expectation::hi() const {
   return range ? max : value + std::max(std::fabs(value) * tol_pct / 100.0, tol_abs);
-}
-
-const std::vector<std::string>& metric_names() {
-  static const std::vector<std::string> n = {"apex_height_m",
-                                             "peak_grf_n",
-                                             "peak_virtual_force_n",
-                                             "min_leg_radius_m",
-                                             "body_ground_contact",
-                                             "jump_energy_j",
-                                             "energy_per_mass_j_per_kg",
-                                             "impact_impulse_n_s",
-                                             "launch_duration_s",
-                                             "recovery_time_s",
-                                             "hops",
-                                             "hop_time_shift_pct",
-                                             "natural_frequency_rad_s",
-                                             "damping_ratio",
-                                             "rho_x",
-                                             "rho_y",
-                                             "max_tracking_error_m",
-                                             "drive_faults",
-                                             "crc_errors",
-                                             "dropped_requests",
-                                             "skipped_cycles",
-                                             "missing_replies",
-                                             "overruns",
-                                             "saturated_cycles",
-                                             "max_current_a",
-                                             "clipped_points",
-                                             "mean_latency_ms",
-                                             "peak_current_cmd_a",
-                                             "sim_time_s",
-                                             "landing_min_leg_radius_m",
-                                             "current_tracking_error_pct",
-                                             "hop_period_s",
-                                             "launches",
-                                             "force_gradient_n_per_m",
-                                             "force_offset_n",
-                                             "rms_tracking_error_m"};
-  return n;
 }
 
 namespace {
@@ -1086,8 +1044,12 @@ std::string schema_markdown() {
       "`controller.phases.1.r_cmd`).\n\n"
       "| key | type | unit | default | range | meaning |\n| --- | --- | --- | --- | --- | --- |\n";
   doc_rows(schema(), "", &s);
-  s += "\n## Metrics an `expect` block can bound\n\n";
-  for (const auto& n : metric_names()) s += "- `" + n + "`\n";
+  s += "\n## Metrics\n\n"
+       "Every metric summary.json can hold (in its order), each one an `expect` block can bound\n"
+       "and a sweep can collect; a metric is absent where it does not apply.\n\n"
+       "| metric | unit | definition |\n| --- | --- | --- |\n";
+  for (const auto& m : metric_registry())
+    s += "| `" + m.name + "` | " + m.unit + " | " + m.definition + " |\n";
   s += "\nA bound is `{value: V, tol_pct: P}` (and/or `tol_abs: A`; the wider wins) or `{min: A, "
        "max: B}`.\n";
   return s;

@@ -439,11 +439,9 @@ Sweep load_sweep(const std::string& path) {
   const YAML::Node m = root["metrics"];
   if (!m || !m.IsSequence() || m.size() == 0)
     fail(m ? m : root, "metrics", "expected a list of metric names");
-  const auto& names = metric_names();
   for (std::size_t k = 0; k < m.size(); ++k) {
     const std::string n = m[k].as<std::string>();
-    if (std::find(names.begin(), names.end(), n) == names.end())
-      fail(m[k], "metrics." + std::to_string(k), "unknown metric '" + n + "'");
+    if (!find_metric(n)) fail(m[k], "metrics." + std::to_string(k), "unknown metric '" + n + "'");
     s.metrics.push_back(n);
   }
   if (const YAML::Node pl = root["plot"]) {

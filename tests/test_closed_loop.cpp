@@ -251,10 +251,10 @@ TEST(ClosedLoop, DefaultPhaseTableHopsAndComesToRest) {
   const Metrics m = compute_metrics(rec, mo);
   ASSERT_FALSE(m.hops.empty());
   const Hop& h = m.hops.front();
-  double landing_min_r = 1;
-  for (std::size_t i = 0; i < rec.t.size(); ++i)
-    if (rec.t[i] >= h.t_touchdown_s && rec.t[i] < h.t_touchdown_s + 0.2)
-      landing_min_r = std::min(landing_min_r, rec.true_r[i]);
+  ASSERT_NE(m.find("landing_min_leg_radius_m"), nullptr);
+  const double landing_min_r = *m.find("landing_min_leg_radius_m");
+  EXPECT_LT(landing_min_r, 0.30);  // below the landing set-point: the leg gives under the impact
+  EXPECT_GE(landing_min_r, *m.find("min_leg_radius_m"));
   std::printf(
       "jump: apex %.3f m (thesis 0.4 text, 0.294 video), launch %.3f s, recovery %.3f s, "
       "landing min r %.3f m (thesis 0.24), peak virtual force %.0f N, loop %.1e m\n",

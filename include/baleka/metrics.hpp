@@ -1,9 +1,13 @@
 // Metrics: the headline numbers of a run, computed from ground-truth signals at the physics
 // rate as shared/design.md defines them (contact debounce, hops, apex, windowed peak force,
-// impulse, natural frequency, damping ratio, tracking correlation). SI units.
+// impulse, natural frequency, damping ratio, tracking correlation), and the run's counters.
+// SI units. Every metric is declared once, in the registry (metric_registry): its name, unit,
+// definition and the code that computes it; summary.json, `expect`, `check`, sweeps and
+// docs/scenarios.md all read it.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,12 +55,38 @@ struct MetricsOptions {
   std::vector<int> flight_phases;  // phase indices that count as flight (recovery time)
   bool oscillation = false;        // spring-damper tests: frequency and damping of true r
   bool tracking = false;           // trajectory tests: rho_x, rho_y, error
-  bool force_calibration = false;
-  double tracking_start_s =
-      0;  // tracking metrics from this time on  // GRF against set-point offset over r_cmd plateaus
+  bool force_calibration = false;  // GRF against the set-point offset over r_cmd plateaus
+  double tracking_start_s = 0;     // tracking metrics from this time on
   bool hops = true;
   bool foot_starts_on_floor = true;
 };
+
+// What the run itself counted (the firmware, the drives, the control loop).
+struct RunCounters {
+  bool measured = false;          // the counters below were filled in by a run
+  bool bus = false;               // a real bus ran (the bus counters apply)
+  bool trajectory = false;        // a trajectory table was played (clipped_points applies)
+  bool current_tracking = false;  // current_tracking_error_pct applies
+  double drive_faults = 0, crc_errors = 0, dropped_requests = 0, skipped_cycles = 0;
+  double missing_replies = 0, overruns = 0, mean_latency_ms = 0;
+  double saturated_cycles = 0, max_current_a = 0, peak_current_cmd_a = 0, clipped_points = 0;
+  double current_tracking_error_pct = 0;
+};
+
+struct MetricContext;  // the record, the options, the counters and the shared analyses
+
+// One entry of the registry. compute gives nothing where the metric does not apply.
+struct MetricDef {
+  std::string name;
+  std::string unit;  // "" for counts and ratios
+  std::string definition;
+  std::function<std::optional<double>(const MetricContext&)> compute;
+};
+
+// Every metric, in the order summary.json lists them.
+const std::vector<MetricDef>& metric_registry();
+// The registry's entry, or nullptr.
+const MetricDef* find_metric(const std::string& name);
 
 // One metric: name, value; absent metrics are not listed.
 struct Metric {
@@ -71,6 +101,8 @@ struct Metrics {
   void add(const std::string& name, double v) { values.push_back({name, v}); }
 };
 
-Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt);
+// Every metric of the registry that applies, in its order.
+Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt,
+                        const RunCounters& run = {});
 
 }  // namespace baleka

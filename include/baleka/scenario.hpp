@@ -81,9 +81,7 @@ struct Scenario {
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
 // The controller the scenario selects (the virtual model or a registered one).
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s);
-// docs/scenarios.md: every key with its type, unit, default and range.
+// docs/scenarios.md: every key with its type, unit, default and range, and every metric.
 std::string schema_markdown();
-// Names of every metric a scenario can expect.
-const std::vector<std::string>& metric_names();
 
 }  // namespace baleka
