@@ -68,6 +68,9 @@ add_library(baleka SHARED
   src/recorder.cpp
   src/metrics.cpp
   src/scenario.cpp
+  src/scenario_keys.cpp
+  src/scenario_phases.cpp
+  src/scenario_expect.cpp
   src/experiment.cpp
   src/sweep.cpp
   src/render.cpp

@@ -173,8 +173,11 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     out.error = e.what();
   }
   out.sim_time_s = r.time_s();
-  out.metrics = compute_metrics(rec, s.metrics,
-                                run_counters(r, s, max_i, max_cmd, saturated, clipped, track_err));
+  MetricsOptions mo = s.metrics;
+  mo.total_mass_kg = r.plant().total_mass_kg();
+  mo.gravity = s.run.plant.gravity_m_s2;
+  out.metrics =
+      compute_metrics(rec, mo, run_counters(r, s, max_i, max_cmd, saturated, clipped, track_err));
   if (capture) *capture = r.capture();
   if (!opt.series.empty()) {
     const std::vector<double>* v = opt.series == "true_r"   ? &rec.true_r

@@ -20,6 +20,8 @@ target_link_libraries(test_closed_loop PRIVATE -Wl,--whole-archive baleka_exampl
 baleka_test(test_alloc support/counting_new.cpp)
 baleka_test(test_render)
 baleka_test(test_metric_registry)
+baleka_test(test_key_registry)
+target_compile_definitions(test_key_registry PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_metric_registry PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 baleka_test(test_sweep)
 target_compile_definitions(test_sweep PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>")

@@ -35,7 +35,7 @@ struct PlantParams {
   std::string model_path;            // empty: the installed/source models/baleka.xml
   double timestep_s = 0.0002;        // physics step; contact and loop solref follow at 2 x dt
   double motor_spacing_m = 0.0;      // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
-  double body_mass_kg = -1.0;        // < 0: keep the model's 1.73447 kg
+  double body_mass_kg = 1.73447;     // the body's mass, kg (2.2 kg in all); < 0: the model's
   double leg_mass_scale = 1.0;       // multiplies every leg part's mass and inertia
   double guide_friction_n = 0.66;    // Coulomb friction of the linear guide
   double motor_friction_nm = 0.0;    // Coulomb friction on phi1/phi2 (off by default)

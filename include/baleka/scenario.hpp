@@ -60,6 +60,16 @@ struct RenderConfig {
   double azimuth_deg = 90, elevation_deg = -10, distance_m = 1.6, lookat_z_m = 0.35;  // free camera
 };
 
+// A foot set-point table to play (trajectory.type none, circle or square) and its shape.
+struct TrajectorySpec {
+  std::string type = "none";
+  double center_r_m = 0.35, radius_m = 0.1, period_s = 4.0;                    // circle
+  double half_width_m = 0.1, y_low_m = -0.45, y_high_m = -0.25, side_s = 5.0;  // square
+  double start_s = 0.0;  // when the table starts playing
+};
+
+// A scenario file read into typed configuration. The defaults of its keys are the defaults
+// of these fields (and of the Params structs inside them): see scenario_keys.hpp.
 struct Scenario {
   std::string file;
   std::string name, description;
@@ -67,6 +77,9 @@ struct Scenario {
   std::string controller = "virtual_model";
   ControllerParams controller_params;
   VmControllerConfig vm{};
+  std::string controller_table = "thesis_jump";  // the phase table the file named
+  std::string initial_phase;                     // "" : the table's own
+  TrajectorySpec trajectory{};
   MetricsOptions metrics{};
   double log_rate_hz = 200;
   bool current_tracking = false;  // the current_tracking_error_pct metric
@@ -74,7 +87,8 @@ struct Scenario {
   RenderConfig render{};
   std::vector<Expectation> expect;
   std::vector<Perturbation> perturbations;
-  std::string resolved;  // the resolved YAML text
+  std::string resolved;               // the resolved YAML text
+  std::vector<std::string> warnings;  // accepted, but worth saying (an old key form, ...)
 };
 
 // Load, override, validate and resolve. Throws ScenarioError.

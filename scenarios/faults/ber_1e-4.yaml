@@ -10,7 +10,7 @@ initial: {r_m: 0.217, foot_clearance_m: 0.0}
 controller: {law: firmware, table: thesis_jump}
 bus: {bit_error_rate: 1e-4}
 events:
-  - {t_s: 0.0, type: set, key: all.tangential.scale, value: 0.1}
+  - {t_s: 0.0, type: set, key: controller.phases.*.tangential.scale, value: 0.1}
   - {t_s: 0.6, type: trigger}
 expect:
   max_current_a: {min: 0, max: 60}  # no current beyond the drive's peak, ever

@@ -173,6 +173,7 @@ struct Progress {
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {
   try {
     *s = baleka::load_scenario(f, sets);
+    for (const auto& w : s->warnings) std::fprintf(stderr, "baleka: warning: %s\n", w.c_str());
     return true;
   } catch (const baleka::ScenarioError& e) {
     std::fprintf(stderr, "%s\n", e.what());

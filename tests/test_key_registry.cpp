@@ -1,0 +1,162 @@
+// The key registry through the real loader: every scalar key is declared once (in src/, one
+// declaration per path and no metric added outside the metric registry), settable by name
+// with --set, range-checked with an error naming it, and its default is the Params structs'.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "baleka/experiment.hpp"
+#include "baleka/metrics.hpp"
+#include "baleka/scenario.hpp"
+#include "baleka/scenario_keys.hpp"
+
+namespace fs = std::filesystem;
+using namespace baleka;
+
+namespace {
+const std::string kTiny = std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml";
+
+std::string all_sources() {
+  std::string s;
+  for (const auto& e : fs::recursive_directory_iterator(std::string(BALEKA_SOURCE_DIR) + "/src"))
+    if (e.is_regular_file()) {
+      std::ifstream f(e.path());
+      std::stringstream ss;
+      ss << f.rdbuf();
+      s += ss.str();
+    }
+  return s;
+}
+std::size_t count(const std::string& hay, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto at = hay.find(needle); at != std::string::npos; at = hay.find(needle, at + 1)) ++n;
+  return n;
+}
+}  // namespace
+
+TEST(KeyRegistry, EachKeyAndMetricIsDeclaredOnceInTheSources) {
+  const std::string src = all_sources();
+  std::set<std::string> paths;
+  for (const KeyInfo& k : scenario_keys()) {
+    EXPECT_TRUE(paths.insert(k.path).second) << k.path << " declared twice";
+    // One declaration: the path as the first argument of a declaring helper.
+    const std::regex decl("key_[a-z_]+(<[A-Za-z:_0-9]+>)?\\(\\s*\"" +
+                          std::regex_replace(k.path, std::regex("\\."), "\\.") + "\"");
+    const auto n =
+        std::distance(std::sregex_iterator(src.begin(), src.end(), decl), std::sregex_iterator());
+    EXPECT_EQ(n, 1) << k.path;
+    EXPECT_FALSE(k.doc.empty()) << k.path;
+  }
+  for (const auto& m : metric_registry())
+    EXPECT_EQ(count(src, "{\"" + m.name + "\", \""), 1u) << m.name;
+  // Metric values are added in one place only: the registry's loop.
+  EXPECT_EQ(count(src, ".add(\""), 0u);
+  EXPECT_EQ(count(src, "->add(\""), 0u);
+}
+
+TEST(KeyRegistry, DefaultsAreTheFieldsOfADefaultScenario) {
+  const auto d = std::make_unique<Scenario>();
+  for (const KeyInfo& k : scenario_keys()) {
+    if (k.required || k.optional) continue;
+    EXPECT_EQ(k.default_text(), k.get(*d)) << k.path;
+  }
+  // A few against the thesis's numbers (shared/reference.md), so a default cannot drift.
+  EXPECT_EQ(find_key("drive.peak_current_a")->default_text(), "60");
+  EXPECT_EQ(find_key("drive.continuous_current_a")->default_text(), "30");
+  EXPECT_EQ(find_key("bus.baud")->default_text(), "921600");
+  EXPECT_EQ(find_key("controller.rate_hz")->default_text(), "200");
+  EXPECT_EQ(find_key("controller.current_clamp_a")->default_text(), "58");
+  EXPECT_EQ(find_key("model.guide_friction_n")->default_text(), "0.66");
+}
+
+TEST(KeyRegistry, EveryKeyIsSettableByNameAndRangeChecked) {
+  for (const KeyInfo& k : scenario_keys()) {
+    if (k.required) continue;
+    const Scenario base = load_scenario(kTiny);
+    // Its own value, set by name, loads and reads back.
+    std::string value = k.get(base);
+    if (k.optional) value = k.path == "initial.hip_height_m" ? "0.8" : "0.1";
+    std::vector<std::string> sets = {k.path + "=" + value};
+    if (k.path == "initial.hip_height_m") sets.push_back("initial.foot_clearance_m=~");
+    Scenario s;
+    try {
+      s = load_scenario(kTiny, sets);
+    } catch (const ScenarioError& e) {
+      // A value a key accepts alone may still clash with another (a spacing, a period).
+      ADD_FAILURE() << k.path << "=" << value << ": " << e.what();
+      continue;
+    }
+    EXPECT_EQ(k.get(s), k.get(load_scenario(kTiny, sets))) << k.path;
+    if ((k.type == KeyType::number || k.type == KeyType::integer) && k.hi < 1e299) {
+      try {
+        load_scenario(kTiny, {k.path + "=" + std::to_string(k.hi * 2 + 1)});
+        ADD_FAILURE() << k.path << " accepted " << k.hi * 2 + 1;
+      } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.key(), k.path) << e.what();
+        EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+      }
+    }
+    if (k.type == KeyType::choice) {
+      EXPECT_THROW(load_scenario(kTiny, {k.path + "=no_such_choice"}), ScenarioError) << k.path;
+    }
+  }
+}
+
+TEST(KeyRegistry, ResolvedFileHoldsEveryKeyAndReloadsToTheSameValues) {
+  const Scenario s = load_scenario(kTiny, {"drive.peak_current_a=45", "bus.read_spacing_us=1100"});
+  const fs::path f =
+      fs::temp_directory_path() / ("baleka_keys_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(f) << s.resolved;
+  const Scenario again = load_scenario(f.string());
+  for (const KeyInfo& k : scenario_keys()) EXPECT_EQ(k.get(again), k.get(s)) << k.path;
+  EXPECT_EQ(again.resolved, s.resolved);
+  EXPECT_EQ(again.run.firmware.read_spacing_ns, 1100000);
+  EXPECT_EQ(again.run.drive.peak_current_a, 45);
+  fs::remove(f);
+}
+
+TEST(KeyRegistry, EventsSetKeysAsSetNamesThemWithinTheirRanges) {
+  // The leg hangs in the air at r_cmd 0.30 (sagging 7 mm under its weight on ks 632.8);
+  // an event moves the set-point to 0.40 m.
+  auto final_r = [](std::vector<std::string> sets, std::vector<std::string>* warnings) {
+    sets.push_back("initial.body_locked=true");
+    const Scenario s = load_scenario(kTiny, sets);
+    *warnings = s.warnings;
+    double r = 0;
+    simulate(s, {}, [&](const StepSample& st) { r = st.true_r; });
+    return r;
+  };
+  std::vector<std::string> w;
+  const double still = final_r({}, &w);
+  const double moved =
+      final_r({"events=[{t_s: 0.05, type: set, key: controller.phases.0.r_cmd, value: 0.40}]"}, &w);
+  EXPECT_NEAR(still, 0.30, 0.02);
+  EXPECT_NEAR(moved, 0.40, 0.02);
+  EXPECT_TRUE(w.empty());
+  // `*` is every phase; the old <phase>.<key> form does the same, with a warning.
+  EXPECT_EQ(
+      final_r({"events=[{t_s: 0.05, type: set, key: controller.phases.*.r_cmd, value: 0.40}]"}, &w),
+      moved);
+  EXPECT_EQ(final_r({"events=[{t_s: 0.05, type: set, key: hold.r_cmd, value: 0.40}]"}, &w), moved);
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("write 'controller.phases.0.r_cmd'"), std::string::npos) << w[0];
+  // Out of the key's range, as --set would refuse it (issue: ks -1e6, r_cmd 5 m ran).
+  for (const char* bad : {"{key: controller.phases.0.radial.ks, value: -1e6}",
+                          "{key: controller.phases.0.r_cmd, value: 5}"}) {
+    try {
+      load_scenario(kTiny, {std::string("events=[{t_s: 0.1, type: set, ") + (bad + 1) + "]"});
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(e.key(), "events.0.value") << e.what();
+      EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(
+      load_scenario(kTiny, {"events=[{t_s: 0.1, type: set, key: controller.phases.3.r_cmd}]"}),
+      ScenarioError);
+}
