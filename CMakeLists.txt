@@ -42,6 +42,7 @@ set(BALEKA_INSTALL_DATA_DIR "${CMAKE_INSTALL_FULL_DATADIR}/baleka")
 # --- control: the portable part (standard library + Eigen fixed-size only) ---
 add_library(baleka_control STATIC
   src/kinematics.cpp
+  src/feedback.cpp
   src/crc.cpp
   src/amc_frame.cpp
   src/drive.cpp

@@ -3,6 +3,7 @@
 // firmware's feedback, compute currents without allocating, and register a factory by name.
 // Select it in a scenario with `controller: {name: joint_pd, params: {r: 0.3, kp: 20, kd: 0.5}}`.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "baleka/controller.hpp"
@@ -27,17 +28,14 @@ class JointPdController : public baleka::Controller {
   const char* name() const override { return "joint_pd"; }
   void reset() override {}
   void step(const baleka::ControlInput& in, baleka::ControlOutput* out) override {
-    constexpr double kPi = 3.14159265358979323846;
-    const double rad = 2.0 * kPi / 2000.0, ds1 = 20000.0 / 131072.0;
-    // Decode as the firmware does: motor 1 counts up as phi1 decreases.
-    const double phi[2] = {kPi - in.fb.counts[0] * rad, kPi + in.fb.counts[1] * rad};
-    const double w[2] = {-in.fb.velocity_ds1[0] * ds1 * rad, in.fb.velocity_ds1[1] * ds1 * rad};
-    const double polarity[2] = {+1.0, -1.0};
-    for (int m = 0; m < 2; ++m) {
-      const double tau = kp_ * (phi[m] - target_[m]) + kd_ * w[m];  // against the displacement
-      out->current_a[static_cast<std::size_t>(m)] =
-          std::clamp(polarity[m] * tau / 0.08, -clamp_, clamp_);
-    }
+    // The feedback in SI (rad, rad/s), with the drives' signs taken care of.
+    const baleka::JointFeedback j = in.decoded();
+    const std::array<double, 2> phi = j.phi;
+    std::array<double, 2> tau{};
+    for (std::size_t m = 0; m < 2; ++m)
+      tau[m] = -(kp_ * (phi[m] - target_[m]) + kd_ * j.dphi[m]);  // against the displacement
+    const std::array<double, 2> i = baleka::currents_for_torques(tau, in.scale);
+    for (std::size_t m = 0; m < 2; ++m) out->current_a[m] = std::clamp(i[m], -clamp_, clamp_);
     const auto fk = baleka::forward({}, {phi[0], phi[1]});
     out->diag.phi1 = phi[0];
     out->diag.phi2 = phi[1];
@@ -52,8 +50,8 @@ class JointPdController : public baleka::Controller {
 };
 
 const bool kRegistered =
-    baleka::register_controller("joint_pd", [](const baleka::ControllerParams& p) {
-      return std::unique_ptr<baleka::Controller>(new JointPdController(p));
+    baleka::register_controller("joint_pd", [](const baleka::ControllerSpec& s) {
+      return std::unique_ptr<baleka::Controller>(new JointPdController(s.params));
     });
 
 }  // namespace

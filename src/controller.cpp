@@ -14,14 +14,10 @@ std::map<std::string, ControllerFactory>& registry() {
   return r;
 }
 
-const bool kBuiltin = register_controller("virtual_model", [](const ControllerParams& p) {
-  VmControllerConfig c;
-  auto get = [&](const char* k, double d) {
-    auto it = p.find(k);
-    return it == p.end() ? d : it->second;
-  };
-  c.vm.current_clamp_a = get("current_clamp_a", 58.0);
-  return std::unique_ptr<Controller>(new VirtualModelController(c));
+// The thesis's controller, built from the scenario's controller block like any other.
+const bool kBuiltin = register_controller("virtual_model", [](const ControllerSpec& s) {
+  return std::unique_ptr<Controller>(
+      new VirtualModelController(s.vm ? *s.vm : VmControllerConfig{}));
 });
 }  // namespace
 
@@ -30,11 +26,11 @@ bool register_controller(const std::string& name, ControllerFactory f) {
   return true;
 }
 
-std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerParams& p) {
+std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSpec& spec) {
   (void)kBuiltin;
   auto it = registry().find(name);
   if (it == registry().end()) return nullptr;
-  return it->second(p);
+  return it->second(spec);
 }
 
 std::vector<std::string> controller_names() {
@@ -95,13 +91,18 @@ bool VirtualModelController::set(const std::string& key, double v) {
   return any;
 }
 
+const char* VirtualModelController::phase_name(int i) const {
+  const PhaseTable& t = pm_.table();
+  return i >= 0 && i < t.nphases ? t.phases[static_cast<std::size_t>(i)].name.data() : nullptr;
+}
+
 void VirtualModelController::step(const ControlInput& in, ControlOutput* out) {
-  const double rad_per_count = 2.0 * kPi / c_.counts_per_rev;
+  const JointFeedback j = in.decoded();
   VmState x;
-  x.phi1 = kPi - in.fb.counts[0] * rad_per_count;
-  x.phi2 = kPi + in.fb.counts[1] * rad_per_count;
-  x.dphi1 = -in.fb.velocity_ds1[0] * c_.ds1_counts_per_s * rad_per_count;
-  x.dphi2 = in.fb.velocity_ds1[1] * c_.ds1_counts_per_s * rad_per_count;
+  x.phi1 = j.phi[0];
+  x.phi2 = j.phi[1];
+  x.dphi1 = j.dphi[0];
+  x.dphi2 = j.dphi[1];
 
   // A rising edge of the external trigger arms the phase machine.
   if (in.trigger && !prev_ext_trigger_) trigger_latch_ = true;

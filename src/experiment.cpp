@@ -124,11 +124,8 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     }
     auto frame = [&](const StepSample& st) {
       char text[160];
-      const char* phase =
-          s.controller == "virtual_model" && st.diag.phase >= 0 &&
-                  st.diag.phase < s.vm.phases.nphases
-              ? s.vm.phases.phases[static_cast<std::size_t>(st.diag.phase)].name.data()
-              : "-";
+      const char* phase_name = ctl->phase_name(st.diag.phase);
+      const char* phase = phase_name ? phase_name : "-";
       std::snprintf(text, sizeof text, "t = %.3f s\nphase %s\nr = %.3f m", st.t, phase, st.diag.r);
       frames->render(r.plant().data(), text);
       char name[32];

@@ -21,7 +21,7 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
       plant_(cfg.plant),
       drives_{Drive(cfg.drive), Drive(cfg.drive)},
       bus_(cfg.link, cfg.endpoint, cfg.firmware, {&drives_[0], &drives_[1]}, controller, cfg.seed,
-           cfg.capture) {
+           cfg.capture, cfg.ideal_bus) {
   dt_ns_ = to_ns(cfg.plant.timestep_s);
   h_ns_ = to_ns(1.0 / cfg.drive.loop_hz);
   if (h_ns_ <= 0 || dt_ns_ % h_ns_ != 0)
@@ -34,37 +34,13 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
   const MotorAngles q = plant_.motor_angles();
   const double phi[2] = {q.phi1, q.phi2};
   for (int m = 0; m < 2; ++m) drives_[m].reset(kDriveSign[m] * (phi[m] - kPi));
-  if (cfg.ideal_bus)
-    for (auto& d : drives_) d.set_bridge(true);
+  bus_.start();
   std::sort(cfg_.events.begin(), cfg_.events.end(),
             [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
 }
 
 bool Runner::done() const {
   return t_ns_ >= end_ns_;
-}
-
-void Runner::process_until(std::int64_t T) {
-  if (!cfg_.ideal_bus) bus_.process_until(T);
-}
-
-void Runner::ideal_control(std::int64_t t) {
-  if (!cfg_.ideal_bus || t < next_ideal_ns_) return;
-  next_ideal_ns_ += cfg_.firmware.period_ns;
-  ControlInput in;
-  for (int m = 0; m < 2; ++m) {
-    in.fb.counts[m] = drives_[m].position_counts();
-    in.fb.velocity_ds1[m] = amc::counts_per_s_to_ds1(drives_[m].velocity_counts_per_s());
-    in.fb.current_dc1[m] = amc::current_to_dc1(drives_[m].current());
-  }
-  in.dt_s = static_cast<double>(cfg_.firmware.period_ns) * 1e-9;
-  in.cycle = ideal_cycles_++;
-  in.trigger = bus_.firmware().trigger();
-  ctl_->step(in, &ideal_out_);
-  if (ideal_out_.kill_bridge) {
-    for (auto& d : drives_) d.set_bridge(false);
-  }
-  for (int m = 0; m < 2; ++m) drives_[m].set_command(ideal_out_.current_a[m]);
 }
 
 void Runner::apply_events() {
@@ -111,8 +87,7 @@ const StepSample& Runner::step() {
   const std::int64_t t0 = t_ns_;
   for (int k = 0; k < ticks_per_step_; ++k) {
     const std::int64_t tk = t0 + k * h_ns_;
-    process_until(tk);
-    ideal_control(tk);
+    bus_.process_until(tk);
     const double dt = static_cast<double>(tk - t0) * 1e-9;
     for (int m = 0; m < 2; ++m) {
       const double angle = kDriveSign[m] * (phi[m] - kPi + w[m] * dt);
@@ -135,18 +110,11 @@ const StepSample& Runner::step() {
   s_.true_r = tp.r;
   s_.true_theta = tp.theta;
   s_.control_cycle = (t_ns_ % cfg_.firmware.period_ns) == 0;
-  if (cfg_.ideal_bus) {
-    s_.controller_ran = ideal_cycles_ > last_fw_runs_;
-    last_fw_runs_ = ideal_cycles_;
-    s_.diag = ideal_out_.diag;
-  } else {
-    const auto& c = bus_.firmware().counters();
-    s_.controller_ran = c.controller_runs > last_fw_runs_;
-    last_fw_runs_ = c.controller_runs;
-    s_.diag = bus_.firmware().last_output().diag;
-  }
+  s_.controller_ran = bus_.controller_runs() > last_fw_runs_;
+  last_fw_runs_ = bus_.controller_runs();
+  s_.diag = bus_.last_output().diag;
   s_.latency_ns = -1;
-  if (!cfg_.ideal_bus && bus_.endpoint(0).counters().current_commands != last_commands_) {
+  if (bus_.endpoint(0).counters().current_commands != last_commands_) {
     last_commands_ = bus_.endpoint(0).counters().current_commands;
     s_.latency_ns = bus_.endpoint(0).last_latency_ns();
     if (s_.latency_ns >= 0) {

@@ -322,15 +322,21 @@ std::int64_t ns(double s) {
 // the virtual model, controller.params.<name> for a registered controller), as the
 // controller's runtime key; the value is range-checked as the key's own. The older
 // <phase|all>.<key> form is accepted with a warning naming the canonical one.
-std::string runtime_key(const std::string& key, const Scenario& sc, const Ctx& ctx,
+std::string runtime_key(const std::string& key, const Controller& ctl, const Ctx& ctx,
                         const YAML::Node& src, const std::string& where, double value,
                         std::vector<std::string>* warnings) {
   const std::string phases = "controller.phases.", params = "controller.params.";
-  if (sc.controller != "virtual_model") {
+  if (!ctl.phase_name(0)) {
     if (key.rfind(params, 0) == 0) return key.substr(params.size());
     return key;  // a registered controller's own key
   }
-  const PhaseTable& t = sc.vm.phases;
+  int nphases = 0;
+  while (ctl.phase_name(nphases)) ++nphases;
+  auto find = [&](const std::string& name) {
+    for (int i = 0; i < nphases; ++i)
+      if (name == ctl.phase_name(i)) return i;
+    return -1;
+  };
   std::string phase, rest;
   if (key.rfind(phases, 0) == 0) {
     const std::string tail = key.substr(phases.size());
@@ -342,11 +348,11 @@ std::string runtime_key(const std::string& key, const Scenario& sc, const Ctx& c
       phase = "all";
     } else if (!idx.empty() && idx.size() < 3 &&
                idx.find_first_not_of("0123456789") == std::string::npos &&
-               std::stoi(idx) < t.nphases) {
-      phase = t.phases[static_cast<std::size_t>(std::stoi(idx))].name.data();
+               std::stoi(idx) < nphases) {
+      phase = ctl.phase_name(std::stoi(idx));
     } else {
       ctx.fail(src, where + ".key",
-               "no phase " + idx + " (the table has " + std::to_string(t.nphases) +
+               "no phase " + idx + " (the table has " + std::to_string(nphases) +
                    "; use an index or *)");
     }
   } else {
@@ -355,7 +361,7 @@ std::string runtime_key(const std::string& key, const Scenario& sc, const Ctx& c
     rest = dot == std::string::npos ? "" : key.substr(dot + 1);
     std::string canon = phases + "*." + rest;
     if (phase != "all") {
-      const int k = t.find(phase.c_str());
+      const int k = find(phase);
       if (k < 0) ctx.fail(src, where + ".key", "the controller has no key '" + key + "'");
       canon = phases + std::to_string(k) + "." + rest;
     }
@@ -548,9 +554,13 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                "expected a number");
     sc.controller_params[S(it->first)] = v;
   }
-  if (sc.controller != "virtual_model" && !make_controller(sc.controller, sc.controller_params))
+  // The controller the block describes, built by the registry (as every run builds it): it
+  // names the phases that events and metrics refer to.
+  const auto probe = make_scenario_controller(sc);
+  if (!probe)
     ctx.fail(at(root, "controller.name"), "controller.name",
              "no controller registered as '" + sc.controller + "'");
+  const bool has_phases = probe->phase_name(0) != nullptr;
 
   const TrajectorySpec& tj = sc.trajectory;
   const double rate = 1e9 / static_cast<double>(period);
@@ -567,9 +577,6 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   }
 
   const YAML::Node ev = r["events"];
-  auto probe = sc.controller == "virtual_model"
-                   ? std::unique_ptr<Controller>(new VirtualModelController(vm))
-                   : make_controller(sc.controller, sc.controller_params);
   for (std::size_t i = 0; i < ev.size(); ++i) {
     const std::string p = "events." + std::to_string(i);
     TimedEvent e;
@@ -594,7 +601,7 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     const YAML::Node src =
         root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root;
     if (e.kind == TimedEvent::Kind::set) {
-      e.key = runtime_key(e.key, sc, ctx, src, p, e.value, &sc.warnings);
+      e.key = runtime_key(e.key, *probe, ctx, src, p, e.value, &sc.warnings);
       if (!probe->set(e.key, e.value))
         ctx.fail(src, p + ".key", "the controller has no key '" + S(ev[i]["key"]) + "'");
     }
@@ -603,21 +610,26 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   }
 
   const YAML::Node mt = r["metrics"];
+  auto phase_index = [&](const std::string& name) {
+    for (int i = 0; probe->phase_name(i); ++i)
+      if (name == probe->phase_name(i)) return i;
+    return -1;
+  };
   auto names_to_idx = [&](const YAML::Node& l, const std::string& key, std::vector<int>* out) {
     for (std::size_t i = 0; i < l.size(); ++i) {
-      const int k = vm.phases.find(S(l[i]).c_str());
-      if (k < 0 && sc.controller == "virtual_model")
+      const int k = phase_index(S(l[i]));
+      if (k < 0 && has_phases)
         ctx.fail(at(root, key), key + "." + std::to_string(i), "no phase named '" + S(l[i]) + "'");
       out->push_back(k);
     }
   };
-  if (mt["launch_phases"].size() == 0 && sc.controller == "virtual_model") {
+  if (mt["launch_phases"].size() == 0 && has_phases) {
     for (const char* n : {"launch", "thrust"})
-      if (vm.phases.find(n) >= 0) r["metrics"]["launch_phases"].push_back(std::string(n));
+      if (phase_index(n) >= 0) r["metrics"]["launch_phases"].push_back(std::string(n));
   }
-  if (mt["flight_phases"].size() == 0 && sc.controller == "virtual_model") {
+  if (mt["flight_phases"].size() == 0 && has_phases) {
     for (const char* n : {"flight", "catch"})
-      if (vm.phases.find(n) >= 0) r["metrics"]["flight_phases"].push_back(std::string(n));
+      if (phase_index(n) >= 0) r["metrics"]["flight_phases"].push_back(std::string(n));
   }
   names_to_idx(r["metrics"]["launch_phases"], "metrics.launch_phases", &sc.metrics.launch_phases);
   names_to_idx(r["metrics"]["flight_phases"], "metrics.flight_phases", &sc.metrics.flight_phases);
@@ -635,9 +647,10 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
 }  // namespace
 
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s) {
-  if (s.controller == "virtual_model")
-    return std::unique_ptr<Controller>(new VirtualModelController(s.vm));
-  return make_controller(s.controller, s.controller_params);
+  ControllerSpec spec;
+  spec.params = s.controller_params;
+  spec.vm = &s.vm;
+  return make_controller(s.controller, spec);
 }
 
 }  // namespace baleka

@@ -250,7 +250,7 @@ TEST(Bus, IdealBusSamplesAndActuatesAtTheControlInstant) {
   cfg.init.r_m = 0.33;
   Runner r(cfg, &ctl);
   run_all(r);
-  EXPECT_EQ(r.ideal_cycles(), 100u);
+  EXPECT_EQ(r.controller_runs(), 100u);
   EXPECT_EQ(r.tx(0).frames_sent(), 0u);
   const double rr = std::hypot(r.plant().truth().foot_x, r.plant().truth().foot_z);
   EXPECT_NEAR(rr, 0.3, 0.03);  // the leg was pulled to its set-point

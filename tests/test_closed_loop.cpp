@@ -307,7 +307,7 @@ TEST(ClosedLoop, FootCreepStaysUnderTwoMillimetresPerStance) {
 }
 
 TEST(ClosedLoop, ExampleControllerHoldsTheLeg) {
-  auto ctl = make_controller("joint_pd", {{"r", 0.32}, {"kp", 20}, {"kd", 0.4}});
+  auto ctl = make_controller("joint_pd", ControllerSpec{{{"r", 0.32}, {"kp", 20}, {"kd", 0.4}}});
   ASSERT_TRUE(ctl) << "examples/joint_pd_controller.cpp is linked into the tests";
   Runner r(air(0.28, 1.0), ctl.get());
   while (!r.done()) r.step();
@@ -321,7 +321,7 @@ TEST(ClosedLoop, KilohertzControlWithTheIdealBus) {
   c.firmware.period_ns = 1'000'000;
   Runner r(c, &ctl);
   while (!r.done()) r.step();
-  EXPECT_EQ(r.ideal_cycles(), 500u);
+  EXPECT_EQ(r.controller_runs(), 500u);
   // With the real bus the three padded reads alone take over a millisecond: overruns.
   VirtualModelController ctl2(hold(300, 5, 0.30));
   RunConfig c2 = air(0.32, 0.1);

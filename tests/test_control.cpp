@@ -206,3 +206,26 @@ TEST(Controller, PhiWindowAsksForABridgeKillOnlyWhenEnabled) {
     EXPECT_EQ(out.kill_bridge, enabled);
   }
 }
+
+TEST(FeedbackDecoder, CountsRatesAndCurrentsInSIWithTheDrivesSigns) {
+  constexpr double kPi = 3.14159265358979323846;
+  const FeedbackScale s;
+  // A quarter turn on each encoder: motor 1 counts up as phi1 decreases, motor 2 as phi2 grows.
+  // One revolution per second is 2000 counts/s = 2000 / (20 kHz / 2^17) DS1 = 13107.2 DS1.
+  const JointFeedback j = decode_feedback({500, 500}, {13107, -13107}, {8192, -4096}, s);
+  EXPECT_DOUBLE_EQ(j.phi[0], kPi - kPi / 2);
+  EXPECT_DOUBLE_EQ(j.phi[1], kPi + kPi / 2);
+  EXPECT_NEAR(j.dphi[0], -2 * kPi, 2 * kPi * 1e-4);  // DS1 rounds to 13107
+  EXPECT_NEAR(j.dphi[1], -2 * kPi, 2 * kPi * 1e-4);
+  EXPECT_DOUBLE_EQ(j.current_a[0], 60.0);  // DC1: 2^13 is the 60 A peak
+  EXPECT_DOUBLE_EQ(j.current_a[1], -30.0);
+  // Torques back to currents: I = sign tau / Kt, so the drive applies sign Kt I = tau.
+  const auto i = currents_for_torques({0.8, 0.8}, s);
+  EXPECT_DOUBLE_EQ(i[0], -10.0);
+  EXPECT_DOUBLE_EQ(i[1], +10.0);
+  for (std::size_t m = 0; m < 2; ++m) EXPECT_DOUBLE_EQ(kDriveSign[m] * s.kt_nm_per_a * i[m], 0.8);
+  // ControlInput::decoded() is the same decoding.
+  ControlInput in;
+  in.fb.counts = {500, 500};
+  EXPECT_DOUBLE_EQ(in.decoded().phi[0], j.phi[0]);
+}

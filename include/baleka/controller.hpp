@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "baleka/feedback.hpp"
+
 namespace baleka {
 
 // What the firmware decoded for one cycle (per motor; index 0 = motor 1).
@@ -24,9 +26,14 @@ struct DriveFeedback {
 
 struct ControlInput {
   DriveFeedback fb;
+  FeedbackScale scale{};    // the units of fb (decode with decoded())
   double dt_s = 0.005;      // control period
   std::uint64_t cycle = 0;  // control cycles since start
   bool trigger = false;     // external trigger (the GUI's op 31)
+  // fb in SI (motor angles, rates, currents), with the drives' signs.
+  JointFeedback decoded() const {
+    return decode_feedback(fb.counts, fb.velocity_ds1, fb.current_dc1, scale);
+  }
 };
 
 struct ControlDiagnostics {
@@ -63,17 +70,29 @@ class Controller {
     (void)value;
     return false;
   }
+  // A controller with named phases (diag.phase indexes them): the name of phase i, or
+  // nullptr (also for a controller without phases).
+  virtual const char* phase_name(int i) const {
+    (void)i;
+    return nullptr;
+  }
 };
 
 // Free-form numeric parameters a scenario passes to a controller factory.
 using ControllerParams = std::map<std::string, double>;
-using ControllerFactory =
-    std::function<std::unique_ptr<Controller>(const ControllerParams& params)>;
+struct VmControllerConfig;
+// What a scenario's controller block gives a factory: its numeric params, and the virtual
+// model's configuration (phase table, law, trajectory) read from the same block.
+struct ControllerSpec {
+  ControllerParams params;
+  const VmControllerConfig* vm = nullptr;  // nullptr: the defaults
+};
+using ControllerFactory = std::function<std::unique_ptr<Controller>(const ControllerSpec& spec)>;
 
 // Register a controller under a name; returns true (for static registration).
 bool register_controller(const std::string& name, ControllerFactory f);
 // Create by name; nullptr if unknown.
-std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerParams& p);
+std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSpec& spec);
 std::vector<std::string> controller_names();
 
 }  // namespace baleka

@@ -3,8 +3,8 @@
 // Per physics step: the drives tick at their loop rate (the current loop and encoder),
 // bus frames, drive replies and firmware actions are processed in time order between the
 // ticks, then MuJoCo steps with each motor's torque = Kt x the drive's mean current over the
-// step. The controller sees only what the firmware decoded. An ideal-bus mode samples the
-// drive registers and applies commands at the control instant, with no bytes.
+// step. The controller sees only what the firmware decoded, or in the bus system's ideal mode
+// the drive registers sampled at the control instant.
 #pragma once
 
 #include <array>
@@ -83,12 +83,11 @@ class Runner {
   double mean_latency_ns() const { return lat_n_ ? lat_sum_ / lat_n_ : 0.0; }
   std::int64_t max_latency_ns() const { return lat_max_; }
   const RunConfig& config() const { return cfg_; }
-  std::uint64_t ideal_cycles() const { return ideal_cycles_; }
+  // Control cycles the controller ran (through the firmware, or the ideal bus's instants).
+  std::uint64_t controller_runs() const { return bus_.controller_runs(); }
 
  private:
-  void process_until(std::int64_t t_ns);
   void apply_events();
-  void ideal_control(std::int64_t t_ns);
 
   RunConfig cfg_;
   Controller* ctl_;
@@ -99,17 +98,11 @@ class Runner {
   int ticks_per_step_;
   std::size_t next_event_ = 0;
   std::int64_t body_force_until_ns_ = -1;
-  std::int64_t next_ideal_ns_ = 0;
-  std::uint64_t ideal_cycles_ = 0, last_fw_runs_ = 0, last_commands_ = 0;
+  std::uint64_t last_fw_runs_ = 0, last_commands_ = 0;
   double lat_sum_ = 0;
   std::uint64_t lat_n_ = 0;
   std::int64_t lat_max_ = 0;
-  ControlOutput ideal_out_{};
   StepSample s_{};
 };
-
-// The sign of each drive relative to its joint: shaft angle = sign * (phi - pi), joint
-// torque = sign * Kt * I. Motor 1 counts up as phi1 decreases (firmware.md sec. 2).
-constexpr std::array<double, 2> kDriveSign{-1.0, +1.0};
 
 }  // namespace baleka

@@ -18,9 +18,6 @@ struct VmControllerConfig {
   // Trajectory mode: play these foot points at the control rate (phase gains still apply).
   std::vector<TrajectoryPoint> trajectory;
   double traj_r_min = 0.15, traj_r_max = 0.45;
-  // Feedback decoding (firmware.md sec. 2).
-  int counts_per_rev = 2000;
-  double ds1_counts_per_s = 20000.0 / 131072.0;  // counts/s per DS1 unit
   // Safety window of earlier firmware: a phi outside [lo, hi] asks for a bridge kill.
   bool phi_window_enabled = false;
   double phi_window_lo_rad = 25.0 * 3.14159265358979323846 / 180.0;
@@ -34,6 +31,7 @@ class VirtualModelController : public Controller {
   void reset() override;
   void step(const ControlInput& in, ControlOutput* out) override;
   bool set(const std::string& key, double value) override;
+  const char* phase_name(int i) const override;
   const PhaseMachine& phase_machine() const { return pm_; }
 
  private:
