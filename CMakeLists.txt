@@ -39,60 +39,81 @@ target_compile_options(baleka_warnings INTERFACE -Wall -Wextra -Wshadow -Wpedant
 set(BALEKA_SOURCE_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 set(BALEKA_INSTALL_DATA_DIR "${CMAKE_INSTALL_FULL_DATADIR}/baleka")
 
-# --- control: the portable part (standard library + Eigen fixed-size only) ---
-add_library(baleka_control STATIC
-  src/kinematics.cpp
-  src/feedback.cpp
-  src/crc.cpp
-  src/amc_frame.cpp
-  src/drive.cpp
-  src/drive_endpoint.cpp
-  src/serial_link.cpp
-  src/firmware.cpp
-  src/bus_system.cpp
-  src/virtual_model.cpp
-  src/phase_machine.cpp
-  src/controller.cpp
-  src/trajectory.cpp
-)
-add_library(baleka::control ALIAS baleka_control)
-set_target_properties(baleka_control PROPERTIES EXPORT_NAME control POSITION_INDEPENDENT_CODE ON)
-target_include_directories(baleka_control PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(baleka_control PUBLIC Eigen3::Eigen PRIVATE $<BUILD_INTERFACE:baleka_warnings>)
+# --- the layers: a folder each (src/<layer>, include/baleka/<layer>), a target each ---
+# Each layer compiles against its own headers and those of the layers it names below it,
+# nothing else: its include directory holds only baleka/<layer>, so an include in the wrong
+# direction does not compile. (tests/layer_includes.cmake also checks MuJoCo and yaml-cpp,
+# whose headers the system include path always has, stay out of the layers below sim.)
+#   control   kinematics, feedback, virtual model, phase machine, controllers (std + Eigen)
+#   bus       CRC-16, AMC frames, serial links (std)
+#   drive     the AMC drives and their protocol endpoints          -> bus
+#   firmware  the STM32 firmware's cycle                           -> bus, control
+#   sim       MuJoCo plant, bus system, runner, data paths         -> firmware, drive, ...
+#   observe   recorder, metrics, result directories, plots, renders -> sim
+#   scenario  key registry, loader, experiments, sweeps            -> observe
+function(baleka_layer layer)
+  cmake_parse_arguments(L "" "" "SOURCES;DEPS;LIBS" ${ARGN})
+  set(stage ${CMAKE_BINARY_DIR}/layers/${layer})
+  file(MAKE_DIRECTORY ${stage}/baleka)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/include/baleka/${layer} ${stage}/baleka/${layer}
+    SYMBOLIC)
+  add_library(baleka_layer_${layer} OBJECT ${L_SOURCES})
+  set_target_properties(baleka_layer_${layer} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(baleka_layer_${layer} PUBLIC $<BUILD_INTERFACE:${stage}>)
+  foreach(d ${L_DEPS})
+    target_link_libraries(baleka_layer_${layer} PUBLIC baleka_layer_${d})
+  endforeach()
+  target_link_libraries(baleka_layer_${layer} PUBLIC ${L_LIBS} PRIVATE baleka_warnings)
+endfunction()
 
-# --- baleka: simulator, scenarios, outputs ---
-add_library(baleka SHARED
-  src/plant.cpp
-  src/runner.cpp
-  src/recorder.cpp
-  src/metrics.cpp
-  src/scenario.cpp
-  src/scenario_keys.cpp
-  src/scenario_phases.cpp
-  src/scenario_expect.cpp
-  src/experiment.cpp
-  src/sweep.cpp
-  src/render.cpp
-  src/plot.cpp
-  src/png_writer.cpp
-  src/paths.cpp
-  src/result_dir.cpp
-  src/version.cpp
-)
-add_library(baleka::baleka ALIAS baleka)
-set_target_properties(baleka PROPERTIES EXPORT_NAME baleka POSITION_INDEPENDENT_CODE ON)
-target_include_directories(baleka PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(baleka
-  PUBLIC baleka_control mujoco::mujoco
-  PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG $<BUILD_INTERFACE:baleka_warnings>)
-target_compile_definitions(baleka PRIVATE
+baleka_layer(control SOURCES src/control/kinematics.cpp src/control/feedback.cpp
+  src/control/virtual_model.cpp src/control/phase_machine.cpp src/control/controller.cpp
+  src/control/trajectory.cpp LIBS Eigen3::Eigen)
+baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_link.cpp)
+baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus)
+baleka_layer(firmware SOURCES src/firmware/firmware.cpp DEPS bus control)
+baleka_layer(sim SOURCES src/sim/plant.cpp src/sim/bus_system.cpp src/sim/runner.cpp
+  src/sim/paths.cpp src/sim/version.cpp DEPS firmware drive bus control LIBS mujoco::mujoco)
+target_compile_definitions(baleka_layer_sim PRIVATE
   BALEKA_VERSION="${PROJECT_VERSION}"
   BALEKA_SOURCE_DATA_DIR="${BALEKA_SOURCE_DATA_DIR}"
   BALEKA_INSTALL_DATA_DIR="${BALEKA_INSTALL_DATA_DIR}")
+baleka_layer(observe SOURCES src/observe/recorder.cpp src/observe/metrics.cpp
+  src/observe/result_dir.cpp src/observe/render.cpp src/observe/plot.cpp
+  src/observe/png_writer.cpp DEPS sim LIBS PkgConfig::OSMESA PNG::PNG)
+baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
+  src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/experiment.cpp
+  src/scenario/sweep.cpp DEPS observe LIBS yaml-cpp)
+
+set(BALEKA_LAYER_INCLUDES)
+foreach(layer control bus drive firmware sim observe scenario)
+  list(APPEND BALEKA_LAYER_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/${layer}>)
+endforeach()
+
+# --- baleka::control: the portable part (control, bus, drive, firmware: std + Eigen only) ---
+add_library(baleka_control STATIC $<TARGET_OBJECTS:baleka_layer_control>
+  $<TARGET_OBJECTS:baleka_layer_bus> $<TARGET_OBJECTS:baleka_layer_drive>
+  $<TARGET_OBJECTS:baleka_layer_firmware>)
+add_library(baleka::control ALIAS baleka_control)
+set_target_properties(baleka_control PROPERTIES EXPORT_NAME control POSITION_INDEPENDENT_CODE ON)
+target_include_directories(baleka_control PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/control>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/bus>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/drive>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/firmware>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(baleka_control PUBLIC Eigen3::Eigen)
+
+# --- baleka::baleka: simulator, observers, scenarios ---
+add_library(baleka SHARED $<TARGET_OBJECTS:baleka_layer_sim> $<TARGET_OBJECTS:baleka_layer_observe>
+  $<TARGET_OBJECTS:baleka_layer_scenario>)
+add_library(baleka::baleka ALIAS baleka)
+set_target_properties(baleka PROPERTIES EXPORT_NAME baleka POSITION_INDEPENDENT_CODE ON)
+target_include_directories(baleka PUBLIC ${BALEKA_LAYER_INCLUDES}
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(baleka
+  PUBLIC baleka_control mujoco::mujoco
+  PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG)
 
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/fidelity.cpp)

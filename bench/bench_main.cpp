@@ -11,18 +11,18 @@
 #include <new>
 
 #include "../tests/support/counting_new.hpp"
-#include "baleka/amc_frame.hpp"
-#include "baleka/bus_system.hpp"
-#include "baleka/crc.hpp"
-#include "baleka/experiment.hpp"
-#include "baleka/firmware.hpp"
-#include "baleka/kinematics.hpp"
-#include "baleka/paths.hpp"
-#include "baleka/recorder.hpp"
-#include "baleka/render.hpp"
-#include "baleka/runner.hpp"
-#include "baleka/scenario.hpp"
-#include "baleka/vm_controller.hpp"
+#include "baleka/bus/amc_frame.hpp"
+#include "baleka/sim/bus_system.hpp"
+#include "baleka/bus/crc.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/firmware/firmware.hpp"
+#include "baleka/control/kinematics.hpp"
+#include "baleka/sim/paths.hpp"
+#include "baleka/observe/recorder.hpp"
+#include "baleka/observe/render.hpp"
+#include "baleka/sim/runner.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/control/vm_controller.hpp"
 
 using namespace baleka;
 

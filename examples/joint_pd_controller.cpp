@@ -6,8 +6,8 @@
 #include <array>
 #include <cmath>
 
-#include "baleka/controller.hpp"
-#include "baleka/kinematics.hpp"
+#include "baleka/control/controller.hpp"
+#include "baleka/control/kinematics.hpp"
 
 namespace {
 

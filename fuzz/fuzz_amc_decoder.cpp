@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "baleka/amc_frame.hpp"
+#include "baleka/bus/amc_frame.hpp"
 
 using namespace baleka::amc;
 

@@ -3,7 +3,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "baleka/firmware.hpp"
+#include "baleka/firmware/firmware.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   std::vector<std::uint8_t> exact(data, data + size);  // no slack for ASan to hide an overrun

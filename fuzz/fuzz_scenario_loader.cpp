@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-#include "baleka/scenario.hpp"
+#include "baleka/scenario/scenario.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string path = "/tmp/baleka_fuzz_" + std::to_string(getpid()) + ".yaml";

@@ -80,3 +80,9 @@ add_test(NAME output_checksums
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/output_checksums.sh $<TARGET_FILE:baleka_cli>
     ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/checksums_work)
 set_tests_properties(output_checksums PROPERTIES TIMEOUT 600)
+
+# The layers' include directions (and third-party headers only where a layer uses them).
+add_test(NAME layer_includes
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DLAYERS=${PROJECT_BINARY_DIR}/layers
+    -DCXX=${CMAKE_CXX_COMPILER} -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/layer_includes.cmake)

@@ -6,7 +6,8 @@ execute_process(COMMAND ${CMAKE_COMMAND} --install ${BIN} --prefix ${WORK}/prefi
 if(rc)
   message(FATAL_ERROR "install failed: ${rc}")
 endif()
-foreach(f include/baleka/kinematics.hpp share/baleka/models/baleka.xml bin/baleka
+foreach(f include/baleka/control/kinematics.hpp include/baleka/scenario/keys.hpp
+    share/baleka/models/baleka.xml bin/baleka
     lib/cmake/baleka/balekaConfig.cmake)
   if(NOT EXISTS ${WORK}/prefix/${f})
     message(FATAL_ERROR "not installed: ${f}")

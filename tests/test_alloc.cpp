@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "baleka/runner.hpp"
-#include "baleka/vm_controller.hpp"
+#include "baleka/sim/runner.hpp"
+#include "baleka/control/vm_controller.hpp"
 #include "support/counting_new.hpp"
 
 using namespace baleka;

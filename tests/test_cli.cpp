@@ -14,7 +14,7 @@
 #include <sstream>
 #include <string>
 
-#include "baleka/scenario.hpp"
+#include "baleka/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;
 

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "baleka/phase_machine.hpp"
-#include "baleka/virtual_model.hpp"
-#include "baleka/vm_controller.hpp"
+#include "baleka/control/phase_machine.hpp"
+#include "baleka/control/virtual_model.hpp"
+#include "baleka/control/vm_controller.hpp"
 
 using namespace baleka;
 

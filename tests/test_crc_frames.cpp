@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "baleka/amc_frame.hpp"
-#include "baleka/crc.hpp"
-#include "baleka/firmware.hpp"
+#include "baleka/bus/amc_frame.hpp"
+#include "baleka/bus/crc.hpp"
+#include "baleka/firmware/firmware.hpp"
 
 using namespace baleka;
 using namespace baleka::amc;

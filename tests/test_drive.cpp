@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "baleka/drive.hpp"
+#include "baleka/drive/drive.hpp"
 
 using namespace baleka;
 

@@ -10,10 +10,10 @@
 #include <set>
 #include <sstream>
 
-#include "baleka/experiment.hpp"
-#include "baleka/metrics.hpp"
-#include "baleka/scenario.hpp"
-#include "baleka/scenario_keys.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/observe/metrics.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/keys.hpp"
 
 namespace fs = std::filesystem;
 using namespace baleka;

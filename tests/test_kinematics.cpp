@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "baleka/kinematics.hpp"
+#include "baleka/control/kinematics.hpp"
 
 using namespace baleka;
 

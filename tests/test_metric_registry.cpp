@@ -7,9 +7,9 @@
 #include <map>
 #include <set>
 
-#include "baleka/experiment.hpp"
-#include "baleka/metrics.hpp"
-#include "baleka/scenario.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/observe/metrics.hpp"
+#include "baleka/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;
 using namespace baleka;

@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "baleka/metrics.hpp"
+#include "baleka/observe/metrics.hpp"
 
 using namespace baleka;
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "baleka/plant.hpp"
+#include "baleka/sim/plant.hpp"
 
 using namespace baleka;
 

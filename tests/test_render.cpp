@@ -6,9 +6,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "baleka/experiment.hpp"
-#include "baleka/plant.hpp"
-#include "baleka/render.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/sim/plant.hpp"
+#include "baleka/observe/render.hpp"
 
 using namespace baleka;
 namespace fs = std::filesystem;

@@ -9,8 +9,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "baleka/scenario.hpp"
-#include "baleka/sweep.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/sweep.hpp"
 
 using namespace baleka;
 namespace fs = std::filesystem;

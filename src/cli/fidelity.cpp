@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "baleka/experiment.hpp"
-#include "baleka/paths.hpp"
-#include "baleka/scenario.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/sim/paths.hpp"
+#include "baleka/scenario/scenario.hpp"
 
 namespace {
 

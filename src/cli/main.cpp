@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "baleka/experiment.hpp"
-#include "baleka/paths.hpp"
-#include "baleka/result_dir.hpp"
-#include "baleka/scenario.hpp"
-#include "baleka/sweep.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/sim/paths.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/sweep.hpp"
 #include "fidelity.hpp"
 
 namespace {

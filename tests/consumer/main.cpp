@@ -1,6 +1,6 @@
 // A user's program: loads the installed model and checks one forward-map value.
-#include <baleka/kinematics.hpp>
-#include <baleka/plant.hpp>
+#include <baleka/control/kinematics.hpp>
+#include <baleka/sim/plant.hpp>
 #include <cmath>
 #include <cstdio>
 

@@ -1,0 +1,45 @@
+// Plot: the standard plots of a run as PNG, drawn off-screen by MuJoCo's figure renderer
+// (no further dependency). Axes say their units; long records are decimated to the 1000
+// points a line holds, by max/min per window so peaks survive.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "baleka/observe/metrics.hpp"
+
+namespace baleka {
+
+struct PlotOptions {
+  std::string title;           // the scenario's name
+  double peak_current_a = 60;  // drawn on the current plot
+  double continuous_current_a = 30;
+  bool thesis_jump_video = false;  // overlay the thesis's video data (table E.1) on the height
+  bool tracking = false;           // the x-y path over its target
+  int width = 1000, height = 500;
+};
+
+// Writes height.png, forces.png, currents.png, radius.png, and when they apply hops.png
+// (every hop from its launch) and path.png (tracking) into dir. Returns the files written;
+// throws OutputError if one cannot be written (so do the functions below).
+std::vector<std::string> write_plots(const std::string& dir, const RunRecord& rec, const Metrics& m,
+                                     const PlotOptions& o);
+
+// A metric over one swept axis.
+void write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+                     const std::vector<double>& x, const std::vector<double>& y);
+// A metric over two swept axes: cell (i, j) = value[j * xs.size() + i]; NaN cells stay grey.
+void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+                    const std::string& ylabel, const std::vector<std::string>& xs,
+                    const std::vector<std::string>& ys, const std::vector<double>& value);
+
+// One panel per (label, t, x) series, for grids such as fig. 9.8's drops.
+struct Panel {
+  std::string label;
+  std::vector<double> t, x;
+};
+void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
+                      const std::vector<Panel>& panels, int cols, int panel_w = 320,
+                      int panel_h = 220);
+
+}  // namespace baleka

@@ -1,0 +1,55 @@
+// Recorder: writes a run's results (trajectory.csv at the log rate, bus.csv, summary.json)
+// with locale-independent, deterministic number formatting.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "baleka/observe/metrics.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/sim/runner.hpp"
+
+namespace baleka {
+
+// Append one physics step's signals to the record the metrics are computed from.
+void record_step(RunRecord* rec, const StepSample& s);
+
+// Append a double to `out` as the shortest text that reads back to the same value.
+void append_number(std::string* out, double v);
+
+class TrajectoryWriter {
+ public:
+  // Header: t, phase, body_z, phi1, phi2, r, theta, r_cmd, f_r, f_s, i_cmd1, i_cmd2, i1, i2,
+  // tau1, tau2, grf_z, foot_x, foot_z (phi*, r, theta as the firmware measured them).
+  // Throws OutputError if the file cannot be created.
+  explicit TrajectoryWriter(const std::string& path);
+  void write(const StepSample& s);  // never throws; a failed write is reported by close()
+  void close() { f_.close(); }      // throws OutputError if any write failed
+
+ private:
+  OutputFile f_;
+  std::string line_;
+};
+
+// Every captured frame, a row each; throws OutputError if the file cannot be written.
+void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames);
+
+// A tiny JSON writer: objects with string, number, bool, list values; deterministic order.
+class Json {
+ public:
+  Json& begin_object(const std::string& key = "");
+  Json& end_object();
+  Json& begin_array(const std::string& key);
+  Json& end_array();
+  Json& num(const std::string& key, double v);
+  Json& str(const std::string& key, const std::string& v);
+  Json& boolean(const std::string& key, bool v);
+  const std::string& text() const { return s_; }
+
+ private:
+  void key(const std::string& k);
+  std::string s_;
+  std::vector<bool> first_{};
+};
+
+}  // namespace baleka

@@ -1,0 +1,54 @@
+// Experiment: runs a scenario to its results.
+//
+// simulate() steps the closed loop and computes the metrics; run_to_directory() also writes
+// trajectory.csv, summary.json, run.json, scenario.resolved.yaml (and bus.csv with capture)
+// into a temporary directory beside DIR, every write checked, and renames it over DIR only
+// when complete. DIR must be new, empty or baleka's own earlier result (result_dir.hpp):
+// anything else throws OutputRefused before the run. A run that fails, is interrupted or
+// cannot write its files leaves its output in DIR.partial/ with the reason in run.json,
+// and DIR untouched. Exit codes: 0 done, 3 the simulation failed, 4 the results could not be
+// written, 130 interrupted (SIGINT), 143 terminated (SIGTERM).
+#pragma once
+
+#include <csignal>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "baleka/observe/metrics.hpp"
+#include "baleka/scenario/scenario.hpp"
+
+namespace baleka {
+
+struct RunOptions {
+  bool capture = false;  // bus.csv
+  std::string command_line;
+  std::function<void(double done_fraction)> progress;  // called about 100 times a run
+  const volatile std::sig_atomic_t* stop = nullptr;    // the signal's number, set by a handler
+  bool render = false;     // frames even if the scenario's render block is off
+  std::string frames_dir;  // where frames go (when rendering)
+  std::string plots_dir;   // where the standard plots go (empty: none)
+  bool plots = true;       // run_to_directory: write plots/ (off in sweep workers)
+  bool video = false;      // run_to_directory: frames/ into video.mp4 (needs ffmpeg)
+  std::string series;      // a signal to return decimated: true_r, body_z, grf_z or r_meas
+};
+
+struct RunOutcome {
+  int exit_code = 0;        // 0 done, 3 simulation failed, 4 output failed, 130/143 interrupted
+  std::string error;        // what failed
+  std::string note;         // something the user should know (e.g. no video: no ffmpeg)
+  std::string partial_dir;  // where a failed run's output was kept (empty: nowhere)
+  Metrics metrics;
+  double wall_time_s = 0;
+  double sim_time_s = 0;
+  std::string summary_json;                // the text of summary.json
+  std::vector<double> series_t, series_v;  // RunOptions::series, at most 400 samples
+};
+
+// Simulate without writing files (trajectory rows go to `on_row` if given).
+RunOutcome simulate(const Scenario& s, const RunOptions& opt = {},
+                    const std::function<void(const StepSample&)>& on_row = {},
+                    std::vector<CaptureRecord>* capture = nullptr);
+RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt = {});
+
+}  // namespace baleka

@@ -1,0 +1,101 @@
+// Scenario: a YAML experiment file read into typed configuration.
+//
+// Strict: an unknown key, a wrong type, a missing or out-of-range value, or an inconsistent
+// combination (periods that do not nest, an unreachable leg, two initial heights) throws
+// ScenarioError whose message is `file:line: key: what is wrong`. `--set a.b.c=value`
+// overrides any key before validation. Every default is filled in, in schema order, so the
+// resolved scenario (resolved_yaml) reruns the same result exactly. The same schema writes
+// docs/scenarios.md (schema_markdown).
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "baleka/control/controller.hpp"
+#include "baleka/observe/metrics.hpp"
+#include "baleka/sim/runner.hpp"
+#include "baleka/control/vm_controller.hpp"
+
+namespace baleka {
+
+class ScenarioError : public std::runtime_error {
+ public:
+  ScenarioError(const std::string& file, int line, const std::string& key, const std::string& msg);
+  const std::string& file() const { return file_; }
+  int line() const { return line_; }
+  const std::string& key() const { return key_; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string key_;
+};
+
+// A bound on one metric: value +- tolerance (relative and/or absolute), or [min, max].
+struct Expectation {
+  std::string metric;
+  double value = 0, tol_pct = 0, tol_abs = 0;
+  double min = 0, max = 0;
+  bool range = false;
+  bool holds(double v) const;
+  double lo() const;
+  double hi() const;
+};
+
+// A named change of keys under which the scenario's check must fail (its regression guard).
+struct Perturbation {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> sets;  // key, value
+};
+
+struct RenderConfig {
+  bool enabled = false;
+  double fps = 30;
+  int width = 640, height = 480;
+  std::string camera = "side";
+  bool shadows = false;
+  double azimuth_deg = 90, elevation_deg = -10, distance_m = 1.6, lookat_z_m = 0.35;  // free camera
+};
+
+// A foot set-point table to play (trajectory.type none, circle or square) and its shape.
+struct TrajectorySpec {
+  std::string type = "none";
+  double center_r_m = 0.35, radius_m = 0.1, period_s = 4.0;                    // circle
+  double half_width_m = 0.1, y_low_m = -0.45, y_high_m = -0.25, side_s = 5.0;  // square
+  double start_s = 0.0;  // when the table starts playing
+};
+
+// A scenario file read into typed configuration. The defaults of its keys are the defaults
+// of these fields (and of the Params structs inside them): see scenario_keys.hpp.
+struct Scenario {
+  std::string file;
+  std::string name, description;
+  RunConfig run{};
+  std::string controller = "virtual_model";
+  ControllerParams controller_params;
+  VmControllerConfig vm{};
+  std::string controller_table = "thesis_jump";  // the phase table the file named
+  std::string initial_phase;                     // "" : the table's own
+  TrajectorySpec trajectory{};
+  MetricsOptions metrics{};
+  double log_rate_hz = 200;
+  bool current_tracking = false;  // the current_tracking_error_pct metric
+  bool plot_thesis_jump = false;  // overlay table E.1 on the height plot
+  RenderConfig render{};
+  std::vector<Expectation> expect;
+  std::vector<Perturbation> perturbations;
+  std::string resolved;               // the resolved YAML text
+  std::vector<std::string> warnings;  // accepted, but worth saying (an old key form, ...)
+};
+
+// Load, override, validate and resolve. Throws ScenarioError.
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
+// The controller the scenario selects (the virtual model or a registered one).
+std::unique_ptr<Controller> make_scenario_controller(const Scenario& s);
+// docs/scenarios.md: every key with its type, unit, default and range, and every metric.
+std::string schema_markdown();
+
+}  // namespace baleka

@@ -1,0 +1,61 @@
+// BusSystem: the two RS-485 drive links, the drives' protocol endpoints and the STM32
+// firmware, advanced in time order on one clock (integer ns). It knows bytes and times, not
+// physics: the drives it talks to are ticked by whoever owns them (the Runner).
+//
+// The one control path: in its ideal mode there are no bytes; at each control instant the
+// drives' registers are sampled, the controller runs and its commands apply at once.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "baleka/drive/drive.hpp"
+#include "baleka/drive/drive_endpoint.hpp"
+#include "baleka/firmware/firmware.hpp"
+#include "baleka/bus/serial_link.hpp"
+
+namespace baleka {
+
+class BusSystem {
+ public:
+  BusSystem(const LinkParams& link, const EndpointParams& ep, const FirmwareParams& fw,
+            std::array<Drive*, 2> drives, Controller* controller, std::uint64_t seed, bool capture,
+            bool ideal = false);
+  // Deliver frames, send replies and run the firmware for everything due at or before t
+  // (ideal: run the controller if a control instant is due).
+  void process_until(std::int64_t t_ns);
+  // Once the drives are reset: the ideal bus enables their bridges at once (on the real bus
+  // the firmware's set-up commands do it).
+  void start();
+  bool ideal() const { return ideal_; }
+  // The controller's last output and how often it has run (either mode).
+  const ControlOutput& last_output() const { return ideal_ ? ideal_out_ : fw_.last_output(); }
+  std::uint64_t controller_runs() const {
+    return ideal_ ? ideal_cycles_ : fw_.counters().controller_runs;
+  }
+
+  const Firmware& firmware() const { return fw_; }
+  Firmware& firmware() { return fw_; }
+  const DriveEndpoint& endpoint(int m) const { return *eps_[static_cast<std::size_t>(m)]; }
+  const SerialChannel& tx(int m) const { return *tx_[static_cast<std::size_t>(m)]; }
+  const std::vector<CaptureRecord>& capture() const { return capture_; }
+  void set_fault_rates(double bit_error_rate, double frame_drop_rate);
+
+ private:
+  std::array<std::unique_ptr<SerialChannel>, 2> tx_, rx_;
+  std::array<std::unique_ptr<DriveEndpoint>, 2> eps_;
+  Firmware fw_;
+  std::vector<CaptureRecord> capture_;
+  // Ideal mode.
+  void ideal_control(std::int64_t t_ns);
+  bool ideal_ = false;
+  std::array<Drive*, 2> drives_{};
+  Controller* ctl_ = nullptr;
+  std::int64_t period_ns_ = 0, next_ideal_ns_ = 0;
+  std::uint64_t ideal_cycles_ = 0;
+  ControlOutput ideal_out_{};
+};
+
+}  // namespace baleka

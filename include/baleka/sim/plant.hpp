@@ -1,0 +1,125 @@
+// Plant: the MuJoCo model of the leg on its guide (RAII over mjModel/mjData).
+//
+// Loads models/baleka.xml, applies load-time parameters (motor spacing, masses,
+// frictions, timestep), puts the robot in a consistent state on the closed chain,
+// steps it with joint torques and reads ground truth. SI units throughout.
+// MuJoCo instability (NaN, bad acceleration, contact or constraint overflow)
+// throws SimulationError naming the simulated time, since MuJoCo 2.2.2 would
+// otherwise reset the state silently.
+#pragma once
+
+#include <array>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+#include "baleka/control/kinematics.hpp"
+
+struct mjModel_;
+struct mjData_;
+
+namespace baleka {
+
+class SimulationError : public std::runtime_error {
+ public:
+  SimulationError(const std::string& what, double sim_time_s)
+      : std::runtime_error(what), sim_time_s_(sim_time_s) {}
+  double sim_time_s() const { return sim_time_s_; }
+
+ private:
+  double sim_time_s_;
+};
+
+// Parameters applied to the compiled model at load time.
+struct PlantParams {
+  std::string model_path;            // empty: the installed/source models/baleka.xml
+  double timestep_s = 0.0002;        // physics step; contact and loop solref follow at 2 x dt
+  double motor_spacing_m = 0.0;      // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
+  double body_mass_kg = 1.73447;     // the body's mass, kg (2.2 kg in all); < 0: the model's
+  double leg_mass_scale = 1.0;       // multiplies every leg part's mass and inertia
+  double guide_friction_n = 0.66;    // Coulomb friction of the linear guide
+  double motor_friction_nm = 0.0;    // Coulomb friction on phi1/phi2 (off by default)
+  double knee_friction_nm = 0.0;     // Coulomb friction on the passive knees (off by default)
+  double motor_damping_nm_s = 0.0;   // viscous friction on phi1/phi2 (off by default)
+  double armature_kg_m2 = 3.424e-4;  // rotor inertia of each motor
+  // Backlash between each motor's rotor and its upper link: total play in rad (0: none).
+  // The link turns freely within +-play/2 of the rotor; the encoder reads the rotor.
+  double backlash_rad = 0.0;
+  double gravity_m_s2 = 9.81;
+};
+
+// Initial state: the leg at (r, theta) on the closed chain, at rest.
+struct InitialState {
+  double r_m = 0.3;
+  double theta_rad = 0.0;
+  // Exactly one of: hip height above the floor, or the foot's clearance above the floor.
+  double hip_height_m = -1.0;      // >= 0: use this
+  double foot_clearance_m = -1.0;  // >= 0: hip = clearance + foot depth below the hip + foot radius
+  bool body_locked = false;        // hold the body at its initial height
+};
+
+struct GroundTruth {
+  double body_z = 0.0;                  // height of site hip above the floor, m
+  double body_vz = 0.0;                 // m/s
+  double foot_x = 0.0;                  // site foot relative to site hip, m
+  double foot_z = 0.0;                  // m
+  double grf_z = 0.0;                   // vertical force of the floor on the foot, N
+  double body_floor_fz = 0.0;           // vertical force of the floor on the body, N
+  double loop_error_m = 0.0;            // distance between the two lower-link tips
+  double foot_penetration_m = 0.0;      // max(0, foot radius - foot centre height)
+  double foot_world_x = 0.0;            // foot centre, world x, m
+  double foot_roll_rad = 0.0;           // rotation of the foot's link about world +y
+  std::array<double, 2> link_angles{};  // upper-link angles (rotor + backlash play), rad
+};
+
+class Plant {
+ public:
+  explicit Plant(const PlantParams& params = {});
+  ~Plant();
+  Plant(const Plant&) = delete;
+  Plant& operator=(const Plant&) = delete;
+
+  // Set the state; throws std::invalid_argument if (r, theta) is unreachable.
+  void reset(const InitialState& init);
+  // One physics step with torques on the phi1/phi2 joints held over the step (N m).
+  void step(const std::array<double, 2>& joint_torque_nm);
+
+  double time_s() const;
+  double timestep_s() const;
+  MotorAngles motor_angles() const;                // rad
+  std::array<double, 2> motor_velocities() const;  // rad/s
+  GroundTruth truth() const;
+  LegGeometry geometry() const { return geom_; }
+  double total_mass_kg() const;
+  double foot_radius_m() const;
+  // Effective radial mass of the leg at the present configuration, body held:
+  // 1 / (J_r M^-1 J_r^T) on the closed chain (kg).
+  double effective_radial_mass_kg();
+  // Apply an external vertical force on the body (N), e.g. a push; held until changed.
+  void set_body_force(double fz_n);
+  // Hold the body (equality constraint) at its present height, or release it.
+  void set_body_locked(bool locked);
+
+  const mjModel_* model() const { return m_; }
+  mjData_* data() { return d_; }
+  const mjData_* data() const { return d_; }
+
+ private:
+  void check_warnings();
+  mjModel_* m_ = nullptr;
+  mjData_* d_ = nullptr;
+  LegGeometry geom_;
+  int q_slider_ = 0, q_phi1_ = 0, q_phi2_ = 0, q_knee1_ = 0, q_knee2_ = 0;
+  int v_slider_ = 0, v_phi1_ = 0, v_phi2_ = 0;
+  int q_lash1_ = -1, q_lash2_ = -1;  // present only with backlash
+  int body_lower1_ = 0;
+  int site_hip_ = 0, site_foot_ = 0, site_foot2_ = 0;
+  int geom_floor_ = 0, geom_foot_ = 0, body_body_ = 0, eq_lock_ = 0;
+  std::array<int, 8> warn_seen_{};
+  double step_start_s_ = 0;
+};
+
+// The model file found from the working directory, the source tree or the install prefix.
+std::string default_model_path();
+
+}  // namespace baleka

@@ -1,0 +1,108 @@
+// Runner: the closed loop on one clock (integer nanoseconds).
+//
+// Per physics step: the drives tick at their loop rate (the current loop and encoder),
+// bus frames, drive replies and firmware actions are processed in time order between the
+// ticks, then MuJoCo steps with each motor's torque = Kt x the drive's mean current over the
+// step. The controller sees only what the firmware decoded, or in the bus system's ideal mode
+// the drive registers sampled at the control instant.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "baleka/sim/bus_system.hpp"
+#include "baleka/control/controller.hpp"
+#include "baleka/drive/drive.hpp"
+#include "baleka/drive/drive_endpoint.hpp"
+#include "baleka/firmware/firmware.hpp"
+#include "baleka/sim/plant.hpp"
+#include "baleka/bus/serial_link.hpp"
+
+namespace baleka {
+
+struct TimedEvent {
+  enum class Kind { trigger, trigger_off, set, body_force, faults, lock_body, release_body };
+  double t_s = 0;
+  Kind kind = Kind::trigger;
+  std::string key;    // set: controller key
+  double value = 0;   // set: value; body_force: N; faults: bit-error rate
+  double value2 = 0;  // body_force: duration s; faults: frame-drop rate
+};
+
+struct RunConfig {
+  PlantParams plant{};
+  InitialState init{};
+  DriveParams drive{};
+  EndpointParams endpoint{};
+  LinkParams link{};
+  FirmwareParams firmware{};
+  bool ideal_bus = false;
+  double duration_s = 2.0;
+  std::uint64_t seed = 1;
+  std::vector<TimedEvent> events;
+  bool capture = false;
+};
+
+// What one physics step did (ground truth and the loop's signals), for logs and metrics.
+struct StepSample {
+  double t = 0;  // time at the end of the step, s
+  GroundTruth truth{};
+  std::array<double, 2> i_cmd{};      // drive commands, A
+  std::array<double, 2> i{};          // mean actual current over the step, A
+  std::array<double, 2> tau{};        // applied joint torques, N m
+  double true_r = 0, true_theta = 0;  // from the true foot position
+  bool control_cycle = false;         // a control period ended with this step
+  bool controller_ran = false;
+  // Sample-to-actuation latency of a current command that took effect in this step: from the
+  // drive sampling the position it reported to the new command being applied (ns); -1: none.
+  std::int64_t latency_ns = -1;
+  ControlDiagnostics diag{};  // last controller output
+};
+
+class Runner {
+ public:
+  Runner(const RunConfig& cfg, Controller* controller);
+  // Advance one physics step; returns the sample. Throws SimulationError on instability.
+  const StepSample& step();
+  bool done() const;
+  double time_s() const { return static_cast<double>(t_ns_) * 1e-9; }
+  std::int64_t time_ns() const { return t_ns_; }
+
+  Plant& plant() { return plant_; }
+  Drive& drive(int m) { return drives_[static_cast<std::size_t>(m)]; }
+  const Drive& drive(int m) const { return drives_[static_cast<std::size_t>(m)]; }
+  const DriveEndpoint& endpoint(int m) const { return bus_.endpoint(m); }
+  const Firmware& firmware() const { return bus_.firmware(); }
+  const SerialChannel& tx(int m) const { return bus_.tx(m); }
+  const std::vector<CaptureRecord>& capture() const { return bus_.capture(); }
+  // Sample-to-actuation latency statistics over control cycles (ns).
+  double mean_latency_ns() const { return lat_n_ ? lat_sum_ / lat_n_ : 0.0; }
+  std::int64_t max_latency_ns() const { return lat_max_; }
+  const RunConfig& config() const { return cfg_; }
+  // Control cycles the controller ran (through the firmware, or the ideal bus's instants).
+  std::uint64_t controller_runs() const { return bus_.controller_runs(); }
+
+ private:
+  void apply_events();
+
+  RunConfig cfg_;
+  Controller* ctl_;
+  Plant plant_;
+  std::array<Drive, 2> drives_;
+  BusSystem bus_;
+  std::int64_t t_ns_ = 0, dt_ns_, h_ns_, end_ns_;
+  int ticks_per_step_;
+  std::size_t next_event_ = 0;
+  std::int64_t body_force_until_ns_ = -1;
+  std::uint64_t last_fw_runs_ = 0, last_commands_ = 0;
+  double lat_sum_ = 0;
+  std::uint64_t lat_n_ = 0;
+  std::int64_t lat_max_ = 0;
+  StepSample s_{};
+};
+
+}  // namespace baleka

@@ -1,0 +1,167 @@
+#include "baleka/control/controller.hpp"
+
+#include <cmath>
+
+#include "baleka/control/vm_controller.hpp"
+
+namespace baleka {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+std::map<std::string, ControllerFactory>& registry() {
+  static std::map<std::string, ControllerFactory> r;
+  return r;
+}
+
+// The thesis's controller, built from the scenario's controller block like any other.
+const bool kBuiltin = register_controller("virtual_model", [](const ControllerSpec& s) {
+  return std::unique_ptr<Controller>(
+      new VirtualModelController(s.vm ? *s.vm : VmControllerConfig{}));
+});
+}  // namespace
+
+bool register_controller(const std::string& name, ControllerFactory f) {
+  registry()[name] = std::move(f);
+  return true;
+}
+
+std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSpec& spec) {
+  (void)kBuiltin;
+  auto it = registry().find(name);
+  if (it == registry().end()) return nullptr;
+  return it->second(spec);
+}
+
+std::vector<std::string> controller_names() {
+  std::vector<std::string> out;
+  for (const auto& kv : registry()) out.push_back(kv.first);
+  return out;
+}
+
+VirtualModelController::VirtualModelController(const VmControllerConfig& c)
+    : c_(c), vm_(c.vm), pm_(c.phases) {}
+
+void VirtualModelController::reset() {
+  vm_.reset();
+  pm_.reset();
+  trigger_latch_ = prev_ext_trigger_ = false;
+  last_f_r_ = 0;
+  traj_i_ = 0;
+  clipped_ = 0;
+  killed_ = false;
+}
+
+bool VirtualModelController::set(const std::string& key, double v) {
+  // "<phase>.<axis>.<gain>" or "all.<axis>.<gain>", axis radial|tangential, gain ks|kd|ki|scale;
+  // "<phase>.r_cmd", "<phase>.s_cmd".
+  const auto dot = key.find('.');
+  if (dot == std::string::npos) return false;
+  const std::string ph = key.substr(0, dot), rest = key.substr(dot + 1);
+  bool any = false;
+  const PhaseTable& t = pm_.table();
+  for (int i = 0; i < t.nphases; ++i) {
+    if (ph != "all" && ph != t.phases[static_cast<std::size_t>(i)].name.data()) continue;
+    VmSetpoint& sp = pm_.mutable_phase(i).sp;
+    if (rest == "r_cmd") {
+      sp.r_cmd = v;
+    } else if (rest == "s_cmd") {
+      sp.s_cmd = v;
+    } else {
+      const auto d2 = rest.find('.');
+      if (d2 == std::string::npos) return false;
+      const std::string axis = rest.substr(0, d2), g = rest.substr(d2 + 1);
+      AxisGains* a = axis == "radial"       ? &sp.radial
+                     : axis == "tangential" ? &sp.tangential
+                                            : nullptr;
+      if (!a) return false;
+      if (g == "ks")
+        a->ks = v;
+      else if (g == "kd")
+        a->kd = v;
+      else if (g == "ki")
+        a->ki = v;
+      else if (g == "scale")
+        a->scale = v;
+      else
+        return false;
+    }
+    any = true;
+  }
+  return any;
+}
+
+const char* VirtualModelController::phase_name(int i) const {
+  const PhaseTable& t = pm_.table();
+  return i >= 0 && i < t.nphases ? t.phases[static_cast<std::size_t>(i)].name.data() : nullptr;
+}
+
+void VirtualModelController::step(const ControlInput& in, ControlOutput* out) {
+  const JointFeedback j = in.decoded();
+  VmState x;
+  x.phi1 = j.phi[0];
+  x.phi2 = j.phi[1];
+  x.dphi1 = j.dphi[0];
+  x.dphi2 = j.dphi[1];
+
+  // A rising edge of the external trigger arms the phase machine.
+  if (in.trigger && !prev_ext_trigger_) trigger_latch_ = true;
+  prev_ext_trigger_ = in.trigger;
+
+  ControlDiagnostics& dg = out->diag;
+  dg.phi1 = x.phi1;
+  dg.phi2 = x.phi2;
+  out->kill_bridge = false;
+  if (killed_ ||
+      (c_.phi_window_enabled && (x.phi1 < c_.phi_window_lo_rad || x.phi1 > c_.phi_window_hi_rad ||
+                                 x.phi2 < c_.phi_window_lo_rad || x.phi2 > c_.phi_window_hi_rad))) {
+    killed_ = true;
+    out->kill_bridge = true;
+    out->current_a = {0, 0};
+    return;
+  }
+
+  // Phase transitions on this cycle's measurements (and last cycle's virtual force).
+  const LegMeasure leg = vm_.measure(x);
+  PhaseInputs pin;
+  pin.r = leg.fk.value.r;
+  pin.r_dot = leg.r_dot();
+  pin.f_r = last_f_r_;
+  pin.dt_s = in.dt_s;
+  pm_.update(pin, &trigger_latch_);
+
+  VmSetpoint sp = pm_.current().sp;
+  if (!c_.trajectory.empty()) {
+    const std::size_t i = traj_i_ < c_.trajectory.size() ? traj_i_ : c_.trajectory.size() - 1;
+    bool clipped = false;
+    const Polar p = clip_to_workspace(c_.trajectory[i], c_.traj_r_min, c_.traj_r_max, &clipped);
+    if (clipped && traj_i_ < c_.trajectory.size()) ++clipped_;
+    sp.r_cmd = p.r;
+    sp.s_cmd = p.r * p.theta;
+    ++traj_i_;
+  }
+  const VmResult res = vm_.step(x, leg, sp, in.dt_s);
+  last_f_r_ = res.f_r;
+  out->current_a = res.current;
+  dg.phase = pm_.phase();
+  dg.r = res.r;
+  dg.theta = res.theta;
+  dg.s = res.s;
+  dg.r_dot = res.r_dot;
+  dg.s_dot = res.s_dot;
+  dg.r_cmd = sp.r_cmd;
+  dg.s_cmd = sp.s_cmd;
+  dg.f_r = res.f_r;
+  dg.f_s = res.f_s;
+  dg.tau1 = res.tau1;
+  dg.tau2 = res.tau2;
+  dg.i_unclamped1 = res.unclamped[0];
+  dg.i_unclamped2 = res.unclamped[1];
+  dg.saturated1 = res.saturated[0];
+  dg.saturated2 = res.saturated[1];
+  dg.kinematics_valid = res.valid;
+  dg.clipped_points = clipped_;
+  if (!res.valid) out->current_a = {0, 0};
+}
+
+}  // namespace baleka

@@ -1,0 +1,226 @@
+#include "baleka/firmware/firmware.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+#include "baleka/bus/crc.hpp"
+
+namespace baleka {
+
+using namespace amc;
+
+namespace {
+// Sequence bits of the final firmware (thesis table C.1).
+constexpr std::uint8_t kSeqKill = 0b0001;
+constexpr std::uint8_t kSeqWriteEnable = 0b0010;
+constexpr std::uint8_t kSeqBridgeEnable = 0b0100;
+constexpr std::uint8_t kSeqCurrent = 0b0011;
+constexpr std::uint8_t kSeqReadCurrent = 0b1100;
+constexpr std::uint8_t kSeqReadPosition = 0b1111;
+constexpr std::uint8_t kSeqReadVelocity = 0b0101;
+constexpr std::uint8_t kSeqZero = 0b0000;
+constexpr std::uint8_t kAllFresh = 0x3F;
+}  // namespace
+
+Firmware::Firmware(const FirmwareParams& p, Controller* controller) : p_(p), ctl_(controller) {
+  reset();
+}
+
+void Firmware::reset() {
+  cycle_start_ = 0;
+  next_cycle_ = 0;
+  nplan_ = iplan_ = 0;
+  setup_stage_ = 0;
+  rx_len_ = {0, 0};
+  flush_ns_ = 0;
+  cycle_last_end_ns_ = 0;
+  fb_ = {};
+  fresh_ = 0;
+  last_ran_ = killed_ = false;
+  out_ = {};
+  ncontrol_ = 0;
+  last_parse_ns_ = -1;
+  c_ = {};
+  if (ctl_) ctl_->reset();
+}
+
+std::int64_t Firmware::next_event_ns() const {
+  std::int64_t t = next_cycle_;
+  if (iplan_ < nplan_) t = std::min(t, plan_[iplan_].t);
+  return t;
+}
+
+void Firmware::plan_cycle(std::int64_t t0) {
+  nplan_ = iplan_ = 0;
+  std::int64_t t = t0;
+  const int nsetup = p_.zero_position_at_start ? 3 : 2;
+  for (int k = setup_stage_; k < nsetup; ++k) {
+    plan_[nplan_++] = {t, Act::send_setup, static_cast<std::uint8_t>(k)};
+    t += p_.setup_spacing_ns;
+  }
+  setup_stage_ = nsetup;
+  for (int k = 0; k < 3; ++k)
+    plan_[nplan_++] = {t + k * p_.read_spacing_ns, Act::send_read, static_cast<std::uint8_t>(k)};
+  plan_[nplan_++] = {t + 2 * p_.read_spacing_ns + p_.parse_delay_ns, Act::parse, 0};
+}
+
+void Firmware::send(int m, std::int64_t t, const Bytes& b, std::array<SerialChannel*, 2> tx) {
+  const std::int64_t start = tx[m]->send(t, b.data(), b.size());
+  const std::int64_t end = tx[m]->byte_end_ns(start, b.size() - 1);
+  if (start > t) cycle_late_ = true;
+  cycle_last_end_ns_ = std::max(cycle_last_end_ns_, end);
+}
+
+void Firmware::end_cycle_checks() {
+  if (c_.cycles == 0) return;
+  // Late frames, traffic past the period's end, or a plan the period cut short.
+  if (cycle_late_ || cycle_last_end_ns_ > next_cycle_ || iplan_ < nplan_) ++c_.overruns;
+  if (iplan_ < nplan_ && plan_[nplan_ - 1].act == Act::parse) ++c_.skipped_cycles;
+}
+
+void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,
+                       const std::array<const SerialChannel*, 2>& rx) {
+  if (t >= next_cycle_) {
+    end_cycle_checks();
+    cycle_start_ = next_cycle_;
+    next_cycle_ += p_.period_ns;
+    cycle_late_ = false;
+    cycle_last_end_ns_ = cycle_start_;
+    rx_len_ = {0, 0};
+    flush_ns_ = t;
+    fresh_ = 0;
+    ++c_.cycles;
+    plan_cycle(cycle_start_);
+  }
+  while (iplan_ < nplan_ && plan_[iplan_].t <= t) {
+    const Action a = plan_[iplan_++];
+    const std::size_t pad = p_.frame_pad_bytes;
+    switch (a.act) {
+      case Act::send_setup: {
+        Bytes b;
+        if (a.which == 0) b = encode_write_u16(kSeqWriteEnable, kWriteAccess, 0x000F, pad);
+        if (a.which == 1) b = encode_write_u16(kSeqBridgeEnable, kControlWord, 0x0000, pad);
+        if (a.which == 2) b = encode_write_i32(kSeqZero, kControlWord, kCtlZeroPosition, pad);
+        for (int m = 0; m < 2; ++m) send(m, a.t, b, tx);
+        break;
+      }
+      case Act::send_read: {
+        Bytes b;
+        if (a.which == 0) b = encode_read(kSeqReadCurrent, kMeasuredCurrent, 1, pad);
+        if (a.which == 1) b = encode_read(kSeqReadPosition, kMeasuredPosition, 2, pad);
+        if (a.which == 2) b = encode_read(kSeqReadVelocity, kMeasuredVelocity, 2, pad);
+        for (int m = 0; m < 2; ++m) send(m, a.t, b, tx);
+        break;
+      }
+      case Act::parse: {
+        last_parse_ns_ = a.t;
+        for (int m = 0; m < 2; ++m) {
+          // The DMA buffer as it stands now: complete frames plus the bytes of the frame
+          // still arriving that have landed by now.
+          std::array<std::uint8_t, 64> snap = rx_[m];
+          std::size_t n = rx_len_[m];
+          if (const WireFrame* h = rx[m]->head(); h && !h->dropped) {
+            for (std::size_t k = 0; k < h->n && n < p_.rx_buffer_bytes; ++k) {
+              const std::int64_t tb = rx[m]->byte_end_ns(h->t_start_ns, k);
+              if (tb > a.t) break;
+              if (tb > flush_ns_) snap[n++] = h->bytes[k];
+            }
+          }
+          fresh_ |= static_cast<std::uint8_t>(parse_buffer(snap.data(), n, m, &fb_, &c_.crc_errors)
+                                              << (3 * m));
+        }
+        if (killed_) break;
+        if (fresh_ != kAllFresh) {
+          ++c_.skipped_cycles;
+          for (int k = 0; k < 6; ++k)
+            if (!(fresh_ & (1u << k))) ++c_.missing_replies;
+          last_ran_ = false;
+          break;
+        }
+        ControlInput in;
+        in.fb = fb_;
+        in.dt_s = static_cast<double>(p_.period_ns) * 1e-9;
+        in.cycle = ncontrol_++;
+        in.trigger = trigger_;
+        ctl_->step(in, &out_);
+        ++c_.controller_runs;
+        last_ran_ = true;
+        const std::int64_t tw = a.t + p_.write_delay_ns;
+        if (out_.kill_bridge) {
+          const Bytes b = encode_write_u16(kSeqKill, kControlWord, kCtlBridgeInhibit, pad);
+          for (int m = 0; m < 2; ++m) send(m, tw, b, tx);
+          killed_ = true;
+          ++c_.bridge_kills;
+          break;
+        }
+        for (int m = 0; m < 2; ++m) {
+          const Bytes b = encode_write_i32(kSeqCurrent, kCurrentCommand,
+                                           current_to_command(out_.current_a[m], p_.scale), pad);
+          send(m, tw, b, tx);
+        }
+        break;
+      }
+    }
+  }
+}
+
+void Firmware::on_rx_frame(int m, const WireFrame& f, const SerialChannel& ch) {
+  if (f.dropped) return;
+  for (std::size_t k = 0; k < f.n; ++k) {
+    if (rx_len_[m] >= p_.rx_buffer_bytes) return;                // DMA in normal mode: buffer full
+    if (ch.byte_end_ns(f.t_start_ns, k) <= flush_ns_) continue;  // before the DMA was armed
+    rx_[m][rx_len_[m]++] = f.bytes[k];
+  }
+}
+
+std::uint8_t Firmware::parse_buffer(const std::uint8_t* buf, std::size_t n, int motor,
+                                    DriveFeedback* fb, std::uint64_t* crc_errors) {
+  std::uint8_t bits = 0;
+  int matches = 0;
+  std::size_t parsed_end = 0;
+  for (std::size_t i = 0; i + 1 < n && matches < 5; ++i) {
+    if (buf[i] != kSof || buf[i + 1] != kMasterAddress) continue;
+    ++matches;
+    if (i + 2 >= n) break;
+    const std::uint8_t type = (buf[i + 2] >> 2) & 0x0F;
+    std::size_t len;
+    int k;
+    if (type == kSeqReadCurrent) {
+      len = 2;
+      k = 0;
+    } else if (type == kSeqReadPosition) {
+      len = 4;
+      k = 1;
+    } else if (type == kSeqReadVelocity) {
+      len = 4;
+      k = 2;
+    } else {
+      continue;  // the ack to the current write and anything else are ignored
+    }
+    if (i + 8 + len + 2 > n) continue;  // not all there: the value stays stale
+    const std::uint8_t* d = buf + i + 8;
+    const std::uint16_t crc = crc16_xmodem(d, len);
+    if (d[len] != (crc >> 8) || d[len + 1] != (crc & 0xFF)) {
+      // A start pattern inside the data of a reply already parsed is no frame of its own:
+      // it still uses up one of the five matches, as on the robot, but is not a CRC error.
+      if (crc_errors && i >= parsed_end) ++*crc_errors;
+      continue;
+    }
+    parsed_end = i + 8 + len + 2;
+    if (k == 0) {
+      fb->current_dc1[motor] = static_cast<std::int16_t>(d[0] | (d[1] << 8));
+    } else {
+      const std::uint32_t u =
+          static_cast<std::uint32_t>(d[0]) | (static_cast<std::uint32_t>(d[1]) << 8) |
+          (static_cast<std::uint32_t>(d[2]) << 16) | (static_cast<std::uint32_t>(d[3]) << 24);
+      if (k == 1)
+        fb->counts[motor] = static_cast<std::int32_t>(u);
+      else
+        fb->velocity_ds1[motor] = static_cast<std::int32_t>(u);
+    }
+    bits |= static_cast<std::uint8_t>(1u << k);
+  }
+  return bits;
+}
+
+}  // namespace baleka

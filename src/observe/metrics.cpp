@@ -1,0 +1,458 @@
+#include "baleka/observe/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace baleka {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+bool contains(const std::vector<int>& v, int x) {
+  return std::find(v.begin(), v.end(), x) != v.end();
+}
+}  // namespace
+
+void RunRecord::reserve(std::size_t n) {
+  for (auto* v : {&t, &body_z, &grf_z, &body_floor_fz, &true_r, &foot_x, &foot_z, &r_meas, &r_cmd,
+                  &s_cmd, &f_r, &f_s, &i1, &i2, &i_cmd1, &i_cmd2})
+    v->reserve(n);
+  phase.reserve(n);
+}
+
+const double* Metrics::find(const std::string& name) const {
+  for (const auto& m : values)
+    if (m.name == name) return &m.value;
+  return nullptr;
+}
+
+std::vector<ContactChange> contact_changes(const std::vector<double>& t,
+                                           const std::vector<double>& f, bool on, double threshold,
+                                           double debounce_s) {
+  std::vector<ContactChange> out;
+  std::size_t i = 0;
+  const std::size_t n = std::min(t.size(), f.size());
+  while (i < n) {
+    const bool raw = f[i] > threshold;
+    if (raw == on) {
+      ++i;
+      continue;
+    }
+    // Candidate change at i: does the new state last debounce_s?
+    std::size_t j = i;
+    while (j < n && (f[j] > threshold) == raw && t[j] - t[i] < debounce_s) ++j;
+    if (j < n && (f[j] > threshold) != raw) {
+      i = j;  // flicker: ignore
+      continue;
+    }
+    if (j >= n && t[n - 1] - t[i] < debounce_s) break;  // not long enough before the end
+    on = raw;
+    out.push_back({t[i], on});
+    i = j;
+  }
+  return out;
+}
+
+double windowed_peak(const std::vector<double>& t, const std::vector<double>& x, double window) {
+  const std::size_t n = std::min(t.size(), x.size());
+  if (n == 0) return 0;
+  const double dt = n > 1 ? (t[n - 1] - t[0]) / static_cast<double>(n - 1) : window;
+  const std::size_t w =
+      std::max<std::size_t>(1, static_cast<std::size_t>(std::llround(window / dt)));
+  double sum = 0, best = -1e300;
+  for (std::size_t i = 0; i < n; ++i) {
+    sum += x[i];
+    if (i >= w) sum -= x[i - w];
+    if (i + 1 >= w) best = std::max(best, sum / static_cast<double>(w));
+  }
+  if (n < w) best = sum / static_cast<double>(n);
+  return best;
+}
+
+double integral(const std::vector<double>& t, const std::vector<double>& x, double t0,
+                double span) {
+  double s = 0;
+  for (std::size_t i = 1; i < t.size() && i < x.size(); ++i) {
+    const double a = std::max(t[i - 1], t0), b = std::min(t[i], t0 + span);
+    if (b <= a) continue;
+    s += 0.5 * (x[i - 1] + x[i]) * (b - a);
+  }
+  return s;
+}
+
+namespace {
+// Up-crossings of x about level m after t0 (linear interpolation), at most `want`.
+std::vector<double> upcrossings(const std::vector<double>& t, const std::vector<double>& x,
+                                double m, double t0, std::size_t want, std::size_t from = 0) {
+  std::vector<double> c;
+  for (std::size_t i = std::max<std::size_t>(from, 1); i < t.size() && c.size() < want; ++i) {
+    if (t[i] < t0) continue;
+    if (x[i - 1] < m && x[i] >= m) {
+      const double f = (m - x[i - 1]) / (x[i] - x[i - 1]);
+      c.push_back(t[i - 1] + f * (t[i] - t[i - 1]));
+    }
+  }
+  return c;
+}
+
+double mean_between(const std::vector<double>& t, const std::vector<double>& x, double a,
+                    double b) {
+  double s = 0;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= a && t[i] < b) s += x[i], ++k;
+  return k ? s / static_cast<double>(k) : 0;
+}
+}  // namespace
+
+std::optional<double> natural_frequency(const std::vector<double>& t, const std::vector<double>& x,
+                                        double t0) {
+  if (t.size() < 4) return std::nullopt;
+  // Level: start from the equilibrium (the mean of the record's last fifth), then the mean of
+  // the two full cycles found; keep the equilibrium if a decaying record leaves too few
+  // crossings about the cycles' mean.
+  const double eq = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
+  std::vector<double> c = upcrossings(t, x, eq, t0, 3);
+  if (c.size() < 3) return std::nullopt;
+  const double m = mean_between(t, x, c[0], c[2]);
+  const std::vector<double> c2 = upcrossings(t, x, m, t0, 3);
+  if (c2.size() == 3) c = c2;
+  return 2.0 * kPi / ((c[2] - c[0]) / 2.0);
+}
+
+std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
+                                    double t0, int n) {
+  if (t.size() < 4) return std::nullopt;
+  // Equilibrium: the mean of the last fifth of the record.
+  const double m = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
+  std::vector<double> peaks;
+  for (std::size_t i = 1; i + 1 < x.size() && static_cast<int>(peaks.size()) <= n; ++i) {
+    if (t[i] < t0) continue;
+    if (x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > m) {
+      peaks.push_back(x[i] - m);
+      while (i + 1 < x.size() && x[i] > m) ++i;  // one peak per excursion above m
+    }
+  }
+  if (static_cast<int>(peaks.size()) <= n || peaks[0] <= 0 ||
+      peaks[static_cast<std::size_t>(n)] <= 0)
+    return std::nullopt;
+  const double d = std::log(peaks[0] / peaks[static_cast<std::size_t>(n)]);
+  return d / std::sqrt((2.0 * kPi * n) * (2.0 * kPi * n) + d * d);
+}
+
+double pearson(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t n = std::min(a.size(), b.size());
+  if (n < 2) return 0;
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < n; ++i) ma += a[i], mb += b[i];
+  ma /= static_cast<double>(n);
+  mb /= static_cast<double>(n);
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
+}
+
+// Everything the metrics are computed from, with the shared analyses done once.
+struct MetricContext {
+  const RunRecord& rec;
+  const MetricsOptions& opt;
+  const RunCounters& run;
+  // Phase entries and exits (hops on).
+  std::vector<double> launches, launch_end, flights;
+  std::vector<Hop> hops;
+  std::vector<double> hop_launches;  // the launches of hops at least a quarter of the highest
+  double min_r = 1e9, peak_vf = 0;
+  bool body_contact = false;
+  // Tracking (tracking on): target and foot positions.
+  std::vector<double> tx, ty, fx, fz;
+  double track_max = 0, track_sq = 0;
+  // Force calibration (on): set-point offsets and plateau mean forces.
+  std::vector<double> cal_off, cal_f;
+
+  MetricContext(const RunRecord& r, const MetricsOptions& o, const RunCounters& c)
+      : rec(r), opt(o), run(c) {
+    const auto& t = rec.t;
+    const std::size_t n = t.size();
+    for (double x : rec.true_r) min_r = std::min(min_r, x);
+    for (double f : rec.f_r) peak_vf = std::max(peak_vf, std::fabs(f));
+    for (double f : rec.body_floor_fz) body_contact = body_contact || f > 5.0;
+    if (opt.hops) find_hops();
+    if (opt.tracking) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (t[i] < opt.tracking_start_s || rec.r_cmd[i] <= 0) continue;
+        const double rc = rec.r_cmd[i], th = rec.s_cmd[i] / rc;
+        const double x = rc * std::sin(th), y = -rc * std::cos(th);
+        tx.push_back(x);
+        ty.push_back(y);
+        fx.push_back(rec.foot_x[i]);
+        fz.push_back(rec.foot_z[i]);
+        const double e = std::hypot(x - rec.foot_x[i], y - rec.foot_z[i]);
+        track_max = std::max(track_max, e);
+        track_sq += e * e;
+      }
+    }
+    if (opt.force_calibration) {
+      // Plateaus of constant r_cmd: the mean GRF over each plateau's last 30 %.
+      std::size_t a = 0;
+      for (std::size_t i = 1; i <= n; ++i) {
+        if (i < n && rec.r_cmd[i] == rec.r_cmd[a]) continue;
+        if (rec.r_cmd[a] != 0 && t[i - 1] - t[a] > 0.2) {
+          const double from = t[a] + 0.7 * (t[i - 1] - t[a]);
+          double sum = 0;
+          int k = 0;
+          for (std::size_t j = a; j < i; ++j)
+            if (t[j] >= from) sum += rec.grf_z[j], ++k;
+          cal_off.push_back(rec.r_cmd[a]);
+          cal_f.push_back(sum / k);
+        }
+        a = i;
+      }
+    }
+  }
+
+  void find_hops() {
+    const auto& t = rec.t;
+    const std::size_t n = t.size();
+    for (std::size_t i = 1; i < n; ++i) {
+      if (rec.phase[i] == rec.phase[i - 1]) continue;
+      if (contains(opt.launch_phases, rec.phase[i])) launches.push_back(t[i]);
+      if (contains(opt.launch_phases, rec.phase[i - 1])) launch_end.push_back(t[i]);
+      if (contains(opt.flight_phases, rec.phase[i])) flights.push_back(t[i]);
+    }
+    // Rest height: standing, just before the first launch.
+    double rest = rec.body_z[0];
+    if (!launches.empty()) {
+      for (std::size_t i = 0; i < n && t[i] < launches[0]; ++i) rest = rec.body_z[i];
+    }
+    const auto ch = contact_changes(t, rec.grf_z, opt.foot_starts_on_floor);
+    for (std::size_t k = 0; k < ch.size(); ++k) {
+      if (ch[k].on) continue;
+      Hop h;
+      h.t_liftoff_s = ch[k].t;
+      h.t_touchdown_s = k + 1 < ch.size() ? ch[k + 1].t : t.back();
+      for (double tl : launches)
+        if (tl <= h.t_liftoff_s) h.t_launch_s = tl;
+      double zmax = -1e9;
+      for (std::size_t i = 0; i < n; ++i)
+        if (t[i] >= h.t_liftoff_s && t[i] <= h.t_touchdown_s) zmax = std::max(zmax, rec.body_z[i]);
+      h.apex_height_m = zmax - rest;
+      // Peak GRF of this hop's landing: 5 ms moving mean over the next 100 ms.
+      std::vector<double> tt, ff;
+      for (std::size_t i = 0; i < n; ++i)
+        if (t[i] >= h.t_touchdown_s && t[i] <= h.t_touchdown_s + 0.1)
+          tt.push_back(t[i]), ff.push_back(rec.grf_z[i]);
+      h.peak_grf_n = tt.empty() ? 0 : windowed_peak(tt, ff, 0.005);
+      if (h.apex_height_m > 0.002) hops.push_back(h);
+    }
+    // Hop periods are launch to launch: the last launch-phase entry before each hop whose apex
+    // is at least a quarter of the highest (so a bounce, or a thrust within one landing, is not
+    // counted as a hop of its own).
+    double top = 0;
+    for (const Hop& h : hops) top = std::max(top, h.apex_height_m);
+    for (const Hop& h : hops)
+      if (h.apex_height_m >= 0.25 * top && h.t_launch_s >= 0 &&
+          (hop_launches.empty() || h.t_launch_s > hop_launches.back()))
+        hop_launches.push_back(h.t_launch_s);
+  }
+
+  double apex() const {
+    double a = 0;
+    for (const Hop& h : hops) a = std::max(a, h.apex_height_m);
+    return a;
+  }
+  // Launch-to-launch periods: mean and the largest deviation from it.
+  std::optional<std::pair<double, double>> periods() const {
+    if (hop_launches.size() < 3) return std::nullopt;
+    std::vector<double> p;
+    for (std::size_t k = 1; k < hop_launches.size(); ++k)
+      p.push_back(hop_launches[k] - hop_launches[k - 1]);
+    double mean = 0;
+    for (double x : p) mean += x;
+    mean /= static_cast<double>(p.size());
+    double dev = 0;
+    for (double x : p) dev = std::max(dev, std::fabs(x - mean));
+    return std::make_pair(mean, dev);
+  }
+  // Least-squares fit of the plateau forces against the offset from the first set-point.
+  std::optional<std::pair<double, double>> force_fit() const {
+    if (cal_off.size() < 2) return std::nullopt;
+    const double r0 = cal_off.front();
+    double mx = 0, my = 0;
+    for (std::size_t i = 0; i < cal_off.size(); ++i) mx += cal_off[i] - r0, my += cal_f[i];
+    mx /= cal_off.size();
+    my /= cal_off.size();
+    double sxy = 0, sxx = 0;
+    for (std::size_t i = 0; i < cal_off.size(); ++i) {
+      sxy += (cal_off[i] - r0 - mx) * (cal_f[i] - my);
+      sxx += (cal_off[i] - r0 - mx) * (cal_off[i] - r0 - mx);
+    }
+    if (sxx <= 0) return std::nullopt;
+    return std::make_pair(sxy / sxx, my - sxy / sxx * mx);
+  }
+};
+
+namespace {
+
+using V = std::optional<double>;
+// For values that are cheap and safe to compute whether or not they apply.
+V when(bool c, double v) {
+  return c ? V(v) : std::nullopt;
+}
+
+// The registry, in the order summary.json lists the metrics.
+std::vector<MetricDef> make_registry() {
+  using C = const MetricContext&;
+  return {
+      {"apex_height_m", "m",
+       "highest hip height above its rest height (standing, before the first launch) over all hops",
+       [](C c) { return when(!c.hops.empty(), c.apex()); }},
+      {"jump_energy_j", "J", "total mass x g x apex_height_m",
+       [](C c) { return when(!c.hops.empty(), c.opt.total_mass_kg * c.opt.gravity * c.apex()); }},
+      {"energy_per_mass_j_per_kg", "J/kg", "g x apex_height_m",
+       [](C c) { return when(!c.hops.empty(), c.opt.gravity * c.apex()); }},
+      {"impact_impulse_n_s", "N s",
+       "integral of the true vertical ground force over 20 ms from the first touchdown",
+       [](C c) -> V {
+         if (c.hops.empty()) return std::nullopt;
+         return integral(c.rec.t, c.rec.grf_z, c.hops.front().t_touchdown_s, 0.020);
+       }},
+      {"launches", "", "number of entries into a launch phase",
+       [](C c) { return when(!c.launches.empty(), static_cast<double>(c.launches.size())); }},
+      {"hop_time_shift_pct", "%",
+       "largest deviation of a launch-to-launch period from their mean, over the mean "
+       "(three hops or more)",
+       [](C c) -> V {
+         const auto p = c.periods();
+         return p ? V(100.0 * p->second / p->first) : std::nullopt;
+       }},
+      {"hop_period_s", "s", "mean launch-to-launch period of the hops (three hops or more)",
+       [](C c) -> V {
+         const auto p = c.periods();
+         return p ? V(p->first) : std::nullopt;
+       }},
+      {"launch_duration_s", "s", "time from the first launch-phase entry to its exit",
+       [](C c) -> V {
+         if (c.launches.empty()) return std::nullopt;
+         for (double e : c.launch_end)
+           if (e > c.launches[0]) return e - c.launches[0];
+         return std::nullopt;
+       }},
+      {"recovery_time_s", "s",
+       "from the first flight-phase entry until the measured r stays within 5 mm of r_cmd",
+       [](C c) -> V {
+         if (c.flights.empty()) return std::nullopt;
+         const double tf = c.flights[0];
+         double last_out = tf;
+         bool seen = false;
+         for (std::size_t i = 0; i < c.rec.t.size(); ++i) {
+           if (c.rec.t[i] < tf) continue;
+           if (!contains(c.opt.flight_phases, c.rec.phase[i])) break;
+           seen = true;
+           if (std::fabs(c.rec.r_meas[i] - c.rec.r_cmd[i]) >= 0.005) last_out = c.rec.t[i];
+         }
+         return when(seen, last_out - tf);
+       }},
+      {"peak_grf_n", "N",
+       "largest 5 ms moving mean of the true vertical ground force (the raw contact spike of "
+       "one physics step does not converge with the timestep)",
+       [](C c) -> V { return windowed_peak(c.rec.t, c.rec.grf_z, 0.005); }},
+      {"peak_virtual_force_n", "N", "largest |f_r| the controller commanded",
+       [](C c) -> V { return c.peak_vf; }},
+      {"min_leg_radius_m", "m", "smallest true leg radius", [](C c) -> V { return c.min_r; }},
+      {"body_ground_contact", "", "1 if the body ever pressed on the floor (over 5 N), else 0",
+       [](C c) -> V { return c.body_contact ? 1.0 : 0.0; }},
+      {"natural_frequency_rad_s", "rad/s",
+       "oscillation frequency of the true r from up-crossings over its first two full cycles",
+       [](C c) { return c.opt.oscillation ? natural_frequency(c.rec.t, c.rec.true_r) : V(); }},
+      {"damping_ratio", "", "logarithmic decrement of the true r over its first two peaks",
+       [](C c) { return c.opt.oscillation ? damping_ratio(c.rec.t, c.rec.true_r) : V(); }},
+      {"rho_x", "", "Pearson correlation of the foot's x with its target's (tracking)",
+       [](C c) { return c.opt.tracking ? V(pearson(c.tx, c.fx)) : std::nullopt; }},
+      {"rho_y", "", "Pearson correlation of the foot's y with its target's (tracking)",
+       [](C c) { return c.opt.tracking ? V(pearson(c.ty, c.fz)) : std::nullopt; }},
+      {"max_tracking_error_m", "m", "largest distance of the foot from its target (tracking)",
+       [](C c) { return when(c.opt.tracking, c.track_max); }},
+      {"rms_tracking_error_m", "m", "RMS distance of the foot from its target (tracking)",
+       [](C c) -> V {
+         if (!c.opt.tracking || c.tx.empty()) return std::nullopt;
+         return std::sqrt(c.track_sq / static_cast<double>(c.tx.size()));
+       }},
+      {"force_gradient_n_per_m", "N/m",
+       "slope of the plateau-mean ground force against the set-point offset (force calibration)",
+       [](C c) -> V {
+         const auto f = c.force_fit();
+         return f ? V(f->first) : std::nullopt;
+       }},
+      {"force_offset_n", "N", "intercept of that fit at zero offset (force calibration)",
+       [](C c) -> V {
+         const auto f = c.force_fit();
+         return f ? V(f->second) : std::nullopt;
+       }},
+      {"sim_time_s", "s", "simulated time reached", [](C c) -> V { return c.rec.t.back(); }},
+      {"landing_min_leg_radius_m", "m",
+       "smallest true leg radius within 0.2 s of the first hop's touchdown",
+       [](C c) -> V {
+         if (c.hops.empty()) return std::nullopt;
+         const double td = c.hops.front().t_touchdown_s;
+         double mr = 1;
+         for (std::size_t i = 0; i < c.rec.t.size(); ++i)
+           if (c.rec.t[i] >= td && c.rec.t[i] < td + 0.2) mr = std::min(mr, c.rec.true_r[i]);
+         return when(mr < 1, mr);
+       }},
+      {"drive_faults", "", "drive cut-outs (faults latched) of both drives",
+       [](C c) { return when(c.run.measured, c.run.drive_faults); }},
+      {"crc_errors", "", "replies whose data CRC the firmware rejected (real bus only)",
+       [](C c) { return when(c.run.bus, c.run.crc_errors); }},
+      {"dropped_requests", "", "requests a drive dropped: they arrived while it was replying",
+       [](C c) { return when(c.run.bus, c.run.dropped_requests); }},
+      {"skipped_cycles", "", "control cycles the firmware skipped (a reply missing at the parse)",
+       [](C c) { return when(c.run.bus, c.run.skipped_cycles); }},
+      {"missing_replies", "", "replies not in the firmware's buffer at the parse",
+       [](C c) { return when(c.run.bus, c.run.missing_replies); }},
+      {"overruns", "", "control cycles whose bus plan did not fit the period",
+       [](C c) { return when(c.run.bus, c.run.overruns); }},
+      {"mean_latency_ms", "ms", "mean time from the first read's sampling to the current write",
+       [](C c) { return when(c.run.bus, c.run.mean_latency_ms); }},
+      {"saturated_cycles", "", "control cycles in which a current command hit the clamp",
+       [](C c) { return when(c.run.measured, c.run.saturated_cycles); }},
+      {"max_current_a", "A", "largest |winding current| of either drive",
+       [](C c) { return when(c.run.measured, c.run.max_current_a); }},
+      {"peak_current_cmd_a", "A", "largest |current command| to either drive",
+       [](C c) { return when(c.run.measured, c.run.peak_current_cmd_a); }},
+      {"clipped_points", "", "trajectory points outside the leg's reach, clipped to it",
+       [](C c) { return when(c.run.measured && c.run.trajectory, c.run.clipped_points); }},
+      {"current_tracking_error_pct", "%",
+       "largest |i - i_cmd| / |i_cmd| of drive 1 at a period's end (commands over 0.5 A)",
+       [](C c) { return when(c.run.current_tracking, c.run.current_tracking_error_pct); }},
+      {"hops", "", "number of hops (lift-offs with an apex over 2 mm)",
+       [](C c) { return when(c.opt.hops, static_cast<double>(c.hops.size())); }},
+  };
+}
+
+}  // namespace
+
+const std::vector<MetricDef>& metric_registry() {
+  static const std::vector<MetricDef> r = make_registry();
+  return r;
+}
+
+const MetricDef* find_metric(const std::string& name) {
+  for (const auto& m : metric_registry())
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+Metrics compute_metrics(const RunRecord& rec, const MetricsOptions& opt, const RunCounters& run) {
+  Metrics M;
+  if (rec.t.empty()) return M;
+  const MetricContext c(rec, opt, run);
+  M.hops = c.hops;
+  for (const auto& m : metric_registry())
+    if (const auto v = m.compute(c)) M.add(m.name, *v);
+  return M;
+}
+
+}  // namespace baleka

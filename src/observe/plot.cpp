@@ -1,0 +1,270 @@
+#include "baleka/observe/plot.hpp"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+
+#include "baleka/observe/png_writer.hpp"
+#include "baleka/observe/render.hpp"
+
+namespace baleka {
+
+namespace {
+
+const float kColors[][3] = {{0.12f, 0.35f, 0.75f}, {0.85f, 0.33f, 0.10f}, {0.20f, 0.60f, 0.25f},
+                            {0.60f, 0.20f, 0.60f}, {0.45f, 0.45f, 0.45f}, {0.85f, 0.65f, 0.10f},
+                            {0.10f, 0.65f, 0.70f}, {0.75f, 0.15f, 0.35f}};
+
+struct Fig {
+  std::unique_ptr<mjvFigure> f{new mjvFigure};
+  int lines = 0;
+  double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+  bool fixed_y = false;
+  // Axis ranges from the data, with a margin (MuJoCo's auto-extend starts from [0, 1]).
+  void finish() {
+    f->flg_extend = 0;
+    if (xhi > xlo) {
+      f->range[0][0] = static_cast<float>(xlo);
+      f->range[0][1] = static_cast<float>(xhi);
+    }
+    if (!fixed_y && yhi >= ylo) {
+      const double pad = yhi > ylo ? 0.06 * (yhi - ylo) : 0.5 * std::max(1e-3, std::fabs(yhi));
+      f->range[1][0] = static_cast<float>(ylo - pad);
+      f->range[1][1] = static_cast<float>(yhi + pad);
+    }
+  }
+  Fig(const std::string& title, const std::string& xlabel) {
+    mjv_defaultFigure(f.get());
+    std::snprintf(f->title, sizeof f->title, "%s", title.c_str());
+    std::snprintf(f->xlabel, sizeof f->xlabel, "%s", xlabel.c_str());
+    const float fig[4] = {1, 1, 1, 1}, pane[4] = {0.97f, 0.97f, 0.97f, 1},
+                leg[4] = {1, 1, 1, 0.85f};
+    std::memcpy(f->figurergba, fig, sizeof fig);
+    std::memcpy(f->panergba, pane, sizeof pane);
+    std::memcpy(f->legendrgba, leg, sizeof leg);
+    f->textrgb[0] = f->textrgb[1] = f->textrgb[2] = 0.05f;
+    f->gridrgb[0] = f->gridrgb[1] = f->gridrgb[2] = 0.75f;
+    f->flg_legend = 1;
+    f->flg_extend = 1;
+    f->linewidth = 2.0f;
+    f->gridsize[0] = 6;
+    f->gridsize[1] = 5;
+    std::snprintf(f->xformat, sizeof f->xformat, "%%.2f");
+    std::snprintf(f->yformat, sizeof f->yformat, "%%.3g");
+  }
+  // Add a line; decimated by min/max per window so peaks survive.
+  void line(const std::string& name, const std::vector<double>& x, const std::vector<double>& y) {
+    if (lines >= mjMAXLINE) return;
+    const int L = lines++;
+    std::snprintf(f->linename[L], sizeof f->linename[L], "%s", name.c_str());
+    // An unnamed line continues the previous one's colour (e.g. the negative limit).
+    std::memcpy(f->linergb[L], name.empty() && L > 0 ? f->linergb[L - 1] : kColors[L % 8],
+                sizeof kColors[0]);
+    const std::size_t n = std::min(x.size(), y.size());
+    const std::size_t maxp = mjMAXLINEPNT;
+    int k = 0;
+    if (n <= maxp) {
+      for (std::size_t i = 0; i < n; ++i) {
+        f->linedata[L][2 * k] = static_cast<float>(x[i]);
+        f->linedata[L][2 * k + 1] = static_cast<float>(y[i]);
+        ++k;
+      }
+    } else {
+      const std::size_t windows = maxp / 2;
+      for (std::size_t w = 0; w < windows; ++w) {
+        const std::size_t a = w * n / windows, b = std::max(a + 1, (w + 1) * n / windows);
+        std::size_t lo = a, hi = a;
+        for (std::size_t i = a; i < b; ++i) {
+          if (y[i] < y[lo]) lo = i;
+          if (y[i] > y[hi]) hi = i;
+        }
+        for (std::size_t i : {std::min(lo, hi), std::max(lo, hi)}) {
+          f->linedata[L][2 * k] = static_cast<float>(x[i]);
+          f->linedata[L][2 * k + 1] = static_cast<float>(y[i]);
+          ++k;
+        }
+      }
+    }
+    f->linepnt[L] = k;
+    for (int i = 0; i < k; ++i) {
+      xlo = std::min(xlo, static_cast<double>(f->linedata[L][2 * i]));
+      xhi = std::max(xhi, static_cast<double>(f->linedata[L][2 * i]));
+      ylo = std::min(ylo, static_cast<double>(f->linedata[L][2 * i + 1]));
+      yhi = std::max(yhi, static_cast<double>(f->linedata[L][2 * i + 1]));
+    }
+  }
+  void constant(const std::string& name, double x0, double x1, double y) {
+    line(name, {x0, x1}, {y, y});
+  }
+  void yrange(double lo, double hi) {
+    f->range[1][0] = static_cast<float>(lo);
+    f->range[1][1] = static_cast<float>(hi);
+    fixed_y = true;
+  }
+};
+
+// The thesis's jump video (table E.1, 24 fps): time from the start of the launch, height.
+const double kE1t[] = {0,     0.084, 0.126, 0.167, 0.209, 0.292,
+                       0.376, 0.501, 0.543, 0.584, 0.709, 0.793};
+const double kE1h[] = {0,      0.050, 0.125, 0.2125, 0.250, 0.29375,
+                       0.2625, 0.125, 0.075, 0.0,    0.025, 0.04375};
+
+double range_of(const std::vector<double>& v, bool hi) {
+  if (v.empty()) return 0;
+  return hi ? *std::max_element(v.begin(), v.end()) : *std::min_element(v.begin(), v.end());
+}
+
+}  // namespace
+
+std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r, const Metrics& m,
+                                     const PlotOptions& o) {
+  std::vector<std::string> out;
+  if (r.t.empty()) return out;
+  std::filesystem::create_directories(dir);
+  FigureRenderer R(o.width, o.height);
+  const double t0 = r.t.front(), t1 = r.t.back();
+  auto save = [&](Fig& f, const char* name) {
+    f.finish();
+    const std::string p = dir + "/" + name;
+    R.write(f.f.get(), p);
+    out.push_back(p);
+  };
+  {
+    // Height: above the rest height when hops are measured, with the thesis's video data.
+    double rest = 0;
+    std::string ttl = o.title + ": body (hip) height above the floor (m)";
+    std::vector<double> z = r.body_z;
+    if (!m.hops.empty() && m.hops.front().t_launch_s >= 0) {
+      const double tl = m.hops.front().t_launch_s;
+      for (std::size_t i = 0; i < r.t.size() && r.t[i] < tl; ++i) rest = r.body_z[i];
+      for (auto& v : z) v -= rest;
+      ttl = o.title + ": body height above its rest height (m)";
+    }
+    Fig f(ttl, "time (s)");
+    f.line("simulated", r.t, z);
+    if (o.thesis_jump_video && !m.hops.empty() && m.hops.front().t_launch_s >= 0) {
+      std::vector<double> vt, vh;
+      for (int i = 0; i < 12; ++i)
+        vt.push_back(m.hops.front().t_launch_s + kE1t[i]), vh.push_back(kE1h[i]);
+      f.line("thesis video (table E.1)", vt, vh);
+    }
+    save(f, "height.png");
+  }
+  {
+    Fig f(o.title + ": foot forces (N)", "time (s)");
+    f.line("virtual f_r", r.t, r.f_r);
+    f.line("virtual f_s", r.t, r.f_s);
+    f.line("true vertical GRF", r.t, r.grf_z);
+    save(f, "forces.png");
+  }
+  {
+    Fig f(o.title + ": motor currents (A)", "time (s)");
+    f.line("command 1", r.t, r.i_cmd1);
+    f.line("measured 1", r.t, r.i1);
+    f.line("command 2", r.t, r.i_cmd2);
+    f.line("measured 2", r.t, r.i2);
+    f.constant("peak limit", t0, t1, o.peak_current_a);
+    f.constant("", t0, t1, -o.peak_current_a);
+    f.constant("continuous limit", t0, t1, o.continuous_current_a);
+    f.constant("", t0, t1, -o.continuous_current_a);
+    f.yrange(-1.1 * o.peak_current_a, 1.1 * o.peak_current_a);
+    save(f, "currents.png");
+  }
+  {
+    Fig f(o.title + ": leg radius (m)", "time (s)");
+    f.line("true r", r.t, r.true_r);
+    f.line("measured r (firmware)", r.t, r.r_meas);
+    f.line("set-point r_cmd", r.t, r.r_cmd);
+    f.yrange(0.14, 0.46);
+    save(f, "radius.png");
+  }
+  if (m.hops.size() >= 2) {
+    Fig f(o.title + ": every hop from its launch: height above rest (m)", "time from launch (s)");
+    double rest = r.body_z.front();
+    if (m.hops.front().t_launch_s >= 0)
+      for (std::size_t i = 0; i < r.t.size() && r.t[i] < m.hops.front().t_launch_s; ++i)
+        rest = r.body_z[i];
+    int k = 1;
+    for (const Hop& h : m.hops) {
+      if (h.t_launch_s < 0) continue;
+      std::vector<double> tt, zz;
+      for (std::size_t i = 0; i < r.t.size(); ++i)
+        if (r.t[i] >= h.t_launch_s && r.t[i] <= h.t_touchdown_s + 0.05)
+          tt.push_back(r.t[i] - h.t_launch_s), zz.push_back(r.body_z[i] - rest);
+      if (tt.size() > 2) f.line("hop " + std::to_string(k++), tt, zz);
+      if (k > 12) break;
+    }
+    save(f, "hops.png");
+  }
+  if (o.tracking) {
+    std::vector<double> tx, ty, fx, fz;
+    for (std::size_t i = 0; i < r.t.size(); ++i) {
+      if (r.r_cmd[i] <= 0) continue;
+      const double th = r.s_cmd[i] / r.r_cmd[i];
+      tx.push_back(r.r_cmd[i] * std::sin(th));
+      ty.push_back(-r.r_cmd[i] * std::cos(th));
+      fx.push_back(r.foot_x[i]);
+      fz.push_back(r.foot_z[i]);
+    }
+    Fig f(o.title + ": foot path, y (m) against x (m), relative to the hip", "x (m)");
+    f.line("target", tx, ty);
+    f.line("foot (true)", fx, fz);
+    const double lo = std::min(range_of(ty, false), range_of(fz, false)) - 0.02;
+    const double hi = std::max(range_of(ty, true), range_of(fz, true)) + 0.02;
+    f.yrange(lo, hi);
+    save(f, "path.png");
+  }
+  return out;
+}
+
+void write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+                     const std::vector<double>& x, const std::vector<double>& y) {
+  FigureRenderer R(1000, 500);
+  std::vector<std::size_t> idx(x.size());
+  for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+  std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
+  std::vector<double> xs, ys;
+  for (std::size_t i : idx) xs.push_back(x[i]), ys.push_back(y[i]);
+  Fig f(title, xlabel);
+  f.line(title, xs, ys);
+  f.f->flg_legend = 0;
+  f.finish();
+  R.write(f.f.get(), path);
+}
+
+void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
+                    const std::string& ylabel, const std::vector<std::string>& xs,
+                    const std::vector<std::string>& ys, const std::vector<double>& value) {
+  FigureRenderer R(1000, 600);
+  R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value);
+}
+
+void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
+                      const std::vector<Panel>& panels, int cols, int pw, int ph) {
+  if (panels.empty()) return;
+  const int rows = (static_cast<int>(panels.size()) + cols - 1) / cols;
+  const int W = cols * pw, H = rows * ph;
+  std::vector<unsigned char> img(static_cast<std::size_t>(3) * W * H, 255);
+  FigureRenderer R(pw, ph);
+  // Each panel is rendered on its own and pasted in; read back through a raw buffer.
+  std::vector<unsigned char> buf(static_cast<std::size_t>(3) * pw * ph);
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    Fig f(k == 0 ? title + ": " + ylabel + " | " + panels[k].label : panels[k].label, "time (s)");
+    f.line(panels[k].label, panels[k].t, panels[k].x);
+    f.f->flg_legend = 0;
+    f.finish();
+    R.draw(f.f.get());
+    R.last_pixels(&buf);
+    const int c = static_cast<int>(k) % cols, rw = static_cast<int>(k) / cols;
+    for (int y = 0; y < ph; ++y)
+      std::memcpy(&img[(static_cast<std::size_t>(rw * ph + y) * W + c * pw) * 3],
+                  &buf[static_cast<std::size_t>(y) * pw * 3], static_cast<std::size_t>(pw) * 3);
+  }
+  write_png(path, img.data(), W, H, false);
+}
+
+}  // namespace baleka

@@ -1,0 +1,168 @@
+#include "baleka/observe/recorder.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace baleka {
+
+void record_step(RunRecord* rec, const StepSample& s) {
+  rec->t.push_back(s.t);
+  rec->body_z.push_back(s.truth.body_z);
+  rec->grf_z.push_back(s.truth.grf_z);
+  rec->body_floor_fz.push_back(s.truth.body_floor_fz);
+  rec->true_r.push_back(s.true_r);
+  rec->foot_x.push_back(s.truth.foot_x);
+  rec->foot_z.push_back(s.truth.foot_z);
+  rec->phase.push_back(s.diag.phase);
+  rec->r_meas.push_back(s.diag.r);
+  rec->r_cmd.push_back(s.diag.r_cmd);
+  rec->s_cmd.push_back(s.diag.s_cmd);
+  rec->f_r.push_back(s.diag.f_r);
+  rec->f_s.push_back(s.diag.f_s);
+  rec->i1.push_back(s.i[0]);
+  rec->i2.push_back(s.i[1]);
+  rec->i_cmd1.push_back(s.i_cmd[0]);
+  rec->i_cmd2.push_back(s.i_cmd[1]);
+}
+
+void append_number(std::string* out, double v) {
+  if (!std::isfinite(v)) {
+    *out += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    return;
+  }
+  if (v == 0) v = 0;  // no "-0"
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  out->append(buf, r.ptr);
+}
+
+TrajectoryWriter::TrajectoryWriter(const std::string& path) : f_(path) {
+  f_.write(
+      "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
+      "foot_x,foot_z\n");
+  line_.reserve(512);
+}
+
+void TrajectoryWriter::write(const StepSample& s) {
+  line_.clear();
+  const double vals[] = {s.t,
+                         static_cast<double>(s.diag.phase),
+                         s.truth.body_z,
+                         s.diag.phi1,
+                         s.diag.phi2,
+                         s.diag.r,
+                         s.diag.theta,
+                         s.diag.r_cmd,
+                         s.diag.f_r,
+                         s.diag.f_s,
+                         s.i_cmd[0],
+                         s.i_cmd[1],
+                         s.i[0],
+                         s.i[1],
+                         s.tau[0],
+                         s.tau[1],
+                         s.truth.grf_z,
+                         s.truth.foot_x,
+                         s.truth.foot_z};
+  bool first = true;
+  for (double v : vals) {
+    if (!first) line_ += ',';
+    first = false;
+    append_number(&line_, v);
+  }
+  line_ += '\n';
+  f_.write(line_);
+}
+
+void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames) {
+  OutputFile f(path);
+  f.write("t_start_ns,t_end_ns,link,dir,bytes\n");
+  static const char* hex = "0123456789ABCDEF";
+  std::string line;
+  for (const auto& r : frames) {
+    line.clear();
+    line += std::to_string(r.t_start_ns);
+    line += ',';
+    line += std::to_string(r.t_end_ns);
+    line += r.link == 0 ? ",m1," : ",m2,";
+    line += r.dir == 0 ? "tx," : "rx,";
+    for (std::size_t k = 0; k < r.n; ++k) {
+      line += hex[r.bytes[k] >> 4];
+      line += hex[r.bytes[k] & 15];
+    }
+    line += '\n';
+    f.write(line);
+  }
+  f.close();
+}
+
+void Json::key(const std::string& k) {
+  if (!first_.empty()) {
+    if (!first_.back()) s_ += ",";
+    first_.back() = false;
+    s_ += "\n";
+    s_.append(2 * first_.size(), ' ');
+  }
+  if (!k.empty()) {
+    s_ += '"';
+    s_ += k;
+    s_ += "\": ";
+  }
+}
+
+Json& Json::begin_object(const std::string& k) {
+  key(k);
+  s_ += "{";
+  first_.push_back(true);
+  return *this;
+}
+Json& Json::end_object() {
+  first_.pop_back();
+  s_ += "\n";
+  s_.append(2 * first_.size(), ' ');
+  s_ += "}";
+  if (first_.empty()) s_ += "\n";
+  return *this;
+}
+Json& Json::begin_array(const std::string& k) {
+  key(k);
+  s_ += "[";
+  first_.push_back(true);
+  return *this;
+}
+Json& Json::end_array() {
+  first_.pop_back();
+  s_ += "\n";
+  s_.append(2 * first_.size(), ' ');
+  s_ += "]";
+  return *this;
+}
+Json& Json::num(const std::string& k, double v) {
+  key(k);
+  if (std::isfinite(v))
+    append_number(&s_, v);
+  else
+    s_ += "null";
+  return *this;
+}
+Json& Json::str(const std::string& k, const std::string& v) {
+  key(k);
+  s_ += '"';
+  for (char c : v) {
+    if (c == '"' || c == '\\') s_ += '\\';
+    if (c == '\n') {
+      s_ += "\\n";
+      continue;
+    }
+    s_ += c;
+  }
+  s_ += '"';
+  return *this;
+}
+Json& Json::boolean(const std::string& k, bool v) {
+  key(k);
+  s_ += v ? "true" : "false";
+  return *this;
+}
+
+}  // namespace baleka

@@ -1,0 +1,239 @@
+#include "baleka/observe/render.hpp"
+
+#include <GL/osmesa.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+
+#include "baleka/observe/png_writer.hpp"
+
+namespace baleka {
+
+namespace {
+// The process's one OSMesa context. MuJoCo draws into its own off-screen framebuffer, so
+// the OSMesa buffer itself can be tiny.
+void ensure_gl() {
+  static std::once_flag once;
+  static OSMesaContext ctx = nullptr;
+  static unsigned char buf[64 * 64 * 4];
+  std::call_once(once, [] {
+    ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
+    if (!ctx || !OSMesaMakeCurrent(ctx, buf, GL_UNSIGNED_BYTE, 64, 64))
+      throw std::runtime_error("cannot create the OSMesa context for headless rendering");
+  });
+  if (!ctx) throw std::runtime_error("no OSMesa context");
+}
+
+mjModel* sized_copy(const mjModel* m, int w, int h, int samples) {
+  mjModel* c = mj_copyModel(nullptr, m);
+  c->vis.global.offwidth = w;
+  c->vis.global.offheight = h;
+  c->vis.quality.offsamples = samples;
+  return c;
+}
+}  // namespace
+
+struct FrameRenderer::Impl {
+  FrameOptions o;
+  mjModel* m = nullptr;  // a copy with the wanted buffer size
+  mjData* d = nullptr;   // the state being drawn, copied: the renderer never writes the run's
+  mjvScene scn;
+  mjvCamera cam;
+  mjvOption opt;
+  mjrContext con;
+  mjrRect vp{0, 0, 0, 0};
+  std::vector<unsigned char> rgb;
+};
+
+FrameRenderer::FrameRenderer(const mjModel_* m, const FrameOptions& o) : p_(new Impl) {
+  ensure_gl();
+  p_->o = o;
+  p_->m = sized_copy(m, o.width, o.height, o.shadows ? 4 : 0);
+  mjv_defaultScene(&p_->scn);
+  mjv_defaultCamera(&p_->cam);
+  mjv_defaultOption(&p_->opt);
+  mjr_defaultContext(&p_->con);
+  mjv_makeScene(p_->m, &p_->scn, 2000);
+  mjr_makeContext(p_->m, &p_->con, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
+  if (p_->con.currentBuffer != mjFB_OFFSCREEN) throw std::runtime_error("no off-screen buffer");
+  p_->vp = mjr_maxViewport(&p_->con);
+  if (!o.shadows) p_->scn.flags[mjRND_SHADOW] = 0;
+  if (o.camera == "free") {
+    p_->cam.type = mjCAMERA_FREE;
+    p_->cam.azimuth = o.free_azimuth;
+    p_->cam.elevation = o.free_elevation;
+    p_->cam.distance = o.free_distance;
+    for (int k = 0; k < 3; ++k) p_->cam.lookat[k] = o.free_lookat[k];
+  } else {
+    const int id = mj_name2id(p_->m, mjOBJ_CAMERA, o.camera.c_str());
+    if (id < 0) throw std::invalid_argument("the model has no camera named '" + o.camera + "'");
+    p_->cam.type = mjCAMERA_FIXED;
+    p_->cam.fixedcamid = id;
+  }
+  p_->rgb.resize(static_cast<std::size_t>(3) * p_->vp.width * p_->vp.height);
+  top_down_.resize(p_->rgb.size());
+}
+
+FrameRenderer::~FrameRenderer() {
+  mjr_freeContext(&p_->con);
+  mjv_freeScene(&p_->scn);
+  if (p_->d) mj_deleteData(p_->d);
+  mj_deleteModel(p_->m);
+}
+
+int FrameRenderer::width() const {
+  return p_->vp.width;
+}
+int FrameRenderer::height() const {
+  return p_->vp.height;
+}
+
+void FrameRenderer::render(const mjData_* d, const std::string& overlay) {
+  // mjv_updateScene takes a writable mjData: give it a copy, so the run's state is only read.
+  if (!p_->d) p_->d = mj_makeData(p_->m);
+  mj_copyData(p_->d, p_->m, d);
+  mjv_updateScene(p_->m, p_->d, &p_->opt, nullptr, &p_->cam, mjCAT_ALL, &p_->scn);
+  mjr_render(p_->vp, &p_->scn, &p_->con);
+  if (!overlay.empty())
+    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, p_->vp, overlay.c_str(), nullptr, &p_->con);
+  mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
+  const std::size_t row = static_cast<std::size_t>(3) * p_->vp.width;
+  for (int y = 0; y < p_->vp.height; ++y)
+    std::memcpy(top_down_.data() + row * y, p_->rgb.data() + row * (p_->vp.height - 1 - y), row);
+}
+
+void FrameRenderer::write(const std::string& path) const {
+  write_png(path, top_down_.data(), p_->vp.width, p_->vp.height, false);
+}
+
+struct FigureRenderer::Impl {
+  mjModel* m = nullptr;
+  mjrContext con;
+  mjrRect vp{0, 0, 0, 0};
+  std::vector<unsigned char> rgb;
+};
+
+FigureRenderer::FigureRenderer(int width, int height) : p_(new Impl) {
+  ensure_gl();
+  // A model with nothing in it but the buffer size.
+  const std::string xml = "<mujoco><visual><global offwidth=\"" + std::to_string(width) +
+                          "\" offheight=\"" + std::to_string(height) +
+                          "\"/><quality offsamples=\"4\"/></visual><worldbody/></mujoco>";
+  auto vfs = std::make_unique<mjVFS>();
+  mj_defaultVFS(vfs.get());
+  mj_makeEmptyFileVFS(vfs.get(), "figure.xml", static_cast<int>(xml.size()));
+  std::memcpy(vfs->filedata[vfs->nfile - 1], xml.data(), xml.size());
+  char err[512] = {0};
+  p_->m = mj_loadXML("figure.xml", vfs.get(), err, sizeof err);
+  mj_deleteVFS(vfs.get());
+  if (!p_->m) throw std::runtime_error(std::string("figure model: ") + err);
+  mjr_defaultContext(&p_->con);
+  mjr_makeContext(p_->m, &p_->con, mjFONTSCALE_100);
+  mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
+  p_->vp = mjr_maxViewport(&p_->con);
+  p_->rgb.resize(static_cast<std::size_t>(3) * p_->vp.width * p_->vp.height);
+}
+
+FigureRenderer::~FigureRenderer() {
+  mjr_freeContext(&p_->con);
+  mj_deleteModel(p_->m);
+}
+
+void FigureRenderer::draw(mjvFigure_* fig) {
+  mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
+  mjr_rectangle(p_->vp, 1, 1, 1, 1);
+  mjr_figure(p_->vp, fig, &p_->con);
+  mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
+}
+
+void FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
+  draw(fig);
+  write_png(path, p_->rgb.data(), p_->vp.width, p_->vp.height, true);
+}
+
+namespace {
+void viridis(double t, float* rgb) {
+  static const float c[5][3] = {{0.267f, 0.005f, 0.329f},
+                                {0.229f, 0.322f, 0.546f},
+                                {0.128f, 0.567f, 0.551f},
+                                {0.369f, 0.789f, 0.383f},
+                                {0.993f, 0.906f, 0.144f}};
+  t = std::min(1.0, std::max(0.0, t)) * 4.0;
+  const int k = std::min(3, static_cast<int>(t));
+  const float f = static_cast<float>(t - k);
+  for (int i = 0; i < 3; ++i) rgb[i] = c[k][i] + f * (c[k + 1][i] - c[k][i]);
+}
+}  // namespace
+
+void FigureRenderer::write_heat_map(const std::string& path, const std::string& title,
+                                    const std::string& xlabel, const std::string& ylabel,
+                                    const std::vector<std::string>& xs,
+                                    const std::vector<std::string>& ys,
+                                    const std::vector<double>& value) {
+  mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
+  const int W = p_->vp.width, H = p_->vp.height;
+  mjr_rectangle(p_->vp, 1, 1, 1, 1);
+  double lo = 1e300, hi = -1e300;
+  for (double v : value)
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  const int left = 150, right = 130, top = 50, bottom = 70;
+  const int gw = W - left - right, gh = H - top - bottom;
+  const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
+  // mjr_text draws in the last viewport set; an invisible full-size rectangle restores it.
+  auto full = [&] { mjr_rectangle(p_->vp, 1, 1, 1, 0); };
+  auto txt = [&](const std::string& t, int x, int y) {
+    full();
+    mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W,
+             static_cast<float>(y) / H, 0, 0, 0);
+  };
+  char buf[64];
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j) {
+      const double v = value[static_cast<std::size_t>(j) * nx + i];
+      float c[3] = {0.8f, 0.8f, 0.8f};
+      if (std::isfinite(v)) viridis(hi > lo ? (v - lo) / (hi - lo) : 0.5, c);
+      const mjrRect r{left + i * gw / nx, bottom + j * gh / ny, gw / nx - 1, gh / ny - 1};
+      mjr_rectangle(r, c[0], c[1], c[2], 1);
+      if (std::isfinite(v) && gw / nx > 50) {
+        std::snprintf(buf, sizeof buf, "%.3g", v);
+        const bool dark = (c[0] + c[1] + c[2]) < 1.4f;
+        full();
+        mjr_text(mjFONT_NORMAL, buf, &p_->con, static_cast<float>(r.left + 6) / W,
+                 static_cast<float>(r.bottom + r.height / 2 - 6) / H, dark ? 1.f : 0.f,
+                 dark ? 1.f : 0.f, dark ? 1.f : 0.f);
+      }
+    }
+  for (int i = 0; i < nx; ++i)
+    txt(xs[static_cast<std::size_t>(i)], left + i * gw / nx + 4, bottom - 22);
+  for (int j = 0; j < ny; ++j)
+    txt(ys[static_cast<std::size_t>(j)], 10, bottom + j * gh / ny + gh / ny / 2 - 6);
+  txt(title, left, H - 30);
+  txt("x: " + xlabel, left, 12);
+  txt("y: " + ylabel, 10, H - 30 - 22);
+  // The colour scale.
+  for (int k = 0; k < 20; ++k) {
+    float c[3];
+    viridis(k / 19.0, c);
+    mjr_rectangle(mjrRect{W - right + 30, bottom + k * gh / 20, 25, gh / 20}, c[0], c[1], c[2], 1);
+  }
+  std::snprintf(buf, sizeof buf, "%.3g", lo);
+  txt(buf, W - right + 60, bottom);
+  std::snprintf(buf, sizeof buf, "%.3g", hi);
+  txt(buf, W - right + 60, bottom + gh - 14);
+  mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
+  write_png(path, p_->rgb.data(), W, H, true);
+}
+
+void FigureRenderer::last_pixels(std::vector<unsigned char>* out) const {
+  const std::size_t row = static_cast<std::size_t>(3) * p_->vp.width;
+  out->resize(p_->rgb.size());
+  for (int y = 0; y < p_->vp.height; ++y)
+    std::memcpy(out->data() + row * y, p_->rgb.data() + row * (p_->vp.height - 1 - y), row);
+}
+
+}  // namespace baleka

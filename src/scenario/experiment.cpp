@@ -1,0 +1,333 @@
+#include "baleka/scenario/experiment.hpp"
+
+#include <mujoco/mujoco.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "baleka/sim/paths.hpp"
+#include "baleka/observe/plot.hpp"
+#include "baleka/observe/recorder.hpp"
+#include "baleka/observe/render.hpp"
+#include "baleka/observe/result_dir.hpp"
+
+namespace baleka {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+RunCounters run_counters(const Runner& r, const Scenario& s, double max_i, double max_cmd,
+                         std::uint64_t saturated, std::uint32_t clipped, double track_err) {
+  RunCounters c;
+  c.measured = true;
+  c.bus = !s.run.ideal_bus;
+  c.trajectory = !s.vm.trajectory.empty();
+  c.current_tracking = s.current_tracking;
+  const auto& fc = r.firmware().counters();
+  for (int k = 0; k < 2; ++k) {
+    c.drive_faults += static_cast<double>(r.drive(k).cutouts());
+    c.dropped_requests += static_cast<double>(r.endpoint(k).counters().dropped_requests);
+  }
+  c.crc_errors = static_cast<double>(fc.crc_errors);
+  c.skipped_cycles = static_cast<double>(fc.skipped_cycles);
+  c.missing_replies = static_cast<double>(fc.missing_replies);
+  c.overruns = static_cast<double>(fc.overruns);
+  c.mean_latency_ms = r.mean_latency_ns() * 1e-6;
+  c.saturated_cycles = static_cast<double>(saturated);
+  c.max_current_a = max_i;
+  c.peak_current_cmd_a = max_cmd;
+  c.clipped_points = clipped;
+  c.current_tracking_error_pct = 100.0 * track_err;
+  return c;
+}
+
+std::string summary_text(const Scenario& s, const Metrics& m) {
+  Json j;
+  j.begin_object().str("scenario", s.name).begin_object("metrics");
+  for (const auto& v : m.values) j.num(v.name, v.value);
+  j.end_object();
+  if (s.metrics.hops) j.begin_array("hops");
+  for (const auto& h : m.hops) {
+    j.begin_object()
+        .num("t_launch_s", h.t_launch_s)
+        .num("t_liftoff_s", h.t_liftoff_s)
+        .num("t_touchdown_s", h.t_touchdown_s)
+        .num("apex_height_m", h.apex_height_m)
+        .num("peak_grf_n", h.peak_grf_n)
+        .end_object();
+  }
+  if (s.metrics.hops) j.end_array();
+  j.end_object();
+  return j.text();
+}
+
+std::string run_json(const Scenario& s, const RunOptions& o, const RunOutcome& out, bool partial) {
+  Json j;
+  j.begin_object()
+      .str("scenario", s.name)
+      .str("baleka_version", version())
+      .str("mujoco_version", mj_versionString())
+      .str("command_line", o.command_line)
+      .num("wall_time_s", out.wall_time_s)
+      .num("sim_time_s", out.sim_time_s)
+      .num("real_time_factor", out.wall_time_s > 0 ? out.sim_time_s / out.wall_time_s : 0)
+      .boolean("partial", partial);
+  if (partial) j.str("reason", out.error);
+  j.end_object();
+  return j.text();
+}
+
+}  // namespace
+
+RunOutcome simulate(const Scenario& s, const RunOptions& opt,
+                    const std::function<void(const StepSample&)>& on_row,
+                    std::vector<CaptureRecord>* capture) {
+  RunOutcome out;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto ctl = make_scenario_controller(s);
+  RunConfig cfg = s.run;
+  cfg.capture = capture != nullptr;
+  Runner r(cfg, ctl.get());
+  RunRecord rec;
+  rec.reserve(static_cast<std::size_t>(cfg.duration_s / cfg.plant.timestep_s) + 2);
+  const std::int64_t log_period = std::llround(1e9 / s.log_rate_hz);
+  double max_i = 0, max_cmd = 0;
+  std::uint64_t saturated = 0;
+  std::uint32_t clipped = 0;
+  double track_err = 0;
+  const double total = cfg.duration_s;
+  double next_progress = 0;
+  // Frames: frame k at k / fps, taken at the first physics step at or after it.
+  std::unique_ptr<FrameRenderer> frames;
+  std::int64_t frame_k = 0;
+  const bool rendering = (s.render.enabled || opt.render) && !opt.frames_dir.empty();
+  try {
+    if (rendering) {
+      FrameOptions fo;
+      fo.width = s.render.width;
+      fo.height = s.render.height;
+      fo.camera = s.render.camera;
+      fo.shadows = s.render.shadows;
+      fo.free_azimuth = s.render.azimuth_deg;
+      fo.free_elevation = s.render.elevation_deg;
+      fo.free_distance = s.render.distance_m;
+      fo.free_lookat[2] = s.render.lookat_z_m;
+      frames = std::make_unique<FrameRenderer>(r.plant().model(), fo);
+      fs::create_directories(opt.frames_dir);
+    }
+    auto frame = [&](const StepSample& st) {
+      char text[160];
+      const char* phase_name = ctl->phase_name(st.diag.phase);
+      const char* phase = phase_name ? phase_name : "-";
+      std::snprintf(text, sizeof text, "t = %.3f s\nphase %s\nr = %.3f m", st.t, phase, st.diag.r);
+      frames->render(r.plant().data(), text);
+      char name[32];
+      std::snprintf(name, sizeof name, "/frame_%05lld.png", static_cast<long long>(frame_k));
+      frames->write(opt.frames_dir + name);  // throws OutputError: the run stops there
+      ++frame_k;
+    };
+    while (!r.done()) {
+      const StepSample& st = r.step();
+      record_step(&rec, st);
+      if (frames) {
+        const std::int64_t due = std::llround(static_cast<double>(frame_k) * 1e9 / s.render.fps);
+        if (r.time_ns() >= due) frame(st);
+      }
+      for (int k = 0; k < 2; ++k) {
+        max_i = std::max(max_i, std::fabs(st.i[k]));
+        max_cmd = std::max(max_cmd, std::fabs(st.i_cmd[k]));
+      }
+      if (st.controller_ran) {
+        if (st.diag.saturated1 || st.diag.saturated2) ++saturated;
+        clipped = st.diag.clipped_points;
+      }
+      if (st.control_cycle) {
+        // End of a control period: the drive's current against the command it holds.
+        if (std::fabs(st.i_cmd[0]) > 0.5)
+          track_err =
+              std::max(track_err, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
+        if (on_row && r.time_ns() % log_period == 0) on_row(st);
+      }
+      if (opt.progress && st.t >= next_progress) {
+        opt.progress(st.t / total);
+        next_progress += total / 100.0;
+      }
+      if (opt.stop && *opt.stop) {
+        out.exit_code = 128 + *opt.stop;  // 130 SIGINT, 143 SIGTERM
+        out.error = "interrupted at t = " + std::to_string(st.t) + " s";
+        break;
+      }
+    }
+  } catch (const SimulationError& e) {
+    out.exit_code = 3;
+    out.error = e.what();
+  }
+  out.sim_time_s = r.time_s();
+  MetricsOptions mo = s.metrics;
+  mo.total_mass_kg = r.plant().total_mass_kg();
+  mo.gravity = s.run.plant.gravity_m_s2;
+  out.metrics =
+      compute_metrics(rec, mo, run_counters(r, s, max_i, max_cmd, saturated, clipped, track_err));
+  if (capture) *capture = r.capture();
+  if (!opt.series.empty()) {
+    const std::vector<double>* v = opt.series == "true_r"   ? &rec.true_r
+                                   : opt.series == "body_z" ? &rec.body_z
+                                   : opt.series == "grf_z"  ? &rec.grf_z
+                                                            : &rec.r_meas;
+    const std::size_t step = std::max<std::size_t>(1, rec.t.size() / 400);
+    for (std::size_t i = 0; i < rec.t.size(); i += step) {
+      out.series_t.push_back(rec.t[i]);
+      out.series_v.push_back((*v)[i]);
+    }
+  }
+  if (!opt.plots_dir.empty()) {
+    PlotOptions po;
+    po.title = s.name;
+    po.peak_current_a = s.run.drive.peak_current_a;
+    po.continuous_current_a = s.run.drive.continuous_current_a;
+    po.thesis_jump_video = s.plot_thesis_jump;
+    po.tracking = s.metrics.tracking;
+    write_plots(opt.plots_dir, rec, out.metrics, po);
+  }
+  out.summary_json = summary_text(s, out.metrics);
+  out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+namespace {
+
+// DIR/frames into DIR/video.mp4 with ffmpeg, if there is one; a note when there is none.
+std::string make_video(const fs::path& dir, double fps) {
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0)
+    return "no ffmpeg on the PATH: no video made, the frames are in frames/";
+  char cmd[2048];
+  std::snprintf(
+      cmd, sizeof cmd,
+      "ffmpeg -loglevel error -y -framerate %g -i '%s/frames/frame_%%05d.png' -pix_fmt yuv420p "
+      "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s/video.mp4'",
+      fps, dir.c_str(), dir.c_str());
+  if (std::system(cmd) == 0) return "";
+  std::error_code ec;
+  fs::remove(dir / "video.mp4", ec);
+  return "ffmpeg failed: no video made, the frames are in frames/";
+}
+
+// The process's umask, read without changing it (umask(2) would race with other threads).
+fs::perms process_umask() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  unsigned mask = 022;
+  if (f) {
+    char line[128];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "Umask: %o", &mask) == 1) break;
+    std::fclose(f);
+  }
+  return static_cast<fs::perms>(mask & 0777);
+}
+
+// A fresh, uniquely named directory beside `final_dir`, with the permissions a new
+// directory would get (mkdtemp makes it private).
+fs::path make_temp_dir(const fs::path& final_dir) {
+  std::string templ = final_dir.string() + ".tmp-XXXXXX";
+  if (!::mkdtemp(templ.data())) throw OutputError(write_failure(templ, errno));
+  std::error_code ec;
+  fs::permissions(templ, fs::perms::all & ~process_umask(), ec);
+  return templ;
+}
+
+}  // namespace
+
+RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt) {
+  const fs::path final_dir = result_path(dir);
+  const fs::path partial = final_dir.string() + ".partial";
+  // Refused before any work: baleka replaces only what it wrote itself.
+  check_replaceable(final_dir, ResultKind::run);
+  check_replaceable(partial, ResultKind::run, true);
+  if (final_dir.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(final_dir.parent_path(), ec);
+    if (ec) throw OutputError(write_failure(final_dir.parent_path().string(), ec.value()));
+  }
+  const fs::path tmp = make_temp_dir(final_dir);
+  RunOutcome out;
+  try {
+    write_marker(tmp, ResultKind::run, false);
+    TrajectoryWriter traj((tmp / "trajectory.csv").string());
+    std::vector<CaptureRecord> cap;
+    RunOptions o = opt;
+    o.frames_dir = (tmp / "frames").string();
+    o.plots_dir = opt.plots ? (tmp / "plots").string() : "";
+    out = simulate(
+        s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
+    traj.close();
+    if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
+    write_file((tmp / "scenario.resolved.yaml").string(), s.resolved);
+    write_file((tmp / "summary.json").string(), out.summary_json);
+    if (out.exit_code == 0 && opt.video && fs::exists(tmp / "frames"))
+      out.note = make_video(tmp, s.render.fps);
+    write_file((tmp / "run.json").string(), run_json(s, opt, out, out.exit_code != 0));
+    if (out.exit_code == 0) write_marker(tmp, ResultKind::run, true);
+  } catch (const OutputError& e) {
+    out.exit_code = 4;
+    out.error = e.what();
+  } catch (const fs::filesystem_error& e) {
+    out.exit_code = 4;
+    out.error = e.what();
+  }
+  // Someone may have put files into DIR while it ran: check again before the swap.
+  if (out.exit_code == 0) {
+    try {
+      check_replaceable(final_dir, ResultKind::run);
+    } catch (const OutputRefused& e) {
+      out.exit_code = 2;
+      out.error = e.what();
+    }
+  }
+  if (out.exit_code != 0) {
+    // Keep what there is in DIR.partial/ with the reason; DIR stays as it was.
+    std::error_code ec;
+    fs::remove_all(partial, ec);
+    fs::rename(tmp, partial, ec);
+    if (ec) {
+      fs::remove_all(tmp, ec);
+      out.error += " (and the partial result could not be kept)";
+      return out;
+    }
+    // Name the files where they are now.
+    for (auto at = out.error.find(tmp.string()); at != std::string::npos;
+         at = out.error.find(tmp.string(), at + 1))
+      out.error.replace(at, tmp.string().size(), partial.string());
+    try {
+      write_file((partial / "run.json").string(), run_json(s, opt, out, true));
+    } catch (const OutputError&) {
+      // The disk is full: no half-written run.json; the reason still goes to the caller.
+      fs::remove(partial / "run.json", ec);
+    }
+    out.partial_dir = partial.string();
+    return out;
+  }
+  const fs::path old = tmp.string() + ".old";
+  std::error_code ec;
+  const bool had = fs::exists(fs::symlink_status(final_dir));
+  if (had) fs::rename(final_dir, old, ec);
+  if (!ec) fs::rename(tmp, final_dir, ec);
+  if (ec) {
+    if (had && !fs::exists(fs::symlink_status(final_dir))) fs::rename(old, final_dir);
+    fs::remove_all(tmp);
+    out.exit_code = 4;
+    out.error = write_failure(final_dir.string(), ec.value());
+    return out;
+  }
+  fs::remove_all(old, ec);
+  fs::remove_all(partial, ec);
+  return out;
+}
+
+}  // namespace baleka

@@ -1,0 +1,656 @@
+// The scenario loader: the file read and overridden (--set), validated against the schema
+// tree (the key registry's keys and the list readers' items), resolved with every default,
+// and copied into a Scenario through the key registry's bindings; then the checks across
+// keys (periods that nest, a reachable leg) and the list-valued blocks.
+#include "baleka/scenario/scenario.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "baleka/observe/recorder.hpp"
+#include "baleka/scenario/keys.hpp"
+#include "schema.hpp"
+
+namespace baleka {
+
+namespace schema {
+
+Field num(const std::string& k, const std::string& def, double lo, double hi,
+          const std::string& unit, const std::string& doc, bool lo_open) {
+  return Field{k, Kind::number, def, lo, hi, lo_open, unit, doc};
+}
+Field boolean(const std::string& k, const std::string& def, const std::string& doc) {
+  return Field{k, Kind::boolean, def, 0, 0, false, "", doc};
+}
+Field str(const std::string& k, const std::string& def, const std::string& doc) {
+  return Field{k, Kind::string, def, 0, 0, false, "", doc};
+}
+Field choice(const std::string& k, const std::string& def, std::vector<std::string> c,
+             const std::string& doc) {
+  Field f{k, Kind::choice, def, 0, 0, false, "", doc};
+  f.choices = std::move(c);
+  return f;
+}
+Field group(const std::string& k, std::vector<Field> ch, const std::string& doc) {
+  Field f{k, Kind::map, "", 0, 0, false, "", doc};
+  f.children = std::move(ch);
+  return f;
+}
+Field list(const std::string& k, std::vector<Field> item, const std::string& doc) {
+  Field f{k, Kind::list, "", 0, 0, false, "", doc};
+  f.children = std::move(item);
+  return f;
+}
+
+bool Ctx::from_set(const std::string& key) const {
+  for (const auto& o : overridden)
+    if (key == o || key.rfind(o + ".", 0) == 0) return true;
+  return false;
+}
+int Ctx::line(const YAML::Node& n) const {
+  const YAML::Mark m = n.Mark();
+  return m.is_null() ? 0 : m.line + 1;
+}
+void Ctx::fail(const YAML::Node& at, const std::string& key, const std::string& msg) const {
+  const int l = at.IsDefined() && !from_set(key) ? line(at) : 0;
+  throw ScenarioError(l > 0 ? file : "--set", l, key, msg);
+}
+
+std::string join(const std::string& a, const std::string& b) {
+  return a.empty() ? b : a + "." + b;
+}
+
+std::string shortest(double v) {
+  std::string s;
+  append_number(&s, v);
+  return s;
+}
+
+Field events_field() {
+  Field ev = group(
+      "event",
+      {num("t_s", "", 0, 600, "s", "time"),
+       choice("type", "",
+              {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body"},
+              "what happens"),
+       str("key", "\"\"",
+           "set: the key as --set names it: controller.phases.<index or *>.<radial or "
+           "tangential>.<ks, kd, ki or scale>, controller.phases.<index or *>.<r_cmd or s_cmd> "
+           "(a registered controller: controller.params.<name>)"),
+       num("value", "0", -1e13, 1e13, "", "set: value; force: vertical force on the body (N)"),
+       num("duration_s", "0", 0, 600, "s", "force: how long"),
+       num("bit_error_rate", "0", 0, 0.1, "1/bit", "faults: new bit-error rate"),
+       num("frame_drop_rate", "0", 0, 1, "1/frame", "faults: new frame-drop rate")},
+      "");
+  ev.children[0].required = true;
+  ev.children[1].required = true;
+  return list("events", ev.children, "the event timeline");
+}
+
+}  // namespace schema
+
+namespace {
+
+using namespace schema;
+
+// ---------------------------------------------------------------- errors and locations
+
+bool as_number(const YAML::Node& n, double* v) {
+  if (!n.IsScalar()) return false;
+  try {
+    *v = n.as<double>();
+    return std::isfinite(*v);
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+// Validates `in` against `fields` and returns the resolved map in schema order.
+YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
+                       const std::string& path, const Ctx& ctx);
+
+YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string& path,
+                         const Ctx& ctx) {
+  switch (f.kind) {
+    case Kind::number: {
+      double v;
+      if (!as_number(n, &v))
+        ctx.fail(n, path,
+                 "expected a number, got '" +
+                     (n.IsScalar() ? n.Scalar() : "a " + std::string(n.IsMap() ? "map" : "list")) +
+                     "'");
+      if (v < f.lo || v > f.hi || (f.lo_open && v == f.lo)) {
+        std::ostringstream os;
+        os << "out of range: " << v << " not in " << (f.lo_open ? "(" : "[") << f.lo << ", " << f.hi
+           << "]" << (f.unit.empty() ? "" : " " + f.unit);
+        ctx.fail(n, path, os.str());
+      }
+      return n;
+    }
+    case Kind::integer: {
+      double v;
+      if (!as_number(n, &v) || v != std::floor(v)) ctx.fail(n, path, "expected a whole number");
+      if (v < f.lo || v > f.hi) ctx.fail(n, path, "out of range");
+      return n;
+    }
+    case Kind::boolean:
+      try {
+        if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+        (void)n.as<bool>();
+      } catch (const YAML::Exception&) {
+        ctx.fail(n, path, "expected true or false");
+      }
+      return n;
+    case Kind::string:
+      if (!n.IsScalar()) ctx.fail(n, path, "expected a string");
+      return n;
+    case Kind::choice: {
+      if (!n.IsScalar() ||
+          std::find(f.choices.begin(), f.choices.end(), n.Scalar()) == f.choices.end()) {
+        std::string c;
+        for (const auto& x : f.choices) c += (c.empty() ? "" : ", ") + x;
+        ctx.fail(n, path,
+                 "expected one of " + c + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+      }
+      return n;
+    }
+    case Kind::map:
+      return resolve_map(n, f.children, path, ctx);
+    case Kind::list: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      if (n.IsNull()) return out;
+      if (!n.IsSequence()) ctx.fail(n, path, "expected a list");
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        const std::string p = path + "." + std::to_string(i);
+        if (f.children.empty()) {
+          if (!n[i].IsScalar()) ctx.fail(n[i], p, "expected a name");
+          out.push_back(n[i]);
+        } else {
+          out.push_back(resolve_map(n[i], f.children, p, ctx));
+        }
+      }
+      return out;
+    }
+    case Kind::numbermap: {
+      YAML::Node out(YAML::NodeType::Map);
+      if (n.IsNull()) return out;
+      if (!n.IsMap()) ctx.fail(n, path, "expected a map of key: value");
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const std::string k = it->first.as<std::string>();
+        if (!it->second.IsScalar()) ctx.fail(it->second, join(path, k), "expected a value");
+        out[k] = it->second;
+      }
+      return out;
+    }
+    case Kind::expectmap: {
+      YAML::Node out(YAML::NodeType::Map);
+      if (n.IsNull()) return out;
+      if (!n.IsMap()) ctx.fail(n, path, "expected a map of metric: bound");
+      static const std::vector<Field> bound = {
+          num("value", "", -1e12, 1e12, "", ""), num("tol_pct", "", 0, 1000, "%", ""),
+          num("tol_abs", "", 0, 1e12, "", ""), num("min", "", -1e12, 1e12, "", ""),
+          num("max", "", -1e12, 1e12, "", "")};
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const std::string k = it->first.as<std::string>();
+        const std::string p = join(path, k);
+        if (!find_metric(k)) ctx.fail(it->first, p, "unknown metric (see docs/scenarios.md)");
+        YAML::Node b = resolve_map(it->second, bound, p, ctx);
+        const bool has_v = b["value"].IsDefined(),
+                   has_r = b["min"].IsDefined() || b["max"].IsDefined();
+        if (has_v == has_r)
+          ctx.fail(it->second, p, "give either value with tol_pct/tol_abs, or min/max");
+        if (has_r && !(b["min"].IsDefined() && b["max"].IsDefined()))
+          ctx.fail(it->second, p, "a range needs both min and max");
+        if (has_v && !b["tol_pct"].IsDefined() && !b["tol_abs"].IsDefined())
+          ctx.fail(it->second, p, "a value needs tol_pct or tol_abs");
+        out[k] = b;
+      }
+      return out;
+    }
+  }
+  return n;
+}
+
+YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
+                       const std::string& path, const Ctx& ctx) {
+  YAML::Node out(YAML::NodeType::Map);
+  if (in.IsDefined() && !in.IsNull() && !in.IsMap())
+    ctx.fail(in, path.empty() ? "(top)" : path, "expected a map");
+  if (in.IsMap()) {
+    for (auto it = in.begin(); it != in.end(); ++it) {
+      const std::string k = it->first.as<std::string>();
+      if (std::none_of(fields.begin(), fields.end(), [&](const Field& f) { return f.key == k; })) {
+        std::string known;
+        for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.key;
+        ctx.fail(it->first, join(path, k), "unknown key (known here: " + known + ")");
+      }
+    }
+  }
+  for (const Field& f : fields) {
+    const std::string p = join(path, f.key);
+    const YAML::Node v = in.IsMap() ? in[f.key] : YAML::Node();
+    if (v.IsDefined() && !(v.IsNull() && f.kind != Kind::map && f.kind != Kind::list &&
+                           f.kind != Kind::numbermap && f.kind != Kind::expectmap)) {
+      out[f.key] = resolve_value(v, f, p, ctx);
+    } else if (v.IsDefined() && v.IsNull() && f.required) {
+      ctx.fail(v, p, "missing value");
+    } else if (f.required) {
+      ctx.fail(in, p, "missing (required)");
+    } else if (f.kind == Kind::map) {
+      out[f.key] = resolve_map(YAML::Node(), f.children, p, ctx);
+    } else if (f.kind == Kind::list) {
+      out[f.key] = YAML::Node(YAML::NodeType::Sequence);
+    } else if (f.kind == Kind::numbermap || f.kind == Kind::expectmap) {
+      out[f.key] = YAML::Node(YAML::NodeType::Map);
+    } else if (!f.def.empty()) {
+      out[f.key] = YAML::Load(f.def);
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------- overrides
+
+void apply_set(YAML::Node root, const std::string& spec) {
+  const auto eq = spec.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ScenarioError("--set", 0, spec, "expected KEY=VALUE");
+  const std::string key = spec.substr(0, eq), value = spec.substr(eq + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string p; std::getline(ss, p, '.');) {
+    if (p.empty()) throw ScenarioError("--set", 0, key, "empty key component");
+    parts.push_back(p);
+  }
+  YAML::Node v;
+  try {
+    v = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError("--set", 0, key, std::string("bad value: ") + e.what());
+  }
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node cur = chain.back();
+    const bool idx = !parts[i].empty() && std::all_of(parts[i].begin(), parts[i].end(), ::isdigit);
+    if (cur.IsSequence() && idx) {
+      const std::size_t k = std::stoul(parts[i]);
+      if (k >= cur.size())
+        throw ScenarioError("--set", 0, key, "index " + parts[i] + " out of range");
+      chain.push_back(cur[k]);
+    } else {
+      if (cur.IsDefined() && !cur.IsNull() && !cur.IsMap())
+        throw ScenarioError("--set", 0, key, "'" + parts[i] + "' is not inside a map");
+      if (!cur[parts[i]].IsDefined() || cur[parts[i]].IsNull())
+        cur[parts[i]] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(cur[parts[i]]);
+    }
+  }
+  YAML::Node last = chain.back();
+  const std::string& leaf = parts.back();
+  if (last.IsSequence() && std::all_of(leaf.begin(), leaf.end(), ::isdigit)) {
+    const std::size_t k = std::stoul(leaf);
+    if (k >= last.size()) throw ScenarioError("--set", 0, key, "index out of range");
+    last[k] = v;
+  } else {
+    last[leaf] = v;
+  }
+}
+
+// ---------------------------------------------------------------- conversion
+
+double D(const YAML::Node& n) {
+  return n.as<double>();
+}
+bool B(const YAML::Node& n) {
+  return n.as<bool>();
+}
+std::string S(const YAML::Node& n) {
+  return n.as<std::string>();
+}
+
+std::int64_t ns(double s) {
+  return std::llround(s * 1e9);
+}
+
+// An event's `set` key, written as --set writes it (controller.phases.<index|*>.<key> for
+// the virtual model, controller.params.<name> for a registered controller), as the
+// controller's runtime key; the value is range-checked as the key's own. The older
+// <phase|all>.<key> form is accepted with a warning naming the canonical one.
+std::string runtime_key(const std::string& key, const Controller& ctl, const Ctx& ctx,
+                        const YAML::Node& src, const std::string& where, double value,
+                        std::vector<std::string>* warnings) {
+  const std::string phases = "controller.phases.", params = "controller.params.";
+  if (!ctl.phase_name(0)) {
+    if (key.rfind(params, 0) == 0) return key.substr(params.size());
+    return key;  // a registered controller's own key
+  }
+  int nphases = 0;
+  while (ctl.phase_name(nphases)) ++nphases;
+  auto find = [&](const std::string& name) {
+    for (int i = 0; i < nphases; ++i)
+      if (name == ctl.phase_name(i)) return i;
+    return -1;
+  };
+  std::string phase, rest;
+  if (key.rfind(phases, 0) == 0) {
+    const std::string tail = key.substr(phases.size());
+    const auto dot = tail.find('.');
+    if (dot == std::string::npos) ctx.fail(src, where + ".key", "expected " + phases + "<i>.<key>");
+    const std::string idx = tail.substr(0, dot);
+    rest = tail.substr(dot + 1);
+    if (idx == "*") {
+      phase = "all";
+    } else if (!idx.empty() && idx.size() < 3 &&
+               idx.find_first_not_of("0123456789") == std::string::npos &&
+               std::stoi(idx) < nphases) {
+      phase = ctl.phase_name(std::stoi(idx));
+    } else {
+      ctx.fail(src, where + ".key",
+               "no phase " + idx + " (the table has " + std::to_string(nphases) +
+                   "; use an index or *)");
+    }
+  } else {
+    const auto dot = key.find('.');
+    phase = key.substr(0, dot);
+    rest = dot == std::string::npos ? "" : key.substr(dot + 1);
+    std::string canon = phases + "*." + rest;
+    if (phase != "all") {
+      const int k = find(phase);
+      if (k < 0) ctx.fail(src, where + ".key", "the controller has no key '" + key + "'");
+      canon = phases + std::to_string(k) + "." + rest;
+    }
+    const int line = ctx.from_set(where) ? 0 : ctx.line(src);
+    warnings->push_back((line > 0 ? ctx.file + ":" + std::to_string(line) : "--set") + ": " +
+                        where + ".key: '" + key + "' is the old form; write '" + canon + "'");
+  }
+  // The value within the phase key's own range.
+  const Field item = phases_field();
+  const std::vector<Field>* level = &item.children;
+  const Field* f = nullptr;
+  std::stringstream rs(rest);
+  for (std::string part; std::getline(rs, part, '.');) {
+    f = nullptr;
+    for (const Field& c : *level)
+      if (c.key == part) f = &c;
+    if (!f) break;
+    level = &f->children;
+  }
+  if (!f || f->kind != Kind::number)
+    ctx.fail(src, where + ".key", "the controller has no key '" + key + "'");
+  if (value < f->lo || value > f->hi) {
+    std::ostringstream os;
+    os << "out of range for " << key << ": " << value << " not in [" << f->lo << ", " << f->hi
+       << "]" << (f->unit.empty() ? "" : " " + f->unit);
+    ctx.fail(src, where + ".value", os.str());
+  }
+  return phase + "." + rest;
+}
+
+// Source node for error locations: the key in the original file if present.
+YAML::Node at(const YAML::Node& root, const std::string& dotted) {
+  YAML::Node n;
+  n.reset(root);
+  std::stringstream ss(dotted);
+  for (std::string p; std::getline(ss, p, '.');) {
+    if (!n.IsMap() || !n[p].IsDefined()) return root;
+    n.reset(n[p]);
+  }
+  return n;
+}
+
+}  // namespace
+
+ScenarioError::ScenarioError(const std::string& file, int line, const std::string& key,
+                             const std::string& msg)
+    : std::runtime_error((line > 0 ? file + ":" + std::to_string(line) : file) + ": " + key + ": " +
+                         msg),
+      file_(file),
+      line_(line),
+      key_(key) {}
+
+namespace {
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets);
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
+  try {
+    return load_scenario_impl(path, sets);
+  } catch (const ScenarioError&) {
+    throw;
+  } catch (const YAML::Exception& e) {
+    // A shape the schema did not foresee (say, a map where a key's name should be).
+    throw ScenarioError(path, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
+  }
+}
+
+namespace {
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets) {
+  Ctx ctx{path, {}};
+  YAML::Node root;
+  {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) throw ScenarioError(path, 0, "(file)", "cannot open the file");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    const std::string text = ss.str();
+    if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+      throw ScenarioError(path, 1, "(file)", "the file is empty");
+    try {
+      root = YAML::Load(text);
+    } catch (const YAML::ParserException& e) {
+      throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
+    }
+    if (!root.IsMap())
+      throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
+  }
+  // A built-in phase table is written out into the document first, so --set can reach its
+  // phases and transitions like any other key.
+  {
+    YAML::Node c = root["controller"];
+    if (c.IsDefined() && !c.IsNull() && !c.IsMap()) ctx.fail(c, "controller", "expected a map");
+    const std::string table = c.IsMap() && c["table"].IsDefined() && c["table"].IsScalar()
+                                  ? c["table"].Scalar()
+                                  : find_key("controller.table")->default_text();
+    const bool builtin = table == "thesis_jump" || table == "listing9" || table == "continuous_hop";
+    if (builtin) {
+      if (c.IsMap() && (c["phases"].IsDefined() || c["transitions"].IsDefined()))
+        ctx.fail(c["phases"].IsDefined() ? c["phases"] : c["transitions"], "controller.phases",
+                 "phases and transitions need table: custom");
+      const std::string init =
+          c.IsMap() && c["initial_phase"].IsDefined() ? c["initial_phase"].as<std::string>() : "";
+      YAML::Node ctl = root["controller"];
+      write_table(table == "listing9"         ? listing9_table()
+                  : table == "continuous_hop" ? continuous_hop_table()
+                                              : thesis_jump_table(),
+                  ctl);
+      if (!init.empty()) ctl["initial_phase"] = init;
+      ctl["table"] = "custom";
+    }
+  }
+  // Overrides in a fixed order (by key), so their order on the command line does not matter.
+  std::vector<std::string> sorted = sets;
+  std::stable_sort(sorted.begin(), sorted.end(), [](const std::string& a, const std::string& b) {
+    return a.substr(0, a.find('=')) < b.substr(0, b.find('='));
+  });
+  for (const auto& s : sorted) {
+    apply_set(root, s);
+    ctx.overridden.insert(s.substr(0, s.find('=')));
+  }
+
+  YAML::Node r = resolve_map(root, tree(), "", ctx);
+
+  // Every scalar key into the field it is bound to.
+  Scenario sc;
+  sc.file = path;
+  for (const KeyInfo& k : scenario_keys()) {
+    YAML::Node n;
+    n.reset(r);  // reset, not =: assigning a yaml-cpp node overwrites what it refers to
+    std::stringstream ks(k.path);
+    for (std::string part; std::getline(ks, part, '.');) {
+      if (!n.IsMap()) break;
+      n.reset(n[part]);
+    }
+    if (!n.IsDefined() || n.IsNull()) continue;  // an optional key not given
+    KeyValue v;
+    if (k.type == KeyType::number || k.type == KeyType::integer) v.number = D(n);
+    if (k.type == KeyType::boolean) v.boolean = B(n);
+    if (k.type == KeyType::string || k.type == KeyType::choice) v.text = S(n);
+    k.set(sc, v);
+  }
+  if (sc.name.empty() || sc.name.find_first_of("/\\ ") != std::string::npos)
+    ctx.fail(at(root, "name"), "name", "must be a non-empty word (it names the output directory)");
+  RunConfig& rc = sc.run;
+
+  // The initial height: a hip height or a foot clearance (0 when neither is given).
+  const YAML::Node in = r["initial"];
+  const bool has_hip = in["hip_height_m"].IsDefined(),
+             has_foot = in["foot_clearance_m"].IsDefined();
+  if (has_hip && has_foot)
+    ctx.fail(at(root, "initial.foot_clearance_m"), "initial",
+             "give hip_height_m or foot_clearance_m, not both");
+  if (!has_foot) rc.init.foot_clearance_m = has_hip ? -1.0 : 0.0;
+  if (!has_hip && !has_foot) r["initial"]["foot_clearance_m"] = 0.0;
+  {
+    LegGeometry g;
+    g.d = rc.plant.motor_spacing_m;
+    if (!exact_inverse(g, to_xy({rc.init.r_m, rc.init.theta_rad})).ok())
+      ctx.fail(at(root, "model.motor_spacing_m"), "model.motor_spacing_m",
+               "the leg cannot reach the initial (r, theta) with this motor spacing");
+  }
+
+  const DriveParams& dp = rc.drive;
+  if (dp.continuous_current_a > dp.peak_current_a)
+    ctx.fail(at(root, "drive.continuous_current_a"), "drive.continuous_current_a",
+             "exceeds peak_current_a");
+  rc.endpoint.scale.peak_a = dp.peak_current_a;
+
+  // Periods must nest: drive loop | timestep | control period | logging period.
+  const YAML::Node c = r["controller"];
+  const std::int64_t h = ns(1.0 / dp.loop_hz), dt = ns(rc.plant.timestep_s);
+  const std::int64_t period = rc.firmware.period_ns;
+  const std::int64_t logp = ns(1.0 / sc.log_rate_hz);
+  if (h <= 0 || dt % h != 0)
+    ctx.fail(at(root, "physics.timestep_s"), "physics.timestep_s",
+             "must be a whole number of drive-loop periods (" + std::to_string(h) + " ns)");
+  if (period % dt != 0)
+    ctx.fail(at(root, "controller.rate_hz"), "controller.rate_hz",
+             "the control period must be a whole number of physics steps");
+  if (logp % period != 0)
+    ctx.fail(at(root, "logging.rate_hz"), "logging.rate_hz",
+             "the logging period must be a whole number of control periods");
+
+  VmControllerConfig& vm = sc.vm;
+  vm.phases = read_table(c, ctx, at(root, "controller"));
+  for (auto it = c["params"].begin(); it != c["params"].end(); ++it) {
+    double v;
+    if (!as_number(it->second, &v))
+      ctx.fail(at(root, "controller.params"), "controller.params." + S(it->first),
+               "expected a number");
+    sc.controller_params[S(it->first)] = v;
+  }
+  // The controller the block describes, built by the registry (as every run builds it): it
+  // names the phases that events and metrics refer to.
+  const auto probe = make_scenario_controller(sc);
+  if (!probe)
+    ctx.fail(at(root, "controller.name"), "controller.name",
+             "no controller registered as '" + sc.controller + "'");
+  const bool has_phases = probe->phase_name(0) != nullptr;
+
+  const TrajectorySpec& tj = sc.trajectory;
+  const double rate = 1e9 / static_cast<double>(period);
+  if (tj.type != "none") {
+    const double len = std::max(0.0, rc.duration_s - tj.start_s);
+    vm.trajectory =
+        tj.type == "circle"
+            ? circle_trajectory(tj.center_r_m, tj.radius_m, tj.period_s, rate, len)
+            : square_trajectory(tj.half_width_m, tj.y_low_m, tj.y_high_m, tj.side_s, rate, len);
+    // Hold the first point until the table starts.
+    const auto first = vm.trajectory.empty() ? TrajectoryPoint{0, -0.3} : vm.trajectory.front();
+    vm.trajectory.insert(vm.trajectory.begin(),
+                         static_cast<std::size_t>(std::llround(tj.start_s * rate)), first);
+  }
+
+  const YAML::Node ev = r["events"];
+  for (std::size_t i = 0; i < ev.size(); ++i) {
+    const std::string p = "events." + std::to_string(i);
+    TimedEvent e;
+    e.t_s = D(ev[i]["t_s"]);
+    const std::string type = S(ev[i]["type"]);
+    static const std::map<std::string, TimedEvent::Kind> kinds = {
+        {"trigger", TimedEvent::Kind::trigger},
+        {"trigger_off", TimedEvent::Kind::trigger_off},
+        {"set", TimedEvent::Kind::set},
+        {"force", TimedEvent::Kind::body_force},
+        {"faults", TimedEvent::Kind::faults},
+        {"lock_body", TimedEvent::Kind::lock_body},
+        {"release_body", TimedEvent::Kind::release_body}};
+    e.kind = kinds.at(type);
+    e.key = S(ev[i]["key"]);
+    e.value = D(ev[i]["value"]);
+    e.value2 = D(ev[i]["duration_s"]);
+    if (e.kind == TimedEvent::Kind::faults) {
+      e.value = D(ev[i]["bit_error_rate"]);
+      e.value2 = D(ev[i]["frame_drop_rate"]);
+    }
+    const YAML::Node src =
+        root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root;
+    if (e.kind == TimedEvent::Kind::set) {
+      e.key = runtime_key(e.key, *probe, ctx, src, p, e.value, &sc.warnings);
+      if (!probe->set(e.key, e.value))
+        ctx.fail(src, p + ".key", "the controller has no key '" + S(ev[i]["key"]) + "'");
+    }
+    if (e.t_s > rc.duration_s) ctx.fail(src, p + ".t_s", "after the end of the run");
+    rc.events.push_back(e);
+  }
+
+  const YAML::Node mt = r["metrics"];
+  auto phase_index = [&](const std::string& name) {
+    for (int i = 0; probe->phase_name(i); ++i)
+      if (name == probe->phase_name(i)) return i;
+    return -1;
+  };
+  auto names_to_idx = [&](const YAML::Node& l, const std::string& key, std::vector<int>* out) {
+    for (std::size_t i = 0; i < l.size(); ++i) {
+      const int k = phase_index(S(l[i]));
+      if (k < 0 && has_phases)
+        ctx.fail(at(root, key), key + "." + std::to_string(i), "no phase named '" + S(l[i]) + "'");
+      out->push_back(k);
+    }
+  };
+  if (mt["launch_phases"].size() == 0 && has_phases) {
+    for (const char* n : {"launch", "thrust"})
+      if (phase_index(n) >= 0) r["metrics"]["launch_phases"].push_back(std::string(n));
+  }
+  if (mt["flight_phases"].size() == 0 && has_phases) {
+    for (const char* n : {"flight", "catch"})
+      if (phase_index(n) >= 0) r["metrics"]["flight_phases"].push_back(std::string(n));
+  }
+  names_to_idx(r["metrics"]["launch_phases"], "metrics.launch_phases", &sc.metrics.launch_phases);
+  names_to_idx(r["metrics"]["flight_phases"], "metrics.flight_phases", &sc.metrics.flight_phases);
+  sc.metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
+  sc.metrics.foot_starts_on_floor =
+      !rc.init.body_locked && rc.init.foot_clearance_m >= 0 && rc.init.foot_clearance_m < 0.002;
+  sc.expect = read_expectations(r["expect"]);
+  sc.perturbations = read_perturbations(r["perturbations"]);
+
+  YAML::Emitter em;
+  em << r;
+  sc.resolved = std::string(em.c_str()) + "\n";
+  return sc;
+}
+}  // namespace
+
+std::unique_ptr<Controller> make_scenario_controller(const Scenario& s) {
+  ControllerSpec spec;
+  spec.params = s.controller_params;
+  spec.vm = &s.vm;
+  return make_controller(s.controller, spec);
+}
+
+}  // namespace baleka

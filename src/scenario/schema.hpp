@@ -1,0 +1,74 @@
+// Internal to the scenario loader: the schema tree the YAML is validated against (built from
+// the key registry and the list readers' item schemas), and the error context that names
+// file, line and key.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "baleka/scenario/scenario.hpp"
+
+namespace baleka::schema {
+
+enum class Kind { number, integer, boolean, string, choice, map, list, numbermap, expectmap };
+
+struct Field {
+  std::string key;
+  Kind kind;
+  std::string def;  // default as YAML text; "" = optional, no default (omitted if absent)
+  double lo = -1e300, hi = 1e300;
+  bool lo_open = false;
+  std::string unit;
+  std::string doc;
+  std::vector<std::string> choices{};
+  std::vector<Field> children{};  // map fields, or list item fields
+  bool required = false;
+};
+
+Field num(const std::string& k, const std::string& def, double lo, double hi,
+          const std::string& unit, const std::string& doc, bool lo_open = false);
+Field boolean(const std::string& k, const std::string& def, const std::string& doc);
+Field str(const std::string& k, const std::string& def, const std::string& doc);
+Field choice(const std::string& k, const std::string& def, std::vector<std::string> c,
+             const std::string& doc);
+Field group(const std::string& k, std::vector<Field> ch, const std::string& doc);
+Field list(const std::string& k, std::vector<Field> item, const std::string& doc);
+
+// The whole tree: the registry's scalar keys and the list-valued keys, in file order.
+const std::vector<Field>& tree();
+
+// The list-valued keys' item schemas (their readers live beside them).
+Field phases_field();
+Field transitions_field();
+Field events_field();
+Field expect_field();
+Field perturbations_field();
+
+// Where an error is: the file and line of a node, or --set for an overridden key.
+struct Ctx {
+  std::string file;
+  std::set<std::string> overridden;  // keys given with --set
+  bool from_set(const std::string& key) const;
+  int line(const YAML::Node& n) const;
+  [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
+                         const std::string& msg) const;
+};
+
+// The shortest text that reads back to the same double.
+std::string shortest(double v);
+// a.b, or b when a is empty.
+std::string join(const std::string& a, const std::string& b);
+
+// The phase-table reader (scenario_phases.cpp): the built-in tables written out as YAML,
+// and a resolved controller block read back into a table.
+void write_table(const PhaseTable& t, YAML::Node ctl);
+PhaseTable read_table(const YAML::Node& ctl, const Ctx& ctx, const YAML::Node& src);
+
+// Expectations and perturbations (scenario_expect.cpp) from their resolved blocks.
+std::vector<Expectation> read_expectations(const YAML::Node& expect);
+std::vector<Perturbation> read_perturbations(const YAML::Node& perturbations);
+
+}  // namespace baleka::schema

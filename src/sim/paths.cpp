@@ -1,0 +1,22 @@
+#include "baleka/sim/paths.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+
+namespace baleka {
+
+std::string find_data_file(const std::string& relative) {
+  namespace fs = std::filesystem;
+  if (fs::exists(relative)) return relative;
+  if (const char* env = std::getenv("BALEKA_DATA_DIR")) {
+    fs::path p = fs::path(env) / relative;
+    if (fs::exists(p)) return p.string();
+  }
+  for (const char* base : {BALEKA_SOURCE_DATA_DIR, BALEKA_INSTALL_DATA_DIR}) {
+    fs::path p = fs::path(base) / relative;
+    if (fs::exists(p)) return p.string();
+  }
+  return relative;
+}
+
+}  // namespace baleka

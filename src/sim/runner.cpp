@@ -1,0 +1,129 @@
+#include "baleka/sim/runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace baleka {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+std::int64_t to_ns(double s) {
+  return std::llround(s * 1e9);
+}
+}  // namespace
+
+Runner::Runner(const RunConfig& cfg, Controller* controller)
+    : cfg_(cfg),
+      ctl_(controller),
+      plant_(cfg.plant),
+      drives_{Drive(cfg.drive), Drive(cfg.drive)},
+      bus_(cfg.link, cfg.endpoint, cfg.firmware, {&drives_[0], &drives_[1]}, controller, cfg.seed,
+           cfg.capture, cfg.ideal_bus) {
+  dt_ns_ = to_ns(cfg.plant.timestep_s);
+  h_ns_ = to_ns(1.0 / cfg.drive.loop_hz);
+  if (h_ns_ <= 0 || dt_ns_ % h_ns_ != 0)
+    throw std::invalid_argument("the drive loop period must divide the physics timestep");
+  if (cfg.firmware.period_ns % dt_ns_ != 0)
+    throw std::invalid_argument("the physics timestep must divide the control period");
+  ticks_per_step_ = static_cast<int>(dt_ns_ / h_ns_);
+  end_ns_ = to_ns(cfg.duration_s);
+  plant_.reset(cfg.init);
+  const MotorAngles q = plant_.motor_angles();
+  const double phi[2] = {q.phi1, q.phi2};
+  for (int m = 0; m < 2; ++m) drives_[m].reset(kDriveSign[m] * (phi[m] - kPi));
+  bus_.start();
+  std::sort(cfg_.events.begin(), cfg_.events.end(),
+            [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
+}
+
+bool Runner::done() const {
+  return t_ns_ >= end_ns_;
+}
+
+void Runner::apply_events() {
+  const double now = time_s() + 1e-12;
+  while (next_event_ < cfg_.events.size() && cfg_.events[next_event_].t_s <= now) {
+    const TimedEvent& e = cfg_.events[next_event_++];
+    switch (e.kind) {
+      case TimedEvent::Kind::trigger:
+        bus_.firmware().set_trigger(true);
+        break;
+      case TimedEvent::Kind::trigger_off:
+        bus_.firmware().set_trigger(false);
+        break;
+      case TimedEvent::Kind::set:
+        if (!ctl_->set(e.key, e.value))
+          throw std::invalid_argument("controller does not know the key '" + e.key + "'");
+        break;
+      case TimedEvent::Kind::body_force:
+        plant_.set_body_force(e.value);
+        body_force_until_ns_ = t_ns_ + to_ns(e.value2);
+        break;
+      case TimedEvent::Kind::faults:
+        bus_.set_fault_rates(e.value, e.value2);
+        break;
+      case TimedEvent::Kind::lock_body:
+        plant_.set_body_locked(true);
+        break;
+      case TimedEvent::Kind::release_body:
+        plant_.set_body_locked(false);
+        break;
+    }
+  }
+  if (body_force_until_ns_ >= 0 && t_ns_ >= body_force_until_ns_) {
+    plant_.set_body_force(0);
+    body_force_until_ns_ = -1;
+  }
+}
+
+const StepSample& Runner::step() {
+  apply_events();
+  const MotorAngles q = plant_.motor_angles();
+  const auto w = plant_.motor_velocities();
+  const double phi[2] = {q.phi1, q.phi2};
+  const std::int64_t t0 = t_ns_;
+  for (int k = 0; k < ticks_per_step_; ++k) {
+    const std::int64_t tk = t0 + k * h_ns_;
+    bus_.process_until(tk);
+    const double dt = static_cast<double>(tk - t0) * 1e-9;
+    for (int m = 0; m < 2; ++m) {
+      const double angle = kDriveSign[m] * (phi[m] - kPi + w[m] * dt);
+      drives_[m].tick(angle, kDriveSign[m] * w[m]);
+    }
+  }
+  std::array<double, 2> tau{};
+  for (int m = 0; m < 2; ++m) {
+    s_.i[m] = drives_[m].take_mean_current();
+    s_.i_cmd[m] = drives_[m].command();
+    tau[m] = kDriveSign[m] * drives_[m].torque_nm(s_.i[m]);
+  }
+  s_.tau = tau;
+  plant_.step(tau);
+  t_ns_ = t0 + dt_ns_;
+
+  s_.t = time_s();
+  s_.truth = plant_.truth();
+  const Polar tp = to_polar({s_.truth.foot_x, s_.truth.foot_z});
+  s_.true_r = tp.r;
+  s_.true_theta = tp.theta;
+  s_.control_cycle = (t_ns_ % cfg_.firmware.period_ns) == 0;
+  s_.controller_ran = bus_.controller_runs() > last_fw_runs_;
+  last_fw_runs_ = bus_.controller_runs();
+  s_.diag = bus_.last_output().diag;
+  s_.latency_ns = -1;
+  if (bus_.endpoint(0).counters().current_commands != last_commands_) {
+    last_commands_ = bus_.endpoint(0).counters().current_commands;
+    s_.latency_ns = bus_.endpoint(0).last_latency_ns();
+    if (s_.latency_ns >= 0) {
+      lat_sum_ += static_cast<double>(s_.latency_ns);
+      ++lat_n_;
+      lat_max_ = std::max(lat_max_, s_.latency_ns);
+    }
+  }
+  return s_;
+}
+
+}  // namespace baleka

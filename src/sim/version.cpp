@@ -1,0 +1,7 @@
+#include "baleka/sim/paths.hpp"
+
+namespace baleka {
+const char* version() {
+  return BALEKA_VERSION;
+}
+}  // namespace baleka

@@ -1,7 +1,0 @@
-#include "baleka/paths.hpp"
-
-namespace baleka {
-const char* version() {
-  return BALEKA_VERSION;
-}
-}  // namespace baleka
