@@ -82,8 +82,9 @@ baleka_layer(observe SOURCES src/observe/recorder.cpp src/observe/metrics.cpp
   src/observe/result_dir.cpp src/observe/render.cpp src/observe/plot.cpp
   src/observe/png_writer.cpp DEPS sim LIBS PkgConfig::OSMESA PNG::PNG)
 baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
-  src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/experiment.cpp
-  src/scenario/sweep.cpp DEPS observe LIBS yaml-cpp)
+  src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/experiment.cpp
+  src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
+  src/scenario/sweep_plot.cpp DEPS observe LIBS yaml-cpp)
 
 set(BALEKA_LAYER_INCLUDES)
 foreach(layer control bus drive firmware sim observe scenario)

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -210,5 +211,118 @@ TEST(Sweep, CliMergeOfABrokenShardExitsTwoAndNamesTheFile) {
   EXPECT_EQ(WEXITSTATUS(rc), 0);
   EXPECT_NE(slurp(log).find("1 point file(s) were not valid rows"), std::string::npos)
       << slurp(log);
+  fs::remove_all(d);
+}
+
+namespace {
+// A copy of sweep_small.yaml with its base made absolute and `extra` appended.
+std::string sweep_copy(const fs::path& dir, const std::string& name, const std::string& extra) {
+  fs::create_directories(dir);
+  std::string text = slurp(kData + "/sweep_small.yaml");
+  const std::string base = "base: tiny.yaml";
+  text.replace(text.find(base), base.size(), "base: " + kData + "/tiny.yaml");
+  const fs::path f = dir / name;
+  std::ofstream(f) << text << extra;
+  return f.string();
+}
+}  // namespace
+
+TEST(Sweep, ResumeRerunsPointsWhoseScenarioChanged) {
+  const fs::path d = scratch("changed");
+  const std::string out = (d / "out").string();
+  const Sweep a = load_sweep(sweep_copy(d, "a.yaml", ""));
+  run_sweep(a, out, SweepOptions{});
+  const std::string before = slurp(fs::path(out) / "results.csv");
+  // The same sweep with a shorter run for every point: nothing stored may be reused.
+  const Sweep b = load_sweep(sweep_copy(d, "b.yaml", "set: {duration_s: 0.2}\n"));
+  const SweepSummary r = run_sweep(b, out, SweepOptions{});
+  EXPECT_EQ(r.skipped, 0u);
+  EXPECT_EQ(r.unreadable, 6u);
+  EXPECT_EQ(r.run, 6u);
+  const std::string after = slurp(fs::path(out) / "results.csv");
+  EXPECT_NE(after, before);
+  // ... and equals a fresh run of the edited sweep.
+  run_sweep(b, (d / "fresh").string(), SweepOptions{});
+  EXPECT_EQ(after, slurp(d / "fresh" / "results.csv"));
+  // Random bytes in a point file: run again.
+  std::ofstream(fs::path(out) / "points" / "000003.csv", std::ios::trunc) << "\x01\xff\x80junk";
+  EXPECT_EQ(run_sweep(b, out, SweepOptions{}).run, 1u);
+  EXPECT_EQ(slurp(fs::path(out) / "results.csv"), after);
+  fs::remove_all(d);
+}
+
+TEST(Sweep, MergeRefusesAShardOfAnotherSweep) {
+  const fs::path d = scratch("foreign_shard");
+  const Sweep a = load_sweep(sweep_copy(d, "a.yaml", ""));
+  const Sweep b = load_sweep(sweep_copy(d, "b.yaml", "set: {duration_s: 0.2}\n"));
+  SweepOptions s0, s1;
+  s0.shard = 0;
+  s0.shards = s1.shards = 2;
+  s1.shard = 1;
+  run_sweep(a, (d / "a0").string(), s0);
+  run_sweep(b, (d / "b1").string(), s1);
+  try {
+    merge_sweep(a, {(d / "a0").string(), (d / "b1").string()}, (d / "m").string());
+    FAIL() << "merged shards of two sweeps";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("a shard of another sweep"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_FALSE(fs::exists(d / "m" / "results.csv"));
+  fs::remove_all(d);
+}
+
+TEST(Sweep, SigintStopsPromptlyKeepsFinishedPointsAndResumes) {
+  const fs::path d = scratch("sigint");
+  // Long points (2 s each): the interrupt comes while the first ones run.
+  const std::string f = sweep_copy(d, "long.yaml", "set: {duration_s: 3.0}\n");
+  const std::string out = (d / "out").string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(BALEKA_CLI, BALEKA_CLI, "sweep", f.c_str(), "--jobs", "1", "--out", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Once the first point is stored, interrupt.
+  for (int i = 0; i < 1000 && !fs::exists(fs::path(out) / "points" / "000000.csv"); ++i)
+    usleep(10000);
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_LT(took, 2.0) << "did not stop promptly";  // a point runs about 0.1 s per 1 s simulated
+  std::size_t stored = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(out) / "points"))
+    stored += e.path().extension() == ".csv";
+  EXPECT_GE(stored, 1u);
+  EXPECT_LT(stored, 6u);
+  // The rerun does only what is missing and gives a whole run's results.
+  const Sweep s = load_sweep(f);
+  const SweepSummary r = run_sweep(s, out, SweepOptions{});
+  EXPECT_EQ(r.skipped, stored);
+  run_sweep(s, (d / "ref").string(), SweepOptions{});
+  EXPECT_EQ(slurp(fs::path(out) / "results.csv"), slurp(d / "ref" / "results.csv"));
+  fs::remove_all(d);
+}
+
+TEST(Sweep, TooManyPointsAreRefusedAtLoad) {
+  const fs::path d = scratch("huge");
+  fs::create_directories(d);
+  std::ofstream(d / "huge.yaml")
+      << "name: huge\nbase: " << kData << "/tiny.yaml\naxes:\n"
+      << "  - {key: duration_s, range: {from: 0.1, to: 0.4, steps: 100000}}\n"
+      << "  - {key: seed, range: {from: 1, to: 100000, steps: 100000}}\n"
+      << "metrics: [min_leg_radius_m]\n";
+  try {
+    load_sweep((d / "huge.yaml").string());
+    FAIL() << "accepted 1e10 points";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.yaml:5: axes.1: the axes make"), std::string::npos)
+        << e.what();
+  }
   fs::remove_all(d);
 }

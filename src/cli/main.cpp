@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "baleka/scenario/experiment.hpp"
-#include "baleka/sim/paths.hpp"
 #include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/sweep.hpp"
+#include "baleka/sim/paths.hpp"
 #include "fidelity.hpp"
 
 namespace {
@@ -410,6 +410,7 @@ int cmd_sweep(int argc, char** argv) {
     o.shard = shard;
     o.shards = shards;
     o.keep_runs = keep;
+    o.stop = &g_stop;
     o.progress = [&](std::size_t done, std::size_t total, double eta) {
       if (!bar.tty) return;
       bar.shown = true;
@@ -421,9 +422,16 @@ int cmd_sweep(int argc, char** argv) {
     bar.done();
     if (r.unreadable > 0)
       std::fprintf(stderr,
-                   "baleka: sweep: %zu point file(s) were not valid rows of this sweep (truncated "
-                   "or edited) and were run again\n",
+                   "baleka: sweep: %zu point file(s) were not valid rows of this sweep (truncated, "
+                   "edited, or their scenario changed) and were run again\n",
                    r.unreadable);
+    if (r.signal != 0) {
+      std::fprintf(stderr,
+                   "baleka: sweep: interrupted: %zu of %zu points stored in %s/points/; rerun to "
+                   "resume\n",
+                   r.run + r.skipped, r.total, dir.c_str());
+      return 128 + r.signal;
+    }
     std::printf(
         "%s: %zu points (%zu run, %zu already done, %zu failed) in %.1f s, %.2f points/s -> "
         "%s/results.csv\n",

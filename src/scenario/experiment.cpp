@@ -11,11 +11,11 @@
 #include <filesystem>
 #include <memory>
 
-#include "baleka/sim/paths.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/observe/result_dir.hpp"
+#include "baleka/sim/paths.hpp"
 
 namespace baleka {
 

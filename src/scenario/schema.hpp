@@ -26,6 +26,8 @@ struct Field {
   std::vector<std::string> choices{};
   std::vector<Field> children{};  // map fields, or list item fields
   bool required = false;
+  bool omit_if_absent = false;  // a map written only when given (its required keys then apply)
+  bool scalar_or_list = false;  // a list of names that may also be one name
 };
 
 Field num(const std::string& k, const std::string& def, double lo, double hi,
@@ -56,6 +58,13 @@ struct Ctx {
   [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
                          const std::string& msg) const;
 };
+
+// A finite number in a scalar node.
+bool as_number(const YAML::Node& n, double* v);
+// Validates `in` against `fields` and returns the resolved map in schema order (every
+// default filled in); an error names file, line and key through ctx.
+YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
+                       const std::string& path, const Ctx& ctx);
 
 // The shortest text that reads back to the same double.
 std::string shortest(double v);

@@ -15,9 +15,9 @@
 #include <vector>
 
 #include "baleka/control/controller.hpp"
+#include "baleka/control/vm_controller.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/sim/runner.hpp"
-#include "baleka/control/vm_controller.hpp"
 
 namespace baleka {
 

@@ -8,6 +8,7 @@
 // a rerun skips them, and `merge` gathers shards' points into the same results.csv.
 #pragma once
 
+#include <csignal>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -33,6 +34,8 @@ struct Sweep {
   // The axis values of point i (one per axis).
   std::vector<std::string> point(std::size_t i) const;
   std::uint64_t point_seed(std::size_t i) const;
+  // The --set overrides of point i: the fixed ones, its axis values, its seed.
+  std::vector<std::string> point_sets(std::size_t i) const;
 };
 
 // Throws ScenarioError (file:line: key: what) on a bad sweep file.
@@ -44,12 +47,15 @@ struct SweepOptions {
   int jobs = 0;               // workers; 0: all cores
   int shard = 0, shards = 1;  // run only points with index % shards == shard
   bool keep_runs = false;     // each point's own result directory in DIR/runs/NNNNNN/
+  const volatile std::sig_atomic_t* stop = nullptr;  // a signal's number: stop promptly
   std::function<void(std::size_t done, std::size_t total, double eta_s)> progress;
 };
 
 struct SweepSummary {
   std::size_t total = 0, run = 0, skipped = 0, failed = 0;
-  std::size_t unreadable = 0;  // point files found invalid (truncated, edited) and run again
+  std::size_t unreadable = 0;  // point files not valid for this sweep (truncated, edited, or
+                               // their scenario changed) and run again
+  int signal = 0;              // the signal that stopped it (results.csv then not rewritten)
   double wall_s = 0;
   double points_wall_s = 0;  // of which running the points (not results.csv and the plot)
 };

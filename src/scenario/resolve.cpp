@@ -1,0 +1,168 @@
+// Validation of YAML against a schema tree: types, ranges, choices, unknown and missing keys,
+// every default filled in (the resolved map, in schema order).
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "schema.hpp"
+
+namespace baleka::schema {
+
+bool as_number(const YAML::Node& n, double* v) {
+  if (!n.IsScalar()) return false;
+  try {
+    *v = n.as<double>();
+    return std::isfinite(*v);
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string& path,
+                         const Ctx& ctx) {
+  switch (f.kind) {
+    case Kind::number: {
+      double v;
+      if (!as_number(n, &v))
+        ctx.fail(n, path,
+                 "expected a number, got '" +
+                     (n.IsScalar() ? n.Scalar() : "a " + std::string(n.IsMap() ? "map" : "list")) +
+                     "'");
+      if (v < f.lo || v > f.hi || (f.lo_open && v == f.lo)) {
+        std::ostringstream os;
+        os << "out of range: " << v << " not in " << (f.lo_open ? "(" : "[") << f.lo << ", " << f.hi
+           << "]" << (f.unit.empty() ? "" : " " + f.unit);
+        ctx.fail(n, path, os.str());
+      }
+      return n;
+    }
+    case Kind::integer: {
+      double v;
+      if (!as_number(n, &v) || v != std::floor(v)) ctx.fail(n, path, "expected a whole number");
+      if (v < f.lo || v > f.hi) ctx.fail(n, path, "out of range");
+      return n;
+    }
+    case Kind::boolean:
+      try {
+        if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+        (void)n.as<bool>();
+      } catch (const YAML::Exception&) {
+        ctx.fail(n, path, "expected true or false");
+      }
+      return n;
+    case Kind::string:
+      if (!n.IsScalar()) ctx.fail(n, path, "expected a string");
+      return n;
+    case Kind::choice: {
+      if (!n.IsScalar() ||
+          std::find(f.choices.begin(), f.choices.end(), n.Scalar()) == f.choices.end()) {
+        std::string c;
+        for (const auto& x : f.choices) c += (c.empty() ? "" : ", ") + x;
+        ctx.fail(n, path,
+                 "expected one of " + c + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
+      }
+      return n;
+    }
+    case Kind::map:
+      return resolve_map(n, f.children, path, ctx);
+    case Kind::list: {
+      YAML::Node out(YAML::NodeType::Sequence);
+      if (n.IsNull()) return out;
+      if (f.scalar_or_list && n.IsScalar()) return n;
+      if (!n.IsSequence()) ctx.fail(n, path, "expected a list");
+      for (std::size_t i = 0; i < n.size(); ++i) {
+        const std::string p = path + "." + std::to_string(i);
+        if (f.children.empty()) {
+          if (!n[i].IsScalar()) ctx.fail(n[i], p, "expected a name");
+          out.push_back(n[i]);
+        } else {
+          out.push_back(resolve_map(n[i], f.children, p, ctx));
+        }
+      }
+      return out;
+    }
+    case Kind::numbermap: {
+      YAML::Node out(YAML::NodeType::Map);
+      if (n.IsNull()) return out;
+      if (!n.IsMap()) ctx.fail(n, path, "expected a map of key: value");
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const std::string k = it->first.as<std::string>();
+        if (!it->second.IsScalar()) ctx.fail(it->second, join(path, k), "expected a value");
+        out[k] = it->second;
+      }
+      return out;
+    }
+    case Kind::expectmap: {
+      YAML::Node out(YAML::NodeType::Map);
+      if (n.IsNull()) return out;
+      if (!n.IsMap()) ctx.fail(n, path, "expected a map of metric: bound");
+      static const std::vector<Field> bound = {
+          num("value", "", -1e12, 1e12, "", ""), num("tol_pct", "", 0, 1000, "%", ""),
+          num("tol_abs", "", 0, 1e12, "", ""), num("min", "", -1e12, 1e12, "", ""),
+          num("max", "", -1e12, 1e12, "", "")};
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        const std::string k = it->first.as<std::string>();
+        const std::string p = join(path, k);
+        if (!find_metric(k)) ctx.fail(it->first, p, "unknown metric (see docs/scenarios.md)");
+        YAML::Node b = resolve_map(it->second, bound, p, ctx);
+        const bool has_v = b["value"].IsDefined(),
+                   has_r = b["min"].IsDefined() || b["max"].IsDefined();
+        if (has_v == has_r)
+          ctx.fail(it->second, p, "give either value with tol_pct/tol_abs, or min/max");
+        if (has_r && !(b["min"].IsDefined() && b["max"].IsDefined()))
+          ctx.fail(it->second, p, "a range needs both min and max");
+        if (has_r && b["min"].as<double>() > b["max"].as<double>())
+          ctx.fail(it->second, p,
+                   "min " + b["min"].Scalar() + " exceeds max " + b["max"].Scalar() +
+                       ": no value could pass");
+        if (has_v && !b["tol_pct"].IsDefined() && !b["tol_abs"].IsDefined())
+          ctx.fail(it->second, p, "a value needs tol_pct or tol_abs");
+        out[k] = b;
+      }
+      return out;
+    }
+  }
+  return n;
+}
+
+YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
+                       const std::string& path, const Ctx& ctx) {
+  YAML::Node out(YAML::NodeType::Map);
+  if (in.IsDefined() && !in.IsNull() && !in.IsMap())
+    ctx.fail(in, path.empty() ? "(top)" : path, "expected a map");
+  if (in.IsMap()) {
+    for (auto it = in.begin(); it != in.end(); ++it) {
+      const std::string k = it->first.as<std::string>();
+      if (std::none_of(fields.begin(), fields.end(), [&](const Field& f) { return f.key == k; })) {
+        std::string known;
+        for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.key;
+        ctx.fail(it->first, join(path, k), "unknown key (known here: " + known + ")");
+      }
+    }
+  }
+  for (const Field& f : fields) {
+    const std::string p = join(path, f.key);
+    const YAML::Node v = in.IsMap() ? in[f.key] : YAML::Node();
+    if (v.IsDefined() && !(v.IsNull() && f.kind != Kind::map && f.kind != Kind::list &&
+                           f.kind != Kind::numbermap && f.kind != Kind::expectmap)) {
+      out[f.key] = resolve_value(v, f, p, ctx);
+    } else if (v.IsDefined() && v.IsNull() && f.required) {
+      ctx.fail(v, p, "missing value");
+    } else if (f.required) {
+      ctx.fail(in, p, "missing (required)");
+    } else if (f.kind == Kind::map && f.omit_if_absent) {
+      // Absent, and written only when given.
+    } else if (f.kind == Kind::map) {
+      out[f.key] = resolve_map(YAML::Node(), f.children, p, ctx);
+    } else if (f.kind == Kind::list) {
+      out[f.key] = YAML::Node(YAML::NodeType::Sequence);
+    } else if (f.kind == Kind::numbermap || f.kind == Kind::expectmap) {
+      out[f.key] = YAML::Node(YAML::NodeType::Map);
+    } else if (!f.def.empty()) {
+      out[f.key] = YAML::Load(f.def);
+    }
+  }
+  return out;
+}
+
+}  // namespace baleka::schema
