@@ -117,7 +117,8 @@ target_link_libraries(baleka
   PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG)
 
 # --- the command-line tool ---
-add_executable(baleka_cli src/cli/main.cpp src/cli/fidelity.cpp)
+add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
+  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/fidelity.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_warnings)
 

@@ -12,8 +12,8 @@ controller:
   phases:
     - {name: hold, radial: {ks: 300, kd: 10}, tangential: {ks: 300, kd: 10}, r_cmd: 0.30}
 events:
-  - {t_s: 0.5, type: set, key: hold.r_cmd, value: 0.36}
-  - {t_s: 1.0, type: set, key: hold.r_cmd, value: 0.30}
+  - {t_s: 0.5, type: set, key: controller.phases.0.r_cmd, value: 0.36}
+  - {t_s: 1.0, type: set, key: controller.phases.0.r_cmd, value: 0.30}
 metrics: {hops: false, current_tracking: true}
 expect:
   current_tracking_error_pct: {min: 0, max: 5}  # within one control period: under 5 % of the command

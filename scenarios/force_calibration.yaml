@@ -12,9 +12,9 @@ controller:
   phases:
     - {name: hold, radial: {ks: 200, kd: 10}, tangential: {ks: 400, kd: 5}, r_cmd: 0.30}
 events:
-  - {t_s: 1.0, type: set, key: hold.r_cmd, value: 0.35}
-  - {t_s: 2.0, type: set, key: hold.r_cmd, value: 0.40}
-  - {t_s: 3.0, type: set, key: hold.r_cmd, value: 0.45}
+  - {t_s: 1.0, type: set, key: controller.phases.0.r_cmd, value: 0.35}
+  - {t_s: 2.0, type: set, key: controller.phases.0.r_cmd, value: 0.40}
+  - {t_s: 3.0, type: set, key: controller.phases.0.r_cmd, value: 0.45}
 metrics: {hops: false, force_calibration: true}
 expect:
   force_gradient_n_per_m: {value: 199.94, tol_pct: 5}

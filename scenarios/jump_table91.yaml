@@ -10,7 +10,7 @@ initial: {r_m: 0.217, foot_clearance_m: 0.0}
 controller: {law: firmware, table: thesis_jump}
 render: {thesis_jump_video: true}
 events:
-  - {t_s: 0.0, type: set, key: all.tangential.scale, value: 0.1}
+  - {t_s: 0.0, type: set, key: controller.phases.*.tangential.scale, value: 0.1}
   - {t_s: 0.6, type: trigger}
 expect:
   apex_height_m: {value: 0.40321, tol_pct: 5}

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "baleka/scenario/experiment.hpp"
-#include "baleka/sim/paths.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/sim/paths.hpp"
 
 namespace {
 

@@ -18,15 +18,6 @@ std::vector<Field> gains_fields() {
           num("scale", "1", 0, 10, "", "axis scale factor (the firmware's k_r, k_s)")};
 }
 
-double D(const YAML::Node& n) {
-  return n.as<double>();
-}
-bool B(const YAML::Node& n) {
-  return n.as<bool>();
-}
-std::string S(const YAML::Node& n) {
-  return n.as<std::string>();
-}
 
 VmSetpoint to_setpoint(const YAML::Node& p) {
   VmSetpoint sp;

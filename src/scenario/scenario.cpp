@@ -150,15 +150,6 @@ void apply_set(YAML::Node root, const std::string& spec) {
 
 // ---------------------------------------------------------------- conversion
 
-double D(const YAML::Node& n) {
-  return n.as<double>();
-}
-bool B(const YAML::Node& n) {
-  return n.as<bool>();
-}
-std::string S(const YAML::Node& n) {
-  return n.as<std::string>();
-}
 
 std::int64_t ns(double s) {
   return std::llround(s * 1e9);

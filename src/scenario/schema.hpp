@@ -59,6 +59,17 @@ struct Ctx {
                          const std::string& msg) const;
 };
 
+// A resolved (validated) node's value.
+inline double D(const YAML::Node& n) {
+  return n.as<double>();
+}
+inline bool B(const YAML::Node& n) {
+  return n.as<bool>();
+}
+inline std::string S(const YAML::Node& n) {
+  return n.as<std::string>();
+}
+
 // A finite number in a scalar node.
 bool as_number(const YAML::Node& n, double* v);
 // Validates `in` against `fields` and returns the resolved map in schema order (every

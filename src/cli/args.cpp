@@ -1,0 +1,154 @@
+// The tool's one argument parser and the helpers every verb shares.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "cli.hpp"
+
+namespace cli {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+std::string Args::value(const std::string& name) const {
+  const auto it = values.find(name);
+  return it == values.end() || it->second.empty() ? "" : it->second.back();
+}
+
+const std::vector<std::string>& Args::all(const std::string& name) const {
+  static const std::vector<std::string> none;
+  const auto it = values.find(name);
+  return it == values.end() ? none : it->second;
+}
+
+bool Args::integer(const std::string& name, long lo, long hi, long* out) {
+  const std::string v = value(name);
+  char* end = nullptr;
+  const long x = std::strtol(v.c_str(), &end, 10);
+  if (v.empty() || *end || x < lo || x > hi) {
+    if (error.empty())
+      error = "--" + name + " needs a whole number from " + std::to_string(lo) + " to " +
+              std::to_string(hi) + " (got '" + v + "')";
+    return false;
+  }
+  *out = x;
+  return true;
+}
+
+Args parse_args(int argc, char** argv, const std::vector<Option>& options) {
+  Args a;
+  for (int i = 0; i < argc; ++i) {
+    const std::string s = argv[i];
+    if (s == "--help" || s == "-h") {
+      a.help = true;
+      continue;
+    }
+    if (s.size() < 2 || s.compare(0, 2, "--") != 0) {
+      if (!s.empty() && s[0] == '-' && s != "-") {
+        if (a.error.empty()) a.error = "unknown option '" + s + "'";
+      } else {
+        a.positional.push_back(s);
+      }
+      continue;
+    }
+    const auto eq = s.find('=');
+    const std::string name = s.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+    const Option* o = nullptr;
+    for (const auto& x : options)
+      if (x.name == name) o = &x;
+    if (!o) {
+      if (a.error.empty()) a.error = "unknown option '--" + name + "'";
+      continue;
+    }
+    if (!o->value) {
+      if (eq != std::string::npos && a.error.empty()) a.error = "--" + name + " takes no value";
+      a.values[name];
+      continue;
+    }
+    if (eq != std::string::npos) {
+      a.values[name].push_back(s.substr(eq + 1));
+    } else if (i + 1 < argc) {
+      a.values[name].push_back(argv[++i]);
+    } else if (a.error.empty()) {
+      a.error = "--" + name + " needs a value";
+    }
+  }
+  return a;
+}
+
+int worst(int a, int b) {
+  auto rank = [](int code) {
+    switch (code) {
+      case 0:
+        return 0;
+      case 1:
+        return 1;
+      case 3:
+        return 2;
+      case 4:
+        return 3;
+      case 2:
+        return 4;
+      default:
+        return 5;
+    }
+  };
+  return rank(a) >= rank(b) ? a : b;
+}
+
+int usage_error(const std::string& msg, const char* usage) {
+  std::fprintf(stderr, "baleka: %s\n\n%s", msg.c_str(), usage);
+  return 2;
+}
+
+int common_checks(const Args& a, const char* usage, const char* what) {
+  if (a.help) return std::fputs(usage, stdout), 0;
+  if (!a.error.empty()) return usage_error(a.error, usage);
+  if (a.positional.empty()) return usage_error(std::string("no ") + what + " given", usage);
+  return -1;
+}
+
+std::string command_line(int argc, char** argv) {
+  std::string s = "baleka";
+  for (int i = 0; i < argc; ++i) (s += ' ') += argv[i];
+  return s;
+}
+
+Progress::Progress(std::string n) : name(std::move(n)), tty(isatty(STDERR_FILENO) != 0) {}
+
+void Progress::operator()(double f) {
+  if (!tty) return;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (el < 1.0) return;
+  shown = true;
+  const int w = 30, k = static_cast<int>(f * w);
+  std::fprintf(stderr, "\r%-28s [%s%s] %3.0f%%  %.1f s", name.c_str(), std::string(k, '#').c_str(),
+               std::string(w - k, '.').c_str(), 100 * f, el);
+  std::fflush(stderr);
+}
+
+void Progress::text(const std::string& line) {
+  if (!tty) return;
+  shown = true;
+  std::fprintf(stderr, "\r%-69s", line.c_str());
+  std::fflush(stderr);
+}
+
+void Progress::done() {
+  if (shown) std::fprintf(stderr, "\r%*s\r", 70, "");
+}
+
+bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {
+  try {
+    *s = baleka::load_scenario(f, sets);
+    for (const auto& w : s->warnings) std::fprintf(stderr, "baleka: warning: %s\n", w.c_str());
+    return true;
+  } catch (const baleka::ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", f.c_str(), e.what());
+  }
+  return false;
+}
+
+}  // namespace cli

@@ -1,0 +1,77 @@
+// The command-line tool's shared parts: one argument parser, exit codes, the progress bar,
+// loading a scenario with its message, and the verbs.
+#pragma once
+
+#include <chrono>
+#include <csignal>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "baleka/scenario/scenario.hpp"
+
+namespace cli {
+
+// The number of the signal (SIGINT, SIGTERM) that asked to stop; 0 while none has.
+extern volatile std::sig_atomic_t g_stop;
+
+// One option of a verb: `--name` alone, or `--name VALUE` / `--name=VALUE`.
+struct Option {
+  std::string name;  // without the dashes
+  bool value = false;
+};
+
+struct Args {
+  std::vector<std::string> positional;
+  std::map<std::string, std::vector<std::string>> values;  // every value of each option given
+  bool help = false;
+  std::string error;  // the first problem, if any
+  bool has(const std::string& name) const { return values.count(name) > 0; }
+  // The last value given (an option given twice takes its last).
+  std::string value(const std::string& name) const;
+  const std::vector<std::string>& all(const std::string& name) const;
+  // A whole number in [lo, hi] or the error set and false.
+  bool integer(const std::string& name, long lo, long hi, long* out);
+};
+
+Args parse_args(int argc, char** argv, const std::vector<Option>& options);
+
+// Exit codes: 0 success, 1 an expectation failed, 2 bad usage or input, 3 the simulation
+// failed, 4 the results could not be written; over several, the worst (2 over 4 over 3 over 1).
+int worst(int a, int b);
+int usage_error(const std::string& msg, const char* usage);
+// --help (0), a parse error (2), no file given (2), or -1: go on.
+int common_checks(const Args& a, const char* usage, const char* what = "scenario");
+std::string command_line(int argc, char** argv);
+
+// A progress bar on a terminal, for work that takes over a second.
+struct Progress {
+  std::string name;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  bool shown = false;
+  bool tty = false;
+  explicit Progress(std::string n);
+  void operator()(double fraction);
+  void text(const std::string& line);  // a line of its own instead of the bar
+  void done();
+};
+
+// The scenario with its warnings printed, or its error printed and false.
+bool load(const std::string& file, const std::vector<std::string>& sets, baleka::Scenario* s);
+
+// A verb of the tool.
+struct Verb {
+  const char* name;
+  const char* summary;  // one line for the top-level --help
+  int (*run)(int argc, char** argv, const std::string& command_line);
+};
+const std::vector<Verb>& verbs();
+
+int cmd_run(int argc, char** argv, const std::string& cl);
+int cmd_check(int argc, char** argv, const std::string& cl);
+int cmd_validate(int argc, char** argv, const std::string& cl);
+int cmd_sweep(int argc, char** argv, const std::string& cl);
+int cmd_schema(int argc, char** argv, const std::string& cl);
+int cmd_fidelity(int argc, char** argv, const std::string& cl);
+
+}  // namespace cli
