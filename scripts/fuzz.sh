@@ -28,7 +28,8 @@ for t in amc_decoder firmware_parser scenario_loader; do
   [ "$t" = scenario_loader ] && cp -n scenarios/*.yaml scenarios/faults/*.yaml "$work"/
   echo "fuzz: $t for ${SECONDS_EACH} s"
   start=$(date +%s)
-  ./build-fuzz/fuzz_$t -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=4096 \
+  dict=(); [ -f fuzz/$t.dict ] && dict=(-dict=fuzz/$t.dict)
+  ./build-fuzz/fuzz_$t "${dict[@]}" -max_total_time="$SECONDS_EACH" -timeout=10 -rss_limit_mb=4096 \
     -artifact_prefix=build-fuzz/artifacts/$t- -print_final_stats=1 "$work" 2> build-fuzz/fuzz_$t.log \
     || { tail -40 build-fuzz/fuzz_$t.log; exit 1; }
   grep -E "stat::number_of_executed_units|stat::peak_rss_mb" build-fuzz/fuzz_$t.log | sed "s/^/fuzz: $t: /"

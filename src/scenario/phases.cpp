@@ -18,7 +18,6 @@ std::vector<Field> gains_fields() {
           num("scale", "1", 0, 10, "", "axis scale factor (the firmware's k_r, k_s)")};
 }
 
-
 VmSetpoint to_setpoint(const YAML::Node& p) {
   VmSetpoint sp;
   for (auto [key, g] :

@@ -1,12 +1,43 @@
 // Validation of YAML against a schema tree: types, ranges, choices, unknown and missing keys,
-// every default filled in (the resolved map, in schema order).
+// every default filled in (the resolved map, in schema order). The resolved tree holds
+// copies of the input's scalars, never the input's nodes: yaml-cpp merges the memory of a
+// node's whole document into every tree it is put in, which made loading quadratic.
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <map>
 #include <sstream>
 
 #include "schema.hpp"
 
 namespace baleka::schema {
+
+// The file's text, refused past a size no scenario needs (so /dev/zero or a stray data file
+// is an error at once, not a machine's memory).
+std::string read_bounded(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) throw ScenarioError(path, 0, "(file)", "cannot open the file");
+  std::string text(kMaxScenarioBytes + 1, '\0');
+  f.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(f.gcount()));
+  if (text.size() > kMaxScenarioBytes)
+    throw ScenarioError(path, 0, "(file)",
+                        "over 1 MiB: not a scenario (a scenario file is a few kilobytes)");
+  if (text.find('\0') != std::string::npos)
+    throw ScenarioError(path, 0, "(file)", "holds NUL bytes: not a text file");
+  return text;
+}
+
+namespace {
+// A default's node, parsed once per text (parsing it for every list item was most of the
+// loading time of a long event list).
+YAML::Node default_node(const std::string& text) {
+  thread_local std::map<std::string, YAML::Node> cache;
+  auto it = cache.find(text);
+  if (it == cache.end()) it = cache.emplace(text, YAML::Load(text)).first;
+  return YAML::Clone(it->second);
+}
+}  // namespace
 
 bool as_number(const YAML::Node& n, double* v) {
   if (!n.IsScalar()) return false;
@@ -34,13 +65,13 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
            << "]" << (f.unit.empty() ? "" : " " + f.unit);
         ctx.fail(n, path, os.str());
       }
-      return n;
+      return YAML::Clone(n);
     }
     case Kind::integer: {
       double v;
       if (!as_number(n, &v) || v != std::floor(v)) ctx.fail(n, path, "expected a whole number");
       if (v < f.lo || v > f.hi) ctx.fail(n, path, "out of range");
-      return n;
+      return YAML::Clone(n);
     }
     case Kind::boolean:
       try {
@@ -49,10 +80,10 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
       } catch (const YAML::Exception&) {
         ctx.fail(n, path, "expected true or false");
       }
-      return n;
+      return YAML::Clone(n);
     case Kind::string:
       if (!n.IsScalar()) ctx.fail(n, path, "expected a string");
-      return n;
+      return YAML::Clone(n);
     case Kind::choice: {
       if (!n.IsScalar() ||
           std::find(f.choices.begin(), f.choices.end(), n.Scalar()) == f.choices.end()) {
@@ -61,20 +92,20 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
         ctx.fail(n, path,
                  "expected one of " + c + (n.IsScalar() ? ", got '" + n.Scalar() + "'" : ""));
       }
-      return n;
+      return YAML::Clone(n);
     }
     case Kind::map:
       return resolve_map(n, f.children, path, ctx);
     case Kind::list: {
       YAML::Node out(YAML::NodeType::Sequence);
       if (n.IsNull()) return out;
-      if (f.scalar_or_list && n.IsScalar()) return n;
+      if (f.scalar_or_list && n.IsScalar()) return YAML::Clone(n);
       if (!n.IsSequence()) ctx.fail(n, path, "expected a list");
       for (std::size_t i = 0; i < n.size(); ++i) {
         const std::string p = path + "." + std::to_string(i);
         if (f.children.empty()) {
           if (!n[i].IsScalar()) ctx.fail(n[i], p, "expected a name");
-          out.push_back(n[i]);
+          out.push_back(YAML::Clone(n[i]));
         } else {
           out.push_back(resolve_map(n[i], f.children, p, ctx));
         }
@@ -88,7 +119,7 @@ YAML::Node resolve_value(const YAML::Node& n, const Field& f, const std::string&
       for (auto it = n.begin(); it != n.end(); ++it) {
         const std::string k = it->first.as<std::string>();
         if (!it->second.IsScalar()) ctx.fail(it->second, join(path, k), "expected a value");
-        out[k] = it->second;
+        out[k] = YAML::Clone(it->second);
       }
       return out;
     }
@@ -159,7 +190,7 @@ YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
     } else if (f.kind == Kind::numbermap || f.kind == Kind::expectmap) {
       out[f.key] = YAML::Node(YAML::NodeType::Map);
     } else if (!f.def.empty()) {
-      out[f.key] = YAML::Load(f.def);
+      out[f.key] = default_node(f.def);
     }
   }
   return out;

@@ -108,6 +108,9 @@ void apply_set(YAML::Node root, const std::string& spec) {
   if (eq == std::string::npos || eq == 0)
     throw ScenarioError("--set", 0, spec, "expected KEY=VALUE");
   const std::string key = spec.substr(0, eq), value = spec.substr(eq + 1);
+  if (value.find_first_not_of(" \t") == std::string::npos)
+    throw ScenarioError("--set", 0, key,
+                        "no value (write " + key + "=~ to leave it unset, or give a value)");
   std::vector<std::string> parts;
   std::stringstream ss(key);
   for (std::string p; std::getline(ss, p, '.');) {
@@ -125,7 +128,7 @@ void apply_set(YAML::Node root, const std::string& spec) {
     YAML::Node cur = chain.back();
     const bool idx = !parts[i].empty() && std::all_of(parts[i].begin(), parts[i].end(), ::isdigit);
     if (cur.IsSequence() && idx) {
-      const std::size_t k = std::stoul(parts[i]);
+      const std::size_t k = parts[i].size() > 6 ? cur.size() : std::stoul(parts[i]);
       if (k >= cur.size())
         throw ScenarioError("--set", 0, key, "index " + parts[i] + " out of range");
       chain.push_back(cur[k]);
@@ -140,7 +143,7 @@ void apply_set(YAML::Node root, const std::string& spec) {
   YAML::Node last = chain.back();
   const std::string& leaf = parts.back();
   if (last.IsSequence() && std::all_of(leaf.begin(), leaf.end(), ::isdigit)) {
-    const std::size_t k = std::stoul(leaf);
+    const std::size_t k = leaf.size() > 6 ? last.size() : std::stoul(leaf);
     if (k >= last.size()) throw ScenarioError("--set", 0, key, "index out of range");
     last[k] = v;
   } else {
@@ -150,9 +153,40 @@ void apply_set(YAML::Node root, const std::string& spec) {
 
 // ---------------------------------------------------------------- conversion
 
-
 std::int64_t ns(double s) {
   return std::llround(s * 1e9);
+}
+
+// Before any key is read: no key given twice in one map (YAML would keep the first silently),
+// and the lists within their limits, so a huge list is refused at once.
+void check_document(const YAML::Node& n, const Ctx& ctx, const std::string& path) {
+  static const std::map<std::string, std::size_t> limits = {
+      {"events", 5000},
+      {"controller.phases", PhaseTable::kMaxPhases},
+      {"controller.transitions", PhaseTable::kMaxTransitions},
+      {"perturbations", 100}};
+  if (n.IsMap()) {
+    std::map<std::string, int> seen;
+    for (auto it = n.begin(); it != n.end(); ++it) {
+      if (!it->first.IsScalar()) ctx.fail(it->first, path, "a key must be a name");
+      const std::string k = it->first.Scalar();
+      const int line = ctx.line(it->first);
+      const auto [at, fresh] = seen.emplace(k, line);
+      if (!fresh)
+        ctx.fail(it->first, join(path, k),
+                 "given twice (also on line " + std::to_string(at->second) + ")");
+      check_document(it->second, ctx, join(path, k));
+    }
+  } else if (n.IsSequence()) {
+    const auto lim = limits.find(path);
+    if (lim != limits.end() && n.size() > lim->second)
+      ctx.fail(n, path,
+               "at most " + std::to_string(lim->second) + " items (" + std::to_string(n.size()) +
+                   " given)");
+    if (n.size() > 100000) ctx.fail(n, path, "too long a list");
+    for (std::size_t i = 0; i < n.size(); ++i)
+      check_document(n[i], ctx, path + "." + std::to_string(i));
+  }
 }
 
 // An event's `set` key, written as --set writes it (controller.phases.<index|*>.<key> for
@@ -271,20 +305,27 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   Ctx ctx{path, {}};
   YAML::Node root;
   {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) throw ScenarioError(path, 0, "(file)", "cannot open the file");
-    std::stringstream ss;
-    ss << f.rdbuf();
-    const std::string text = ss.str();
+    const std::string text = read_bounded(path);
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
       throw ScenarioError(path, 1, "(file)", "the file is empty");
+    std::vector<YAML::Node> docs;
     try {
-      root = YAML::Load(text);
+      docs = YAML::LoadAll(text);
     } catch (const YAML::ParserException& e) {
-      throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
+      // yaml-cpp reports its nesting limit as "bad file".
+      throw ScenarioError(path, e.mark.line + 1, "(yaml)",
+                          e.msg == YAML::ErrorMsg::BAD_FILE
+                              ? "nested deeper than the YAML reader goes (brackets or indents)"
+                              : "not valid YAML: " + e.msg);
     }
+    if (docs.size() > 1)
+      throw ScenarioError(path, docs[1].Mark().line + 1, "(yaml)",
+                          "a second YAML document: a scenario is one document (remove the '---')");
+    if (docs.empty()) throw ScenarioError(path, 1, "(file)", "the file is empty");
+    root.reset(docs.front());
     if (!root.IsMap())
       throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
+    check_document(root, ctx, "");
   }
   // A built-in phase table is written out into the document first, so --set can reach its
   // phases and transitions like any other key.
@@ -351,8 +392,23 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   if (has_hip && has_foot)
     ctx.fail(at(root, "initial.foot_clearance_m"), "initial",
              "give hip_height_m or foot_clearance_m, not both");
-  if (!has_foot) rc.init.foot_clearance_m = has_hip ? -1.0 : 0.0;
-  if (!has_hip && !has_foot) r["initial"]["foot_clearance_m"] = 0.0;
+  if (!has_foot && !has_hip) {
+    rc.init.foot_clearance_m = 0.0;
+    r["initial"]["foot_clearance_m"] = 0.0;
+  }
+  if (has_hip) {
+    // The foot must not start inside the floor (a hip height of 0 put it 0.3 m under).
+    const Plant probe_plant(rc.plant);
+    const double clearance = rc.init.hip_height_m + to_xy({rc.init.r_m, rc.init.theta_rad}).y -
+                             probe_plant.foot_radius_m();
+    if (clearance < -0.01) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "the foot would start " << -clearance << " m under the floor (leg r " << rc.init.r_m
+         << " m); the hip must be at least " << rc.init.hip_height_m - clearance - 0.01 << " m";
+      ctx.fail(at(root, "initial.hip_height_m"), "initial.hip_height_m", os.str());
+    }
+  }
   {
     LegGeometry g;
     g.d = rc.plant.motor_spacing_m;
@@ -375,9 +431,14 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   if (h <= 0 || dt % h != 0)
     ctx.fail(at(root, "physics.timestep_s"), "physics.timestep_s",
              "must be a whole number of drive-loop periods (" + std::to_string(h) + " ns)");
-  if (period % dt != 0)
-    ctx.fail(at(root, "controller.rate_hz"), "controller.rate_hz",
-             "the control period must be a whole number of physics steps");
+  if (period % dt != 0) {
+    // Name the key the file (or --set) gave: the rate if it did, else the timestep.
+    const bool rate_given = at(root, "controller.rate_hz").IsScalar();
+    const std::string key = rate_given ? "controller.rate_hz" : "physics.timestep_s";
+    ctx.fail(at(root, key), key,
+             "the control period (" + std::to_string(period) +
+                 " ns) must be a whole number of physics steps (" + std::to_string(dt) + " ns)");
+  }
   if (logp % period != 0)
     ctx.fail(at(root, "logging.rate_hz"), "logging.rate_hz",
              "the logging period must be a whole number of control periods");
@@ -471,8 +532,8 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   names_to_idx(r["metrics"]["launch_phases"], "metrics.launch_phases", &sc.metrics.launch_phases);
   names_to_idx(r["metrics"]["flight_phases"], "metrics.flight_phases", &sc.metrics.flight_phases);
   sc.metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
-  sc.metrics.foot_starts_on_floor =
-      !rc.init.body_locked && rc.init.foot_clearance_m >= 0 && rc.init.foot_clearance_m < 0.002;
+  sc.metrics.foot_starts_on_floor = !rc.init.body_locked && !std::isnan(rc.init.foot_clearance_m) &&
+                                    rc.init.foot_clearance_m < 0.002;
   sc.expect = read_expectations(r["expect"]);
   sc.perturbations = read_perturbations(r["perturbations"]);
 

@@ -70,6 +70,11 @@ inline std::string S(const YAML::Node& n) {
   return n.as<std::string>();
 }
 
+// A scenario or sweep file's text; refused (ScenarioError) past 1 MiB or with NUL bytes, so
+// /dev/zero or a stray data file is an error at once, not a machine's memory.
+constexpr std::size_t kMaxScenarioBytes = 1 << 20;
+std::string read_bounded(const std::string& path);
+
 // A finite number in a scalar node.
 bool as_number(const YAML::Node& n, double* v);
 // Validates `in` against `fields` and returns the resolved map in schema order (every

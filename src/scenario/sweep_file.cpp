@@ -107,10 +107,12 @@ std::vector<std::string> Sweep::point_sets(std::size_t i) const {
 
 bool is_sweep_file(const std::string& path) {
   try {
-    const YAML::Node root = YAML::LoadFile(path);
+    const YAML::Node root = YAML::Load(read_bounded(path));
     return root.IsMap() && (root["base"].IsDefined() || root["axes"].IsDefined());
   } catch (const YAML::Exception&) {
     return false;
+  } catch (const ScenarioError&) {
+    return false;  // load_scenario says why
   }
 }
 
@@ -119,9 +121,7 @@ Sweep load_sweep(const std::string& path) {
   s.file = path;
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw ScenarioError(path, 0, "(file)", "cannot open the file");
+    root = YAML::Load(read_bounded(path));
   } catch (const YAML::ParserException& e) {
     throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
   }

@@ -206,8 +206,8 @@ void Plant::reset(const InitialState& init) {
   }
   const auto knees = knee_angles(geom_, q.value);
   double hip = init.hip_height_m;
-  if (hip < 0) {
-    if (init.foot_clearance_m < 0)
+  if (std::isnan(hip)) {
+    if (std::isnan(init.foot_clearance_m))
       throw std::invalid_argument("initial state needs a hip height or a foot clearance");
     hip = init.foot_clearance_m - foot.y + foot_radius_m();
   }

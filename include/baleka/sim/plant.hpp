@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -52,10 +53,13 @@ struct PlantParams {
 struct InitialState {
   double r_m = 0.3;
   double theta_rad = 0.0;
-  // Exactly one of: hip height above the floor, or the foot's clearance above the floor.
-  double hip_height_m = -1.0;      // >= 0: use this
-  double foot_clearance_m = -1.0;  // >= 0: hip = clearance + foot depth below the hip + foot radius
-  bool body_locked = false;        // hold the body at its initial height
+  // Exactly one of (NaN: not given): the hip's height above the floor, or the foot's
+  // clearance above it (negative: pressed into the floor that far).
+  double hip_height_m = std::numeric_limits<double>::quiet_NaN();
+  double foot_clearance_m =
+      std::numeric_limits<double>::quiet_NaN();  // hip = clearance +
+                                                 // foot depth below the hip + foot radius
+  bool body_locked = false;                      // hold the body at its initial height
 };
 
 struct GroundTruth {

@@ -1,0 +1,3 @@
+name: dup
+duration_s: 1
+duration_s: 2

@@ -1,0 +1,121 @@
+// The scenario loader against hostile input: every case named by file, line and key, and
+// any input accepted or refused at once (a size cap, list limits checked before any key is
+// read, loading linear in the file's length).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/scenario.hpp"
+
+namespace fs = std::filesystem;
+using namespace baleka;
+
+namespace {
+const std::string kTiny = std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml";
+
+fs::path write(const std::string& name, const std::string& text) {
+  const fs::path p =
+      fs::temp_directory_path() / ("baleka_loader_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(p, std::ios::binary) << text;
+  return p;
+}
+
+// The loader's message for `text` (with `sets`), or "" if it loads.
+std::string error_of(const std::string& text, const std::vector<std::string>& sets = {}) {
+  const fs::path p = write("case.yaml", text);
+  try {
+    load_scenario(p.string(), sets);
+    fs::remove(p);
+    return "";
+  } catch (const ScenarioError& e) {
+    fs::remove(p);
+    std::string m = e.what();
+    return m.substr(m.find(':') + 1);  // without the path
+  }
+}
+
+std::string events(int n) {
+  std::string t = "name: many\nduration_s: 5.0\nevents:\n";
+  for (int i = 0; i < n; ++i) t += "  - {t_s: " + std::to_string(i * 0.0004) + ", type: trigger}\n";
+  return t;
+}
+}  // namespace
+
+TEST(Loader, ListsAreBoundedBeforeAnyKeyIsRead) {
+  EXPECT_EQ(error_of(events(5000)), "");
+  EXPECT_EQ(error_of(events(10000)), "4: events: at most 5000 items (10000 given)");
+  std::string phases = "name: p\ncontroller:\n  table: custom\n  phases:\n";
+  for (int i = 0; i < 2000; ++i) phases += "    - {name: p" + std::to_string(i) + "}\n";
+  EXPECT_EQ(error_of(phases), "5: controller.phases: at most 8 items (2000 given)");
+}
+
+TEST(Loader, HugeOrBinaryInputIsRefusedAtOnce) {
+  // 50 MB: refused from its first megabyte.
+  const fs::path big =
+      write("big.yaml", "name: big\ndescription: \"" + std::string(50'000'000, 'x') + "\"\n");
+  try {
+    load_scenario(big.string());
+    ADD_FAILURE() << "a 50 MB file loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("(file): over 1 MiB"), std::string::npos) << e.what();
+  }
+  fs::remove(big);
+  EXPECT_THROW(load_scenario("/dev/zero"), ScenarioError);  // endless: read no further than 1 MiB
+  EXPECT_NE(error_of(std::string("name: a\0b\n", 10)).find("NUL bytes"), std::string::npos);
+}
+
+TEST(Loader, YamlShapesThatWereSilentlyWrong) {
+  EXPECT_EQ(error_of("name: a\nduration_s: 1\nduration_s: 2\n"),
+            "3: duration_s: given twice (also on line 2)");
+  EXPECT_EQ(error_of("name: a\n---\nname: b\n"),
+            "3: (yaml): a second YAML document: a scenario is one document (remove the '---')");
+  EXPECT_NE(error_of("name: a\nx: " + std::string(5000, '[') + std::string(5000, ']') + "\n")
+                .find("nested deeper than the YAML reader goes"),
+            std::string::npos);
+}
+
+TEST(Loader, SetValuesAndIndicesAreChecked) {
+  try {
+    load_scenario(kTiny, {"drive.kp="});
+    ADD_FAILURE() << "an empty --set value loaded";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.key(), "drive.kp");
+    EXPECT_NE(std::string(e.what()).find("no value"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(load_scenario(kTiny, {"controller.phases.99999999999999999999.r_cmd=0.3"}),
+               ScenarioError);
+  // A whole number written with a decimal point is that number.
+  EXPECT_EQ(load_scenario(kTiny, {"render.width=640.0"}).render.width, 640);
+}
+
+TEST(Loader, ErrorsNameTheKeyTheFileGave) {
+  // A timestep that does not divide the 5 ms period: the timestep is to blame, at its line.
+  EXPECT_EQ(error_of("name: t\nphysics: {timestep_s: 0.0003}\n"),
+            "2: physics.timestep_s: the control period (5000000 ns) must be a whole number of "
+            "physics steps (300000 ns)");
+  EXPECT_EQ(error_of("name: t\nduration_s: 1\nevents:\n  - {t_s: 5, type: trigger}\n"),
+            "4: events.0.t_s: after the end of the run");
+  EXPECT_EQ(error_of("name: t\nrender: {camera: top}\n"),
+            "2: render.camera: expected one of side, front, free, got 'top'");
+  EXPECT_EQ(error_of("name: t\nexpect: {min_leg_radius_m: {min: 5, max: 1}}\n"),
+            "2: expect.min_leg_radius_m: min 5 exceeds max 1: no value could pass");
+}
+
+TEST(Loader, TheFootNeverStartsInsideTheFloor) {
+  // A hip height of 0 put the foot 0.3 m under the floor (43 kN on the first step).
+  EXPECT_NE(error_of("name: t\ninitial: {hip_height_m: 0}\n")
+                .find("2: initial.hip_height_m: the foot would start 0.32 m under the floor"),
+            std::string::npos);
+  EXPECT_EQ(error_of("name: t\ninitial: {hip_height_m: 0.8}\n"), "");
+  // A foot pressed 5 mm into the floor is allowed (the key's range starts at -0.01 m): it runs.
+  const Scenario s = load_scenario(kTiny, {"initial.foot_clearance_m=-0.005"});
+  const RunOutcome o = simulate(s);
+  EXPECT_EQ(o.exit_code, 0) << o.error;
+  // Pressed in, the floor pushes back at once; no more than the leg's spring can give.
+  ASSERT_NE(o.metrics.find("peak_grf_n"), nullptr);
+  EXPECT_LT(*o.metrics.find("peak_grf_n"), 500.0);
+}
