@@ -318,3 +318,48 @@ TEST(Cli, SchemaDocIsGeneratedFromTheLoader) {
   EXPECT_EQ(slurp(kSrc + "/docs/scenarios.md"), out)
       << "regenerate: baleka schema > docs/scenarios.md";
 }
+
+TEST(Cli, StaleTemporaryDirectoriesOfKilledRunsAreCleaned) {
+  const fs::path root = scratch("stale_tmp");
+  fs::create_directories(root);
+  const fs::path dir = root / "r";
+  // What a run killed with SIGKILL leaves: its temporary directory, named after its pid.
+  const pid_t dead = fork();
+  if (dead == 0) _exit(0);
+  waitpid(dead, nullptr, 0);
+  const fs::path stale = root / ("r.tmp-" + std::to_string(dead) + "-abc123");
+  fs::create_directories(stale);
+  std::ofstream(stale / ".baleka-result") << "baleka run result\n";
+  // A live process's, and a user's folder of a similar name, stay.
+  const fs::path live = root / ("r.tmp-" + std::to_string(getpid()) + "-def456");
+  fs::create_directories(live);
+  std::ofstream(live / ".baleka-result") << "baleka run result\n";
+  const fs::path mine = root / "r.tmp-1-notes";
+  fs::create_directories(mine);
+  std::ofstream(mine / "notes.txt") << "mine\n";
+  std::string out;
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0) << out;
+  EXPECT_FALSE(fs::exists(stale));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(mine / "notes.txt"));
+  fs::remove_all(root);
+}
+
+TEST(Cli, ResultsStayValidJsonWhateverTheCommandLine) {
+  // A scenario name is one word (it names a directory); other text (the command line in
+  // run.json) is escaped, and bytes that are not UTF-8 become U+FFFD.
+  const fs::path dir = scratch("utf8");
+  std::string out;
+  EXPECT_EQ(run("run " + kData + "/tiny.yaml --set \"$(printf 'name=bad\\nname')\"", &out), 2)
+      << out;
+  EXPECT_NE(out.find("name: must be one word"), std::string::npos) << out;
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string() +
+                    " --set \"$(printf 'description=\\377\\376 tab\\there')\"",
+                &out),
+            0)
+      << out;
+  const std::string rj = slurp(dir / "run.json");
+  EXPECT_NE(rj.find("\\ufffd\\ufffd tab\\u0009here"), std::string::npos) << rj;
+  EXPECT_EQ(rj.find('\t'), std::string::npos);
+  fs::remove_all(dir);
+}

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace baleka {
 
@@ -145,16 +146,47 @@ Json& Json::num(const std::string& k, double v) {
     s_ += "null";
   return *this;
 }
+namespace {
+// The length of the valid UTF-8 sequence starting at s[i], or 0.
+std::size_t utf8_length(const std::string& s, std::size_t i) {
+  const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
+  const unsigned char c = b(i);
+  std::size_t n = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+  if (n == 0 || i + n > s.size() || (n == 2 && c < 0xC2)) return 0;
+  for (std::size_t k = 1; k < n; ++k)
+    if ((b(i + k) >> 6) != 2) return 0;
+  if (n == 3 && ((c == 0xE0 && b(i + 1) < 0xA0) || (c == 0xED && b(i + 1) >= 0xA0))) return 0;
+  if (n == 4 && ((c == 0xF0 && b(i + 1) < 0x90) || c > 0xF4 || (c == 0xF4 && b(i + 1) >= 0x90)))
+    return 0;
+  return n;
+}
+}  // namespace
+
 Json& Json::str(const std::string& k, const std::string& v) {
   key(k);
   s_ += '"';
-  for (char c : v) {
-    if (c == '"' || c == '\\') s_ += '\\';
-    if (c == '\n') {
+  for (std::size_t i = 0; i < v.size();) {
+    const unsigned char c = static_cast<unsigned char>(v[i]);
+    const std::size_t n = utf8_length(v, i);
+    if (n == 0) {
+      s_ += "\\ufffd";  // not UTF-8: the replacement character, so the file stays JSON
+      ++i;
+    } else if (c == '"' || c == '\\') {
+      s_ += '\\';
+      s_ += static_cast<char>(c);
+      ++i;
+    } else if (c == '\n') {
       s_ += "\\n";
-      continue;
+      ++i;
+    } else if (c < 0x20 || c == 0x7f) {
+      char esc[8];
+      std::snprintf(esc, sizeof esc, "\\u%04x", c);
+      s_ += esc;
+      ++i;
+    } else {
+      s_.append(v, i, n);
+      i += n;
     }
-    s_ += c;
   }
   s_ += '"';
   return *this;

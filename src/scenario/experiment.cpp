@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -232,10 +233,27 @@ fs::perms process_umask() {
   return static_cast<fs::perms>(mask & 0777);
 }
 
+// Temporary directories beside `final_dir` left by runs that were killed (SIGKILL, a power
+// cut): DIR.tmp-<pid>-XXXXXX of a process that no longer exists, and with baleka's marker.
+void remove_stale_temp_dirs(const fs::path& final_dir) {
+  std::error_code ec;
+  const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : ".";
+  const std::string prefix = final_dir.filename().string() + ".tmp-";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(prefix, 0) != 0 || !e.is_directory(ec)) continue;
+    const long pid = std::strtol(n.c_str() + prefix.size(), nullptr, 10);
+    // Only a process that is gone (ESRCH): a live one, or one not ours to ask, keeps its own.
+    if (pid <= 0 || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (!fs::exists(e.path() / kResultMarker, ec)) continue;
+    fs::remove_all(e.path(), ec);
+  }
+}
+
 // A fresh, uniquely named directory beside `final_dir`, with the permissions a new
 // directory would get (mkdtemp makes it private).
 fs::path make_temp_dir(const fs::path& final_dir) {
-  std::string templ = final_dir.string() + ".tmp-XXXXXX";
+  std::string templ = final_dir.string() + ".tmp-" + std::to_string(::getpid()) + "-XXXXXX";
   if (!::mkdtemp(templ.data())) throw OutputError(write_failure(templ, errno));
   std::error_code ec;
   fs::permissions(templ, fs::perms::all & ~process_umask(), ec);
@@ -255,6 +273,7 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
     fs::create_directories(final_dir.parent_path(), ec);
     if (ec) throw OutputError(write_failure(final_dir.parent_path().string(), ec.value()));
   }
+  remove_stale_temp_dirs(final_dir);
   const fs::path tmp = make_temp_dir(final_dir);
   RunOutcome out;
   try {

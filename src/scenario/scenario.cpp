@@ -381,8 +381,14 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     if (k.type == KeyType::string || k.type == KeyType::choice) v.text = S(n);
     k.set(sc, v);
   }
-  if (sc.name.empty() || sc.name.find_first_of("/\\ ") != std::string::npos)
-    ctx.fail(at(root, "name"), "name", "must be a non-empty word (it names the output directory)");
+  if (sc.name.empty() || sc.name == "." || sc.name == ".." ||
+      sc.name.find_first_not_of(
+          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.+") !=
+          std::string::npos)
+    ctx.fail(at(root, "name"), "name",
+             "must be one word of letters, digits, '_', '-', '.' or '+' (it names the output "
+             "directory), got '" +
+                 sc.name + "'");
   RunConfig& rc = sc.run;
 
   // The initial height: a hip height or a foot clearance (0 when neither is given).
