@@ -123,7 +123,7 @@ TEST(Cli, RunsAreDeterministicAndTheResolvedScenarioRerunsExactly) {
   EXPECT_EQ(std::count(traj.begin(), traj.end(), '\n'), 1 + 80);  // 0.4 s at 200 Hz
   EXPECT_EQ(traj.substr(0, traj.find('\n')),
             "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
-            "foot_x,foot_z");
+            "foot_x,foot_z,s_cmd");
   const std::string bus = slurp(dir / "a" / "bus.csv");
   EXPECT_EQ(bus.rfind("t_start_ns,t_end_ns,link,dir,bytes\n", 0), 0u);
   EXPECT_NE(bus.find(",m1,tx,A53F311003019772000000000000"), std::string::npos);  // READ_CURRENT
@@ -361,5 +361,45 @@ TEST(Cli, ResultsStayValidJsonWhateverTheCommandLine) {
   const std::string rj = slurp(dir / "run.json");
   EXPECT_NE(rj.find("\\ufffd\\ufffd tab\\u0009here"), std::string::npos) << rj;
   EXPECT_EQ(rj.find('\t'), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(Cli, PhysicsRateLoggingKeepsTheImpactInTheCsv) {
+  // A 0.5 m drop that comes to rest: momentum says the ground's impulse is m g T, give or take
+  // the guide's Coulomb friction (0.66 N) over the run. At the 5 kHz physics rate the CSV's
+  // grf_z integrates to that; at 200 Hz it misses the one-step touchdown spike.
+  const fs::path dir = scratch("physics_rate_log");
+  std::string out;
+  ASSERT_EQ(
+      run("run " + kSrc + "/scenarios/drop_ks632_kd15.yaml --set logging.rate_hz=5000 --out " +
+              dir.string(),
+          &out),
+      0)
+      << out;
+  std::istringstream csv(slurp(dir / "trajectory.csv"));
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_NE(line.find(",phase,"), std::string::npos);
+  double impulse = 0, t_end = 0, dt = 0, t_prev = 0;
+  std::size_t rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    const double t = std::stod(f[0]);
+    dt = t - t_prev;
+    t_prev = t_end = t;
+    impulse += std::stod(f[16]) * 0.0002;  // grf_z
+    ++rows;
+  }
+  EXPECT_EQ(rows, 7500u);  // 1.5 s at 5 kHz
+  EXPECT_NEAR(dt, 0.0002, 1e-12);
+  const double mgT = 2.2 * 9.81 * t_end;
+  EXPECT_NEAR(impulse, mgT, 0.66 * t_end) << "impulse " << impulse << " N s, m g T " << mgT;
+  // The logging period must be a whole number of physics steps.
+  EXPECT_EQ(run("validate " + kData + "/tiny.yaml --set logging.rate_hz=3000", &out), 2);
+  EXPECT_NE(out.find("logging.rate_hz: the logging period must be a whole number of physics steps"),
+            std::string::npos)
+      << out;
   fs::remove_all(dir);
 }

@@ -3,17 +3,17 @@
 // with --set, range-checked with an error naming it, and its default is the Params structs'.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <set>
 #include <sstream>
 
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/observe/metrics.hpp"
-#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;
 using namespace baleka;
@@ -44,11 +44,19 @@ TEST(KeyRegistry, EachKeyAndMetricIsDeclaredOnceInTheSources) {
   std::set<std::string> paths;
   for (const KeyInfo& k : scenario_keys()) {
     EXPECT_TRUE(paths.insert(k.path).second) << k.path << " declared twice";
-    // One declaration: the path as the first argument of a declaring helper.
-    const std::regex decl("key_[a-z_]+(<[A-Za-z:_0-9]+>)?\\(\\s*\"" +
-                          std::regex_replace(k.path, std::regex("\\."), "\\.") + "\"");
-    const auto n =
-        std::distance(std::sregex_iterator(src.begin(), src.end(), decl), std::sregex_iterator());
+    // One declaration: the path as the first argument of a declaring helper, key_<kind>(.
+    int n = 0;
+    const std::string quoted = "\"" + k.path + "\"";
+    for (auto at = src.find(quoted); at != std::string::npos; at = src.find(quoted, at + 1)) {
+      std::size_t p = at;
+      while (p > 0 && std::isspace(static_cast<unsigned char>(src[p - 1]))) --p;
+      if (p == 0 || src[p - 1] != '(') continue;
+      std::size_t q = p - 1;  // back over key_name or key_name<Type>
+      if (q > 0 && src[q - 1] == '>') q = src.rfind('<', q);
+      while (q > 0 && (std::isalnum(static_cast<unsigned char>(src[q - 1])) || src[q - 1] == '_'))
+        --q;
+      if (src.compare(q, 4, "key_") == 0) ++n;
+    }
     EXPECT_EQ(n, 1) << k.path;
     EXPECT_FALSE(k.doc.empty()) << k.path;
   }

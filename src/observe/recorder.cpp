@@ -37,40 +37,38 @@ void append_number(std::string* out, double v) {
   out->append(buf, r.ptr);
 }
 
-TrajectoryWriter::TrajectoryWriter(const std::string& path) : f_(path) {
+TrajectoryWriter::TrajectoryWriter(const std::string& path, std::vector<std::string> phase_names)
+    : f_(path), phase_names_(std::move(phase_names)) {
   f_.write(
       "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
-      "foot_x,foot_z\n");
+      "foot_x,foot_z,s_cmd\n");
   line_.reserve(512);
 }
 
 void TrajectoryWriter::write(const StepSample& s) {
   line_.clear();
-  const double vals[] = {s.t,
-                         static_cast<double>(s.diag.phase),
-                         s.truth.body_z,
-                         s.diag.phi1,
-                         s.diag.phi2,
-                         s.diag.r,
-                         s.diag.theta,
-                         s.diag.r_cmd,
-                         s.diag.f_r,
-                         s.diag.f_s,
-                         s.i_cmd[0],
-                         s.i_cmd[1],
-                         s.i[0],
-                         s.i[1],
-                         s.tau[0],
-                         s.tau[1],
-                         s.truth.grf_z,
-                         s.truth.foot_x,
-                         s.truth.foot_z};
-  bool first = true;
-  for (double v : vals) {
-    if (!first) line_ += ',';
-    first = false;
-    append_number(&line_, v);
-  }
+  const bool decoded = s.controller_runs > 0;  // the controller's columns exist from then on
+  const int ph = s.diag.phase;
+  auto num = [&](double v, bool present) {
+    line_ += ',';
+    if (present) append_number(&line_, v);
+  };
+  append_number(&line_, s.t);
+  line_ += ',';
+  if (!decoded)
+    line_ += '-';
+  else if (ph >= 0 && static_cast<std::size_t>(ph) < phase_names_.size())
+    line_ += phase_names_[static_cast<std::size_t>(ph)];
+  else
+    append_number(&line_, ph);
+  num(s.truth.body_z, true);
+  for (double v :
+       {s.diag.phi1, s.diag.phi2, s.diag.r, s.diag.theta, s.diag.r_cmd, s.diag.f_r, s.diag.f_s})
+    num(v, decoded);
+  for (double v : {s.i_cmd[0], s.i_cmd[1], s.i[0], s.i[1], s.tau[0], s.tau[1], s.truth.grf_z,
+                   s.truth.foot_x, s.truth.foot_z})
+    num(v, true);
+  num(s.diag.s_cmd, decoded);
   line_ += '\n';
   f_.write(line_);
 }

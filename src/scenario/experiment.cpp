@@ -154,8 +154,9 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
         if (std::fabs(st.i_cmd[0]) > 0.5)
           track_err =
               std::max(track_err, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
-        if (on_row && r.time_ns() % log_period == 0) on_row(st);
       }
+      // Rows at the logging rate, which may be any divisor of the physics rate.
+      if (on_row && r.time_ns() % log_period == 0) on_row(st);
       if (opt.progress && st.t >= next_progress) {
         opt.progress(st.t / total);
         next_progress += total / 100.0;
@@ -278,7 +279,13 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
   RunOutcome out;
   try {
     write_marker(tmp, ResultKind::run, false);
-    TrajectoryWriter traj((tmp / "trajectory.csv").string());
+    std::vector<std::string> phase_names;
+    {
+      const auto probe = make_scenario_controller(s);
+      for (int i = 0; probe && probe->phase_name(i); ++i)
+        phase_names.emplace_back(probe->phase_name(i));
+    }
+    TrajectoryWriter traj((tmp / "trajectory.csv").string(), phase_names);
     std::vector<CaptureRecord> cap;
     RunOptions o = opt;
     o.frames_dir = (tmp / "frames").string();

@@ -300,8 +300,9 @@ std::vector<KeyInfo> declare() {
                       [](S& s) -> double& { return s.trajectory.side_s; }));
   v.push_back(key_num("trajectory.start_s", "s", 0, 600, "when the table starts playing",
                       [](S& s) -> double& { return s.trajectory.start_s; }));
-  v.push_back(key_num("logging.rate_hz", "Hz", 1, 5000,
-                      "trajectory.csv rows per second (divides the control rate)",
+  v.push_back(key_num("logging.rate_hz", "Hz", 1, 100000,
+                      "trajectory.csv rows per second: any divisor of the physics rate (the "
+                      "controller's columns hold between its cycles)",
                       [](S& s) -> double& { return s.log_rate_hz; }));
   // render
   v.push_back(key_flag("render.enabled", "write frames/frame_NNNNN.png",

@@ -445,9 +445,10 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
              "the control period (" + std::to_string(period) +
                  " ns) must be a whole number of physics steps (" + std::to_string(dt) + " ns)");
   }
-  if (logp % period != 0)
+  if (logp % dt != 0)
     ctx.fail(at(root, "logging.rate_hz"), "logging.rate_hz",
-             "the logging period must be a whole number of control periods");
+             "the logging period must be a whole number of physics steps (" +
+                 std::to_string(dt) + " ns)");
 
   VmControllerConfig& vm = sc.vm;
   vm.phases = read_table(c, ctx, at(root, "controller"));

@@ -111,6 +111,7 @@ const StepSample& Runner::step() {
   s_.true_theta = tp.theta;
   s_.control_cycle = (t_ns_ % cfg_.firmware.period_ns) == 0;
   s_.controller_ran = bus_.controller_runs() > last_fw_runs_;
+  s_.controller_runs = bus_.controller_runs();
   last_fw_runs_ = bus_.controller_runs();
   s_.diag = bus_.last_output().diag;
   s_.latency_ns = -1;

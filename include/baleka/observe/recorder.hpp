@@ -20,15 +20,18 @@ void append_number(std::string* out, double v);
 class TrajectoryWriter {
  public:
   // Header: t, phase, body_z, phi1, phi2, r, theta, r_cmd, f_r, f_s, i_cmd1, i_cmd2, i1, i2,
-  // tau1, tau2, grf_z, foot_x, foot_z (phi*, r, theta as the firmware measured them).
+  // tau1, tau2, grf_z, foot_x, foot_z, s_cmd (phi*, r, theta as the firmware measured them).
+  // phase is the phase's name (phase_names[i]; its number where there is no name); the
+  // controller's columns are empty before its first cycle (nothing decoded yet).
   // Throws OutputError if the file cannot be created.
-  explicit TrajectoryWriter(const std::string& path);
+  explicit TrajectoryWriter(const std::string& path, std::vector<std::string> phase_names = {});
   void write(const StepSample& s);  // never throws; a failed write is reported by close()
   void close() { f_.close(); }      // throws OutputError if any write failed
 
  private:
   OutputFile f_;
   std::string line_;
+  std::vector<std::string> phase_names_;
 };
 
 // Every captured frame, a row each; throws OutputError if the file cannot be written.

@@ -57,6 +57,7 @@ struct StepSample {
   double true_r = 0, true_theta = 0;  // from the true foot position
   bool control_cycle = false;         // a control period ended with this step
   bool controller_ran = false;
+  std::uint64_t controller_runs = 0;  // control cycles run so far (0: no feedback decoded yet)
   // Sample-to-actuation latency of a current command that took effect in this step: from the
   // drive sampling the position it reported to the new command being applied (ns); -1: none.
   std::int64_t latency_ns = -1;
