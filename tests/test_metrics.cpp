@@ -22,6 +22,26 @@ TEST(Metrics, NaturalFrequencyAndDampingOfADampedSine) {
   EXPECT_NEAR(*damping_ratio(t, x), zeta, 0.01);
   std::vector<double> flat(t.size(), 0.3);
   EXPECT_FALSE(natural_frequency(t, flat).has_value());
+  // The amplitude over the two cycles measured (from the first up-crossing, 3/4 of a period
+  // in): half the swing from the peak at T to the trough at 1.5 T of 0.02 e^(-zeta w0 t).
+  const double T = 2 * kPi / wd, dec = zeta * w0;
+  const double expect = 0.5 * 0.02 * (std::exp(-dec * T) + std::exp(-1.5 * dec * T));
+  EXPECT_NEAR(*oscillation_amplitude(t, x), expect, 0.05 * expect);
+}
+
+TEST(Metrics, AFrequencyFromALeftoverSwingSaysSoByItsAmplitude) {
+  // A big swing that dies within its first cycle, then a small fast leftover: the frequency
+  // comes from the leftover (the audit's 45.2 rad/s for a 39.3 rad/s first cycle), and the
+  // amplitude reported with it shows it is a millimetre swing, not the 50 mm one.
+  std::vector<double> t, x;
+  for (double s = 0; s < 3; s += 0.0005) {
+    t.push_back(s);
+    const double big = s < 2 * kPi / 39.3 ? 0.05 * std::sin(39.3 * s) : 0.0;
+    x.push_back(0.3 + big + 0.001 * std::sin(45.2 * s));
+  }
+  const double w = *natural_frequency(t, x, 2 * kPi / 39.3);
+  EXPECT_NEAR(w, 45.2, 0.5);
+  EXPECT_NEAR(*oscillation_amplitude(t, x, 2 * kPi / 39.3), 0.001, 0.0002);
 }
 
 TEST(Metrics, ContactDebounceIgnoresFlicker) {

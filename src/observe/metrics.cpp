@@ -104,8 +104,10 @@ double mean_between(const std::vector<double>& t, const std::vector<double>& x, 
 }
 }  // namespace
 
-std::optional<double> natural_frequency(const std::vector<double>& t, const std::vector<double>& x,
-                                        double t0) {
+namespace {
+// The first and third up-crossings of the two full cycles the frequency is measured on.
+std::optional<std::pair<double, double>> two_cycles(const std::vector<double>& t,
+                                                    const std::vector<double>& x, double t0) {
   if (t.size() < 4) return std::nullopt;
   // Level: start from the equilibrium (the mean of the record's last fifth), then the mean of
   // the two full cycles found; keep the equilibrium if a decaying record leaves too few
@@ -116,7 +118,25 @@ std::optional<double> natural_frequency(const std::vector<double>& t, const std:
   const double m = mean_between(t, x, c[0], c[2]);
   const std::vector<double> c2 = upcrossings(t, x, m, t0, 3);
   if (c2.size() == 3) c = c2;
-  return 2.0 * kPi / ((c[2] - c[0]) / 2.0);
+  return std::make_pair(c[0], c[2]);
+}
+}  // namespace
+
+std::optional<double> natural_frequency(const std::vector<double>& t, const std::vector<double>& x,
+                                        double t0) {
+  const auto c = two_cycles(t, x, t0);
+  if (!c) return std::nullopt;
+  return 2.0 * kPi / ((c->second - c->first) / 2.0);
+}
+
+std::optional<double> oscillation_amplitude(const std::vector<double>& t,
+                                            const std::vector<double>& x, double t0) {
+  const auto c = two_cycles(t, x, t0);
+  if (!c) return std::nullopt;
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= c->first && t[i] <= c->second) lo = std::min(lo, x[i]), hi = std::max(hi, x[i]);
+  return hi >= lo ? std::optional<double>(0.5 * (hi - lo)) : std::nullopt;
 }
 
 std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
@@ -367,6 +387,10 @@ std::vector<MetricDef> make_registry() {
       {"natural_frequency_rad_s", "rad/s",
        "oscillation frequency of the true r from up-crossings over its first two full cycles",
        [](C c) { return c.opt.oscillation ? natural_frequency(c.rec.t, c.rec.true_r) : V(); }},
+      {"oscillation_amplitude_m", "m",
+       "half the peak-to-peak true r over the two cycles natural_frequency_rad_s is measured on "
+       "(a small one means a leftover swing set it)",
+       [](C c) { return c.opt.oscillation ? oscillation_amplitude(c.rec.t, c.rec.true_r) : V(); }},
       {"damping_ratio", "", "logarithmic decrement of the true r over its first two peaks",
        [](C c) { return c.opt.oscillation ? damping_ratio(c.rec.t, c.rec.true_r) : V(); }},
       {"rho_x", "", "Pearson correlation of the foot's x with its target's (tracking)",

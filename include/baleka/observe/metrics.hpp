@@ -43,6 +43,9 @@ double integral(const std::vector<double>& t, const std::vector<double>& x, doub
 // about the mean of those cycles; nullopt if fewer than two cycles.
 std::optional<double> natural_frequency(const std::vector<double>& t, const std::vector<double>& x,
                                         double t0 = 0.0);
+// Half the peak-to-peak swing of x over the two cycles natural_frequency measures.
+std::optional<double> oscillation_amplitude(const std::vector<double>& t,
+                                            const std::vector<double>& x, double t0 = 0.0);
 // Damping ratio by logarithmic decrement (thesis eq. 5.11) over the first `n` peaks after t0.
 std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
                                     double t0 = 0.0, int n = 2);
