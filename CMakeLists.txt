@@ -73,7 +73,7 @@ baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_li
 baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus)
 baleka_layer(firmware SOURCES src/firmware/firmware.cpp DEPS bus control)
 baleka_layer(sim SOURCES src/sim/plant.cpp src/sim/bus_system.cpp src/sim/runner.cpp
-  src/sim/paths.cpp src/sim/version.cpp DEPS firmware drive bus control LIBS mujoco::mujoco)
+  src/sim/paths.cpp src/sim/version.cpp src/sim/bus_timing.cpp DEPS firmware drive bus control LIBS mujoco::mujoco)
 target_compile_definitions(baleka_layer_sim PRIVATE
   BALEKA_VERSION="${PROJECT_VERSION}"
   BALEKA_SOURCE_DATA_DIR="${BALEKA_SOURCE_DATA_DIR}"

@@ -403,3 +403,39 @@ TEST(Cli, PhysicsRateLoggingKeepsTheImpactInTheCsv) {
       << out;
   fs::remove_all(dir);
 }
+
+TEST(Cli, BusTimingThatCannotRunIsRefusedAndADegradedRunSaysSo) {
+  // The three impossible timings of the audit, each refused at validation with its numbers.
+  const std::string jump = kSrc + "/scenarios/jump_table91.yaml";
+  std::string out;
+  EXPECT_EQ(run("validate " + jump + " --set bus.baud=460800", &out), 2);
+  EXPECT_NE(out.find("--set: bus.baud: bus.baud 460800, bus.latency_us 150 (with its jitter): the "
+                     "velocity reply ends 627 us after the velocity read, the parse is at 600 us"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run("validate " + jump + " --set controller.rate_hz=1000", &out), 2);
+  EXPECT_NE(out.find("controller.rate_hz 1000: the cycle's reads, parse and write do not fit its "
+                     "1000 us period"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run("validate " + jump + " --set bus.read_spacing_us=300", &out), 2);
+  EXPECT_NE(out.find("bus.read_spacing_us 300 at bus.baud 921600: a read arrives while the drive "
+                     "still answers"),
+            std::string::npos)
+      << out;
+  // Run anyway: the leg is limp, the result says so and the exit status is its own.
+  const fs::path dir = scratch("degraded");
+  EXPECT_EQ(run("run " + jump + " --set bus.baud=460800 --set bus.check_timing=false --out " +
+                    dir.string(),
+                &out),
+            5)
+      << out;
+  EXPECT_NE(out.find("degraded: the controller ran in 0 % of its cycles"), std::string::npos)
+      << out;
+  const std::string sj = slurp(dir / "summary.json");
+  EXPECT_NE(sj.find("\"degraded\": 1"), std::string::npos) << sj;
+  EXPECT_NE(sj.find("\"controller_ran_fraction\": 0"), std::string::npos) << sj;
+  // A scenario that expects it (the fault scenarios) passes its check.
+  EXPECT_EQ(run("check " + kSrc + "/scenarios/faults/latency_overrun.yaml", &out), 0) << out;
+  fs::remove_all(dir);
+}

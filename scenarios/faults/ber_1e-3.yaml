@@ -17,6 +17,7 @@ expect:
   crc_errors: {min: 135, max: 135}  # seeded: the exact count
   missing_replies: {min: 433, max: 433}  # seeded: the exact count
   skipped_cycles: {min: 332, max: 332}  # seeded: the exact count
+  degraded: {min: 1, max: 1}  # the bridge never came on: the run is known to be degraded
 perturbations:
   - name: no bit errors
     set: {bus.bit_error_rate: 0}

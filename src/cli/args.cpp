@@ -83,14 +83,16 @@ int worst(int a, int b) {
         return 0;
       case 1:
         return 1;
-      case 3:
+      case 5:
         return 2;
-      case 4:
+      case 3:
         return 3;
-      case 2:
+      case 4:
         return 4;
-      default:
+      case 2:
         return 5;
+      default:
+        return 6;
     }
   };
   return rank(a) >= rank(b) ? a : b;
@@ -136,6 +138,19 @@ void Progress::text(const std::string& line) {
 
 void Progress::done() {
   if (shown) std::fprintf(stderr, "\r%*s\r", 70, "");
+}
+
+int degraded_code(const baleka::Scenario& s, const baleka::Metrics& m) {
+  const double* d = m.find("degraded");
+  if (!d || *d < 1) return 0;
+  for (const auto& e : s.expect)
+    if (e.metric == "degraded") return 0;  // expected: the scenario is about that
+  const double* f = m.find("controller_ran_fraction");
+  std::fprintf(stderr,
+               "baleka: %s: degraded: the controller ran in %.0f %% of its cycles; its metrics "
+               "describe a leg that was not controlled (exit 5; expect degraded to accept it)\n",
+               s.name.c_str(), f ? 100 * *f : 0.0);
+  return 5;
 }
 
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {

@@ -37,7 +37,8 @@ struct Args {
 Args parse_args(int argc, char** argv, const std::vector<Option>& options);
 
 // Exit codes: 0 success, 1 an expectation failed, 2 bad usage or input, 3 the simulation
-// failed, 4 the results could not be written; over several, the worst (2 over 4 over 3 over 1).
+// failed, 4 the results could not be written, 5 the run was degraded; over several, the worst
+// (2 over 4 over 3 over 5 over 1).
 int worst(int a, int b);
 int usage_error(const std::string& msg, const char* usage);
 // --help (0), a parse error (2), no file given (2), or -1: go on.
@@ -55,6 +56,10 @@ struct Progress {
   void text(const std::string& line);  // a line of its own instead of the bar
   void done();
 };
+
+// 5 (and a message) if the run was degraded (its controller ran in under half its cycles)
+// and the scenario does not expect it; else 0.
+int degraded_code(const baleka::Scenario& s, const baleka::Metrics& m);
 
 // The scenario with its warnings printed, or its error printed and false.
 bool load(const std::string& file, const std::vector<std::string>& sets, baleka::Scenario* s);

@@ -69,6 +69,7 @@ int cmd_check(int argc, char** argv, const std::string& cl) {
       code = worst(code, r.exit_code);
       continue;
     }
+    code = worst(code, degraded_code(s, r.metrics));
     if (s.expect.empty()) std::printf("%-30s (no expect block)\n", s.name.c_str());
     for (const auto& e : s.expect) {
       const double* v = r.metrics.find(e.metric);

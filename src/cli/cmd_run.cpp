@@ -90,6 +90,7 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
       code = worst(code, r.exit_code);
       continue;
     }
+    code = worst(code, degraded_code(s, r.metrics));
     rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, r.exit_code});
     if (!r.note.empty()) std::fprintf(stderr, "baleka: %s: %s\n", s.name.c_str(), r.note.c_str());
     std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s,

@@ -37,8 +37,9 @@ std::string usage() {
        "Run 'baleka <command> --help' for a command's options.\n"
        "Exit codes: 0 success, 1 an expectation failed, 2 bad usage or invalid input (or an\n"
        "output directory baleka will not replace), 3 the simulation failed (MuJoCo instability),\n"
-       "4 the results could not be written (disk full, permissions); over several scenarios the\n"
-       "worst wins. 130 interrupted (SIGINT), 143 terminated (SIGTERM).\n";
+       "4 the results could not be written (disk full, permissions), 5 a run was degraded (its\n"
+       "controller ran in under half its cycles, and its expect block does not say so); over\n"
+       "several scenarios the worst wins. 130 interrupted (SIGINT), 143 terminated (SIGTERM).\n";
   return u;
 }
 

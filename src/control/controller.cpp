@@ -7,7 +7,6 @@
 namespace baleka {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 std::map<std::string, ControllerFactory>& registry() {
   static std::map<std::string, ControllerFactory> r;

@@ -451,6 +451,18 @@ std::vector<MetricDef> make_registry() {
       {"current_tracking_error_pct", "%",
        "largest |i - i_cmd| / |i_cmd| of drive 1 at a period's end (commands over 0.5 A)",
        [](C c) { return when(c.run.current_tracking, c.run.current_tracking_error_pct); }},
+      {"controller_ran_fraction", "",
+       "control cycles the controller ran in (every reply parsed), over all cycles",
+       [](C c) {
+         return when(c.run.measured && c.run.control_cycles > 0,
+                     c.run.controller_runs / std::max(1.0, c.run.control_cycles));
+       }},
+      {"degraded", "",
+       "1 if the controller ran in under half the cycles (the leg was not controlled), else 0",
+       [](C c) {
+         return when(c.run.measured && c.run.control_cycles > 0,
+                     c.run.controller_runs < kDegradedBelow * c.run.control_cycles ? 1.0 : 0.0);
+       }},
       {"hops", "", "number of hops (lift-offs with an apex over 2 mm)",
        [](C c) { return when(c.opt.hops, static_cast<double>(c.hops.size())); }},
   };

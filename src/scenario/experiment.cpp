@@ -46,6 +46,8 @@ RunCounters run_counters(const Runner& r, const Scenario& s, double max_i, doubl
   c.peak_current_cmd_a = max_cmd;
   c.clipped_points = clipped;
   c.current_tracking_error_pct = 100.0 * track_err;
+  c.controller_runs = static_cast<double>(r.controller_runs());
+  c.control_cycles = s.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles);
   return c;
 }
 

@@ -240,6 +240,10 @@ std::vector<KeyInfo> declare() {
                          ss.first, ss.second));
   v.push_back(key_flag("bus.zero_position_at_start", "send ZERO_POSITION at start-up",
                        [](S& s) -> bool& { return s.run.firmware.zero_position_at_start; }));
+  v.push_back(key_flag("bus.check_timing",
+                       "refuse a timing whose steady cycle cannot run (a reply after the parse, "
+                       "dropped reads, overruns); false: run it and see (fault scenarios)",
+                       [](S& s) -> bool& { return s.check_bus_timing; }));
   v.push_back(key_flag("bus.ideal", "sample and actuate at the control instant, no bytes",
                        [](S& s) -> bool& { return s.run.ideal_bus; }));
   // controller (its phase table, transitions and params are list-valued: see tree())

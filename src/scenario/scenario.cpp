@@ -15,6 +15,7 @@
 
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/keys.hpp"
+#include "baleka/sim/bus_timing.hpp"
 #include "schema.hpp"
 
 namespace baleka {
@@ -447,8 +448,29 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   }
   if (logp % dt != 0)
     ctx.fail(at(root, "logging.rate_hz"), "logging.rate_hz",
-             "the logging period must be a whole number of physics steps (" +
-                 std::to_string(dt) + " ns)");
+             "the logging period must be a whole number of physics steps (" + std::to_string(dt) +
+                 " ns)");
+
+  // The bus's steady-state cycle, run on the real links and firmware: it must be able to run.
+  if (sc.check_bus_timing && !rc.ideal_bus) {
+    const BusTimingReport bt = probe_bus_timing(rc);
+    if (!bt.fits) {
+      // Blame the key the file (or --set) gave among those that set this timing.
+      std::vector<std::string> keys = {bt.key};
+      if (bt.key == "bus.latency_us")
+        keys = {"bus.baud", "bus.latency_us", "bus.latency_jitter_us", "bus.parse_delay_us"};
+      if (bt.key == "bus.read_spacing_us") keys = {"bus.read_spacing_us", "bus.baud"};
+      if (bt.key == "controller.rate_hz")
+        keys = {"controller.rate_hz", "bus.read_spacing_us", "bus.baud"};
+      std::string key = keys.front();
+      for (const auto& k : keys)
+        if (at(root, k).IsScalar() || ctx.from_set(k)) {
+          key = k;
+          break;
+        }
+      ctx.fail(at(root, key), key, bt.problem + " (bus.check_timing: false runs it anyway)");
+    }
+  }
 
   VmControllerConfig& vm = sc.vm;
   vm.phases = read_table(c, ctx, at(root, "controller"));

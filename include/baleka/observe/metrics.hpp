@@ -74,7 +74,12 @@ struct RunCounters {
   double missing_replies = 0, overruns = 0, mean_latency_ms = 0;
   double saturated_cycles = 0, max_current_a = 0, peak_current_cmd_a = 0, clipped_points = 0;
   double current_tracking_error_pct = 0;
+  double control_cycles = 0, controller_runs = 0;  // firmware cycles, and those it controlled in
 };
+
+// A run whose controller ran in fewer than this fraction of its cycles is degraded: its
+// metrics describe a leg that was not controlled (`degraded` 1 in summary.json).
+inline constexpr double kDegradedBelow = 0.5;
 
 struct MetricContext;  // the record, the options, the counters and the shared analyses
 

@@ -80,6 +80,7 @@ struct Scenario {
   std::string controller_table = "thesis_jump";  // the phase table the file named
   std::string initial_phase;                     // "" : the table's own
   TrajectorySpec trajectory{};
+  bool check_bus_timing = true;  // refuse a bus timing whose steady-state cycle cannot run
   MetricsOptions metrics{};
   double log_rate_hz = 200;
   bool current_tracking = false;  // the current_tracking_error_pct metric
