@@ -439,3 +439,32 @@ TEST(Cli, BusTimingThatCannotRunIsRefusedAndADegradedRunSaysSo) {
   EXPECT_EQ(run("check " + kSrc + "/scenarios/faults/latency_overrun.yaml", &out), 0) << out;
   fs::remove_all(dir);
 }
+
+TEST(Cli, TrajectoryRowsBeforeTheFirstCycleAreEmptyAndPhasesHaveNames) {
+  // Before the firmware's first decoded cycle there is no measurement: empty, not r = 0.
+  const fs::path dir = scratch("first_rows");
+  std::string out;
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + dir.string(), &out), 0) << out;
+  std::istringstream csv(slurp(dir / "trajectory.csv"));
+  std::string header, first, later;
+  std::getline(csv, header);
+  std::getline(csv, first);
+  for (int i = 0; i < 10; ++i) std::getline(csv, later);
+  auto fields = [](const std::string& line) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    if (!line.empty() && line.back() == ',') f.push_back("");
+    return f;
+  };
+  const auto h = fields(header), a = fields(first), b = fields(later);
+  ASSERT_EQ(h.size(), 20u);
+  ASSERT_EQ(a.size(), h.size()) << first;
+  EXPECT_EQ(h[1], "phase");
+  EXPECT_EQ(a[1], "-");
+  for (std::size_t k : {3u, 4u, 5u, 6u, 7u, 8u, 9u, 19u}) EXPECT_EQ(a[k], "") << h[k];
+  EXPECT_FALSE(a[2].empty());                // body_z is ground truth: always there
+  EXPECT_EQ(b[1], "hold");                   // tiny.yaml's one phase, by name
+  EXPECT_NEAR(std::stod(b[5]), 0.30, 0.02);  // r, measured
+  fs::remove_all(dir);
+}
