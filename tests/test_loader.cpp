@@ -51,6 +51,15 @@ TEST(Loader, ListsAreBoundedBeforeAnyKeyIsRead) {
   std::string phases = "name: p\ncontroller:\n  table: custom\n  phases:\n";
   for (int i = 0; i < 2000; ++i) phases += "    - {name: p" + std::to_string(i) + "}\n";
   EXPECT_EQ(error_of(phases), "5: controller.phases: at most 8 items (2000 given)");
+  // Any list and any map: bounded too (yaml-cpp finds a map's keys one by one, so a map of
+  // 60,000 keys took 71 s to load).
+  std::string params = "name: p\ncontroller:\n  params:\n";
+  for (int i = 0; i < 300; ++i) params += "    k" + std::to_string(i) + ": 1\n";
+  EXPECT_EQ(error_of(params), "4: controller.params: at most 256 keys in one map (300 given)");
+  std::string names = "name: p\nmetrics:\n  launch_phases: [";
+  for (int i = 0; i < 6000; ++i) names += (i ? ", p" : "p") + std::to_string(i);
+  EXPECT_EQ(error_of(names + "]\n"),
+            "3: metrics.launch_phases: at most 5000 items in one list (6000 given)");
 }
 
 TEST(Loader, HugeOrBinaryInputIsRefusedAtOnce) {

@@ -167,6 +167,10 @@ void check_document(const YAML::Node& n, const Ctx& ctx, const std::string& path
       {"controller.transitions", PhaseTable::kMaxTransitions},
       {"perturbations", 100}};
   if (n.IsMap()) {
+    // yaml-cpp looks a map's keys up one by one: a map of thousands of keys loads in minutes.
+    if (n.size() > 256)
+      ctx.fail(n, path.empty() ? "(top)" : path,
+               "at most 256 keys in one map (" + std::to_string(n.size()) + " given)");
     std::map<std::string, int> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       if (!it->first.IsScalar()) ctx.fail(it->first, path, "a key must be a name");
@@ -184,7 +188,8 @@ void check_document(const YAML::Node& n, const Ctx& ctx, const std::string& path
       ctx.fail(n, path,
                "at most " + std::to_string(lim->second) + " items (" + std::to_string(n.size()) +
                    " given)");
-    if (n.size() > 100000) ctx.fail(n, path, "too long a list");
+    if (n.size() > 5000)
+      ctx.fail(n, path, "at most 5000 items in one list (" + std::to_string(n.size()) + " given)");
     for (std::size_t i = 0; i < n.size(); ++i)
       check_document(n[i], ctx, path + "." + std::to_string(i));
   }
