@@ -231,6 +231,9 @@ struct MetricContext {
         a = i;
       }
     }
+    apex = compute_apex();
+    periods = compute_periods();
+    force_fit = compute_force_fit();
   }
 
   void find_hops() {
@@ -278,13 +281,17 @@ struct MetricContext {
         hop_launches.push_back(h.t_launch_s);
   }
 
-  double apex() const {
+  // The analyses several metrics share, done once (end of the constructor).
+  double apex = 0;
+  std::optional<std::pair<double, double>> periods, force_fit;
+
+  double compute_apex() const {
     double a = 0;
     for (const Hop& h : hops) a = std::max(a, h.apex_height_m);
     return a;
   }
   // Launch-to-launch periods: mean and the largest deviation from it.
-  std::optional<std::pair<double, double>> periods() const {
+  std::optional<std::pair<double, double>> compute_periods() const {
     if (hop_launches.size() < 3) return std::nullopt;
     std::vector<double> p;
     for (std::size_t k = 1; k < hop_launches.size(); ++k)
@@ -297,7 +304,7 @@ struct MetricContext {
     return std::make_pair(mean, dev);
   }
   // Least-squares fit of the plateau forces against the offset from the first set-point.
-  std::optional<std::pair<double, double>> force_fit() const {
+  std::optional<std::pair<double, double>> compute_force_fit() const {
     if (cal_off.size() < 2) return std::nullopt;
     const double r0 = cal_off.front();
     double mx = 0, my = 0;
@@ -328,11 +335,11 @@ std::vector<MetricDef> make_registry() {
   return {
       {"apex_height_m", "m",
        "highest hip height above its rest height (standing, before the first launch) over all hops",
-       [](C c) { return when(!c.hops.empty(), c.apex()); }},
+       [](C c) { return when(!c.hops.empty(), c.apex); }},
       {"jump_energy_j", "J", "total mass x g x apex_height_m",
-       [](C c) { return when(!c.hops.empty(), c.opt.total_mass_kg * c.opt.gravity * c.apex()); }},
+       [](C c) { return when(!c.hops.empty(), c.opt.total_mass_kg * c.opt.gravity * c.apex); }},
       {"energy_per_mass_j_per_kg", "J/kg", "g x apex_height_m",
-       [](C c) { return when(!c.hops.empty(), c.opt.gravity * c.apex()); }},
+       [](C c) { return when(!c.hops.empty(), c.opt.gravity * c.apex); }},
       {"impact_impulse_n_s", "N s",
        "integral of the true vertical ground force over 20 ms from the first touchdown",
        [](C c) -> V {
@@ -345,12 +352,12 @@ std::vector<MetricDef> make_registry() {
        "largest deviation of a launch-to-launch period from their mean, over the mean "
        "(three hops or more)",
        [](C c) -> V {
-         const auto p = c.periods();
+         const auto& p = c.periods;
          return p ? V(100.0 * p->second / p->first) : std::nullopt;
        }},
       {"hop_period_s", "s", "mean launch-to-launch period of the hops (three hops or more)",
        [](C c) -> V {
-         const auto p = c.periods();
+         const auto& p = c.periods;
          return p ? V(p->first) : std::nullopt;
        }},
       {"launch_duration_s", "s", "time from the first launch-phase entry to its exit",
@@ -407,12 +414,12 @@ std::vector<MetricDef> make_registry() {
       {"force_gradient_n_per_m", "N/m",
        "slope of the plateau-mean ground force against the set-point offset (force calibration)",
        [](C c) -> V {
-         const auto f = c.force_fit();
+         const auto& f = c.force_fit;
          return f ? V(f->first) : std::nullopt;
        }},
       {"force_offset_n", "N", "intercept of that fit at zero offset (force calibration)",
        [](C c) -> V {
-         const auto f = c.force_fit();
+         const auto& f = c.force_fit;
          return f ? V(f->second) : std::nullopt;
        }},
       {"sim_time_s", "s", "simulated time reached", [](C c) -> V { return c.rec.t.back(); }},

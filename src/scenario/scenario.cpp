@@ -247,7 +247,7 @@ std::string runtime_key(const std::string& key, const Controller& ctl, const Ctx
                         where + ".key: '" + key + "' is the old form; write '" + canon + "'");
   }
   // The value within the phase key's own range.
-  const Field item = phases_field();
+  static const Field item = phases_field();
   const std::vector<Field>* level = &item.children;
   const Field* f = nullptr;
   std::stringstream rs(rest);
@@ -411,8 +411,8 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   if (has_hip) {
     // The foot must not start inside the floor (a hip height of 0 put it 0.3 m under).
     const Plant probe_plant(rc.plant);
-    const double clearance = rc.init.hip_height_m + to_xy({rc.init.r_m, rc.init.theta_rad}).y -
-                             probe_plant.foot_radius_m();
+    const double clearance = rc.init.hip_height_m - probe_plant.hip_height_for_clearance(
+                                                        0.0, rc.init.r_m, rc.init.theta_rad);
     if (clearance < -0.01) {
       std::ostringstream os;
       os.precision(3);

@@ -195,6 +195,10 @@ double Plant::foot_radius_m() const {
   return m_->geom_size[3 * geom_foot_];
 }
 
+double Plant::hip_height_for_clearance(double clearance_m, double r_m, double theta_rad) const {
+  return clearance_m - to_xy({r_m, theta_rad}).y + foot_radius_m();
+}
+
 void Plant::reset(const InitialState& init) {
   const FootXY foot = to_xy({init.r_m, init.theta_rad});
   const auto q = exact_inverse(geom_, foot);
@@ -209,7 +213,7 @@ void Plant::reset(const InitialState& init) {
   if (std::isnan(hip)) {
     if (std::isnan(init.foot_clearance_m))
       throw std::invalid_argument("initial state needs a hip height or a foot clearance");
-    hip = init.foot_clearance_m - foot.y + foot_radius_m();
+    hip = hip_height_for_clearance(init.foot_clearance_m, init.r_m, init.theta_rad);
   }
   mj_resetData(m_, d_);
   d_->qpos[q_slider_] = hip;

@@ -85,6 +85,8 @@ class Plant {
 
   // Set the state; throws std::invalid_argument if (r, theta) is unreachable.
   void reset(const InitialState& init);
+  // The hip height that puts the foot of a leg at (r, theta) `clearance_m` above the floor.
+  double hip_height_for_clearance(double clearance_m, double r_m, double theta_rad) const;
   // One physics step with torques on the phi1/phi2 joints held over the step (N m).
   void step(const std::array<double, 2>& joint_torque_nm);
 
