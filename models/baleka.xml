@@ -21,7 +21,10 @@
 -->
 <mujoco model="baleka">
   <compiler angle="radian" autolimits="true" inertiafromgeom="true"/>
-  <option timestep="0.0002" integrator="Euler" cone="elliptic" impratio="10" gravity="0 0 -9.81"/>
+  <!-- timestep, integrator, cone, solver and the constraints' solref are set by baleka::Plant
+       from the physics.* keys (docs/physics.md); collision: only the pairs declared below -->
+  <option timestep="0.0002" integrator="Euler" cone="elliptic" impratio="10" gravity="0 0 -9.81"
+          collision="predefined"/>
   <size nconmax="50" njmax="100"/>
   <visual>
     <global offwidth="640" offheight="480"/>
@@ -116,6 +119,16 @@
       </body>
     </body>
   </worldbody>
+
+  <!-- The only contacts: the foot and the body's plate on the floor. Declared as pairs (with
+       the values dynamic collision of two "contact" geoms would give), so that MuJoCo skips
+       its broadphase over every geom. -->
+  <contact>
+    <pair name="foot_floor" geom1="floor" geom2="foot" condim="3" friction="1 1 0.005 0.0001 0.0001"
+          solref="0.0004 1" solimp="0.95 0.99 0.001"/>
+    <pair name="plate_floor" geom1="floor" geom2="plate" condim="3"
+          friction="1 1 0.005 0.0001 0.0001" solref="0.0004 1" solimp="0.95 0.99 0.001"/>
+  </contact>
 
   <equality>
     <!-- closes the five-bar at the foot; anchor in lower1's frame -->

@@ -150,7 +150,7 @@ TEST(Sweep, CommittedExamplesLoad) {
     EXPECT_GT(s.points(), 1u) << e.path();
     ++n;
   }
-  EXPECT_EQ(n, 3);
+  EXPECT_GE(n, 4);  // drop_grid, drop_1000, ki_tracking, launch_vs_peak
 }
 
 TEST(Sweep, ShortOrForeignPointFilesAreRunAgainAndMergeRefusesThem) {

@@ -423,6 +423,8 @@ std::vector<MetricDef> make_registry() {
          return f ? V(f->second) : std::nullopt;
        }},
       {"sim_time_s", "s", "simulated time reached", [](C c) -> V { return c.rec.t.back(); }},
+      {"max_loop_error_m", "m", "largest distance between the five-bar's two lower-link tips",
+       [](C c) -> V { return c.rec.max_loop_error_m; }},
       {"landing_min_leg_radius_m", "m",
        "smallest true leg radius within 0.2 s of the first hop's touchdown",
        [](C c) -> V {

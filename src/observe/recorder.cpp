@@ -24,6 +24,7 @@ void record_step(RunRecord* rec, const StepSample& s) {
   rec->i2.push_back(s.i[1]);
   rec->i_cmd1.push_back(s.i_cmd[0]);
   rec->i_cmd2.push_back(s.i_cmd[1]);
+  if (s.truth.loop_error_m > rec->max_loop_error_m) rec->max_loop_error_m = s.truth.loop_error_m;
 }
 
 void append_number(std::string* out, double v) {

@@ -121,9 +121,10 @@ struct FigureRenderer::Impl {
 FigureRenderer::FigureRenderer(int width, int height) : p_(new Impl) {
   ensure_gl();
   // A model with nothing in it but the buffer size.
-  const std::string xml = "<mujoco><visual><global offwidth=\"" + std::to_string(width) +
-                          "\" offheight=\"" + std::to_string(height) +
-                          "\"/><quality offsamples=\"4\"/></visual><worldbody/></mujoco>";
+  const std::string xml =
+      "<mujoco><visual><global offwidth=\"" + std::to_string(width) + "\" offheight=\"" +
+      std::to_string(height) +
+      "\"/><quality shadowsize=\"16\" offsamples=\"4\"/></visual><worldbody/></mujoco>";
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
   mj_makeEmptyFileVFS(vfs.get(), "figure.xml", static_cast<int>(xml.size()));

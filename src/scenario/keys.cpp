@@ -114,6 +114,22 @@ std::int64_t ns(double s) {
   return std::llround(s * 1e9);
 }
 
+}  // namespace
+
+const std::vector<PhysicsPreset>& physics_presets() {
+  // docs/physics.md: accurate is the fastest setting whose headline metrics all stay within
+  // their tolerances of the 0.05 ms reference; fast keeps the 1 % class and the loop error
+  // under 1 mm but not the 5 % on windowed landing peaks (up to about 15 %).
+  static const std::vector<PhysicsPreset> kPresets = {
+      {"accurate", "the defaults (0.2 ms): every headline metric within its tolerance", {}},
+      {"fast",
+       "0.5 ms: 2.3x faster; apex, radii, frequencies within 1 %, landing peaks not",
+       {{"physics.timestep_s", "0.0005"}}}};
+  return kPresets;
+}
+
+namespace {
+
 std::vector<KeyInfo> declare() {
   using S = Scenario;
   std::vector<KeyInfo> v;
@@ -153,9 +169,39 @@ std::vector<KeyInfo> declare() {
                       [](S& s) -> double& { return s.run.plant.backlash_rad; }));
   v.push_back(key_num("model.armature_kg_m2", "kg m^2", 0, 0.1, "rotor inertia of each motor",
                       [](S& s) -> double& { return s.run.plant.armature_kg_m2; }));
+  std::vector<std::pair<std::string, std::string>> presets;
+  for (const auto& pr : physics_presets()) presets.push_back({pr.name, pr.name});
+  v.push_back(key_pick<std::string>(
+      "physics.preset",
+      "named physics settings (accurate: the defaults; fast: 0.5 ms, for sweeps); any physics "
+      "key given wins",
+      presets, [](S& s) -> std::string& { return s.physics_preset; }));
   v.push_back(key_num("physics.timestep_s", "s", 1e-5, 0.005,
                       "physics step; divides the control period, a multiple of the drive loop",
                       [](S& s) -> double& { return s.run.plant.timestep_s; }));
+  v.push_back(key_pick<Integrator>(
+      "physics.integrator", "MuJoCo's integrator (docs/physics.md)",
+      {{"euler", Integrator::euler}, {"implicit", Integrator::implicit}, {"rk4", Integrator::rk4}},
+      [](S& s) -> Integrator& { return s.run.plant.integrator; }));
+  v.push_back(key_pick<FrictionCone>(
+      "physics.cone", "the contact's friction cone",
+      {{"elliptic", FrictionCone::elliptic}, {"pyramidal", FrictionCone::pyramidal}},
+      [](S& s) -> FrictionCone& { return s.run.plant.cone; }));
+  v.push_back(
+      key_pick<Solver>("physics.solver", "MuJoCo's constraint solver",
+                       {{"newton", Solver::newton}, {"cg", Solver::cg}, {"pgs", Solver::pgs}},
+                       [](S& s) -> Solver& { return s.run.plant.solver; }));
+  v.push_back(key_int<int>("physics.iterations", 1, 1000, "the constraint solver's iteration limit",
+                           [](S& s) -> int& { return s.run.plant.solver_iterations; }));
+  v.push_back(key_num("physics.tolerance", "", 0, 0.1,
+                      "the solver's early exit (relative cost decrease; 0: never)",
+                      [](S& s) -> double& { return s.run.plant.solver_tolerance; }));
+  v.push_back(key_num("physics.contact_timeconst_s", "s", 0, 0.1,
+                      "the floor contact's stiffness as a solref time constant (0: 2 x timestep)",
+                      [](S& s) -> double& { return s.run.plant.contact_timeconst_s; }));
+  v.push_back(key_num("physics.loop_timeconst_steps", "timesteps", 2, 100,
+                      "softness of the five-bar's closure: its solref time constant",
+                      [](S& s) -> double& { return s.run.plant.loop_timeconst_steps; }));
   // initial
   v.push_back(key_num("initial.r_m", "m", 0.16, 0.44, "leg radius",
                       [](S& s) -> double& { return s.run.init.r_m; }));

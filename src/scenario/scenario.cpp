@@ -104,6 +104,22 @@ using namespace schema;
 
 // ---------------------------------------------------------------- overrides
 
+// physics.preset: its values fill the physics keys the scenario does not give (an unknown
+// preset is left to the schema, which names the choices).
+void apply_physics_preset(YAML::Node root) {
+  if (!root.IsMap() || !root["physics"].IsMap() || !root["physics"]["preset"].IsScalar()) return;
+  const std::string name = root["physics"]["preset"].Scalar();
+  for (const PhysicsPreset& p : physics_presets()) {
+    if (p.name != name) continue;
+    for (const auto& kv : p.values) {
+      const std::string leaf = kv.first.substr(kv.first.find('.') + 1);
+      YAML::Node physics = root["physics"];
+      if (!physics[leaf].IsDefined() || physics[leaf].IsNull())
+        physics[leaf] = YAML::Load(kv.second);
+    }
+  }
+}
+
 void apply_set(YAML::Node root, const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0)
@@ -367,6 +383,7 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     ctx.overridden.insert(s.substr(0, s.find('=')));
   }
 
+  apply_physics_preset(root);
   YAML::Node r = resolve_map(root, tree(), "", ctx);
 
   // Every scalar key into the field it is bound to.

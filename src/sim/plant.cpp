@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <sstream>
 #include <vector>
 
@@ -84,25 +86,52 @@ std::string add_backlash(std::string xml, double play) {
 }
 }  // namespace
 
-Plant::Plant(const PlantParams& p) {
-  mju_user_warning = on_mujoco_warning;
-  mju_user_error = on_mujoco_error;
-  const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
+namespace {
+// Compiled models, one per (file, backlash): compiling the XML costs far more than a short
+// run's bookkeeping, and a sweep builds a plant per point. A plant copies its template and
+// applies its parameters to the copy. The file is read once per process.
+struct ModelCache {
+  std::mutex mu;
+  std::map<std::pair<std::string, double>, mjModel*> models;
+  ~ModelCache() {
+    for (auto& m : models) mj_deleteModel(m.second);
+  }
+};
+
+mjModel* compile(const std::string& path, double backlash) {
   char err[1024] = {0};
-  if (p.backlash_rad > 0) {
-    const std::string xml = add_backlash(read_text(path), p.backlash_rad);
+  mjModel* m = nullptr;
+  if (backlash > 0) {
+    const std::string xml = add_backlash(read_text(path), backlash);
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
     const char* name = "baleka_backlash.xml";
     if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0)
       throw std::runtime_error("cannot make the model in memory");
     std::memcpy(vfs->filedata[vfs->nfile - 1], xml.data(), xml.size());
-    m_ = mj_loadXML(name, vfs.get(), err, sizeof(err));
+    m = mj_loadXML(name, vfs.get(), err, sizeof(err));
     mj_deleteVFS(vfs.get());
   } else {
-    m_ = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
+    m = mj_loadXML(path.c_str(), nullptr, err, sizeof(err));
   }
-  if (!m_) throw std::runtime_error("cannot load model '" + path + "': " + err);
+  if (!m) throw std::runtime_error("cannot load model '" + path + "': " + err);
+  return m;
+}
+
+mjModel* copy_of_compiled(const std::string& path, double backlash) {
+  static ModelCache cache;
+  std::lock_guard<std::mutex> lock(cache.mu);
+  mjModel*& t = cache.models[{path, backlash}];
+  if (!t) t = compile(path, backlash);
+  return mj_copyModel(nullptr, t);
+}
+}  // namespace
+
+Plant::Plant(const PlantParams& p) {
+  mju_user_warning = on_mujoco_warning;
+  mju_user_error = on_mujoco_error;
+  const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
+  m_ = copy_of_compiled(path, p.backlash_rad > 0 ? p.backlash_rad : 0.0);
   d_ = mj_makeData(m_);
 
   const int j_slider = id_or_throw(m_, mjOBJ_JOINT, "slider");
@@ -143,10 +172,25 @@ Plant::Plant(const PlantParams& p) {
 
   // Timestep; the stiff constraints follow at 2 x dt (MuJoCo clamps below that anyway).
   if (!(p.timestep_s > 0)) throw std::invalid_argument("timestep must be positive");
+  if (!(p.loop_timeconst_steps >= 2))
+    throw std::invalid_argument("the loop's time constant must be at least 2 timesteps");
   m_->opt.timestep = p.timestep_s;
+  m_->opt.integrator = p.integrator == Integrator::rk4        ? mjINT_RK4
+                       : p.integrator == Integrator::implicit ? mjINT_IMPLICIT
+                                                              : mjINT_EULER;
+  m_->opt.cone = p.cone == FrictionCone::pyramidal ? mjCONE_PYRAMIDAL : mjCONE_ELLIPTIC;
+  m_->opt.solver = p.solver == Solver::pgs  ? mjSOL_PGS
+                   : p.solver == Solver::cg ? mjSOL_CG
+                                            : mjSOL_NEWTON;
+  m_->opt.iterations = p.solver_iterations;
+  m_->opt.tolerance = p.solver_tolerance;
   const double solref = 2.0 * p.timestep_s;
-  for (int g = 0; g < m_->ngeom; ++g) m_->geom_solref[mjNREF * g] = solref;
-  for (int e = 0; e < m_->neq; ++e) m_->eq_solref[mjNREF * e] = solref;
+  const double contact =
+      p.contact_timeconst_s > 0 ? std::max(p.contact_timeconst_s, solref) : solref;
+  for (int g = 0; g < m_->ngeom; ++g) m_->geom_solref[mjNREF * g] = contact;
+  for (int k = 0; k < m_->npair; ++k) m_->pair_solref[mjNREF * k] = contact;
+  for (int e = 0; e < m_->neq; ++e)
+    m_->eq_solref[mjNREF * e] = p.loop_timeconst_steps * p.timestep_s;
   // Joint limits keep the model's (softer) hard-stop time constant, never below 2 x dt.
   for (int j = 0; j < m_->njnt; ++j)
     m_->jnt_solref[mjNREF * j] = std::max(m_->jnt_solref[mjNREF * j], solref);

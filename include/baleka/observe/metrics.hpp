@@ -19,6 +19,7 @@ struct RunRecord {
   std::vector<double> t, body_z, grf_z, body_floor_fz, true_r, foot_x, foot_z;
   std::vector<int> phase;
   std::vector<double> r_meas, r_cmd, s_cmd, f_r, f_s, i1, i2, i_cmd1, i_cmd2;
+  double max_loop_error_m = 0;  // the five-bar's worst closure error over the run
   void reserve(std::size_t n);
 };
 

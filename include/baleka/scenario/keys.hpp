@@ -48,4 +48,13 @@ const std::vector<KeyInfo>& scenario_keys();
 // The key at `path`, or nullptr.
 const KeyInfo* find_key(const std::string& path);
 
+// A named set of physics.* values (physics.preset): they replace the keys' defaults, and a
+// key the scenario (or --set) gives still wins. docs/physics.md measures each.
+struct PhysicsPreset {
+  std::string name;
+  std::string doc;
+  std::vector<std::pair<std::string, std::string>> values;  // key, YAML value
+};
+const std::vector<PhysicsPreset>& physics_presets();
+
 }  // namespace baleka

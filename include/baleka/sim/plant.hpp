@@ -31,10 +31,23 @@ class SimulationError : public std::runtime_error {
   double sim_time_s_;
 };
 
+// MuJoCo's numerical settings (docs/physics.md measures each against a fine reference).
+enum class Integrator { euler, implicit, rk4 };
+enum class FrictionCone { elliptic, pyramidal };
+enum class Solver { newton, cg, pgs };
+
 // Parameters applied to the compiled model at load time.
 struct PlantParams {
-  std::string model_path;            // empty: the installed/source models/baleka.xml
-  double timestep_s = 0.0002;        // physics step; contact and loop solref follow at 2 x dt
+  std::string model_path;      // empty: the installed/source models/baleka.xml
+  double timestep_s = 0.0002;  // physics step; the contact's solref follows at 2 x dt
+  Integrator integrator = Integrator::euler;
+  FrictionCone cone = FrictionCone::elliptic;
+  Solver solver = Solver::newton;
+  int solver_iterations = 100;       // the constraint solver's iteration limit
+  double solver_tolerance = 1e-8;    // and its early-exit tolerance (relative cost decrease)
+  double contact_timeconst_s = 0;    // the floor contact's solref time constant (0: 2 x dt)
+  double loop_timeconst_steps = 2;   // the five-bar's closure (and body lock): solref time
+                                     // constant in timesteps; 2 is MuJoCo's stiffest
   double motor_spacing_m = 0.0;      // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
   double body_mass_kg = 1.73447;     // the body's mass, kg (2.2 kg in all); < 0: the model's
   double leg_mass_scale = 1.0;       // multiplies every leg part's mass and inertia

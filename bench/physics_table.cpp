@@ -1,0 +1,410 @@
+// baleka_physics_table: measures MuJoCo's numerical settings against a fine reference and
+// writes docs/physics.md.
+//
+// Every committed scenario (scenarios/, scenarios/faults/) runs under each setting, a change
+// of physics.* keys from the defaults; its headline metrics are compared with the same
+// scenario at the reference (0.05 ms, Euler, the default solver). The cost of a setting is the
+// wall time per simulated second of the drop and jump scenarios, run alone on one core,
+// median of --reps runs. The tolerances are the ones the defaults are chosen by: apex,
+// minimum leg radius, natural frequency, force gradient and hop period within 1 %, windowed
+// peak forces within 5 %, loop-closure error reported (aim: under 1 mm). The circle-tracking
+// scenarios with Ki >= 500 are unstable in the thesis as here and are reported, not judged;
+// a sequence of two launches or more is judged by its first hop (the rest is chaotic: 0.1 ms
+// and 0.05 ms differ by more than the tolerances), and a metric whose 0.1 ms value is not
+// within its tolerance of the reference is reported as not converged.
+//
+// --check: only the defaults against the reference, on --scenarios (names), exit 1 outside
+// the tolerances. The test suite runs it on a few scenarios.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/worker_pool.hpp"
+#include "baleka/sim/paths.hpp"
+
+using namespace baleka;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Setting {
+  std::string name;
+  std::vector<std::string> sets;  // key=value, as --set takes them
+};
+
+// Metric classes and their tolerances (relative).
+double tolerance_of(const std::string& metric) {
+  static const std::map<std::string, double> kTol = {{"apex_height_m", 0.01},
+                                                     {"min_leg_radius_m", 0.01},
+                                                     {"landing_min_leg_radius_m", 0.01},
+                                                     {"natural_frequency_rad_s", 0.01},
+                                                     {"force_gradient_n_per_m", 0.01},
+                                                     {"hop_period_s", 0.01},
+                                                     {"peak_grf_n", 0.05},
+                                                     {"peak_virtual_force_n", 0.05},
+                                                     {"first_hop_apex_m", 0.01}};
+  const auto it = kTol.find(metric);
+  return it == kTol.end() ? 0 : it->second;
+}
+
+bool exempt(const std::string& scenario) {
+  return scenario == "circle_ki500" || scenario == "circle_ki800";
+}
+
+struct Result {
+  bool ok = false;
+  std::string error;
+  std::map<std::string, double> metrics;
+};
+
+std::vector<std::string> headline(const Scenario& s, const Result& ref) {
+  std::vector<std::string> names;
+  for (const auto& e : s.expect) names.push_back(e.metric);
+  for (const auto& m : ref.metrics)
+    if (tolerance_of(m.first) > 0) names.push_back(m.first);
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  names.erase(std::remove_if(names.begin(), names.end(),
+                             [&](const std::string& n) { return !ref.metrics.count(n); }),
+              names.end());
+  return names;
+}
+
+Result run_one(const std::string& file, const std::vector<std::string>& sets) {
+  Result r;
+  try {
+    const Scenario sc = load_scenario(file, sets);
+    const RunOutcome o = simulate(sc);
+    if (o.exit_code != 0) {
+      r.error = o.error;
+      return r;
+    }
+    for (const auto& m : o.metrics.values) r.metrics[m.name] = m.value;
+    // The first hop alone: a sequence of hops can bifurcate where the later ones cannot.
+    if (o.metrics.hops.size() > 1) {
+      r.metrics["first_hop_apex_m"] = o.metrics.hops.front().apex_height_m;
+    }
+    r.ok = true;
+  } catch (const std::exception& e) {
+    r.error = e.what();
+  }
+  return r;
+}
+
+// Wall seconds per simulated second, median of `reps`, for one scenario under `sets`.
+double cost(const std::string& file, const std::vector<std::string>& sets, int reps) {
+  const Scenario sc = load_scenario(file, sets);
+  std::vector<double> w;
+  for (int i = 0; i < reps; ++i) {
+    const RunOutcome o = simulate(sc);
+    w.push_back(o.wall_time_s / std::max(o.sim_time_s, 1e-9));
+  }
+  std::sort(w.begin(), w.end());
+  return w[w.size() / 2];
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream os;
+  os.precision(prec);
+  os << v;
+  return os.str();
+}
+
+std::string pct(double rel) {
+  std::ostringstream os;
+  os.setf(std::ios::fixed);
+  os.precision(rel < 0.001 ? 3 : 2);
+  os << 100 * rel << " %";
+  return os.str();
+}
+
+struct Row {
+  const Setting* setting;
+  double wall_per_sim_drop = 0, wall_per_sim_jump = 0;
+  double worst_loop = 0;
+  std::string worst_loop_at;
+  double worst1 = 0, worst5 = 0;  // the worst deviation in each class, relative
+  std::string worst1_at, worst5_at;
+  bool within = true;
+  std::vector<std::string> failures;  // runs that failed
+  std::vector<std::string> exempt_notes;
+};
+
+void usage() {
+  std::cout << "usage: baleka_physics_table [--jobs N] [--reps N] [--out FILE] [--check]\n"
+               "                            [--scenarios a,b,...]\n"
+               "Runs every committed scenario under each physics setting and writes the table\n"
+               "(docs/physics.md by default). --check: the defaults only, exit 1 if a\n"
+               "headline metric is outside its tolerance of the 0.05 ms reference.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int jobs = 0, reps = 5;
+  bool check = false;
+  std::string out = "docs/physics.md";
+  std::vector<std::string> only;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::cerr << a << " needs a value\n";
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--jobs") {
+      jobs = std::stoi(next());
+    } else if (a == "--reps") {
+      reps = std::max(1, std::stoi(next()));
+    } else if (a == "--out") {
+      out = next();
+    } else if (a == "--check") {
+      check = true;
+    } else if (a == "--scenarios") {
+      std::stringstream ss(next());
+      for (std::string n; std::getline(ss, n, ',');) only.push_back(n);
+    } else if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else {
+      std::cerr << "unknown argument " << a << "\n";
+      usage();
+      return 2;
+    }
+  }
+
+  std::vector<std::string> files;
+  for (const char* dir : {"scenarios", "scenarios/faults"})
+    for (const auto& e : fs::directory_iterator(find_data_file(dir)))
+      if (e.path().extension() == ".yaml" &&
+          (only.empty() ||
+           std::find(only.begin(), only.end(), e.path().stem().string()) != only.end()))
+        files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  if (files.empty()) {
+    std::cerr << "no scenarios\n";
+    return 2;
+  }
+
+  const Setting reference{"reference: 0.05 ms", {"physics.timestep_s=0.00005"}};
+  std::vector<Setting> settings;
+  settings.push_back({"defaults", {}});
+  // The reference's own convergence: a metric whose 0.1 ms value is outside its tolerance of
+  // the 0.05 ms one is not converged (a hop sequence that bifurcates): reported, not judged.
+  settings.push_back({"dt 0.1 ms", {"physics.timestep_s=0.0001"}});
+  const std::size_t kConverge = 1;
+  if (!check) {
+    for (const char* dt : {"0.0002", "0.00025", "0.0005", "0.001"})
+      settings.push_back({std::string("dt ") + fmt(std::stod(dt) * 1e3) + " ms",
+                          {std::string("physics.timestep_s=") + dt}});
+    for (const char* dt : {"0.0005", "0.001"}) {
+      const std::string d = std::string("physics.timestep_s=") + dt;
+      const std::string n = std::string("dt ") + fmt(std::stod(dt) * 1e3) + " ms, ";
+      settings.push_back({n + "implicit", {d, "physics.integrator=implicit"}});
+      settings.push_back({n + "RK4", {d, "physics.integrator=rk4"}});
+      settings.push_back({n + "pyramidal cone", {d, "physics.cone=pyramidal"}});
+      settings.push_back({n + "CG solver", {d, "physics.solver=cg"}});
+      settings.push_back({n + "PGS solver", {d, "physics.solver=pgs"}});
+      settings.push_back({n + "10 iterations", {d, "physics.iterations=10"}});
+      settings.push_back({n + "tolerance 1e-5", {d, "physics.tolerance=1e-5"}});
+      settings.push_back({n + "loop solref 4 dt", {d, "physics.loop_timeconst_steps=4"}});
+    }
+  }
+
+  // Every (setting, scenario) run on the pool; the reference first.
+  std::vector<const Setting*> all{&reference};
+  for (const auto& s : settings) all.push_back(&s);
+  const std::size_t nf = files.size();
+  std::vector<Result> res(all.size() * nf);
+  std::size_t done = 0;
+  std::mutex mu;
+  run_parallel(
+      res.size(),
+      [&](std::size_t k) {
+        res[k] = run_one(files[k % nf], all[k / nf]->sets);
+        std::lock_guard<std::mutex> l(mu);
+        ++done;
+        std::cerr << "\r" << done << "/" << res.size() << " runs" << std::flush;
+      },
+      PoolOptions{jobs, nullptr});
+  std::cerr << "\n";
+
+  std::vector<Scenario> scen;
+  for (const auto& f : files) scen.push_back(load_scenario(f));
+  auto rel_dev = [](double a, double b) { return std::abs(b - a) / std::max(std::abs(a), 1e-12); };
+  // How a scenario's metric is treated: judged against its tolerance, or only reported.
+  auto status = [&](std::size_t f, const std::string& m) -> std::string {
+    const double tol = tolerance_of(m);
+    if (tol == 0) return "reported";
+    if (exempt(scen[f].name)) return "exempt";
+    // A sequence of hops is judged by its first hop: each later hop starts from where the
+    // last one left, and a shift of one control period in a touchdown changes the rest.
+    const auto h = res[f].metrics.find("launches");
+    if (h != res[f].metrics.end() && h->second >= 2 && m.rfind("first_hop_", 0) != 0)
+      return "hop sequence";
+    const Result& c = res[(kConverge + 1) * nf + f];
+    if (!c.ok || !c.metrics.count(m) || rel_dev(res[f].metrics.at(m), c.metrics.at(m)) > tol)
+      return "not converged";
+    return "judged";
+  };
+  std::vector<Row> rows;
+  for (std::size_t si = 0; si < settings.size(); ++si) {
+    Row row;
+    row.setting = &settings[si];
+    for (std::size_t f = 0; f < nf; ++f) {
+      const Result& ref = res[f];
+      const Result& r = res[(si + 1) * nf + f];
+      const std::string& name = scen[f].name;
+      if (!ref.ok) {
+        std::cerr << name << ": the reference run failed: " << ref.error << "\n";
+        return 3;
+      }
+      if (!r.ok) {
+        row.failures.push_back(name + ": " + r.error);
+        if (!exempt(name)) row.within = false;
+        continue;
+      }
+      const auto it = r.metrics.find("max_loop_error_m");
+      if (it != r.metrics.end() && it->second > row.worst_loop && !exempt(name)) {
+        row.worst_loop = it->second;
+        row.worst_loop_at = name;
+      }
+      for (const auto& m : headline(scen[f], ref)) {
+        const double tol = tolerance_of(m);
+        if (status(f, m) != "judged") continue;
+        if (!r.metrics.count(m)) {
+          row.within = false;
+          row.failures.push_back(name + ": no " + m);
+          continue;
+        }
+        const double rel = rel_dev(ref.metrics.at(m), r.metrics.at(m));
+        double& worst = tol < 0.02 ? row.worst1 : row.worst5;
+        std::string& at = tol < 0.02 ? row.worst1_at : row.worst5_at;
+        if (rel > worst) {
+          worst = rel;
+          at = name + " " + m;
+        }
+        if (rel > tol) row.within = false;
+      }
+    }
+    rows.push_back(row);
+  }
+
+  if (check) {
+    const Row& d = rows.front();
+    std::cout << "defaults against the 0.05 ms reference: worst 1 % class " << pct(d.worst1) << " ("
+              << d.worst1_at << "), worst 5 % class " << pct(d.worst5) << " (" << d.worst5_at
+              << "), loop error " << fmt(d.worst_loop) << " m (" << d.worst_loop_at << ")\n";
+    for (const auto& f : d.failures) std::cout << "failed: " << f << "\n";
+    for (std::size_t f = 0; f < nf; ++f)
+      for (const auto& m : headline(scen[f], res[f])) {
+        const double tol = tolerance_of(m);
+        if (tol == 0 || !res[nf + f].metrics.count(m)) continue;
+        const double a = res[f].metrics.at(m), b = res[nf + f].metrics.at(m);
+        std::cout << "  " << scen[f].name << " " << m << ": " << fmt(b, 6) << " against "
+                  << fmt(a, 6) << " (" << pct(rel_dev(a, b)) << ", tolerance " << pct(tol) << ", "
+                  << status(f, m) << ")\n";
+      }
+    return d.within && d.worst_loop < 1e-3 ? 0 : 1;
+  }
+
+  // Cost: serial, one core, drop and jump.
+  const std::string drop = find_data_file("scenarios/drop_ks500_kd10.yaml");
+  const std::string jump = find_data_file("scenarios/jump_table91.yaml");
+  for (auto& row : rows) {
+    std::cerr << "timing " << row.setting->name << "\n";
+    row.wall_per_sim_drop = cost(drop, row.setting->sets, reps);
+    row.wall_per_sim_jump = cost(jump, row.setting->sets, reps);
+  }
+
+  std::ostringstream md;
+  md << "# Physics settings: cost against accuracy\n\n"
+        "Generated by `scripts/physics_table.sh` (build/bench/baleka_physics_table); the "
+        "numbers are this machine's. Every committed scenario runs under each setting (a change "
+        "of `physics.*` keys from the defaults) and its headline metrics are compared with the "
+        "same scenario at the reference: "
+     << reference.sets.front()
+     << " with everything else at its default. Tolerances: apex, minimum leg radius (also "
+        "at landing), natural frequency, force gradient and hop period within 1 %; windowed "
+        "peak forces (ground, virtual) within 5 %. The loop-closure error is the largest "
+        "distance between the five-bar's two lower-link tips over a run (aim: under 1 mm). "
+        "circle_ki500 and circle_ki800 are unstable (Ki >= 500, as in the thesis) and are "
+        "not judged.\n\n"
+        "Cost: wall time of the whole closed loop (physics, drives, bus, firmware, controller, "
+        "metrics) per simulated second on one core, median of "
+     << reps
+     << " runs, as real-time factors (simulated seconds per wall second) of the drop "
+        "(drop_ks500_kd10) and the jump (jump_table91).\n\n"
+        "| setting | drop: x real time | jump: x real time | worst 1 % class | worst 5 % class "
+        "| worst loop error | within |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    md << "| " << r.setting->name << " | " << fmt(1 / r.wall_per_sim_drop, 3) << " | "
+       << fmt(1 / r.wall_per_sim_jump, 3) << " | " << pct(r.worst1) << " (" << r.worst1_at << ") | "
+       << pct(r.worst5) << " (" << r.worst5_at << ") | " << fmt(r.worst_loop * 1e3, 2) << " mm ("
+       << r.worst_loop_at << ") | " << (r.within ? "yes" : "no")
+       << (r.failures.empty() ? "" : " (runs failed)") << " |\n";
+  }
+  // The fastest setting within the tolerances.
+  const Row* best = nullptr;
+  for (const auto& r : rows)
+    if (r.within && r.worst_loop < 1e-3 &&
+        (!best || r.wall_per_sim_drop + r.wall_per_sim_jump <
+                      best->wall_per_sim_drop + best->wall_per_sim_jump))
+      best = &r;
+  md << "\nFastest within the tolerances: **" << (best ? best->setting->name : "none")
+     << "**. The defaults row is what a scenario gets when it sets no `physics.*` key.\n";
+  bool any_fail = false;
+  for (const auto& r : rows)
+    for (const auto& f : r.failures) {
+      if (!any_fail) md << "\nRuns that failed:\n\n";
+      any_fail = true;
+      md << "- " << r.setting->name << ": " << f << "\n";
+    }
+
+  // Per scenario: the reference's headline metrics and the defaults' deviations.
+  md << "\n## Every scenario's headline metrics, defaults against the reference\n\n"
+        "| scenario | metric | reference | defaults | deviation | tolerance |\n"
+        "|---|---|---|---|---|---|\n";
+  for (std::size_t f = 0; f < nf; ++f) {
+    const Result& ref = res[f];
+    const Result& d = res[nf + f];
+    for (const auto& m : headline(scen[f], ref)) {
+      if (!d.metrics.count(m)) continue;
+      const double a = ref.metrics.at(m), b = d.metrics.at(m);
+      const double tol = tolerance_of(m);
+      const std::string st = status(f, m);
+      md << "| " << scen[f].name << " | " << m << " | " << fmt(a, 6) << " | " << fmt(b, 6) << " | "
+         << (a != 0 ? pct(rel_dev(a, b)) : fmt(b - a)) << " | " << (st == "judged" ? pct(tol) : st)
+         << " |\n";
+    }
+    const auto lr = d.metrics.find("max_loop_error_m");
+    if (lr != d.metrics.end())
+      md << "| " << scen[f].name << " | max_loop_error_m | "
+         << fmt(ref.metrics.at("max_loop_error_m")) << " | " << fmt(lr->second)
+         << " | | under 1 mm |\n";
+  }
+
+  std::ofstream o(out);
+  o << md.str();
+  o.close();
+  if (!o) {
+    std::cerr << "cannot write " << out << "\n";
+    return 4;
+  }
+  std::cerr << "wrote " << out << "\n";
+  return 0;
+}
