@@ -6,23 +6,25 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <new>
 
 #include "../tests/support/counting_new.hpp"
 #include "baleka/bus/amc_frame.hpp"
-#include "baleka/sim/bus_system.hpp"
 #include "baleka/bus/crc.hpp"
-#include "baleka/scenario/experiment.hpp"
-#include "baleka/firmware/firmware.hpp"
 #include "baleka/control/kinematics.hpp"
-#include "baleka/sim/paths.hpp"
+#include "baleka/control/vm_controller.hpp"
+#include "baleka/firmware/firmware.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
-#include "baleka/sim/runner.hpp"
+#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
-#include "baleka/control/vm_controller.hpp"
+#include "baleka/scenario/sweep.hpp"
+#include "baleka/sim/bus_system.hpp"
+#include "baleka/sim/paths.hpp"
+#include "baleka/sim/runner.hpp"
 
 using namespace baleka;
 
@@ -230,6 +232,58 @@ static void BM_Scenario(benchmark::State& st, std::string path) {
   }
   st.counters["real_time_factor"] = wall > 0 ? sim / wall : 0;
 }
+
+// The 1,000-point drop sweep (scenarios/sweeps/drop_1000.yaml) with 1 and 2 workers, written
+// to a scratch directory like `baleka sweep`. Counters: the real-time factor per core; the
+// points' overhead over their simulations (loading, the resolved dump, result rows); and
+// what bare MuJoCo's step rate allows: the same number of mj_step calls of the same model
+// and settings (a standing leg), measured in the same iteration, shared over the workers.
+static void BM_DropSweep1000(benchmark::State& st) {
+  namespace fs = std::filesystem;
+  const int jobs = static_cast<int>(st.range(0));
+  const Sweep sw = load_sweep(find_data_file("scenarios/sweeps/drop_1000.yaml"));
+  const Scenario sc = load_scenario(sw.base, sw.point_sets(0));
+  const double steps_per_point = sc.run.duration_s / sc.run.plant.timestep_s;
+  const fs::path dir = fs::temp_directory_path() / "baleka_bench_drop_1000";
+  double wall = 0, points_wall = 0, sim_wall = 0, bare = 0;
+  for (auto _ : st) {
+    st.PauseTiming();
+    fs::remove_all(dir);
+    Plant p(sc.run.plant);
+    InitialState s0;
+    s0.foot_clearance_m = 0.0;
+    s0.r_m = 0.3;
+    p.reset(s0);
+    const int n = 40000;
+    const auto b0 = std::chrono::steady_clock::now();
+    for (int i = 0; i < n; ++i) p.step({0.3, -0.3});
+    const double per_step =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - b0).count() / n;
+    bare += per_step * steps_per_point * static_cast<double>(sw.points()) / jobs;
+    st.ResumeTiming();
+    SweepOptions o;
+    o.jobs = jobs;
+    const SweepSummary sum = run_sweep(sw, dir.string(), o);
+    wall += sum.wall_s;
+    points_wall += sum.points_wall_s;
+    sim_wall += sum.sim_wall_s;
+  }
+  fs::remove_all(dir);
+  const double it = static_cast<double>(st.iterations());
+  const double simulated = sc.run.duration_s * static_cast<double>(sw.points()) * it;
+  st.counters["sweep_s"] = wall / it;
+  st.counters["x_real_time_per_core"] = simulated / (wall * jobs);
+  st.counters["point_overhead_pct"] = 100 * (points_wall * jobs - sim_wall) / sim_wall;
+  st.counters["bare_mujoco_allows_s"] = bare / it;
+  st.counters["vs_bare_pct"] = 100 * (wall - bare) / bare;
+}
+BENCHMARK(BM_DropSweep1000)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("jobs")
+    ->Unit(benchmark::kSecond)
+    ->Iterations(1)
+    ->UseRealTime();
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;

@@ -103,16 +103,15 @@ Result run_one(const std::string& file, const std::vector<std::string>& sets) {
   return r;
 }
 
-// Wall seconds per simulated second, median of `reps`, for one scenario under `sets`.
-double cost(const std::string& file, const std::vector<std::string>& sets, int reps) {
-  const Scenario sc = load_scenario(file, sets);
-  std::vector<double> w;
-  for (int i = 0; i < reps; ++i) {
-    const RunOutcome o = simulate(sc);
-    w.push_back(o.wall_time_s / std::max(o.sim_time_s, 1e-9));
-  }
-  std::sort(w.begin(), w.end());
-  return w[w.size() / 2];
+// Wall seconds per simulated second of one run.
+double cost_once(const Scenario& sc) {
+  const RunOutcome o = simulate(sc);
+  return o.wall_time_s / std::max(o.sim_time_s, 1e-9);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0 : v[v.size() / 2];
 }
 
 std::string fmt(double v, int prec = 3) {
@@ -132,7 +131,7 @@ std::string pct(double rel) {
 
 struct Row {
   const Setting* setting;
-  double wall_per_sim_drop = 0, wall_per_sim_jump = 0;
+  double wall_per_sim_drop = 0, wall_per_sim_jump = 0, us_per_step = 0;
   double worst_loop = 0;
   std::string worst_loop_at;
   double worst1 = 0, worst5 = 0;  // the worst deviation in each class, relative
@@ -144,10 +143,11 @@ struct Row {
 
 void usage() {
   std::cout << "usage: baleka_physics_table [--jobs N] [--reps N] [--out FILE] [--check]\n"
-               "                            [--scenarios a,b,...]\n"
+               "                            [--scenarios a,b,...] [--set KEY=VALUE]...\n"
                "Runs every committed scenario under each physics setting and writes the table\n"
                "(docs/physics.md by default). --check: the defaults only, exit 1 if a\n"
-               "headline metric is outside its tolerance of the 0.05 ms reference.\n";
+               "headline metric is outside its tolerance of the 0.05 ms reference. --set changes\n"
+               "the defaults row (to see a setting fail the check).\n";
 }
 
 }  // namespace
@@ -156,7 +156,7 @@ int main(int argc, char** argv) {
   int jobs = 0, reps = 5;
   bool check = false;
   std::string out = "docs/physics.md";
-  std::vector<std::string> only;
+  std::vector<std::string> only, extra;  // extra: --set, applied to the defaults row
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -172,6 +172,8 @@ int main(int argc, char** argv) {
       reps = std::max(1, std::stoi(next()));
     } else if (a == "--out") {
       out = next();
+    } else if (a == "--set") {
+      extra.push_back(next());
     } else if (a == "--check") {
       check = true;
     } else if (a == "--scenarios") {
@@ -202,15 +204,16 @@ int main(int argc, char** argv) {
 
   const Setting reference{"reference: 0.05 ms", {"physics.timestep_s=0.00005"}};
   std::vector<Setting> settings;
-  settings.push_back({"defaults", {}});
+  settings.push_back({extra.empty() ? "defaults (preset accurate)" : "defaults with --set", extra});
   // The reference's own convergence: a metric whose 0.1 ms value is outside its tolerance of
   // the 0.05 ms one is not converged (a hop sequence that bifurcates): reported, not judged.
   settings.push_back({"dt 0.1 ms", {"physics.timestep_s=0.0001"}});
   const std::size_t kConverge = 1;
   if (!check) {
-    for (const char* dt : {"0.0002", "0.00025", "0.0005", "0.001"})
-      settings.push_back({std::string("dt ") + fmt(std::stod(dt) * 1e3) + " ms",
-                          {std::string("physics.timestep_s=") + dt}});
+    settings.push_back({"dt 0.25 ms", {"physics.timestep_s=0.00025"}});
+    settings.push_back({"preset fast (dt 0.5 ms)", {"physics.preset=fast"}});
+    settings.push_back({"dt 1 ms", {"physics.timestep_s=0.001"}});
+    settings.push_back({"dt 0.2 ms, contact solref 1 ms", {"physics.contact_timeconst_s=0.001"}});
     for (const char* dt : {"0.0005", "0.001"}) {
       const std::string d = std::string("physics.timestep_s=") + dt;
       const std::string n = std::string("dt ") + fmt(std::stod(dt) * 1e3) + " ms, ";
@@ -325,10 +328,26 @@ int main(int argc, char** argv) {
   // Cost: serial, one core, drop and jump.
   const std::string drop = find_data_file("scenarios/drop_ks500_kd10.yaml");
   const std::string jump = find_data_file("scenarios/jump_table91.yaml");
-  for (auto& row : rows) {
-    std::cerr << "timing " << row.setting->name << "\n";
-    row.wall_per_sim_drop = cost(drop, row.setting->sets, reps);
-    row.wall_per_sim_jump = cost(jump, row.setting->sets, reps);
+  // Round robin over the settings, so that the machine's slow spells fall on all of them.
+  std::vector<Scenario> drops, jumps;
+  for (const auto& row : rows) {
+    drops.push_back(load_scenario(drop, row.setting->sets));
+    jumps.push_back(load_scenario(jump, row.setting->sets));
+  }
+  std::vector<std::vector<double>> cd(rows.size()), cj(rows.size());
+  for (int k = 0; k < reps; ++k) {
+    std::cerr << "\rtiming, round " << k + 1 << "/" << reps << std::flush;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      cd[i].push_back(cost_once(drops[i]));
+      cj[i].push_back(cost_once(jumps[i]));
+    }
+  }
+  std::cerr << "\n";
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].wall_per_sim_drop = median(cd[i]);
+    rows[i].wall_per_sim_jump = median(cj[i]);
+    rows[i].us_per_step = 0.5 * (rows[i].wall_per_sim_drop + rows[i].wall_per_sim_jump) * 1e6 *
+                          drops[i].run.plant.timestep_s;
   }
 
   std::ostringstream md;
@@ -343,20 +362,28 @@ int main(int argc, char** argv) {
         "peak forces (ground, virtual) within 5 %. The loop-closure error is the largest "
         "distance between the five-bar's two lower-link tips over a run (aim: under 1 mm). "
         "circle_ki500 and circle_ki800 are unstable (Ki >= 500, as in the thesis) and are "
-        "not judged.\n\n"
+        "not judged. A sequence of hops (two launches or more) is judged by its first hop's "
+        "apex (`first_hop_apex_m`): each later hop starts where the last one left off, and a "
+        "touchdown that moves by one control cycle changes the rest, so the sequence's own "
+        "apex, period and peaks differ between 0.1 ms and 0.05 ms by more than the tolerances "
+        "(hops_continuous: apex 0.249 against 0.287 m). Any other metric whose 0.1 ms value "
+        "is outside its tolerance of the reference is marked not converged and only "
+        "reported.\n\n"
         "Cost: wall time of the whole closed loop (physics, drives, bus, firmware, controller, "
         "metrics) per simulated second on one core, median of "
      << reps
-     << " runs, as real-time factors (simulated seconds per wall second) of the drop "
-        "(drop_ks500_kd10) and the jump (jump_table91).\n\n"
-        "| setting | drop: x real time | jump: x real time | worst 1 % class | worst 5 % class "
-        "| worst loop error | within |\n|---|---|---|---|---|---|---|\n";
+     << " runs taken round robin over the settings, as real-time factors (simulated seconds "
+        "per wall second) of the drop (drop_ks500_kd10) and the jump (jump_table91); us per "
+        "step is their mean times the timestep. This machine is noisy: the ratios between "
+        "rows hold better than the absolute figures.\n\n"
+        "| setting | us per step | drop: x real time | jump: x real time | worst 1 % class "
+        "| worst 5 % class | worst loop error | within |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    md << "| " << r.setting->name << " | " << fmt(1 / r.wall_per_sim_drop, 3) << " | "
-       << fmt(1 / r.wall_per_sim_jump, 3) << " | " << pct(r.worst1) << " (" << r.worst1_at << ") | "
-       << pct(r.worst5) << " (" << r.worst5_at << ") | " << fmt(r.worst_loop * 1e3, 2) << " mm ("
-       << r.worst_loop_at << ") | " << (r.within ? "yes" : "no")
-       << (r.failures.empty() ? "" : " (runs failed)") << " |\n";
+    md << "| " << r.setting->name << " | " << fmt(r.us_per_step, 3) << " | "
+       << fmt(1 / r.wall_per_sim_drop, 3) << " | " << fmt(1 / r.wall_per_sim_jump, 3) << " | "
+       << pct(r.worst1) << " (" << r.worst1_at << ") | " << pct(r.worst5) << " (" << r.worst5_at
+       << ") | " << fmt(r.worst_loop * 1e3, 2) << " mm (" << r.worst_loop_at << ") | "
+       << (r.within ? "yes" : "no") << (r.failures.empty() ? "" : " (runs failed)") << " |\n";
   }
   // The fastest setting within the tolerances.
   const Row* best = nullptr;
@@ -367,6 +394,39 @@ int main(int argc, char** argv) {
       best = &r;
   md << "\nFastest within the tolerances: **" << (best ? best->setting->name : "none")
      << "**. The defaults row is what a scenario gets when it sets no `physics.*` key.\n";
+  auto row_named = [&](const std::string& prefix) -> const Row& {
+    for (const auto& r : rows)
+      if (r.setting->name.rfind(prefix, 0) == 0) return r;
+    return rows.front();
+  };
+  const Row& acc = rows.front();
+  const Row& fast = row_named("preset fast");
+  const double speedup = (acc.wall_per_sim_drop + acc.wall_per_sim_jump) /
+                         (fast.wall_per_sim_drop + fast.wall_per_sim_jump);
+  md << "\n## The choice\n\n"
+        "- **Default: `physics.preset: accurate`** (0.2 ms, Euler, elliptic cone, Newton, "
+        "100 iterations, tolerance 1e-8, contact and loop solref 2 x dt): every judged "
+        "metric within its tolerance (worst "
+     << pct(acc.worst1) << " and " << pct(acc.worst5) << "), loop error "
+     << fmt(acc.worst_loop * 1e3, 2)
+     << " mm. It is what the committed scenarios and their `expect` bounds use.\n"
+        "- **`physics.preset: fast`** (0.5 ms): "
+     << fmt(speedup, 2) << "x the default's speed; the 1 % class holds (worst " << pct(fast.worst1)
+     << ", " << fast.worst1_at << "), loop error " << fmt(fast.worst_loop * 1e3, 2)
+     << " mm, but the windowed landing peaks move by up to " << pct(fast.worst5) << " ("
+     << fast.worst5_at
+     << "). For design studies of apex, radii, frequencies and gradients; "
+        "`scenarios/sweeps/drop_1000.yaml` uses it. Peak forces want `accurate`.\n"
+        "- The windowed landing peak is the least converged number: the impact is resolved "
+        "in steps of dt, the contact's stiffness follows dt (solref 2 x dt) and a touchdown "
+        "that moves by one 5 ms control cycle changes the controller's force profile. A "
+        "contact of fixed stiffness (`physics.contact_timeconst_s`) does not make it "
+        "converge (see its row).\n"
+        "- The other settings buy nothing here: with one or two contacts Newton converges "
+        "in a few iterations, so the iteration limit and tolerance change neither cost nor "
+        "result; the implicit integrator costs more per simulated second and still misses "
+        "the 5 % on the peaks, RK4 costs the most and moves the peaks further; CG and PGS "
+        "are slower than Newton; a softer loop (4 dt) only grows the closure error.\n";
   bool any_fail = false;
   for (const auto& r : rows)
     for (const auto& f : r.failures) {

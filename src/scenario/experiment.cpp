@@ -79,8 +79,9 @@ std::string run_json(const Scenario& s, const RunOptions& o, const RunOutcome& o
       .str("mujoco_version", mj_versionString())
       .str("command_line", o.command_line)
       .num("wall_time_s", out.wall_time_s)
+      .num("simulation_wall_s", out.sim_wall_s)
       .num("sim_time_s", out.sim_time_s)
-      .num("real_time_factor", out.wall_time_s > 0 ? out.sim_time_s / out.wall_time_s : 0)
+      .num("real_time_factor", out.sim_wall_s > 0 ? out.sim_time_s / out.sim_wall_s : 0)
       .boolean("partial", partial);
   if (partial) j.str("reason", out.error);
   j.end_object();
@@ -191,6 +192,7 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
       out.series_v.push_back((*v)[i]);
     }
   }
+  out.sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!opt.plots_dir.empty()) {
     PlotOptions po;
     po.title = s.name;

@@ -123,7 +123,7 @@ const std::vector<PhysicsPreset>& physics_presets() {
   static const std::vector<PhysicsPreset> kPresets = {
       {"accurate", "the defaults (0.2 ms): every headline metric within its tolerance", {}},
       {"fast",
-       "0.5 ms: 2.3x faster; apex, radii, frequencies within 1 %, landing peaks not",
+       "0.5 ms, about twice as fast: apex, radii, frequencies within 1 %, peaks not",
        {{"physics.timestep_s", "0.0005"}}}};
   return kPresets;
 }
@@ -170,12 +170,13 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_num("model.armature_kg_m2", "kg m^2", 0, 0.1, "rotor inertia of each motor",
                       [](S& s) -> double& { return s.run.plant.armature_kg_m2; }));
   std::vector<std::pair<std::string, std::string>> presets;
-  for (const auto& pr : physics_presets()) presets.push_back({pr.name, pr.name});
-  v.push_back(key_pick<std::string>(
-      "physics.preset",
-      "named physics settings (accurate: the defaults; fast: 0.5 ms, for sweeps); any physics "
-      "key given wins",
-      presets, [](S& s) -> std::string& { return s.physics_preset; }));
+  std::string preset_doc = "named physics settings (docs/physics.md); any physics key given wins.";
+  for (const auto& pr : physics_presets()) {
+    presets.push_back({pr.name, pr.name});
+    preset_doc += " " + pr.name + ": " + pr.doc + ".";
+  }
+  v.push_back(key_pick<std::string>("physics.preset", preset_doc, presets,
+                                    [](S& s) -> std::string& { return s.physics_preset; }));
   v.push_back(key_num("physics.timestep_s", "s", 1e-5, 0.005,
                       "physics step; divides the control period, a multiple of the drive loop",
                       [](S& s) -> double& { return s.run.plant.timestep_s; }));

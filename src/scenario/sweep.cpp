@@ -34,6 +34,7 @@ struct PointResult {
   std::string row, hash, series;
   bool interrupted = false;
   int signal = 0;
+  double sim_wall_s = 0;  // inside simulate()
 };
 
 // One point: its row of results.csv, its key, and its signal for the panel grid if asked.
@@ -60,6 +61,7 @@ PointResult run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
     } else {
       o = simulate(sc, so);
     }
+    pr.sim_wall_s = o.sim_wall_s;
     if (o.exit_code >= 128) {
       pr.interrupted = true;
       pr.signal = o.exit_code - 128;
@@ -134,6 +136,7 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   }
   std::atomic<std::size_t> finished{0}, failed{0};
   std::mutex mu;
+  double sim_wall = 0;
   int signal = 0;
   const auto t_points = std::chrono::steady_clock::now();
   try {
@@ -151,6 +154,10 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
           // Last: a point is done when its file exists.
           write_atomic(point_path(dir, todo[k]), point_text(pr.row, pr.hash));
           const std::size_t d = ++finished;
+          {
+            std::lock_guard<std::mutex> lock(mu);
+            sim_wall += pr.sim_wall_s;
+          }
           if (o.progress) {
             std::lock_guard<std::mutex> lock(mu);
             const double el =
@@ -167,6 +174,7 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   sum.points_wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t_points).count();
   sum.run = finished;
+  sum.sim_wall_s = sim_wall;
   sum.failed = failed;
   if (o.stop && *o.stop && signal == 0) signal = *o.stop;
   sum.signal = signal;

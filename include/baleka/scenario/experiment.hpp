@@ -39,7 +39,8 @@ struct RunOutcome {
   std::string note;         // something the user should know (e.g. no video: no ffmpeg)
   std::string partial_dir;  // where a failed run's output was kept (empty: nowhere)
   Metrics metrics;
-  double wall_time_s = 0;
+  double wall_time_s = 0;  // the whole run (run_to_directory: with its files and plots)
+  double sim_wall_s = 0;   // of which the simulation: the loop, its setup and the metrics
   double sim_time_s = 0;
   std::string summary_json;                // the text of summary.json
   std::vector<double> series_t, series_v;  // RunOptions::series, at most 400 samples
