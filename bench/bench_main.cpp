@@ -138,8 +138,9 @@ static void BM_DriveTick(benchmark::State& st) {
 BENCHMARK(BM_DriveTick);
 
 namespace {
-RunConfig period_config() {
+RunConfig period_config(double timestep_s) {
   RunConfig cfg;
+  cfg.plant.timestep_s = timestep_s;
   cfg.init.foot_clearance_m = 0.0;
   cfg.init.r_m = 0.3;
   cfg.duration_s = 1e9;
@@ -153,7 +154,7 @@ static void BM_ClosedLoopPeriod(benchmark::State& st) {
   // logging 0: none; 1: the run record and trajectory.csv, as a run does; 2: only the CSV.
   const int logging = static_cast<int>(st.range(0));
   VirtualModelController ctl(VmControllerConfig{});
-  Runner r(period_config(), &ctl);
+  Runner r(period_config(static_cast<double>(st.range(1)) * 1e-6), &ctl);
   const int steps = static_cast<int>(0.005 / r.config().plant.timestep_s + 0.5);
   TrajectoryWriter traj("/dev/null");
   RunRecord rec;
@@ -177,15 +178,15 @@ static void BM_ClosedLoopPeriod(benchmark::State& st) {
       static_cast<double>(heap_allocations() - a0) / static_cast<double>(periods);
 }
 BENCHMARK(BM_ClosedLoopPeriod)
-    ->Arg(0)
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("logging")
+    ->ArgsProduct({{0, 1, 2}, {200, 500}})
+    ->ArgNames({"logging", "dt_us"})
     ->Unit(benchmark::kMicrosecond);
 
 static void BM_BareMujocoPeriod(benchmark::State& st) {
   // The same model and timestep, 5 ms of mj_step with the torques of a standing leg.
-  Plant p;
+  PlantParams pp;
+  pp.timestep_s = static_cast<double>(st.range(0)) * 1e-6;
+  Plant p(pp);
   InitialState s;
   s.foot_clearance_m = 0.0;
   s.r_m = 0.3;
@@ -195,7 +196,7 @@ static void BM_BareMujocoPeriod(benchmark::State& st) {
   for (auto _ : st)
     for (int i = 0; i < steps; ++i) p.step({0.3, -0.3});
 }
-BENCHMARK(BM_BareMujocoPeriod)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BareMujocoPeriod)->Arg(200)->Arg(500)->ArgName("dt_us")->Unit(benchmark::kMicrosecond);
 
 static void BM_RenderFrame640x480(benchmark::State& st) {
   // Update scene + render + read back, no shadows or multisampling (the default).
@@ -232,6 +233,16 @@ static void BM_Scenario(benchmark::State& st, std::string path) {
   }
   st.counters["real_time_factor"] = wall > 0 ? sim / wall : 0;
 }
+
+// Loading a sweep point: read, validate, resolve and dump the drop scenario with two --set
+// overrides (and its bus timing probed), as each sweep point is loaded.
+static void BM_LoadScenario(benchmark::State& st) {
+  const std::string f = find_data_file("scenarios/drop_ks632_kd15.yaml");
+  const std::vector<std::string> sets = {"controller.phases.0.radial.ks=700",
+                                         "controller.phases.0.radial.kd=12"};
+  for (auto _ : st) benchmark::DoNotOptimize(load_scenario(f, sets));
+}
+BENCHMARK(BM_LoadScenario)->Unit(benchmark::kMicrosecond);
 
 // The 1,000-point drop sweep (scenarios/sweeps/drop_1000.yaml) with 1 and 2 workers, written
 // to a scratch directory like `baleka sweep`. Counters: the real-time factor per core; the

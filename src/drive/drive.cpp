@@ -14,6 +14,7 @@ Drive::Drive(const DriveParams& p) : p_(p) {
   kp_v_per_a_ = p_.kp;
   ki_v_per_a_s_ = p_.ki * 1000.0;  // V/(A ms) -> V/(A s)
   counts_per_rad_ = p_.counts_per_rev / (2.0 * kPi);
+  decay_ = std::exp(-h_ * p_.resistance_ohm / p_.inductance_h);
   if (p_.velocity_window_s > 0) {
     ring_len_ = std::clamp(static_cast<int>(std::lround(p_.velocity_window_s * p_.loop_hz)), 1,
                            kMaxWindow - 1);
@@ -132,7 +133,7 @@ void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
     }
     // Exact R-L update with the back-EMF held: i -> i_ss + (i0 - i_ss) exp(-h R / L).
     const double R = p_.resistance_ohm, L = p_.inductance_h;
-    const double a = std::exp(-h_ * R / L);
+    const double a = decay_;  // exp(-h R / L)
     const double i0 = i_;
     const double emf = p_.ke_v_s_per_rad * shaft_speed_rad_s;
     double i_ss = (v - emf) / R;

@@ -209,9 +209,14 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
                  dark ? 1.f : 0.f, dark ? 1.f : 0.f);
       }
     }
-  for (int i = 0; i < nx; ++i)
+  // Axis labels: every k-th where they would overlap (about 8 px a character, 18 px a line).
+  std::size_t widest = 1;
+  for (const auto& x : xs) widest = std::max(widest, x.size());
+  const int xstep = std::max(1, (nx * (static_cast<int>(widest) * 8 + 8) + gw - 1) / gw);
+  const int ystep = std::max(1, (ny * 18 + gh - 1) / gh);
+  for (int i = 0; i < nx; i += xstep)
     txt(xs[static_cast<std::size_t>(i)], left + i * gw / nx + 4, bottom - 22);
-  for (int j = 0; j < ny; ++j)
+  for (int j = 0; j < ny; j += ystep)
     txt(ys[static_cast<std::size_t>(j)], 10, bottom + j * gh / ny + gh / ny / 2 - 6);
   txt(title, left, H - 30);
   txt("x: " + xlabel, left, 12);

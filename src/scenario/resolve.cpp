@@ -17,9 +17,13 @@ namespace baleka::schema {
 std::string read_bounded(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ScenarioError(path, 0, "(file)", "cannot open the file");
-  std::string text(kMaxScenarioBytes + 1, '\0');
-  f.read(text.data(), static_cast<std::streamsize>(text.size()));
-  text.resize(static_cast<std::size_t>(f.gcount()));
+  // In 64 KiB pieces up to one byte past the limit (a few-kB file costs a few kB).
+  std::string text;
+  char buf[1 << 16];
+  while (text.size() <= kMaxScenarioBytes && f.read(buf, sizeof buf).gcount() > 0) {
+    text.append(buf, static_cast<std::size_t>(f.gcount()));
+    if (!f) break;
+  }
   if (text.size() > kMaxScenarioBytes)
     throw ScenarioError(path, 0, "(file)",
                         "over 1 MiB: not a scenario (a scenario file is a few kilobytes)");

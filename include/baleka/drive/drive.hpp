@@ -88,6 +88,7 @@ class Drive {
 
  private:
   DriveParams p_;
+  double decay_ = 0;  // exp(-h R / L): the winding current's decay over one loop period
   double h_;
   double kp_v_per_a_, ki_v_per_a_s_;
   double command_a_ = 0, i_ = 0, integ_v_ = 0;
