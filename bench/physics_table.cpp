@@ -334,6 +334,8 @@ int main(int argc, char** argv) {
     drops.push_back(load_scenario(drop, row.setting->sets));
     jumps.push_back(load_scenario(jump, row.setting->sets));
   }
+  std::vector<double> drops_dt;
+  for (const auto& d : drops) drops_dt.push_back(d.run.plant.timestep_s);
   std::vector<std::vector<double>> cd(rows.size()), cj(rows.size());
   for (int k = 0; k < reps; ++k) {
     std::cerr << "\rtiming, round " << k + 1 << "/" << reps << std::flush;
@@ -436,26 +438,64 @@ int main(int argc, char** argv) {
     }
 
   // Per scenario: the reference's headline metrics and the defaults' deviations.
-  md << "\n## Every scenario's headline metrics, defaults against the reference\n\n"
-        "| scenario | metric | reference | defaults | deviation | tolerance |\n"
-        "|---|---|---|---|---|---|\n";
+  // The trade-off along the timestep alone (Euler, everything else at its default).
+  md << "\n## The trade-off along the timestep\n\n"
+        "| dt | drop: x real time | worst 1 % class | worst 5 % class | worst loop error |\n"
+        "|---|---|---|---|---|\n";
+  {
+    std::vector<const Row*> along;
+    for (const auto& r : rows) {
+      const auto& sets = r.setting->sets;
+      const bool dt_only =
+          sets.empty() || (sets.size() == 1 && (sets[0].rfind("physics.timestep_s=", 0) == 0 ||
+                                                sets[0] == "physics.preset=fast"));
+      if (dt_only) along.push_back(&r);
+    }
+    std::vector<std::pair<double, const Row*>> by_dt;
+    for (const Row* r : along) {
+      std::size_t k = 0;
+      while (&rows[k] != r) ++k;
+      by_dt.push_back({drops_dt[k], r});
+    }
+    std::sort(by_dt.begin(), by_dt.end(),
+              [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (const auto& e : by_dt)
+      md << "| " << fmt(e.first * 1e3) << " ms | " << fmt(1 / e.second->wall_per_sim_drop, 3)
+         << " | " << pct(e.second->worst1) << " | " << pct(e.second->worst5) << " | "
+         << fmt(e.second->worst_loop * 1e3, 2) << " mm |\n";
+  }
+
+  // Per scenario: the reference's headline metrics, the defaults' and fast's deviations.
+  std::size_t fast_k = 0;
+  for (std::size_t i = 0; i < settings.size(); ++i)
+    if (settings[i].name.rfind("preset fast", 0) == 0) fast_k = i;
+  md << "\n## Every scenario's headline metrics against the reference\n\n"
+        "| scenario | metric | reference | defaults | deviation | fast | deviation | tolerance |\n"
+        "|---|---|---|---|---|---|---|---|\n";
   for (std::size_t f = 0; f < nf; ++f) {
     const Result& ref = res[f];
     const Result& d = res[nf + f];
+    const Result& q = res[(fast_k + 1) * nf + f];
+    auto dev = [&](double a, double b) { return a != 0 ? pct(rel_dev(a, b)) : fmt(b - a); };
     for (const auto& m : headline(scen[f], ref)) {
       if (!d.metrics.count(m)) continue;
       const double a = ref.metrics.at(m), b = d.metrics.at(m);
       const double tol = tolerance_of(m);
       const std::string st = status(f, m);
       md << "| " << scen[f].name << " | " << m << " | " << fmt(a, 6) << " | " << fmt(b, 6) << " | "
-         << (a != 0 ? pct(rel_dev(a, b)) : fmt(b - a)) << " | " << (st == "judged" ? pct(tol) : st)
-         << " |\n";
+         << dev(a, b) << " | ";
+      if (q.metrics.count(m))
+        md << fmt(q.metrics.at(m), 6) << " | " << dev(a, q.metrics.at(m));
+      else
+        md << "- | -";
+      md << " | " << (st == "judged" ? pct(tol) : st) << " |\n";
     }
     const auto lr = d.metrics.find("max_loop_error_m");
+    const auto lq = q.metrics.find("max_loop_error_m");
     if (lr != d.metrics.end())
       md << "| " << scen[f].name << " | max_loop_error_m | "
-         << fmt(ref.metrics.at("max_loop_error_m")) << " | " << fmt(lr->second)
-         << " | | under 1 mm |\n";
+         << fmt(ref.metrics.at("max_loop_error_m")) << " | " << fmt(lr->second) << " | | "
+         << (lq != q.metrics.end() ? fmt(lq->second) : "-") << " | | under 1 mm |\n";
   }
 
   std::ofstream o(out);

@@ -168,3 +168,40 @@ TEST(KeyRegistry, EventsSetKeysAsSetNamesThemWithinTheirRanges) {
       load_scenario(kTiny, {"events=[{t_s: 0.1, type: set, key: controller.phases.3.r_cmd}]"}),
       ScenarioError);
 }
+
+TEST(KeyRegistry, PhysicsPresetFillsOnlyThePhysicsKeysNotGiven) {
+  // The default is the accurate preset, whose values are the Params structs' own.
+  const Scenario d = load_scenario(kTiny);
+  EXPECT_EQ(d.physics_preset, "accurate");
+  EXPECT_DOUBLE_EQ(d.run.plant.timestep_s, PlantParams{}.timestep_s);
+  // fast sets the timestep ...
+  const Scenario f = load_scenario(kTiny, {"physics.preset=fast"});
+  EXPECT_DOUBLE_EQ(f.run.plant.timestep_s, 0.0005);
+  EXPECT_EQ(f.run.plant.integrator, Integrator::euler);
+  // ... unless the scenario (or --set) gives it: a key given wins, in either order.
+  const Scenario g = load_scenario(kTiny, {"physics.timestep_s=0.001", "physics.preset=fast"});
+  EXPECT_DOUBLE_EQ(g.run.plant.timestep_s, 0.001);
+  // Its resolved file names the preset and the values it gave, and reloads to them.
+  const fs::path p =
+      fs::temp_directory_path() / ("baleka_preset_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(p) << f.resolved;
+  const Scenario again = load_scenario(p.string());
+  EXPECT_DOUBLE_EQ(again.run.plant.timestep_s, 0.0005);
+  EXPECT_EQ(again.resolved, f.resolved);
+  fs::remove(p);
+  // An unknown preset names the key and the choices.
+  try {
+    load_scenario(kTiny, {"physics.preset=quick"});
+    FAIL() << "accepted an unknown preset";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("physics.preset: expected one of accurate, fast"),
+              std::string::npos)
+        << e.what();
+  }
+  // Every preset names only physics keys of the registry.
+  for (const PhysicsPreset& pr : physics_presets())
+    for (const auto& kv : pr.values) {
+      EXPECT_EQ(kv.first.rfind("physics.", 0), 0u) << pr.name << ": " << kv.first;
+      EXPECT_NE(find_key(kv.first), nullptr) << pr.name << ": " << kv.first;
+    }
+}

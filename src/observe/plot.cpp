@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "baleka/observe/png_writer.hpp"
@@ -14,6 +15,16 @@
 namespace baleka {
 
 namespace {
+
+// One figure renderer per size and thread, kept for the process: a context costs far more
+// than the plots drawn in it (MuJoCo builds its fonts and buffers), and `baleka run` of many
+// scenarios draws them all at the same sizes. OpenGL lives on the thread that drew first.
+FigureRenderer& renderer(int w, int h) {
+  thread_local std::map<std::pair<int, int>, std::unique_ptr<FigureRenderer>> cache;
+  auto& r = cache[{w, h}];
+  if (!r) r = std::make_unique<FigureRenderer>(w, h);
+  return *r;
+}
 
 const float kColors[][3] = {{0.12f, 0.35f, 0.75f}, {0.85f, 0.33f, 0.10f}, {0.20f, 0.60f, 0.25f},
                             {0.60f, 0.20f, 0.60f}, {0.45f, 0.45f, 0.45f}, {0.85f, 0.65f, 0.10f},
@@ -125,7 +136,7 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   std::vector<std::string> out;
   if (r.t.empty()) return out;
   std::filesystem::create_directories(dir);
-  FigureRenderer R(o.width, o.height);
+  FigureRenderer& R = renderer(o.width, o.height);
   const double t0 = r.t.front(), t1 = r.t.back();
   auto save = [&](Fig& f, const char* name) {
     f.finish();
@@ -223,7 +234,7 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
 
 void write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
                      const std::vector<double>& x, const std::vector<double>& y) {
-  FigureRenderer R(1000, 500);
+  FigureRenderer& R = renderer(1000, 500);
   std::vector<std::size_t> idx(x.size());
   for (std::size_t i = 0; i < idx.size(); ++i) idx[i] = i;
   std::sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return x[a] < x[b]; });
@@ -239,7 +250,7 @@ void write_line_plot(const std::string& path, const std::string& title, const st
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
                     const std::vector<std::string>& ys, const std::vector<double>& value) {
-  FigureRenderer R(1000, 600);
+  FigureRenderer& R = renderer(1000, 600);
   R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value);
 }
 
@@ -249,7 +260,7 @@ void write_panel_grid(const std::string& path, const std::string& title, const s
   const int rows = (static_cast<int>(panels.size()) + cols - 1) / cols;
   const int W = cols * pw, H = rows * ph;
   std::vector<unsigned char> img(static_cast<std::size_t>(3) * W * H, 255);
-  FigureRenderer R(pw, ph);
+  FigureRenderer& R = renderer(pw, ph);
   // Each panel is rendered on its own and pasted in; read back through a raw buffer.
   std::vector<unsigned char> buf(static_cast<std::size_t>(3) * pw * ph);
   for (std::size_t k = 0; k < panels.size(); ++k) {
