@@ -81,7 +81,16 @@ TEST(Loader, YamlShapesThatWereSilentlyWrong) {
   EXPECT_EQ(error_of("name: a\nduration_s: 1\nduration_s: 2\n"),
             "3: duration_s: given twice (also on line 2)");
   EXPECT_EQ(error_of("name: a\n---\nname: b\n"),
-            "3: (yaml): a second YAML document: a scenario is one document (remove the '---')");
+            "2: (yaml): a second YAML document: a scenario is one document (remove the '---')");
+  EXPECT_EQ(error_of("---\nname: a\n...\nname: b\n"),
+            "4: (yaml): a second YAML document: a scenario is one document (remove the '---')");
+  // One document that starts with its marker, directives and comments first, is one.
+  EXPECT_EQ(error_of("%YAML 1.2\n# c\n---\nname: a\nduration_s: 1\n...\n# end\n").find("second"),
+            std::string::npos);
+  // yaml-cpp 0.7's LoadAll looped for ever, filling memory, on these (a fuzzer found the
+  // first); each is now an error at once.
+  for (const char* bad : {",", ",\n", "- !+(.,.)\n", "name: a\n,\n"})
+    EXPECT_NE(error_of(bad), "") << bad;
   EXPECT_NE(error_of("name: a\nx: " + std::string(5000, '[') + std::string(5000, ']') + "\n")
                 .find("nested deeper than the YAML reader goes"),
             std::string::npos);

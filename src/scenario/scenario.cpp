@@ -308,8 +308,38 @@ ScenarioError::ScenarioError(const std::string& file, int line, const std::strin
       key_(key) {}
 
 namespace {
-Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets);
+// The line (1-based) where a second YAML document starts, or 0: a "---" line once the first
+// document has content, or content after a "..." line. Found here rather than by
+// YAML::LoadAll, which in yaml-cpp 0.7 loops for ever, filling memory, on some invalid
+// inputs (a lone ",": jbeder/yaml-cpp#1040, fixed after 0.7).
+int second_document_line(const std::string& text) {
+  bool content = false, ended = false;
+  std::istringstream in(text);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    auto marker = [&](const char* m) {
+      return line.compare(0, 3, m) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t');
+    };
+    const std::size_t first = line.find_first_not_of(" \t");
+    const bool blank = first == std::string::npos || line[first] == '#';
+    if (marker("---")) {
+      if (content || ended) return n;
+      const std::size_t rest = line.find_first_not_of(" \t", 3);
+      if (rest != std::string::npos && line[rest] != '#') content = true;
+    } else if (marker("...")) {
+      ended = true;
+    } else if (!blank && !(line[0] == '%' && !content)) {
+      if (ended) return n;
+      content = true;
+    }
+  }
+  return 0;
 }
+
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets);
+}  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
   try {
@@ -330,9 +360,11 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     const std::string text = read_bounded(path);
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
       throw ScenarioError(path, 1, "(file)", "the file is empty");
-    std::vector<YAML::Node> docs;
+    if (const int line = second_document_line(text))
+      throw ScenarioError(path, line, "(yaml)",
+                          "a second YAML document: a scenario is one document (remove the '---')");
     try {
-      docs = YAML::LoadAll(text);
+      root.reset(YAML::Load(text));
     } catch (const YAML::ParserException& e) {
       // yaml-cpp reports its nesting limit as "bad file".
       throw ScenarioError(path, e.mark.line + 1, "(yaml)",
@@ -340,11 +372,16 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                               ? "nested deeper than the YAML reader goes (brackets or indents)"
                               : "not valid YAML: " + e.msg);
     }
-    if (docs.size() > 1)
-      throw ScenarioError(path, docs[1].Mark().line + 1, "(yaml)",
-                          "a second YAML document: a scenario is one document (remove the '---')");
-    if (docs.empty()) throw ScenarioError(path, 1, "(file)", "the file is empty");
-    root.reset(docs.front());
+    if (!root.IsDefined() || root.IsNull()) {
+      // Nothing but comments is an empty file; anything else yaml-cpp could not read.
+      std::istringstream in(text);
+      for (std::string l; std::getline(in, l);) {
+        const std::size_t c = l.find_first_not_of(" \t\r");
+        if (c != std::string::npos && l[c] != '#')
+          throw ScenarioError(path, 1, "(yaml)", "not valid YAML: no document could be read");
+      }
+      throw ScenarioError(path, 1, "(file)", "the file is empty");
+    }
     if (!root.IsMap())
       throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
     check_document(root, ctx, "");
