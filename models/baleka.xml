@@ -35,8 +35,10 @@
     <geom contype="0" conaffinity="0" mass="0"/>
     <default class="link"><geom type="capsule" size="0.008" rgba="0.20 0.40 0.80 1"/></default>
     <default class="pin"><geom type="sphere" size="0.012" rgba="0.85 0.85 0.85 1"/></default>
+    <!-- the floor contacts' parameters, once, for the declared pairs below (the geoms in this
+         class are the ones that touch the floor) -->
     <default class="contact">
-      <geom condim="3" friction="1.0 0.005 0.0001" solref="0.0004 1" solimp="0.95 0.99 0.001"/>
+      <pair condim="3" friction="1 1 0.005 0.0001 0.0001" solref="0.0004 1" solimp="0.95 0.99 0.001"/>
     </default>
     <default class="visual"><geom group="1" rgba="0.55 0.55 0.6 1"/></default>
   </default>
@@ -120,14 +122,11 @@
     </body>
   </worldbody>
 
-  <!-- The only contacts: the foot and the body's plate on the floor. Declared as pairs (with
-       the values dynamic collision of two "contact" geoms would give), so that MuJoCo skips
-       its broadphase over every geom. -->
+  <!-- The only contacts: the foot and the body's plate on the floor. Declared as pairs, so
+       that MuJoCo skips its broadphase over every geom (option collision="predefined"). -->
   <contact>
-    <pair name="foot_floor" geom1="floor" geom2="foot" condim="3" friction="1 1 0.005 0.0001 0.0001"
-          solref="0.0004 1" solimp="0.95 0.99 0.001"/>
-    <pair name="plate_floor" geom1="floor" geom2="plate" condim="3"
-          friction="1 1 0.005 0.0001 0.0001" solref="0.0004 1" solimp="0.95 0.99 0.001"/>
+    <pair name="foot_floor" class="contact" geom1="floor" geom2="foot"/>
+    <pair name="plate_floor" class="contact" geom1="floor" geom2="plate"/>
   </contact>
 
   <equality>

@@ -120,7 +120,8 @@ struct FigureRenderer::Impl {
 
 FigureRenderer::FigureRenderer(int width, int height) : p_(new Impl) {
   ensure_gl();
-  // A model with nothing in it but the buffer size.
+  // A model with nothing in it but the buffer size (and a token shadow map: MuJoCo's default
+  // 4096^2 one cost 64 MB and a third of a run's time, and figures cast no shadows).
   const std::string xml =
       "<mujoco><visual><global offwidth=\"" + std::to_string(width) + "\" offheight=\"" +
       std::to_string(height) +

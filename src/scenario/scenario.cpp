@@ -308,11 +308,18 @@ ScenarioError::ScenarioError(const std::string& file, int line, const std::strin
       key_(key) {}
 
 namespace {
-// The line (1-based) where a second YAML document starts, or 0: a "---" line once the first
-// document has content, or content after a "..." line. Found here rather than by
-// YAML::LoadAll, which in yaml-cpp 0.7 loops for ever, filling memory, on some invalid
-// inputs (a lone ",": jbeder/yaml-cpp#1040, fixed after 0.7).
-int second_document_line(const std::string& text) {
+// The document structure of a scenario's text, by its lines: whether any line holds more
+// than a comment, and the line (1-based) where a second YAML document starts, or 0 (a "---"
+// line once the first document has content, or content after a "..." line). Found here
+// rather than by YAML::LoadAll, which in yaml-cpp 0.7 loops for ever, filling memory, on some
+// invalid inputs (a lone ",": jbeder/yaml-cpp#1040, fixed after 0.7).
+struct DocumentLines {
+  bool any_text = false;
+  int second_document = 0;
+};
+
+DocumentLines document_lines(const std::string& text) {
+  DocumentLines d;
   bool content = false, ended = false;
   std::istringstream in(text);
   int n = 0;
@@ -324,18 +331,25 @@ int second_document_line(const std::string& text) {
     };
     const std::size_t first = line.find_first_not_of(" \t");
     const bool blank = first == std::string::npos || line[first] == '#';
+    if (!blank) d.any_text = true;
     if (marker("---")) {
-      if (content || ended) return n;
+      if (content || ended) {
+        d.second_document = n;
+        return d;
+      }
       const std::size_t rest = line.find_first_not_of(" \t", 3);
       if (rest != std::string::npos && line[rest] != '#') content = true;
     } else if (marker("...")) {
       ended = true;
     } else if (!blank && !(line[0] == '%' && !content)) {
-      if (ended) return n;
+      if (ended) {
+        d.second_document = n;
+        return d;
+      }
       content = true;
     }
   }
-  return 0;
+  return d;
 }
 
 Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets);
@@ -360,8 +374,9 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     const std::string text = read_bounded(path);
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
       throw ScenarioError(path, 1, "(file)", "the file is empty");
-    if (const int line = second_document_line(text))
-      throw ScenarioError(path, line, "(yaml)",
+    const DocumentLines doc = document_lines(text);
+    if (doc.second_document)
+      throw ScenarioError(path, doc.second_document, "(yaml)",
                           "a second YAML document: a scenario is one document (remove the '---')");
     try {
       root.reset(YAML::Load(text));
@@ -372,16 +387,11 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                               ? "nested deeper than the YAML reader goes (brackets or indents)"
                               : "not valid YAML: " + e.msg);
     }
-    if (!root.IsDefined() || root.IsNull()) {
-      // Nothing but comments is an empty file; anything else yaml-cpp could not read.
-      std::istringstream in(text);
-      for (std::string l; std::getline(in, l);) {
-        const std::size_t c = l.find_first_not_of(" \t\r");
-        if (c != std::string::npos && l[c] != '#')
-          throw ScenarioError(path, 1, "(yaml)", "not valid YAML: no document could be read");
-      }
-      throw ScenarioError(path, 1, "(file)", "the file is empty");
-    }
+    // Nothing but comments is an empty file; anything else yaml-cpp could not read.
+    if (!root.IsDefined() || root.IsNull())
+      throw doc.any_text
+          ? ScenarioError(path, 1, "(yaml)", "not valid YAML: no document could be read")
+          : ScenarioError(path, 1, "(file)", "the file is empty");
     if (!root.IsMap())
       throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
     check_document(root, ctx, "");

@@ -154,12 +154,9 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
           // Last: a point is done when its file exists.
           write_atomic(point_path(dir, todo[k]), point_text(pr.row, pr.hash));
           const std::size_t d = ++finished;
-          {
-            std::lock_guard<std::mutex> lock(mu);
-            sim_wall += pr.sim_wall_s;
-          }
+          std::lock_guard<std::mutex> lock(mu);
+          sim_wall += pr.sim_wall_s;
           if (o.progress) {
-            std::lock_guard<std::mutex> lock(mu);
             const double el =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - t_points).count();
             o.progress(d + sum.skipped, sum.total,

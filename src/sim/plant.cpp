@@ -187,8 +187,7 @@ Plant::Plant(const PlantParams& p) {
   const double solref = 2.0 * p.timestep_s;
   const double contact =
       p.contact_timeconst_s > 0 ? std::max(p.contact_timeconst_s, solref) : solref;
-  for (int g = 0; g < m_->ngeom; ++g) m_->geom_solref[mjNREF * g] = contact;
-  for (int k = 0; k < m_->npair; ++k) m_->pair_solref[mjNREF * k] = contact;
+  for (int k = 0; k < m_->npair; ++k) m_->pair_solref[mjNREF * k] = contact;  // the contacts
   for (int e = 0; e < m_->neq; ++e)
     m_->eq_solref[mjNREF * e] = p.loop_timeconst_steps * p.timestep_s;
   // Joint limits keep the model's (softer) hard-stop time constant, never below 2 x dt.
