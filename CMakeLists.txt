@@ -84,10 +84,13 @@ baleka_layer(observe SOURCES src/observe/recorder.cpp src/observe/metrics.cpp
 baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
   src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/experiment.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
-  src/scenario/sweep_plot.cpp DEPS observe LIBS yaml-cpp)
+  src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp DEPS observe LIBS yaml-cpp)
+
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
+baleka_layer(fit SOURCES src/fit/fit.cpp DEPS scenario LIBS PkgConfig::NLOPT)
 
 set(BALEKA_LAYER_INCLUDES)
-foreach(layer control bus drive firmware sim observe scenario)
+foreach(layer control bus drive firmware sim observe scenario fit)
   list(APPEND BALEKA_LAYER_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/${layer}>)
 endforeach()
 
@@ -107,18 +110,18 @@ target_link_libraries(baleka_control PUBLIC Eigen3::Eigen)
 
 # --- baleka::baleka: simulator, observers, scenarios ---
 add_library(baleka SHARED $<TARGET_OBJECTS:baleka_layer_sim> $<TARGET_OBJECTS:baleka_layer_observe>
-  $<TARGET_OBJECTS:baleka_layer_scenario>)
+  $<TARGET_OBJECTS:baleka_layer_scenario> $<TARGET_OBJECTS:baleka_layer_fit>)
 add_library(baleka::baleka ALIAS baleka)
 set_target_properties(baleka PROPERTIES EXPORT_NAME baleka POSITION_INDEPENDENT_CODE ON)
 target_include_directories(baleka PUBLIC ${BALEKA_LAYER_INCLUDES}
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(baleka
   PUBLIC baleka_control mujoco::mujoco
-  PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG)
+  PRIVATE yaml-cpp PkgConfig::OSMESA PNG::PNG PkgConfig::NLOPT)
 
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
-  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/fidelity.cpp)
+  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_warnings)
 
@@ -141,7 +144,7 @@ install(TARGETS baleka baleka_control EXPORT balekaTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS baleka_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY include/baleka DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY models scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/baleka)
+install(DIRECTORY models scenarios calibrations DESTINATION ${CMAKE_INSTALL_DATADIR}/baleka)
 install(EXPORT balekaTargets NAMESPACE baleka:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baleka)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/balekaConfig.cmake.in

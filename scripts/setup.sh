@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PKGS=(cmake g++ make pkg-config libmujoco-dev libqhull-dev libeigen3-dev libyaml-cpp-dev
+PKGS=(cmake g++ make pkg-config libmujoco-dev libqhull-dev libnlopt-cxx-dev libeigen3-dev libyaml-cpp-dev
       libgtest-dev libbenchmark-dev libosmesa6-dev libpng-dev)
 missing=()
 for p in "${PKGS[@]}"; do

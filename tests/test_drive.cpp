@@ -164,3 +164,35 @@ TEST(Drive, EncoderCountsAndVelocityEstimate) {
   EXPECT_NEAR(std::fmod(v, 200.0), 0.0, 1e-6);
   EXPECT_NEAR(v, 0.5 * 2000 / (2 * kPi), 200.0);
 }
+
+TEST(Drive, ReadingNoiseHasItsSigmaAndIsSeeded) {
+  DriveParams p;
+  p.encoder_noise_counts = 3.0;
+  p.current_noise_a = 0.5;
+  Drive a(p, 7), b(p, 7), c(p, 8);
+  for (Drive* d : {&a, &b, &c}) d->reset(1.0);
+  const int n = 40000;
+  double sp = 0, sp2 = 0, si = 0, si2 = 0;
+  bool same = true, differs = false;
+  for (int k = 0; k < n; ++k) {
+    const double x = a.read_position_counts() - a.position_counts();
+    const double i = a.read_current() - a.current();
+    same = same && b.read_position_counts() - b.position_counts() == x &&
+           b.read_current() - b.current() == i;
+    differs = differs || c.read_position_counts() - c.position_counts() != x;
+    c.read_current();
+    sp += x, sp2 += x * x, si += i, si2 += i * i;
+  }
+  const double mp = sp / n, mi = si / n;
+  // Rounding a Gaussian to whole counts adds the uniform's 1/12 count^2 of variance.
+  EXPECT_NEAR(mp, 0.0, 0.05);
+  EXPECT_NEAR(std::sqrt(sp2 / n - mp * mp), std::sqrt(9.0 + 1.0 / 12), 0.03 * 3);
+  EXPECT_NEAR(mi, 0.0, 0.01);
+  EXPECT_NEAR(std::sqrt(si2 / n - mi * mi), 0.5, 0.03 * 0.5);
+  EXPECT_TRUE(same);
+  EXPECT_TRUE(differs);
+  Drive quiet;
+  quiet.reset(1.0);
+  EXPECT_EQ(quiet.read_position_counts(), quiet.position_counts());
+  EXPECT_EQ(quiet.read_current(), quiet.current());
+}

@@ -232,3 +232,89 @@ TEST(Model, BacklashLetsTheRotorTurnThroughThePlayBeforeTheLinkFollows) {
   const auto fk = forward(p.geometry(), p.motor_angles()).value;
   EXPECT_NEAR(std::hypot(p.truth().foot_x, p.truth().foot_z), fk.r, 0.01);
 }
+
+namespace {
+// The leg in the air on conservative joint springs on the motors, body locked:
+// returns the mechanical energy lost over `n` steps and the knees' viscous dissipation
+// integral b * sum(w_knee^2) dt over the same steps.
+std::pair<double, double> knee_energy_balance(double knee_damping, int n) {
+  PlantParams pp;
+  pp.knee_damping_nm_s = knee_damping;
+  pp.guide_friction_n = 0;
+  pp.integrator = Integrator::rk4;  // the energy balance needs the integrator's own drift small
+  Plant p(pp);
+  InitialState s;
+  s.r_m = 0.3;
+  s.theta_rad = 0.0;
+  s.hip_height_m = 0.8;
+  s.body_locked = true;
+  p.reset(s);
+  // MuJoCo's own (conservative) joint springs on the motors, rest pose 0.15 rad away.
+  mjModel* m = const_cast<mjModel*>(p.model());
+  mjData* d = p.data();
+  const MotorAngles a0 = p.motor_angles();
+  const double rest[2] = {a0.phi1 + 0.15, a0.phi2 - 0.15};
+  int k = 0;
+  for (const char* name : {"phi1", "phi2"}) {
+    const int j = mj_name2id(m, mjOBJ_JOINT, name);
+    m->jnt_stiffness[j] = 5.0;  // N m/rad
+    m->qpos_spring[m->jnt_qposadr[j]] = rest[k++];
+  }
+  m->opt.enableflags |= mjENBL_ENERGY;
+  auto energy = [&] {
+    mj_forward(m, d);
+    mj_energyPos(m, d);
+    mj_energyVel(m, d);
+    return d->energy[0] + d->energy[1];
+  };
+  const int v1 = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "knee1")];
+  const int v2 = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "knee2")];
+  const double e0 = energy();
+  double dissipated = 0;
+  for (int i = 0; i < n; ++i) {
+    const double w1 = d->qvel[v1], w2 = d->qvel[v2];
+    p.step({0, 0});
+    const double w1e = d->qvel[v1], w2e = d->qvel[v2];
+    dissipated += knee_damping * 0.5 * (w1 * w1 + w2 * w2 + w1e * w1e + w2e * w2e) * p.timestep_s();
+  }
+  return {e0 - energy(), dissipated};
+}
+}  // namespace
+
+TEST(Model, KneeDampingDissipatesItsViscousIntegral) {
+  // Energy balance: with viscous knees the mechanism loses what b * w^2 integrates to.
+  const auto [lost0, none] = knee_energy_balance(0.0, 5000);
+  const auto [lost, dissipated] = knee_energy_balance(0.02, 5000);
+  std::printf("1 s of swing: lost %.5f J without knee damping, %.5f J with (b w^2: %.5f J)\n",
+              lost0, lost, dissipated);
+  EXPECT_EQ(none, 0.0);
+  ASSERT_GT(dissipated, 0.01);
+  EXPECT_NEAR(lost - lost0, dissipated, 0.05 * dissipated);
+}
+
+TEST(Model, FootStiffnessCarriesTheWeightWithItsStaticDeflection) {
+  // Standing on a stiff leg (joint springs), the rubber pad compresses by M g / k.
+  for (double k : {5000.0, 20000.0}) {
+    PlantParams pp;
+    pp.guide_friction_n = 0;
+    pp.foot_stiffness_n_per_m = k;
+    pp.foot_damping_n_s_per_m = 100;
+    Plant p(pp);
+    InitialState s;
+    s.r_m = 0.3;
+    s.foot_clearance_m = 0.0;
+    p.reset(s);
+    const MotorAngles a0 = p.motor_angles();
+    for (int i = 0; i < 10000; ++i) {
+      const MotorAngles a = p.motor_angles();
+      const auto w = p.motor_velocities();
+      p.step({-200 * (a.phi1 - a0.phi1) - 2 * w[0], -200 * (a.phi2 - a0.phi2) - 2 * w[1]});
+    }
+    const double weight = p.total_mass_kg() * 9.81;
+    std::printf("foot %.0f N/m: deflection %.3f mm (M g / k %.3f mm), grf %.2f N\n", k,
+                1e3 * p.foot_pad_deflection_m(), 1e3 * weight / k, p.truth().grf_z);
+    EXPECT_NEAR(p.foot_pad_deflection_m(), weight / k, 0.01 * weight / k);
+    EXPECT_NEAR(p.truth().grf_z, weight, 0.01 * weight);
+    EXPECT_NEAR(p.total_mass_kg(), 2.2, 0.01);  // the pad is not the robot's
+  }
+}

@@ -76,6 +76,7 @@ int cmd_run(int argc, char** argv, const std::string& cl);
 int cmd_check(int argc, char** argv, const std::string& cl);
 int cmd_validate(int argc, char** argv, const std::string& cl);
 int cmd_sweep(int argc, char** argv, const std::string& cl);
+int cmd_fit(int argc, char** argv, const std::string& cl);
 int cmd_schema(int argc, char** argv, const std::string& cl);
 int cmd_fidelity(int argc, char** argv, const std::string& cl);
 

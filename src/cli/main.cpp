@@ -71,6 +71,7 @@ const std::vector<Verb>& verbs() {
       {"check", "run scenarios and compare their metrics with their expect: blocks", cmd_check},
       {"validate", "parse and check scenarios or sweep files without running them", cmd_validate},
       {"sweep", "run a scenario over axes of its keys in parallel (and merge shards)", cmd_sweep},
+      {"fit", "calibrate scenario keys to recorded data (a fit file)", cmd_fit},
       {"schema", "print every scenario key and metric (the text of docs/scenarios.md)", cmd_schema},
       {"fidelity", "run the thesis scenarios and print the model beside the thesis", cmd_fidelity},
   };

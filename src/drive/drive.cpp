@@ -9,7 +9,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 }
 
-Drive::Drive(const DriveParams& p) : p_(p) {
+Drive::Drive(const DriveParams& p, std::uint64_t noise_seed) : p_(p), noise_rng_(noise_seed) {
   h_ = 1.0 / p_.loop_hz;
   kp_v_per_a_ = p_.kp;
   ki_v_per_a_s_ = p_.ki * 1000.0;  // V/(A ms) -> V/(A s)
@@ -20,6 +20,17 @@ Drive::Drive(const DriveParams& p) : p_(p) {
                            kMaxWindow - 1);
   }
   reset();
+}
+
+std::int32_t Drive::read_position_counts() {
+  if (!(p_.encoder_noise_counts > 0)) return position_counts();
+  return position_counts() +
+         static_cast<std::int32_t>(std::lround(p_.encoder_noise_counts * gauss_(noise_rng_)));
+}
+
+double Drive::read_current() {
+  if (!(p_.current_noise_a > 0)) return i_;
+  return i_ + p_.current_noise_a * gauss_(noise_rng_);
 }
 
 void Drive::reset(double shaft_angle_rad) {

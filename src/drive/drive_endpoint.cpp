@@ -103,11 +103,11 @@ void DriveEndpoint::send_reply(SerialChannel* out) {
     std::int32_t v = 0;
     bool known = true;
     if (req.index == kMeasuredCurrent.index && req.offset == kMeasuredCurrent.offset) {
-      v = current_to_dc1(drive_->current(), p_.scale);
+      v = current_to_dc1(drive_->read_current(), p_.scale);
     } else if (req.index == kCurrentDemand.index && req.offset == kCurrentDemand.offset) {
       v = current_to_dc1(drive_->command(), p_.scale);
     } else if (req.index == kMeasuredPosition.index && req.offset == kMeasuredPosition.offset) {
-      v = drive_->position_counts();
+      v = drive_->read_position_counts();
       last_pos_sample_ns_ = reply_at_ns_;
     } else if (req.index == kMeasuredVelocity.index && req.offset == kMeasuredVelocity.offset) {
       v = counts_per_s_to_ds1(drive_->velocity_counts_per_s(), p_.scale);

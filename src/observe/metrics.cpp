@@ -183,7 +183,8 @@ struct MetricContext {
   // Phase entries and exits (hops on).
   std::vector<double> launches, launch_end, flights;
   std::vector<Hop> hops;
-  std::vector<double> hop_launches;  // the launches of hops at least a quarter of the highest
+  std::vector<double> hop_launches;     // the launches of hops at least a quarter of the highest
+  std::vector<ContactChange> contacts;  // the foot's touchdowns and lift-offs (debounced)
   double min_r = 1e9, peak_vf = 0;
   bool body_contact = false;
   // Tracking (tracking on): target and foot positions.
@@ -251,6 +252,7 @@ struct MetricContext {
       for (std::size_t i = 0; i < n && t[i] < launches[0]; ++i) rest = rec.body_z[i];
     }
     const auto ch = contact_changes(t, rec.grf_z, opt.foot_starts_on_floor);
+    contacts = ch;
     for (std::size_t k = 0; k < ch.size(); ++k) {
       if (ch[k].on) continue;
       Hop h;
@@ -434,6 +436,35 @@ std::vector<MetricDef> make_registry() {
          for (std::size_t i = 0; i < c.rec.t.size(); ++i)
            if (c.rec.t[i] >= td && c.rec.t[i] < td + 0.2) mr = std::min(mr, c.rec.true_r[i]);
          return when(mr < 1, mr);
+       }},
+      {"rebounds", "", "lift-offs of the foot after its first touchdown (drops; debounced)",
+       [](C c) -> V {
+         if (!c.opt.hops) return std::nullopt;
+         double n = 0;
+         bool landed = false;
+         for (const ContactChange& k : c.contacts) {
+           if (k.on) landed = true;
+           if (!k.on && landed) n += 1;
+         }
+         return n;
+       }},
+      {"overshoot_m", "m",
+       "largest excess of the true leg radius over its set-point after the first touchdown (0: "
+       "none)",
+       [](C c) -> V {
+         if (!c.opt.hops) return std::nullopt;
+         double td = -1;
+         for (const ContactChange& k : c.contacts)
+           if (k.on) {
+             td = k.t;
+             break;
+           }
+         if (td < 0) return std::nullopt;
+         double o = 0;
+         for (std::size_t i = 0; i < c.rec.t.size(); ++i)
+           if (c.rec.t[i] >= td && c.rec.r_cmd[i] > 0)
+             o = std::max(o, c.rec.true_r[i] - c.rec.r_cmd[i]);
+         return o;
        }},
       {"drive_faults", "", "drive cut-outs (faults latched) of both drives",
        [](C c) { return when(c.run.measured, c.run.drive_faults); }},

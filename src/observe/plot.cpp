@@ -247,6 +247,15 @@ void write_line_plot(const std::string& path, const std::string& title, const st
   R.write(f.f.get(), path);
 }
 
+void write_lines_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+                      const std::vector<Line>& lines) {
+  FigureRenderer& R = renderer(1000, 500);
+  Fig f(title, xlabel);
+  for (const Line& l : lines) f.line(l.label, l.x, l.y);
+  f.finish();
+  R.write(f.f.get(), path);
+}
+
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
                     const std::vector<std::string>& ys, const std::vector<double>& value) {

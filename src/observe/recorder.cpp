@@ -38,11 +38,79 @@ void append_number(std::string* out, double v) {
   out->append(buf, r.ptr);
 }
 
+namespace {
+// One home for the trajectory's columns after t and phase: name, and whether the controller
+// measured it (empty before its first decoded cycle).
+struct Column {
+  const char* name;
+  bool measured;
+};
+constexpr Column kColumns[] = {
+    {"body_z", false}, {"phi1", true},    {"phi2", true},  {"r", true},       {"theta", true},
+    {"r_cmd", true},   {"f_r", true},     {"f_s", true},   {"i_cmd1", false}, {"i_cmd2", false},
+    {"i1", false},     {"i2", false},     {"tau1", false}, {"tau2", false},   {"grf_z", false},
+    {"foot_x", false}, {"foot_z", false}, {"s_cmd", true}};
+constexpr std::size_t kNColumns = sizeof(kColumns) / sizeof(kColumns[0]);
+}  // namespace
+
+const std::vector<std::string>& trajectory_columns() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> v{"t", "phase"};
+    for (const Column& c : kColumns) v.push_back(c.name);
+    return v;
+  }();
+  return names;
+}
+
+double trajectory_value(const StepSample& s, std::size_t column) {
+  if (column == 0) return s.t;
+  if (column < 2 || column - 2 >= kNColumns) return NAN;
+  const std::size_t k = column - 2;
+  if (kColumns[k].measured && s.controller_runs == 0) return NAN;
+  switch (k) {
+    case 0:
+      return s.truth.body_z;
+    case 1:
+      return s.diag.phi1;
+    case 2:
+      return s.diag.phi2;
+    case 3:
+      return s.diag.r;
+    case 4:
+      return s.diag.theta;
+    case 5:
+      return s.diag.r_cmd;
+    case 6:
+      return s.diag.f_r;
+    case 7:
+      return s.diag.f_s;
+    case 8:
+      return s.i_cmd[0];
+    case 9:
+      return s.i_cmd[1];
+    case 10:
+      return s.i[0];
+    case 11:
+      return s.i[1];
+    case 12:
+      return s.tau[0];
+    case 13:
+      return s.tau[1];
+    case 14:
+      return s.truth.grf_z;
+    case 15:
+      return s.truth.foot_x;
+    case 16:
+      return s.truth.foot_z;
+    default:
+      return s.diag.s_cmd;
+  }
+}
+
 TrajectoryWriter::TrajectoryWriter(const std::string& path, std::vector<std::string> phase_names)
     : f_(path), phase_names_(std::move(phase_names)) {
-  f_.write(
-      "t,phase,body_z,phi1,phi2,r,theta,r_cmd,f_r,f_s,i_cmd1,i_cmd2,i1,i2,tau1,tau2,grf_z,"
-      "foot_x,foot_z,s_cmd\n");
+  for (const std::string& c : trajectory_columns()) f_.write(c == "t" ? c : "," + c);
+  f_.write("\n");
   line_.reserve(512);
 }
 
@@ -50,10 +118,6 @@ void TrajectoryWriter::write(const StepSample& s) {
   line_.clear();
   const bool decoded = s.controller_runs > 0;  // the controller's columns exist from then on
   const int ph = s.diag.phase;
-  auto num = [&](double v, bool present) {
-    line_ += ',';
-    if (present) append_number(&line_, v);
-  };
   append_number(&line_, s.t);
   line_ += ',';
   if (!decoded)
@@ -62,14 +126,10 @@ void TrajectoryWriter::write(const StepSample& s) {
     line_ += phase_names_[static_cast<std::size_t>(ph)];
   else
     append_number(&line_, ph);
-  num(s.truth.body_z, true);
-  for (double v :
-       {s.diag.phi1, s.diag.phi2, s.diag.r, s.diag.theta, s.diag.r_cmd, s.diag.f_r, s.diag.f_s})
-    num(v, decoded);
-  for (double v : {s.i_cmd[0], s.i_cmd[1], s.i[0], s.i[1], s.tau[0], s.tau[1], s.truth.grf_z,
-                   s.truth.foot_x, s.truth.foot_z})
-    num(v, true);
-  num(s.diag.s_cmd, decoded);
+  for (std::size_t k = 0; k < kNColumns; ++k) {
+    line_ += ',';
+    if (!kColumns[k].measured || decoded) append_number(&line_, trajectory_value(s, k + 2));
+  }
   line_ += '\n';
   f_.write(line_);
 }

@@ -13,7 +13,9 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* kind_line(ResultKind k) {
-  return k == ResultKind::run ? "baleka run result" : "baleka sweep result";
+  return k == ResultKind::run     ? "baleka run result"
+         : k == ResultKind::sweep ? "baleka sweep result"
+                                  : "baleka fit result";
 }
 
 // What a run directory from before the marker held: its files' names.
@@ -87,7 +89,9 @@ void check_replaceable(const fs::path& dir, ResultKind kind, bool partial) {
       else if (files)
         listed.insert(line);
     }
-    if (partial || kind == ResultKind::sweep) return;
+    if (partial || kind != ResultKind::run) return;
+  } else if (kind == ResultKind::fit) {
+    refuse(dir, kind, "exists, is not empty and is not a fit result");
   } else if (kind == ResultKind::sweep) {
     // A sweep directory from before the marker: points/ and the sweep file beside it.
     if (fs::is_directory(dir / "points") && fs::exists(dir / "sweep.yaml")) return;

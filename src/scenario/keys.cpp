@@ -146,6 +146,10 @@ std::vector<KeyInfo> declare() {
                                      "seed of every random draw (faults, latency jitter)",
                                      [](S& s) -> std::uint64_t& { return s.run.seed; }));
   // model
+  v.push_back(key_text("model.calibration",
+                       "a calibration applied first (calibrations/NAME.yaml or a fit.yaml path); "
+                       "the scenario's keys and --set win over its values",
+                       [](S& s) -> std::string& { return s.calibration; }));
   v.push_back(key_num("model.motor_spacing_m", "m", 0, 0.1,
                       "distance d between the motor axes (fig. 4.1)",
                       [](S& s) -> double& { return s.run.plant.motor_spacing_m; }));
@@ -164,6 +168,14 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_num("model.motor_damping_nm_s", "N m s/rad", 0, 5,
                       "viscous friction on each motor hinge",
                       [](S& s) -> double& { return s.run.plant.motor_damping_nm_s; }));
+  v.push_back(key_num("model.knee_damping_nm_s", "N m s/rad", 0, 5, "viscous friction on each knee",
+                      [](S& s) -> double& { return s.run.plant.knee_damping_nm_s; }));
+  v.push_back(key_num("model.foot_stiffness_n_per_m", "N/m", 0, 2e5,
+                      "the foot rubber's stiffness, in series with the floor contact (0: rigid)",
+                      [](S& s) -> double& { return s.run.plant.foot_stiffness_n_per_m; }));
+  v.push_back(key_num("model.foot_damping_n_s_per_m", "N s/m", 0, 2000,
+                      "the foot rubber's damping (with a foot stiffness)",
+                      [](S& s) -> double& { return s.run.plant.foot_damping_n_s_per_m; }));
   v.push_back(key_num("model.backlash_rad", "rad", 0, 0.2,
                       "play between each rotor and its upper link",
                       [](S& s) -> double& { return s.run.plant.backlash_rad; }));
@@ -256,6 +268,12 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_num("drive.velocity_window_s", "s", 0, 0.025,
                       "> 0: plain count difference instead (coarser)",
                       [](S& s) -> double& { return s.run.drive.velocity_window_s; }));
+  v.push_back(key_num("drive.encoder_noise_counts", "counts", 0, 100,
+                      "Gaussian noise on each reported position (sigma; 2000 counts a turn)",
+                      [](S& s) -> double& { return s.run.drive.encoder_noise_counts; }));
+  v.push_back(key_num("drive.current_noise_a", "A", 0, 20,
+                      "Gaussian noise on each reported current (sigma)",
+                      [](S& s) -> double& { return s.run.drive.current_noise_a; }));
   v.push_back(key_flag("drive.ideal", "current = clamped command, no electrical dynamics",
                        [](S& s) -> bool& { return s.run.drive.ideal; }));
   // bus

@@ -10,10 +10,12 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
 #include "baleka/observe/recorder.hpp"
+#include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/sim/bus_timing.hpp"
 #include "schema.hpp"
@@ -118,6 +120,38 @@ void apply_physics_preset(YAML::Node root) {
         physics[leaf] = YAML::Load(kv.second);
     }
   }
+}
+
+void apply_set(YAML::Node root, const std::string& spec);
+
+// model.calibration: its values fill the keys the scenario (and --set) do not give.
+std::optional<Calibration> apply_calibration(YAML::Node root, const Ctx& ctx) {
+  if (!root.IsMap() || !root["model"].IsMap() || !root["model"]["calibration"].IsDefined())
+    return std::nullopt;
+  const YAML::Node n = root["model"]["calibration"];
+  if (!n.IsScalar()) ctx.fail(n, "model.calibration", "expected a calibration's name or file");
+  if (n.Scalar().empty()) return std::nullopt;
+  Calibration c;
+  try {
+    c = load_calibration(n.Scalar());
+  } catch (const ScenarioError& e) {
+    if (e.line() > 0) throw;  // an error inside the calibration names its own file
+    ctx.fail(n, "model.calibration", e.what());
+  }
+  for (const auto& kv : c.values) {
+    YAML::Node cur = root;
+    bool given = true;
+    std::stringstream ks(kv.first);
+    for (std::string part; std::getline(ks, part, '.');) {
+      if (!cur.IsMap() || !cur[part].IsDefined() || cur[part].IsNull()) {
+        given = false;
+        break;
+      }
+      cur.reset(cur[part]);
+    }
+    if (!given) apply_set(root, kv.first + "=" + kv.second);
+  }
+  return c;
 }
 
 void apply_set(YAML::Node root, const std::string& spec) {
@@ -430,6 +464,7 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     ctx.overridden.insert(s.substr(0, s.find('=')));
   }
 
+  const std::optional<Calibration> calibration = apply_calibration(root, ctx);
   apply_physics_preset(root);
   YAML::Node r = resolve_map(root, tree(), "", ctx);
 
@@ -638,6 +673,22 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   YAML::Emitter em;
   em << r;
   sc.resolved = std::string(em.c_str()) + "\n";
+  // A calibration holds under the physics settings it was fitted with.
+  if (calibration) {
+    for (const auto& kv : calibration->physics) {
+      const KeyInfo* k = find_key(kv.first);
+      if (!k) continue;
+      const std::string now = k->get(sc);
+      double a = 0, b = 0;
+      const bool same =
+          now == kv.second || (schema::as_number(YAML::Load(now), &a) &&
+                               schema::as_number(YAML::Load(kv.second), &b) && a == b);
+      if (!same)
+        sc.warnings.push_back(path + ": calibration " + calibration->name + " was fitted with " +
+                              kv.first + " " + kv.second + "; this scenario runs " + now +
+                              " (its predictions hold under the fit's settings)");
+    }
+  }
   return sc;
 }
 }  // namespace

@@ -42,9 +42,9 @@ void BusSystem::ideal_control(std::int64_t t) {
   next_ideal_ns_ += period_ns_;
   ControlInput in;
   for (std::size_t m = 0; m < 2; ++m) {
-    in.fb.counts[m] = drives_[m]->position_counts();
+    in.fb.counts[m] = drives_[m]->read_position_counts();
     in.fb.velocity_ds1[m] = amc::counts_per_s_to_ds1(drives_[m]->velocity_counts_per_s());
-    in.fb.current_dc1[m] = amc::current_to_dc1(drives_[m]->current());
+    in.fb.current_dc1[m] = amc::current_to_dc1(drives_[m]->read_current());
   }
   in.dt_s = static_cast<double>(period_ns_) * 1e-9;
   in.cycle = ideal_cycles_++;

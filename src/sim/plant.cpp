@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <tuple>
 #include <vector>
 
 #include "baleka/sim/paths.hpp"
@@ -84,28 +85,50 @@ std::string add_backlash(std::string xml, double play) {
   }
   return xml;
 }
+
+// The foot's rubber: a pad body on a vertical slide under the foot, the foot's floor contact
+// moved onto it. Its spring and damper are set by the plant (the contact stays stiff).
+constexpr double kFootPadMassKg = 0.05;
+std::string add_foot_pad(std::string xml) {
+  const std::string pair = "geom1=\"floor\" geom2=\"foot\"";
+  const auto at = xml.find(pair);
+  const auto wb = xml.find("</worldbody>");
+  if (at == std::string::npos || wb == std::string::npos)
+    throw std::runtime_error("model has no foot_floor pair or no worldbody");
+  xml.replace(at, pair.size(), "geom1=\"foot_pad\" geom2=\"foot\"");
+  std::ostringstream b;
+  b.precision(17);
+  b << "<body name=\"foot_pad\"><joint name=\"foot_pad\" type=\"slide\" axis=\"0 0 1\" "
+       "range=\"-0.05 0.02\"/><geom name=\"foot_pad\" type=\"box\" size=\"0.3 0.3 0.004\" "
+       "pos=\"0 0 -0.004\" rgba=\"0.1 0.1 0.1 1\" mass=\""
+    << kFootPadMassKg << "\"/></body>\n";
+  xml.insert(xml.find("</worldbody>"), b.str());
+  return xml;
+}
 }  // namespace
 
 namespace {
-// Compiled models, one per (file, backlash): compiling the XML costs far more than a short
-// run's bookkeeping, and a sweep builds a plant per point. A plant copies its template and
+// Compiled models, one per (file, backlash, foot pad): compiling the XML costs far more than a
+// short run's bookkeeping, and a sweep builds a plant per point. A plant copies its template and
 // applies its parameters to the copy. The file is read once per process.
 struct ModelCache {
   std::mutex mu;
-  std::map<std::pair<std::string, double>, mjModel*> models;
+  std::map<std::tuple<std::string, double, bool>, mjModel*> models;
   ~ModelCache() {
     for (auto& m : models) mj_deleteModel(m.second);
   }
 };
 
-mjModel* compile(const std::string& path, double backlash) {
+mjModel* compile(const std::string& path, double backlash, bool foot_pad) {
   char err[1024] = {0};
   mjModel* m = nullptr;
-  if (backlash > 0) {
-    const std::string xml = add_backlash(read_text(path), backlash);
+  if (backlash > 0 || foot_pad) {
+    std::string xml = read_text(path);
+    if (backlash > 0) xml = add_backlash(xml, backlash);
+    if (foot_pad) xml = add_foot_pad(xml);
     auto vfs = std::make_unique<mjVFS>();
     mj_defaultVFS(vfs.get());
-    const char* name = "baleka_backlash.xml";
+    const char* name = "baleka_variant.xml";
     if (mj_makeEmptyFileVFS(vfs.get(), name, static_cast<int>(xml.size())) != 0)
       throw std::runtime_error("cannot make the model in memory");
     std::memcpy(vfs->filedata[vfs->nfile - 1], xml.data(), xml.size());
@@ -118,11 +141,11 @@ mjModel* compile(const std::string& path, double backlash) {
   return m;
 }
 
-mjModel* copy_of_compiled(const std::string& path, double backlash) {
+mjModel* copy_of_compiled(const std::string& path, double backlash, bool foot_pad) {
   static ModelCache cache;
   std::lock_guard<std::mutex> lock(cache.mu);
-  mjModel*& t = cache.models[{path, backlash}];
-  if (!t) t = compile(path, backlash);
+  mjModel*& t = cache.models[{path, backlash, foot_pad}];
+  if (!t) t = compile(path, backlash, foot_pad);
   return mj_copyModel(nullptr, t);
 }
 }  // namespace
@@ -131,7 +154,10 @@ Plant::Plant(const PlantParams& p) {
   mju_user_warning = on_mujoco_warning;
   mju_user_error = on_mujoco_error;
   const std::string path = p.model_path.empty() ? default_model_path() : p.model_path;
-  m_ = copy_of_compiled(path, p.backlash_rad > 0 ? p.backlash_rad : 0.0);
+  if (!(p.foot_stiffness_n_per_m >= 0) || !(p.foot_damping_n_s_per_m >= 0))
+    throw std::invalid_argument("the foot's stiffness and damping must not be negative");
+  const bool pad = p.foot_stiffness_n_per_m > 0;
+  m_ = copy_of_compiled(path, p.backlash_rad > 0 ? p.backlash_rad : 0.0, pad);
   d_ = mj_makeData(m_);
 
   const int j_slider = id_or_throw(m_, mjOBJ_JOINT, "slider");
@@ -156,6 +182,10 @@ Plant::Plant(const PlantParams& p) {
   site_foot2_ = id_or_throw(m_, mjOBJ_SITE, "foot2");
   geom_floor_ = id_or_throw(m_, mjOBJ_GEOM, "floor");
   geom_foot_ = id_or_throw(m_, mjOBJ_GEOM, "foot");
+  if (pad) {
+    geom_pad_ = id_or_throw(m_, mjOBJ_GEOM, "foot_pad");
+    body_pad_ = id_or_throw(m_, mjOBJ_BODY, "foot_pad");
+  }
   body_body_ = id_or_throw(m_, mjOBJ_BODY, "body");
   eq_lock_ = id_or_throw(m_, mjOBJ_EQUALITY, "body_lock");
   const int eq_loop = id_or_throw(m_, mjOBJ_EQUALITY, "footloop");
@@ -215,9 +245,20 @@ Plant::Plant(const PlantParams& p) {
     m_->dof_damping[v] = p.motor_damping_nm_s;
     m_->dof_armature[v] = p.armature_kg_m2;
   }
-  for (int j : {j_knee1, j_knee2}) m_->dof_frictionloss[m_->jnt_dofadr[j]] = p.knee_friction_nm;
+  for (int j : {j_knee1, j_knee2}) {
+    m_->dof_frictionloss[m_->jnt_dofadr[j]] = p.knee_friction_nm;
+    m_->dof_damping[m_->jnt_dofadr[j]] = p.knee_damping_nm_s;
+  }
+  if (pad) {
+    // The spring's rest length carries the pad's own weight: unloaded, its top is at z = 0.
+    const int j = id_or_throw(m_, mjOBJ_JOINT, "foot_pad");
+    q_pad_ = m_->jnt_qposadr[j];
+    m_->jnt_stiffness[j] = p.foot_stiffness_n_per_m;
+    m_->dof_damping[m_->jnt_dofadr[j]] = p.foot_damping_n_s_per_m;
+  }
 
   mj_setConst(m_, d_);
+  if (pad) m_->qpos_spring[q_pad_] = kFootPadMassKg * p.gravity_m_s2 / p.foot_stiffness_n_per_m;
   // The connect anchors are the lower-link tips in each link's own frame, whatever d is.
   double* ed = m_->eq_data + mjNEQDATA * eq_loop;
   ed[0] = 0;
@@ -232,6 +273,10 @@ Plant::Plant(const PlantParams& p) {
 Plant::~Plant() {
   if (d_) mj_deleteData(d_);
   if (m_) mj_deleteModel(m_);
+}
+
+double Plant::foot_pad_deflection_m() const {
+  return q_pad_ >= 0 ? -d_->qpos[q_pad_] : 0.0;
 }
 
 double Plant::foot_radius_m() const {
@@ -332,7 +377,8 @@ std::array<double, 2> Plant::motor_velocities() const {
 
 double Plant::total_mass_kg() const {
   double s = 0;
-  for (int b = 1; b < m_->nbody; ++b) s += m_->body_mass[b];
+  for (int b = 1; b < m_->nbody; ++b)
+    if (b != body_pad_) s += m_->body_mass[b];  // the pad is the floor's rubber, not the robot's
   return s;
 }
 
@@ -358,10 +404,10 @@ GroundTruth Plant::truth() const {
     const mjContact& c = d_->contact[i];
     int other;
     double sign;
-    if (c.geom1 == geom_floor_) {
+    if (c.geom1 == geom_floor_ || c.geom1 == geom_pad_) {
       other = c.geom2;
-      sign = 1.0;  // the normal points from the floor to the other geom
-    } else if (c.geom2 == geom_floor_) {
+      sign = 1.0;  // the normal points from the floor (or the foot's pad) to the other geom
+    } else if (c.geom2 == geom_floor_ || c.geom2 == geom_pad_) {
       other = c.geom1;
       sign = -1.0;
     } else {

@@ -19,7 +19,8 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
     : cfg_(cfg),
       ctl_(controller),
       plant_(cfg.plant),
-      drives_{Drive(cfg.drive), Drive(cfg.drive)},
+      drives_{Drive(cfg.drive, cfg.seed * 2654435761ull + 1),
+              Drive(cfg.drive, cfg.seed * 2654435761ull + 2)},
       bus_(cfg.link, cfg.endpoint, cfg.firmware, {&drives_[0], &drives_[1]}, controller, cfg.seed,
            cfg.capture, cfg.ideal_bus) {
   dt_ns_ = to_ns(cfg.plant.timestep_s);

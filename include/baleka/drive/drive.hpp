@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <random>
 
 namespace baleka {
 
@@ -41,13 +42,17 @@ struct DriveParams {
   double velocity_mt_window_s = 0.002;  // M/T: edges at least this far apart
   double velocity_timeout_s = 0.02;     // no edge for this long: speed 0
   double velocity_window_s = 0.0;       // > 0: plain count difference instead (coarser)
+  // Noise on the readings the drive reports (not on the loop's own feedback): Gaussian, one
+  // draw per reading, sigma in encoder counts (rounded to whole counts) and in amps. Seeded.
+  double encoder_noise_counts = 0.0;
+  double current_noise_a = 0.0;
   // ideal: the current equals the clamped command, no electrical dynamics.
   bool ideal = false;
 };
 
 class Drive {
  public:
-  explicit Drive(const DriveParams& p = {});
+  explicit Drive(const DriveParams& p = {}, std::uint64_t noise_seed = 0);
   void reset(double shaft_angle_rad = 0.0);
 
   // Command in amps (the value written to 0x45/0x02, decoded).
@@ -68,6 +73,9 @@ class Drive {
   std::int32_t position_counts() const { return counts_ - zero_offset_; }
   double velocity_counts_per_s() const { return vel_est_; }
   void zero_position() { zero_offset_ = counts_; }
+  // The readings as reported on the bus: the above with the configured noise.
+  std::int32_t read_position_counts();
+  double read_current();
 
   // Limits and bridge.
   double limit_a() const { return limit_a_; }            // present folded limit
@@ -97,6 +105,8 @@ class Drive {
   std::uint64_t cutouts_ = 0;
   double sum_i_dt_ = 0, sum_dt_ = 0, max_abs_i_ = 0;
   // Encoder.
+  std::mt19937_64 noise_rng_;
+  std::normal_distribution<double> gauss_{0.0, 1.0};
   double counts_per_rad_;
   std::int64_t counts_ = 0, zero_offset_ = 0;
   double vel_est_ = 0, t_ = 0;

@@ -28,6 +28,14 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& re
 // A metric over one swept axis.
 void write_line_plot(const std::string& path, const std::string& title, const std::string& xlabel,
                      const std::vector<double>& x, const std::vector<double>& y);
+// Several named lines on one pair of axes (a recording beside the model before and after a fit).
+struct Line {
+  std::string label;
+  std::vector<double> x, y;
+};
+void write_lines_plot(const std::string& path, const std::string& title, const std::string& xlabel,
+                      const std::vector<Line>& lines);
+
 // A metric over two swept axes: cell (i, j) = value[j * xs.size() + i]; NaN cells stay grey.
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,

@@ -17,6 +17,12 @@ void record_step(RunRecord* rec, const StepSample& s);
 // Append a double to `out` as the shortest text that reads back to the same value.
 void append_number(std::string* out, double v);
 
+// trajectory.csv's columns in file order (t, phase, then the numbers), and a step's value in
+// column k (k >= 2, or 0 for t; NaN for phase and for the controller's columns before its
+// first decoded cycle). A lab's recording for `baleka fit` uses the same names.
+const std::vector<std::string>& trajectory_columns();
+double trajectory_value(const StepSample& s, std::size_t column);
+
 class TrajectoryWriter {
  public:
   // Header: t, phase, body_z, phi1, phi2, r, theta, r_cmd, f_r, f_s, i_cmd1, i_cmd2, i1, i2,

@@ -81,6 +81,7 @@ struct Scenario {
   std::string initial_phase;                     // "" : the table's own
   TrajectorySpec trajectory{};
   std::string physics_preset = "accurate";  // physics.preset (its values are in run.plant)
+  std::string calibration;                  // model.calibration ("": none; values in run)
   bool check_bus_timing = true;  // refuse a bus timing whose steady-state cycle cannot run
   MetricsOptions metrics{};
   double log_rate_hz = 200;

@@ -43,18 +43,23 @@ struct PlantParams {
   Integrator integrator = Integrator::euler;
   FrictionCone cone = FrictionCone::elliptic;
   Solver solver = Solver::newton;
-  int solver_iterations = 100;       // the constraint solver's iteration limit
-  double solver_tolerance = 1e-8;    // and its early-exit tolerance (relative cost decrease)
-  double contact_timeconst_s = 0;    // the floor contact's solref time constant (0: 2 x dt)
-  double loop_timeconst_steps = 2;   // the five-bar's closure (and body lock): solref time
-                                     // constant in timesteps; 2 is MuJoCo's stiffest
-  double motor_spacing_m = 0.0;      // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
-  double body_mass_kg = 1.73447;     // the body's mass, kg (2.2 kg in all); < 0: the model's
-  double leg_mass_scale = 1.0;       // multiplies every leg part's mass and inertia
-  double guide_friction_n = 0.66;    // Coulomb friction of the linear guide
-  double motor_friction_nm = 0.0;    // Coulomb friction on phi1/phi2 (off by default)
-  double knee_friction_nm = 0.0;     // Coulomb friction on the passive knees (off by default)
-  double motor_damping_nm_s = 0.0;   // viscous friction on phi1/phi2 (off by default)
+  int solver_iterations = 100;      // the constraint solver's iteration limit
+  double solver_tolerance = 1e-8;   // and its early-exit tolerance (relative cost decrease)
+  double contact_timeconst_s = 0;   // the floor contact's solref time constant (0: 2 x dt)
+  double loop_timeconst_steps = 2;  // the five-bar's closure (and body lock): solref time
+                                    // constant in timesteps; 2 is MuJoCo's stiffest
+  double motor_spacing_m = 0.0;     // d of fig. 4.1; motor 1 at x = -d/2, motor 2 at +d/2
+  double body_mass_kg = 1.73447;    // the body's mass, kg (2.2 kg in all); < 0: the model's
+  double leg_mass_scale = 1.0;      // multiplies every leg part's mass and inertia
+  double guide_friction_n = 0.66;   // Coulomb friction of the linear guide
+  double motor_friction_nm = 0.0;   // Coulomb friction on phi1/phi2 (off by default)
+  double knee_friction_nm = 0.0;    // Coulomb friction on the passive knees (off by default)
+  double motor_damping_nm_s = 0.0;  // viscous friction on phi1/phi2 (off by default)
+  double knee_damping_nm_s = 0.0;   // viscous friction on the passive knees (off by default)
+  // The foot's rubber as a spring and damper in series with the floor contact (N/m, N s/m):
+  // the foot lands on a 50 g pad on a vertical spring (0: no pad, the contact alone).
+  double foot_stiffness_n_per_m = 0.0;
+  double foot_damping_n_s_per_m = 0.0;
   double armature_kg_m2 = 3.424e-4;  // rotor inertia of each motor
   // Backlash between each motor's rotor and its upper link: total play in rad (0: none).
   // The link turns freely within +-play/2 of the rotor; the encoder reads the rotor.
@@ -111,6 +116,8 @@ class Plant {
   LegGeometry geometry() const { return geom_; }
   double total_mass_kg() const;
   double foot_radius_m() const;
+  // The foot pad's deflection below its rest height (m; 0 without a pad).
+  double foot_pad_deflection_m() const;
   // Effective radial mass of the leg at the present configuration, body held:
   // 1 / (J_r M^-1 J_r^T) on the closed chain (kg).
   double effective_radial_mass_kg();
@@ -134,6 +141,7 @@ class Plant {
   int body_lower1_ = 0;
   int site_hip_ = 0, site_foot_ = 0, site_foot2_ = 0;
   int geom_floor_ = 0, geom_foot_ = 0, body_body_ = 0, eq_lock_ = 0;
+  int geom_pad_ = -1, q_pad_ = -1, body_pad_ = -1;  // present only with a foot stiffness
   std::array<int, 8> warn_seen_{};
   double step_start_s_ = 0;
 };

@@ -1,0 +1,54 @@
+# The thesis rig's calibration: `baleka fit calibrations/thesis_rig.fit.yaml` writes the
+# fit.yaml committed as calibrations/thesis_rig.yaml (scenarios apply it with
+# model.calibration: thesis_rig). Fitted on what the thesis measured on the rig: table E.1's
+# jump up to touchdown (its first nine points), the load cell's force gradient, table 9.2's
+# tracking at Ki 200, and priors for what it measured directly. Held out (never seen here):
+# E.1's landing points, the landing's minimum r, the consecutive hops, tracking at Ki 5, 500
+# and 800, the drop grid; `baleka fidelity` compares them.
+name: thesis_rig
+description: the thesis's rig (UCT, 2016) from its video, load cell and tracking records
+set: {physics.preset: accurate}
+scenarios:
+  - {name: jump, file: ../scenarios/jump_table91.yaml, set: {duration_s: 1.4}}
+  - {name: force, file: ../scenarios/force_calibration.yaml}
+  - {name: circle, file: ../scenarios/circle_ki200.yaml}
+parameters:
+  # The drives' peak limit: the thesis saw the launch saturate at 60 A.
+  - {key: drive.peak_current_a, lo: 30, hi: 60, start: 60}
+  # Kt: calibrated to 0.08 N m/A (an earlier study found 0.072).
+  - {key: drive.kt_nm_per_a, lo: 0.06, hi: 0.09, start: 0.08}
+  # The guide: free fall at 9.51 m/s^2 on 2.2 kg is 0.66 N.
+  - {key: model.guide_friction_n, lo: 0, hi: 20, start: 0.66}
+  # Losses the thesis did not measure.
+  - {key: model.motor_friction_nm, lo: 0, hi: 1, start: 0}
+  - {key: model.knee_friction_nm, lo: 0, hi: 1, start: 0}
+  - {key: model.knee_damping_nm_s, lo: 0, hi: 0.5, start: 0}
+  # The motors' viscous loss: found negligible.
+  - {key: model.motor_damping_nm_s, lo: 0, hi: 0.2, start: 0}
+  # Encoder noise: only the tracking records can see it.
+  - {key: drive.encoder_noise_counts, lo: 0.1, hi: 60, start: 1, log: true, scenarios: [circle]}
+priors:
+  - {key: drive.peak_current_a, value: 60, sigma: 3}
+  - {key: drive.kt_nm_per_a, value: 0.08, sigma: 0.004}
+  - {key: model.guide_friction_n, value: 0.66, sigma: 0.2}
+  - {key: model.motor_damping_nm_s, value: 0, sigma: 0.01}
+targets:
+  # Heights come in 6.25 mm steps and the flight points fit free fall to 7-9 mm: 1 cm.
+  - scenario: jump
+    series: data/table_e1.csv
+    columns: {body_z: 0.01}
+    until_s: 0.55
+    relative: true
+    # Data time 0 is the last frame before the launch: within a frame (42 ms) of its entry.
+    align: {event: launch, fit_offset_s: [-0.042, 0.042]}
+  - scenario: force
+    metrics:
+      - {name: force_gradient_n_per_m, value: 185.54, sigma: 3}
+  # Table 9.2 at Ki 200; and the deviation the thesis saw on its best circles (0.01 m), a
+  # measured fact that bounds how much noise and stick-slip the rig could have had.
+  - scenario: circle
+    metrics:
+      - {name: rho_x, value: 0.847, sigma: 0.03}
+      - {name: rho_y, value: 0.632, sigma: 0.03}
+      - {name: max_tracking_error_m, value: 0.01, sigma: 0.005}
+optimizer: {method: sbplx, max_evaluations: 300, global_samples: 16, starts: 2, seed: 1}

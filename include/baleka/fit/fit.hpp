@@ -1,0 +1,60 @@
+// Fit: calibrates scenario keys to recorded data (`baleka fit`).
+//
+// The objective is the sum of squared residuals, each over its sigma: every recorded sample
+// of every target column (model interpolated at the aligned time), every target metric, and
+// every prior (a parameter against its measured value). NLopt's derivative-free local method
+// (BOBYQA by default) searches the parameters normalized to [0, 1] (log-scaled where asked);
+// an evaluation runs its base scenarios on the worker pool, and the residual Jacobian at the
+// optimum (central differences, all points at once on the pool) gives the uncertainties and
+// correlations. Deterministic: the same inputs give the same fit.yaml. Resumable: every
+// evaluation is appended to DIR/evaluations.csv and replayed from there on a rerun.
+#pragma once
+
+#include <csignal>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "baleka/scenario/fit_spec.hpp"
+
+namespace baleka {
+
+struct FitOptions {
+  int jobs = 0;  // workers; 0: all cores
+  const volatile std::sig_atomic_t* stop = nullptr;
+  std::function<void(const std::string& line)> progress;  // after each evaluation
+};
+
+struct FitParameterResult {
+  std::string key;
+  double start = 0, value = 0, sigma = 0;  // sigma: from the Jacobian (NaN: undetermined)
+};
+
+struct FitResult {
+  int exit_code = 0;  // 0 done, 4 outputs not written, 130/143 interrupted (rerun resumes)
+  std::string error;
+  std::vector<FitParameterResult> parameters;
+  std::vector<std::vector<double>> correlation;
+  double objective_start = 0, objective = 0;
+  int evaluations = 0, cached = 0;  // cached: replayed from evaluations.csv
+  std::vector<std::string> warnings;
+  std::string table;  // the printed summary
+  double wall_s = 0;
+};
+
+// Fits `f` and writes DIR/fit.yaml, residuals.csv, plots/*.png, fit_run.json.
+FitResult run_fit(const FitSpec& f, const std::string& dir, const FitOptions& o = {});
+
+// Held-out rows: the model's values at every row of `all` (the same series' columns, rows the
+// fit never saw among them), aligned as target `fitted` of f aligns (its offset found on the
+// fitted rows alone). The scenario runs with the fit's overrides and `sets` (for example a
+// calibration), not with the fit's parameters.
+struct SeriesPrediction {
+  bool ok = false;  // the run failed or its event never came
+  double offset_s = 0;
+  std::vector<double> t, data, model;  // data relative as the target takes it
+};
+SeriesPrediction predict_series(const FitSpec& f, std::size_t fitted, const FitTarget& all,
+                                const std::vector<std::string>& sets);
+
+}  // namespace baleka

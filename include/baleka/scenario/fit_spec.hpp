@@ -1,0 +1,93 @@
+// FitSpec: a calibration problem as a fit file states it (`baleka fit FIT.yaml`).
+//
+// Base scenarios (each a scenario file with fixed overrides), the parameters fitted (any
+// number key of the registry, bounded, optionally on a log scale, shared by the base scenarios
+// it names or by all), priors (a measured value and its sigma, in the key's unit), targets (a
+// recorded time series in trajectory.csv's column names with a sigma per column and an
+// alignment rule, or scalar metrics with a value and a sigma) and the optimizer's settings.
+// load_fit validates it all and reads the series; a bad file is a ScenarioError naming file,
+// line and key (the series' own file and line for a bad CSV).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace baleka {
+
+struct FitBase {
+  std::string name, file;         // file: resolved against the fit file's folder
+  std::vector<std::string> sets;  // KEY=VALUE, applied to this scenario in every evaluation
+};
+
+struct FitParameter {
+  std::string key;
+  double lo = 0, hi = 0, start = 0;    // in the key's unit
+  bool log = false;                    // searched on a log scale (lo > 0)
+  std::vector<std::string> scenarios;  // the base scenarios it applies to (empty: all)
+};
+
+struct FitPrior {
+  std::string key;  // a parameter's key
+  double value = 0, sigma = 0;
+};
+
+struct FitColumn {
+  std::string name;  // a trajectory.csv column
+  double sigma = 0;  // in its unit
+  std::vector<double> v;
+};
+
+struct FitMetric {
+  std::string name;
+  double value = 0, sigma = 0;
+};
+
+struct FitTarget {
+  std::string scenario;  // a base scenario's name
+  // A recorded series (series_file non-empty): rows with from_s <= t <= until_s.
+  std::string series_file;
+  std::string series_name;  // as the fit file gives it (relative to the fit file)
+  std::vector<double> t;
+  std::vector<FitColumn> columns;
+  // Alignment: data time 0 is the model's `event` (start, launch, liftoff, touchdown: the
+  // first hop's) plus offset_s; with fit_offset the offset is searched in [offset_lo, hi].
+  std::string event = "start";
+  double offset_s = 0;
+  bool fit_offset = false;
+  double offset_lo = 0, offset_hi = 0;
+  bool relative = false;  // each column taken relative to its value at data time 0
+  std::vector<FitMetric> metrics;
+};
+
+struct FitOptimizer {
+  std::string method = "bobyqa";  // bobyqa, neldermead, sbplx (NLopt's local derivative-free)
+  int max_evaluations = 300;      // per start
+  int global_samples = 0;         // a first pass: this many seeded points (Latin hypercube)
+                                  // evaluated at once on the pool
+  int starts = 1;  // local searches: from the start values, then from the first pass's best
+                   // points (or, without one, from seeded points in the box)
+  std::uint64_t seed = 1;
+  double xtol_rel = 1e-4;  // on the normalized parameters
+  double ftol_rel = 1e-6;
+};
+
+struct FitSpec {
+  std::string file, name, description;
+  std::vector<std::string> sets;  // applied to every base scenario (physics.* among them)
+  std::vector<FitBase> bases;
+  std::vector<FitParameter> parameters;
+  std::vector<FitPrior> priors;
+  std::vector<FitTarget> targets;
+  FitOptimizer optimizer;
+  std::uint64_t input_hash = 0;  // of the fit file, its series and its scenarios' texts
+};
+
+FitSpec load_fit(const std::string& path);
+// Reads t's columns (names and sigmas given) from a CSV, rows with from_s <= t <= until_s.
+void read_series(FitTarget* t, const std::string& path, double from_s, double until_s);
+
+// The --set overrides of base scenario `b` for parameter values x (the fixed ones first).
+std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::vector<double>& x);
+
+}  // namespace baleka

@@ -1,0 +1,758 @@
+// The fit engine: evaluations (base scenarios on the pool), residuals, NLopt, the Jacobian at
+// the optimum, the evaluation cache, and the outputs.
+#include "baleka/fit/fit.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <chrono>
+#include <cinttypes>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <nlopt.hpp>
+#include <random>
+#include <sstream>
+
+#include "baleka/observe/plot.hpp"
+#include "baleka/observe/recorder.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/worker_pool.hpp"
+
+namespace baleka {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// A residual that stands for a failed simulation or a missing metric: large, and constant
+// so the optimizer sees a plateau it leaves, not noise.
+constexpr double kFailed = 1e3;
+// Central differences on the normalized parameters.
+constexpr double kJacobianStep = 0.01;
+
+std::string num(double v) {
+  std::string s;
+  append_number(&s, v);
+  return s;
+}
+
+// One base scenario's run: its metrics and the columns its series targets need.
+struct BaseRun {
+  bool ok = false;
+  std::string error;
+  Metrics metrics;
+  std::vector<double> t;
+  std::vector<std::vector<double>> cols;  // one per Problem::columns[b] entry
+};
+
+struct Residual {
+  std::string target, quantity;  // e.g. "0 jump", "body_z"
+  double t = NAN, data = NAN, sigma = 1;
+};
+
+// Linear interpolation; within one sample beyond either end, the end's value; NaN further out.
+double interp(const std::vector<double>& t, const std::vector<double>& v, double x, bool* in) {
+  const double step = t.size() > 1 ? t[1] - t[0] : 0;
+  *in = !t.empty() && x >= t.front() - step && x <= t.back() + step;
+  if (!*in) return NAN;
+  if (x <= t.front()) return v.front();
+  if (x >= t.back()) return v.back();
+  const auto it = std::lower_bound(t.begin(), t.end(), x);
+  const std::size_t j = static_cast<std::size_t>(it - t.begin());
+  if (j == 0) return v[0];
+  const double a = (x - t[j - 1]) / (t[j] - t[j - 1]);
+  // Beside an empty sample (a measured column before its first cycle): the nearer present one.
+  if (std::isnan(v[j - 1]) || std::isnan(v[j])) return std::isnan(v[j - 1]) ? v[j] : v[j - 1];
+  return v[j - 1] + a * (v[j] - v[j - 1]);
+}
+
+double event_time(const FitTarget& t, const Metrics& m, bool* ok) {
+  *ok = true;
+  if (t.event == "start") return 0;
+  if (m.hops.empty() || m.hops.front().t_launch_s < 0) return *ok = false, NAN;
+  const Hop& h = m.hops.front();
+  return t.event == "launch"    ? h.t_launch_s
+         : t.event == "liftoff" ? h.t_liftoff_s
+                                : h.t_touchdown_s;
+}
+
+class Problem {
+ public:
+  Problem(const FitSpec& f, int jobs) : f_(f), jobs_(jobs) {
+    columns_.resize(f.bases.size());
+    for (const FitTarget& t : f.targets) {
+      const std::size_t b = base_of(t);
+      for (const FitColumn& c : t.columns) {
+        auto& cs = columns_[b];
+        if (std::find(cs.begin(), cs.end(), c.name) == cs.end()) cs.push_back(c.name);
+      }
+    }
+    for (const FitTarget& t : f.targets) {
+      const std::string tn = std::to_string(&t - f.targets.data()) + " " + t.scenario;
+      for (const FitColumn& c : t.columns)
+        for (std::size_t i = 0; i < t.t.size(); ++i)
+          layout_.push_back({tn, c.name, t.t[i], c.v[i], c.sigma});
+      for (const FitMetric& m : t.metrics) layout_.push_back({tn, m.name, NAN, m.value, m.sigma});
+    }
+    for (const FitPrior& p : f.priors) layout_.push_back({"prior", p.key, NAN, p.value, p.sigma});
+  }
+
+  std::size_t base_of(const FitTarget& t) const {
+    for (std::size_t b = 0; b < f_.bases.size(); ++b)
+      if (f_.bases[b].name == t.scenario) return b;
+    return 0;
+  }
+  const std::vector<Residual>& layout() const { return layout_; }
+  std::size_t n() const { return f_.parameters.size(); }
+
+  // Normalized [0, 1] to the key's value, and back.
+  double to_x(std::size_t k, double u) const {
+    const FitParameter& p = f_.parameters[k];
+    u = std::clamp(u, 0.0, 1.0);
+    return p.log ? p.lo * std::pow(p.hi / p.lo, u) : p.lo + u * (p.hi - p.lo);
+  }
+  double to_u(std::size_t k, double x) const {
+    const FitParameter& p = f_.parameters[k];
+    return p.log ? std::log(x / p.lo) / std::log(p.hi / p.lo) : (x - p.lo) / (p.hi - p.lo);
+  }
+  std::vector<double> xs(const std::vector<double>& u) const {
+    std::vector<double> x(u.size());
+    for (std::size_t k = 0; k < u.size(); ++k) x[k] = to_x(k, u[k]);
+    return x;
+  }
+
+  BaseRun run_base(std::size_t b, const std::vector<double>& x) const {
+    return run_base_sets(b, fit_sets(f_, b, x));
+  }
+  BaseRun run_base_sets(std::size_t b, const std::vector<std::string>& sets) const {
+    BaseRun r;
+    try {
+      const Scenario s = load_scenario(f_.bases[b].file, sets);
+      std::vector<std::size_t> idx;
+      const auto& names = trajectory_columns();
+      for (const std::string& c : columns_[b])
+        idx.push_back(
+            static_cast<std::size_t>(std::find(names.begin(), names.end(), c) - names.begin()));
+      r.cols.resize(idx.size());
+      RunOptions opt;
+      opt.stop = stop_;
+      const RunOutcome o = simulate(s, opt, [&](const StepSample& st) {
+        if (idx.empty()) return;
+        r.t.push_back(st.t);
+        for (std::size_t k = 0; k < idx.size(); ++k)
+          r.cols[k].push_back(trajectory_value(st, idx[k]));
+      });
+      r.ok = o.exit_code == 0;
+      r.error = o.error;
+      r.metrics = o.metrics;
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+    return r;
+  }
+
+  std::vector<BaseRun> run_all(const std::vector<double>& x, int jobs) const {
+    std::vector<BaseRun> runs(f_.bases.size());
+    PoolOptions po;
+    po.jobs = jobs;
+    run_parallel(
+        runs.size(), [&](std::size_t b) { runs[b] = run_base(b, x); }, po);
+    return runs;
+  }
+
+  // A target's model value at data time td, with the offset o (NaN outside the run).
+  double model_at(const FitTarget& t, const BaseRun& r, std::size_t col, double te, double o,
+                  double td) const {
+    bool in = false;
+    const double v = interp(r.t, r.cols[col], te + o + td, &in);
+    if (!t.relative) return v;
+    const double v0 = interp(r.t, r.cols[col], te + o, &in);
+    return in ? v - v0 : NAN;
+  }
+  double data_ref(const FitTarget& t, const FitColumn& c) const {
+    if (!t.relative) return 0;
+    bool in = false;
+    const double v = interp(t.t, c.v, 0.0, &in);
+    return in ? v : c.v.front();
+  }
+  std::size_t col_index(const FitTarget& t, const std::string& name) const {
+    const auto& cs = columns_[base_of(t)];
+    return static_cast<std::size_t>(std::find(cs.begin(), cs.end(), name) - cs.begin());
+  }
+
+  // Sum of squares of a series target at offset o.
+  double series_ss(const FitTarget& t, const BaseRun& r, double te, double o) const {
+    double ss = 0;
+    for (const FitColumn& c : t.columns) {
+      const std::size_t ci = col_index(t, c.name);
+      const double ref = data_ref(t, c);
+      for (std::size_t i = 0; i < t.t.size(); ++i) {
+        if (std::isnan(c.v[i])) continue;
+        const double m = model_at(t, r, ci, te, o, t.t[i]);
+        const double e = std::isnan(m) ? kFailed : (m - (c.v[i] - ref)) / c.sigma;
+        ss += e * e;
+      }
+    }
+    return ss;
+  }
+
+  // The offset a target uses: fixed, or searched on a 1 ms grid then refined to 0.05 ms.
+  double offset(const FitTarget& t, const BaseRun& r, double te) const {
+    if (!t.fit_offset) return t.offset_s;
+    double best = t.offset_lo, best_ss = INFINITY;
+    auto scan = [&](double lo, double hi, double step) {
+      for (double o = lo; o <= hi + 1e-12; o += step) {
+        const double ss = series_ss(t, r, te, std::clamp(o, t.offset_lo, t.offset_hi));
+        if (ss < best_ss) best_ss = ss, best = std::clamp(o, t.offset_lo, t.offset_hi);
+      }
+    };
+    scan(t.offset_lo, t.offset_hi, 0.001);
+    const double c = best;
+    scan(c - 0.001, c + 0.001, 0.00005);
+    return best;
+  }
+
+  // Residuals (over sigma) for parameters x from the base runs; offsets found go to *offsets.
+  std::vector<double> residuals(const std::vector<double>& x, const std::vector<BaseRun>& runs,
+                                std::vector<double>* offsets = nullptr) const {
+    std::vector<double> out;
+    out.reserve(layout_.size());
+    if (offsets) offsets->assign(f_.targets.size(), NAN);
+    for (std::size_t ti = 0; ti < f_.targets.size(); ++ti) {
+      const FitTarget& t = f_.targets[ti];
+      const BaseRun& r = runs[base_of(t)];
+      bool ok = r.ok;
+      const double te = ok ? event_time(t, r.metrics, &ok) : NAN;
+      const double o = ok && !t.columns.empty() ? offset(t, r, te) : t.offset_s;
+      if (offsets) (*offsets)[ti] = o;
+      for (const FitColumn& c : t.columns) {
+        const std::size_t ci = col_index(t, c.name);
+        const double ref = data_ref(t, c);
+        for (std::size_t i = 0; i < t.t.size(); ++i) {
+          if (std::isnan(c.v[i])) {
+            out.push_back(0);
+            continue;
+          }
+          const double m = ok ? model_at(t, r, ci, te, o, t.t[i]) : NAN;
+          out.push_back(std::isnan(m) ? kFailed : (m - (c.v[i] - ref)) / c.sigma);
+        }
+      }
+      for (const FitMetric& m : t.metrics) {
+        const double* v = r.ok ? r.metrics.find(m.name) : nullptr;
+        out.push_back(v && std::isfinite(*v) ? (*v - m.value) / m.sigma : kFailed);
+      }
+    }
+    for (const FitPrior& p : f_.priors) {
+      std::size_t k = 0;
+      while (f_.parameters[k].key != p.key) ++k;
+      out.push_back((x[k] - p.value) / p.sigma);
+    }
+    return out;
+  }
+
+  const FitSpec& spec() const { return f_; }
+  int jobs() const { return jobs_; }
+  const volatile std::sig_atomic_t* stop_ = nullptr;
+
+ private:
+  const FitSpec& f_;
+  int jobs_;
+  std::vector<std::vector<std::string>> columns_;
+  std::vector<Residual> layout_;
+};
+
+double sum_sq(const std::vector<double>& r) {
+  double s = 0;
+  for (double v : r) s += v * v;
+  return s;
+}
+
+// Every evaluation, keyed by its parameter values' bits, stored as a line of hex floats.
+class Cache {
+ public:
+  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m)
+      : path_(path), n_(n), m_(m) {
+    char h[64];
+    std::snprintf(h, sizeof h, "# baleka fit evaluations %016" PRIx64 " %zu %zu", hash, n, m);
+    header_ = h;
+    std::ifstream in(path);
+    std::string line;
+    if (in && std::getline(in, line) && line == header_) {
+      while (std::getline(in, line)) {
+        std::stringstream ss(line);
+        std::vector<double> v;
+        for (std::string c; std::getline(ss, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+        if (v.size() != n + m) break;  // a line cut by a kill: the rest is rerun
+        map_[std::vector<double>(v.begin(), v.begin() + static_cast<long>(n))] =
+            std::vector<double>(v.begin() + static_cast<long>(n), v.end());
+      }
+      stale_ = false;
+    }
+    // Rewrite what was read (drops a cut last line), then append.
+    f_ = std::fopen(path.c_str(), "w");
+    if (!f_) throw OutputError(write_failure(path, errno));
+    std::fprintf(f_, "%s\n", header_.c_str());
+    for (const auto& kv : map_) write_line(kv.first, kv.second);
+    std::fflush(f_);
+  }
+  ~Cache() {
+    if (f_) std::fclose(f_);
+  }
+  bool stale() const { return stale_ && !map_.empty(); }
+  std::size_t size() const { return map_.size(); }
+  const std::vector<double>* find(const std::vector<double>& x) {
+    std::lock_guard<std::mutex> l(mu_);
+    const auto it = map_.find(x);
+    return it == map_.end() ? nullptr : &it->second;
+  }
+  void put(const std::vector<double>& x, const std::vector<double>& r) {
+    std::lock_guard<std::mutex> l(mu_);
+    map_[x] = r;
+    write_line(x, r);
+    std::fflush(f_);
+  }
+
+ private:
+  void write_line(const std::vector<double>& x, const std::vector<double>& r) {
+    std::string s;
+    for (double v : x) s += hex(v) + ",";
+    for (std::size_t i = 0; i < r.size(); ++i) s += hex(r[i]) + (i + 1 < r.size() ? "," : "");
+    std::fprintf(f_, "%s\n", s.c_str());
+  }
+  static std::string hex(double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%a", v);
+    return b;
+  }
+  std::string path_, header_;
+  std::size_t n_, m_;
+  bool stale_ = true;
+  std::map<std::vector<double>, std::vector<double>> map_;
+  std::mutex mu_;
+  std::FILE* f_ = nullptr;
+};
+
+struct Interrupted {};
+
+}  // namespace
+
+FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FitResult res;
+  const fs::path dir = result_path(dir_s);
+  check_replaceable(dir, ResultKind::fit);
+  fs::create_directories(dir);
+  write_marker(dir, ResultKind::fit, false);
+  Problem pb(f, o.jobs);
+  pb.stop_ = o.stop;
+  const std::size_t n = pb.n(), m = pb.layout().size();
+  Cache cache((dir / "evaluations.csv").string(), f.input_hash, n, m);
+  if (cache.stale() && o.progress) o.progress("evaluations.csv was of other inputs: starting over");
+  const std::size_t replayable = cache.size();
+
+  std::vector<double> best_x, best_r;
+  double best = INFINITY;
+  auto describe = [&]() {
+    std::string s;
+    for (std::size_t k = 0; k < n; ++k)
+      s += " " + f.parameters[k].key.substr(f.parameters[k].key.find('.') + 1) + "=" +
+           num(std::round(best_x[k] * 1e4) / 1e4);
+    return s;
+  };
+  // One evaluation (from the cache when it holds it); `jobs` for its base scenarios.
+  auto evaluate = [&](const std::vector<double>& x, int jobs) {
+    if (const auto* r = cache.find(x)) {
+      ++res.cached;
+      return *r;
+    }
+    if (o.stop && *o.stop) throw Interrupted{};
+    const std::vector<BaseRun> runs = pb.run_all(x, jobs);
+    if (o.stop && *o.stop) throw Interrupted{};
+    std::vector<double> r = pb.residuals(x, runs);
+    cache.put(x, r);
+    return r;
+  };
+  std::mutex mu;
+  auto account = [&](const std::vector<double>& x, const std::vector<double>& r) {
+    std::lock_guard<std::mutex> l(mu);
+    ++res.evaluations;
+    const double ss = sum_sq(r);
+    if (ss < best) best = ss, best_x = x, best_r = r;
+    if (o.progress) {
+      char b[96];
+      std::snprintf(b, sizeof b, "fit %s: %d evaluations (%d from the cache), best objective %.4g",
+                    f.name.c_str(), res.evaluations, res.cached, best);
+      o.progress(b + describe());
+    }
+  };
+
+  try {
+    std::vector<double> u0(n);
+    for (std::size_t k = 0; k < n; ++k) u0[k] = pb.to_u(k, f.parameters[k].start);
+    const std::vector<double> x0 = pb.xs(u0);
+    const std::vector<double> r0 = evaluate(x0, o.jobs);
+    account(x0, r0);
+    res.objective_start = sum_sq(r0);
+    // Starts: the given values, then seeded points in the box.
+    std::exception_ptr failure;
+    std::mt19937_64 rng(f.optimizer.seed);
+    std::uniform_real_distribution<double> U(0.0, 1.0);
+    // The first pass: a seeded Latin hypercube, every point at once on the pool.
+    std::vector<std::vector<double>> seeds;
+    if (f.optimizer.global_samples > 0) {
+      const std::size_t N = static_cast<std::size_t>(f.optimizer.global_samples);
+      std::vector<std::vector<double>> us(N, std::vector<double>(n));
+      for (std::size_t k = 0; k < n; ++k) {
+        std::vector<std::size_t> perm(N);
+        for (std::size_t i = 0; i < N; ++i) perm[i] = i;
+        for (std::size_t i = N; i-- > 1;) std::swap(perm[i], perm[rng() % (i + 1)]);
+        for (std::size_t i = 0; i < N; ++i)
+          us[i][k] = (static_cast<double>(perm[i]) + U(rng)) / static_cast<double>(N);
+      }
+      std::vector<std::vector<double>> rs(N);
+      PoolOptions po;
+      po.jobs = o.jobs;
+      po.stop = o.stop;
+      run_parallel(
+          N, [&](std::size_t i) { rs[i] = evaluate(pb.xs(us[i]), 1); }, po);
+      if (o.stop && *o.stop) throw Interrupted{};
+      std::vector<std::size_t> order(N);
+      for (std::size_t i = 0; i < N; ++i) {
+        order[i] = i;
+        account(pb.xs(us[i]), rs[i]);
+      }
+      std::stable_sort(order.begin(), order.end(),
+                       [&](std::size_t a, std::size_t b) { return sum_sq(rs[a]) < sum_sq(rs[b]); });
+      for (std::size_t i : order) seeds.push_back(us[i]);
+    }
+    for (int s = 0; s < f.optimizer.starts; ++s) {
+      std::vector<double> u = u0;
+      if (s > 0 && static_cast<std::size_t>(s - 1) < seeds.size())
+        u = seeds[static_cast<std::size_t>(s - 1)];
+      else if (s > 0)
+        for (double& v : u) v = U(rng);
+      const nlopt::algorithm alg = f.optimizer.method == "neldermead" ? nlopt::LN_NELDERMEAD
+                                   : f.optimizer.method == "sbplx"    ? nlopt::LN_SBPLX
+                                                                      : nlopt::LN_BOBYQA;
+      nlopt::opt opt(alg, static_cast<unsigned>(n));
+      opt.set_lower_bounds(std::vector<double>(n, 0.0));
+      opt.set_upper_bounds(std::vector<double>(n, 1.0));
+      opt.set_maxeval(f.optimizer.max_evaluations);
+      opt.set_xtol_rel(f.optimizer.xtol_rel);
+      opt.set_ftol_rel(f.optimizer.ftol_rel);
+      opt.set_initial_step(0.1);
+      struct Ctx {
+        std::function<double(const std::vector<double>&)> fn;
+      } ctx{[&](const std::vector<double>& uu) {
+        // NLopt turns any exception from here into its own: stop it, rethrow ours after.
+        try {
+          const std::vector<double> x = pb.xs(uu);
+          const std::vector<double> r = evaluate(x, o.jobs);
+          account(x, r);
+          return sum_sq(r);
+        } catch (...) {
+          failure = std::current_exception();
+          throw nlopt::forced_stop();
+        }
+      }};
+      opt.set_min_objective([](const std::vector<double>& uu, std::vector<double>&,
+                               void* data) { return static_cast<Ctx*>(data)->fn(uu); },
+                            &ctx);
+      double fv = 0;
+      try {
+        opt.optimize(u, fv);
+      } catch (const nlopt::forced_stop&) {
+        if (failure) std::rethrow_exception(failure);
+        throw Interrupted{};
+      } catch (const nlopt::roundoff_limited&) {
+        // The best point so far stands.
+      }
+    }
+    // The Jacobian of the residuals at the optimum: all its points at once on the pool.
+    std::vector<double> ub(n);
+    for (std::size_t k = 0; k < n; ++k) ub[k] = pb.to_u(k, best_x[k]);
+    std::vector<std::vector<double>> pts;
+    std::vector<double> du(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      double lo = std::max(0.0, ub[k] - kJacobianStep), hi = std::min(1.0, ub[k] + kJacobianStep);
+      std::vector<double> a = ub, b = ub;
+      a[k] = lo, b[k] = hi;
+      du[k] = pb.to_x(k, hi) - pb.to_x(k, lo);
+      pts.push_back(pb.xs(a));
+      pts.push_back(pb.xs(b));
+    }
+    std::vector<std::vector<double>> rs(pts.size());
+    PoolOptions po;
+    po.jobs = o.jobs;
+    po.stop = o.stop;
+    run_parallel(
+        pts.size(), [&](std::size_t i) { rs[i] = evaluate(pts[i], 1); }, po);
+    if (o.stop && *o.stop) throw Interrupted{};
+    res.evaluations += static_cast<int>(pts.size());
+    // On the normalized parameters, so that what "undetermined" means does not depend on the
+    // keys' units; the covariance is scaled back to them below.
+    Eigen::MatrixXd J(static_cast<long>(m), static_cast<long>(n));
+    for (std::size_t k = 0; k < n; ++k) {
+      const double hu = std::min(1.0, ub[k] + kJacobianStep) - std::max(0.0, ub[k] - kJacobianStep);
+      for (std::size_t i = 0; i < m; ++i)
+        J(static_cast<long>(i), static_cast<long>(k)) = (rs[2 * k + 1][i] - rs[2 * k][i]) / hu;
+    }
+    Eigen::VectorXd dxdu(static_cast<long>(n));
+    for (std::size_t k = 0; k < n; ++k) {
+      const double hu = std::min(1.0, ub[k] + kJacobianStep) - std::max(0.0, ub[k] - kJacobianStep);
+      dxdu(static_cast<long>(k)) = du[k] / hu;
+    }
+    const Eigen::MatrixXd H = J.transpose() * J;
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
+    const Eigen::VectorXd ev = es.eigenvalues();
+    const double emax = ev.maxCoeff();
+    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<long>(n), static_cast<long>(n));
+    for (long i = 0; i < ev.size(); ++i)
+      if (ev(i) > 1e-12 * emax)
+        cov += es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose() / ev(i);
+    std::vector<bool> undetermined(n, false);
+    for (long i = 0; i < ev.size(); ++i) {
+      if (ev(i) > 1e-8 * emax) continue;
+      // A direction the data do not see: name the parameters that move along it.
+      std::string who;
+      for (std::size_t k = 0; k < n; ++k)
+        if (std::fabs(es.eigenvectors()(static_cast<long>(k), i)) > 0.1) {
+          who += (who.empty() ? "" : ", ") + f.parameters[k].key;
+          undetermined[k] = true;
+        }
+      res.warnings.push_back("the data do not determine a combination of " + who);
+    }
+    cov = dxdu.asDiagonal() * cov * dxdu.asDiagonal();
+    res.correlation.assign(n, std::vector<double>(n, 0));
+    for (std::size_t k = 0; k < n; ++k) {
+      FitParameterResult pr;
+      pr.key = f.parameters[k].key;
+      pr.start = f.parameters[k].start;
+      pr.value = best_x[k];
+      const double var = cov(static_cast<long>(k), static_cast<long>(k));
+      pr.sigma = var > 0 && !undetermined[k] ? std::sqrt(var) : INFINITY;
+      res.parameters.push_back(pr);
+      for (std::size_t j = 0; j < n; ++j) {
+        const double d = std::sqrt(cov(static_cast<long>(k), static_cast<long>(k)) *
+                                   cov(static_cast<long>(j), static_cast<long>(j)));
+        res.correlation[k][j] = d > 0 ? cov(static_cast<long>(k), static_cast<long>(j)) / d : 0;
+      }
+      if (std::isinf(pr.sigma))
+        res.warnings.push_back(pr.key + ": the data do not constrain it");
+      else if (pr.sigma > 0.5 * (f.parameters[k].hi - f.parameters[k].lo))
+        res.warnings.push_back(pr.key + ": barely constrained (sigma " + num(pr.sigma) +
+                               " over a range of " + num(f.parameters[k].hi - f.parameters[k].lo) +
+                               ")");
+    }
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::size_t j = k + 1; j < n; ++j)
+        if (std::fabs(res.correlation[k][j]) > 0.95)
+          res.warnings.push_back(f.parameters[k].key + " and " + f.parameters[j].key +
+                                 ": correlation " +
+                                 num(std::round(res.correlation[k][j] * 1000) / 1000) +
+                                 ", the data can hardly tell them apart");
+    res.objective = best;
+  } catch (const Interrupted&) {
+    res.exit_code = 128 + static_cast<int>(*o.stop);
+    res.error = "interrupted after " + std::to_string(res.evaluations) +
+                " evaluations; they are kept in evaluations.csv and a rerun replays them";
+    return res;
+  }
+
+  // Outputs: the model's series at the start and at the best values, for residuals and plots.
+  std::vector<double> x0(n);
+  for (std::size_t k = 0; k < n; ++k) x0[k] = f.parameters[k].start;
+  const std::vector<BaseRun> runs0 = pb.run_all(x0, o.jobs), runs1 = pb.run_all(best_x, o.jobs);
+  std::vector<double> off0, off1;
+  const std::vector<double> rr0 = pb.residuals(x0, runs0, &off0),
+                            rr1 = pb.residuals(best_x, runs1, &off1);
+  try {
+    // fit.yaml
+    std::string y = "# baleka fit " + f.file +
+                    "\n# Apply it with model.calibration: <this file> "
+                    "(or copy it to calibrations/NAME.yaml and give NAME).\n";
+    y += "name: " + f.name + "\nfit_file: " + f.file + "\n";
+    y += "objective: {start: " + num(res.objective_start) + ", best: " + num(res.objective) +
+         "}  # sum of squared residuals over sigma, priors included\n";
+    y += "residuals: " + std::to_string(m) + "\nvalues:\n";
+    for (const auto& p : res.parameters) y += "  " + p.key + ": " + num(p.value) + "\n";
+    y += "physics:  # the settings it was fitted under\n";
+    {
+      const Scenario s = load_scenario(f.bases[0].file, fit_sets(f, 0, best_x));
+      for (const KeyInfo& k : scenario_keys())
+        if (k.path.rfind("physics.", 0) == 0) y += "  " + k.path + ": " + k.get(s) + "\n";
+    }
+    y += "parameters:\n";
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto& p = res.parameters[k];
+      const FitParameter& fp = f.parameters[k];
+      y += "  " + p.key + ": {value: " + num(p.value) +
+           ", sigma: " + (std::isinf(p.sigma) ? std::string(".inf") : num(p.sigma)) +
+           ", start: " + num(fp.start) + ", lo: " + num(fp.lo) + ", hi: " + num(fp.hi);
+      for (const FitPrior& pr : f.priors)
+        if (pr.key == p.key)
+          y += ", prior: {value: " + num(pr.value) + ", sigma: " + num(pr.sigma) +
+               ", pull: " + num(std::round((p.value - pr.value) / pr.sigma * 1000) / 1000) + "}";
+      y += "}\n";
+    }
+    y += "correlations:\n";
+    for (std::size_t k = 0; k < n; ++k) {
+      y += "  - [";
+      for (std::size_t j = 0; j < n; ++j)
+        y += (j ? ", " : "") + num(std::round(res.correlation[k][j] * 1000) / 1000);
+      y += "]\n";
+    }
+    y += "targets:\n";
+    std::size_t at = 0;
+    for (std::size_t ti = 0; ti < f.targets.size(); ++ti) {
+      const FitTarget& t = f.targets[ti];
+      std::size_t cnt = t.columns.size() * t.t.size() + t.metrics.size();
+      double s0 = 0, s1 = 0;
+      for (std::size_t i = at; i < at + cnt; ++i) s0 += rr0[i] * rr0[i], s1 += rr1[i] * rr1[i];
+      y += "  - {scenario: " + t.scenario +
+           (t.series_file.empty() ? "" : ", series: " + t.series_file) +
+           ", chi2_start: " + num(s0) + ", chi2_best: " + num(s1);
+      if (!t.columns.empty()) y += ", offset_s: " + num(off1[ti]);
+      for (const FitColumn& c : t.columns) {
+        double ss = 0;
+        std::size_t cn = 0;
+        const std::size_t base = at + static_cast<std::size_t>(&c - t.columns.data()) * t.t.size();
+        for (std::size_t i = 0; i < t.t.size(); ++i)
+          if (!std::isnan(c.v[i])) ss += std::pow(rr1[base + i] * c.sigma, 2), ++cn;
+        y += ", rms_" + c.name + ": " + num(cn ? std::sqrt(ss / static_cast<double>(cn)) : NAN);
+      }
+      for (const FitMetric& mm : t.metrics) {
+        const double* v = runs1[pb.base_of(t)].metrics.find(mm.name);
+        y += ", " + mm.name + ": " + (v ? num(*v) : std::string(".nan"));
+      }
+      y += "}\n";
+      at += cnt;
+    }
+    y += "warnings:\n";
+    for (const auto& w : res.warnings) y += "  - \"" + w + "\"\n";
+    if (res.warnings.empty()) y = y.substr(0, y.size() - 1) + " []\n";
+    write_file((dir / "fit.yaml.tmp").string(), y);
+    fs::rename(dir / "fit.yaml.tmp", dir / "fit.yaml");
+
+    // residuals.csv
+    std::string c = "target,quantity,t,data,sigma,model_start,model_best,residual_best\n";
+    const auto& L = pb.layout();
+    for (std::size_t i = 0; i < m; ++i) {
+      const Residual& q = L[i];
+      auto model = [&](const std::vector<double>& r) { return q.data + r[i] * q.sigma; };
+      c += q.target + "," + q.quantity + "," + (std::isnan(q.t) ? "" : num(q.t)) + "," +
+           num(q.data) + "," + num(q.sigma) + "," + num(model(rr0)) + "," + num(model(rr1)) + "," +
+           num(rr1[i]) + "\n";
+    }
+    write_file((dir / "residuals.csv").string(), c);
+
+    // Plots: each series column, the recording beside the model before and after.
+    fs::create_directories(dir / "plots");
+    for (std::size_t ti = 0; ti < f.targets.size(); ++ti) {
+      const FitTarget& t = f.targets[ti];
+      for (const FitColumn& col : t.columns) {
+        std::vector<Line> lines;
+        Line d{"recorded", {}, {}};
+        const double ref = pb.data_ref(t, col);
+        for (std::size_t i = 0; i < t.t.size(); ++i)
+          if (!std::isnan(col.v[i])) d.x.push_back(t.t[i]), d.y.push_back(col.v[i] - ref);
+        const double lo = t.t.front() - 0.1 * (t.t.back() - t.t.front()),
+                     hi = t.t.back() + 0.1 * (t.t.back() - t.t.front());
+        lines.push_back(d);
+        for (int which = 0; which < 2; ++which) {
+          const BaseRun& r = which ? runs1[pb.base_of(t)] : runs0[pb.base_of(t)];
+          Line l{which ? "model, fitted" : "model, start", {}, {}};
+          bool ok = r.ok;
+          const double te = ok ? event_time(t, r.metrics, &ok) : NAN;
+          if (ok) {
+            const double off = which ? off1[ti] : off0[ti];
+            const std::size_t ci = pb.col_index(t, col.name);
+            for (double td = lo; td <= hi; td += (hi - lo) / 400) {
+              const double v = pb.model_at(t, r, ci, te, off, td);
+              if (!std::isnan(v)) l.x.push_back(td), l.y.push_back(v);
+            }
+          }
+          lines.push_back(l);
+        }
+        write_lines_plot(
+            (dir / "plots" / (std::to_string(ti) + "_" + t.scenario + "_" + col.name + ".png"))
+                .string(),
+            f.name + ": " + t.scenario + " " + col.name + (t.relative ? " (relative)" : ""),
+            "time from the aligned event (s)", lines);
+      }
+    }
+    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_file((dir / "fit_run.json").string(),
+               "{\"wall_time_s\": " + num(res.wall_s) +
+                   ", \"evaluations\": " + std::to_string(res.evaluations) +
+                   ", \"replayed\": " + std::to_string(res.cached) +
+                   ", \"cache_entries_at_start\": " + std::to_string(replayable) + "}\n");
+    write_marker(dir, ResultKind::fit, true);
+  } catch (const OutputError& e) {
+    res.exit_code = 4;
+    res.error = e.what();
+    return res;
+  }
+
+  // The printed table.
+  char b[256];
+  std::string tb =
+      "| parameter | start | fitted | sigma | prior | pull |\n| --- | --- | --- | --- | --- | --- "
+      "|\n";
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& p = res.parameters[k];
+    std::string prior = "-", pull = "-";
+    for (const FitPrior& pr : f.priors)
+      if (pr.key == p.key) {
+        std::snprintf(b, sizeof b, "%.4g +- %.3g", pr.value, pr.sigma);
+        prior = b;
+        std::snprintf(b, sizeof b, "%+.2f", (p.value - pr.value) / pr.sigma);
+        pull = b;
+      }
+    std::snprintf(b, sizeof b, "| %s | %.4g | %.5g | %.3g | %s | %s |\n", p.key.c_str(), p.start,
+                  p.value, p.sigma, prior.c_str(), pull.c_str());
+    tb += b;
+  }
+  std::snprintf(b, sizeof b,
+                "objective %.5g -> %.5g over %zu residuals, %d evaluations (%d from the cache)\n",
+                res.objective_start, res.objective, m, res.evaluations, res.cached);
+  tb += b;
+  for (const auto& w : res.warnings) tb += "warning: " + w + "\n";
+  res.table = tb;
+  return res;
+}
+
+SeriesPrediction predict_series(const FitSpec& f, std::size_t fitted, const FitTarget& all,
+                                const std::vector<std::string>& sets) {
+  SeriesPrediction p;
+  Problem pb(f, 1);
+  const FitTarget& t = f.targets.at(fitted);
+  const std::size_t b = pb.base_of(t);
+  std::vector<std::string> s = f.sets;
+  s.insert(s.end(), f.bases[b].sets.begin(), f.bases[b].sets.end());
+  s.insert(s.end(), sets.begin(), sets.end());
+  const BaseRun r = pb.run_base_sets(b, s);
+  bool ok = r.ok;
+  const double te = ok ? event_time(t, r.metrics, &ok) : NAN;
+  if (!ok) return p;
+  p.offset_s = pb.offset(t, r, te);
+  for (const FitColumn& c : all.columns) {
+    const std::size_t ci = pb.col_index(t, c.name);
+    const double ref = pb.data_ref(all, c);
+    for (std::size_t i = 0; i < all.t.size(); ++i) {
+      p.t.push_back(all.t[i]);
+      p.data.push_back(c.v[i] - ref);
+      p.model.push_back(pb.model_at(t, r, ci, te, p.offset_s, all.t[i]));
+    }
+  }
+  p.ok = true;
+  return p;
+}
+
+}  // namespace baleka

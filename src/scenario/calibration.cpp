@@ -1,0 +1,76 @@
+// Calibration files: read, their values checked against the key registry.
+#include "baleka/scenario/calibration.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <filesystem>
+
+#include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/sim/paths.hpp"
+#include "schema.hpp"
+
+namespace baleka {
+
+std::string calibration_path(const std::string& name) {
+  namespace fs = std::filesystem;
+  if (name.find('/') != std::string::npos || fs::path(name).extension() == ".yaml") return name;
+  return find_data_file("calibrations/" + name + ".yaml");
+}
+
+namespace {
+// A key: value map of registry keys, each value of the key's type and in its range.
+std::vector<std::pair<std::string, std::string>> read_values(const YAML::Node& m,
+                                                             const std::string& block,
+                                                             const schema::Ctx& ctx,
+                                                             bool physics_only) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (!m.IsMap()) ctx.fail(m, block, "expected a map of key: value");
+  for (auto it = m.begin(); it != m.end(); ++it) {
+    const std::string k = it->first.as<std::string>();
+    const std::string p = block + "." + k;
+    const KeyInfo* key = find_key(k);
+    if (!key) ctx.fail(it->first, p, "not a scenario key");
+    if (physics_only != (k.rfind("physics.", 0) == 0))
+      ctx.fail(it->first, p,
+               physics_only ? "only physics.* keys here" : "physics keys go in the physics block");
+    if (k == "model.calibration") ctx.fail(it->first, p, "a calibration cannot apply another");
+    if (!it->second.IsScalar()) ctx.fail(it->second, p, "expected a value");
+    if (key->type == KeyType::number || key->type == KeyType::integer) {
+      double v = 0;
+      if (!schema::as_number(it->second, &v)) ctx.fail(it->second, p, "expected a number");
+      if (v < key->lo || v > key->hi || (key->lo_open && v == key->lo))
+        ctx.fail(
+            it->second, p,
+            "out of range [" + schema::shortest(key->lo) + ", " + schema::shortest(key->hi) + "]");
+    }
+    out.push_back({k, it->second.Scalar()});
+  }
+  return out;
+}
+}  // namespace
+
+Calibration load_calibration(const std::string& name_or_path) {
+  Calibration c;
+  c.file = calibration_path(name_or_path);
+  if (!std::filesystem::exists(c.file))
+    throw ScenarioError(c.file, 0, "model.calibration",
+                        "no calibration '" + name_or_path + "' (looked for " + c.file + ")");
+  YAML::Node root;
+  try {
+    root = YAML::Load(schema::read_bounded(c.file));
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(c.file, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
+  }
+  const schema::Ctx ctx{c.file, {}};
+  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map (a fit.yaml)");
+  for (const char* need : {"values", "physics"})
+    if (!root[need].IsDefined()) ctx.fail(root, need, "missing (required)");
+  c.name = root["name"].IsScalar() ? root["name"].Scalar()
+                                   : std::filesystem::path(c.file).stem().string();
+  c.values = read_values(root["values"], "values", ctx, false);
+  c.physics = read_values(root["physics"], "physics", ctx, true);
+  return c;
+}
+
+}  // namespace baleka

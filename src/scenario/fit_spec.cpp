@@ -1,0 +1,341 @@
+// The fit file: validated against its schema by the scenario loader's machinery, its series
+// read from CSV (file and line named on error), every key tried on its base scenario.
+#include "baleka/scenario/fit_spec.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "baleka/observe/metrics.hpp"
+#include "baleka/observe/recorder.hpp"
+#include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "schema.hpp"
+
+namespace baleka {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using namespace schema;
+
+std::vector<Field> fit_schema() {
+  Field name = str("name", "", "fit name; the default output directory is out/fits/<name>/");
+  name.required = true;
+  Field set{"set", Kind::numbermap, "", 0, 0, false, "", "overrides of every base scenario"};
+  Field bname = str("name", "", "the base scenario's name, as targets and parameters give it");
+  Field bfile = str("file", "", "the scenario file, relative to the fit file");
+  bname.required = bfile.required = true;
+  Field bset{"set", Kind::numbermap, "", 0, 0, false, "", "overrides of this scenario"};
+  Field bases = list("scenarios", {bname, bfile, bset}, "the base scenarios");
+  bases.required = true;
+  Field pkey = str("key", "", "a number key of the scenario registry");
+  Field lo = num("lo", "", -1e300, 1e300, "", "lower bound"),
+        hi = num("hi", "", -1e300, 1e300, "", "upper bound"),
+        start = num("start", "", -1e300, 1e300, "", "start value");
+  pkey.required = lo.required = hi.required = start.required = true;
+  Field pscen{"scenarios", Kind::list, "", 0, 0, false, "", "the base scenarios it applies to"};
+  pscen.scalar_or_list = true;
+  Field params = list(
+      "parameters", {pkey, lo, hi, start, boolean("log", "false", "search on a log scale"), pscen},
+      "the fitted parameters");
+  params.required = true;
+  Field prkey = str("key", "", "a parameter's key");
+  Field prval = num("value", "", -1e300, 1e300, "", "the measured value");
+  Field prsig = num("sigma", "", 0, 1e300, "", "its standard deviation", true);
+  prkey.required = prval.required = prsig.required = true;
+  Field priors = list("priors", {prkey, prval, prsig}, "measured values of parameters");
+  Field tscen = str("scenario", "", "a base scenario's name");
+  tscen.required = true;
+  Field columns{"columns", Kind::numbermap, "", 0,
+                0,         false,           "", "column: sigma, in the column's unit"};
+  Field fo{"fit_offset_s", Kind::list, "", 0, 0, false, "", "[lo, hi]: the offset searched"};
+  Field align =
+      group("align",
+            {choice("event", "start", {"start", "launch", "liftoff", "touchdown"},
+                    "the model's event data time 0 is put at (the first hop's)"),
+             num("offset_s", "0", -100, 100, "s", "data time 0 at the event plus this"), fo},
+            "how data time maps to model time");
+  Field mname = str("name", "", "a metric");
+  Field mval = num("value", "", -1e300, 1e300, "", "its measured value");
+  Field msig = num("sigma", "", 0, 1e300, "", "its standard deviation", true);
+  mname.required = mval.required = msig.required = true;
+  Field targets =
+      list("targets",
+           {tscen, str("series", "", "a CSV file: a t column and trajectory.csv's column names"),
+            columns, num("from_s", "-1e9", -1e9, 1e9, "s", "data rows from this time"),
+            num("until_s", "1e9", -1e9, 1e9, "s", "data rows up to this time"), align,
+            boolean("relative", "false", "columns relative to their value at data time 0"),
+            list("metrics", {mname, mval, msig}, "scalar metrics of the scenario")},
+           "what the fit matches");
+  targets.required = true;
+  Field opt =
+      group("optimizer",
+            {choice("method", "bobyqa", {"bobyqa", "neldermead", "sbplx"}, "NLopt's local method"),
+             Field{"max_evaluations", Kind::integer, "300", 1, 1e6, false, "", "per start"},
+             Field{"global_samples", Kind::integer, "0", 0, 100000, false, "",
+                   "a first pass: seeded points in the box, evaluated at once on the pool"},
+             Field{"starts", Kind::integer, "1", 1, 1000, false, "",
+                   "local searches: the start values, then the first pass's best points"},
+             Field{"seed", Kind::integer, "1", 0, 4e18, false, "", "seed of the extra starts"},
+             num("xtol_rel", "1e-4", 0, 1, "", "stop: relative step on normalized parameters"),
+             num("ftol_rel", "1e-6", 0, 1, "", "stop: relative change of the objective")},
+            "the optimizer");
+  return {name,    str("description", "\"\"", "what the fit calibrates"),
+          set,     bases,
+          params,  priors,
+          targets, opt};
+}
+
+std::uint64_t fnv(std::uint64_t h, const std::string& s) {
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001B3ull;
+  return h;
+}
+
+std::vector<std::string> map_sets(const YAML::Node& m) {
+  std::vector<std::string> out;
+  for (auto it = m.begin(); it != m.end(); ++it)
+    out.push_back(it->first.as<std::string>() + "=" + it->second.as<std::string>());
+  return out;
+}
+
+}  // namespace
+
+// A CSV of numbers with a header naming its columns; `t` and the columns asked for are read.
+void read_series(FitTarget* t, const std::string& path, double from, double until) {
+  const std::string text = read_bounded(path);
+  std::stringstream ss(text);
+  std::string line;
+  int ln = 0;
+  std::vector<std::string> header;
+  std::vector<int> want;  // header index of each FitColumn
+  int tcol = -1;
+  while (std::getline(ss, line)) {
+    ++ln;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ls(line);
+    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    if (header.empty()) {
+      header = cells;
+      for (std::size_t i = 0; i < header.size(); ++i)
+        if (header[i] == "t") tcol = static_cast<int>(i);
+      if (tcol < 0) throw ScenarioError(path, ln, "t", "the header has no time column 't'");
+      for (const FitColumn& c : t->columns) {
+        const auto it = std::find(header.begin(), header.end(), c.name);
+        if (it == header.end())
+          throw ScenarioError(path, ln, c.name, "the header has no such column");
+        want.push_back(static_cast<int>(it - header.begin()));
+      }
+      continue;
+    }
+    auto number = [&](int i, const std::string& col, bool* empty) {
+      const std::string c = static_cast<std::size_t>(i) < cells.size() ? cells[i] : "";
+      *empty = c.find_first_not_of(" \t") == std::string::npos;
+      if (*empty) return std::nan("");
+      char* end = nullptr;
+      const double v = std::strtod(c.c_str(), &end);
+      if (end == c.c_str() || *end != '\0' || !std::isfinite(v))
+        throw ScenarioError(path, ln, col, "not a number: '" + c + "'");
+      return v;
+    };
+    bool empty = false;
+    const double tv = number(tcol, "t", &empty);
+    if (empty) throw ScenarioError(path, ln, "t", "no time");
+    if (!t->t.empty() && !(tv > t->t.back()) && tv >= from && tv <= until)
+      throw ScenarioError(path, ln, "t", "times must increase");
+    if (tv < from || tv > until) continue;
+    t->t.push_back(tv);
+    for (std::size_t k = 0; k < want.size(); ++k)
+      t->columns[k].v.push_back(number(want[k], t->columns[k].name, &empty));  // NaN: no data
+  }
+  if (header.empty()) throw ScenarioError(path, 1, "(file)", "no header line");
+  if (t->t.empty()) throw ScenarioError(path, ln, "t", "no rows in the time range");
+}
+
+std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::vector<double>& x) {
+  std::vector<std::string> out = f.sets;
+  out.insert(out.end(), f.bases[b].sets.begin(), f.bases[b].sets.end());
+  for (std::size_t k = 0; k < f.parameters.size(); ++k) {
+    const FitParameter& p = f.parameters[k];
+    if (!p.scenarios.empty() &&
+        std::find(p.scenarios.begin(), p.scenarios.end(), f.bases[b].name) == p.scenarios.end())
+      continue;
+    std::string v;
+    append_number(&v, x[k]);
+    out.push_back(p.key + "=" + v);
+  }
+  return out;
+}
+
+FitSpec load_fit(const std::string& path) {
+  FitSpec f;
+  f.file = path;
+  const std::string text = read_bounded(path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
+  }
+  const Ctx ctx{path, {}};
+  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
+  static const std::vector<Field> schema = fit_schema();
+  const YAML::Node r = resolve_map(root, schema, "", ctx);
+  auto src = [&](const YAML::Node& n) { return n.IsDefined() ? n : root; };
+  const fs::path dir = fs::path(path).parent_path();
+  f.input_hash = fnv(0xcbf29ce484222325ull, text);
+  f.name = r["name"].as<std::string>();
+  f.description = r["description"].as<std::string>();
+  f.sets = map_sets(r["set"]);
+  for (std::size_t b = 0; b < r["scenarios"].size(); ++b) {
+    const YAML::Node n = r["scenarios"][b];
+    FitBase base;
+    base.name = n["name"].as<std::string>();
+    base.file = (dir / n["file"].as<std::string>()).lexically_normal().string();
+    base.sets = map_sets(n["set"]);
+    for (const FitBase& o : f.bases)
+      if (o.name == base.name)
+        ctx.fail(src(root["scenarios"][b]["name"]), "scenarios." + std::to_string(b) + ".name",
+                 "a second scenario named '" + base.name + "'");
+    f.bases.push_back(base);
+  }
+  if (f.bases.empty()) ctx.fail(src(root["scenarios"]), "scenarios", "expected a list");
+  auto base_index = [&](const std::string& n) {
+    for (std::size_t b = 0; b < f.bases.size(); ++b)
+      if (f.bases[b].name == n) return static_cast<int>(b);
+    return -1;
+  };
+  for (std::size_t k = 0; k < r["parameters"].size(); ++k) {
+    const YAML::Node n = r["parameters"][k];
+    const YAML::Node at = src(root["parameters"][k]);
+    const std::string p = "parameters." + std::to_string(k);
+    FitParameter fp;
+    fp.key = n["key"].as<std::string>();
+    fp.lo = n["lo"].as<double>();
+    fp.hi = n["hi"].as<double>();
+    fp.start = n["start"].as<double>();
+    fp.log = n["log"].as<bool>();
+    const KeyInfo* key = find_key(fp.key);
+    if (!key || (key->type != KeyType::number && key->type != KeyType::integer))
+      ctx.fail(src(at["key"]), p + ".key", "'" + fp.key + "' is not a number key of the scenario");
+    if (!(fp.lo < fp.hi)) ctx.fail(at, p, "needs lo < hi");
+    if (fp.lo < key->lo || fp.hi > key->hi)
+      ctx.fail(
+          at, p,
+          "bounds outside the key's range [" + shortest(key->lo) + ", " + shortest(key->hi) + "]");
+    if (fp.start < fp.lo || fp.start > fp.hi)
+      ctx.fail(src(at["start"]), p + ".start", "outside [lo, hi]");
+    if (fp.log && !(fp.lo > 0)) ctx.fail(src(at["log"]), p + ".log", "a log scale needs lo > 0");
+    for (std::size_t j = 0; j < n["scenarios"].size(); ++j) {
+      const std::string s = n["scenarios"][j].as<std::string>();
+      if (base_index(s) < 0)
+        ctx.fail(src(at["scenarios"]), p + ".scenarios", "no base scenario '" + s + "'");
+      fp.scenarios.push_back(s);
+    }
+    for (const FitParameter& o : f.parameters)
+      if (o.key == fp.key) ctx.fail(src(at["key"]), p + ".key", "a second parameter " + fp.key);
+    f.parameters.push_back(fp);
+  }
+  if (f.parameters.empty()) ctx.fail(src(root["parameters"]), "parameters", "expected a list");
+  for (std::size_t k = 0; k < r["priors"].size(); ++k) {
+    const YAML::Node n = r["priors"][k];
+    FitPrior pr{n["key"].as<std::string>(), n["value"].as<double>(), n["sigma"].as<double>()};
+    if (std::none_of(f.parameters.begin(), f.parameters.end(),
+                     [&](const FitParameter& p) { return p.key == pr.key; }))
+      ctx.fail(src(root["priors"][k]["key"]), "priors." + std::to_string(k) + ".key",
+               "'" + pr.key + "' is not a fitted parameter");
+    f.priors.push_back(pr);
+  }
+  for (std::size_t k = 0; k < r["targets"].size(); ++k) {
+    const YAML::Node n = r["targets"][k];
+    const YAML::Node at = src(root["targets"][k]);
+    const std::string p = "targets." + std::to_string(k);
+    FitTarget t;
+    t.scenario = n["scenario"].as<std::string>();
+    if (base_index(t.scenario) < 0)
+      ctx.fail(src(at["scenario"]), p + ".scenario", "no base scenario '" + t.scenario + "'");
+    const YAML::Node al = n["align"];
+    t.event = al["event"].as<std::string>();
+    t.offset_s = al["offset_s"].as<double>();
+    if (al["fit_offset_s"].size() > 0) {
+      const YAML::Node fo = al["fit_offset_s"];
+      double a = 0, b = 0;
+      if (fo.size() != 2 || !as_number(fo[0], &a) || !as_number(fo[1], &b) || !(a < b) ||
+          b - a > 10)
+        ctx.fail(src(at["align"]), p + ".align.fit_offset_s",
+                 "expected [lo, hi], lo < hi, at most 10 s apart");
+      t.fit_offset = true, t.offset_lo = a, t.offset_hi = b;
+    }
+    t.relative = n["relative"].as<bool>();
+    for (std::size_t j = 0; j < n["metrics"].size(); ++j) {
+      const YAML::Node m = n["metrics"][j];
+      FitMetric fm{m["name"].as<std::string>(), m["value"].as<double>(), m["sigma"].as<double>()};
+      if (!find_metric(fm.name))
+        ctx.fail(src(at["metrics"][j]["name"]), p + ".metrics." + std::to_string(j) + ".name",
+                 "unknown metric '" + fm.name + "'");
+      t.metrics.push_back(fm);
+    }
+    const bool series = n["series"].IsDefined() && !n["series"].as<std::string>().empty();
+    if (series == !t.metrics.empty())
+      ctx.fail(at, p, "give a series (with columns) or metrics, one of them");
+    if (series) {
+      const auto& names = trajectory_columns();
+      for (auto it = n["columns"].begin(); it != n["columns"].end(); ++it) {
+        FitColumn c;
+        c.name = it->first.as<std::string>();
+        double sg = 0;
+        if (c.name == "t" || c.name == "phase" ||
+            std::find(names.begin(), names.end(), c.name) == names.end())
+          ctx.fail(src(at["columns"]), p + ".columns." + c.name,
+                   "not a trajectory.csv number column");
+        if (!as_number(it->second, &sg) || !(sg > 0))
+          ctx.fail(src(at["columns"]), p + ".columns." + c.name, "expected a sigma > 0");
+        c.sigma = sg;
+        t.columns.push_back(c);
+      }
+      if (t.columns.empty()) ctx.fail(at, p + ".columns", "a series needs columns: name: sigma");
+      t.series_name = n["series"].as<std::string>();
+      t.series_file = (dir / t.series_name).lexically_normal().string();
+      if (!fs::exists(t.series_file))
+        ctx.fail(src(at["series"]), p + ".series", "no file " + t.series_file);
+      read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
+      f.input_hash = fnv(f.input_hash, read_bounded(t.series_file));
+    }
+    f.targets.push_back(t);
+  }
+  if (f.targets.empty()) ctx.fail(src(root["targets"]), "targets", "expected a list");
+  const YAML::Node o = r["optimizer"];
+  f.optimizer.method = o["method"].as<std::string>();
+  f.optimizer.max_evaluations = o["max_evaluations"].as<int>();
+  f.optimizer.starts = o["starts"].as<int>();
+  f.optimizer.global_samples = o["global_samples"].as<int>();
+  f.optimizer.seed = o["seed"].as<std::uint64_t>();
+  f.optimizer.xtol_rel = o["xtol_rel"].as<double>();
+  f.optimizer.ftol_rel = o["ftol_rel"].as<double>();
+  // Every base scenario loads with its overrides and the parameters at their start and bounds.
+  for (std::size_t b = 0; b < f.bases.size(); ++b) {
+    f.input_hash = fnv(f.input_hash, read_bounded(f.bases[b].file));
+    for (int corner = 0; corner < 3; ++corner) {
+      std::vector<double> x;
+      for (const FitParameter& p : f.parameters)
+        x.push_back(corner == 0 ? p.start : corner == 1 ? p.lo : p.hi);
+      try {
+        load_scenario(f.bases[b].file, fit_sets(f, b, x));
+      } catch (const ScenarioError& e) {
+        ctx.fail(
+            src(root["scenarios"][b]), "scenarios." + std::to_string(b),
+            std::string(corner == 0 ? "at the start values" : "at the bounds") + ": " + e.what());
+      }
+    }
+  }
+  return f;
+}
+
+}  // namespace baleka
