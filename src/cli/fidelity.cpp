@@ -4,11 +4,15 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
+#include "baleka/fit/fit.hpp"
+#include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/sim/paths.hpp"
 
@@ -16,9 +20,20 @@ namespace {
 
 using Sets = std::vector<std::string>;
 
+// Square tracking's largest errors: on the top edge away from its corners, where the table is
+// clipped to the stop, and overall (with its time).
+struct SquareErrors {
+  double top_edge = 0, corners = 0, max = 0, t_max = 0;
+};
+
+// The committed calibration, applied by the "calibrated" column.
+const char* kCalibration = "model.calibration=thesis_rig";
+
 struct Runner {
   std::map<std::string, baleka::Metrics> cache;
-  const baleka::Metrics& run(const std::string& scenario, const Sets& sets = {}) {
+  bool calibrated = false;  // every run with the committed calibration
+  const baleka::Metrics& run(const std::string& scenario, Sets sets = {}) {
+    if (calibrated) sets.insert(sets.begin(), kCalibration);
     std::string key = scenario;
     for (const auto& s : sets) key += " " + s;
     auto it = cache.find(key);
@@ -28,6 +43,29 @@ struct Runner {
     auto r = baleka::simulate(s);
     if (r.exit_code != 0) throw std::runtime_error(scenario + ": " + r.error);
     return cache[key] = r.metrics;
+  }
+  // The square's errors by region (the run's own samples).
+  std::map<std::string, SquareErrors> squares;
+  SquareErrors square(Sets sets) {
+    if (calibrated) sets.insert(sets.begin(), kCalibration);
+    std::string key;
+    for (const auto& x : sets) key += " " + x;
+    auto it = squares.find(key);
+    if (it != squares.end()) return it->second;
+    const baleka::Scenario sc =
+        baleka::load_scenario(baleka::find_data_file("scenarios/square_d30mm.yaml"), sets);
+    SquareErrors e;
+    const auto r = baleka::simulate(sc, {}, [&](const baleka::StepSample& st) {
+      if (st.controller_runs == 0 || st.t < sc.trajectory.start_s || !(st.diag.r_cmd > 0)) return;
+      const double rc = st.diag.r_cmd, th = st.diag.s_cmd / rc;
+      const double x = rc * std::sin(th), y = -rc * std::cos(th);
+      const double err = std::hypot(x - st.truth.foot_x, y - st.truth.foot_z);
+      if (err > e.max) e.max = err, e.t_max = st.t;
+      if (y > -0.255 && std::fabs(x) < 0.08) e.top_edge = std::max(e.top_edge, err);
+      if (rc >= 0.4399) e.corners = std::max(e.corners, err);
+    });
+    if (r.exit_code != 0) throw std::runtime_error("square_d30mm: " + r.error);
+    return squares[key] = e;
   }
   double get(const std::string& scenario, const char* metric, const Sets& sets = {}) {
     const double* v = run(scenario, sets).find(metric);
@@ -45,6 +83,134 @@ std::string f(double v, const char* fmt = "%.3g") {
 const Sets kFriction = {"model.motor_friction_nm=0.05", "model.motor_damping_nm_s=0.02",
                         "model.knee_friction_nm=0.02"};
 
+// Table E.1 against the jump, aligned as the fit aligns it (its offset found on the nine
+// fitted points alone): RMS over the fitted points and over the three landing points.
+std::pair<double, double> e1_rms(const baleka::FitSpec& fit, const Sets& sets) {
+  baleka::FitTarget all = fit.targets.at(0);
+  all.t.clear();
+  for (auto& c : all.columns) c.v.clear();
+  baleka::read_series(&all, all.series_file, -1e9, 1e9);
+  const auto p = baleka::predict_series(fit, 0, all, sets);
+  if (!p.ok) return {NAN, NAN};
+  double fitted = 0, held = 0;
+  int nf = 0, nh = 0;
+  for (std::size_t i = 0; i < p.t.size(); ++i) {
+    const double e = p.model[i] - p.data[i];
+    if (p.t[i] <= 0.55)
+      fitted += e * e, ++nf;
+    else
+      held += e * e, ++nh;
+  }
+  return {std::sqrt(fitted / nf), std::sqrt(held / nh)};
+}
+
+std::string calibration_section(Runner& R) {
+  const baleka::FitSpec fit =
+      baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
+  const baleka::Calibration cal = baleka::load_calibration("thesis_rig");
+  std::string s =
+      "## The calibration and its predictions\n\n"
+      "The \"calibrated\" column runs each scenario with `model.calibration: thesis_rig`:\n"
+      "calibrations/thesis_rig.yaml, written by `baleka fit calibrations/thesis_rig.fit.yaml`\n"
+      "from what the thesis measured on its rig: table E.1's jump up to touchdown (its first\n"
+      "nine points, heights to 1 cm), the load cell's gradient (185.54 +- 3 N/m), table 9.2 at\n"
+      "Ki 200 with the 0.01 m deviation of the thesis's best circles, and priors (peak current\n"
+      "60 +- 3 A, Kt 0.08 +- 0.004 N m/A, guide friction 0.66 +- 0.2 N from the free fall, motor\n"
+      "viscous friction 0 +- 0.01 N m s/rad). Its values:\n\n";
+  for (const auto& kv : cal.values)
+    s += "- `" + kv.first + "`: " + f(std::stod(kv.second), "%.4g") + "\n";
+  // Long enough for the landing points whatever the offset.
+  const auto ideal = e1_rms(fit, {"duration_s=3"}),
+             calibrated = e1_rms(fit, {kCalibration, "duration_s=3"});
+  s += "\nTable E.1's nine fitted points: RMS height error " + f(ideal.first, "%.3f") +
+       " m as the model is, " + f(calibrated.first, "%.3f") + " m calibrated.\n";
+  s += "\n### Held out: experiments the fit never saw\n\n"
+       "A row is won where the calibrated model is within its criterion.\n\n"
+       "| prediction | criterion | thesis | model | calibrated | won | what the model lacks |\n"
+       "| --- | --- | --- | --- | --- | --- | --- |\n";
+  int won = 0, won_ideal = 0, rows = 0;
+  auto held = [&](const std::string& what, const std::string& criterion, const std::string& thesis,
+                  const std::string& ideal_v, const std::string& cal_v, bool ok_ideal, bool ok,
+                  const std::string& lacks) {
+    ++rows;
+    won += ok;
+    won_ideal += ok_ideal;
+    s += "| " + what + " | " + criterion + " | " + thesis + " | " + ideal_v + " | " + cal_v +
+         " | " + (ok ? "yes" : "no") + " | " + (ok ? std::string("-") : lacks) + " |\n";
+  };
+  held("E.1 landing points (584, 709, 793 ms)", "RMS < 0.02 m", "0, 0.025, 0.044 m",
+       f(ideal.second, "%.3f"), f(calibrated.second, "%.3f"), ideal.second < 0.02,
+       calibrated.second < 0.02,
+       "The model lands and settles without the rig's slow rise after impact (0.025 and 0.044 m "
+       "over 0.2 s): the rig's leg re-extends more slowly than the stance spring does here.");
+  auto metric = [&](const std::string& sc, const char* m, const Sets& sets = {}) {
+    Sets c = sets;
+    c.insert(c.begin(), kCalibration);
+    return std::make_pair(R.get(sc, m, sets), R.get(sc, m, c));
+  };
+  const auto mr = metric("jump_table91", "landing_min_leg_radius_m");
+  auto within = [](double v, double want, double tol) { return std::fabs(v - want) <= tol; };
+  held("landing minimum r (m)", "within 10 % of 0.24", "0.24", f(mr.first, "%.3f"),
+       f(mr.second, "%.3f"), within(mr.first, 0.24, 0.024), within(mr.second, 0.24, 0.024),
+       "Calibrated, the jump lands from the video's apex and the leg comes down to " +
+           f(mr.second, "%.3f") +
+           " m, nearer the thesis's; the rest is energy the rig lost at impact that the fit's "
+           "data cannot see (they end at touchdown): a rubber foot's damping "
+           "(model.foot_damping_n_s_per_m) or a compliant link would take it.");
+  const auto hp = metric("hops_continuous", "hop_period_s");
+  held("consecutive hops' period (s)", "within 10 % of 0.7", "about 0.7", f(hp.first, "%.3f"),
+       f(hp.second, "%.3f"), within(hp.first, 0.7, 0.07), within(hp.second, 0.7, 0.07),
+       "Calibrated, the continuous hops reach " +
+           f(R.get("hops_continuous", "apex_height_m", {kCalibration}), "%.3f") +
+           " m, not the thesis's 0.25 m: the losses that bring the single jump down to the "
+           "video's apex take more from these hops than the rig lost, and shorter hops come "
+           "round sooner: one set of losses does not fit the jump and the hops as these "
+           "scenarios stand.");
+  const auto ts = metric("hops_continuous", "hop_time_shift_pct");
+  held("consecutive hops' time shift (%)", "within 5 points of 8.57", "8.57", f(ts.first, "%.1f"),
+       f(ts.second, "%.1f"), within(ts.first, 8.57, 5), within(ts.second, 8.57, 5),
+       "The largest deviation includes the first hop, launched from rest.");
+  const double rho_th[3][2] = {{0.672, 0.446}, {0.864, 0.725}, {0.822, 0.722}};
+  int k = 0;
+  for (const char* ki : {"5", "500", "800"}) {
+    const std::string sc = std::string("circle_ki") + ki;
+    const auto x = metric(sc, "rho_x"), y = metric(sc, "rho_y");
+    const double tx = rho_th[k][0], ty = rho_th[k][1];
+    ++k;
+    held("rho_x / rho_y, Ki " + std::string(ki), "each within 0.1",
+         f(tx, "%.3f") + " / " + f(ty, "%.3f"), f(x.first, "%.3f") + " / " + f(y.first, "%.3f"),
+         f(x.second, "%.3f") + " / " + f(y.second, "%.3f"),
+         within(x.first, tx, 0.1) && within(y.first, ty, 0.1),
+         within(x.second, tx, 0.1) && within(y.second, ty, 0.1),
+         std::string(ki) == "5"
+             ? "Within the deviation the thesis saw (0.01 m) no loss or noise the model has "
+               "lowers a 0.1 m circle's correlation below 0.97 where it is stable: the rig's "
+               "figures need an error the size of the circle itself (a skew between the logged "
+               "target and position, or a logging artefact) that no model knob stands for."
+             : "The firmware's two-sample \"integral\" adds 2 Ki of delayed stiffness: at Ki " +
+                   std::string(ki) +
+                   " the model oscillates, and the fitted knee losses do not damp it. The rig "
+                   "was stable there: it had more damping at the foot's frequency than its "
+                   "jump and its load cell ask for.");
+  }
+  const auto o500 = metric("drop_ks500_kd10", "overshoot_m");
+  const auto b800 = metric("drop_ks800_kd0", "rebounds");
+  const auto b20 = metric("drop_ks800_kd20", "rebounds");
+  auto grid_ok = [](double o, double b0, double b2) { return o < 0.005 && b0 == 2 && b2 == 0; };
+  held(
+      "drop grid: ks 500 kd 10 overshoot / ks 800 kd 0 rebounds / ks 800 kd 20 rebounds",
+      "no overshoot (< 5 mm) / 2 / 0", "none / 2 / none",
+      f(o500.first * 1e3, "%.1f") + " mm / " + f(b800.first, "%.0f") + " / " + f(b20.first, "%.0f"),
+      f(o500.second * 1e3, "%.1f") + " mm / " + f(b800.second, "%.0f") + " / " +
+          f(b20.second, "%.0f"),
+      grid_ok(o500.first, b800.first, b20.first), grid_ok(o500.second, b800.second, b20.second),
+      "From 0.5 m the leg reaches its stop in every drop (fig. 9.8's drops must have arrived "
+      "slower, sec. 5.3.2: about 2 m/s), and the stop's hard impact sets the rebounds.");
+  s += "\nThe calibrated model wins " + std::to_string(won) + " of " + std::to_string(rows) +
+       " held-out rows (the model as it is: " + std::to_string(won_ideal) + ").\n";
+  return s;
+}
+
 }  // namespace
 
 std::string fidelity_markdown() {
@@ -55,26 +221,37 @@ std::string fidelity_markdown() {
       "edit by hand. Each gap names what explains it and, where the model has the switch, the\n"
       "same scenario run with it flipped (\"flipped\" column). Thesis numbers: shared reference\n"
       "sheet, \"Published results\". Friction on = 0.05 N m Coulomb + 0.02 N m s/rad on the\n"
-      "motors, 0.02 N m on the knees.\n\n";
-  auto row = [&](const std::string& exp, const std::string& thesis, const std::string& model,
-                 const std::string& flipped, const std::string& why) {
-    s += "| " + exp + " | " + thesis + " | " + model + " | " + flipped + " | " + why + " |\n";
+      "motors, 0.02 N m on the knees. A \"-\" is a metric that does not apply to that run (a\n"
+      "frequency, say, where the swing is damped out before two full cycles).\n\n";
+  // The model column is computed twice: as the scenario is, and with the calibration.
+  auto row = [&](const std::string& exp, const std::string& thesis,
+                 const std::function<std::string()>& model, const std::string& flipped,
+                 const std::string& why) {
+    const std::string ideal = model();
+    R.calibrated = true;
+    const std::string cal = model();
+    R.calibrated = false;
+    s += "| " + exp + " | " + thesis + " | " + ideal + " | " + cal + " | " + flipped + " | " + why +
+         " |\n";
   };
   auto header = [&](const std::string& title) {
     s += "\n## " + title +
-         "\n\n| quantity | thesis | model | flipped | what explains the gap |\n"
-         "| --- | --- | --- | --- | --- |\n";
+         "\n\n| quantity | thesis | model | calibrated | flipped | what explains the gap |\n"
+         "| --- | --- | --- | --- | --- | --- |\n";
   };
+
+  s += calibration_section(R);
 
   header("Virtual spring-damper, leg in the air (9.3)");
   const char* th[] = {"14.14", "20.00", "24.49"};
   int k = 0;
   for (const char* ks : {"100", "200", "300"}) {
     const std::string sc = std::string("spring_damper_ks") + ks;
-    const double w = R.get(sc, "natural_frequency_rad_s");
     const double wf = R.get(sc, "natural_frequency_rad_s", kFriction);
-    row("omega0, ks " + std::string(ks) + ", 0.13 m release (rad/s)",
-        std::string(th[k++]) + " (theory, 0.5 kg); measured within 14 %", f(w, "%.2f"),
+    row(
+        "omega0, ks " + std::string(ks) + ", 0.13 m release (rad/s)",
+        std::string(th[k++]) + " (theory, 0.5 kg); measured within 14 %",
+        [&] { return f(R.get(sc, "natural_frequency_rad_s"), "%.2f"); },
         f(wf, "%.2f") + " (friction on)",
         "The model's effective radial mass at r = 0.3 m is 0.332 kg, not 0.5 kg, which alone would "
         "raise omega by 23 %; the 0.13 m swing runs into the stroke's ends where the mass grows, "
@@ -85,38 +262,48 @@ std::string fidelity_markdown() {
   }
   for (const char* ks : {"300", "400"}) {
     const std::string sc = std::string("spring_damper_joint_ks") + ks;
-    row("omega0, joint topology ks " + std::string(ks) + " (rad/s)",
+    row(
+        "omega0, joint topology ks " + std::string(ks) + " (rad/s)",
         std::string(ks) == "300" ? "24.49" : "28.28",
-        f(R.get(sc, "natural_frequency_rad_s"), "%.2f"),
+        [&] { return f(R.get(sc, "natural_frequency_rad_s"), "%.2f"); },
         f(R.get(sc, "natural_frequency_rad_s", kFriction), "%.2f") + " (friction on)",
         "The thesis used the radial formula sqrt(ks / 0.5 kg); the joint springs (ks x 0.01 N "
         "m/rad) act "
         "on the motor links' inertia through the closed chain, so the model's frequency differs by "
         "design.");
   }
-  row("undamped test", "oscillated unstably (9.3.3)",
-      "grows: zeta " + f(R.get("spring_damper_ks200", "damping_ratio"), "%.3f") + " at ks 200", "-",
+  row(
+      "undamped test", "oscillated unstably (9.3.3)",
+      [&] {
+        return "grows: zeta " + f(R.get("spring_damper_ks200", "damping_ratio"), "%.3f") +
+               " at ks 200";
+      },
+      "-",
       "The 5 ms sample-and-hold plus the 1.7 ms bus latency act as a negative damper k tau "
       "(zeta shift -omega tau / 2, tested against the measured latency).");
 
   header("Force calibration (9.2)");
-  const double g = R.get("force_calibration", "force_gradient_n_per_m");
   const double gkt =
       R.get("force_calibration", "force_gradient_n_per_m", {"drive.kt_nm_per_a=0.0742"});
-  row("force gradient (N/m)", "200 estimated, 185.54 load cell", f(g, "%.1f"),
+  row(
+      "force gradient (N/m)", "200 estimated, 185.54 load cell",
+      [&] { return f(R.get("force_calibration", "force_gradient_n_per_m"), "%.1f"); },
       f(R.get("force_calibration", "force_gradient_n_per_m", kFriction), "%.1f") +
           " friction on, " + f(gkt, "%.1f") + " motor Kt 0.0742",
       "The model's motor has exactly the Kt the controller assumes, so the gradient is the spring. "
       "Friction does not change a static load; a motor Kt 7 % under the controller's 0.08 (an "
       "earlier study found 0.072, sec. 6.6.3) gives the load cell's figure.");
-  row("offset (N)", "-5.0", f(R.get("force_calibration", "force_offset_n"), "%.2f"), "-",
+  row(
+      "offset (N)", "-5.0", [&] { return f(R.get("force_calibration", "force_offset_n"), "%.2f"); },
+      "-",
       "The offset is the links' weight carried through the foot; its sign depends on where the "
       "load cell's zero was taken, which the thesis does not say.");
 
   header("Drop from 0.5 m foot clearance (9.4)");
   for (const char* sc : {"drop_ks500_kd10", "drop_ks632_kd15", "drop_ks800_kd0"}) {
-    row(std::string(sc) + ": min leg radius (m)", "usable, no bottoming reported",
-        f(R.get(sc, "min_leg_radius_m"), "%.3f"),
+    row(
+        std::string(sc) + ": min leg radius (m)", "usable, no bottoming reported",
+        [&] { return f(R.get(sc, "min_leg_radius_m"), "%.3f"); },
         f(R.get(sc, "min_leg_radius_m", {"initial.foot_clearance_m=0.21"}), "%.3f") +
             " (from 0.21 m)",
         "10.5 J arrive at the foot, but a 500-800 N/m spring over the 0.14 m left to the stop "
@@ -132,7 +319,8 @@ std::string fidelity_markdown() {
   const Sets ib = {"bus.ideal=true"}, id = {"drive.ideal=true"};
   const Sets khz = {"bus.ideal=true", "controller.rate_hz=1000", "logging.rate_hz=1000"};
   const Sets p30 = {"drive.peak_current_a=30"};
-  row("apex (m)", "0.4 (text), 0.294 (video)", f(R.get(j, "apex_height_m"), "%.3f"),
+  row(
+      "apex (m)", "0.4 (text), 0.294 (video)", [&] { return f(R.get(j, "apex_height_m"), "%.3f"); },
       f(R.get(j, "apex_height_m", ib), "%.3f") + " ideal bus, " +
           f(R.get(j, "apex_height_m", khz), "%.3f") + " 1 kHz, " +
           f(R.get(j, "apex_height_m", kFriction), "%.3f") + " friction on, " +
@@ -144,53 +332,68 @@ std::string fidelity_markdown() {
           " m: the video's apex lies between, and the model cannot tell which loss the rig had. "
           "The bus "
           "and the control rate matter little: the launch is saturated at the clamp either way.");
-  row("jump energy (J)", "8.63", f(R.get(j, "jump_energy_j"), "%.2f"), "-",
+  row(
+      "jump energy (J)", "8.63", [&] { return f(R.get(j, "jump_energy_j"), "%.2f"); }, "-",
       "m g h of the apex above.");
-  row("launch force command (N)", "-270 (saturated at 60 A)",
-      f(R.get(j, "peak_virtual_force_n"), "%.0f") + " (magnitude)", "-",
+  row(
+      "launch force command (N)", "-270 (saturated at 60 A)",
+      [&] { return f(R.get(j, "peak_virtual_force_n"), "%.0f") + " (magnitude)"; }, "-",
       "1726.6 N/m x (0.40 - 0.22 m): the same saturated command; its sign convention is the leg's "
       "force against its displacement.");
-  row("launch duration (s)", "about 0.010", f(R.get(j, "launch_duration_s"), "%.3f"),
+  row(
+      "launch duration (s)", "about 0.010",
+      [&] { return f(R.get(j, "launch_duration_s"), "%.3f"); },
       f(R.get(j, "launch_duration_s", khz), "%.3f") + " 1 kHz",
       "Here the launch lasts from the phase entry to r >= 0.38 m: the whole 0.18 m extension under "
       "the 58 A clamp. The thesis's 10 ms is the saturated thrust it saw at the end of that "
       "stroke.");
-  row("leg recovery (s)", "0.015", f(R.get(j, "recovery_time_s"), "%.3f"),
+  row(
+      "leg recovery (s)", "0.015", [&] { return f(R.get(j, "recovery_time_s"), "%.3f"); },
       f(R.get(j, "recovery_time_s", ib), "%.3f") + " ideal bus",
-      "The model's figure is the design's settling time (|r - r_cmd| under 5 mm for good): "
+      "The model's figure is the design's settling time (r within 5 mm of r_cmd for good): "
       "632.8 N/m on 0.332 kg has a 0.144 s period and 15 N s/m damps it over about 0.1 s. A first "
       "return to the set-point, a quarter period, takes about 35 ms.");
-  row("landing minimum r (m)", "0.24", f(R.get(j, "landing_min_leg_radius_m"), "%.3f"),
+  row(
+      "landing minimum r (m)", "0.24",
+      [&] { return f(R.get(j, "landing_min_leg_radius_m"), "%.3f"); },
       f(R.get(j, "landing_min_leg_radius_m", p30), "%.3f") + " at 30 A (apex " +
           f(R.get(j, "apex_height_m", p30), "%.3f") + " m)",
       "The 632.8 N/m landing spring stores at most 6.2 J over the 0.14 m of stroke above the "
       "stop, less than the 8.7 J of the jump, so the leg lands close to its stop, and still does "
       "from the lower apex of the 30 A run. The thesis's 0.24 m implies far less energy at impact "
       "than its apex, which this model does not reproduce.");
-  row("peak drive current command (A)", "60 (saturated)", f(R.get(j, "peak_current_cmd_a"), "%.1f"),
-      "-", "The firmware's 58 A clamp, encoded to the drive.");
+  row(
+      "peak drive current command (A)", "60 (saturated)",
+      [&] { return f(R.get(j, "peak_current_cmd_a"), "%.1f"); }, "-",
+      "The firmware's 58 A clamp, encoded to the drive.");
 
   header("Consecutive jumps (9.6)");
   const std::string h = "hops_continuous";
-  row("apex (m)", "0.25", f(R.get(h, "apex_height_m"), "%.3f"),
+  row(
+      "apex (m)", "0.25", [&] { return f(R.get(h, "apex_height_m"), "%.3f"); },
       f(R.get("hops_firmware_bak", "apex_height_m"), "%.3f") + " (logic exactly as written)",
       "The continuous hop with a 0.15 s hold in the catch; as written, the catch re-triggers in "
       "the air.");
-  row("hop period (s)", "about 0.7", f(R.get(h, "hop_period_s"), "%.3f"),
+  row(
+      "hop period (s)", "about 0.7", [&] { return f(R.get(h, "hop_period_s"), "%.3f"); },
       f(R.get(h, "hop_period_s", kFriction), "%.3f") + " friction on",
       "Launch to launch of the hops. A 0.25 m hop spends 2 sqrt(2 h / g) = 0.45 s in the air; the "
       "model's stance between hops is short, the thesis's about 0.25 s longer.");
-  row("time shift (%)", "8.57 (21 with the outlier)", f(R.get(h, "hop_time_shift_pct"), "%.1f"),
+  row(
+      "time shift (%)", "8.57 (21 with the outlier)",
+      [&] { return f(R.get(h, "hop_time_shift_pct"), "%.1f"); },
       f(R.get(h, "hop_time_shift_pct", kFriction), "%.1f") + " friction on",
       "The largest deviation includes the first hop, launched from rest rather than from a "
       "landing.");
-  row("mean peak foot force (N)", "130 (virtual)",
-      f(R.get(h, "peak_virtual_force_n"), "%.0f") + " (peak)", "-",
+  row(
+      "mean peak foot force (N)", "130 (virtual)",
+      [&] { return f(R.get(h, "peak_virtual_force_n"), "%.0f") + " (peak)"; }, "-",
       "The model reports the peak of the virtual force, not its mean over hops.");
 
   header("Current tracking (9.7)");
-  row("current vs command at the period's end (%)", "one-sample delay, no steady-state error",
-      f(R.get("current_tracking", "current_tracking_error_pct"), "%.2f"),
+  row(
+      "current vs command at the period's end (%)", "one-sample delay, no steady-state error",
+      [&] { return f(R.get("current_tracking", "current_tracking_error_pct"), "%.2f"); },
       f(R.get("current_tracking", "current_tracking_error_pct", id), "%.2f") + " ideal drive",
       "The PI loop settles in 0.3 ms, far inside a 5 ms period; the thesis's one-sample delay is "
       "the firmware reading the current one cycle after commanding it.");
@@ -201,8 +404,9 @@ std::string fidelity_markdown() {
   k = 0;
   for (const char* ki : {"5", "10", "200", "500", "800"}) {
     const std::string sc = std::string("circle_ki") + ki;
-    row("rho_x / rho_y, Ki " + std::string(ki), rx[k++],
-        f(R.get(sc, "rho_x"), "%.3f") + " / " + f(R.get(sc, "rho_y"), "%.3f"),
+    row(
+        "rho_x / rho_y, Ki " + std::string(ki), rx[k++],
+        [&] { return f(R.get(sc, "rho_x"), "%.3f") + " / " + f(R.get(sc, "rho_y"), "%.3f"); },
         f(R.get(sc, "rho_x", kFriction), "%.3f") + " / " +
             f(R.get(sc, "rho_y", kFriction), "%.3f") + " friction on",
         "The model's encoder and drive are noise-free, so tracking correlates almost perfectly "
@@ -213,12 +417,29 @@ std::string fidelity_markdown() {
         "restores it.");
   }
   header("Square tracking with motor spacing d = 30 mm (9.8.2)");
-  const double e30 = R.get("square_d30mm", "max_tracking_error_m");
-  const double e0 = R.get("square_d30mm", "max_tracking_error_m", {"model.motor_spacing_m=0"});
-  row("max tracking error (m)", "distortion about 0.01 at the corners", f(e30, "%.4f"),
-      f(e0, "%.4f") + " with d = 0",
-      "The difference, " + f(e30 - e0, "%.4f") +
-          " m, is the coaxial-kinematics distortion; the rest is "
-          "the corners at r = 0.461 m, out of reach and clipped to the r = 0.44 m stop.");
+  const Sets d0 = {"model.motor_spacing_m=0"};
+  const SquareErrors q30 = R.square({}), q0 = R.square(d0);
+  row(
+      "max error on the top edge, corners excepted (m)",
+      "distortion about 0.01, most visible on the top edge",
+      [&] { return f(R.square({}).top_edge, "%.4f"); }, f(q0.top_edge, "%.4f") + " with d = 0",
+      "The top edge (y = -0.25 m, x within 0.08 m of the middle) is within reach everywhere: " +
+          f(q30.top_edge - q0.top_edge, "%.4f") +
+          " m of its error is the coaxial kinematics' distortion (d = 30 mm against d = 0), the "
+          "thesis's about 0.01 m; the rest is the tracking itself.");
+  row(
+      "max error where the square is clipped (m)", "corners at r = 0.461 m, out of reach",
+      [&] { return f(R.square({}).corners, "%.4f"); }, f(q0.corners, "%.4f") + " with d = 0",
+      "Where the table asks for more than the r = 0.44 m stop, the set-point is clipped there "
+      "and the foot, held against the stop, lags it: saturation, not distortion.");
+  row(
+      "max tracking error (m)", "-",
+      [&] {
+        const SquareErrors q = R.square({});
+        return f(q.max, "%.4f") + " at t = " + f(q.t_max, "%.1f") + " s";
+      },
+      f(q0.max, "%.4f") + " with d = 0 (t = " + f(q0.t_max, "%.1f") + " s)",
+      "Set as the foot leaves the r = 0.44 m stop after the bottom corners, the Ki 500 integral "
+      "wound up against it: the largest error is the saturation's, not the distortion's.");
   return s;
 }

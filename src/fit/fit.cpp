@@ -465,6 +465,8 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                                void* data) { return static_cast<Ctx*>(data)->fn(uu); },
                             &ctx);
       double fv = 0;
+      // NLopt seeds its own generator from the clock unless told (some methods draw from it).
+      nlopt::srand(f.optimizer.seed + static_cast<unsigned long>(s));
       try {
         opt.optimize(u, fv);
       } catch (const nlopt::forced_stop&) {
@@ -574,10 +576,11 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                             rr1 = pb.residuals(best_x, runs1, &off1);
   try {
     // fit.yaml
-    std::string y = "# baleka fit " + f.file +
-                    "\n# Apply it with model.calibration: <this file> "
-                    "(or copy it to calibrations/NAME.yaml and give NAME).\n";
-    y += "name: " + f.name + "\nfit_file: " + f.file + "\n";
+    const std::string fit_name = fs::path(f.file).filename().string();
+    std::string y = "# baleka fit " + fit_name +
+                    "\n# Apply it with model.calibration: <this file> (or copy it to "
+                    "calibrations/NAME.yaml and give NAME).\n";
+    y += "name: " + f.name + "\nfit_file: " + fit_name + "\n";
     y += "objective: {start: " + num(res.objective_start) + ", best: " + num(res.objective) +
          "}  # sum of squared residuals over sigma, priors included\n";
     y += "residuals: " + std::to_string(m) + "\nvalues:\n";
@@ -616,7 +619,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
       double s0 = 0, s1 = 0;
       for (std::size_t i = at; i < at + cnt; ++i) s0 += rr0[i] * rr0[i], s1 += rr1[i] * rr1[i];
       y += "  - {scenario: " + t.scenario +
-           (t.series_file.empty() ? "" : ", series: " + t.series_file) +
+           (t.series_name.empty() ? "" : ", series: " + t.series_name) +
            ", chi2_start: " + num(s0) + ", chi2_best: " + num(s1);
       if (!t.columns.empty()) y += ", offset_s: " + num(off1[ti]);
       for (const FitColumn& c : t.columns) {
