@@ -50,7 +50,7 @@ TEST(Cli, HelpAndVersion) {
   std::string out;
   EXPECT_EQ(run("--help", &out), 0);
   EXPECT_NE(out.find("usage: baleka"), std::string::npos);
-  for (const char* verb : {"run", "check", "validate", "sweep", "schema", "fidelity"})
+  for (const char* verb : {"run", "check", "validate", "sweep", "fit", "schema", "fidelity"})
     EXPECT_NE(out.find(std::string("\n  ") + verb + " "), std::string::npos) << verb;
   EXPECT_EQ(run("--version", &out), 0);
   EXPECT_NE(out.find("MuJoCo 2.2.2"), std::string::npos);
@@ -467,4 +467,71 @@ TEST(Cli, TrajectoryRowsBeforeTheFirstCycleAreEmptyAndPhasesHaveNames) {
   EXPECT_EQ(b[1], "hold");                   // tiny.yaml's one phase, by name
   EXPECT_NEAR(std::stod(b[5]), 0.30, 0.02);  // r, measured
   fs::remove_all(dir);
+}
+
+namespace {
+std::size_t lines_in(const fs::path& p) {
+  const std::string s = slurp(p);
+  return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
+// `baleka fit` in a child; killed with `sig` once its cache holds `lines` evaluations.
+int fit_killed(const fs::path& fit, const fs::path& out, int sig, std::size_t lines) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::freopen((out.string() + ".log").c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    execl(BALEKA_CLI, BALEKA_CLI, "fit", fit.c_str(), "--jobs", "1", "--out", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  for (int i = 0; i < 6000 && lines_in(out / "evaluations.csv") < lines; ++i) usleep(10000);
+  kill(pid, sig);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+}
+}  // namespace
+
+TEST(Cli, FitKilledOrInterruptedResumesToTheSameResult) {
+  const fs::path d = scratch("fit");
+  fs::create_directories(d);
+  std::string out;
+  ASSERT_EQ(run("run " + kSrc + "/scenarios/jump_table91.yaml --set drive.peak_current_a=45 " +
+                    "--set duration_s=1.2 --set logging.rate_hz=500 --out " + (d / "rec").string(),
+                &out),
+            0)
+      << out;
+  std::ofstream(d / "f.fit.yaml")
+      << "name: f\nscenarios: [{name: jump, file: " << kSrc
+      << "/scenarios/jump_table91.yaml, set: {duration_s: 1.2}}]\n"
+         "parameters: [{key: drive.peak_current_a, lo: 31, hi: 60, start: 58}]\n"
+         "targets: [{scenario: jump, series: rec/trajectory.csv, columns: {body_z: 0.001}}]\n"
+         "optimizer: {max_evaluations: 30}\n";
+  const fs::path fit = d / "f.fit.yaml";
+  ASSERT_EQ(run("fit " + fit.string() + " --jobs 1 --out " + (d / "whole").string(), &out), 0)
+      << out;
+  EXPECT_NE(out.find("| drive.peak_current_a | 58 |"), std::string::npos) << out;
+  // A kill (no chance to clean up), then a rerun: the evaluations replay.
+  EXPECT_EQ(fit_killed(fit, d / "killed", SIGKILL, 8), 128 + SIGKILL);
+  ASSERT_EQ(run("fit " + fit.string() + " --jobs 1 --out " + (d / "killed").string(), &out), 0)
+      << out;
+  EXPECT_EQ(out.find("(0 from the cache)"), std::string::npos) << out;
+  EXPECT_EQ(slurp(d / "killed/fit.yaml"), slurp(d / "whole/fit.yaml"));
+  // SIGINT: exit 130, saying how to go on.
+  EXPECT_EQ(fit_killed(fit, d / "stopped", SIGINT, 5), 130);
+  EXPECT_NE(slurp(d.string() + "/stopped.log").find("a rerun replays them"), std::string::npos);
+  ASSERT_EQ(run("fit " + fit.string() + " --jobs 1 --out " + (d / "stopped").string(), &out), 0);
+  EXPECT_EQ(slurp(d / "stopped/fit.yaml"), slurp(d / "whole/fit.yaml"));
+  // Bad input: file:line: key, exit 2, nothing written.
+  std::ofstream(d / "bad.fit.yaml") << "name: bad\nscenarios: [{name: jump, file: " << kSrc
+                                    << "/scenarios/jump_table91.yaml}]\n"
+                                       "parameters: [{key: drive.peak_current_a, lo: 31}]\n"
+                                       "targets: []\n";
+  EXPECT_EQ(run("fit " + (d / "bad.fit.yaml").string() + " --out " + (d / "bad").string(), &out),
+            2);
+  EXPECT_NE(out.find("bad.fit.yaml:3: parameters.0.hi: missing"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(d / "bad"));
+  EXPECT_EQ(run("fit --help", &out), 0);
+  EXPECT_NE(out.find("usage: baleka fit FIT.yaml"), std::string::npos);
+  fs::remove_all(d);
 }

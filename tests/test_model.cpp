@@ -318,3 +318,64 @@ TEST(Model, FootStiffnessCarriesTheWeightWithItsStaticDeflection) {
     EXPECT_NEAR(p.total_mass_kg(), 2.2, 0.01);  // the pad is not the robot's
   }
 }
+
+TEST(Model, FootDampingDissipatesItsViscousIntegral) {
+  // Standing on the pad, pushed down by 15 N and released: the body bounces on the rubber
+  // (the contact stays closed) and the mechanism loses what b * v_pad^2 integrates to.
+  for (double b : {0.0, 60.0}) {
+    PlantParams pp;
+    pp.guide_friction_n = 0;
+    pp.foot_stiffness_n_per_m = 20000;
+    pp.foot_damping_n_s_per_m = b;
+    pp.integrator = Integrator::rk4;
+    Plant p(pp);
+    InitialState s;
+    s.r_m = 0.3;
+    s.foot_clearance_m = 0.0;
+    p.reset(s);
+    mjModel* m = const_cast<mjModel*>(p.model());
+    mjData* d = p.data();
+    const MotorAngles a0 = p.motor_angles();
+    const double rest[2] = {a0.phi1, a0.phi2};
+    int k = 0;
+    for (const char* name : {"phi1", "phi2"}) {  // a stiff, conservative leg
+      const int j = mj_name2id(m, mjOBJ_JOINT, name);
+      m->jnt_stiffness[j] = 300.0;
+      m->qpos_spring[m->jnt_qposadr[j]] = rest[k++];
+    }
+    // Settle under the push with some damping, then take it away.
+    const double pad_b = m->dof_damping[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "foot_pad")]];
+    m->dof_damping[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "foot_pad")]] = 100;
+    p.set_body_force(-15);
+    for (int i = 0; i < 10000; ++i) p.step({0, 0});
+    m->dof_damping[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "foot_pad")]] = pad_b;
+    p.set_body_force(0);
+    m->opt.enableflags |= mjENBL_ENERGY;
+    auto energy = [&] {
+      mj_forward(m, d);
+      mj_energyPos(m, d);
+      mj_energyVel(m, d);
+      return d->energy[0] + d->energy[1];
+    };
+    const int v = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "foot_pad")];
+    const double e0 = energy();
+    double dissipated = 0, min_grf = 1e9;
+    for (int i = 0; i < 2500; ++i) {
+      const double w0 = d->qvel[v];
+      p.step({0, 0});
+      const double w1 = d->qvel[v];
+      dissipated += b * 0.5 * (w0 * w0 + w1 * w1) * p.timestep_s();
+      min_grf = std::min(min_grf, p.truth().grf_z);
+    }
+    const double lost = e0 - energy();
+    std::printf("foot damping %.0f N s/m: lost %.5f J over 0.5 s (b v^2: %.5f J), min grf %.1f N\n",
+                b, lost, dissipated, min_grf);
+    EXPECT_GT(min_grf, 0.5);  // the foot stayed on its pad
+    if (b == 0) {
+      EXPECT_LT(std::fabs(lost), 0.002);
+    } else {
+      ASSERT_GT(dissipated, 0.01);
+      EXPECT_NEAR(lost, dissipated, 0.1 * dissipated);
+    }
+  }
+}

@@ -118,12 +118,6 @@ struct Fig {
   }
 };
 
-// The thesis's jump video (table E.1, 24 fps): time from the start of the launch, height.
-const double kE1t[] = {0,     0.084, 0.126, 0.167, 0.209, 0.292,
-                       0.376, 0.501, 0.543, 0.584, 0.709, 0.793};
-const double kE1h[] = {0,      0.050, 0.125, 0.2125, 0.250, 0.29375,
-                       0.2625, 0.125, 0.075, 0.0,    0.025, 0.04375};
-
 double range_of(const std::vector<double>& v, bool hi) {
   if (v.empty()) return 0;
   return hi ? *std::max_element(v.begin(), v.end()) : *std::min_element(v.begin(), v.end());
@@ -157,11 +151,10 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     }
     Fig f(ttl, "time (s)");
     f.line("simulated", r.t, z);
-    if (o.thesis_jump_video && !m.hops.empty() && m.hops.front().t_launch_s >= 0) {
-      std::vector<double> vt, vh;
-      for (int i = 0; i < 12; ++i)
-        vt.push_back(m.hops.front().t_launch_s + kE1t[i]), vh.push_back(kE1h[i]);
-      f.line("thesis video (table E.1)", vt, vh);
+    if (!o.video_t.empty() && !m.hops.empty() && m.hops.front().t_launch_s >= 0) {
+      std::vector<double> vt;
+      for (double t : o.video_t) vt.push_back(m.hops.front().t_launch_s + t);
+      f.line("thesis video (table E.1)", vt, o.video_h);
     }
     save(f, "height.png");
   }

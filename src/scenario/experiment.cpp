@@ -16,6 +16,7 @@
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/sim/paths.hpp"
 
 namespace baleka {
@@ -198,7 +199,14 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     po.title = s.name;
     po.peak_current_a = s.run.drive.peak_current_a;
     po.continuous_current_a = s.run.drive.continuous_current_a;
-    po.thesis_jump_video = s.plot_thesis_jump;
+    if (s.plot_thesis_jump) {
+      // Table E.1, from the file the calibration is fitted to.
+      FitTarget e1;
+      e1.columns.push_back({"body_z", 1, {}});
+      read_series(&e1, find_data_file("calibrations/data/table_e1.csv"), -1e9, 1e9);
+      po.video_t = e1.t;
+      po.video_h = e1.columns.front().v;
+    }
     po.tracking = s.metrics.tracking;
     write_plots(opt.plots_dir, rec, out.metrics, po);
   }

@@ -14,8 +14,10 @@ struct PlotOptions {
   std::string title;           // the scenario's name
   double peak_current_a = 60;  // drawn on the current plot
   double continuous_current_a = 30;
-  bool thesis_jump_video = false;  // overlay the thesis's video data (table E.1) on the height
-  bool tracking = false;           // the x-y path over its target
+  // Overlaid on the height from the first launch: the thesis's video (table E.1), time (s)
+  // from the launch and height above rest (m); empty: none.
+  std::vector<double> video_t, video_h;
+  bool tracking = false;  // the x-y path over its target
   int width = 1000, height = 500;
 };
 
