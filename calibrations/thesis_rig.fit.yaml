@@ -51,4 +51,4 @@ targets:
       - {name: rho_x, value: 0.847, sigma: 0.03}
       - {name: rho_y, value: 0.632, sigma: 0.03}
       - {name: max_tracking_error_m, value: 0.01, sigma: 0.005}
-optimizer: {method: sbplx, max_evaluations: 300, global_samples: 16, starts: 2, seed: 1}
+optimizer: {method: sbplx, max_evaluations: 300, global_samples: 16, starts: 1, seed: 1}

@@ -55,6 +55,15 @@ add_test(NAME fidelity_doc_is_generated
     -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/compare_output.cmake)
 set_tests_properties(fidelity_doc_is_generated PROPERTIES TIMEOUT 600)
 
+# The committed calibration is what its fit file gives today: a whole refit (about 4 minutes
+# on 2 cores; labelled slow, left out of the sanitizer suite).
+add_test(NAME calibration_refits
+  COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:baleka_cli>
+    -DFIT=${PROJECT_SOURCE_DIR}/calibrations/thesis_rig.fit.yaml
+    -DWANT=${PROJECT_SOURCE_DIR}/calibrations/thesis_rig.yaml
+    -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/refit.cmake)
+set_tests_properties(calibration_refits PROPERTIES TIMEOUT 1800 LABELS slow)
+
 # The fuzz entry points, renamed, replaying their corpora and committed regression inputs.
 baleka_test(test_fuzz_regressions ${PROJECT_SOURCE_DIR}/fuzz/fuzz_amc_decoder.cpp
   ${PROJECT_SOURCE_DIR}/fuzz/fuzz_firmware_parser.cpp ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scenario_loader.cpp)

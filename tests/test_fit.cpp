@@ -126,7 +126,7 @@ fs::path small_fit(const fs::path& d) {
           "    metrics: [{name: apex_height_m, value: " +
           apex +
           ", sigma: 0.01}]\n"
-          "optimizer: {max_evaluations: 40}\n");
+          "optimizer: {max_evaluations: 100}\n");
   return d / "small.fit.yaml";
 }
 }  // namespace

@@ -694,7 +694,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     write_file((dir / "fit_run.json").string(),
                "{\"wall_time_s\": " + num(res.wall_s) +
                    ", \"evaluations\": " + std::to_string(res.evaluations) +
-                   ", \"replayed\": " + std::to_string(res.cached) +
+                   ", \"from_cache\": " + std::to_string(res.cached) +
                    ", \"cache_entries_at_start\": " + std::to_string(replayable) + "}\n");
     write_marker(dir, ResultKind::fit, true);
   } catch (const OutputError& e) {

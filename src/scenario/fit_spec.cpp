@@ -76,7 +76,7 @@ std::vector<Field> fit_schema() {
   targets.required = true;
   Field opt =
       group("optimizer",
-            {choice("method", "bobyqa", {"bobyqa", "neldermead", "sbplx"}, "NLopt's local method"),
+            {choice("method", "sbplx", {"sbplx", "bobyqa", "neldermead"}, "NLopt's local method"),
              Field{"max_evaluations", Kind::integer, "300", 1, 1e6, false, "", "per start"},
              Field{"global_samples", Kind::integer, "0", 0, 100000, false, "",
                    "a first pass: seeded points in the box, evaluated at once on the pool"},

@@ -2,9 +2,10 @@
 //
 // The objective is the sum of squared residuals, each over its sigma: every recorded sample
 // of every target column (model interpolated at the aligned time), every target metric, and
-// every prior (a parameter against its measured value). NLopt's derivative-free local method
-// (BOBYQA by default) searches the parameters normalized to [0, 1] (log-scaled where asked);
-// an evaluation runs its base scenarios on the worker pool, and the residual Jacobian at the
+// every prior (a parameter against its measured value). An optional first pass evaluates a
+// seeded Latin hypercube at once on the worker pool; NLopt's derivative-free local methods
+// (Subplex by default) then search the parameters normalized to [0, 1] (log-scaled where
+// asked); an evaluation runs its base scenarios on the pool, and the residual Jacobian at the
 // optimum (central differences, all points at once on the pool) gives the uncertainties and
 // correlations. Deterministic: the same inputs give the same fit.yaml. Resumable: every
 // evaluation is appended to DIR/evaluations.csv and replayed from there on a rerun.

@@ -61,7 +61,7 @@ struct FitTarget {
 };
 
 struct FitOptimizer {
-  std::string method = "bobyqa";  // bobyqa, neldermead, sbplx (NLopt's local derivative-free)
+  std::string method = "sbplx";  // sbplx, bobyqa, neldermead (NLopt: local, derivative-free)
   int max_evaluations = 300;      // per start
   int global_samples = 0;         // a first pass: this many seeded points (Latin hypercube)
                                   // evaluated at once on the pool
