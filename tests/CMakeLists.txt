@@ -62,7 +62,8 @@ add_test(NAME calibration_refits
     -DFIT=${PROJECT_SOURCE_DIR}/calibrations/thesis_rig.fit.yaml
     -DWANT=${PROJECT_SOURCE_DIR}/calibrations/thesis_rig.yaml
     -DWORK=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/refit.cmake)
-set_tests_properties(calibration_refits PROPERTIES TIMEOUT 1800 LABELS slow)
+# Started first (COST): it is the longest, and the rest of the suite runs beside it.
+set_tests_properties(calibration_refits PROPERTIES TIMEOUT 1800 LABELS slow COST 10000)
 
 # The fuzz entry points, renamed, replaying their corpora and committed regression inputs.
 baleka_test(test_fuzz_regressions ${PROJECT_SOURCE_DIR}/fuzz/fuzz_amc_decoder.cpp

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <new>
 
-#include "baleka/sim/runner.hpp"
 #include "baleka/control/vm_controller.hpp"
+#include "baleka/sim/runner.hpp"
 #include "support/counting_new.hpp"
 
 using namespace baleka;

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "baleka/sim/runner.hpp"
 #include "baleka/control/vm_controller.hpp"
+#include "baleka/sim/runner.hpp"
 
 using namespace baleka;
 

@@ -15,8 +15,10 @@
 #include <string>
 
 #include "baleka/scenario/scenario.hpp"
+#include "support/files.hpp"
 
 namespace fs = std::filesystem;
+using testing_files::slurp;
 
 namespace {
 const std::string kData = BALEKA_TEST_DATA_DIR;
@@ -32,17 +34,8 @@ int run(const std::string& args, std::string* out = nullptr) {
   if (out) *out = s;
   return WEXITSTATUS(rc);
 }
-std::string slurp(const fs::path& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("baleka_cli_" + name + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  return d;
+fs::path scratch(const std::string& n) {
+  return testing_files::scratch("cli", n);
 }
 }  // namespace
 

@@ -5,10 +5,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "baleka/control/vm_controller.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/sim/runner.hpp"
-#include "baleka/control/vm_controller.hpp"
 
 using namespace baleka;
 

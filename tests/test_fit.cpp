@@ -14,23 +14,17 @@
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "support/files.hpp"
 
 using namespace baleka;
+using testing_files::slurp;
 namespace fs = std::filesystem;
 
 namespace {
 const std::string kData = BALEKA_TEST_DATA_DIR;
 const std::string kScenarios = kData + "/../../scenarios";
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 fs::path scratch(const std::string& n) {
-  const fs::path d =
-      fs::temp_directory_path() / ("baleka_fit_" + n + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
+  const fs::path d = testing_files::scratch("fit", n);
   fs::create_directories(d);
   return d;
 }

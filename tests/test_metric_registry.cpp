@@ -7,8 +7,8 @@
 #include <map>
 #include <set>
 
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/observe/metrics.hpp"
+#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;

@@ -234,6 +234,15 @@ TEST(Model, BacklashLetsTheRotorTurnThroughThePlayBeforeTheLinkFollows) {
 }
 
 namespace {
+// Kinetic plus potential energy (gravity and every joint spring), J.
+double mechanical_energy(mjModel* m, mjData* d) {
+  m->opt.enableflags |= mjENBL_ENERGY;
+  mj_forward(m, d);
+  mj_energyPos(m, d);
+  mj_energyVel(m, d);
+  return d->energy[0] + d->energy[1];
+}
+
 // The leg in the air on conservative joint springs on the motors, body locked:
 // returns the mechanical energy lost over `n` steps and the knees' viscous dissipation
 // integral b * sum(w_knee^2) dt over the same steps.
@@ -260,13 +269,7 @@ std::pair<double, double> knee_energy_balance(double knee_damping, int n) {
     m->jnt_stiffness[j] = 5.0;  // N m/rad
     m->qpos_spring[m->jnt_qposadr[j]] = rest[k++];
   }
-  m->opt.enableflags |= mjENBL_ENERGY;
-  auto energy = [&] {
-    mj_forward(m, d);
-    mj_energyPos(m, d);
-    mj_energyVel(m, d);
-    return d->energy[0] + d->energy[1];
-  };
+  auto energy = [&] { return mechanical_energy(m, d); };
   const int v1 = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "knee1")];
   const int v2 = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "knee2")];
   const double e0 = energy();
@@ -350,13 +353,7 @@ TEST(Model, FootDampingDissipatesItsViscousIntegral) {
     for (int i = 0; i < 10000; ++i) p.step({0, 0});
     m->dof_damping[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "foot_pad")]] = pad_b;
     p.set_body_force(0);
-    m->opt.enableflags |= mjENBL_ENERGY;
-    auto energy = [&] {
-      mj_forward(m, d);
-      mj_energyPos(m, d);
-      mj_energyVel(m, d);
-      return d->energy[0] + d->energy[1];
-    };
+    auto energy = [&] { return mechanical_energy(m, d); };
     const int v = m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, "foot_pad")];
     const double e0 = energy();
     double dissipated = 0, min_grf = 1e9;

@@ -6,11 +6,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "baleka/observe/render.hpp"
 #include "baleka/scenario/experiment.hpp"
 #include "baleka/sim/plant.hpp"
-#include "baleka/observe/render.hpp"
+#include "support/files.hpp"
 
 using namespace baleka;
+using testing_files::slurp;
 namespace fs = std::filesystem;
 
 namespace {
@@ -18,12 +20,6 @@ struct NoDisplay {
   NoDisplay() { unsetenv("DISPLAY"); }
 } no_display;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 // Width and height from a PNG's IHDR chunk.
 std::pair<int, int> png_size(const std::string& png) {
   auto be = [&](std::size_t o) {

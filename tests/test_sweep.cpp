@@ -12,23 +12,16 @@
 
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/sweep.hpp"
+#include "support/files.hpp"
 
 using namespace baleka;
+using testing_files::slurp;
 namespace fs = std::filesystem;
 
 namespace {
 const std::string kData = BALEKA_TEST_DATA_DIR;
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 fs::path scratch(const std::string& n) {
-  const fs::path d =
-      fs::temp_directory_path() / ("baleka_sweep_" + n + "_" + std::to_string(getpid()));
-  fs::remove_all(d);
-  return d;
+  return testing_files::scratch("sweep", n);
 }
 }  // namespace
 

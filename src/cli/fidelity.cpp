@@ -125,8 +125,10 @@ std::string calibration_section(Runner& R) {
   s += "\nTable E.1's nine fitted points: RMS height error " + f(ideal.first, "%.3f") +
        " m as the model is, " + f(calibrated.first, "%.3f") + " m calibrated.\n";
   s += "\n### Held out: experiments the fit never saw\n\n"
-       "A row is won where the calibrated model is within its criterion.\n\n"
-       "| prediction | criterion | thesis | model | calibrated | won | what the model lacks |\n"
+       "A row is won where the calibrated model is within its criterion; \"ideal\" is the model as "
+       "it\n"
+       "is, without the calibration.\n\n"
+       "| prediction | criterion | thesis | ideal | calibrated | won | what the model lacks |\n"
        "| --- | --- | --- | --- | --- | --- | --- |\n";
   int won = 0, won_ideal = 0, rows = 0;
   auto held = [&](const std::string& what, const std::string& criterion, const std::string& thesis,
@@ -148,28 +150,33 @@ std::string calibration_section(Runner& R) {
     c.insert(c.begin(), kCalibration);
     return std::make_pair(R.get(sc, m, sets), R.get(sc, m, c));
   };
-  const auto mr = metric("jump_table91", "landing_min_leg_radius_m");
   auto within = [](double v, double want, double tol) { return std::fabs(v - want) <= tol; };
-  held("landing minimum r (m)", "within 10 % of 0.24", "0.24", f(mr.first, "%.3f"),
-       f(mr.second, "%.3f"), within(mr.first, 0.24, 0.024), within(mr.second, 0.24, 0.024),
-       "Calibrated, the jump lands from the video's apex and the leg comes down to " +
-           f(mr.second, "%.3f") +
-           " m, nearer the thesis's; the rest is energy the rig lost at impact that the fit's "
-           "data cannot see (they end at touchdown): a rubber foot's damping "
-           "(model.foot_damping_n_s_per_m) or a compliant link would take it.");
-  const auto hp = metric("hops_continuous", "hop_period_s");
-  held("consecutive hops' period (s)", "within 10 % of 0.7", "about 0.7", f(hp.first, "%.3f"),
-       f(hp.second, "%.3f"), within(hp.first, 0.7, 0.07), within(hp.second, 0.7, 0.07),
-       "Calibrated, the continuous hops reach " +
-           f(R.get("hops_continuous", "apex_height_m", {kCalibration}), "%.3f") +
-           " m, not the thesis's 0.25 m: the losses that bring the single jump down to the "
-           "video's apex take more from these hops than the rig lost, and shorter hops come "
-           "round sooner: one set of losses does not fit the jump and the hops as these "
-           "scenarios stand.");
-  const auto ts = metric("hops_continuous", "hop_time_shift_pct");
-  held("consecutive hops' time shift (%)", "within 5 points of 8.57", "8.57", f(ts.first, "%.1f"),
-       f(ts.second, "%.1f"), within(ts.first, 8.57, 5), within(ts.second, 8.57, 5),
-       "The largest deviation includes the first hop, launched from rest.");
+  // A metric's row: the model and the calibrated model within tol of want.
+  auto scalar = [&](const std::string& what, const std::string& criterion,
+                    const std::string& thesis, const std::string& sc, const char* m, double want,
+                    double tol, const char* fmt, const std::string& lacks) {
+    const auto v = metric(sc, m);
+    held(what, criterion, thesis, f(v.first, fmt), f(v.second, fmt), within(v.first, want, tol),
+         within(v.second, want, tol), lacks);
+  };
+  scalar("landing minimum r (m)", "within 10 % of 0.24", "0.24", "jump_table91",
+         "landing_min_leg_radius_m", 0.24, 0.024, "%.3f",
+         "Calibrated, the jump lands from the video's apex and the leg comes down to " +
+             f(R.get("jump_table91", "landing_min_leg_radius_m", {kCalibration}), "%.3f") +
+             " m, nearer the thesis's; the rest is energy the rig lost at impact that the fit's "
+             "data cannot see (they end at touchdown): a rubber foot's damping "
+             "(model.foot_damping_n_s_per_m) or a compliant link would take it.");
+  scalar("consecutive hops' period (s)", "within 10 % of 0.7", "about 0.7", "hops_continuous",
+         "hop_period_s", 0.7, 0.07, "%.3f",
+         "Calibrated, the continuous hops reach " +
+             f(R.get("hops_continuous", "apex_height_m", {kCalibration}), "%.3f") +
+             " m, not the thesis's 0.25 m: the losses that bring the single jump down to the "
+             "video's apex take more from these hops than the rig lost, and shorter hops come "
+             "round sooner: one set of losses does not fit the jump and the hops as these "
+             "scenarios stand.");
+  scalar("consecutive hops' time shift (%)", "within 5 points of 8.57", "8.57", "hops_continuous",
+         "hop_time_shift_pct", 8.57, 5, "%.1f",
+         "The largest deviation includes the first hop, launched from rest.");
   const double rho_th[3][2] = {{0.672, 0.446}, {0.864, 0.725}, {0.822, 0.722}};
   int k = 0;
   for (const char* ki : {"5", "500", "800"}) {

@@ -276,8 +276,7 @@ double sum_sq(const std::vector<double>& r) {
 // Every evaluation, keyed by its parameter values' bits, stored as a line of hex floats.
 class Cache {
  public:
-  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m)
-      : path_(path), n_(n), m_(m) {
+  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m) {
     char h[64];
     std::snprintf(h, sizeof h, "# baleka fit evaluations %016" PRIx64 " %zu %zu", hash, n, m);
     header_ = h;
@@ -330,8 +329,7 @@ class Cache {
     std::snprintf(b, sizeof b, "%a", v);
     return b;
   }
-  std::string path_, header_;
-  std::size_t n_, m_;
+  std::string header_;
   bool stale_ = true;
   std::map<std::vector<double>, std::vector<double>> map_;
   std::mutex mu_;

@@ -14,8 +14,8 @@
 #include <random>
 
 #include "baleka/bus/amc_frame.hpp"
-#include "baleka/drive/drive.hpp"
 #include "baleka/bus/serial_link.hpp"
+#include "baleka/drive/drive.hpp"
 
 namespace baleka {
 

@@ -14,8 +14,8 @@
 #include <cstdint>
 
 #include "baleka/bus/amc_frame.hpp"
-#include "baleka/control/controller.hpp"
 #include "baleka/bus/serial_link.hpp"
+#include "baleka/control/controller.hpp"
 
 namespace baleka {
 

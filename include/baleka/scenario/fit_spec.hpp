@@ -62,9 +62,9 @@ struct FitTarget {
 
 struct FitOptimizer {
   std::string method = "sbplx";  // sbplx, bobyqa, neldermead (NLopt: local, derivative-free)
-  int max_evaluations = 300;      // per start
-  int global_samples = 0;         // a first pass: this many seeded points (Latin hypercube)
-                                  // evaluated at once on the pool
+  int max_evaluations = 300;     // per start
+  int global_samples = 0;        // a first pass: this many seeded points (Latin hypercube)
+                                 // evaluated at once on the pool
   int starts = 1;  // local searches: from the start values, then from the first pass's best
                    // points (or, without one, from seeded points in the box)
   std::uint64_t seed = 1;

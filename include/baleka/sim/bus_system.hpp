@@ -11,10 +11,10 @@
 #include <memory>
 #include <vector>
 
+#include "baleka/bus/serial_link.hpp"
 #include "baleka/drive/drive.hpp"
 #include "baleka/drive/drive_endpoint.hpp"
 #include "baleka/firmware/firmware.hpp"
-#include "baleka/bus/serial_link.hpp"
 
 namespace baleka {
 

@@ -14,13 +14,13 @@
 #include <string>
 #include <vector>
 
-#include "baleka/sim/bus_system.hpp"
+#include "baleka/bus/serial_link.hpp"
 #include "baleka/control/controller.hpp"
 #include "baleka/drive/drive.hpp"
 #include "baleka/drive/drive_endpoint.hpp"
 #include "baleka/firmware/firmware.hpp"
+#include "baleka/sim/bus_system.hpp"
 #include "baleka/sim/plant.hpp"
-#include "baleka/bus/serial_link.hpp"
 
 namespace baleka {
 
