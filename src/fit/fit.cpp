@@ -305,10 +305,18 @@ class Cache {
   }
   bool stale() const { return stale_ && !map_.empty(); }
   std::size_t size() const { return map_.size(); }
-  const std::vector<double>* find(const std::vector<double>& x) {
+  // A copy, under the lock: workers look up and add at once.
+  bool find(const std::vector<double>& x, std::vector<double>* r) {
     std::lock_guard<std::mutex> l(mu_);
     const auto it = map_.find(x);
-    return it == map_.end() ? nullptr : &it->second;
+    if (it == map_.end()) return false;
+    *r = it->second;
+    ++hits_;
+    return true;
+  }
+  int hits() {
+    std::lock_guard<std::mutex> l(mu_);
+    return hits_;
   }
   void put(const std::vector<double>& x, const std::vector<double>& r) {
     std::lock_guard<std::mutex> l(mu_);
@@ -332,6 +340,7 @@ class Cache {
   std::string header_;
   bool stale_ = true;
   std::map<std::vector<double>, std::vector<double>> map_;
+  int hits_ = 0;
   std::mutex mu_;
   std::FILE* f_ = nullptr;
 };
@@ -365,10 +374,8 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   };
   // One evaluation (from the cache when it holds it); `jobs` for its base scenarios.
   auto evaluate = [&](const std::vector<double>& x, int jobs) {
-    if (const auto* r = cache.find(x)) {
-      ++res.cached;
-      return *r;
-    }
+    std::vector<double> hit;
+    if (cache.find(x, &hit)) return hit;
     if (o.stop && *o.stop) throw Interrupted{};
     const std::vector<BaseRun> runs = pb.run_all(x, jobs);
     if (o.stop && *o.stop) throw Interrupted{};
@@ -385,7 +392,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     if (o.progress) {
       char b[96];
       std::snprintf(b, sizeof b, "fit %s: %d evaluations (%d from the cache), best objective %.4g",
-                    f.name.c_str(), res.evaluations, res.cached, best);
+                    f.name.c_str(), res.evaluations, cache.hits(), best);
       o.progress(b + describe());
     }
   };
@@ -558,7 +565,9 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                                  num(std::round(res.correlation[k][j] * 1000) / 1000) +
                                  ", the data can hardly tell them apart");
     res.objective = best;
+    res.cached = cache.hits();
   } catch (const Interrupted&) {
+    res.cached = cache.hits();
     res.exit_code = 128 + static_cast<int>(*o.stop);
     res.error = "interrupted after " + std::to_string(res.evaluations) +
                 " evaluations; they are kept in evaluations.csv and a rerun replays them";
