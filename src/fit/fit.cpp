@@ -84,7 +84,7 @@ double event_time(const FitTarget& t, const Metrics& m, bool* ok) {
 
 class Problem {
  public:
-  Problem(const FitSpec& f, int jobs) : f_(f), jobs_(jobs) {
+  explicit Problem(const FitSpec& f) : f_(f) {
     columns_.resize(f.bases.size());
     for (const FitTarget& t : f.targets) {
       const std::size_t b = base_of(t);
@@ -186,19 +186,28 @@ class Problem {
     return static_cast<std::size_t>(std::find(cs.begin(), cs.end(), name) - cs.begin());
   }
 
-  // Sum of squares of a series target at offset o.
-  double series_ss(const FitTarget& t, const BaseRun& r, double te, double o) const {
-    double ss = 0;
+  // A series target's residuals at offset o, appended column by column: 0 where the data
+  // has no value, kFailed where the model has none (outside its run, or te NaN: no event).
+  void series_residuals(const FitTarget& t, const BaseRun& r, double te, double o,
+                        std::vector<double>* out) const {
     for (const FitColumn& c : t.columns) {
       const std::size_t ci = col_index(t, c.name);
       const double ref = data_ref(t, c);
       for (std::size_t i = 0; i < t.t.size(); ++i) {
-        if (std::isnan(c.v[i])) continue;
+        if (std::isnan(c.v[i])) {
+          out->push_back(0);
+          continue;
+        }
         const double m = model_at(t, r, ci, te, o, t.t[i]);
-        const double e = std::isnan(m) ? kFailed : (m - (c.v[i] - ref)) / c.sigma;
-        ss += e * e;
+        out->push_back(std::isnan(m) ? kFailed : (m - (c.v[i] - ref)) / c.sigma);
       }
     }
+  }
+  double series_ss(const FitTarget& t, const BaseRun& r, double te, double o) const {
+    std::vector<double> e;
+    series_residuals(t, r, te, o, &e);
+    double ss = 0;
+    for (double v : e) ss += v * v;
     return ss;
   }
 
@@ -231,18 +240,7 @@ class Problem {
       const double te = ok ? event_time(t, r.metrics, &ok) : NAN;
       const double o = ok && !t.columns.empty() ? offset(t, r, te) : t.offset_s;
       if (offsets) (*offsets)[ti] = o;
-      for (const FitColumn& c : t.columns) {
-        const std::size_t ci = col_index(t, c.name);
-        const double ref = data_ref(t, c);
-        for (std::size_t i = 0; i < t.t.size(); ++i) {
-          if (std::isnan(c.v[i])) {
-            out.push_back(0);
-            continue;
-          }
-          const double m = ok ? model_at(t, r, ci, te, o, t.t[i]) : NAN;
-          out.push_back(std::isnan(m) ? kFailed : (m - (c.v[i] - ref)) / c.sigma);
-        }
-      }
+      series_residuals(t, r, ok ? te : NAN, o, &out);
       for (const FitMetric& m : t.metrics) {
         const double* v = r.ok ? r.metrics.find(m.name) : nullptr;
         out.push_back(v && std::isfinite(*v) ? (*v - m.value) / m.sigma : kFailed);
@@ -256,13 +254,10 @@ class Problem {
     return out;
   }
 
-  const FitSpec& spec() const { return f_; }
-  int jobs() const { return jobs_; }
   const volatile std::sig_atomic_t* stop_ = nullptr;
 
  private:
   const FitSpec& f_;
-  int jobs_;
   std::vector<std::vector<std::string>> columns_;
   std::vector<Residual> layout_;
 };
@@ -356,7 +351,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   check_replaceable(dir, ResultKind::fit);
   fs::create_directories(dir);
   write_marker(dir, ResultKind::fit, false);
-  Problem pb(f, o.jobs);
+  Problem pb(f);
   pb.stop_ = o.stop;
   const std::size_t n = pb.n(), m = pb.layout().size();
   Cache cache((dir / "evaluations.csv").string(), f.input_hash, n, m);
@@ -485,12 +480,13 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     std::vector<double> ub(n);
     for (std::size_t k = 0; k < n; ++k) ub[k] = pb.to_u(k, best_x[k]);
     std::vector<std::vector<double>> pts;
-    std::vector<double> du(n);
+    std::vector<double> hu(n), dx(n);  // each parameter's step, normalized and in its unit
     for (std::size_t k = 0; k < n; ++k) {
       double lo = std::max(0.0, ub[k] - kJacobianStep), hi = std::min(1.0, ub[k] + kJacobianStep);
       std::vector<double> a = ub, b = ub;
       a[k] = lo, b[k] = hi;
-      du[k] = pb.to_x(k, hi) - pb.to_x(k, lo);
+      hu[k] = hi - lo;
+      dx[k] = pb.to_x(k, hi) - pb.to_x(k, lo);
       pts.push_back(pb.xs(a));
       pts.push_back(pb.xs(b));
     }
@@ -505,15 +501,11 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     // On the normalized parameters, so that what "undetermined" means does not depend on the
     // keys' units; the covariance is scaled back to them below.
     Eigen::MatrixXd J(static_cast<long>(m), static_cast<long>(n));
-    for (std::size_t k = 0; k < n; ++k) {
-      const double hu = std::min(1.0, ub[k] + kJacobianStep) - std::max(0.0, ub[k] - kJacobianStep);
-      for (std::size_t i = 0; i < m; ++i)
-        J(static_cast<long>(i), static_cast<long>(k)) = (rs[2 * k + 1][i] - rs[2 * k][i]) / hu;
-    }
     Eigen::VectorXd dxdu(static_cast<long>(n));
     for (std::size_t k = 0; k < n; ++k) {
-      const double hu = std::min(1.0, ub[k] + kJacobianStep) - std::max(0.0, ub[k] - kJacobianStep);
-      dxdu(static_cast<long>(k)) = du[k] / hu;
+      for (std::size_t i = 0; i < m; ++i)
+        J(static_cast<long>(i), static_cast<long>(k)) = (rs[2 * k + 1][i] - rs[2 * k][i]) / hu[k];
+      dxdu(static_cast<long>(k)) = dx[k] / hu[k];
     }
     const Eigen::MatrixXd H = J.transpose() * J;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
@@ -741,7 +733,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
 SeriesPrediction predict_series(const FitSpec& f, std::size_t fitted, const FitTarget& all,
                                 const std::vector<std::string>& sets) {
   SeriesPrediction p;
-  Problem pb(f, 1);
+  Problem pb(f);
   const FitTarget& t = f.targets.at(fitted);
   const std::size_t b = pb.base_of(t);
   std::vector<std::string> s = f.sets;

@@ -123,6 +123,7 @@ void apply_physics_preset(YAML::Node root) {
 }
 
 void apply_set(YAML::Node root, const std::string& spec);
+YAML::Node at(const YAML::Node& root, const std::string& dotted);
 
 // model.calibration: its values fill the keys the scenario (and --set) do not give.
 std::optional<Calibration> apply_calibration(YAML::Node root, const Ctx& ctx) {
@@ -139,17 +140,8 @@ std::optional<Calibration> apply_calibration(YAML::Node root, const Ctx& ctx) {
     ctx.fail(n, "model.calibration", e.what());
   }
   for (const auto& kv : c.values) {
-    YAML::Node cur = root;
-    bool given = true;
-    std::stringstream ks(kv.first);
-    for (std::string part; std::getline(ks, part, '.');) {
-      if (!cur.IsMap() || !cur[part].IsDefined() || cur[part].IsNull()) {
-        given = false;
-        break;
-      }
-      cur.reset(cur[part]);
-    }
-    if (!given) apply_set(root, kv.first + "=" + kv.second);
+    const YAML::Node given = at(root, kv.first);  // root itself: not given
+    if (given.is(root) || given.IsNull()) apply_set(root, kv.first + "=" + kv.second);
   }
   return c;
 }
