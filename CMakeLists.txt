@@ -11,6 +11,7 @@ endif()
 option(BALEKA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(BALEKA_BUILD_BENCH "Build the Google Benchmark targets" ON)
 option(BALEKA_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BALEKA_BUILD_PYTHON "Build the Python module (pybind11, for /usr/bin/python3)" ON)
 option(BALEKA_FUZZ "Build the libFuzzer targets (needs clang; implies the sanitizers)" OFF)
 if(BALEKA_SANITIZE OR BALEKA_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
@@ -84,7 +85,8 @@ baleka_layer(observe SOURCES src/observe/recorder.cpp src/observe/metrics.cpp
 baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
   src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/experiment.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
-  src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp DEPS observe LIBS yaml-cpp)
+  src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp
+  src/scenario/session.cpp DEPS observe LIBS yaml-cpp)
 
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 baleka_layer(fit SOURCES src/fit/fit.cpp DEPS scenario LIBS PkgConfig::NLOPT)
@@ -129,6 +131,16 @@ target_link_libraries(baleka_cli PRIVATE baleka baleka_warnings)
 add_library(baleka_examples STATIC examples/joint_pd_controller.cpp)
 target_link_libraries(baleka_examples PUBLIC baleka_control PRIVATE baleka_warnings)
 target_link_libraries(baleka_cli PRIVATE -Wl,--whole-archive baleka_examples -Wl,--no-whole-archive)
+
+# --- the Python module, for Debian's own interpreter (another python3 on the PATH may lack
+# numpy): pin it here, or pass -DPython_EXECUTABLE=... ---
+if(BALEKA_BUILD_PYTHON)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development NumPy)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+  add_subdirectory(python)
+endif()
 
 if(BALEKA_BUILD_TESTS)
   enable_testing()

@@ -21,3 +21,14 @@ if(BALEKA_BUILD_TESTS)
       --set physics.timestep_s=0.001)
   set_tests_properties(physics_check_fails_at_1ms PROPERTIES WILL_FAIL TRUE TIMEOUT 300)
 endif()
+
+# A Python controller's call per control period, in an embedded /usr/bin/python3.
+if(BALEKA_BUILD_PYTHON)
+  add_executable(baleka_bench_python bench_python.cpp)
+  target_link_libraries(baleka_bench_python PRIVATE baleka_python_bindings pybind11::embed
+    benchmark::benchmark baleka_warnings
+    -Wl,--whole-archive baleka_examples -Wl,--no-whole-archive)
+  set_target_properties(baleka_bench_python PROPERTIES CXX_VISIBILITY_PRESET hidden)
+  target_compile_definitions(baleka_bench_python PRIVATE
+    BALEKA_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+endif()

@@ -16,7 +16,7 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_BUILD_TESTS=OFF \
-  -DBALEKA_BUILD_BENCH=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  -DBALEKA_BUILD_BENCH=OFF -DBALEKA_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-fuzz -j"$(nproc)"
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
 mkdir -p build-fuzz/artifacts

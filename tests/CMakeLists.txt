@@ -40,6 +40,8 @@ add_test(NAME install_find_package
   COMMAND ${CMAKE_COMMAND}
     -DSRC=${PROJECT_SOURCE_DIR} -DBIN=${PROJECT_BINARY_DIR}
     -DWORK=${CMAKE_CURRENT_BINARY_DIR}/install_check
+    "-DPYTHON=$<$<BOOL:${BALEKA_BUILD_PYTHON}>:${Python_EXECUTABLE}>"
+    -DPYDIR=${BALEKA_PYTHON_INSTALL_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_check.cmake)
 set_tests_properties(install_find_package PROPERTIES TIMEOUT 600)
 endif()
@@ -98,3 +100,14 @@ add_test(NAME layer_includes
   COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DLAYERS=${PROJECT_BINARY_DIR}/layers
     -DCXX=${CMAKE_CXX_COMPILER} -DWORK=${CMAKE_CURRENT_BINARY_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/layer_includes.cmake)
+
+# The Python module's tests (pytest with Debian's /usr/bin/python3), a CTest test per file.
+if(BALEKA_BUILD_PYTHON)
+  file(GLOB BALEKA_PY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(t ${BALEKA_PY_TESTS})
+    get_filename_component(n ${t} NAME_WE)
+    add_test(NAME python_${n} COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${t})
+    set_tests_properties(python_${n} PROPERTIES TIMEOUT 600 LABELS python ENVIRONMENT
+      "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BALEKA_CLI=$<TARGET_FILE:baleka_cli>;BALEKA_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+endif()

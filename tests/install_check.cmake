@@ -25,6 +25,18 @@ execute_process(COMMAND ${WORK}/prefix/bin/baleka validate
 if(rc)
   message(FATAL_ERROR "the installed bin/baleka cannot validate its own scenario: ${out} ${err}")
 endif()
+# The installed Python package imports from its site directory (a relative RPATH finds the
+# installed library) and runs an installed scenario.
+if(PYTHON)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${WORK}/prefix/${PYDIR}
+    ${PYTHON} -c "import baleka, sys; r = baleka.run(sys.argv[1]); print(baleka.__file__, r.metrics['apex_height_m'])"
+    ${WORK}/prefix/share/baleka/scenarios/jump_table91.yaml
+    WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(rc OR NOT out MATCHES "^${WORK}/prefix/${PYDIR}/baleka/__init__.py 0.4")
+    message(FATAL_ERROR "the installed Python package does not run: ${rc} ${out} ${err}")
+  endif()
+  message(STATUS "python: ${out}")
+endif()
 execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC}/tests/consumer -B ${WORK}/consumer
   -DCMAKE_PREFIX_PATH=${WORK}/prefix RESULT_VARIABLE rc)
 if(rc)

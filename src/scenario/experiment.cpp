@@ -17,42 +17,14 @@
 #include "baleka/observe/render.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/fit_spec.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/sim/paths.hpp"
 
 namespace baleka {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-RunCounters run_counters(const Runner& r, const Scenario& s, double max_i, double max_cmd,
-                         std::uint64_t saturated, std::uint32_t clipped, double track_err) {
-  RunCounters c;
-  c.measured = true;
-  c.bus = !s.run.ideal_bus;
-  c.trajectory = !s.vm.trajectory.empty();
-  c.current_tracking = s.current_tracking;
-  const auto& fc = r.firmware().counters();
-  for (int k = 0; k < 2; ++k) {
-    c.drive_faults += static_cast<double>(r.drive(k).cutouts());
-    c.dropped_requests += static_cast<double>(r.endpoint(k).counters().dropped_requests);
-  }
-  c.crc_errors = static_cast<double>(fc.crc_errors);
-  c.skipped_cycles = static_cast<double>(fc.skipped_cycles);
-  c.missing_replies = static_cast<double>(fc.missing_replies);
-  c.overruns = static_cast<double>(fc.overruns);
-  c.mean_latency_ms = r.mean_latency_ns() * 1e-6;
-  c.saturated_cycles = static_cast<double>(saturated);
-  c.max_current_a = max_i;
-  c.peak_current_cmd_a = max_cmd;
-  c.clipped_points = clipped;
-  c.current_tracking_error_pct = 100.0 * track_err;
-  c.controller_runs = static_cast<double>(r.controller_runs());
-  c.control_cycles = s.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles);
-  return c;
-}
-
-std::string summary_text(const Scenario& s, const Metrics& m) {
+std::string summary_json(const Scenario& s, const Metrics& m) {
   Json j;
   j.begin_object().str("scenario", s.name).begin_object("metrics");
   for (const auto& v : m.values) j.num(v.name, v.value);
@@ -72,6 +44,8 @@ std::string summary_text(const Scenario& s, const Metrics& m) {
   return j.text();
 }
 
+namespace {
+
 std::string run_json(const Scenario& s, const RunOptions& o, const RunOutcome& out, bool partial) {
   Json j;
   j.begin_object()
@@ -89,6 +63,25 @@ std::string run_json(const Scenario& s, const RunOptions& o, const RunOutcome& o
   return j.text();
 }
 
+// The standard plots of a run into `dir`.
+void write_run_plots(const Scenario& s, const std::string& dir, const RunRecord& rec,
+                     const Metrics& m) {
+  PlotOptions po;
+  po.title = s.name;
+  po.peak_current_a = s.run.drive.peak_current_a;
+  po.continuous_current_a = s.run.drive.continuous_current_a;
+  if (s.plot_thesis_jump) {
+    // Table E.1, from the file the calibration is fitted to.
+    FitTarget e1;
+    e1.columns.push_back({"body_z", 1, {}});
+    read_series(&e1, find_data_file("calibrations/data/table_e1.csv"), -1e9, 1e9);
+    po.video_t = e1.t;
+    po.video_h = e1.columns.front().v;
+  }
+  po.tracking = s.metrics.tracking;
+  write_plots(dir, rec, m, po);
+}
+
 }  // namespace
 
 RunOutcome simulate(const Scenario& s, const RunOptions& opt,
@@ -96,18 +89,10 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
                     std::vector<CaptureRecord>* capture) {
   RunOutcome out;
   const auto t0 = std::chrono::steady_clock::now();
-  auto ctl = make_scenario_controller(s);
-  RunConfig cfg = s.run;
-  cfg.capture = capture != nullptr;
-  Runner r(cfg, ctl.get());
-  RunRecord rec;
-  rec.reserve(static_cast<std::size_t>(cfg.duration_s / cfg.plant.timestep_s) + 2);
-  const std::int64_t log_period = std::llround(1e9 / s.log_rate_hz);
-  double max_i = 0, max_cmd = 0;
-  std::uint64_t saturated = 0;
-  std::uint32_t clipped = 0;
-  double track_err = 0;
-  const double total = cfg.duration_s;
+  Session session(s, opt.controller, capture != nullptr);
+  Runner& r = session.runner();
+  Controller& ctl = session.controller();
+  const double total = s.run.duration_s;
   double next_progress = 0;
   // Frames: frame k at k / fps, taken at the first physics step at or after it.
   std::unique_ptr<FrameRenderer> frames;
@@ -129,7 +114,7 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     }
     auto frame = [&](const StepSample& st) {
       char text[160];
-      const char* phase_name = ctl->phase_name(st.diag.phase);
+      const char* phase_name = ctl.phase_name(st.diag.phase);
       const char* phase = phase_name ? phase_name : "-";
       std::snprintf(text, sizeof text, "t = %.3f s\nphase %s\nr = %.3f m", st.t, phase, st.diag.r);
       frames->render(r.plant().data(), text);
@@ -138,29 +123,14 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
       frames->write(opt.frames_dir + name);  // throws OutputError: the run stops there
       ++frame_k;
     };
-    while (!r.done()) {
-      const StepSample& st = r.step();
-      record_step(&rec, st);
+    while (!session.done()) {
+      const StepSample& st = session.step();
       if (frames) {
         const std::int64_t due = std::llround(static_cast<double>(frame_k) * 1e9 / s.render.fps);
         if (r.time_ns() >= due) frame(st);
       }
-      for (int k = 0; k < 2; ++k) {
-        max_i = std::max(max_i, std::fabs(st.i[k]));
-        max_cmd = std::max(max_cmd, std::fabs(st.i_cmd[k]));
-      }
-      if (st.controller_ran) {
-        if (st.diag.saturated1 || st.diag.saturated2) ++saturated;
-        clipped = st.diag.clipped_points;
-      }
-      if (st.control_cycle) {
-        // End of a control period: the drive's current against the command it holds.
-        if (std::fabs(st.i_cmd[0]) > 0.5)
-          track_err =
-              std::max(track_err, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
-      }
       // Rows at the logging rate, which may be any divisor of the physics rate.
-      if (on_row && r.time_ns() % log_period == 0) on_row(st);
+      if (on_row && session.row_due()) on_row(st);
       if (opt.progress && st.t >= next_progress) {
         opt.progress(st.t / total);
         next_progress += total / 100.0;
@@ -176,12 +146,9 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     out.error = e.what();
   }
   out.sim_time_s = r.time_s();
-  MetricsOptions mo = s.metrics;
-  mo.total_mass_kg = r.plant().total_mass_kg();
-  mo.gravity = s.run.plant.gravity_m_s2;
-  out.metrics =
-      compute_metrics(rec, mo, run_counters(r, s, max_i, max_cmd, saturated, clipped, track_err));
+  out.metrics = session.metrics();
   if (capture) *capture = r.capture();
+  const RunRecord& rec = session.record();
   if (!opt.series.empty()) {
     const std::vector<double>* v = opt.series == "true_r"   ? &rec.true_r
                                    : opt.series == "body_z" ? &rec.body_z
@@ -194,23 +161,9 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
     }
   }
   out.sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!opt.plots_dir.empty()) {
-    PlotOptions po;
-    po.title = s.name;
-    po.peak_current_a = s.run.drive.peak_current_a;
-    po.continuous_current_a = s.run.drive.continuous_current_a;
-    if (s.plot_thesis_jump) {
-      // Table E.1, from the file the calibration is fitted to.
-      FitTarget e1;
-      e1.columns.push_back({"body_z", 1, {}});
-      read_series(&e1, find_data_file("calibrations/data/table_e1.csv"), -1e9, 1e9);
-      po.video_t = e1.t;
-      po.video_h = e1.columns.front().v;
-    }
-    po.tracking = s.metrics.tracking;
-    write_plots(opt.plots_dir, rec, out.metrics, po);
-  }
-  out.summary_json = summary_text(s, out.metrics);
+  if (opt.record) *opt.record = rec;
+  if (!opt.plots_dir.empty()) write_run_plots(s, opt.plots_dir, rec, out.metrics);
+  out.summary_json = summary_json(s, out.metrics);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -273,9 +226,11 @@ fs::path make_temp_dir(const fs::path& final_dir) {
   return templ;
 }
 
-}  // namespace
-
-RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt) {
+// A run's directory, made as the header says: `produce` writes the run's own files into the
+// temporary directory and returns the outcome; the common files, the marker and the swap (or
+// DIR.partial/) are done here.
+RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOptions& opt,
+                      const std::function<RunOutcome(const fs::path& tmp)>& produce) {
   const fs::path final_dir = result_path(dir);
   const fs::path partial = final_dir.string() + ".partial";
   // Refused before any work: baleka replaces only what it wrote itself.
@@ -291,21 +246,7 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
   RunOutcome out;
   try {
     write_marker(tmp, ResultKind::run, false);
-    std::vector<std::string> phase_names;
-    {
-      const auto probe = make_scenario_controller(s);
-      for (int i = 0; probe && probe->phase_name(i); ++i)
-        phase_names.emplace_back(probe->phase_name(i));
-    }
-    TrajectoryWriter traj((tmp / "trajectory.csv").string(), phase_names);
-    std::vector<CaptureRecord> cap;
-    RunOptions o = opt;
-    o.frames_dir = (tmp / "frames").string();
-    o.plots_dir = opt.plots ? (tmp / "plots").string() : "";
-    out = simulate(
-        s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
-    traj.close();
-    if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
+    out = produce(tmp);
     write_file((tmp / "scenario.resolved.yaml").string(), s.resolved);
     write_file((tmp / "summary.json").string(), out.summary_json);
     if (out.exit_code == 0 && opt.video && fs::exists(tmp / "frames"))
@@ -366,6 +307,41 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
   fs::remove_all(old, ec);
   fs::remove_all(partial, ec);
   return out;
+}
+
+}  // namespace
+
+RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt) {
+  return commit_run(s, dir, opt, [&](const fs::path& tmp) {
+    std::vector<std::string> phase_names;
+    {
+      const auto probe = make_scenario_controller(s);
+      Controller* c = opt.controller ? opt.controller : probe.get();
+      for (int i = 0; c && c->phase_name(i); ++i) phase_names.emplace_back(c->phase_name(i));
+    }
+    TrajectoryWriter traj((tmp / "trajectory.csv").string(), phase_names);
+    std::vector<CaptureRecord> cap;
+    RunOptions o = opt;
+    o.frames_dir = (tmp / "frames").string();
+    o.plots_dir = opt.plots ? (tmp / "plots").string() : "";
+    RunOutcome out = simulate(
+        s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
+    traj.close();
+    if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
+    return out;
+  });
+}
+
+RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir,
+                     const RunOptions& opt) {
+  return commit_run(s, dir, opt, [&](const fs::path& tmp) {
+    TrajectoryWriter traj((tmp / "trajectory.csv").string(), d.phase_names);
+    for (const StepSample& st : d.rows) traj.write(st);
+    traj.close();
+    if (d.captured) write_bus_csv((tmp / "bus.csv").string(), d.capture);
+    if (opt.plots) write_run_plots(s, (tmp / "plots").string(), d.record, d.outcome.metrics);
+    return d.outcome;
+  });
 }
 
 }  // namespace baleka

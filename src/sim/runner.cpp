@@ -40,6 +40,14 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
             [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
 }
 
+void Runner::add_event(const TimedEvent& e) {
+  const auto first = cfg_.events.begin() + static_cast<std::ptrdiff_t>(next_event_);
+  const auto at =
+      std::upper_bound(first, cfg_.events.end(), e,
+                       [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
+  cfg_.events.insert(at, e);
+}
+
 bool Runner::done() const {
   return t_ns_ >= end_ns_;
 }

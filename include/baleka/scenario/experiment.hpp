@@ -31,6 +31,8 @@ struct RunOptions {
   bool plots = true;       // run_to_directory: write plots/ (off in sweep workers)
   bool video = false;      // run_to_directory: frames/ into video.mp4 (needs ffmpeg)
   std::string series;      // a signal to return decimated: true_r, body_z, grf_z or r_meas
+  Controller* controller = nullptr;  // run this controller, not the scenario's (not owned)
+  RunRecord* record = nullptr;       // simulate: a copy of the run's record goes here
 };
 
 struct RunOutcome {
@@ -51,5 +53,23 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt = {},
                     const std::function<void(const StepSample&)>& on_row = {},
                     std::vector<CaptureRecord>* capture = nullptr);
 RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt = {});
+
+// The text of summary.json for these metrics.
+std::string summary_json(const Scenario& s, const Metrics& m);
+
+// A run kept in memory (the Python module's results): its trajectory rows at the log rate, its
+// record, its bus frames when captured, and its outcome.
+struct RunData {
+  RunOutcome outcome;
+  std::vector<StepSample> rows;
+  std::vector<std::string> phase_names;
+  RunRecord record;
+  bool captured = false;
+  std::vector<CaptureRecord> capture;
+};
+// Writes a kept run into DIR as run_to_directory would have written it (without frames):
+// the same files, bytes and contract. Returns the run's outcome with this write's status.
+RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir,
+                     const RunOptions& opt = {});
 
 }  // namespace baleka

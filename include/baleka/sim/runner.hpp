@@ -70,10 +70,14 @@ class Runner {
   // Advance one physics step; returns the sample. Throws SimulationError on instability.
   const StepSample& step();
   bool done() const;
+  // Add an event to the timeline: it takes effect at the first step that starts at or after
+  // e.t_s (at once if that is already past), after the events already due then.
+  void add_event(const TimedEvent& e);
   double time_s() const { return static_cast<double>(t_ns_) * 1e-9; }
   std::int64_t time_ns() const { return t_ns_; }
 
   Plant& plant() { return plant_; }
+  const Plant& plant() const { return plant_; }
   Drive& drive(int m) { return drives_[static_cast<std::size_t>(m)]; }
   const Drive& drive(int m) const { return drives_[static_cast<std::size_t>(m)]; }
   const DriveEndpoint& endpoint(int m) const { return bus_.endpoint(m); }

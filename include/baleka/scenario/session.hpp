@@ -1,0 +1,57 @@
+// Session: one run of a scenario, stepped by its caller.
+//
+// It owns the closed loop (Runner), the scenario's controller or the caller's, and the record
+// the metrics are computed from, and does the per-step bookkeeping (peak currents, saturated
+// cycles, current tracking). simulate() drives a session to its end; the Python Simulator, a
+// live view or the PC link's server step one the same way, so every front end gets the same
+// numbers. Times in seconds.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "baleka/observe/metrics.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/sim/runner.hpp"
+
+namespace baleka {
+
+class Session {
+ public:
+  // controller: nullptr runs the scenario's own; otherwise the caller's (not owned, and it
+  // must outlive the session). capture: keep the bus frames (Runner::capture()).
+  explicit Session(const Scenario& s, Controller* controller = nullptr, bool capture = false);
+  Session(const Session&) = delete;
+  Session& operator=(const Session&) = delete;
+
+  // One physics step; throws SimulationError on instability.
+  const StepSample& step();
+  bool done() const { return runner_.done(); }
+  double time_s() const { return runner_.time_s(); }
+  // The step just taken ends a trajectory.csv row (the scenario's log rate).
+  bool row_due() const { return runner_.time_ns() % log_period_ns_ == 0; }
+
+  const Scenario& scenario() const { return s_; }
+  Runner& runner() { return runner_; }
+  const Runner& runner() const { return runner_; }
+  Controller& controller() { return *ctl_; }
+  const RunRecord& record() const { return rec_; }
+  // The controller's phase names, in index order (trajectory.csv's phase column).
+  std::vector<std::string> phase_names() const;
+  // The metrics of the run so far (of the whole run once done()).
+  Metrics metrics() const;
+
+ private:
+  const Scenario& s_;
+  std::unique_ptr<Controller> own_;
+  Controller* ctl_;
+  Runner runner_;
+  RunRecord rec_;
+  std::int64_t log_period_ns_;
+  double max_i_ = 0, max_cmd_ = 0, track_err_ = 0;
+  std::uint64_t saturated_ = 0;
+  std::uint32_t clipped_ = 0;
+};
+
+}  // namespace baleka

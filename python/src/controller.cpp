@@ -1,0 +1,206 @@
+// baleka.Controller: controllers written in Python, run by the emulated firmware like any other.
+#include <cmath>
+
+#include "baleka/control/kinematics.hpp"
+#include "bindings.hpp"
+
+namespace baleka_py {
+
+namespace {
+
+class PyControllerTrampoline : public PyController {
+ public:
+  void py_reset() override {
+    // (PYBIND11_OVERRIDE_NAME with no arguments is not pedantic C++17.)
+    const py::function f = py::get_override(static_cast<const PyController*>(this), "reset");
+    if (f) f();
+  }
+  py::object py_step(Feedback& fb) override {
+    PYBIND11_OVERRIDE_PURE_NAME(py::object, PyController, "step", py_step, std::ref(fb));
+  }
+  bool py_set(const std::string& key, double value) override {
+    PYBIND11_OVERRIDE_NAME(bool, PyController, "set", py_set, key, value);
+  }
+};
+
+py::tuple pair(double a, double b) {
+  return py::make_tuple(a, b);
+}
+
+}  // namespace
+
+void PyController::reset() {
+  py::gil_scoped_acquire gil;
+  error_.reset();
+  diag = {};
+  py_reset();
+}
+
+bool PyController::set(const std::string& key, double value) {
+  py::gil_scoped_acquire gil;
+  return py_set(key, value);
+}
+
+const char* PyController::phase_name(int i) const {
+  if (!phases_read_) {
+    py::gil_scoped_acquire gil;
+    phases_read_ = true;
+    py::object self = py::cast(this, py::return_value_policy::reference);
+    if (py::hasattr(self, "phases"))
+      for (const auto& p : self.attr("phases")) phases_.push_back(py::str(p));
+  }
+  return i >= 0 && static_cast<std::size_t>(i) < phases_.size()
+             ? phases_[static_cast<std::size_t>(i)].c_str()
+             : nullptr;
+}
+
+void PyController::step(const baleka::ControlInput& in, baleka::ControlOutput* out) {
+  const baleka::JointFeedback j = in.decoded();
+  Feedback& f = feedback;
+  f.cycle = in.cycle;
+  f.dt_s = in.dt_s;
+  f.t_s = static_cast<double>(in.cycle) * in.dt_s;
+  f.trigger = in.trigger;
+  f.counts = in.fb.counts;
+  f.velocity_ds1 = in.fb.velocity_ds1;
+  f.current_dc1 = in.fb.current_dc1;
+  f.phi = j.phi;
+  f.phi_dot = j.dphi;
+  f.current_a = j.current_a;
+  const baleka::MotorAngles q{j.phi[0], j.phi[1]};
+  const auto fk = baleka::forward({}, q);
+  const auto jac = baleka::jacobian({}, q);
+  f.kinematics_valid = fk.ok() && jac.ok();
+  f.r = fk.value.r;
+  f.theta = fk.value.theta;
+  const Eigen::Vector2d rates = jac.value * Eigen::Vector2d(j.dphi[0], j.dphi[1]);
+  f.r_dot = jac.ok() ? rates[0] : 0.0;
+  f.theta_dot = jac.ok() ? rates[1] : 0.0;
+  // The measured part of the log; the Python step may fill in the rest (r_cmd, f_r, ...).
+  diag.phi1 = j.phi[0];
+  diag.phi2 = j.phi[1];
+  diag.r = f.r;
+  diag.theta = f.theta;
+  diag.s = f.r * f.theta;
+  diag.r_dot = f.r_dot;
+  diag.s_dot = f.r * f.theta_dot;
+  diag.kinematics_valid = f.kinematics_valid;
+  out->kill_bridge = false;
+  out->current_a = {0, 0};
+  if (!error_) {
+    py::gil_scoped_acquire gil;
+    try {
+      const py::object r = py_step(f);
+      const py::sequence seq = py::reinterpret_borrow<py::sequence>(r);
+      if (!py::isinstance<py::sequence>(r) || py::len(seq) != 2)
+        throw py::type_error("Controller.step must return two currents (A), got " +
+                             std::string(py::repr(r)));
+      double a = 0, b = 0;
+      try {
+        a = seq[0].cast<double>();
+        b = seq[1].cast<double>();
+      } catch (const py::cast_error&) {
+        throw py::type_error("Controller.step must return two currents (A), got " +
+                             std::string(py::repr(r)));
+      }
+      if (!std::isfinite(a) || !std::isfinite(b))
+        throw py::value_error("Controller.step returned a current that is not finite: " +
+                              std::string(py::repr(r)));
+      out->current_a = {a, b};
+    } catch (py::error_already_set& e) {
+      error_ = std::make_unique<py::error_already_set>(std::move(e));
+    } catch (const py::builtin_exception& e) {
+      e.set_error();
+      error_ = std::make_unique<py::error_already_set>();
+    } catch (const std::exception& e) {
+      PyErr_SetString(PyExc_RuntimeError, e.what());
+      error_ = std::make_unique<py::error_already_set>();
+    }
+  }
+  out->diag = diag;
+}
+
+void PyController::take_error() {
+  if (!error_) return;
+  py::error_already_set e = std::move(*error_);
+  error_.reset();
+  throw e;
+}
+
+baleka::Controller* as_controller(const py::object& o) {
+  if (o.is_none()) return nullptr;
+  if (!py::isinstance<PyController>(o))
+    throw py::type_error("controller must be a baleka.Controller (or None), got " +
+                         std::string(py::repr(o)));
+  return o.cast<PyController*>();
+}
+
+void rethrow_controller_error(baleka::Controller* c) {
+  if (auto* p = dynamic_cast<PyController*>(c)) p->take_error();
+}
+
+void bind_controller(py::module_& m) {
+  py::class_<Feedback>(m, "Feedback",
+                       "What the firmware decoded this control period, raw and in SI.")
+      .def_readonly("t", &Feedback::t_s, "time of this control cycle, s (cycle x dt)")
+      .def_readonly("dt", &Feedback::dt_s, "control period, s")
+      .def_readonly("cycle", &Feedback::cycle, "control cycles since the start")
+      .def_readonly("trigger", &Feedback::trigger, "the external trigger (the GUI's op 31)")
+      .def_property_readonly("counts",
+                             [](const Feedback& f) { return pair(f.counts[0], f.counts[1]); })
+      .def_property_readonly(
+          "velocity_ds1",
+          [](const Feedback& f) { return pair(f.velocity_ds1[0], f.velocity_ds1[1]); })
+      .def_property_readonly(
+          "current_dc1", [](const Feedback& f) { return pair(f.current_dc1[0], f.current_dc1[1]); })
+      .def_property_readonly(
+          "phi", [](const Feedback& f) { return pair(f.phi[0], f.phi[1]); },
+          "motor angles, rad (pi with the leg straight down)")
+      .def_property_readonly(
+          "phi_dot", [](const Feedback& f) { return pair(f.phi_dot[0], f.phi_dot[1]); }, "rad/s")
+      .def_property_readonly(
+          "current", [](const Feedback& f) { return pair(f.current_a[0], f.current_a[1]); },
+          "measured winding currents, A")
+      .def_property_readonly("phi1", [](const Feedback& f) { return f.phi[0]; })
+      .def_property_readonly("phi2", [](const Feedback& f) { return f.phi[1]; })
+      .def_property_readonly("dphi1", [](const Feedback& f) { return f.phi_dot[0]; })
+      .def_property_readonly("dphi2", [](const Feedback& f) { return f.phi_dot[1]; })
+      .def_property_readonly("i1", [](const Feedback& f) { return f.current_a[0]; })
+      .def_property_readonly("i2", [](const Feedback& f) { return f.current_a[1]; })
+      .def_readonly("r", &Feedback::r, "leg length, m (coaxial kinematics)")
+      .def_readonly("theta", &Feedback::theta, "leg angle from straight down, rad")
+      .def_readonly("r_dot", &Feedback::r_dot, "m/s")
+      .def_readonly("theta_dot", &Feedback::theta_dot, "rad/s")
+      .def_readonly("kinematics_valid", &Feedback::kinematics_valid);
+
+  py::class_<baleka::ControlDiagnostics>(m, "Diagnostics",
+                                         "A controller's log: trajectory.csv's controller columns.")
+      .def_readwrite("phase", &baleka::ControlDiagnostics::phase)
+      .def_readwrite("r_cmd", &baleka::ControlDiagnostics::r_cmd)
+      .def_readwrite("s_cmd", &baleka::ControlDiagnostics::s_cmd)
+      .def_readwrite("f_r", &baleka::ControlDiagnostics::f_r)
+      .def_readwrite("f_s", &baleka::ControlDiagnostics::f_s)
+      .def_readwrite("tau1", &baleka::ControlDiagnostics::tau1)
+      .def_readwrite("tau2", &baleka::ControlDiagnostics::tau2)
+      .def_readwrite("r", &baleka::ControlDiagnostics::r)
+      .def_readwrite("theta", &baleka::ControlDiagnostics::theta)
+      .def_readwrite("saturated1", &baleka::ControlDiagnostics::saturated1)
+      .def_readwrite("saturated2", &baleka::ControlDiagnostics::saturated2);
+
+  py::class_<PyController, PyControllerTrampoline>(m, "Controller", R"(A controller in Python.
+
+Subclass it, call super().__init__(), and define step(feedback) -> (i1, i2): the two current
+commands (A) for this control period. It runs at the control rate inside the emulated firmware,
+after the bus, exactly where a C++ controller runs. Optional: reset(), set(key, value) -> bool
+(a scenario's `set` events), a list `phases` of phase names, and self.diag (phase, r_cmd, f_r,
+...) for trajectory.csv's controller columns.)")
+      .def(py::init<>())
+      .def("reset", &PyController::py_reset)
+      .def("step", &PyController::py_step)
+      .def("set", &PyController::py_set)
+      .def_property_readonly(
+          "diag", [](PyController& c) -> baleka::ControlDiagnostics& { return c.diag; },
+          py::return_value_policy::reference_internal);
+}
+
+}  // namespace baleka_py

@@ -1,0 +1,283 @@
+// Scenarios and runs: load, run, run_many and the results they return.
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "baleka/observe/recorder.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/worker_pool.hpp"
+#include "bindings.hpp"
+
+namespace baleka_py {
+
+namespace {
+
+// A key's resolved value as the Python type of its kind.
+py::object key_value(const baleka::KeyInfo& k, const baleka::Scenario& s) {
+  const std::string t = k.get(s);
+  switch (k.type) {
+    case baleka::KeyType::number:
+      return py::float_(std::strtod(t.c_str(), nullptr));
+    case baleka::KeyType::integer:
+      return py::int_(std::strtoll(t.c_str(), nullptr, 10));
+    case baleka::KeyType::boolean:
+      return py::bool_(t == "true");
+    default:
+      return py::str(t == "\"\"" ? std::string() : t);
+  }
+}
+
+py::dict keys_dict(const baleka::Scenario& s) {
+  py::dict d;
+  for (const auto& k : baleka::scenario_keys()) {
+    const py::object v = key_value(k, s);
+    // An optional key not given holds no value (NaN), and is not in the resolved file either.
+    if (k.optional && py::isinstance<py::float_>(v) && std::isnan(v.cast<double>())) continue;
+    d[py::str(k.path)] = v;
+  }
+  return d;
+}
+
+py::dict metrics_dict(const baleka::Metrics& m) {
+  py::dict d;
+  for (const auto& v : m.values) d[py::str(v.name)] = v.value;
+  return d;
+}
+
+py::list hops_list(const baleka::Metrics& m) {
+  py::list l;
+  for (const auto& h : m.hops) {
+    py::dict d;
+    d["t_launch_s"] = h.t_launch_s;
+    d["t_liftoff_s"] = h.t_liftoff_s;
+    d["t_touchdown_s"] = h.t_touchdown_s;
+    d["apex_height_m"] = h.apex_height_m;
+    d["peak_grf_n"] = h.peak_grf_n;
+    l.append(d);
+  }
+  return l;
+}
+
+// bus.csv's columns: t_start_ns, t_end_ns, link, dir, bytes.
+py::dict bus_dict(const std::vector<baleka::CaptureRecord>& cap) {
+  const auto n = static_cast<py::ssize_t>(cap.size());
+  py::array_t<std::int64_t> t0(n), t1(n);
+  py::list link, dir, bytes;
+  auto a = t0.mutable_unchecked<1>();
+  auto b = t1.mutable_unchecked<1>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    const auto& r = cap[static_cast<std::size_t>(i)];
+    a(i) = r.t_start_ns;
+    b(i) = r.t_end_ns;
+    link.append(r.link == 0 ? "m1" : "m2");
+    dir.append(r.dir == 0 ? "tx" : "rx");
+    bytes.append(py::bytes(reinterpret_cast<const char*>(r.bytes.data()), r.n));
+  }
+  py::dict d;
+  d["t_start_ns"] = t0;
+  d["t_end_ns"] = t1;
+  d["link"] = link;
+  d["dir"] = dir;
+  d["bytes"] = bytes;
+  return d;
+}
+
+// One run in memory; the caller holds the GIL (it is released around the stepping here).
+std::shared_ptr<Result> run_one(const ScenarioPtr& s, baleka::Controller* ctl, bool capture) {
+  auto res = std::make_shared<Result>();
+  res->scenario = s;
+  baleka::RunOptions opt;
+  opt.controller = ctl;
+  opt.record = &res->data.record;
+  res->data.captured = capture;
+  {
+    py::gil_scoped_release nogil;
+    res->data.outcome = baleka::simulate(
+        *s, opt, [&](const baleka::StepSample& st) { res->data.rows.push_back(st); },
+        capture ? &res->data.capture : nullptr);
+  }
+  rethrow_controller_error(ctl);
+  const auto probe = ctl ? nullptr : baleka::make_scenario_controller(*s);
+  const baleka::Controller* c = ctl ? ctl : probe.get();
+  for (int i = 0; c && c->phase_name(i); ++i) res->data.phase_names.emplace_back(c->phase_name(i));
+  return res;
+}
+
+}  // namespace
+
+py::dict trajectory_dict(const std::vector<baleka::StepSample>& rows,
+                         const std::vector<std::string>& phase_names) {
+  const auto& cols = baleka::trajectory_columns();
+  const auto n = static_cast<py::ssize_t>(rows.size());
+  py::dict d;
+  for (std::size_t k = 0; k < cols.size(); ++k) {
+    if (cols[k] == "phase") {
+      py::list names;
+      for (const auto& st : rows) {
+        const int p = st.diag.phase;
+        if (st.controller_runs == 0)
+          names.append("-");
+        else if (p >= 0 && static_cast<std::size_t>(p) < phase_names.size())
+          names.append(phase_names[static_cast<std::size_t>(p)]);
+        else
+          names.append(std::to_string(p));
+      }
+      d["phase"] = py::module_::import("numpy").attr("array")(names, "str");
+      continue;
+    }
+    py::array_t<double> a(n);
+    auto v = a.mutable_unchecked<1>();
+    for (py::ssize_t i = 0; i < n; ++i)
+      v(i) = baleka::trajectory_value(rows[static_cast<std::size_t>(i)], k);
+    d[py::str(cols[k])] = a;
+  }
+  return d;
+}
+
+void bind_scenario_run(py::module_& m) {
+  static py::exception<baleka::ScenarioError> scenario_error(m, "ScenarioError", PyExc_ValueError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const baleka::ScenarioError& e) {
+      scenario_error(e.what());
+    } catch (const baleka::OutputRefused& e) {
+      PyErr_SetString(PyExc_FileExistsError, e.what());
+    } catch (const baleka::OutputError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    }
+  });
+
+  py::class_<baleka::Scenario, std::shared_ptr<baleka::Scenario>>(
+      m, "Scenario", "A scenario file, loaded, overridden, validated and resolved.")
+      .def_readonly("name", &baleka::Scenario::name)
+      .def_readonly("file", &baleka::Scenario::file)
+      .def_readonly("description", &baleka::Scenario::description)
+      .def_readonly("warnings", &baleka::Scenario::warnings)
+      .def_property_readonly(
+          "duration", [](const baleka::Scenario& s) { return s.run.duration_s; }, "s")
+      .def_property_readonly("keys", &keys_dict,
+                             "every scalar key and its resolved value, by dotted path")
+      .def(
+          "to_yaml", [](const baleka::Scenario& s) { return s.resolved; },
+          "the resolved scenario file (reruns the same result)")
+      .def("__repr__",
+           [](const baleka::Scenario& s) { return "<baleka.Scenario " + s.name + ">"; });
+
+  m.def(
+      "_load",
+      [](const std::string& path, const std::vector<std::string>& sets) {
+        return std::make_shared<baleka::Scenario>(baleka::load_scenario(path, sets));
+      },
+      py::arg("path"), py::arg("sets"));
+
+  py::class_<Result, std::shared_ptr<Result>>(m, "Result", "A finished run, kept in memory.")
+      .def_property_readonly(
+          "scenario",
+          [](const Result& r) { return std::const_pointer_cast<baleka::Scenario>(r.scenario); })
+      .def_property_readonly(
+          "trajectory",
+          [](const Result& r) { return trajectory_dict(r.data.rows, r.data.phase_names); },
+          "trajectory.csv's columns as numpy arrays (phase as strings)")
+      .def_property_readonly("metrics",
+                             [](const Result& r) { return metrics_dict(r.data.outcome.metrics); })
+      .def_property_readonly("hops",
+                             [](const Result& r) { return hops_list(r.data.outcome.metrics); })
+      .def_property_readonly("bus",
+                             [](const Result& r) -> py::object {
+                               if (!r.data.captured) return py::none();
+                               return bus_dict(r.data.capture);
+                             })
+      .def_property_readonly("exit_code", [](const Result& r) { return r.data.outcome.exit_code; })
+      .def_property_readonly("error",
+                             [](const Result& r) -> py::object {
+                               if (r.data.outcome.exit_code == 0) return py::none();
+                               return py::str(r.data.outcome.error);
+                             })
+      .def_property_readonly("sim_time", [](const Result& r) { return r.data.outcome.sim_time_s; })
+      .def_property_readonly("wall_time", [](const Result& r) { return r.data.outcome.sim_wall_s; })
+      .def_property_readonly("summary_json",
+                             [](const Result& r) { return r.data.outcome.summary_json; })
+      .def(
+          "check",
+          [](const Result& r) {
+            py::list l;
+            for (const auto& e : r.scenario->expect) {
+              const double* v = r.data.outcome.metrics.find(e.metric);
+              py::dict d;
+              d["metric"] = e.metric;
+              d["value"] = v ? *v : std::numeric_limits<double>::quiet_NaN();
+              d["lo"] = e.lo();
+              d["hi"] = e.hi();
+              d["passed"] = v && e.holds(*v);
+              l.append(d);
+            }
+            return l;
+          },
+          "the scenario's expect verdicts: metric, value, lo, hi, passed (as `baleka check`)")
+      .def(
+          "write",
+          [](const Result& r, const py::object& path, bool plots) {
+            const std::string dir = py::str(py::module_::import("os").attr("fspath")(path));
+            baleka::RunOptions o;
+            o.command_line = "python: Result.write";
+            o.plots = plots;
+            baleka::RunOutcome w;
+            {
+              py::gil_scoped_release nogil;
+              w = baleka::write_run(*r.scenario, r.data, dir, o);
+            }
+            if (w.exit_code == 2) throw py::value_error(w.error);
+            if (w.exit_code == 4) PyErr_SetString(PyExc_OSError, w.error.c_str());
+            if (w.exit_code == 4) throw py::error_already_set();
+            return w.partial_dir.empty() ? baleka::result_path(dir).string() : w.partial_dir;
+          },
+          py::arg("dir"), py::arg("plots") = true,
+          "write the run's files into DIR as `baleka run` does (trajectory.csv, summary.json, "
+          "scenario.resolved.yaml, run.json, plots/, bus.csv when captured); returns the path");
+
+  m.def(
+      "_run",
+      [](const std::shared_ptr<baleka::Scenario>& s, const py::object& controller, bool capture) {
+        return run_one(s, as_controller(controller), capture);
+      },
+      py::arg("scenario"), py::arg("controller") = py::none(), py::arg("capture") = false);
+
+  m.def(
+      "_run_many",
+      [](const std::vector<std::shared_ptr<baleka::Scenario>>& scenarios, int jobs, bool capture) {
+        std::vector<std::shared_ptr<Result>> out(scenarios.size());
+        for (std::size_t i = 0; i < scenarios.size(); ++i) {
+          out[i] = std::make_shared<Result>();
+          out[i]->scenario = scenarios[i];
+          out[i]->data.captured = capture;
+        }
+        {
+          py::gil_scoped_release nogil;
+          baleka::PoolOptions po;
+          po.jobs = jobs;
+          baleka::run_parallel(
+              scenarios.size(),
+              [&](std::size_t i) {
+                baleka::RunData& d = out[i]->data;
+                baleka::RunOptions opt;
+                opt.record = &d.record;
+                d.outcome = baleka::simulate(
+                    *scenarios[i], opt, [&](const baleka::StepSample& st) { d.rows.push_back(st); },
+                    capture ? &d.capture : nullptr);
+                const auto probe = baleka::make_scenario_controller(*scenarios[i]);
+                for (int k = 0; probe && probe->phase_name(k); ++k)
+                  d.phase_names.emplace_back(probe->phase_name(k));
+              },
+              po);
+        }
+        return out;
+      },
+      py::arg("scenarios"), py::arg("jobs") = 0, py::arg("capture") = false);
+
+  m.def("worker_count", &baleka::worker_count, py::arg("jobs"), py::arg("n"),
+        "the workers run_many uses for `jobs` (0: every core) and n runs");
+}
+
+}  // namespace baleka_py

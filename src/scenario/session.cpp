@@ -1,0 +1,86 @@
+#include "baleka/scenario/session.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "baleka/observe/recorder.hpp"
+
+namespace baleka {
+
+namespace {
+
+RunConfig with_capture(RunConfig cfg, bool capture) {
+  cfg.capture = capture;
+  return cfg;
+}
+
+Controller* checked(Controller* c, const Scenario& s) {
+  if (!c) throw ScenarioError(s.file, 0, "controller", "no controller to run");
+  return c;
+}
+
+}  // namespace
+
+Session::Session(const Scenario& s, Controller* controller, bool capture)
+    : s_(s),
+      own_(controller ? nullptr : make_scenario_controller(s)),
+      ctl_(checked(controller ? controller : own_.get(), s)),
+      runner_(with_capture(s.run, capture), ctl_),
+      log_period_ns_(std::llround(1e9 / s.log_rate_hz)) {
+  rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2);
+}
+
+const StepSample& Session::step() {
+  const StepSample& st = runner_.step();
+  record_step(&rec_, st);
+  for (int k = 0; k < 2; ++k) {
+    max_i_ = std::max(max_i_, std::fabs(st.i[k]));
+    max_cmd_ = std::max(max_cmd_, std::fabs(st.i_cmd[k]));
+  }
+  if (st.controller_ran) {
+    if (st.diag.saturated1 || st.diag.saturated2) ++saturated_;
+    clipped_ = st.diag.clipped_points;
+  }
+  // End of a control period: the drive's current against the command it holds.
+  if (st.control_cycle && std::fabs(st.i_cmd[0]) > 0.5)
+    track_err_ = std::max(track_err_, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
+  return st;
+}
+
+std::vector<std::string> Session::phase_names() const {
+  std::vector<std::string> names;
+  for (int i = 0; ctl_->phase_name(i); ++i) names.emplace_back(ctl_->phase_name(i));
+  return names;
+}
+
+Metrics Session::metrics() const {
+  RunCounters c;
+  c.measured = true;
+  c.bus = !s_.run.ideal_bus;
+  c.trajectory = !s_.vm.trajectory.empty();
+  c.current_tracking = s_.current_tracking;
+  const Runner& r = runner_;
+  const auto& fc = r.firmware().counters();
+  for (int k = 0; k < 2; ++k) {
+    c.drive_faults += static_cast<double>(r.drive(k).cutouts());
+    c.dropped_requests += static_cast<double>(r.endpoint(k).counters().dropped_requests);
+  }
+  c.crc_errors = static_cast<double>(fc.crc_errors);
+  c.skipped_cycles = static_cast<double>(fc.skipped_cycles);
+  c.missing_replies = static_cast<double>(fc.missing_replies);
+  c.overruns = static_cast<double>(fc.overruns);
+  c.mean_latency_ms = r.mean_latency_ns() * 1e-6;
+  c.saturated_cycles = static_cast<double>(saturated_);
+  c.max_current_a = max_i_;
+  c.peak_current_cmd_a = max_cmd_;
+  c.clipped_points = clipped_;
+  c.current_tracking_error_pct = 100.0 * track_err_;
+  c.controller_runs = static_cast<double>(r.controller_runs());
+  c.control_cycles = s_.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles);
+  MetricsOptions mo = s_.metrics;
+  mo.total_mass_kg = runner_.plant().total_mass_kg();
+  mo.gravity = s_.run.plant.gravity_m_s2;
+  return compute_metrics(rec_, mo, c);
+}
+
+}  // namespace baleka
