@@ -91,6 +91,12 @@ baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 baleka_layer(fit SOURCES src/fit/fit.cpp DEPS scenario LIBS PkgConfig::NLOPT)
 
+# The live view: a layer of its own above scenario, linked by the tool alone (GLFW, X11).
+find_package(glfw3 3.3 REQUIRED)
+find_package(X11 REQUIRED)
+baleka_layer(view SOURCES src/view/viewer.cpp src/view/window.cpp DEPS scenario
+  LIBS glfw X11::X11 mujoco::mujoco)
+
 set(BALEKA_LAYER_INCLUDES)
 foreach(layer control bus drive firmware sim observe scenario fit)
   list(APPEND BALEKA_LAYER_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/${layer}>)
@@ -123,9 +129,10 @@ target_link_libraries(baleka
 
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
-  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp)
+  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp
+  src/cli/cmd_view.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
-target_link_libraries(baleka_cli PRIVATE baleka baleka_warnings)
+target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warnings)
 
 # --- the example second controller, registered by name ---
 add_library(baleka_examples STATIC examples/joint_pd_controller.cpp)

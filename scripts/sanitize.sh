@@ -8,4 +8,4 @@ cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
-ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE slow
+ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE "slow|view"

@@ -111,3 +111,11 @@ if(BALEKA_BUILD_PYTHON)
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;BALEKA_CLI=$<TARGET_FILE:baleka_cli>;BALEKA_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
   endforeach()
 endif()
+
+# The live view in a real window on a virtual display (xvfb-run), labelled `view`.
+add_executable(test_view test_view.cpp)
+target_link_libraries(test_view PRIVATE baleka GTest::gtest_main baleka_warnings)
+target_compile_definitions(test_view PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
+  BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_view baleka_cli)
+gtest_discover_tests(test_view DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS view)

@@ -1,7 +1,7 @@
 # The layers' include rules: each file of src/<layer>/ and include/baleka/<layer>/ includes
 # project headers only of its own layer and of those below it, and third-party headers only
 # where the layer uses them (MuJoCo from sim up, yaml-cpp in scenario's sources alone, libpng
-# and OSMesa in observe). Then the compiler itself: with a layer's include directory, a
+# and OSMesa in observe, GLFW and X11 in view). Then the compiler itself: with a layer's include directory, a
 # header of a layer above it is not found.
 set(allowed_control control)
 set(allowed_bus bus)
@@ -11,6 +11,7 @@ set(allowed_sim sim firmware drive bus control)
 set(allowed_observe observe ${allowed_sim})
 set(allowed_scenario scenario ${allowed_observe})
 set(allowed_fit fit ${allowed_scenario})
+set(allowed_view view ${allowed_scenario})
 set(third_control "Eigen/")
 set(third_bus "")
 set(third_drive "")
@@ -19,9 +20,10 @@ set(third_sim "mujoco/")
 set(third_observe "mujoco/;png.h;GL/")
 set(third_scenario "mujoco/;yaml-cpp/")
 set(third_fit "mujoco/;Eigen/;nlopt")
+set(third_view "mujoco/;GLFW/;X11/")
 set(errors "")
 set(nfiles 0)
-foreach(layer control bus drive firmware sim observe scenario fit)
+foreach(layer control bus drive firmware sim observe scenario fit view)
   file(GLOB_RECURSE files ${SRC}/src/${layer}/*.cpp ${SRC}/src/${layer}/*.hpp
     ${SRC}/include/baleka/${layer}/*.hpp)
   foreach(f ${files})
@@ -33,7 +35,7 @@ foreach(layer control bus drive firmware sim observe scenario fit)
         if(at LESS 0)
           string(APPEND errors "${f}: ${l} (layer ${layer} may include: ${allowed_${layer}})\n")
         endif()
-      elseif(l MATCHES "^#include <((mujoco|yaml-cpp|GL|Eigen)/[^>]*|png\\.h|nlopt\\.hpp)>")
+      elseif(l MATCHES "^#include <((mujoco|yaml-cpp|GL|GLFW|X11|Eigen)/[^>]*|png\\.h|nlopt\\.hpp)>")
         # A third-party header: only where the layer uses that library.
         set(h ${CMAKE_MATCH_1})
         set(ok FALSE)

@@ -331,3 +331,49 @@ TEST(ClosedLoop, KilohertzControlWithTheIdealBus) {
   EXPECT_GT(r2.firmware().counters().overruns, 90u);
   EXPECT_EQ(r2.firmware().counters().controller_runs, 0u);
 }
+
+TEST(ClosedLoop, AKillBridgeEventStopsTheCurrentOnBothBuses) {
+  // The GUI's kill as a timeline event: KILL_BRIDGE on the wire at the next cycle (the real
+  // bus) or at once (the ideal bus); then no current flows and the leg is let go, and the
+  // firmware writes nothing more.
+  for (const bool ideal : {false, true}) {
+    VirtualModelController ctl(hold(300, 10, 0.35));
+    RunConfig c = air(0.30, 0.6);
+    c.ideal_bus = ideal;
+    c.capture = !ideal;
+    TimedEvent kill;
+    kill.t_s = 0.3;
+    kill.kind = TimedEvent::Kind::kill_bridge;
+    c.events.push_back(kill);
+    Runner r(c, &ctl);
+    double before = 0, after = 0;
+    while (!r.done()) {
+      const StepSample& s = r.step();
+      if (s.t > 0.2 && s.t < 0.3) before = std::max(before, std::fabs(s.i[0]) + std::fabs(s.i[1]));
+      if (s.t > 0.32) after = std::max(after, std::fabs(s.i[0]) + std::fabs(s.i[1]));
+    }
+    EXPECT_GT(before, 0.5) << "ideal " << ideal;  // holding the leg against gravity
+    EXPECT_LT(after, 1e-9) << "ideal " << ideal;
+    EXPECT_FALSE(r.drive(0).bridge_enabled());
+    EXPECT_FALSE(r.drive(1).bridge_enabled());
+    if (ideal) continue;
+    EXPECT_EQ(r.firmware().counters().bridge_kills, 1u);
+    // One KILL_BRIDGE frame a link, in the cycle after 0.3 s, and no current command after it.
+    int kills = 0, currents_after = 0;
+    std::int64_t kill_ns = 0;
+    for (const auto& f : r.capture()) {
+      if (f.dir != 0) continue;
+      amc::StreamDecoder dec(amc::FrameKind::request);
+      dec.feed(f.bytes.data(), f.n, [&](const amc::Frame& fr) {
+        if (fr.index == amc::kControlWord.index && fr.ndata == 2 && fr.data[0] == 0x01 &&
+            fr.data[1] == 0x00)
+          ++kills, kill_ns = f.t_start_ns;
+        if (fr.index == amc::kCurrentCommand.index && kills > 0) ++currents_after;
+      });
+    }
+    EXPECT_EQ(currents_after, 0);
+    EXPECT_EQ(kills, 2);
+    EXPECT_GE(kill_ns, 300'000'000);
+    EXPECT_LT(kill_ns, 310'000'000);
+  }
+}

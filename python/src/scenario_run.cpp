@@ -90,6 +90,7 @@ std::shared_ptr<Result> run_one(const ScenarioPtr& s, baleka::Controller* ctl, b
   baleka::RunOptions opt;
   opt.controller = ctl;
   opt.record = &res->data.record;
+  opt.states = &res->data.states;
   res->data.captured = capture;
   {
     py::gil_scoped_release nogil;
@@ -263,6 +264,7 @@ void bind_scenario_run(py::module_& m) {
                 baleka::RunData& d = out[i]->data;
                 baleka::RunOptions opt;
                 opt.record = &d.record;
+                opt.states = &d.states;
                 d.outcome = baleka::simulate(
                     *scenarios[i], opt, [&](const baleka::StepSample& st) { d.rows.push_back(st); },
                     capture ? &d.capture : nullptr);

@@ -80,6 +80,7 @@ class Simulator {
     baleka::RunData& d = r->data;
     d.rows = rows_;
     d.record = session_.record();
+    d.states = session_.states();
     d.phase_names = session_.phase_names();
     d.captured = session_.runner().config().capture;
     if (d.captured) d.capture = session_.runner().capture();

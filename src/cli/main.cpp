@@ -72,6 +72,8 @@ const std::vector<Verb>& verbs() {
       {"validate", "parse and check scenarios or sweep files without running them", cmd_validate},
       {"sweep", "run a scenario over axes of its keys in parallel (and merge shards)", cmd_sweep},
       {"fit", "calibrate scenario keys to recorded data (a fit file)", cmd_fit},
+      {"view", "watch a run live in a window (or replay one), poking it as the lab's GUI did",
+       cmd_view},
       {"schema", "print every scenario key and metric (the text of docs/scenarios.md)", cmd_schema},
       {"fidelity", "run the thesis scenarios and print the model beside the thesis", cmd_fidelity},
   };

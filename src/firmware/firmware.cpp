@@ -36,7 +36,7 @@ void Firmware::reset() {
   cycle_last_end_ns_ = 0;
   fb_ = {};
   fresh_ = 0;
-  last_ran_ = killed_ = false;
+  last_ran_ = killed_ = kill_requested_ = false;
   out_ = {};
   ncontrol_ = 0;
   last_parse_ns_ = -1;
@@ -130,6 +130,19 @@ void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,
                                               << (3 * m));
         }
         if (killed_) break;
+        const std::int64_t tw = a.t + p_.write_delay_ns;
+        // KILL_BRIDGE to both drives; nothing is written after it.
+        auto kill = [&] {
+          const Bytes b = encode_write_u16(kSeqKill, kControlWord, kCtlBridgeInhibit, pad);
+          for (int m = 0; m < 2; ++m) send(m, tw, b, tx);
+          killed_ = true;
+          ++c_.bridge_kills;
+        };
+        if (kill_requested_) {
+          kill();
+          last_ran_ = false;
+          break;
+        }
         if (fresh_ != kAllFresh) {
           ++c_.skipped_cycles;
           for (int k = 0; k < 6; ++k)
@@ -145,12 +158,8 @@ void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,
         ctl_->step(in, &out_);
         ++c_.controller_runs;
         last_ran_ = true;
-        const std::int64_t tw = a.t + p_.write_delay_ns;
         if (out_.kill_bridge) {
-          const Bytes b = encode_write_u16(kSeqKill, kControlWord, kCtlBridgeInhibit, pad);
-          for (int m = 0; m < 2; ++m) send(m, tw, b, tx);
-          killed_ = true;
-          ++c_.bridge_kills;
+          kill();
           break;
         }
         for (int m = 0; m < 2; ++m) {

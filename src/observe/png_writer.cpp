@@ -6,6 +6,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 
 #include "baleka/observe/result_dir.hpp"
 
@@ -63,6 +64,22 @@ void write_png(const std::string& path, const unsigned char* rgb, int w, int h, 
   errno = 0;
   if (std::fclose(f) != 0 && err == 0) err = errno != 0 ? errno : EIO;
   if (err != 0) throw OutputError(write_failure(path, err));
+}
+
+std::vector<unsigned char> read_png(const std::string& path, int* w, int* h) {
+  png_image img{};
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, path.c_str()))
+    throw std::runtime_error(path + ": not a readable PNG (" + img.message + ")");
+  img.format = PNG_FORMAT_RGB;
+  std::vector<unsigned char> rgb(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, rgb.data(), 0, nullptr)) {
+    png_image_free(&img);
+    throw std::runtime_error(path + ": not a readable PNG (" + img.message + ")");
+  }
+  *w = static_cast<int>(img.width);
+  *h = static_cast<int>(img.height);
+  return rgb;
 }
 
 }  // namespace baleka

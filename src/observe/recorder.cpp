@@ -3,6 +3,10 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
 
 namespace baleka {
 
@@ -132,6 +136,58 @@ void TrajectoryWriter::write(const StepSample& s) {
   }
   line_ += '\n';
   f_.write(line_);
+}
+
+void write_state_csv(const std::string& path, const StateLog& log) {
+  OutputFile f(path);
+  std::string line;
+  for (std::size_t k = 0; k < log.columns.size(); ++k) line += (k ? "," : "") + log.columns[k];
+  line += '\n';
+  f.write(line);
+  const std::size_t n = log.columns.size();
+  for (std::size_t r = 0; r < log.rows(); ++r) {
+    line.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k) line += ',';
+      append_number(&line, log.values[r * n + k]);
+    }
+    line += '\n';
+    f.write(line);
+  }
+  f.close();
+}
+
+StateLog read_state_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot be read");
+  StateLog log;
+  std::string line;
+  int no = 0;
+  while (std::getline(in, line)) {
+    ++no;
+    std::stringstream ss(line);
+    std::string cell;
+    std::size_t k = 0;
+    while (std::getline(ss, cell, ',')) {
+      if (no == 1) {
+        log.columns.push_back(cell);
+        continue;
+      }
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || *end)
+        throw std::runtime_error(path + ":" + std::to_string(no) + ": not a number: '" + cell +
+                                 "'");
+      log.values.push_back(v);
+      ++k;
+    }
+    if (no > 1 && k != log.columns.size())
+      throw std::runtime_error(path + ":" + std::to_string(no) + ": " + std::to_string(k) +
+                               " values for " + std::to_string(log.columns.size()) + " columns");
+  }
+  if (log.columns.empty() || log.columns.front() != "t")
+    throw std::runtime_error(path + ":1: not a state log (its first column must be t)");
+  return log;
 }
 
 void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames) {

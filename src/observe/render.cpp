@@ -14,18 +14,20 @@
 namespace baleka {
 
 namespace {
-// The process's one OSMesa context. MuJoCo draws into its own off-screen framebuffer, so
-// the OSMesa buffer itself can be tiny.
-void ensure_gl() {
+// The process's one OSMesa context, made current before every use: a window's GL context (the
+// live view) shares Mesa's current-context state with it, so whichever drew last is current.
+// MuJoCo draws into its own off-screen framebuffer, so the OSMesa buffer itself can be tiny.
+bool make_gl_current() noexcept {
   static std::once_flag once;
   static OSMesaContext ctx = nullptr;
   static unsigned char buf[64 * 64 * 4];
-  std::call_once(once, [] {
-    ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr);
-    if (!ctx || !OSMesaMakeCurrent(ctx, buf, GL_UNSIGNED_BYTE, 64, 64))
-      throw std::runtime_error("cannot create the OSMesa context for headless rendering");
-  });
-  if (!ctx) throw std::runtime_error("no OSMesa context");
+  std::call_once(once, [] { ctx = OSMesaCreateContextExt(OSMESA_RGBA, 24, 8, 8, nullptr); });
+  return ctx && OSMesaMakeCurrent(ctx, buf, GL_UNSIGNED_BYTE, 64, 64);
+}
+
+void ensure_gl() {
+  if (!make_gl_current())
+    throw std::runtime_error("cannot create the OSMesa context for headless rendering");
 }
 
 mjModel* sized_copy(const mjModel* m, int w, int h, int samples) {
@@ -80,6 +82,7 @@ FrameRenderer::FrameRenderer(const mjModel_* m, const FrameOptions& o) : p_(new 
 }
 
 FrameRenderer::~FrameRenderer() {
+  make_gl_current();
   mjr_freeContext(&p_->con);
   mjv_freeScene(&p_->scn);
   if (p_->d) mj_deleteData(p_->d);
@@ -94,13 +97,34 @@ int FrameRenderer::height() const {
 }
 
 void FrameRenderer::render(const mjData_* d, const std::string& overlay) {
+  std::vector<OverlayText> text;
+  if (!overlay.empty()) text.push_back({mjGRID_TOPLEFT, overlay, ""});
+  render(d, text, {});
+}
+
+void FrameRenderer::move_camera(int action, double dx, double dy) {
+  if (p_->cam.type != mjCAMERA_FREE) return;
+  mjv_moveCamera(p_->m, action, dx, dy, &p_->scn, &p_->cam);
+}
+
+void FrameRenderer::render(const mjData_* d, const std::vector<OverlayText>& text,
+                           const std::vector<FigurePanel>& figures) {
+  ensure_gl();
+  mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);  // making a context current binds its own buffer
   // mjv_updateScene takes a writable mjData: give it a copy, so the run's state is only read.
   if (!p_->d) p_->d = mj_makeData(p_->m);
   mj_copyData(p_->d, p_->m, d);
   mjv_updateScene(p_->m, p_->d, &p_->opt, nullptr, &p_->cam, mjCAT_ALL, &p_->scn);
   mjr_render(p_->vp, &p_->scn, &p_->con);
-  if (!overlay.empty())
-    mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, p_->vp, overlay.c_str(), nullptr, &p_->con);
+  const int W = p_->vp.width, H = p_->vp.height;
+  for (const FigurePanel& f : figures) {
+    const mjrRect r{static_cast<int>(f.x * W), static_cast<int>(f.y * H), static_cast<int>(f.w * W),
+                    static_cast<int>(f.h * H)};
+    mjr_figure(r, f.figure, &p_->con);
+  }
+  for (const OverlayText& t : text)
+    mjr_overlay(mjFONT_NORMAL, t.gridpos, p_->vp, t.left.c_str(),
+                t.right.empty() ? nullptr : t.right.c_str(), &p_->con);
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
   const std::size_t row = static_cast<std::size_t>(3) * p_->vp.width;
   for (int y = 0; y < p_->vp.height; ++y)
@@ -142,11 +166,13 @@ FigureRenderer::FigureRenderer(int width, int height) : p_(new Impl) {
 }
 
 FigureRenderer::~FigureRenderer() {
+  make_gl_current();
   mjr_freeContext(&p_->con);
   mj_deleteModel(p_->m);
 }
 
 void FigureRenderer::draw(mjvFigure_* fig) {
+  ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
   mjr_figure(p_->vp, fig, &p_->con);
@@ -177,6 +203,7 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
                                     const std::vector<std::string>& xs,
                                     const std::vector<std::string>& ys,
                                     const std::vector<double>& value) {
+  ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   const int W = p_->vp.width, H = p_->vp.height;
   mjr_rectangle(p_->vp, 1, 1, 1, 1);

@@ -162,6 +162,7 @@ RunOutcome simulate(const Scenario& s, const RunOptions& opt,
   }
   out.sim_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (opt.record) *opt.record = rec;
+  if (opt.states) *opt.states = session.states();
   if (!opt.plots_dir.empty()) write_run_plots(s, opt.plots_dir, rec, out.metrics);
   out.summary_json = summary_json(s, out.metrics);
   out.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -321,13 +322,16 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
     }
     TrajectoryWriter traj((tmp / "trajectory.csv").string(), phase_names);
     std::vector<CaptureRecord> cap;
+    StateLog states;
     RunOptions o = opt;
+    o.states = &states;
     o.frames_dir = (tmp / "frames").string();
     o.plots_dir = opt.plots ? (tmp / "plots").string() : "";
     RunOutcome out = simulate(
         s, o, [&](const StepSample& st) { traj.write(st); }, opt.capture ? &cap : nullptr);
     traj.close();
     if (opt.capture) write_bus_csv((tmp / "bus.csv").string(), cap);
+    if (states.rows()) write_state_csv((tmp / "state.csv").string(), states);
     return out;
   });
 }
@@ -339,6 +343,7 @@ RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir
     for (const StepSample& st : d.rows) traj.write(st);
     traj.close();
     if (d.captured) write_bus_csv((tmp / "bus.csv").string(), d.capture);
+    if (d.states.rows()) write_state_csv((tmp / "state.csv").string(), d.states);
     if (opt.plots) write_run_plots(s, (tmp / "plots").string(), d.record, d.outcome.metrics);
     return d.outcome;
   });

@@ -373,6 +373,10 @@ std::vector<KeyInfo> declare() {
                       "trajectory.csv rows per second: any divisor of the physics rate (the "
                       "controller's columns hold between its cycles)",
                       [](S& s) -> double& { return s.log_rate_hz; }));
+  v.push_back(key_num("logging.state_rate_hz", "Hz", 0, 1000,
+                      "state.csv rows per second: the MuJoCo state (qpos) `baleka view --replay` "
+                      "draws, at the first step at or after each row's time; 0: none",
+                      [](S& s) -> double& { return s.state_rate_hz; }));
   // render
   v.push_back(key_flag("render.enabled", "write frames/frame_NNNNN.png",
                        [](S& s) -> bool& { return s.render.enabled; }));

@@ -80,7 +80,8 @@ Field events_field() {
       "event",
       {num("t_s", "", 0, 600, "s", "time"),
        choice("type", "",
-              {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body"},
+              {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body",
+               "kill_bridge"},
               "what happens"),
        str("key", "\"\"",
            "set: the key as --set names it: controller.phases.<index or *>.<radial or "
@@ -378,7 +379,8 @@ DocumentLines document_lines(const std::string& text) {
   return d;
 }
 
-Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets);
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
+                            const std::string* given_text = nullptr);
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
@@ -392,12 +394,40 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   }
 }
 
+Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra) {
+  YAML::Node root = YAML::Load(s.resolved);
+  for (const EventInput& e : extra) {
+    YAML::Node n;
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    n["t_s"] = shortest(e.t_s);
+    n["type"] = e.type;
+    if (e.type == "set") {
+      n["key"] = e.key;
+      n["value"] = shortest(e.value);
+    }
+    if (e.type == "force") {
+      n["value"] = shortest(e.value);
+      n["duration_s"] = shortest(e.duration_s);
+    }
+    root["events"].push_back(n);
+  }
+  YAML::Emitter em;
+  em << root;
+  const std::string text = std::string(em.c_str()) + "\n";
+  try {
+    return load_scenario_impl(s.file, {}, &text);
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(s.file, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
+  }
+}
+
 namespace {
-Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets) {
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
+                            const std::string* given_text) {
   Ctx ctx{path, {}};
   YAML::Node root;
   {
-    const std::string text = read_bounded(path);
+    const std::string text = given_text ? *given_text : read_bounded(path);
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
       throw ScenarioError(path, 1, "(file)", "the file is empty");
     const DocumentLines doc = document_lines(text);
@@ -612,7 +642,8 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
         {"force", TimedEvent::Kind::body_force},
         {"faults", TimedEvent::Kind::faults},
         {"lock_body", TimedEvent::Kind::lock_body},
-        {"release_body", TimedEvent::Kind::release_body}};
+        {"release_body", TimedEvent::Kind::release_body},
+        {"kill_bridge", TimedEvent::Kind::kill_bridge}};
     e.kind = kinds.at(type);
     e.key = S(ev[i]["key"]);
     e.value = D(ev[i]["value"]);

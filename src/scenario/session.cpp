@@ -28,11 +28,29 @@ Session::Session(const Scenario& s, Controller* controller, bool capture)
       runner_(with_capture(s.run, capture), ctl_),
       log_period_ns_(std::llround(1e9 / s.log_rate_hz)) {
   rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2);
+  if (s.state_rate_hz > 0) {
+    states_.columns = runner_.plant().qpos_names();
+    states_.columns.insert(states_.columns.begin(), "t");
+    log_state();
+  }
+}
+
+void Session::log_state() {
+  const std::size_t n = states_.columns.size();
+  states_.values.resize(states_.values.size() + n);
+  double* row = states_.values.data() + states_.values.size() - n;
+  row[0] = runner_.time_s();
+  runner_.plant().copy_qpos(row + 1);
+  ++state_k_;
 }
 
 const StepSample& Session::step() {
   const StepSample& st = runner_.step();
   record_step(&rec_, st);
+  // State k at the first step at or after k / rate.
+  if (s_.state_rate_hz > 0 &&
+      runner_.time_ns() >= std::llround(static_cast<double>(state_k_) * 1e9 / s_.state_rate_hz))
+    log_state();
   for (int k = 0; k < 2; ++k) {
     max_i_ = std::max(max_i_, std::fabs(st.i[k]));
     max_cmd_ = std::max(max_cmd_, std::fabs(st.i_cmd[k]));

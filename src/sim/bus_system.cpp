@@ -37,6 +37,13 @@ void BusSystem::start() {
     for (Drive* d : drives_) d->set_bridge(true);
 }
 
+void BusSystem::kill_bridge() {
+  if (ideal_)
+    for (Drive* d : drives_) d->set_bridge(false);
+  else
+    fw_.request_kill();
+}
+
 void BusSystem::ideal_control(std::int64_t t) {
   if (t < next_ideal_ns_) return;
   next_ideal_ns_ += period_ns_;

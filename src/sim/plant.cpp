@@ -466,4 +466,21 @@ double Plant::effective_radial_mass_kg() {
   return 1.0 / lam;
 }
 
+std::vector<std::string> Plant::qpos_names() const {
+  std::vector<std::string> names(static_cast<std::size_t>(m_->nq));
+  for (int j = 0; j < m_->njnt; ++j) {
+    const int adr = m_->jnt_qposadr[j];
+    const int n = j + 1 < m_->njnt ? m_->jnt_qposadr[j + 1] - adr : m_->nq - adr;
+    const char* name = mj_id2name(m_, mjOBJ_JOINT, j);
+    const std::string base = name ? name : "joint" + std::to_string(j);
+    for (int k = 0; k < n; ++k)
+      names[static_cast<std::size_t>(adr + k)] = n == 1 ? base : base + "_" + std::to_string(k);
+  }
+  return names;
+}
+
+void Plant::copy_qpos(double* out) const {
+  for (int i = 0; i < m_->nq; ++i) out[i] = d_->qpos[i];
+}
+
 }  // namespace baleka

@@ -36,8 +36,9 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
   const double phi[2] = {q.phi1, q.phi2};
   for (int m = 0; m < 2; ++m) drives_[m].reset(kDriveSign[m] * (phi[m] - kPi));
   bus_.start();
-  std::sort(cfg_.events.begin(), cfg_.events.end(),
-            [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
+  // In time order; events at the same time in the order given.
+  std::stable_sort(cfg_.events.begin(), cfg_.events.end(),
+                   [](const TimedEvent& a, const TimedEvent& b) { return a.t_s < b.t_s; });
 }
 
 void Runner::add_event(const TimedEvent& e) {
@@ -79,6 +80,9 @@ void Runner::apply_events() {
         break;
       case TimedEvent::Kind::release_body:
         plant_.set_body_locked(false);
+        break;
+      case TimedEvent::Kind::kill_bridge:
+        bus_.kill_bridge();
         break;
     }
   }

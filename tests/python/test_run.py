@@ -41,7 +41,7 @@ def test_write_gives_the_cli_files_byte_for_byte(cli, tmp_path):
     path = scenario_path("spring_damper_ks100.yaml")
     assert run_cli(cli, "run", path, "--out", str(tmp_path / "cli")).returncode == 0
     res = baleka.run(path, out=tmp_path / "py")
-    for name in ("trajectory.csv", "summary.json", "scenario.resolved.yaml"):
+    for name in ("trajectory.csv", "summary.json", "scenario.resolved.yaml", "state.csv"):
         assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
     assert (tmp_path / "py" / "plots").is_dir()
     # write() again into its own earlier result replaces it; into a stranger's folder it refuses.

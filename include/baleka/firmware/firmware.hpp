@@ -54,6 +54,8 @@ class Firmware {
   void on_rx_frame(int m, const WireFrame& f, const SerialChannel& ch);
 
   void set_trigger(bool t) { trigger_ = t; }
+  // Send KILL_BRIDGE to both drives at the next cycle's write, whatever the controller says.
+  void request_kill() { kill_requested_ = true; }
   bool trigger() const { return trigger_; }
   const Counters& counters() const { return c_; }
   const ControlOutput& last_output() const { return out_; }
@@ -92,7 +94,7 @@ class Firmware {
   bool cycle_late_ = false;
   DriveFeedback fb_{};
   std::uint8_t fresh_ = 0;
-  bool trigger_ = false, last_ran_ = false, killed_ = false;
+  bool trigger_ = false, last_ran_ = false, killed_ = false, kill_requested_ = false;
   ControlOutput out_{};
   std::uint64_t ncontrol_ = 0;
   std::int64_t last_parse_ns_ = -1;

@@ -40,6 +40,17 @@ class TrajectoryWriter {
   std::vector<std::string> phase_names_;
 };
 
+// A run's MuJoCo state (qpos) at logging.state_rate_hz: state.csv, what a replay draws.
+struct StateLog {
+  std::vector<std::string> columns;  // t, then the qpos names
+  std::vector<double> values;        // rows of columns.size() values
+  std::size_t rows() const { return columns.empty() ? 0 : values.size() / columns.size(); }
+};
+// Throws OutputError if the file cannot be written.
+void write_state_csv(const std::string& path, const StateLog& log);
+// Throws std::runtime_error naming the file and line if it cannot be read.
+StateLog read_state_csv(const std::string& path);
+
 // Every captured frame, a row each; throws OutputError if the file cannot be written.
 void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames);
 

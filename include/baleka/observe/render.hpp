@@ -24,6 +24,19 @@ struct FrameOptions {
   bool shadows = false;  // shadows and 4x multisampling: nicer, about 3x slower
 };
 
+// Text at one of MuJoCo's grid positions (mjGRID_TOPLEFT = 0, ... mjGRID_BOTTOMRIGHT = 3),
+// in two columns.
+struct OverlayText {
+  int gridpos = 0;
+  std::string left, right;
+};
+// A figure drawn over part of the image: x, y, width, height as fractions of the image, from
+// its bottom left.
+struct FigurePanel {
+  mjvFigure_* figure = nullptr;
+  double x = 0, y = 0, w = 0, h = 0;
+};
+
 class FrameRenderer {
  public:
   FrameRenderer(const mjModel_* m, const FrameOptions& o);
@@ -32,6 +45,12 @@ class FrameRenderer {
   FrameRenderer& operator=(const FrameRenderer&) = delete;
   // Render the state in d with `overlay` text (lines separated by '\n') in the top left.
   void render(const mjData_* d, const std::string& overlay);
+  // The same, with text in any corner and figures over the scene (the live view).
+  void render(const mjData_* d, const std::vector<OverlayText>& text,
+              const std::vector<FigurePanel>& figures);
+  // Orbit, pan or zoom the free camera as MuJoCo's simulate does with the mouse: action is an
+  // mjtMouse value, dx and dy the move as fractions of the image height.
+  void move_camera(int action, double dx, double dy);
   // The last image, RGB, rows top first.
   const std::vector<unsigned char>& image() const { return top_down_; }
   // Writes the last image as PNG; throws OutputError if it cannot.

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "baleka/observe/metrics.hpp"
+#include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/scenario.hpp"
 
 namespace baleka {
@@ -33,6 +34,7 @@ struct RunOptions {
   std::string series;      // a signal to return decimated: true_r, body_z, grf_z or r_meas
   Controller* controller = nullptr;  // run this controller, not the scenario's (not owned)
   RunRecord* record = nullptr;       // simulate: a copy of the run's record goes here
+  StateLog* states = nullptr;        // simulate: the run's state log goes here
 };
 
 struct RunOutcome {
@@ -64,6 +66,7 @@ struct RunData {
   std::vector<StepSample> rows;
   std::vector<std::string> phase_names;
   RunRecord record;
+  StateLog states;  // state.csv (no rows: none)
   bool captured = false;
   std::vector<CaptureRecord> capture;
 };

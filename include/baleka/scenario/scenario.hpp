@@ -85,6 +85,7 @@ struct Scenario {
   bool check_bus_timing = true;  // refuse a bus timing whose steady-state cycle cannot run
   MetricsOptions metrics{};
   double log_rate_hz = 200;
+  double state_rate_hz = 50;      // state.csv (0: none)
   bool current_tracking = false;  // the current_tracking_error_pct metric
   bool plot_thesis_jump = false;  // overlay table E.1 on the height plot
   RenderConfig render{};
@@ -96,6 +97,17 @@ struct Scenario {
 
 // Load, override, validate and resolve. Throws ScenarioError.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets = {});
+// One event to add to a scenario's timeline, as its `events:` list gives it: type trigger,
+// trigger_off, set (key in the --set form, value), force (value N, duration_s), kill_bridge...
+struct EventInput {
+  double t_s = 0;
+  std::string type;
+  std::string key;
+  double value = 0, duration_s = 0;
+};
+// The scenario with `extra` appended to its events, resolved again (what a live session records:
+// `baleka run` of its resolved file reruns the session). Throws ScenarioError.
+Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra);
 // The controller the scenario selects (the virtual model or a registered one).
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s);
 // docs/scenarios.md: every key with its type, unit, default and range, and every metric.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "baleka/observe/metrics.hpp"
+#include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/sim/runner.hpp"
 
@@ -37,6 +38,8 @@ class Session {
   const Runner& runner() const { return runner_; }
   Controller& controller() { return *ctl_; }
   const RunRecord& record() const { return rec_; }
+  // The state log (state.csv) so far: the start, then logging.state_rate_hz.
+  const StateLog& states() const { return states_; }
   // The controller's phase names, in index order (trajectory.csv's phase column).
   std::vector<std::string> phase_names() const;
   // The metrics of the run so far (of the whole run once done()).
@@ -48,7 +51,10 @@ class Session {
   Controller* ctl_;
   Runner runner_;
   RunRecord rec_;
+  StateLog states_;
+  std::int64_t state_k_ = 0;
   std::int64_t log_period_ns_;
+  void log_state();
   double max_i_ = 0, max_cmd_ = 0, track_err_ = 0;
   std::uint64_t saturated_ = 0;
   std::uint32_t clipped_ = 0;

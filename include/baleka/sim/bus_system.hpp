@@ -42,6 +42,9 @@ class BusSystem {
   const SerialChannel& tx(int m) const { return *tx_[static_cast<std::size_t>(m)]; }
   const std::vector<CaptureRecord>& capture() const { return capture_; }
   void set_fault_rates(double bit_error_rate, double frame_drop_rate);
+  // Both drives' bridges off: KILL_BRIDGE from the firmware at its next cycle (the ideal bus:
+  // at once), as the GUI's kill did.
+  void kill_bridge();
 
  private:
   std::array<std::unique_ptr<SerialChannel>, 2> tx_, rx_;

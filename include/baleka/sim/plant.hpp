@@ -13,6 +13,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "baleka/control/kinematics.hpp"
 
@@ -125,6 +126,10 @@ class Plant {
   void set_body_force(double fz_n);
   // Hold the body (equality constraint) at its present height, or release it.
   void set_body_locked(bool locked);
+
+  // The state's coordinates (MuJoCo's qpos), named after their joints, and their values.
+  std::vector<std::string> qpos_names() const;
+  void copy_qpos(double* out) const;  // qpos_names().size() values
 
   const mjModel_* model() const { return m_; }
   mjData_* data() { return d_; }

@@ -25,7 +25,16 @@
 namespace baleka {
 
 struct TimedEvent {
-  enum class Kind { trigger, trigger_off, set, body_force, faults, lock_body, release_body };
+  enum class Kind {
+    trigger,
+    trigger_off,
+    set,
+    body_force,
+    faults,
+    lock_body,
+    release_body,
+    kill_bridge  // the GUI's kill: both drives' bridges off from the next cycle
+  };
   double t_s = 0;
   Kind kind = Kind::trigger;
   std::string key;    // set: controller key

@@ -1,0 +1,726 @@
+#include "baleka/view/viewer.hpp"
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+
+#include "baleka/observe/png_writer.hpp"
+#include "baleka/observe/recorder.hpp"
+#include "baleka/observe/render.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/session.hpp"
+#include "window.hpp"
+
+namespace baleka {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// --- scripts: timed inputs -----------------------------------------------------------------
+
+struct ScriptLine {
+  double t = 0;
+  std::string action;  // trigger, trigger_off, kill_bridge, push, set, screenshot, speed,
+                       // pause, resume, quit
+  std::vector<std::string> args;
+  int line = 0;
+};
+
+std::string script_error(const std::string& file, int line, const std::string& what) {
+  return file + ":" + std::to_string(line) + ": " + what;
+}
+
+double number(const std::string& file, int line, const std::string& text, const char* what) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end || !std::isfinite(v))
+    throw std::invalid_argument(
+        script_error(file, line, std::string(what) + ": '" + text + "' is not a number"));
+  return v;
+}
+
+std::vector<ScriptLine> read_script(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::invalid_argument(file + ": cannot be read");
+  static const std::map<std::string, std::size_t> arity = {
+      {"trigger", 0},    {"trigger_off", 0}, {"kill_bridge", 0}, {"push", 2},   {"set", 2},
+      {"screenshot", 1}, {"speed", 1},       {"pause", 0},       {"resume", 0}, {"quit", 0}};
+  std::vector<ScriptLine> out;
+  std::string text;
+  for (int no = 1; std::getline(in, text); ++no) {
+    const auto hash = text.find('#');
+    if (hash != std::string::npos) text.resize(hash);
+    std::istringstream ss(text);
+    std::string t;
+    if (!(ss >> t)) continue;
+    ScriptLine l;
+    l.line = no;
+    l.t = number(file, no, t, "time");
+    if (l.t < 0) throw std::invalid_argument(script_error(file, no, "time: must be >= 0 s"));
+    if (!(ss >> l.action))
+      throw std::invalid_argument(script_error(file, no, "an action must follow the time"));
+    const auto a = arity.find(l.action);
+    if (a == arity.end())
+      throw std::invalid_argument(script_error(
+          file, no,
+          "'" + l.action +
+              "' is not an action (trigger, trigger_off, kill_bridge, push FORCE_N DURATION_S, "
+              "set KEY VALUE, screenshot PATH, speed X, pause, resume, quit)"));
+    for (std::string w; ss >> w;) l.args.push_back(w);
+    if (l.args.size() != a->second)
+      throw std::invalid_argument(script_error(file, no,
+                                               l.action + ": takes " + std::to_string(a->second) +
+                                                   " argument(s), got " +
+                                                   std::to_string(l.args.size())));
+    if (l.action == "push") {
+      number(file, no, l.args[0], "push force");
+      if (!(number(file, no, l.args[1], "push duration") > 0))
+        throw std::invalid_argument(script_error(file, no, "push duration: must be > 0 s"));
+    }
+    if (l.action == "set") number(file, no, l.args[1], "set value");
+    if (l.action == "speed" && number(file, no, l.args[0], "speed") < 0)
+      throw std::invalid_argument(
+          script_error(file, no, "speed: must be >= 0 (0: as fast as it goes)"));
+    if (!out.empty() && l.t < out.back().t)
+      throw std::invalid_argument(script_error(file, no, "times must not go back"));
+    out.push_back(l);
+  }
+  return out;
+}
+
+// --- a live run: a session whose inputs are recorded as events -----------------------------
+
+class LiveRun {
+ public:
+  explicit LiveRun(const Scenario& s) : base_(s) { reset(); }
+
+  void reset() {
+    session_ = std::make_unique<Session>(base_);
+    inputs_.clear();
+    rows_.clear();
+    sets_.clear();
+    written_ = false;
+  }
+
+  // An input now: checked by resolving the scenario with it, then put on the timeline.
+  // Returns "" or what is wrong with it.
+  std::string input(EventInput e) {
+    e.t_s = session_->time_s();
+    std::vector<EventInput> trial = inputs_;
+    trial.push_back(e);
+    try {
+      const Scenario rec = with_events(base_, trial);
+      session_->runner().add_event(rec.run.events.back());
+      inputs_ = std::move(trial);
+      if (e.type == "set") sets_[e.key] = e.value;
+      return "";
+    } catch (const ScenarioError& err) {
+      return err.what();
+    }
+  }
+
+  void step() {
+    const StepSample& st = session_->step();
+    if (session_->row_due()) rows_.push_back(st);
+  }
+
+  // The value a set-point or gain has now: the last set, or the scenario's phase table.
+  double phase_value(int phase, const std::string& what) const {
+    const std::string key = "controller.phases." + std::to_string(phase) + "." + what;
+    const auto it = sets_.find(key);
+    if (it != sets_.end()) return it->second;
+    const auto& p = base_.vm.phases.phases[static_cast<std::size_t>(phase)].sp;
+    return what == "r_cmd" ? p.r_cmd : p.radial.ks;
+  }
+
+  // Writes the results: complete (the run reached its end), or DIR.partial/ with `reason`.
+  RunOutcome write(const std::string& dir, const ViewOptions& o, int code,
+                   const std::string& reason) {
+    written_ = true;
+    const Scenario rec = with_events(base_, inputs_);
+    RunData d;
+    d.rows = rows_;
+    d.record = session_->record();
+    d.states = session_->states();
+    d.phase_names = session_->phase_names();
+    d.outcome.metrics = session_->metrics();
+    d.outcome.summary_json = summary_json(rec, d.outcome.metrics);
+    d.outcome.sim_time_s = session_->time_s();
+    d.outcome.exit_code = code;
+    d.outcome.error = reason;
+    RunOptions ro;
+    ro.command_line = o.command_line;
+    return write_run(rec, d, dir, ro);
+  }
+
+  Session& session() { return *session_; }
+  const std::vector<StepSample>& rows() const { return rows_; }
+  bool written() const { return written_; }
+  std::size_t inputs() const { return inputs_.size(); }
+
+ private:
+  const Scenario& base_;
+  std::unique_ptr<Session> session_;
+  std::vector<EventInput> inputs_;
+  std::vector<StepSample> rows_;
+  std::map<std::string, double> sets_;
+  bool written_ = false;
+};
+
+// --- the live plots: the last 2 s ------------------------------------------------------------
+
+struct Plots {
+  mjvFigure fig[4];
+  Plots(double peak_a) : peak_a_(peak_a) {
+    const char* titles[4] = {"r and r_cmd (m) over t (s)", "virtual force f_r (N)",
+                             "motor currents (A)", "ground force (N)"};
+    const char* names[4][4] = {{"r", "r_cmd", "", ""},
+                               {"f_r", "", "", ""},
+                               {"i1", "i2", "+peak", "-peak"},
+                               {"grf_z", "", "", ""}};
+    for (int k = 0; k < 4; ++k) {
+      mjv_defaultFigure(&fig[k]);
+      std::snprintf(fig[k].title, sizeof fig[k].title, "%s", titles[k]);
+      for (int l = 0; l < 4; ++l)
+        std::snprintf(fig[k].linename[l], sizeof fig[k].linename[l], "%s", names[k][l]);
+      fig[k].flg_legend = 1;
+      fig[k].figurergba[3] = 0.5f;
+      // Few ticks: each label is text, which software OpenGL draws slowly.
+      fig[k].gridsize[0] = 3;
+      fig[k].gridsize[1] = 3;
+      std::snprintf(fig[k].xformat, sizeof fig[k].xformat, "%%.1f");
+      std::snprintf(fig[k].yformat, sizeof fig[k].yformat, k == 0 ? "%%.2f" : "%%.0f");
+    }
+  }
+  // From trajectory rows at the log rate: the last 2 s, at most 1000 points a line.
+  void update(const std::vector<StepSample>& rows) {
+    const double t_end = rows.empty() ? 0 : rows.back().t;
+    std::size_t first = rows.size();
+    while (first > 0 && rows[first - 1].t > t_end - 2.0) --first;
+    const std::size_t n = rows.size() - first;
+    const std::size_t stride = std::max<std::size_t>(1, (n + mjMAXLINEPNT - 1) / mjMAXLINEPNT);
+    auto line = [&](mjvFigure& f, int l, auto value) {
+      int k = 0;
+      for (std::size_t i = first; i < rows.size() && k < mjMAXLINEPNT; i += stride, ++k) {
+        f.linedata[l][2 * k] = static_cast<float>(rows[i].t);
+        f.linedata[l][2 * k + 1] = static_cast<float>(value(rows[i]));
+      }
+      f.linepnt[l] = k;
+    };
+    line(fig[0], 0, [](const StepSample& s) { return s.diag.r; });
+    line(fig[0], 1, [](const StepSample& s) { return s.diag.r_cmd; });
+    line(fig[1], 0, [](const StepSample& s) { return s.diag.f_r; });
+    line(fig[2], 0, [](const StepSample& s) { return s.i[0]; });
+    line(fig[2], 1, [](const StepSample& s) { return s.i[1]; });
+    line(fig[2], 2, [&](const StepSample&) { return peak_a_; });
+    line(fig[2], 3, [&](const StepSample&) { return -peak_a_; });
+    line(fig[3], 0, [](const StepSample& s) { return s.truth.grf_z; });
+  }
+  std::vector<FigurePanel> panels() {
+    std::vector<FigurePanel> p;
+    for (int k = 0; k < 4; ++k) p.push_back({&fig[k], 0.68, 0.75 - 0.25 * k, 0.32, 0.25});
+    return p;
+  }
+
+ private:
+  double peak_a_;
+};
+
+std::string fmt(const char* f, double a, double b = 0, double c = 0) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b, c);
+  return buf;
+}
+
+std::string speed_text(double speed) {
+  if (speed <= 0) return "as fast as it goes";
+  if (speed >= 1) return fmt("%gx", speed);
+  return fmt("1/%gx", 1.0 / speed);
+}
+
+// The renderer sized to the window, remade when that changes.
+struct Picture {
+  std::unique_ptr<FrameRenderer> r;
+  void fit(const mjModel* m, Window& w) {
+    const auto fb = w.size();
+    if (r && r->width() == fb.first && r->height() == fb.second) return;
+    if (fb.first <= 0 || fb.second <= 0) return;
+    FrameOptions fo;
+    fo.width = fb.first;
+    fo.height = fb.second;
+    fo.camera = "free";  // the side camera's view, which the mouse can then move
+    r = std::make_unique<FrameRenderer>(m, fo);
+  }
+  void apply_mouse(WindowInput& in) {
+    for (const auto& mv : in.moves) r->move_camera(mv.first, mv.second.first, mv.second.second);
+    in.moves.clear();
+    if (in.scroll != 0) r->move_camera(mjMOUSE_ZOOM, 0, -0.05 * in.scroll);
+    in.scroll = 0;
+  }
+};
+
+void save_screenshot(Window& w, const std::string& path) {
+  int width = 0, height = 0;
+  const std::vector<unsigned char> px = w.read(&width, &height);
+  if (fs::path(path).has_parent_path()) fs::create_directories(fs::path(path).parent_path());
+  write_png(path, px.data(), width, height, false);
+}
+
+const char* kHelp =
+    "space  pause / run\nright  one control period\nbksp   reset\n+ / -  speed\n0      "
+    "as fast as it goes\nt      trigger\nu / d  push up / down\nk      kill the bridge\nup/dn  "
+    "r_cmd +-1 cm\npgup/dn  radial ks +-10%\np      plots\nh      this help\nq/esc  quit";
+
+}  // namespace
+
+bool display_available(std::string* why) {
+  const char* d = std::getenv("DISPLAY");
+  const char* wl = std::getenv("WAYLAND_DISPLAY");
+  if ((d && *d) || (wl && *wl)) return true;
+  *why =
+      "no display: DISPLAY is not set (start an X server or use xvfb-run; for frames without a "
+      "window: baleka run --render)";
+  return false;
+}
+
+int view_run(const Scenario& s, const ViewOptions& o) {
+  std::vector<ScriptLine> script;
+  try {
+    if (!o.script.empty()) script = read_script(o.script);
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "baleka view: %s\n", e.what());
+    return 2;
+  }
+  for (const auto& sh : o.screenshots) script.push_back({sh.first, "screenshot", {sh.second}, 0});
+  std::stable_sort(script.begin(), script.end(),
+                   [](const ScriptLine& a, const ScriptLine& b) { return a.t < b.t; });
+  const bool scripted = !o.script.empty() || !o.screenshots.empty();
+  std::string why;
+  if (!display_available(&why)) {
+    std::fprintf(stderr, "baleka view: %s\n", why.c_str());
+    return 2;
+  }
+  try {
+    check_replaceable(result_path(o.out_dir), ResultKind::run);
+  } catch (const OutputRefused& e) {
+    std::fprintf(stderr, "baleka view: %s\n", e.what());
+    return 2;
+  }
+
+  std::unique_ptr<Window> win;
+  try {
+    win = std::make_unique<Window>(o.width, o.height, "baleka view: " + s.name);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "baleka view: %s\n", e.what());
+    return 2;
+  }
+  LiveRun live(s);
+  Picture pic;
+  Plots plots(s.run.drive.peak_current_a);
+  bool show_plots = o.plots, show_help = true, paused = false, step_once = false;
+  double speed = o.speed;
+  std::size_t next = 0;  // the next script line
+  std::string message;   // the last input's problem, shown until the next input
+  int code = 0;
+  long frames = 0;
+  double render_s = 0, present_s = 0, sim_run_s = 0, run_wall_s = 0;
+  const auto t_start = Clock::now();
+  auto t_steady = t_start;  // from the third frame on: past the window's and renderer's start
+  auto wall = Clock::now();
+  double behind = 0;  // sim time owed to real time (s), at `speed`
+
+  auto do_input = [&](const std::string& type, const std::string& key, double v, double dur) {
+    EventInput e;
+    e.type = type;
+    e.key = key;
+    e.value = v;
+    e.duration_s = dur;
+    message = live.input(e);
+  };
+  auto phase_now = [&]() {
+    const auto& rows = live.rows();
+    const int p = rows.empty() ? 0 : rows.back().diag.phase;
+    const int n = s.vm.phases.nphases;
+    return std::clamp(p, 0, std::max(0, n - 1));
+  };
+  auto handle_key = [&](int key) {
+    const int ph = phase_now();
+    const std::string prefix = "controller.phases." + std::to_string(ph) + ".";
+    switch (key) {
+      case GLFW_KEY_SPACE:
+        paused = !paused;
+        break;
+      case GLFW_KEY_RIGHT:
+        step_once = true;
+        paused = true;
+        break;
+      case GLFW_KEY_BACKSPACE:
+        live.reset();
+        message.clear();
+        break;
+      case GLFW_KEY_EQUAL:
+      case GLFW_KEY_KP_ADD:
+        speed = speed <= 0 ? 0 : std::min(speed * 2, 16.0);
+        break;
+      case GLFW_KEY_MINUS:
+      case GLFW_KEY_KP_SUBTRACT:
+        speed = speed <= 0 ? 16.0 : std::max(speed / 2, 1.0 / 16);
+        break;
+      case GLFW_KEY_0:
+        speed = 0;
+        break;
+      case GLFW_KEY_T:
+        do_input("trigger", "", 0, 0);
+        break;
+      case GLFW_KEY_U:
+        do_input("force", "", 40.0, 0.1);
+        break;
+      case GLFW_KEY_D:
+        do_input("force", "", -40.0, 0.1);
+        break;
+      case GLFW_KEY_K:
+        do_input("kill_bridge", "", 0, 0);
+        break;
+      case GLFW_KEY_UP:
+      case GLFW_KEY_DOWN:
+        if (s.vm.phases.nphases > 0)
+          do_input("set", prefix + "r_cmd",
+                   live.phase_value(ph, "r_cmd") + (key == GLFW_KEY_UP ? 0.01 : -0.01), 0);
+        break;
+      case GLFW_KEY_PAGE_UP:
+      case GLFW_KEY_PAGE_DOWN:
+        if (s.vm.phases.nphases > 0)
+          do_input("set", prefix + "radial.ks",
+                   live.phase_value(ph, "radial.ks") * (key == GLFW_KEY_PAGE_UP ? 1.1 : 1 / 1.1),
+                   0);
+        break;
+      case GLFW_KEY_P:
+        show_plots = !show_plots;
+        break;
+      case GLFW_KEY_H:
+        show_help = !show_help;
+        break;
+      case GLFW_KEY_Q:
+      case GLFW_KEY_ESCAPE:
+        win->close();
+        break;
+      default:
+        break;
+    }
+  };
+  // The results: DIR when the run reached its end, DIR.partial/ with the reason otherwise.
+  auto finish = [&](int run_code, const std::string& reason) {
+    RunOutcome w;
+    try {
+      w = live.write(o.out_dir, o, run_code, reason);
+    } catch (const OutputRefused& e) {
+      w.exit_code = 2;
+      w.error = e.what();
+    } catch (const OutputError& e) {
+      w.exit_code = 4;
+      w.error = e.what();
+    }
+    if (w.exit_code == run_code && run_code == 0) {
+      std::printf("view: results in %s\n", result_path(o.out_dir).c_str());
+    } else if (w.exit_code == run_code && !w.partial_dir.empty()) {
+      std::printf("view: %s; the run up to then is in %s\n", reason.c_str(), w.partial_dir.c_str());
+    } else {
+      std::fprintf(stderr, "baleka view: %s\n", w.error.c_str());
+      code = w.exit_code == 2 ? 2 : 4;
+    }
+  };
+
+  bool quit = false;
+  try {
+    while (!win->should_close() && !quit) {
+      win->poll();
+      WindowInput& in = win->input();
+      while (!in.keys.empty()) {
+        handle_key(in.keys.front());
+        in.keys.pop_front();
+      }
+      if (o.stop && *o.stop) break;
+      Session& ses = live.session();
+      const double now_wall = seconds_since(wall);
+      wall = Clock::now();
+      // The script's lines due now (before the next step), screenshots after the frame.
+      std::vector<std::string> shots;
+      auto run_script = [&]() {
+        while (next < script.size() && script[next].t <= ses.time_s() + 1e-9) {
+          const ScriptLine& l = script[next++];
+          if (l.action == "screenshot")
+            shots.push_back(l.args[0]);
+          else if (l.action == "quit")
+            quit = true;
+          else if (l.action == "pause")
+            paused = true;
+          else if (l.action == "resume")
+            paused = false;
+          else if (l.action == "speed")
+            speed = std::strtod(l.args[0].c_str(), nullptr);
+          else if (l.action == "push")
+            do_input("force", "", std::strtod(l.args[0].c_str(), nullptr),
+                     std::strtod(l.args[1].c_str(), nullptr));
+          else if (l.action == "set")
+            do_input("set", l.args[0], std::strtod(l.args[1].c_str(), nullptr), 0);
+          else
+            do_input(l.action, "", 0, 0);
+          if (!message.empty() && l.line > 0) {
+            std::fprintf(stderr, "baleka view: %s:%d: %s\n", o.script.c_str(), l.line,
+                         message.c_str());
+            code = 2;
+            quit = true;
+          }
+        }
+      };
+      run_script();
+      if (quit && shots.empty()) break;
+      // Physics: real time at `speed` (owed time carried over, at most 0.25 s of it), or as
+      // much as fits in 15 ms of wall time; stopped at the next script line's time.
+      const auto t_phys = Clock::now();
+      const double t0 = ses.time_s();
+      if (!ses.done() && (!paused || step_once)) {
+        double target;
+        if (step_once) {
+          const double period = static_cast<double>(s.run.firmware.period_ns) * 1e-9;
+          target = (std::floor(t0 / period + 1e-9) + 1) * period;
+          step_once = false;
+        } else if (speed > 0) {
+          behind = std::min(behind + now_wall * speed, 0.25 * std::max(speed, 1.0));
+          target = t0 + behind;
+        } else {
+          target = 1e300;
+        }
+        if (next < script.size()) target = std::min(target, script[next].t);
+        while (!ses.done() && ses.time_s() < target - 1e-12) {
+          live.step();
+          if (speed <= 0 && seconds_since(t_phys) > 0.033) break;
+          if (speed > 0 && seconds_since(t_phys) > 0.05) break;  // slower than real time
+        }
+        if (speed > 0) behind = std::max(0.0, behind - (ses.time_s() - t0));
+        run_script();
+      } else {
+        behind = 0;
+      }
+      // The real-time factor kept, from the third frame on (the first two hold the start-up).
+      if (!paused && !ses.done() && frames >= 2) {
+        sim_run_s += ses.time_s() - t0;
+        run_wall_s += now_wall;
+      }
+      if (ses.done() && !live.written()) {
+        finish(0, "");
+        if (scripted && next >= script.size()) quit = true;
+      }
+
+      // The picture.
+      const auto t_draw = Clock::now();
+      pic.fit(ses.runner().plant().model(), *win);
+      pic.apply_mouse(in);
+      const auto& rows = live.rows();
+      const StepSample* last = rows.empty() ? nullptr : &rows.back();
+      const char* pname = last ? ses.controller().phase_name(last->diag.phase) : nullptr;
+      const Runner& r = ses.runner();
+      const double rtf = run_wall_s > 0 ? sim_run_s / run_wall_s : 0;
+      std::string faults;
+      for (int m = 0; m < 2; ++m)
+        if (r.drive(m).cutouts()) faults += fmt("drive %g cut out  ", m + 1);
+      if (r.firmware().counters().bridge_kills) faults += "bridge killed  ";
+      if (r.firmware().counters().crc_errors)
+        faults += fmt("%g CRC errors", static_cast<double>(r.firmware().counters().crc_errors));
+      std::vector<WindowText> text(1);
+      text[0].x = text[0].y = 10;
+      text[0].lines = {
+          "time      " + fmt("%.3f s", ses.time_s()) +
+              (paused       ? "  (paused)"
+               : ses.done() ? "  (end)"
+                            : ""),
+          "speed     " + speed_text(speed) + fmt("  (%.2fx real time)", rtf),
+          std::string("phase     ") + (pname ? pname : "-"),
+          "r / r_cmd " + fmt("%.3f / %.3f m", last ? last->diag.r : 0, last ? last->diag.r_cmd : 0),
+          "i1 / i2   " + fmt("%+.1f / %+.1f A of %g A", last ? last->i[0] : 0,
+                             last ? last->i[1] : 0, s.run.drive.peak_current_a),
+          "faults    " + (faults.empty() ? std::string("none") : faults),
+          "inputs    " + std::to_string(live.inputs())};
+      if (show_help) {
+        WindowText h;
+        h.x = 10;
+        h.y = -10;
+        std::istringstream ss(kHelp);
+        for (std::string l; std::getline(ss, l);) h.lines.push_back(l);
+        text.push_back(h);
+      }
+      if (!message.empty()) text.push_back({10, 200, {message}});
+      std::vector<FigurePanel> panels;
+      if (show_plots) {
+        plots.update(rows);
+        panels = plots.panels();
+      }
+      pic.r->render(r.plant().data(), {}, panels);
+      render_s += seconds_since(t_draw);
+      const auto t_show = Clock::now();
+      win->present(pic.r->image(), pic.r->width(), pic.r->height(), text);
+      present_s += seconds_since(t_show);
+      for (const auto& path : shots) {
+        save_screenshot(*win, path);
+        std::printf("view: screenshot at t = %.3f s in %s\n", ses.time_s(), path.c_str());
+      }
+      ++frames;
+      if (frames == 2) t_steady = Clock::now();
+      if (scripted && next >= script.size() && ses.done()) quit = true;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "baleka view: %s\n", e.what());
+    if (!live.written()) finish(3, e.what());
+    return code ? code : 3;
+  }
+  const double wall_s = seconds_since(t_start);
+  Session& ses = live.session();
+  if (!live.written()) {
+    if (o.stop && *o.stop) {
+      code = 128 + *o.stop;
+      finish(code, "interrupted at t = " + fmt("%.3f", ses.time_s()) + " s");
+    } else if (code == 0) {
+      finish(1, "the view was closed at t = " + fmt("%.3f", ses.time_s()) + " s");
+    }
+  }
+  const double nf = static_cast<double>(std::max(frames, 1L));
+  const double steady_s = seconds_since(t_steady);
+  std::printf("view: %ld frames in %.2f s: %.1f frames/s at %dx%d %s (a frame: %.2f ms drawn, "
+              "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)\n",
+              frames, wall_s,
+              frames > 2 ? static_cast<double>(frames - 2) / std::max(steady_s, 1e-9) : 0.0,
+              pic.r ? pic.r->width() : 0, pic.r ? pic.r->height() : 0,
+              o.plots ? "with the plots" : "without plots", 1e3 * render_s / nf,
+              1e3 * present_s / nf, ses.time_s(), sim_run_s / std::max(run_wall_s, 1e-9),
+              speed_text(o.speed).c_str());
+  return code;
+}
+
+int view_replay(const std::string& dir, const ViewOptions& o) {
+  std::string why;
+  if (!display_available(&why)) {
+    std::fprintf(stderr, "baleka view: %s\n", why.c_str());
+    return 2;
+  }
+  Scenario s;
+  StateLog log;
+  try {
+    s = load_scenario((fs::path(dir) / "scenario.resolved.yaml").string());
+    log = read_state_csv((fs::path(dir) / "state.csv").string());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "baleka view: --replay %s: %s\n", dir.c_str(), e.what());
+    return 2;
+  }
+  Plant plant(s.run.plant);
+  if (log.columns.size() != static_cast<std::size_t>(plant.model()->nq) + 1) {
+    std::fprintf(stderr, "baleka view: --replay %s: state.csv has %zu coordinates, the model %d\n",
+                 dir.c_str(), log.columns.size() - 1, plant.model()->nq);
+    return 2;
+  }
+  const std::size_t n = log.columns.size(), rows = log.rows();
+  if (rows == 0) {
+    std::fprintf(stderr, "baleka view: --replay %s: state.csv has no rows\n", dir.c_str());
+    return 2;
+  }
+  const double t_end = log.values[(rows - 1) * n];
+  std::unique_ptr<Window> win;
+  try {
+    win = std::make_unique<Window>(o.width, o.height, "baleka view --replay " + dir);
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "baleka view: %s\n", e.what());
+    return 2;
+  }
+  std::vector<std::pair<double, std::string>> shots = o.screenshots;
+  std::sort(shots.begin(), shots.end());
+  std::size_t next_shot = 0;
+  const bool scripted = !shots.empty();
+  Picture pic;
+  double t = 0, speed = o.speed;
+  bool paused = false;
+  auto wall = Clock::now();
+  mjData* d = plant.data();
+  while (!win->should_close() && !(o.stop && *o.stop)) {
+    win->poll();
+    WindowInput& in = win->input();
+    while (!in.keys.empty()) {
+      const int k = in.keys.front();
+      in.keys.pop_front();
+      const double jump = 0.1;
+      if (k == GLFW_KEY_SPACE) paused = !paused;
+      if (k == GLFW_KEY_RIGHT) t = std::min(t_end, t + jump), paused = true;
+      if (k == GLFW_KEY_LEFT) t = std::max(0.0, t - jump), paused = true;
+      if (k == GLFW_KEY_HOME) t = 0;
+      if (k == GLFW_KEY_END) t = t_end;
+      if (k == GLFW_KEY_EQUAL) speed = speed <= 0 ? 0 : std::min(speed * 2, 16.0);
+      if (k == GLFW_KEY_MINUS) speed = speed <= 0 ? 16.0 : std::max(speed / 2, 1.0 / 16);
+      if (k == GLFW_KEY_Q || k == GLFW_KEY_ESCAPE) win->close();
+    }
+    // A click on the bar at the bottom scrubs to that time.
+    if (in.click_x >= 0) {
+      const auto size = win->size();
+      if (in.click_y > 0.95 * size.second)
+        t = t_end * std::clamp(in.click_x / std::max(size.first, 1), 0.0, 1.0);
+      in.click_x = in.click_y = -1;
+    }
+    const double dt = seconds_since(wall);
+    wall = Clock::now();
+    if (scripted) {
+      t = shots[next_shot].first;
+    } else if (!paused) {
+      t = std::min(t_end, t + (speed > 0 ? dt * speed : 1.0 / 30));
+    }
+    // The state at or before t.
+    std::size_t row = 0;
+    while (row + 1 < rows && log.values[(row + 1) * n] <= t + 1e-9) ++row;
+    for (std::size_t k = 1; k < n; ++k) d->qpos[k - 1] = log.values[row * n + k];
+    mj_forward(plant.model(), d);
+    pic.fit(plant.model(), *win);
+    pic.apply_mouse(in);
+    const int bar = static_cast<int>(40 * t / std::max(t_end, 1e-9));
+    std::vector<WindowText> text;
+    text.push_back({10,
+                    10,
+                    {"replay " + dir,
+                     "time   " + fmt("%.3f of %.3f s", log.values[row * n], t_end) +
+                         (paused ? "  (paused)" : ""),
+                     "speed  " + speed_text(speed)}});
+    text.push_back(
+        {10,
+         -10,
+         {"[" + std::string(static_cast<std::size_t>(bar), '=') +
+              std::string(static_cast<std::size_t>(40 - bar), ' ') + "]",
+          "space pause  left/right -+0.1 s  home/end  +/- speed  click the bar  q quit"}});
+    pic.r->render(d, {}, {});
+    win->present(pic.r->image(), pic.r->width(), pic.r->height(), text);
+    if (scripted) {
+      save_screenshot(*win, shots[next_shot].second);
+      std::printf("view: replay screenshot at t = %.3f s in %s\n", log.values[row * n],
+                  shots[next_shot].second.c_str());
+      if (++next_shot >= shots.size()) break;
+    }
+  }
+  return o.stop && *o.stop ? 128 + *o.stop : 0;
+}
+
+}  // namespace baleka
