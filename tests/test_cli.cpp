@@ -16,6 +16,7 @@
 
 #include "baleka/scenario/scenario.hpp"
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 namespace fs = std::filesystem;
 using testing_files::slurp;
@@ -25,14 +26,7 @@ const std::string kData = BALEKA_TEST_DATA_DIR;
 const std::string kSrc = BALEKA_SOURCE_DIR;
 
 int run(const std::string& args, std::string* out = nullptr) {
-  const std::string cmd = std::string(BALEKA_CLI) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string s;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) s += buf;
-  const int rc = pclose(p);
-  if (out) *out = s;
-  return WEXITSTATUS(rc);
+  return testing_process::run(std::string(BALEKA_CLI) + " " + args, out);
 }
 fs::path scratch(const std::string& n) {
   return testing_files::scratch("cli", n);

@@ -18,6 +18,7 @@
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/sim/plant.hpp"
 #include "support/files.hpp"
+#include "support/process.hpp"
 
 using namespace baleka;
 using testing_files::slurp;
@@ -29,13 +30,7 @@ const std::string kSrc = BALEKA_SOURCE_DIR;
 const int kW = 1280, kH = 720;
 
 int sh(const std::string& cmd, std::string* out = nullptr) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string s;
-  char buf[512];
-  while (std::fgets(buf, sizeof buf, p)) s += buf;
-  const int rc = pclose(p);
-  if (out) *out = s;
-  return WEXITSTATUS(rc);
+  return testing_process::run(cmd, out);
 }
 
 // The tool under a virtual display of the window's size.

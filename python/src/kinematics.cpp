@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "bindings.hpp"
 
@@ -73,30 +74,35 @@ void bind_kinematics(py::module_& parent) {
   const baleka::LegGeometry g0;
   m.attr("L1") = g0.l1;
   m.attr("L2") = g0.l2;
-  m.def(
+  // f(g, a, b) -> KinResult of a pair (first, second): both, or NaN where there is none.
+  auto pair_fn = [&](const char* name, auto f, const char* a_name, const char* b_name,
+                     const char* doc) {
+    m.def(
+        name,
+        [f](const py::object& a, const py::object& b, double l1, double l2) {
+          const auto g = geometry(l1, l2);
+          return map2(a, b, 2, false, [&](double x, double y, double* v) {
+            const auto r = f(g, x, y);
+            v[0] = r.first;
+            v[1] = r.second;
+          });
+        },
+        py::arg(a_name), py::arg(b_name), py::arg("l1") = g0.l1, py::arg("l2") = g0.l2, doc);
+  };
+  pair_fn(
       "forward",
-      [](const py::object& phi1, const py::object& phi2, double l1, double l2) {
-        const auto g = geometry(l1, l2);
-        return map2(phi1, phi2, 2, false, [&](double a, double b, double* v) {
-          const auto p = baleka::forward(g, {a, b});
-          v[0] = p.ok() ? p.value.r : kNaN;
-          v[1] = p.ok() ? p.value.theta : kNaN;
-        });
+      [](const baleka::LegGeometry& g, double phi1, double phi2) {
+        const auto p = baleka::forward(g, {phi1, phi2});
+        return p.ok() ? std::make_pair(p.value.r, p.value.theta) : std::make_pair(kNaN, kNaN);
       },
-      py::arg("phi1"), py::arg("phi2"), py::arg("l1") = g0.l1, py::arg("l2") = g0.l2,
-      "(phi1, phi2) -> (r, theta), eq. 4.1");
-  m.def(
+      "phi1", "phi2", "(phi1, phi2) -> (r, theta), eq. 4.1");
+  pair_fn(
       "inverse",
-      [](const py::object& r, const py::object& theta, double l1, double l2) {
-        const auto g = geometry(l1, l2);
-        return map2(r, theta, 2, false, [&](double a, double b, double* v) {
-          const auto q = baleka::inverse(g, {a, b});
-          v[0] = q.ok() ? q.value.phi1 : kNaN;
-          v[1] = q.ok() ? q.value.phi2 : kNaN;
-        });
+      [](const baleka::LegGeometry& g, double r, double theta) {
+        const auto q = baleka::inverse(g, {r, theta});
+        return q.ok() ? std::make_pair(q.value.phi1, q.value.phi2) : std::make_pair(kNaN, kNaN);
       },
-      py::arg("r"), py::arg("theta"), py::arg("l1") = g0.l1, py::arg("l2") = g0.l2,
-      "(r, theta) -> (phi1, phi2), eq. 4.2");
+      "r", "theta", "(r, theta) -> (phi1, phi2), eq. 4.2");
   m.def(
       "jacobian",
       [](const py::object& phi1, const py::object& phi2, double l1, double l2) {
