@@ -29,7 +29,7 @@ add_dependencies(baleka_python baleka_python_files)
 # Installed into the interpreter's own site directory under the prefix
 # (/usr/local/lib/python3.X/dist-packages for the default prefix, on Debian's sys.path).
 set(BALEKA_PYTHON_INSTALL_DIR
-  "${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
+  "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
   CACHE STRING "Where `cmake --install` puts the Python package, relative to the prefix")
 file(RELATIVE_PATH BALEKA_PY_TO_LIB "${CMAKE_INSTALL_PREFIX}/${BALEKA_PYTHON_INSTALL_DIR}/baleka"
   "${CMAKE_INSTALL_FULL_LIBDIR}")

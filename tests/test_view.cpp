@@ -240,3 +240,35 @@ TEST(View, NoDisplayAndABadScriptAreClearErrors) {
   EXPECT_NE(out.find("badkey.txt:1:"), std::string::npos) << out;
   fs::remove_all(d);
 }
+
+TEST(View, TheMouseOrbitsTheCameraAndAKeyResumesTheRun) {
+  // Real input through the X server (xdotool): paused at 0.1 s, a left drag across the window,
+  // then the space bar; the view runs on to its 0.2 s screenshot only if the key arrived.
+  const fs::path d = testing_files::scratch("view", "mouse");
+  fs::create_directories(d);
+  std::ofstream(d / "s.txt") << "0.1 screenshot " << (d / "a.png").string() << "\n0.1 pause\n"
+                             << "0.2 screenshot " << (d / "b.png").string() << "\n0.3 quit\n";
+  std::ofstream(d / "drive.sh")
+      << "set -e\n"
+      << BALEKA_CLI << " view " << kSrc << "/scenarios/spring_damper_ks100.yaml --script "
+      << (d / "s.txt") << " --out " << (d / "out") << " &\n"
+      << "for i in $(seq 200); do [ -f " << (d / "a.png") << " ] && break; sleep 0.1; done\n"
+      << "w=$(xdotool search --sync --name 'baleka view')\n"
+      << "xdotool mousemove --window $w 640 360\nxdotool mousedown 1\n"
+      << "for dx in 40 80 80; do xdotool mousemove_relative --sync $dx 0; done\n"
+      << "xdotool mouseup 1\n"
+      << "sleep 0.5\nxdotool key --window $w space\nwait $!\n";
+  std::string out;
+  ASSERT_EQ(sh("timeout 120 xvfb-run -a -s '-screen 0 " + std::to_string(kW) + "x" +
+                   std::to_string(kH) + "x24' sh " + (d / "drive.sh").string(),
+               &out),
+            0)
+      << out;
+  ASSERT_TRUE(fs::exists(d / "b.png")) << "the space bar did not resume the run\n" << out;
+  const Image a(d / "a.png"), b(d / "b.png");
+  // Before the drag the window shows the default camera's view of the run's state; after it,
+  // not: the camera has orbited.
+  EXPECT_LT(difference(a, model_at(d / "out.partial", 0.1), kX0, kX1, kY0, kY1), 1.0);
+  EXPECT_GT(difference(b, model_at(d / "out.partial", 0.2), kX0, kX1, kY0, kY1), 5.0);
+  fs::remove_all(d);
+}

@@ -606,14 +606,13 @@ int view_run(const Scenario& s, const ViewOptions& o) {
   }
   const double nf = static_cast<double>(std::max(frames, 1L));
   const double steady_s = seconds_since(t_steady);
-  std::printf("view: %ld frames in %.2f s: %.1f frames/s at %dx%d %s (a frame: %.2f ms drawn, "
-              "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)\n",
-              frames, wall_s,
-              frames > 2 ? static_cast<double>(frames - 2) / std::max(steady_s, 1e-9) : 0.0,
-              pic.r ? pic.r->width() : 0, pic.r ? pic.r->height() : 0,
-              o.plots ? "with the plots" : "without plots", 1e3 * render_s / nf,
-              1e3 * present_s / nf, ses.time_s(), sim_run_s / std::max(run_wall_s, 1e-9),
-              speed_text(o.speed).c_str());
+  std::printf(
+      "view: %ld frames in %.2f s: %.1f frames/s at %dx%d %s (a frame: %.2f ms drawn, "
+      "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)\n",
+      frames, wall_s, frames > 2 ? static_cast<double>(frames - 2) / std::max(steady_s, 1e-9) : 0.0,
+      pic.r ? pic.r->width() : 0, pic.r ? pic.r->height() : 0,
+      o.plots ? "with the plots" : "without plots", 1e3 * render_s / nf, 1e3 * present_s / nf,
+      ses.time_s(), sim_run_s / std::max(run_wall_s, 1e-9), speed_text(o.speed).c_str());
   return code;
 }
 

@@ -100,7 +100,7 @@ Window::Window(int width, int height, const std::string& title) : p_(new Impl) {
     if (button == GLFW_MOUSE_BUTTON_LEFT) in->left = down;
     if (button == GLFW_MOUSE_BUTTON_RIGHT) in->right = down;
     if (button == GLFW_MOUSE_BUTTON_MIDDLE) in->middle = down;
-    glfwGetCursorPos(win, &in->x, &in->y);
+    // The position the last motion event gave: the cursor's position now may be later still.
     if (down && button == GLFW_MOUSE_BUTTON_LEFT) in->click_x = in->x, in->click_y = in->y;
   });
   glfwSetCursorPosCallback(p_->w, [](GLFWwindow* win, double x, double y) {
