@@ -28,7 +28,8 @@ struct ViewOptions {
   const volatile std::sig_atomic_t* stop = nullptr;  // a signal's number, set by a handler
 };
 
-// The display to open, or "" with the reason in *why (no DISPLAY).
+// Whether a display is there to open a window on (DISPLAY or WAYLAND_DISPLAY set); if not,
+// false with the reason in *why.
 bool display_available(std::string* why);
 
 // A live session of `s`; returns the exit code (0; 2 bad script or no display; 4 results not
