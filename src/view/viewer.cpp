@@ -154,9 +154,10 @@ class LiveRun {
     return what == "r_cmd" ? p.r_cmd : p.radial.ks;
   }
 
-  // Writes the results: complete (the run reached its end), or DIR.partial/ with `reason`.
+  // Writes the results: complete (the run reached its end), or DIR.partial/ with `reason`;
+  // run.json gets the session's wall time and the part of it spent stepping the physics.
   RunOutcome write(const std::string& dir, const ViewOptions& o, int code,
-                   const std::string& reason) {
+                   const std::string& reason, double wall_s, double physics_s) {
     written_ = true;
     const Scenario rec = with_events(base_, inputs_);
     RunData d;
@@ -169,6 +170,8 @@ class LiveRun {
     d.outcome.sim_time_s = session_->time_s();
     d.outcome.exit_code = code;
     d.outcome.error = reason;
+    d.outcome.wall_time_s = wall_s;
+    d.outcome.sim_wall_s = physics_s;
     RunOptions ro;
     ro.command_line = o.command_line;
     return write_run(rec, d, dir, ro);
@@ -344,7 +347,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
   std::string message;   // the last input's problem, shown until the next input
   int code = 0;
   long frames = 0;
-  double render_s = 0, present_s = 0, sim_run_s = 0, run_wall_s = 0;
+  double render_s = 0, present_s = 0, physics_s = 0, sim_run_s = 0, run_wall_s = 0;
   const auto t_start = Clock::now();
   auto t_steady = t_start;  // from the third frame on: past the window's and renderer's start
   auto wall = Clock::now();
@@ -433,7 +436,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
   auto finish = [&](int run_code, const std::string& reason) {
     RunOutcome w;
     try {
-      w = live.write(o.out_dir, o, run_code, reason);
+      w = live.write(o.out_dir, o, run_code, reason, seconds_since(t_start), physics_s);
     } catch (const OutputRefused& e) {
       w.exit_code = 2;
       w.error = e.what();
@@ -519,6 +522,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
           if (speed > 0 && seconds_since(t_phys) > 0.05) break;  // slower than real time
         }
         if (speed > 0) behind = std::max(0.0, behind - (ses.time_s() - t0));
+        physics_s += seconds_since(t_phys);
         run_script();
       } else {
         behind = 0;
