@@ -181,9 +181,7 @@ class EnvCore {
 
   std::size_t phases() const {
     const auto c = baleka::make_scenario_controller(*base_);
-    std::size_t n = 0;
-    while (c && c->phase_name(static_cast<int>(n))) ++n;
-    return std::max<std::size_t>(n, 1);
+    return std::max<std::size_t>(c ? baleka::phase_names(*c).size() : 0, 1);
   }
 
  private:

@@ -87,21 +87,11 @@ py::dict bus_dict(const std::vector<baleka::CaptureRecord>& cap) {
 std::shared_ptr<Result> run_one(const ScenarioPtr& s, baleka::Controller* ctl, bool capture) {
   auto res = std::make_shared<Result>();
   res->scenario = s;
-  baleka::RunOptions opt;
-  opt.controller = ctl;
-  opt.record = &res->data.record;
-  opt.states = &res->data.states;
-  res->data.captured = capture;
   {
     py::gil_scoped_release nogil;
-    res->data.outcome = baleka::simulate(
-        *s, opt, [&](const baleka::StepSample& st) { res->data.rows.push_back(st); },
-        capture ? &res->data.capture : nullptr);
+    res->data = baleka::simulate_kept(*s, ctl, capture);
   }
   rethrow_controller_error(ctl);
-  const auto probe = ctl ? nullptr : baleka::make_scenario_controller(*s);
-  const baleka::Controller* c = ctl ? ctl : probe.get();
-  for (int i = 0; c && c->phase_name(i); ++i) res->data.phase_names.emplace_back(c->phase_name(i));
   return res;
 }
 
@@ -252,7 +242,6 @@ void bind_scenario_run(py::module_& m) {
         for (std::size_t i = 0; i < scenarios.size(); ++i) {
           out[i] = std::make_shared<Result>();
           out[i]->scenario = scenarios[i];
-          out[i]->data.captured = capture;
         }
         {
           py::gil_scoped_release nogil;
@@ -261,16 +250,7 @@ void bind_scenario_run(py::module_& m) {
           baleka::run_parallel(
               scenarios.size(),
               [&](std::size_t i) {
-                baleka::RunData& d = out[i]->data;
-                baleka::RunOptions opt;
-                opt.record = &d.record;
-                opt.states = &d.states;
-                d.outcome = baleka::simulate(
-                    *scenarios[i], opt, [&](const baleka::StepSample& st) { d.rows.push_back(st); },
-                    capture ? &d.capture : nullptr);
-                const auto probe = baleka::make_scenario_controller(*scenarios[i]);
-                for (int k = 0; probe && probe->phase_name(k); ++k)
-                  d.phase_names.emplace_back(probe->phase_name(k));
+                out[i]->data = baleka::simulate_kept(*scenarios[i], nullptr, capture);
               },
               po);
         }

@@ -18,7 +18,8 @@ class Simulator {
   Simulator(std::shared_ptr<baleka::Scenario> s, py::object controller, bool capture)
       : s_(std::move(s)),
         pyctl_(std::move(controller)),
-        session_(*s_, as_controller(pyctl_), capture) {
+        session_(*s_, as_controller(pyctl_), capture),
+        py_(dynamic_cast<PyController*>(&session_.controller())) {
     refresh(nullptr);
   }
 
@@ -77,24 +78,13 @@ class Simulator {
   std::shared_ptr<Result> result() const {
     auto r = std::make_shared<Result>();
     r->scenario = s_;
-    baleka::RunData& d = r->data;
-    d.rows = rows_;
-    d.record = session_.record();
-    d.states = session_.states();
-    d.phase_names = session_.phase_names();
-    d.captured = session_.runner().config().capture;
-    if (d.captured) d.capture = session_.runner().capture();
-    d.outcome.metrics = session_.metrics();
-    d.outcome.summary_json = baleka::summary_json(*s_, d.outcome.metrics);
-    d.outcome.sim_time_s = session_.time_s();
+    r->data = session_.kept(rows_);
     return r;
   }
 
  private:
-  bool failed() {
-    auto* p = dynamic_cast<PyController*>(&session_.controller());
-    return p && p->has_error();
-  }
+  // Checked every physics step: the Python controller, if any, was found once.
+  bool failed() const { return py_ && py_->has_error(); }
 
   void one() {
     const baleka::StepSample& st = session_.step();
@@ -127,6 +117,7 @@ class Simulator {
   std::shared_ptr<baleka::Scenario> s_;
   py::object pyctl_;  // keeps a Python controller alive as long as the session runs it
   baleka::Session session_;
+  PyController* py_;  // session_'s controller when it is Python's, else nullptr
   std::vector<baleka::StepSample> rows_;
   std::array<double, kNState> state_{};
 };

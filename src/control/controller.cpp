@@ -32,6 +32,12 @@ std::unique_ptr<Controller> make_controller(const std::string& name, const Contr
   return it->second(spec);
 }
 
+std::vector<std::string> phase_names(const Controller& c) {
+  std::vector<std::string> names;
+  for (int i = 0; c.phase_name(i); ++i) names.emplace_back(c.phase_name(i));
+  return names;
+}
+
 std::vector<std::string> controller_names() {
   std::vector<std::string> out;
   for (const auto& kv : registry()) out.push_back(kv.first);

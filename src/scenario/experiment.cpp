@@ -63,6 +63,13 @@ std::string run_json(const Scenario& s, const RunOptions& o, const RunOutcome& o
   return j.text();
 }
 
+// The phase names of the controller a run uses: the caller's, or the scenario's own.
+std::vector<std::string> run_phase_names(const Scenario& s, const Controller* controller) {
+  if (controller) return phase_names(*controller);
+  const auto own = make_scenario_controller(s);
+  return own ? phase_names(*own) : std::vector<std::string>{};
+}
+
 // The standard plots of a run into `dir`.
 void write_run_plots(const Scenario& s, const std::string& dir, const RunRecord& rec,
                      const Metrics& m) {
@@ -314,13 +321,7 @@ RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOption
 
 RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const RunOptions& opt) {
   return commit_run(s, dir, opt, [&](const fs::path& tmp) {
-    std::vector<std::string> phase_names;
-    {
-      const auto probe = make_scenario_controller(s);
-      Controller* c = opt.controller ? opt.controller : probe.get();
-      for (int i = 0; c && c->phase_name(i); ++i) phase_names.emplace_back(c->phase_name(i));
-    }
-    TrajectoryWriter traj((tmp / "trajectory.csv").string(), phase_names);
+    TrajectoryWriter traj((tmp / "trajectory.csv").string(), run_phase_names(s, opt.controller));
     std::vector<CaptureRecord> cap;
     StateLog states;
     RunOptions o = opt;
@@ -334,6 +335,19 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
     if (states.rows()) write_state_csv((tmp / "state.csv").string(), states);
     return out;
   });
+}
+
+RunData simulate_kept(const Scenario& s, Controller* controller, bool capture) {
+  RunData d;
+  RunOptions opt;
+  opt.controller = controller;
+  opt.record = &d.record;
+  opt.states = &d.states;
+  d.captured = capture;
+  d.outcome = simulate(
+      s, opt, [&](const StepSample& st) { d.rows.push_back(st); }, capture ? &d.capture : nullptr);
+  d.phase_names = run_phase_names(s, controller);
+  return d;
 }
 
 RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir,

@@ -66,9 +66,7 @@ const StepSample& Session::step() {
 }
 
 std::vector<std::string> Session::phase_names() const {
-  std::vector<std::string> names;
-  for (int i = 0; ctl_->phase_name(i); ++i) names.emplace_back(ctl_->phase_name(i));
-  return names;
+  return baleka::phase_names(*ctl_);
 }
 
 Metrics Session::metrics() const {
@@ -99,6 +97,20 @@ Metrics Session::metrics() const {
   mo.total_mass_kg = runner_.plant().total_mass_kg();
   mo.gravity = s_.run.plant.gravity_m_s2;
   return compute_metrics(rec_, mo, c);
+}
+
+RunData Session::kept(const std::vector<StepSample>& rows) const {
+  RunData d;
+  d.rows = rows;
+  d.record = rec_;
+  d.states = states_;
+  d.phase_names = phase_names();
+  d.captured = runner_.config().capture;
+  if (d.captured) d.capture = runner_.capture();
+  d.outcome.metrics = metrics();
+  d.outcome.summary_json = summary_json(s_, d.outcome.metrics);
+  d.outcome.sim_time_s = runner_.time_s();
+  return d;
 }
 
 }  // namespace baleka

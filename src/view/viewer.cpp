@@ -160,14 +160,7 @@ class LiveRun {
                    const std::string& reason, double wall_s, double physics_s) {
     written_ = true;
     const Scenario rec = with_events(base_, inputs_);
-    RunData d;
-    d.rows = rows_;
-    d.record = session_->record();
-    d.states = session_->states();
-    d.phase_names = session_->phase_names();
-    d.outcome.metrics = session_->metrics();
-    d.outcome.summary_json = summary_json(rec, d.outcome.metrics);
-    d.outcome.sim_time_s = session_->time_s();
+    RunData d = session_->kept(rows_);
     d.outcome.exit_code = code;
     d.outcome.error = reason;
     d.outcome.wall_time_s = wall_s;

@@ -78,6 +78,9 @@ class Controller {
   }
 };
 
+// A controller's phase names in index order (none for a controller without phases).
+std::vector<std::string> phase_names(const Controller& c);
+
 // Free-form numeric parameters a scenario passes to a controller factory.
 using ControllerParams = std::map<std::string, double>;
 struct VmControllerConfig;

@@ -70,6 +70,9 @@ struct RunData {
   bool captured = false;
   std::vector<CaptureRecord> capture;
 };
+// A run kept in memory: simulate() with every row, the record, the state log (and the bus
+// frames when `capture`). controller: nullptr runs the scenario's own.
+RunData simulate_kept(const Scenario& s, Controller* controller = nullptr, bool capture = false);
 // Writes a kept run into DIR as run_to_directory would have written it (without frames):
 // the same files, bytes and contract. Returns the run's outcome with this write's status.
 RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir,

@@ -13,6 +13,7 @@
 
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/recorder.hpp"
+#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/sim/runner.hpp"
 
@@ -44,6 +45,8 @@ class Session {
   std::vector<std::string> phase_names() const;
   // The metrics of the run so far (of the whole run once done()).
   Metrics metrics() const;
+  // The run so far as a kept run (write_run writes it), with these trajectory rows.
+  RunData kept(const std::vector<StepSample>& rows) const;
 
  private:
   const Scenario& s_;
