@@ -69,10 +69,10 @@ endfunction()
 
 baleka_layer(control SOURCES src/control/kinematics.cpp src/control/feedback.cpp
   src/control/virtual_model.cpp src/control/phase_machine.cpp src/control/controller.cpp
-  src/control/trajectory.cpp LIBS Eigen3::Eigen)
+  src/control/trajectory.cpp src/control/flashed_controller.cpp LIBS Eigen3::Eigen)
 baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_link.cpp)
 baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus)
-baleka_layer(firmware SOURCES src/firmware/firmware.cpp DEPS bus control)
+baleka_layer(firmware SOURCES src/firmware/firmware.cpp src/firmware/pc_link.cpp DEPS bus control)
 baleka_layer(sim SOURCES src/sim/plant.cpp src/sim/bus_system.cpp src/sim/runner.cpp
   src/sim/paths.cpp src/sim/version.cpp src/sim/bus_timing.cpp DEPS firmware drive bus control LIBS mujoco::mujoco)
 target_compile_definitions(baleka_layer_sim PRIVATE
@@ -97,8 +97,12 @@ find_package(X11 REQUIRED)
 baleka_layer(view SOURCES src/view/viewer.cpp src/view/window.cpp DEPS scenario
   LIBS glfw X11::X11 mujoco::mujoco)
 
+# The PC link's server and client: above scenario, in the library (POSIX terminals and sockets).
+baleka_layer(serve SOURCES src/serve/server.cpp src/serve/port.cpp src/serve/pc_client.cpp
+  DEPS scenario)
+
 set(BALEKA_LAYER_INCLUDES)
-foreach(layer control bus drive firmware sim observe scenario fit)
+foreach(layer control bus drive firmware sim observe scenario fit serve)
   list(APPEND BALEKA_LAYER_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/${layer}>)
 endforeach()
 
@@ -118,7 +122,8 @@ target_link_libraries(baleka_control PUBLIC Eigen3::Eigen)
 
 # --- baleka::baleka: simulator, observers, scenarios ---
 add_library(baleka SHARED $<TARGET_OBJECTS:baleka_layer_sim> $<TARGET_OBJECTS:baleka_layer_observe>
-  $<TARGET_OBJECTS:baleka_layer_scenario> $<TARGET_OBJECTS:baleka_layer_fit>)
+  $<TARGET_OBJECTS:baleka_layer_scenario> $<TARGET_OBJECTS:baleka_layer_fit>
+  $<TARGET_OBJECTS:baleka_layer_serve>)
 add_library(baleka::baleka ALIAS baleka)
 set_target_properties(baleka PROPERTIES EXPORT_NAME baleka POSITION_INDEPENDENT_CODE ON)
 target_include_directories(baleka PUBLIC ${BALEKA_LAYER_INCLUDES}
@@ -130,7 +135,7 @@ target_link_libraries(baleka
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
   src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp
-  src/cli/cmd_view.cpp)
+  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warnings)
 
@@ -177,7 +182,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/balekaConfig.cmake
 
 # libFuzzer targets (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON
 if(BALEKA_FUZZ)
-  foreach(t fuzz_amc_decoder fuzz_firmware_parser fuzz_scenario_loader)
+  foreach(t fuzz_amc_decoder fuzz_firmware_parser fuzz_scenario_loader fuzz_pc_link)
     add_executable(${t} fuzz/${t}.cpp)
     target_link_options(${t} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(${t} PRIVATE baleka baleka_warnings)

@@ -20,7 +20,7 @@ cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_
 cmake --build build-fuzz -j"$(nproc)"
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
 mkdir -p build-fuzz/artifacts
-for t in amc_decoder firmware_parser scenario_loader; do
+for t in amc_decoder firmware_parser scenario_loader pc_link; do
   work="build-fuzz/corpus/$t"
   mkdir -p "$work"
   cp -n fuzz/corpus/$t/* "$work"/ 2>/dev/null || true

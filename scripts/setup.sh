@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 PKGS=(cmake g++ make pkg-config libmujoco-dev libqhull-dev libnlopt-cxx-dev libeigen3-dev libyaml-cpp-dev
       libgtest-dev libbenchmark-dev libosmesa6-dev libpng-dev libglfw3-dev libx11-dev xvfb xauth xdotool
-      python3-dev python3-numpy python3-pytest pybind11-dev)
+      python3-dev python3-numpy python3-pytest pybind11-dev python3-serial)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

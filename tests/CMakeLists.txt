@@ -13,6 +13,9 @@ baleka_test(test_model)
 baleka_test(test_crc_frames)
 baleka_test(test_drive)
 baleka_test(test_bus_firmware)
+baleka_test(test_pc_link)
+target_compile_definitions(test_pc_link PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
+  BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 baleka_test(test_control)
 baleka_test(test_metrics)
 baleka_test(test_closed_loop)
@@ -69,9 +72,10 @@ set_tests_properties(calibration_refits PROPERTIES TIMEOUT 1800 LABELS slow COST
 
 # The fuzz entry points, renamed, replaying their corpora and committed regression inputs.
 baleka_test(test_fuzz_regressions ${PROJECT_SOURCE_DIR}/fuzz/fuzz_amc_decoder.cpp
-  ${PROJECT_SOURCE_DIR}/fuzz/fuzz_firmware_parser.cpp ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scenario_loader.cpp)
+  ${PROJECT_SOURCE_DIR}/fuzz/fuzz_firmware_parser.cpp ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scenario_loader.cpp
+  ${PROJECT_SOURCE_DIR}/fuzz/fuzz_pc_link.cpp)
 target_compile_definitions(test_fuzz_regressions PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(t amc_decoder firmware_parser scenario_loader)
+foreach(t amc_decoder firmware_parser scenario_loader pc_link)
   set_source_files_properties(${PROJECT_SOURCE_DIR}/fuzz/fuzz_${t}.cpp PROPERTIES
     COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=fuzz_${t})
 endforeach()

@@ -11,6 +11,7 @@
 extern "C" int fuzz_amc_decoder(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_firmware_parser(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_scenario_loader(const std::uint8_t*, std::size_t);
+extern "C" int fuzz_pc_link(const std::uint8_t*, std::size_t);
 
 namespace fs = std::filesystem;
 
@@ -40,4 +41,7 @@ TEST(FuzzRegressions, FirmwareParser) {
 }
 TEST(FuzzRegressions, ScenarioLoader) {
   EXPECT_GT(replay("scenario_loader", fuzz_scenario_loader), 0);
+}
+TEST(FuzzRegressions, PcLink) {
+  EXPECT_GT(replay("pc_link", fuzz_pc_link), 0);
 }

@@ -6,8 +6,9 @@
 
 load() reads a scenario (with keys set by name), run() runs it to a Result, run_many() runs
 many on the worker pool, Simulator steps one from Python, Controller is the base of a
-controller written in Python, HopperEnv is a Gymnasium-style environment, and kinematics holds
-the leg's forward and inverse kinematics.
+controller written in Python, HopperEnv is a Gymnasium-style environment, kinematics holds
+the leg's forward and inverse kinematics, and pclink speaks the robot's PC link (to `baleka
+serve` or the robot itself).
 """
 
 import os as _os
@@ -15,12 +16,13 @@ import os as _os
 from . import _core
 from ._core import (Controller, Diagnostics, Feedback, Result, Scenario, ScenarioError,
                     Simulator, kinematics)
+from . import pclink
 from .env import Box, HopperEnv
 
 __version__ = _core.__version__
 __all__ = ["load", "run", "run_many", "Scenario", "Result", "Simulator", "Controller",
            "Feedback", "Diagnostics", "ScenarioError", "SimulationError", "HopperEnv", "Box",
-           "kinematics"]
+           "kinematics", "pclink"]
 
 
 class SimulationError(RuntimeError):

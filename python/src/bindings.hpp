@@ -89,5 +89,6 @@ void bind_controller(py::module_& m);
 void bind_simulator(py::module_& m);
 void bind_env(py::module_& m);
 void bind_kinematics(py::module_& m);
+void bind_pclink(py::module_& m);
 
 }  // namespace baleka_py

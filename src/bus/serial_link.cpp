@@ -40,7 +40,7 @@ void SerialChannel::corrupt(WireFrame* f) {
 
 std::int64_t SerialChannel::send(std::int64_t t_ns, const std::uint8_t* bytes, std::size_t n) {
   if (n == 0) return t_ns;
-  if (n > 48) n = 48;
+  if (n > kMaxWireFrameBytes) n = kMaxWireFrameBytes;
   WireFrame f;
   f.t_start_ns = t_ns > wire_free_ns_ ? t_ns : wire_free_ns_;
   f.n = static_cast<std::uint16_t>(n);

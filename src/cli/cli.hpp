@@ -79,6 +79,7 @@ int cmd_sweep(int argc, char** argv, const std::string& cl);
 int cmd_fit(int argc, char** argv, const std::string& cl);
 int cmd_schema(int argc, char** argv, const std::string& cl);
 int cmd_view(int argc, char** argv, const std::string& cl);
+int cmd_serve(int argc, char** argv, const std::string& cl);
 int cmd_fidelity(int argc, char** argv, const std::string& cl);
 
 }  // namespace cli

@@ -74,6 +74,8 @@ const std::vector<Verb>& verbs() {
       {"fit", "calibrate scenario keys to recorded data (a fit file)", cmd_fit},
       {"view", "watch a run live in a window (or replay one), poking it as the lab's GUI did",
        cmd_view},
+      {"serve", "the simulated robot on its PC link (a pseudo-terminal or TCP), as a PC drove it",
+       cmd_serve},
       {"schema", "print every scenario key and metric (the text of docs/scenarios.md)", cmd_schema},
       {"fidelity", "run the thesis scenarios and print the model beside the thesis", cmd_fidelity},
   };

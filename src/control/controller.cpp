@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "baleka/control/flashed_controller.hpp"
 #include "baleka/control/vm_controller.hpp"
 
 namespace baleka {
@@ -18,6 +19,12 @@ const bool kBuiltin = register_controller("virtual_model", [](const ControllerSp
   return std::unique_ptr<Controller>(
       new VirtualModelController(s.vm ? *s.vm : VmControllerConfig{}));
 });
+// The final firmware's own controller, as the PC link drives it.
+const bool kFlashed = register_controller("flashed", [](const ControllerSpec& s) {
+  FlashedConfig c;
+  if (s.vm) c.vm = s.vm->vm;
+  return std::unique_ptr<Controller>(new FlashedController(c));
+});
 }  // namespace
 
 bool register_controller(const std::string& name, ControllerFactory f) {
@@ -27,6 +34,7 @@ bool register_controller(const std::string& name, ControllerFactory f) {
 
 std::unique_ptr<Controller> make_controller(const std::string& name, const ControllerSpec& spec) {
   (void)kBuiltin;
+  (void)kFlashed;
   auto it = registry().find(name);
   if (it == registry().end()) return nullptr;
   return it->second(spec);
@@ -42,6 +50,28 @@ std::vector<std::string> controller_names() {
   std::vector<std::string> out;
   for (const auto& kv : registry()) out.push_back(kv.first);
   return out;
+}
+
+void fill_vm_diagnostics(const VmResult& res, const VmSetpoint& sp, const VirtualModel& vm,
+                         ControlDiagnostics* dg) {
+  dg->r = res.r;
+  dg->theta = res.theta;
+  dg->s = res.s;
+  dg->r_dot = res.r_dot;
+  dg->s_dot = res.s_dot;
+  dg->r_cmd = sp.r_cmd;
+  dg->s_cmd = sp.s_cmd;
+  dg->f_r = res.f_r;
+  dg->f_s = res.f_s;
+  dg->e_r = vm.integral()[0];
+  dg->e_s = vm.integral()[1];
+  dg->tau1 = res.tau1;
+  dg->tau2 = res.tau2;
+  dg->i_unclamped1 = res.unclamped[0];
+  dg->i_unclamped2 = res.unclamped[1];
+  dg->saturated1 = res.saturated[0];
+  dg->saturated2 = res.saturated[1];
+  dg->kinematics_valid = res.valid;
 }
 
 VirtualModelController::VirtualModelController(const VmControllerConfig& c)
@@ -94,6 +124,16 @@ bool VirtualModelController::set(const std::string& key, double v) {
     any = true;
   }
   return any;
+}
+
+bool VirtualModelController::load_gains(const GainSet& g) {
+  VmSetpoint& sp = pm_.mutable_phase(pm_.phase()).sp;
+  sp.r_cmd = g.r_cmd;
+  sp.s_cmd = g.s_cmd;
+  sp.radial = {g.ks_r, g.kd_r, g.ki_r, g.k_r};
+  sp.tangential = {g.ks_s, g.kd_s, g.ki_s, g.k_s};
+  vm_.set_torque_constant(g.k_i);
+  return true;
 }
 
 const char* VirtualModelController::phase_name(int i) const {
@@ -149,22 +189,7 @@ void VirtualModelController::step(const ControlInput& in, ControlOutput* out) {
   last_f_r_ = res.f_r;
   out->current_a = res.current;
   dg.phase = pm_.phase();
-  dg.r = res.r;
-  dg.theta = res.theta;
-  dg.s = res.s;
-  dg.r_dot = res.r_dot;
-  dg.s_dot = res.s_dot;
-  dg.r_cmd = sp.r_cmd;
-  dg.s_cmd = sp.s_cmd;
-  dg.f_r = res.f_r;
-  dg.f_s = res.f_s;
-  dg.tau1 = res.tau1;
-  dg.tau2 = res.tau2;
-  dg.i_unclamped1 = res.unclamped[0];
-  dg.i_unclamped2 = res.unclamped[1];
-  dg.saturated1 = res.saturated[0];
-  dg.saturated2 = res.saturated[1];
-  dg.kinematics_valid = res.valid;
+  fill_vm_diagnostics(res, sp, vm_, &dg);
   dg.clipped_points = clipped_;
   if (!res.valid) out->current_a = {0, 0};
 }

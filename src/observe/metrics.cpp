@@ -478,6 +478,21 @@ std::vector<MetricDef> make_registry() {
        [](C c) { return when(c.run.bus, c.run.missing_replies); }},
       {"overruns", "", "control cycles whose bus plan did not fit the period",
        [](C c) { return when(c.run.bus, c.run.overruns); }},
+      {"pc_packets", "", "PC link: command packets the firmware accepted (CRC good)",
+       [](C c) { return when(c.run.pc_link, c.run.pc_packets); }},
+      {"pc_rejected", "",
+       "PC link: 69-byte receive windows without a good packet (no 7E 5B, or a bad CRC)",
+       [](C c) { return when(c.run.pc_link, c.run.pc_rejected); }},
+      {"pc_bytes_lost", "", "PC link: bytes that arrived while the receive DMA was not armed",
+       [](C c) { return when(c.run.pc_link, c.run.pc_bytes_lost); }},
+      {"pc_unused", "",
+       "PC link: good packets whose gains no control cycle took (replaced by the next, faster "
+       "than a cycle, or cancelled by a bad one)",
+       [](C c) { return when(c.run.pc_link, c.run.pc_unused); }},
+      {"pc_queue_drops", "", "PC link: set-up frames dropped on a full command queue",
+       [](C c) { return when(c.run.pc_link, c.run.pc_queue_drops); }},
+      {"pc_telemetry", "", "PC link: 59-byte telemetry packets sent",
+       [](C c) { return when(c.run.pc_link, c.run.pc_telemetry); }},
       {"mean_latency_ms", "ms", "mean time from the first read's sampling to the current write",
        [](C c) { return when(c.run.bus, c.run.mean_latency_ms); }},
       {"saturated_cycles", "", "control cycles in which a current command hit the clamp",
@@ -492,7 +507,8 @@ std::vector<MetricDef> make_registry() {
        "largest |i - i_cmd| / |i_cmd| of drive 1 at a period's end (commands over 0.5 A)",
        [](C c) { return when(c.run.current_tracking, c.run.current_tracking_error_pct); }},
       {"controller_ran_fraction", "",
-       "control cycles the controller ran in (every reply parsed), over all cycles",
+       "control cycles the controller ran in (every reply parsed), over all cycles (with the "
+       "PC link: those with START set)",
        [](C c) {
          return when(c.run.measured && c.run.control_cycles > 0,
                      c.run.controller_runs / std::max(1.0, c.run.control_cycles));

@@ -200,7 +200,7 @@ void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& fr
     line += std::to_string(r.t_start_ns);
     line += ',';
     line += std::to_string(r.t_end_ns);
-    line += r.link == 0 ? ",m1," : ",m2,";
+    line += r.link == 0 ? ",m1," : r.link == 1 ? ",m2," : ",pc,";
     line += r.dir == 0 ? "tx," : "rx,";
     for (std::size_t k = 0; k < r.n; ++k) {
       line += hex[r.bytes[k] >> 4];

@@ -311,6 +311,36 @@ std::vector<KeyInfo> declare() {
                        [](S& s) -> bool& { return s.check_bus_timing; }));
   v.push_back(key_flag("bus.ideal", "sample and actuate at the control instant, no bytes",
                        [](S& s) -> bool& { return s.run.ideal_bus; }));
+  // the PC link
+  v.push_back(key_pick<std::string>(
+      "pc_link.mode",
+      "the firmware's PC link (UART4): `off`; `flashed`, the final firmware as flashed (the PC "
+      "sets the drives up, one gain set from the PC, op 31 plays the square table; the "
+      "controller block is not used); `phase_table`, a second mode the flashed firmware did "
+      "not have: the controller's phase table, op 31 its trigger, the PC's gains to the current "
+      "phase",
+      {{"off", "off"}, {"flashed", "flashed"}, {"phase_table", "phase_table"}},
+      [](S& s) -> std::string& { return s.pc_link_mode; }));
+  const auto pcus = [&](std::int64_t pclink::ReceiverParams::*m) {
+    return std::make_pair(std::function<double(const S&)>([m](const S& s) {
+                            return static_cast<double>(s.run.firmware.pc_receiver.*m) * 1e-3;
+                          }),
+                          std::function<void(S&, double)>([m](S& s, double x) {
+                            s.run.firmware.pc_receiver.*m = ns(x * 1e-6);
+                          }));
+  };
+  const auto sd = pcus(&pclink::ReceiverParams::start_delay_ns),
+             ra = pcus(&pclink::ReceiverParams::rearm_ns);
+  v.push_back(key_num_as("pc_link.start_delay_us", "us", 0, 1e7,
+                         "deaf from boot until the first receive window (HAL_Delay(1000))",
+                         sd.first, sd.second));
+  v.push_back(key_num_as("pc_link.rearm_us", "us", 0, 1e5,
+                         "deaf after each 69-byte window until the DMA is re-armed", ra.first,
+                         ra.second));
+  v.push_back(key_flag("pc_link.overrun_kills_rx",
+                       "the optional fault mode: two bytes while the receive DMA is not armed "
+                       "(the first second, back-to-back packets) kill PC -> robot until reset",
+                       [](S& s) -> bool& { return s.run.firmware.pc_receiver.overrun_kills; }));
   // controller (its phase table, transitions and params are list-valued: see tree())
   v.push_back(key_text("controller.name", "registered controller name",
                        [](S& s) -> std::string& { return s.controller; }));

@@ -81,12 +81,13 @@ Field events_field() {
       {num("t_s", "", 0, 600, "s", "time"),
        choice("type", "",
               {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body",
-               "kill_bridge"},
-              "what happens"),
+               "kill_bridge", "pc"},
+              "what happens (pc: bytes from the PC on the PC link)"),
        str("key", "\"\"",
            "set: the key as --set names it: controller.phases.<index or *>.<radial or "
            "tangential>.<ks, kd, ki or scale>, controller.phases.<index or *>.<r_cmd or s_cmd> "
-           "(a registered controller: controller.params.<name>)"),
+           "(a registered controller: controller.params.<name>); pc: the bytes in hex, as "
+           "`baleka serve` records them"),
        num("value", "0", -1e13, 1e13, "", "set: value; force: vertical force on the body (N)"),
        num("duration_s", "0", 0, 600, "s", "force: how long"),
        num("bit_error_rate", "0", 0, 0.1, "1/bit", "faults: new bit-error rate"),
@@ -394,7 +395,8 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   }
 }
 
-Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra) {
+Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra,
+                     const std::vector<std::string>& sets) {
   YAML::Node root = YAML::Load(s.resolved);
   for (const EventInput& e : extra) {
     YAML::Node n;
@@ -409,13 +411,14 @@ Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra) {
       n["value"] = shortest(e.value);
       n["duration_s"] = shortest(e.duration_s);
     }
+    if (e.type == "pc") n["key"] = e.key;
     root["events"].push_back(n);
   }
   YAML::Emitter em;
   em << root;
   const std::string text = std::string(em.c_str()) + "\n";
   try {
-    return load_scenario_impl(s.file, {}, &text);
+    return load_scenario_impl(s.file, sets, &text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(s.file, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
   }
@@ -598,6 +601,13 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     }
   }
 
+  // The PC link: the flashed firmware runs its own controller.
+  rc.firmware.pc_link = sc.pc_link_mode != "off";
+  if (rc.firmware.pc_link && rc.ideal_bus)
+    ctx.fail(at(root, "pc_link.mode"), "pc_link.mode",
+             "the PC link needs the firmware on its bytes (bus.ideal: false)");
+  if (sc.pc_link_mode == "flashed") sc.controller = "flashed";
+
   VmControllerConfig& vm = sc.vm;
   vm.phases = read_table(c, ctx, at(root, "controller"));
   for (auto it = c["params"].begin(); it != c["params"].end(); ++it) {
@@ -614,6 +624,10 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     ctx.fail(at(root, "controller.name"), "controller.name",
              "no controller registered as '" + sc.controller + "'");
   const bool has_phases = probe->phase_name(0) != nullptr;
+  if (sc.pc_link_mode == "phase_table" && !probe->load_gains(GainSet{}))
+    ctx.fail(at(root, "controller.name"), "controller.name",
+             "pc_link.mode phase_table: controller '" + sc.controller +
+                 "' takes no gain set from the PC");
 
   const TrajectorySpec& tj = sc.trajectory;
   const double rate = 1e9 / static_cast<double>(period);
@@ -643,7 +657,8 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
         {"faults", TimedEvent::Kind::faults},
         {"lock_body", TimedEvent::Kind::lock_body},
         {"release_body", TimedEvent::Kind::release_body},
-        {"kill_bridge", TimedEvent::Kind::kill_bridge}};
+        {"kill_bridge", TimedEvent::Kind::kill_bridge},
+        {"pc", TimedEvent::Kind::pc_bytes}};
     e.kind = kinds.at(type);
     e.key = S(ev[i]["key"]);
     e.value = D(ev[i]["value"]);
@@ -658,6 +673,18 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
       e.key = runtime_key(e.key, *probe, ctx, src, p, e.value, &sc.warnings);
       if (!probe->set(e.key, e.value))
         ctx.fail(src, p + ".key", "the controller has no key '" + S(ev[i]["key"]) + "'");
+    }
+    if (e.kind == TimedEvent::Kind::pc_bytes) {
+      if (!rc.firmware.pc_link)
+        ctx.fail(src, p + ".type",
+                 "pc bytes need the PC link (pc_link.mode flashed or phase_table)");
+      std::string digits;
+      for (char ch : e.key)
+        if (ch != ' ') digits += ch;
+      const bool hex = digits.size() % 2 == 0 && !digits.empty() &&
+                       digits.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
+      if (!hex)
+        ctx.fail(src, p + ".key", "pc: expected the bytes as hex digit pairs (spaces between)");
     }
     if (e.t_s > rc.duration_s) ctx.fail(src, p + ".t_s", "after the end of the run");
     rc.events.push_back(e);

@@ -86,13 +86,25 @@ Metrics Session::metrics() const {
   c.missing_replies = static_cast<double>(fc.missing_replies);
   c.overruns = static_cast<double>(fc.overruns);
   c.mean_latency_ms = r.mean_latency_ns() * 1e-6;
+  if (s_.run.firmware.pc_link) {
+    const auto& pc = r.firmware().pc_receiver().counters();
+    c.pc_link = true;
+    c.pc_packets = static_cast<double>(pc.valid);
+    c.pc_rejected = static_cast<double>(pc.no_start + pc.crc_errors);
+    c.pc_bytes_lost = static_cast<double>(pc.bytes_lost);
+    c.pc_unused = static_cast<double>(pc.superseded + pc.cancelled);
+    c.pc_queue_drops = static_cast<double>(fc.queue_drops);
+    c.pc_telemetry = static_cast<double>(fc.telemetry_frames);
+  }
   c.saturated_cycles = static_cast<double>(saturated_);
   c.max_current_a = max_i_;
   c.peak_current_cmd_a = max_cmd_;
   c.clipped_points = clipped_;
   c.current_tracking_error_pct = 100.0 * track_err_;
   c.controller_runs = static_cast<double>(r.controller_runs());
-  c.control_cycles = s_.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles);
+  // With the PC link, cycles with START clear are the PC's choice, not a fault of the loop.
+  c.control_cycles =
+      s_.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles - fc.idle_cycles);
   MetricsOptions mo = s_.metrics;
   mo.total_mass_kg = runner_.plant().total_mass_kg();
   mo.gravity = s_.run.plant.gravity_m_s2;

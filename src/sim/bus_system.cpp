@@ -1,8 +1,13 @@
 #include "baleka/sim/bus_system.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace baleka {
+
+namespace {
+constexpr std::size_t kPcOutputKept = 256;
+}
 
 BusSystem::BusSystem(const LinkParams& link, const EndpointParams& ep, const FirmwareParams& fw,
                      std::array<Drive*, 2> drives, Controller* controller, std::uint64_t seed,
@@ -23,6 +28,30 @@ BusSystem::BusSystem(const LinkParams& link, const EndpointParams& ep, const Fir
     }
   }
   if (capture) capture_.reserve(1 << 14);
+  if (fw.pc_link) {
+    LinkParams pc;
+    pc.baud = pclink::kBaud;
+    pc_tx_ = std::make_unique<SerialChannel>(pc, seed * 1000003ull + 101, 2, 0);
+    pc_rx_ = std::make_unique<SerialChannel>(pc, seed * 1000003ull + 102, 2, 1);
+    if (capture) {
+      pc_tx_->set_capture(&capture_);
+      pc_rx_->set_capture(&capture_);
+    }
+    fw_.attach_pc(pc_tx_.get());
+    pc_out_.reserve(kPcOutputKept);
+  }
+}
+
+void BusSystem::pc_send(std::int64_t t, const std::uint8_t* bytes, std::size_t n) {
+  if (!pc_rx_) return;
+  for (std::size_t k = 0; k < n; k += pclink::kCommandBytes)
+    pc_rx_->send(t, bytes + k, std::min(pclink::kCommandBytes, n - k));
+}
+
+void BusSystem::take_pc_output(std::vector<WireFrame>* frames) {
+  frames->clear();
+  std::swap(*frames, pc_out_);
+  pc_out_.reserve(kPcOutputKept);
 }
 
 void BusSystem::set_fault_rates(double ber, double drop) {
@@ -82,6 +111,12 @@ void BusSystem::process_until(std::int64_t T) {
       const std::int64_t a = eps_[m]->next_reply_ns();
       if (a < best) best = a, kind = 2, which = m;
     }
+    if (pc_rx_) {
+      const std::int64_t a = pc_rx_->next_delivery_ns();
+      if (a < best) best = a, kind = 4;
+      const std::int64_t b = pc_tx_->next_delivery_ns();
+      if (b < best) best = b, kind = 5;
+    }
     const std::int64_t f = fw_.next_event_ns();
     if (f < best) best = f, kind = 3;
     if (best > T || kind < 0) return;
@@ -97,6 +132,16 @@ void BusSystem::process_until(std::int64_t T) {
         break;
       case 3:
         fw_.process(best, {tx_[0].get(), tx_[1].get()}, {rx_[0].get(), rx_[1].get()});
+        break;
+      case 4:
+        fw_.on_pc_frame(pc_rx_->pop(), *pc_rx_);
+        break;
+      case 5:
+        if (pc_out_.size() >= kPcOutputKept) {
+          pc_out_.erase(pc_out_.begin());
+          ++pc_out_lost_;
+        }
+        pc_out_.push_back(pc_tx_->pop());
         break;
     }
   }

@@ -35,7 +35,11 @@ BusTimingReport probe_bus_timing(const RunConfig& cfg) {
   ep.latency_jitter_us = 0;
   std::array<Drive, 2> drives{Drive(cfg.drive), Drive(cfg.drive)};
   ZeroController ctl;
-  BusSystem bus(link, ep, cfg.firmware, {&drives[0], &drives[1]}, &ctl, cfg.seed, true);
+  // The steady cycle is the same with the PC link; without it the controller runs from the
+  // first cycle rather than from the PC's START.
+  FirmwareParams fw = cfg.firmware;
+  fw.pc_link = false;
+  BusSystem bus(link, ep, fw, {&drives[0], &drives[1]}, &ctl, cfg.seed, true);
   bus.start();
   const std::int64_t period = cfg.firmware.period_ns;
   const std::int64_t h = std::llround(1e9 / cfg.drive.loop_hz);

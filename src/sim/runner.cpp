@@ -13,6 +13,13 @@ constexpr double kPi = 3.14159265358979323846;
 std::int64_t to_ns(double s) {
   return std::llround(s * 1e9);
 }
+
+int hex_digit(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
 }  // namespace
 
 Runner::Runner(const RunConfig& cfg, Controller* controller)
@@ -84,6 +91,18 @@ void Runner::apply_events() {
       case TimedEvent::Kind::kill_bridge:
         bus_.kill_bridge();
         break;
+      case TimedEvent::Kind::pc_bytes: {
+        std::vector<std::uint8_t> b;
+        for (std::size_t i = 0; i + 1 < e.key.size(); i += 2) {
+          while (i < e.key.size() && e.key[i] == ' ') ++i;  // bytes may be spaced
+          if (i + 1 >= e.key.size()) break;
+          const int hi = hex_digit(e.key[i]), lo = hex_digit(e.key[i + 1]);
+          if (hi < 0 || lo < 0) throw std::invalid_argument("pc bytes: not hex: '" + e.key + "'");
+          b.push_back(static_cast<std::uint8_t>(hi * 16 + lo));
+        }
+        bus_.pc_send(t_ns_, b.data(), b.size());
+        break;
+      }
     }
   }
   if (body_force_until_ns_ >= 0 && t_ns_ >= body_force_until_ns_) {

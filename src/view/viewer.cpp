@@ -22,6 +22,7 @@
 #include "baleka/observe/render.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/pacer.hpp"
 #include "baleka/scenario/session.hpp"
 #include "window.hpp"
 
@@ -344,7 +345,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
   const auto t_start = Clock::now();
   auto t_steady = t_start;  // from the third frame on: past the window's and renderer's start
   auto wall = Clock::now();
-  double behind = 0;  // sim time owed to real time (s), at `speed`
+  Pacer pacer;  // sim time owed to real time, at `speed`
 
   auto do_input = [&](const std::string& type, const std::string& key, double v, double dur) {
     EventInput e;
@@ -503,8 +504,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
           target = (std::floor(t0 / period + 1e-9) + 1) * period;
           step_once = false;
         } else if (speed > 0) {
-          behind = std::min(behind + now_wall * speed, 0.25 * std::max(speed, 1.0));
-          target = t0 + behind;
+          target = t0 + pacer.owe(now_wall, speed);
         } else {
           target = 1e300;
         }
@@ -514,11 +514,11 @@ int view_run(const Scenario& s, const ViewOptions& o) {
           if (speed <= 0 && seconds_since(t_phys) > 0.033) break;
           if (speed > 0 && seconds_since(t_phys) > 0.05) break;  // slower than real time
         }
-        if (speed > 0) behind = std::max(0.0, behind - (ses.time_s() - t0));
+        if (speed > 0) pacer.paid(ses.time_s() - t0);
         physics_s += seconds_since(t_phys);
         run_script();
       } else {
-        behind = 0;
+        pacer.reset();
       }
       // The real-time factor kept, from the third frame on (the first two hold the start-up).
       if (!paused && !ses.done() && frames >= 2) {

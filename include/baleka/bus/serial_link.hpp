@@ -15,6 +15,9 @@
 
 namespace baleka {
 
+// The longest frame a link carries (the PC link's 69-byte command).
+constexpr std::size_t kMaxWireFrameBytes = 72;
+
 struct LinkParams {
   double baud = 921600.0;
   double bit_error_rate = 0.0;   // per transmitted data bit
@@ -25,15 +28,15 @@ struct WireFrame {
   std::int64_t t_start_ns = 0;
   std::uint16_t n = 0;
   bool dropped = false;  // lost before the receiver
-  std::array<std::uint8_t, 48> bytes{};
+  std::array<std::uint8_t, kMaxWireFrameBytes> bytes{};
 };
 
 struct CaptureRecord {
   std::int64_t t_start_ns, t_end_ns;
-  std::uint8_t link;  // 0: m1, 1: m2
-  std::uint8_t dir;   // 0: tx (from the STM32), 1: rx (from the drive)
+  std::uint8_t link;  // 0: m1, 1: m2 (the drive links), 2: pc (the PC link)
+  std::uint8_t dir;   // 0: tx (from the STM32), 1: rx (to the STM32)
   std::uint16_t n;
-  std::array<std::uint8_t, 48> bytes;
+  std::array<std::uint8_t, kMaxWireFrameBytes> bytes;
 };
 
 class SerialChannel {

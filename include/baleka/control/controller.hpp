@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "baleka/control/feedback.hpp"
+#include "baleka/control/gain_set.hpp"
 
 namespace baleka {
 
@@ -43,6 +44,7 @@ struct ControlDiagnostics {
   double r_dot = 0, s_dot = 0;     // m/s
   double r_cmd = 0, s_cmd = 0;     // set-points, m
   double f_r = 0, f_s = 0;         // virtual forces (after scale), N
+  double e_r = 0, e_s = 0;         // the "integral" terms E on the two axes (m, or m s)
   double tau1 = 0, tau2 = 0;       // J^T F, N m
   double i_unclamped1 = 0, i_unclamped2 = 0;
   bool saturated1 = false, saturated2 = false;
@@ -53,6 +55,7 @@ struct ControlDiagnostics {
 struct ControlOutput {
   std::array<double, 2> current_a{};  // commands to drive 1, 2
   bool kill_bridge = false;           // ask the firmware to send KILL_BRIDGE
+  bool clear_trigger = false;         // ask the firmware to clear its TRIGGER
   ControlDiagnostics diag;
 };
 
@@ -68,6 +71,12 @@ class Controller {
   virtual bool set(const std::string& key, double value) {
     (void)key;
     (void)value;
+    return false;
+  }
+  // The PC link's gain set (every valid packet, taken at the controller's next run). Returns
+  // false if the controller has no use for one. Must not allocate.
+  virtual bool load_gains(const GainSet& g) {
+    (void)g;
     return false;
   }
   // A controller with named phases (diag.phase indexes them): the name of phase i, or

@@ -79,6 +79,8 @@ class VirtualModel {
     return step(x, measure(x), sp, dt);
   }
   const VirtualModelParams& params() const { return p_; }
+  // The torque constant currents are computed with (the PC link's k_i), N m/A.
+  void set_torque_constant(double kt) { p_.kt_nm_per_a = kt; }
   std::array<double, 2> integral() const { return {E_[0], E_[1]}; }
 
  private:

@@ -24,6 +24,11 @@ struct VmControllerConfig {
   double phi_window_hi_rad = 195.0 * 3.14159265358979323846 / 180.0;
 };
 
+// A virtual-model step's diagnostics (r, forces, torques, currents, the "integral" terms E)
+// for set-point sp: the one filler every virtual-model controller uses.
+void fill_vm_diagnostics(const VmResult& res, const VmSetpoint& sp, const VirtualModel& vm,
+                         ControlDiagnostics* dg);
+
 class VirtualModelController : public Controller {
  public:
   explicit VirtualModelController(const VmControllerConfig& c);
@@ -31,6 +36,8 @@ class VirtualModelController : public Controller {
   void reset() override;
   void step(const ControlInput& in, ControlOutput* out) override;
   bool set(const std::string& key, double value) override;
+  // The PC link's second mode: the gains and set-points go to the current phase.
+  bool load_gains(const GainSet& g) override;
   const char* phase_name(int i) const override;
   const PhaseMachine& phase_machine() const { return pm_; }
 

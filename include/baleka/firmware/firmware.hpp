@@ -8,6 +8,13 @@
 // values of both drives are fresh the controller runs at once and the current commands go
 // out in a burst of their own, else the cycle is skipped and the drives keep their last
 // current. Every frame is padded to 14 bytes. Times are integer nanoseconds.
+//
+// With the PC link (pc_link.hpp) the firmware is the one flashed at 2d5d643: it never sets
+// the drives up itself; the PC's opcodes queue the set-up frames (CommandQ, 3 per drive, sent
+// at the next cycle before the reads), op 20 and 22 a current or position word; every valid
+// packet clears START and TRIGGER, control runs only while START is set, and the controller
+// takes the packet's gain set at its next run. A 59-byte telemetry packet leaves at the start
+// of every cycle from the second on, with the previous cycle's readings and log.
 #pragma once
 
 #include <array>
@@ -16,6 +23,7 @@
 #include "baleka/bus/amc_frame.hpp"
 #include "baleka/bus/serial_link.hpp"
 #include "baleka/control/controller.hpp"
+#include "baleka/firmware/pc_link.hpp"
 
 namespace baleka {
 
@@ -29,6 +37,8 @@ struct FirmwareParams {
   std::size_t rx_buffer_bytes = 50;
   bool zero_position_at_start = false;  // ZERO_POSITION (only right at the calibration pose)
   amc::Scale scale{};
+  bool pc_link = false;  // the PC link's firmware (above); off: the fixed start-up sequence
+  pclink::ReceiverParams pc_receiver{};
 };
 
 class Firmware {
@@ -41,6 +51,12 @@ class Firmware {
     std::uint64_t missing_replies = 0;  // expected values not received fresh
     std::uint64_t overruns = 0;         // a cycle's traffic not finished within its period
     std::uint64_t bridge_kills = 0;
+    // The PC link.
+    std::uint64_t idle_cycles = 0;       // all replies in, but START clear
+    std::uint64_t telemetry_frames = 0;  // 59-byte packets sent
+    std::uint64_t queue_drops = 0;       // set-up frames dropped on a full CommandQ
+    std::uint64_t unknown_ops = 0;       // valid packets with an opcode the firmware ignores
+    std::uint64_t gain_loads = 0;        // gain sets the controller took
   };
 
   Firmware(const FirmwareParams& p, Controller* controller);
@@ -52,6 +68,11 @@ class Firmware {
                const std::array<const SerialChannel*, 2>& rx);
   // A reply frame has fully arrived on link m (bytes land in the RX buffer by their times).
   void on_rx_frame(int m, const WireFrame& f, const SerialChannel& ch);
+  // The PC link: telemetry goes out on tx; bytes from the PC arrive through on_pc_frame.
+  void attach_pc(SerialChannel* tx) { pc_tx_ = tx; }
+  void on_pc_frame(const WireFrame& f, const SerialChannel& ch);
+  const pclink::PcReceiver& pc_receiver() const { return pc_rx_; }
+  bool started() const { return start_; }
 
   void set_trigger(bool t) { trigger_ = t; }
   // Send KILL_BRIDGE to both drives at the next cycle's write, whatever the controller says.
@@ -71,7 +92,7 @@ class Firmware {
                                    DriveFeedback* fb, std::uint64_t* crc_errors);
 
  private:
-  enum class Act : std::uint8_t { send_setup, send_read, parse };
+  enum class Act : std::uint8_t { send_setup, send_queued, send_read, parse };
   struct Action {
     std::int64_t t;
     Act act;
@@ -80,6 +101,9 @@ class Firmware {
   void plan_cycle(std::int64_t t0);
   void end_cycle_checks();
   void send(int m, std::int64_t t, const amc::Bytes& b, std::array<SerialChannel*, 2> tx);
+  void handle_command(const pclink::Command& c);
+  void enqueue(int m, const amc::Bytes& b);
+  void send_telemetry(std::int64_t t);
 
   FirmwareParams p_;
   Controller* ctl_;
@@ -98,6 +122,17 @@ class Firmware {
   ControlOutput out_{};
   std::uint64_t ncontrol_ = 0;
   std::int64_t last_parse_ns_ = -1;
+  // The PC link.
+  SerialChannel* pc_tx_ = nullptr;
+  pclink::PcReceiver pc_rx_;
+  bool start_ = false;
+  static constexpr std::size_t kQueueDepth = 3;  // CommandQ, per drive
+  // Queued; this cycle's (the queue and the current or position command).
+  std::array<std::array<amc::Bytes, kQueueDepth + 1>, 2> cmdq_{}, sending_{};
+  std::array<std::size_t, 2> ncmdq_{}, nsending_{};
+  std::array<std::int32_t, 2> icmd_{}, pcmd_{};  // ICommandQ, PCommandQ (depth 1)
+  bool icmd_pending_ = false, pcmd_pending_ = false;
+  pclink::Telemetry tele_{};
   Counters c_;
 };
 

@@ -76,6 +76,10 @@ struct RunCounters {
   double saturated_cycles = 0, max_current_a = 0, peak_current_cmd_a = 0, clipped_points = 0;
   double current_tracking_error_pct = 0;
   double control_cycles = 0, controller_runs = 0;  // firmware cycles, and those it controlled in
+  // The PC link (when on): what the firmware made of the PC's bytes.
+  bool pc_link = false;
+  double pc_packets = 0, pc_rejected = 0, pc_bytes_lost = 0, pc_unused = 0, pc_queue_drops = 0;
+  double pc_telemetry = 0;
 };
 
 // A run whose controller ran in fewer than this fraction of its cycles is degraded: its

@@ -83,6 +83,9 @@ struct Scenario {
   std::string physics_preset = "accurate";  // physics.preset (its values are in run.plant)
   std::string calibration;                  // model.calibration ("": none; values in run)
   bool check_bus_timing = true;  // refuse a bus timing whose steady-state cycle cannot run
+  // pc_link.mode: off, flashed (the final firmware's own controller) or phase_table (the
+  // scenario's controller); on (run.firmware.pc_link) for the last two.
+  std::string pc_link_mode = "off";
   MetricsOptions metrics{};
   double log_rate_hz = 200;
   double state_rate_hz = 50;      // state.csv (0: none)
@@ -107,7 +110,9 @@ struct EventInput {
 };
 // The scenario with `extra` appended to its events, resolved again (what a live session records:
 // `baleka run` of its resolved file reruns the session). Throws ScenarioError.
-Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra);
+// `sets` (KEY=VALUE, as --set) apply on top (a session stopped early records its length).
+Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra,
+                     const std::vector<std::string>& sets = {});
 // The controller the scenario selects (the virtual model or a registered one).
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s);
 // docs/scenarios.md: every key with its type, unit, default and range, and every metric.

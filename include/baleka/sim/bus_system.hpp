@@ -2,6 +2,10 @@
 // firmware, advanced in time order on one clock (integer ns). It knows bytes and times, not
 // physics: the drives it talks to are ticked by whoever owns them (the Runner).
 //
+// With the firmware's PC link on, a third link at 500000 baud: bytes from the PC (pc_send)
+// reach the firmware at their byte times, and its telemetry frames wait, once fully on the
+// wire, for whoever reads the link (take_pc_output; the newest 256 are kept).
+//
 // The one control path: in its ideal mode there are no bytes; at each control instant the
 // drives' registers are sampled, the controller runs and its commands apply at once.
 #pragma once
@@ -45,12 +49,21 @@ class BusSystem {
   // Both drives' bridges off: KILL_BRIDGE from the firmware at its next cycle (the ideal bus:
   // at once), as the GUI's kill did.
   void kill_bridge();
+  // The PC link (firmware.pc_link): bytes from the PC starting at t (split into frames of at
+  // most 69 bytes, sent back to back), and the telemetry frames delivered since the last take.
+  void pc_send(std::int64_t t_ns, const std::uint8_t* bytes, std::size_t n);
+  void take_pc_output(std::vector<WireFrame>* frames);
+  bool pc_output_pending() const { return !pc_out_.empty(); }
+  std::uint64_t pc_output_overflows() const { return pc_out_lost_; }
 
  private:
   std::array<std::unique_ptr<SerialChannel>, 2> tx_, rx_;
   std::array<std::unique_ptr<DriveEndpoint>, 2> eps_;
   Firmware fw_;
   std::vector<CaptureRecord> capture_;
+  std::unique_ptr<SerialChannel> pc_tx_, pc_rx_;
+  std::vector<WireFrame> pc_out_;
+  std::uint64_t pc_out_lost_ = 0;
   // Ideal mode.
   void ideal_control(std::int64_t t_ns);
   bool ideal_ = false;

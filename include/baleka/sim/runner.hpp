@@ -33,11 +33,12 @@ struct TimedEvent {
     faults,
     lock_body,
     release_body,
-    kill_bridge  // the GUI's kill: both drives' bridges off from the next cycle
+    kill_bridge,  // the GUI's kill: both drives' bridges off from the next cycle
+    pc_bytes      // bytes from the PC on the PC link (key: hex), starting at t_s
   };
   double t_s = 0;
   Kind kind = Kind::trigger;
-  std::string key;    // set: controller key
+  std::string key;    // set: controller key; pc_bytes: the bytes, hex pairs (spaces allowed)
   double value = 0;   // set: value; body_force: N; faults: bit-error rate
   double value2 = 0;  // body_force: duration s; faults: frame-drop rate
 };
@@ -93,6 +94,10 @@ class Runner {
   const Firmware& firmware() const { return bus_.firmware(); }
   const SerialChannel& tx(int m) const { return bus_.tx(m); }
   const std::vector<CaptureRecord>& capture() const { return bus_.capture(); }
+  // The PC link's telemetry frames delivered since the last take (BusSystem::take_pc_output).
+  void take_pc_output(std::vector<WireFrame>* frames) { bus_.take_pc_output(frames); }
+  bool pc_output_pending() const { return bus_.pc_output_pending(); }
+  std::uint64_t pc_output_overflows() const { return bus_.pc_output_overflows(); }
   // Sample-to-actuation latency statistics over control cycles (ns).
   double mean_latency_ns() const { return lat_n_ ? lat_sum_ / lat_n_ : 0.0; }
   std::int64_t max_latency_ns() const { return lat_max_; }

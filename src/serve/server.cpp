@@ -1,0 +1,232 @@
+#include "baleka/serve/server.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "baleka/firmware/pc_link.hpp"
+#include "baleka/observe/recorder.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/pacer.hpp"
+#include "baleka/scenario/session.hpp"
+#include "port.hpp"
+
+namespace baleka {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Lock-step: how long a client has, once it read a packet, for its answer to count before
+// the next cycle (a client that answers later is answered a cycle later).
+constexpr int kAnswerUs = 300;
+
+double seconds_since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+std::string hex_bytes(const std::uint8_t* b, std::size_t n) {
+  static const char* digits = "0123456789ABCDEF";
+  std::string s;
+  s.reserve(3 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i) s += ' ';
+    s += digits[b[i] >> 4];
+    s += digits[b[i] & 15];
+  }
+  return s;
+}
+
+std::string number(double v) {
+  std::string s;
+  append_number(&s, v);
+  return s;
+}
+
+}  // namespace
+
+int serve_run(const Scenario& s, const ServeOptions& o) {
+  if (!s.run.firmware.pc_link) {
+    std::fprintf(stderr,
+                 "baleka serve: %s: pc_link.mode is off: serve needs the firmware's PC link "
+                 "(--set pc_link.mode=flashed, or phase_table)\n",
+                 s.file.c_str());
+    return 2;
+  }
+  try {
+    check_replaceable(result_path(o.out_dir), ResultKind::run);
+  } catch (const OutputRefused& e) {
+    std::fprintf(stderr, "baleka serve: %s\n", e.what());
+    return 2;
+  }
+  std::unique_ptr<PcPort> port;
+  try {
+    port = o.tcp ? open_tcp_port(o.tcp_port) : open_pty_port();
+  } catch (const std::runtime_error& e) {
+    std::fprintf(stderr, "baleka serve: cannot open the PC link: %s\n", e.what());
+    return 2;
+  }
+  // The ready file first: whoever waits for the printed line may read it at once.
+  if (!o.ready_file.empty()) {
+    std::ofstream f(o.ready_file);
+    f << port->where() << "\n";
+    if (!f.flush()) {
+      std::fprintf(stderr, "baleka serve: --ready-file %s: cannot write it\n",
+                   o.ready_file.c_str());
+      return 2;
+    }
+  }
+  std::printf("baleka serve: PC link on %s (%s; %s)\n", port->where().c_str(),
+              o.lockstep ? "lock-step: one control cycle per telemetry packet read" : "real time",
+              s.run.firmware.pc_link && s.pc_link_mode == "flashed"
+                  ? "the final firmware as flashed"
+                  : "second mode: the scenario's phase table, op 31 its trigger");
+  std::fflush(stdout);
+
+  const auto t_start = Clock::now();
+  Session ses(s, nullptr, o.capture);
+  std::vector<StepSample> rows;
+  std::vector<EventInput> inputs;
+  std::vector<WireFrame> out;
+  out.reserve(256);
+  std::uint64_t written = 0, unread = 0;
+  double physics_s = 0;
+  Pacer pacer;
+  auto wall = Clock::now(), last_progress = Clock::now();
+  std::uint8_t buf[4096];
+  int code = 0;
+  std::string error;
+
+  auto step = [&] {
+    const StepSample& st = ses.step();
+    if (ses.row_due()) rows.push_back(st);
+  };
+  // The client's bytes enter the run now, as an event of its timeline; a write after an
+  // earlier one waits until 1 ms after that one's last byte (a PC's own pacing: the firmware
+  // needs the gap to re-arm its receive), plus a physics step for the event's rounding.
+  const double byte_s = 10.0 / pclink::kBaud, step_s = s.run.plant.timestep_s;
+  double next_free_s = 0;
+  auto take_input = [&] {
+    for (std::size_t n; (n = port->read_some(buf, sizeof(buf))) > 0;) {
+      EventInput e;
+      e.t_s = std::max(ses.time_s(), next_free_s);
+      e.type = "pc";
+      e.key = hex_bytes(buf, n);
+      next_free_s = e.t_s + static_cast<double>(n) * byte_s + step_s + 1e-3;
+      TimedEvent te;
+      te.t_s = e.t_s;
+      te.kind = TimedEvent::Kind::pc_bytes;
+      te.key = e.key;
+      ses.runner().add_event(te);
+      inputs.push_back(std::move(e));
+    }
+  };
+  try {
+    while (!ses.done() && !(o.stop && *o.stop)) {
+      take_input();
+      const auto t_phys = Clock::now();
+      const double now_wall = std::chrono::duration<double>(t_phys - wall).count();
+      wall = t_phys;
+      if (o.lockstep) {
+        // One control cycle once the client has read everything sent: up to the next packet.
+        if (port->drained()) {
+          // The client's answer to the packet it just read belongs before the next cycle.
+          port->wait_input(kAnswerUs);
+          take_input();
+          const auto t_steps = Clock::now();
+          while (!ses.done() && !ses.runner().pc_output_pending()) step();
+          physics_s += seconds_since(t_steps);
+          ses.runner().take_pc_output(&out);
+        } else {
+          port->wait(50);
+        }
+      } else {
+        const double t0 = ses.time_s();
+        const double target = o.speed > 0 ? t0 + pacer.owe(now_wall, o.speed) : 1e300;
+        while (!ses.done() && ses.time_s() < target - 1e-12) {
+          step();
+          if (seconds_since(t_phys) > 0.05) break;  // slower than real time
+        }
+        if (o.speed > 0) pacer.paid(ses.time_s() - t0);
+        physics_s += seconds_since(t_phys);
+        ses.runner().take_pc_output(&out);
+      }
+      for (const WireFrame& f : out) {
+        if (port->write_all(f.bytes.data(), f.n))
+          ++written;
+        else
+          ++unread;
+      }
+      out.clear();
+      if (!o.lockstep && o.speed > 0) port->wait(1000);
+      if (!o.quiet && seconds_since(last_progress) >= 5.0) {
+        last_progress = Clock::now();
+        const auto& pc = ses.runner().firmware().pc_receiver().counters();
+        std::fprintf(stderr,
+                     "serve: t = %.1f s of %.1f s, %llu telemetry sent, %llu packets accepted, "
+                     "%llu windows rejected\n",
+                     ses.time_s(), s.run.duration_s, static_cast<unsigned long long>(written),
+                     static_cast<unsigned long long>(pc.valid),
+                     static_cast<unsigned long long>(pc.no_start + pc.crc_errors));
+      }
+    }
+  } catch (const std::exception& e) {
+    code = 3;
+    error = e.what();
+    std::fprintf(stderr, "baleka serve: %s\n", e.what());
+  }
+  // The last packets are the client's too: give it a moment to take them before the link
+  // closes (a closed terminal's unread bytes are gone).
+  for (const auto t_end = Clock::now(); !port->drained() && seconds_since(t_end) < 2.0;)
+    port->wait(1000);
+  const bool stopped = !ses.done() && code == 0;
+  // Bytes that came after the run's end (or its stop) never reached the firmware.
+  std::size_t late = 0;
+  while (!inputs.empty() && inputs.back().t_s > ses.time_s()) {
+    inputs.pop_back();
+    ++late;
+  }
+  // A session stopped early records its length, so `baleka run` of it reruns this session.
+  std::vector<std::string> sets;
+  if (stopped) sets.push_back("duration_s=" + number(ses.time_s()));
+  RunData d = ses.kept(rows);
+  d.outcome.exit_code = code;
+  d.outcome.error = error;
+  d.outcome.wall_time_s = seconds_since(t_start);
+  d.outcome.sim_wall_s = physics_s;
+  RunOptions ro;
+  ro.command_line = o.command_line;
+  ro.capture = o.capture;
+  RunOutcome w;
+  try {
+    w = write_run(with_events(s, inputs, sets), d, o.out_dir, ro);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "baleka serve: results not written: %s\n", e.what());
+    return 4;
+  }
+  if (w.exit_code == 4) {
+    std::fprintf(stderr, "baleka serve: results not written: %s\n", w.error.c_str());
+    return 4;
+  }
+  const auto& pc = ses.runner().firmware().pc_receiver().counters();
+  std::printf(
+      "serve: %.3f s of run in %.2f s%s; %llu telemetry packets sent (%llu not taken up); from "
+      "the PC: %llu bytes, %llu packets accepted, %llu windows rejected, %llu bytes lost%s; "
+      "results in %s\n",
+      ses.time_s(), seconds_since(t_start), stopped ? " (stopped)" : "",
+      static_cast<unsigned long long>(written), static_cast<unsigned long long>(unread),
+      static_cast<unsigned long long>(pc.bytes), static_cast<unsigned long long>(pc.valid),
+      static_cast<unsigned long long>(pc.no_start + pc.crc_errors),
+      static_cast<unsigned long long>(pc.bytes_lost),
+      late ? (", " + std::to_string(late) + " writes after the end").c_str() : "",
+      o.out_dir.c_str());
+  return code;
+}
+
+}  // namespace baleka

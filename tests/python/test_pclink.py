@@ -1,0 +1,214 @@
+"""The PC link with a real client: pyserial on `baleka serve`'s pseudo-terminal, and TCP.
+
+In lock-step every telemetry packet the client reads must be the run's own firmware values for
+that cycle (bus.csv's frames, and trajectory.csv's row at the packet's time), r must follow the
+commanded r_cmd, bad packets must be counted without harm, and `baleka run` of the recorded
+session must reproduce it byte for byte.
+"""
+import json
+import os
+import re
+import signal
+import struct
+import subprocess
+import time
+
+import pytest
+import serial
+
+from baleka import pclink
+from conftest import as_float, read_csv
+
+BENCH = "examples/pc_link_bench.yaml"
+GAINS = dict(k_r=1.0, k_s=1.0, ks_r=800.0, kd_r=20.0, ks_s=300.0, kd_s=10.0)
+
+
+def f32(x):
+    return struct.unpack("<f", struct.pack("<f", x))[0]
+
+
+def serve(cli, source, out, *args):
+    p = subprocess.Popen([cli, "serve", os.path.join(source, BENCH), "--out", str(out), *args],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    line = p.stdout.readline()
+    assert " on " in line, line + p.stderr.read()
+    return p, line.split(" on ")[1].split(" ")[0]
+
+
+def test_packets_match_the_worked_examples():
+    g = dict(r_cmd=0.30, s_cmd=0, k_r=1, k_s=1, ki_r=0, ki_s=0, ks_r=200, kd_r=30, ks_s=200,
+             kd_s=30, k_i=0.08)
+    rx = pclink.encode_command(30, g, status=4)
+    assert rx.hex().upper() == (
+        "7E5B1E00000000000000000000000000000000" "9A99993E000000000000803F0000803F0000000000000000"
+        "000048430000F041000048430000F0410AD7A33D" "0400" "8378" "5D7E")
+    zero = pclink.encode_command(0, {k: 0 for k in pclink.GAIN_DEFAULTS})
+    assert zero[-4:-2] == bytes([0x93, 0x65])
+    tx = pclink.encode_telemetry((137, -20), (500, -500), (0, 1000),
+                                 (1.5, -1.5, 10, 0, 0.3, 0, 0, 0), 0x3F)
+    assert tx[-4:-2] == bytes([0xCD, 0x64])
+    assert pclink.crc16_ccitt_false(b"123456789") == 0x29B1
+    t = pclink.decode_telemetry(tx)
+    assert t.counts == [500, -500] and t.f_r == 10 and t.motor_valid(0) and t.motor_valid(1)
+    assert pclink.decode_telemetry(tx[:33] + bytes([tx[33] ^ 1]) + tx[34:]) is None
+
+
+def test_lockstep_session_over_a_pseudo_terminal(cli, source, tmp_path):
+    out = tmp_path / "serve"
+    p, path = serve(cli, source, out, "--pty", "--lockstep", "--capture", "--quiet",
+                    "--set", "duration_s=3")
+    got = []  # (frame index, Telemetry)
+    with pclink.Link(path, timeout=5) as link:
+        assert isinstance(link._io, serial.Serial)
+        link.gains.update(GAINS)
+        for k in range(590):
+            t = link.read()
+            assert t is not None, f"no telemetry packet {k}"
+            got.append(t)
+            if k == 210:    # after the firmware's first second
+                link.write_enable()
+            elif k == 212:
+                link.bridge_enable()
+            elif k == 214:
+                link.start(r_cmd=0.30)
+            elif k == 330:
+                link.start(r_cmd=0.36)
+            # Bad packets, after the set-point change has been seen.
+            elif k == 450:
+                bad = bytearray(pclink.encode_command(30, link.gains, status=4))
+                bad[25] ^= 0x40
+                link._io.write(bytes(bad))                  # a wrong CRC
+            elif k == 455:
+                link._io.write(b"\x55" * 69)                # garbage: no 7E 5B in the window
+            elif k == 460:
+                link._io.write(pclink.encode_command(30, link.gains, status=4)
+                               + pclink.encode_command(30, link.gains, status=4))  # too fast
+            elif k == 470:
+                link._io.write(pclink.encode_command(30, link.gains, status=4)[:40])  # truncated
+        # Read what is left until the run ends and the server closes the terminal.
+        try:
+            while (t := link.read(timeout=2)) is not None:
+                got.append(t)
+        except serial.SerialException:
+            pass
+    stdout, stderr = p.communicate(timeout=30)
+    assert p.returncode == 0, stderr
+    assert "telemetry packets sent" in stdout
+
+    # Every packet read is the run's: the capture's PC-link frames, in order.
+    bus = read_csv(out / "bus.csv")
+    tel = [(int(t0), bytes.fromhex(b)) for t0, link_, d, b in
+           zip(bus["t_start_ns"], bus["link"], bus["dir"], bus["bytes"])
+           if link_ == "pc" and d == "tx"]
+    # 5 ms to 2.995 s; pyserial's open flushes what waited in the terminal (the first packet).
+    assert len(tel) == 599 and len(got) >= 598
+    tel = tel[len(tel) - len(got):]
+    for t, (t0, raw) in zip(got, tel):
+        c = pclink.decode_telemetry(raw)
+        assert (t.log, t.counts, t.velocity_ds1, t.current_dc1, t.status) == \
+               (c.log, c.counts, c.velocity_ds1, c.current_dc1, c.status)
+    assert all(t0 == 5_000_000 * (k + 1) for k, (t0, _) in enumerate(tel))
+
+    # ... and trajectory.csv's row at the packet's time holds the same cycle's controller output
+    # (a packet leaves at a cycle's start with the previous cycle's values).
+    traj = read_csv(out / "trajectory.csv")
+    row_at = {round(float(t) * 1e9): i for i, t in enumerate(traj["t"])}
+    compared = 0
+    for t, (t0, _) in zip(got, tel):
+        i = row_at[t0]
+        if traj["phase"][i] == "-" or t.log == [0.0] * 8:
+            continue
+        assert t.r == f32(float(traj["r"][i]))
+        assert t.f_r == f32(float(traj["f_r"][i]))
+        assert t.f_s == f32(float(traj["f_s"][i]))
+        assert abs(t.i_cmd_a[0] - float(traj["i_cmd1"][i])) <= 60 / 32768
+        assert abs(t.i_cmd_a[1] - float(traj["i_cmd2"][i])) <= 60 / 32768
+        compared += 1
+    assert compared > 350
+
+    # r follows the commanded set-point: 0.30 m, then 0.36 m (the leg's weight sags it).
+    def mean_r(lo, hi):
+        v = [t.r for t, (t0, _) in zip(got, tel) if lo <= t0 * 1e-9 < hi]
+        return sum(v) / len(v)
+    assert abs(mean_r(1.45, 1.65) - 0.30) < 0.01
+    assert abs(mean_r(2.00, 2.25) - 0.36) < 0.01
+
+    # The bad packets were counted, and control carried on.
+    summary = json.loads((out / "summary.json").read_text())["metrics"]
+    assert summary["pc_packets"] >= 5
+    assert summary["pc_rejected"] >= 2
+    assert summary["pc_bytes_lost"] >= 9
+    assert summary["pc_telemetry"] == 599
+    assert got[-1].status == 0x3F
+
+    # The session, replayed from its resolved scenario, is the same run byte for byte.
+    replay = tmp_path / "replay"
+    r = subprocess.run([cli, "run", str(out / "scenario.resolved.yaml"), "--out", str(replay),
+                        "--capture"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    for name in ("trajectory.csv", "bus.csv", "summary.json"):
+        assert (replay / name).read_bytes() == (out / name).read_bytes(), name
+
+
+def test_tcp_and_ctrl_c_write_the_results(cli, source, tmp_path):
+    out = tmp_path / "tcp"
+    ready = tmp_path / "ready"
+    p, where = serve(cli, source, out, "--tcp", "0", "--lockstep", "--quiet",
+                     "--ready-file", str(ready))
+    assert where.startswith("127.0.0.1:")
+    assert ready.read_text().strip() == where
+    with pclink.Link("tcp:" + where, timeout=5) as link:
+        frames = [link.read() for _ in range(50)]
+        assert all(f is not None and f.status == 0x3F for f in frames[1:])
+        p.send_signal(signal.SIGINT)
+        stdout, stderr = p.communicate(timeout=30)
+    assert p.returncode == 0, stderr
+    assert "(stopped)" in stdout
+    assert (out / "trajectory.csv").exists() and not (tmp_path / "tcp.partial").exists()
+    resolved = (out / "scenario.resolved.yaml").read_text()
+    stopped = [ln for ln in resolved.splitlines() if ln.startswith("duration_s:")]
+    assert stopped and 0.2 < float(stopped[0].split(":")[1]) < 60
+
+
+def test_real_time_paces_the_telemetry_to_the_wall_clock(cli, source, tmp_path):
+    p, path = serve(cli, source, tmp_path / "rt", "--pty", "--quiet", "--set", "duration_s=2")
+    with pclink.Link(path, timeout=5) as link:
+        assert link.read() is not None
+        link._io.reset_input_buffer()  # what waited in the terminal before the client came
+        link._parser = pclink.TelemetryParser()
+        t0 = time.monotonic()
+        n = 0
+        while time.monotonic() - t0 < 1.0:
+            if link.read(timeout=1) is not None:
+                n += 1
+    p.wait(timeout=30)
+    assert p.returncode == 0
+    # 200 packets per second of wall time (loosely: the machine may be busy).
+    assert 120 <= n <= 205, n
+
+
+def test_serve_refuses_bad_options(cli, source, tmp_path):
+    r = subprocess.run([cli, "serve", os.path.join(source, BENCH), "--pty", "--tcp", "1"],
+                       capture_output=True, text=True)
+    assert r.returncode == 2 and "not both" in r.stderr
+    r = subprocess.run([cli, "serve", os.path.join(source, BENCH), "--set", "bus.ideal=true",
+                        "--out", str(tmp_path / "x")], capture_output=True, text=True)
+    assert r.returncode == 2 and "pc_link.mode" in r.stderr
+
+
+def test_the_readme_sessions_run(cli, source, tmp_path):
+    text = open(os.path.join(source, "README.md")).read()
+    section = text.split("\n## Driving the simulated robot over the PC link\n", 1)[1]
+    blocks = re.findall(r"```python\n(.*?)```", section.split("\n## ", 1)[0], re.S)
+    assert len(blocks) == 2
+    finals = []
+    for k, block in enumerate(blocks):
+        p, path = serve(cli, source, tmp_path / f"readme{k}", "--lockstep", "--quiet")
+        scope = {"PORT": path}
+        exec(block, scope)
+        p.send_signal(signal.SIGINT)
+        p.communicate(timeout=30)
+        assert p.returncode == 0
+        finals.append(scope)
+    assert abs(finals[0]["log"][-1][0] - 0.36) < 0.01
+    assert abs(finals[1]["t"].r - 0.32) < 0.01
