@@ -17,7 +17,9 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_BUILD_TESTS=OFF \
   -DBALEKA_BUILD_BENCH=OFF -DBALEKA_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
-cmake --build build-fuzz -j"$(nproc)"
+# The four targets alone (they link the library; the tool and the view are not needed).
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_amc_decoder fuzz_firmware_parser \
+  fuzz_scenario_loader fuzz_pc_link
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
 mkdir -p build-fuzz/artifacts
 for t in amc_decoder firmware_parser scenario_loader pc_link; do

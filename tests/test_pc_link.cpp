@@ -2,9 +2,12 @@
 // firmware's reception quirks, and the firmware as flashed driven by PC packets in the closed
 // loop (set-up opcodes, START, control stopped by every packet, telemetry and its timing).
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -44,16 +47,20 @@ std::string strip(std::string s) {
   return o;
 }
 
-GainSet spring(double r_cmd) {
+GainSet gains(double r_cmd, double ks_r, double kd_r, double ks_s, double kd_s, double k_s) {
   GainSet g;
   g.r_cmd = static_cast<float>(r_cmd);
   g.k_r = 1;
-  g.k_s = 1;
-  g.ks_r = 800;
-  g.kd_r = 20;
-  g.ks_s = 300;
-  g.kd_s = 10;
+  g.k_s = static_cast<float>(k_s);
+  g.ks_r = static_cast<float>(ks_r);
+  g.kd_r = static_cast<float>(kd_r);
+  g.ks_s = static_cast<float>(ks_s);
+  g.kd_s = static_cast<float>(kd_s);
   return g;
+}
+// The bench spring the tests hold the leg with.
+GainSet spring(double r_cmd) {
+  return gains(r_cmd, 800, 20, 300, 10, 1);
 }
 pl::Command command(std::uint8_t op, const GainSet& g = {}, std::uint8_t status = 0) {
   pl::Command c;
@@ -513,18 +520,53 @@ TEST(PcLinkFirmware, BadPacketsAreCountedAndControlCarriesOn) {
 
 // --- the C++ client against `baleka serve` ---------------------------------------------------
 
+namespace {
+// `baleka serve` as a child process, stopped (SIGINT) and reaped whatever the test does.
+struct Served {
+  pid_t pid = -1;
+  FILE* out = nullptr;
+  explicit Served(const std::vector<std::string>& args) {
+    int fd[2];
+    if (pipe(fd) != 0) return;
+    pid = fork();
+    if (pid == 0) {
+      dup2(fd[1], 1);
+      close(fd[0]);
+      std::vector<char*> argv;
+      for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+      argv.push_back(nullptr);
+      execv(argv[0], argv.data());
+      _exit(127);
+    }
+    close(fd[1]);
+    out = fdopen(fd[0], "r");
+  }
+  // Its exit status once it ends by itself (or -1).
+  int wait() {
+    int st = 0;
+    if (pid <= 0 || waitpid(pid, &st, 0) != pid) return -1;
+    pid = -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  }
+  ~Served() {
+    if (pid > 0) {
+      kill(pid, SIGINT);
+      wait();
+    }
+    if (out) fclose(out);
+  }
+};
+}  // namespace
+
 TEST(PcClient, DrivesBalekaServeOverAPseudoTerminal) {
   const std::string out =
       (std::filesystem::temp_directory_path() / "baleka_test_pc_client").string();
   std::filesystem::remove_all(out);
-  const std::string cmd = std::string(BALEKA_CLI) + " serve " + BALEKA_SOURCE_DIR +
-                          "/examples/pc_link_bench.yaml --lockstep --quiet --set duration_s=1.6"
-                          " --out " +
-                          out;
-  FILE* p = popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
+  Served srv({BALEKA_CLI, "serve", std::string(BALEKA_SOURCE_DIR) + "/examples/pc_link_bench.yaml",
+              "--lockstep", "--quiet", "--set", "duration_s=1.6", "--out", out});
+  ASSERT_NE(srv.out, nullptr);
   char line[512] = {};
-  ASSERT_NE(std::fgets(line, sizeof(line), p), nullptr);
+  ASSERT_NE(std::fgets(line, sizeof(line), srv.out), nullptr);
   const std::string l = line;
   const auto at = l.find(" on ");
   ASSERT_NE(at, std::string::npos) << l;
@@ -545,8 +587,8 @@ TEST(PcClient, DrivesBalekaServeOverAPseudoTerminal) {
     }
     EXPECT_EQ(c.counters().crc_errors, 0u);
   }
-  EXPECT_EQ(pclose(p), 0);
-  // 5 ms to 1.595 s (pyserial would flush the first; this client does not).
+  EXPECT_EQ(srv.wait(), 0);
+  // 5 ms to 1.595 s.
   ASSERT_GE(got.size(), 318u);
   EXPECT_TRUE(got.back().motor_valid(0) && got.back().motor_valid(1));
   EXPECT_NEAR(got.back().r, 0.33, 0.01);  // the firmware's spring holds the PC's set-point
@@ -559,19 +601,11 @@ TEST(PcClient, DrivesBalekaServeOverAPseudoTerminal) {
 // --- the second mode: the scenario's phase table from the PC ---------------------------------
 
 TEST(PcLinkPhaseTable, Op31FiresTable91sJumpWithThePcsStanceGains) {
-  const Scenario s =
-      load_scenario(std::string(BALEKA_SOURCE_DIR) + "/scenarios/jump_table91.yaml",
-                    {"pc_link.mode=phase_table", "duration_s=3.2"});
+  const Scenario s = load_scenario(std::string(BALEKA_SOURCE_DIR) + "/scenarios/jump_table91.yaml",
+                                   {"pc_link.mode=phase_table", "duration_s=3.2"});
   Session ses(s);
   // The stance gains of table 9.1 (k_s 0.1 as the scenario has it), sent as the PC's set.
-  GainSet g;
-  g.r_cmd = 0.25f;
-  g.k_r = 1;
-  g.k_s = 0.1f;
-  g.ks_r = 632.8f;
-  g.kd_r = 15;
-  g.ks_s = 400;
-  g.kd_s = 5;
+  const GainSet g = gains(0.25, 632.8, 15, 400, 5, 0.1);
   std::vector<TimedEvent> ev = {packet(1.10, command(pl::kWriteEnable, g)),
                                 packet(1.11, command(pl::kBridgeEnable, g)),
                                 packet(1.12, command(pl::kStartControl, g, pl::kStatusStart))};

@@ -26,6 +26,8 @@ using Clock = std::chrono::steady_clock;
 // Lock-step: how long a client has, once it read a packet, for its answer to count before
 // the next cycle (a client that answers later is answered a cycle later).
 constexpr int kAnswerUs = 300;
+// Lock-step's wait for the client to read, from its first to its longest (us).
+constexpr int kIdleFirstUs = 50, kIdleLastUs = 20000;
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
@@ -112,6 +114,7 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   // needs the gap to re-arm its receive), plus a physics step for the event's rounding.
   const double byte_s = 10.0 / pclink::kBaud, step_s = s.run.plant.timestep_s;
   double next_free_s = 0;
+  int idle_us = kIdleFirstUs;
   auto take_input = [&] {
     for (std::size_t n; (n = port->read_some(buf, sizeof(buf))) > 0;) {
       EventInput e;
@@ -143,8 +146,12 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
           while (!ses.done() && !ses.runner().pc_output_pending()) step();
           physics_s += seconds_since(t_steps);
           ses.runner().take_pc_output(&out);
+          idle_us = kIdleFirstUs;
         } else {
-          port->wait(50);
+          // Waiting for the client: woken by its bytes (or, on a terminal, by its reads);
+          // the wait grows while nothing happens, so an absent client costs no CPU.
+          port->wait(idle_us);
+          idle_us = std::min(2 * idle_us, kIdleLastUs);
         }
       } else {
         const double t0 = ses.time_s();

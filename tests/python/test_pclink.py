@@ -27,9 +27,24 @@ def f32(x):
     return struct.unpack("<f", struct.pack("<f", x))[0]
 
 
+_servers = []
+
+
+@pytest.fixture(autouse=True)
+def _no_server_left():
+    # A failed test must not leave its server waiting for a client (lock-step waits forever).
+    yield
+    while _servers:
+        p = _servers.pop()
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+
+
 def serve(cli, source, out, *args):
     p = subprocess.Popen([cli, "serve", os.path.join(source, BENCH), "--out", str(out), *args],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    _servers.append(p)
     line = p.stdout.readline()
     assert " on " in line, line + p.stderr.read()
     return p, line.split(" on ")[1].split(" ")[0]
