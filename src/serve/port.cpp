@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstring>
 #include <stdexcept>
 
@@ -67,6 +68,7 @@ class PtyPort : public PcPort {
   bool write_all(const std::uint8_t* b, std::size_t n) override {
     take_reads();
     read_since_write_ = false;
+    written_at_ = std::chrono::steady_clock::now();
     std::size_t done = 0;
     while (done < n) {
       const ssize_t k = write(master_, b + done, n - done);
@@ -81,10 +83,13 @@ class PtyPort : public PcPort {
   bool drained() override {
     // Bytes written to the master reach the terminal's input queue a moment later (the
     // kernel's flip buffer): an empty queue alone does not say they were read, a client's
-    // read since the write and an empty queue does.
+    // read since the write and an empty queue does. An empty queue long after the write
+    // does too: the client flushed it (pyserial does on open) rather than read it.
     if (take_reads()) read_since_write_ = true;
     int n = 0;
-    return read_since_write_ && ioctl(slave_, FIONREAD, &n) == 0 && n == 0;
+    if (ioctl(slave_, FIONREAD, &n) != 0 || n != 0) return false;
+    return read_since_write_ ||
+           std::chrono::steady_clock::now() - written_at_ > std::chrono::milliseconds(50);
   }
   void wait(int timeout_us) override {
     pollfd p[2] = {{master_, POLLIN, 0}, {notify_, POLLIN, 0}};
@@ -104,6 +109,7 @@ class PtyPort : public PcPort {
   int master_ = -1, slave_ = -1, notify_ = -1;
   std::string path_;
   bool read_since_write_ = true;
+  std::chrono::steady_clock::time_point written_at_{};
 };
 
 class TcpPort : public PcPort {

@@ -202,6 +202,20 @@ def test_real_time_paces_the_telemetry_to_the_wall_clock(cli, source, tmp_path):
     assert 120 <= n <= 205, n
 
 
+def test_lockstep_survives_a_client_that_flushes_instead_of_reading(cli, source, tmp_path):
+    # pyserial flushes the terminal on open: a packet waiting there was never read.
+    p, path = serve(cli, source, tmp_path / "flush", "--lockstep", "--quiet",
+                    "--set", "duration_s=0.5")
+    with pclink.Link(path, timeout=5) as link:
+        time.sleep(0.2)  # the first packet is in the terminal by now
+        link._io.reset_input_buffer()
+        got = [link.read(timeout=3) for _ in range(20)]
+        assert all(t is not None for t in got)
+    p.send_signal(signal.SIGINT)
+    p.communicate(timeout=30)
+    assert p.returncode == 0
+
+
 def test_serve_refuses_bad_options(cli, source, tmp_path):
     r = subprocess.run([cli, "serve", os.path.join(source, BENCH), "--pty", "--tcp", "1"],
                        capture_output=True, text=True)
