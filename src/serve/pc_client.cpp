@@ -14,13 +14,11 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "port.hpp"
+
 namespace baleka {
 
-namespace {
-std::runtime_error sys_error(const std::string& what) {
-  return std::runtime_error(what + ": " + std::strerror(errno));
-}
-}  // namespace
+namespace {}  // namespace
 
 PcClient::PcClient(const std::string& where) {
   if (where.rfind("tcp:", 0) == 0) {

@@ -21,10 +21,6 @@ namespace baleka {
 
 namespace {
 
-std::runtime_error sys_error(const std::string& what) {
-  return std::runtime_error(what + ": " + std::strerror(errno));
-}
-
 void poll_in(int fd, int timeout_us) {
   pollfd p{fd, POLLIN, 0};
   const timespec ts{timeout_us / 1000000, (timeout_us % 1000000) * 1000L};

@@ -2,12 +2,20 @@
 // with one client at a time. Non-blocking; bytes, not packets.
 #pragma once
 
+#include <cerrno>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 namespace baleka {
+
+// A failed system call as an exception: `what: strerror(errno)`.
+inline std::runtime_error sys_error(const std::string& what) {
+  return std::runtime_error(what + ": " + std::strerror(errno));
+}
 
 class PcPort {
  public:
