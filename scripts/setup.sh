@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PKGS=(cmake g++ make pkg-config libmujoco-dev libqhull-dev libnlopt-cxx-dev libeigen3-dev libyaml-cpp-dev
-      libgtest-dev libbenchmark-dev libosmesa6-dev libpng-dev libglfw3-dev libx11-dev xvfb xauth xdotool
+      libgtest-dev libbenchmark-dev libosmesa6-dev libpng-dev libglfw3-dev libxrandr-dev libx11-dev xvfb xauth xdotool
       python3-dev python3-numpy python3-pytest pybind11-dev python3-serial)
 missing=()
 for p in "${PKGS[@]}"; do
