@@ -18,10 +18,9 @@ if [ "$(id -u)" -ne 0 ]; then
   echo "fresh-root: needs root (mmdebstrap, mount, chroot); run it as root" >&2
   exit 1
 fi
-if ! command -v mmdebstrap >/dev/null; then
-  apt-get update -q
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends mmdebstrap
-fi
+PKGS=(mmdebstrap)
+source scripts/lib/packages.sh
+install_missing "${PKGS[@]}"
 
 # The README's two commands: the lines of its first fenced code block.
 mapfile -t commands < <(awk '/^```/ { if (open) exit; open = 1; next } open && NF' README.md)

@@ -6,20 +6,17 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH="${FUZZ_SECONDS:-60}"
-missing=()
-for p in clang libclang-rt-14-dev; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
-  $SUDO apt-get update -q
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+# Beyond scripts/setup.sh's packages (declared_packages.py reads this list for build-fuzz/).
+PKGS=(clang libclang-rt-14-dev)
+source scripts/lib/packages.sh
+install_missing "${PKGS[@]}"
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_BUILD_TESTS=OFF \
   -DBALEKA_BUILD_BENCH=OFF -DBALEKA_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
 # The four targets alone (they link the library; the tool and the view are not needed).
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_amc_decoder fuzz_firmware_parser \
   fuzz_scenario_loader fuzz_pc_link
+# What this build read comes from setup.sh's packages or this script's own.
+scripts/declared_packages.py build-fuzz --also scripts/fuzz.sh
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
 mkdir -p build-fuzz/artifacts
 for t in amc_decoder firmware_parser scenario_loader pc_link; do

@@ -4,14 +4,10 @@
 # Idempotent: running it again restarts the daemons with the same configuration.
 set -euo pipefail
 [ "$(id -u)" -eq 0 ] || { echo "slurm_setup: run as root"; exit 1; }
-missing=()
-for p in slurmctld slurmd slurm-client munge; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  apt-get update -q
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}"
-fi
+cd "$(dirname "$0")/.."
+PKGS=(slurmctld slurmd slurm-client munge)
+source scripts/lib/packages.sh
+install_missing "${PKGS[@]}"
 host=$(hostname -s)
 cpus=$(nproc)
 mkdir -p /etc/slurm /var/spool/slurmctld /var/spool/slurmd /var/log/slurm /run/munge /var/lib/munge /var/log/munge

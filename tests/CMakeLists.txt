@@ -123,3 +123,24 @@ target_compile_definitions(test_view PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cl
   BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_view baleka_cli)
 gtest_discover_tests(test_view DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS view)
+
+# Every system header the build read and every library it links comes from a package that
+# scripts/setup.sh installs (or a hard dependency of one): what a fresh machine will have.
+add_test(NAME declared_packages
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/declared_packages.py ${PROJECT_BINARY_DIR})
+add_test(NAME declared_packages_names_a_missing_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/declared_packages_test.sh ${PROJECT_SOURCE_DIR}
+    ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/declared_packages_work)
+
+# The repository stands alone, and its documents say what the tool does: every cited path
+# exists, every documented `baleka` line still works, every list and count is the tool's.
+add_test(NAME repository_stands_alone
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/stands_alone.py ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_commands
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_commands.py $<TARGET_FILE:baleka_cli> ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_counts
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_counts.py $<TARGET_FILE:baleka_cli> ${PROJECT_SOURCE_DIR}
+    ${CMAKE_CURRENT_BINARY_DIR}/docs_counts_work)
+add_test(NAME docs_checks_can_fail
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/docs_checks_can_fail.py $<TARGET_FILE:baleka_cli>
+    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/docs_checks_work)

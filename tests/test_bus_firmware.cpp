@@ -71,7 +71,7 @@ TEST(Bus, DefaultCycleFitsAndReportsItsLatency) {
   EXPECT_EQ(c.overruns, 0u);
   EXPECT_EQ(r.endpoint(0).counters().dropped_requests, 0u);
   EXPECT_EQ(r.endpoint(1).counters().write_refused, 0u);
-  // firmware.md: the write goes out about 1.8 ms after the position was sampled.
+  // docs/rig_firmware.md#the-cycle: the write goes out about 1.8 ms after the position was sampled.
   EXPECT_NEAR(r.mean_latency_ns() * 1e-6, 1.8, 0.25);
   // Every frame on the wire: 14 bytes from the STM32.
   EXPECT_EQ(r.tx(0).frames_sent(), 2u + 200u * 3u + 199u);

@@ -51,7 +51,7 @@ TEST(VirtualModel, SignChainACommandedCompressionCompresses) {
   EXPECT_GT(res.f_r, 0);
   const auto J = jacobian({}, {x.phi1, x.phi2}).value;
   EXPECT_LT(J(0, 0) * (-res.tau1) + J(0, 1) * (-res.tau2), 0);
-  // Drive currents by polarity: I1 = +tau1/Kt, I2 = -tau2/Kt (firmware.md sec. 2).
+  // Drive currents by polarity: I1 = +tau1/Kt, I2 = -tau2/Kt (docs/rig_firmware.md#units-final).
   EXPECT_NEAR(res.current[0], res.tau1 / 0.08, 1e-9);
   EXPECT_NEAR(res.current[1], -res.tau2 / 0.08, 1e-9);
   // A leg rotated positively (theta > 0, foot to +x) is turned back: the applied torques

@@ -45,7 +45,7 @@ TEST(Crc, PublishedCheckValues) {
 }
 
 TEST(Frames, FirmwareFramesByteForByte) {
-  // shared/firmware.md sec. 1.2 (14-byte padded frames of the final firmware).
+  // docs/rig_firmware.md#frames (14-byte padded frames of the final firmware).
   EXPECT_EQ(vec(encode_write_i32(0b0011, kCurrentCommand, current_to_command(1.0), 14)),
             hex("A53F0E450202D919 22020000B446"));
   EXPECT_EQ(vec(encode_write_u16(0b0001, kControlWord, 1, 14)),
@@ -65,7 +65,7 @@ TEST(Frames, FirmwareFramesByteForByte) {
 }
 
 TEST(Frames, PublicDriveCodeFrames) {
-  // amc_protocol.md sec. 5 (S7 frames that ran on hardware, and computed examples).
+  // docs/amc_drive.md#frames (frames that ran on hardware, and computed examples).
   EXPECT_EQ(vec(encode_write_u16(0, kWriteAccess, 0x00FF)), hex("A53F020700 01B3E7FF0003FF"));
   EXPECT_EQ(vec(encode_write_u16(0, kControlWord, 0)), hex("A53F0201000101470000 0000"));
   EXPECT_EQ(vec(encode_write_u16(0, kControlWord, 1)), hex("A53F02010001014701003331"));

@@ -1,4 +1,5 @@
-// The drive against its electrical equations and the foldback model of amc_protocol.md sec. 10.
+// The drive against its electrical equations and the foldback model of
+// docs/amc_drive.md#current-limiting.
 #include <gtest/gtest.h>
 
 #include <cmath>

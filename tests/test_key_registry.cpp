@@ -73,7 +73,7 @@ TEST(KeyRegistry, DefaultsAreTheFieldsOfADefaultScenario) {
     if (k.required || k.optional) continue;
     EXPECT_EQ(k.default_text(), k.get(*d)) << k.path;
   }
-  // A few against the thesis's numbers (shared/reference.md), so a default cannot drift.
+  // A few against the thesis's numbers (docs/thesis.md), so a default cannot drift.
   EXPECT_EQ(find_key("drive.peak_current_a")->default_text(), "60");
   EXPECT_EQ(find_key("drive.continuous_current_a")->default_text(), "30");
   EXPECT_EQ(find_key("bus.baud")->default_text(), "921600");

@@ -1,4 +1,4 @@
-// The PC link (shared/pc_link.md): its packets against the spec's worked examples, the
+// The PC link (docs/pc_link.md#the-protocol): its packets against the spec's worked examples, the
 // firmware's reception quirks, and the firmware as flashed driven by PC packets in the closed
 // loop (set-up opcodes, START, control stopped by every packet, telemetry and its timing).
 #include <gtest/gtest.h>
@@ -90,7 +90,7 @@ TEST(PcLinkPackets, CrcIsCcittFalseWithItsCheckValue) {
 }
 
 TEST(PcLinkPackets, CommandMatchesTheWorkedExample) {
-  // pc_link.md sec. 2: op 30 with START, floats 0.30, 0, 1, 1, 0, 0, 200, 30, 200, 30, 0.08.
+  // docs/pc_link.md#the-crc: op 30 with START, floats 0.30, 0, 1, 1, 0, 0, 200, 30, 200, 30, 0.08.
   GainSet g;
   g.r_cmd = 0.30f;
   g.s_cmd = 0;
@@ -394,7 +394,7 @@ TEST(PcLinkFirmware, OpcodesSetTheDrivesUpAndOp30StartsControl) {
   c.events = start_up(0.34);
   Runner r(c, &ctl);
   while (!r.done()) r.step();
-  // The set-up frames as firmware.md sec. 1.2 gives them, on both drive links.
+  // The set-up frames as docs/rig_firmware.md#frames gives them, on both drive links.
   for (int m = 0; m < 2; ++m) {
     std::vector<std::string> setup;
     for (const auto& f : frames(r, m, 0))

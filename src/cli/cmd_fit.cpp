@@ -21,7 +21,7 @@ const char* kFitUsage =
     "warnings, the physics settings; a scenario applies it with model.calibration: PATH),\n"
     "residuals.csv, plots/ (each recorded series beside the model before and after),\n"
     "fit_run.json (wall time, evaluations) and evaluations.csv: a rerun after an interruption\n"
-    "replays it and goes on. See README \"Calibrating to your own rig\".\n";
+    "replays it and goes on. See docs/calibration.md.\n";
 
 }  // namespace
 

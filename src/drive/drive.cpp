@@ -99,7 +99,7 @@ void Drive::tick(double shaft_angle_rad, double shaft_speed_rad_s) {
   }
   t_ += h_;
 
-  // Foldback (amc_protocol.md sec. 10): tau rises while the demand exceeds I_cont.
+  // Foldback (docs/amc_drive.md#current-limiting): tau rises while the demand exceeds I_cont.
   const double demand = std::clamp(command_a_, -p_.peak_current_a, p_.peak_current_a);
   const double tmax = p_.peak_time_s + p_.foldback_time_s;
   fold_tau_ += std::fabs(demand) > p_.continuous_current_a ? h_ : -h_;

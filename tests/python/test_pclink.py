@@ -225,10 +225,9 @@ def test_serve_refuses_bad_options(cli, source, tmp_path):
     assert r.returncode == 2 and "pc_link.mode" in r.stderr
 
 
-def test_the_readme_sessions_run(cli, source, tmp_path):
-    text = open(os.path.join(source, "README.md")).read()
-    section = text.split("\n## Driving the simulated robot over the PC link\n", 1)[1]
-    blocks = re.findall(r"```python\n(.*?)```", section.split("\n## ", 1)[0], re.S)
+def test_the_documented_sessions_run(cli, source, tmp_path):
+    text = open(os.path.join(source, "docs", "pc_link.md")).read()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
     assert len(blocks) == 2
     finals = []
     for k, block in enumerate(blocks):

@@ -1,21 +1,20 @@
-"""The README's Python examples run as they are written."""
+"""The Python examples of docs/python.md and the README run as they are written."""
 import os
 import re
 
 from conftest import SOURCE
 
 
-def readme_python_blocks():
-    text = open(os.path.join(SOURCE, "README.md")).read()
-    section = text.split("\n## Python\n", 1)[1].split("\n## ", 1)[0]
-    return re.findall(r"```python\n(.*?)```", section, re.S)
+def python_blocks(name):
+    text = open(os.path.join(SOURCE, name)).read()
+    return re.findall(r"```python\n(.*?)```", text, re.S)
 
 
 def test_the_readme_examples_run(tmp_path, monkeypatch):
     for name in ("scenarios", "examples", "models", "calibrations"):
         (tmp_path / name).symlink_to(os.path.join(SOURCE, name))
     monkeypatch.chdir(tmp_path)
-    blocks = readme_python_blocks()
+    blocks = python_blocks("docs/python.md")
     assert len(blocks) == 2
     first = {}
     exec(blocks[0], first)
@@ -23,3 +22,15 @@ def test_the_readme_examples_run(tmp_path, monkeypatch):
     second = {}
     exec(blocks[1], second)
     assert abs(second["res"].trajectory["r"][-1] - 0.32) < 0.01
+
+
+def test_the_readme_controller_runs(tmp_path, monkeypatch, capsys):
+    for name in ("scenarios", "examples", "models", "calibrations"):
+        (tmp_path / name).symlink_to(os.path.join(SOURCE, name))
+    monkeypatch.chdir(tmp_path)
+    blocks = python_blocks("README.md")
+    assert len(blocks) == 1
+    scope = {}
+    exec(blocks[0], scope)
+    assert abs(scope["res"].trajectory["r"][-1] - 0.32) < 0.01
+    assert "r at the end: 0.3" in capsys.readouterr().out

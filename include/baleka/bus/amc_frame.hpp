@@ -1,4 +1,4 @@
-// AMC DigiFlex serial frames (RS-485, shared/amc_protocol.md): encoding, unit
+// AMC DigiFlex serial frames (RS-485, docs/amc_drive.md#frames): encoding, unit
 // conversions and a resynchronising stream decoder.
 //
 // Request  (host -> drive): A5 | addr | ctrl | index | offset | words | CRC(0..5) hi lo
@@ -28,7 +28,7 @@ constexpr int kMaxWords = 16;
 constexpr std::size_t kHeaderBytes = 8;
 constexpr std::size_t kMaxFrameBytes = kHeaderBytes + 2 * kMaxWords + 2;
 
-// Status 1 codes (amc_protocol.md section 6).
+// Status 1 codes (docs/amc_drive.md#status-codes-the-replys-byte-3).
 enum Status1 : std::uint8_t {
   kComplete = 0x01,
   kIncomplete = 0x02,

@@ -10,7 +10,7 @@
 namespace baleka {
 
 // The sign of each drive relative to its joint: shaft angle = sign * (phi - pi), joint torque
-// = sign * Kt * I. Motor 1 counts up as phi1 decreases (firmware.md sec. 2).
+// = sign * Kt * I. Motor 1 counts up as phi1 decreases (docs/rig_firmware.md#units-final).
 constexpr std::array<double, 2> kDriveSign{-1.0, +1.0};
 
 // The units of the drives' feedback as the controller assumes them (the AMC drives as set up

@@ -1,9 +1,9 @@
-// FlashedController: the controller of the final firmware as flashed (2d5d643; shared/
-// firmware.md sec. 3): one gain set, loaded from the PC link, the firmware's law on (r, s)
-// (its two-sample "integral", its arc-length rate), I = +-tau / k_i clamped to +-58 A, and
-// while the trigger is set the firmware's 4000-point table replayed at the control rate
-// (samples 1 to 3999, then the trigger is cleared). The table's index is not reset by new
-// packets. Registered as "flashed". No allocation in the step.
+// FlashedController: the controller of the final firmware as flashed (2d5d643;
+// docs/rig_firmware.md#the-control-law-final): one gain set, loaded from the PC link, the
+// firmware's law on (r, s) (its two-sample "integral", its arc-length rate), I = +-tau / k_i
+// clamped to +-58 A, and while the trigger is set the firmware's 4000-point table replayed at the
+// control rate (samples 1 to 3999, then the trigger is cleared). The table's index is not reset by
+// new packets. Registered as "flashed". No allocation in the step.
 #pragma once
 
 #include <vector>

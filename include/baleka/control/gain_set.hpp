@@ -1,6 +1,7 @@
 // GainSet: the final firmware's one set of virtual-model gains and set-points, as the PC
-// link carries them (eleven binary32 floats, in packet order; shared/pc_link.md sec. 4).
-// The values here are the firmware's defaults before the first packet.
+// link carries them (eleven binary32 floats, in packet order;
+// docs/pc_link.md#commands-pc-to-robot-69-bytes). The values here are the firmware's defaults
+// before the first packet.
 #pragma once
 
 namespace baleka {

@@ -3,11 +3,11 @@
 // Equivalent DC motor (R, L, Kt = Ke, supply voltage, back-EMF from shaft speed) under the
 // drive's PI current loop, run at the loop rate with an exact update of the R-L circuit for
 // a voltage held over each loop period, saturated at the supply. Limits: the command
-// clamped to the peak current; the continuous-current foldback of amc_protocol.md sec. 10;
-// an optional cut-out that latches a fault and inhibits the bridge. The encoder counts
-// 2000 per revolution (x4 quadrature of the 500-line HEDL-5640); the velocity estimate is
-// the M/T method (counts between time-stamped edges over at least a window), reported in
-// DS1 units, or optionally a plain count difference over a window (a coarser drive).
+// clamped to the peak current; the continuous-current foldback of
+// docs/amc_drive.md#current-limiting; an optional cut-out that latches a fault and inhibits the
+// bridge. The encoder counts 2000 per revolution (x4 quadrature of the 500-line HEDL-5640); the
+// velocity estimate is the M/T method (counts between time-stamped edges over at least a window),
+// reported in DS1 units, or optionally a plain count difference over a window (a coarser drive).
 //
 // Units: A, V, ohm, H, s, rad; the shaft angle is in the drive's own sense (positive current
 // produces positive torque and counts up) and 0 at the calibration pose.
@@ -25,7 +25,8 @@ struct DriveParams {
   double kt_nm_per_a = 0.08;
   double ke_v_s_per_rad = 0.08;
   double supply_v = 40.0;
-  // Current loop: DriveWare gains; Kp in V/A, Ki in V/(A ms) (see README "Drive").
+  // Current loop: DriveWare gains; Kp in V/A, Ki in V/(A ms)
+  // (docs/amc_drive.md#the-motor-under-the-drive).
   double loop_hz = 20000.0;
   double kp = 0.277;
   double ki = 0.262;

@@ -1,4 +1,4 @@
-// DriveEndpoint: the drive's side of its RS-485 link (amc_protocol.md).
+// DriveEndpoint: the drive's side of its RS-485 link (docs/amc_drive.md).
 //
 // Decodes requests from the byte stream (bytes outside a frame, such as the firmware's zero
 // padding, are ignored), answers each after a response latency (fixed + seeded jitter),

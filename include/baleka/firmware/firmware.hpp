@@ -1,5 +1,5 @@
 // Firmware: the STM32's 5 ms cycle as the robot's final firmware ran it
-// (shared/firmware.md sec. 1.3), one UART per drive.
+// (docs/rig_firmware.md#the-cycle), one UART per drive.
 //
 // Each cycle: queued set-up commands (write enable, bridge enable, optionally zero position)
 // each followed by Td, then READ_CURRENT, READ_POSITION, READ_VELOCITY on both links, the

@@ -1,4 +1,4 @@
-// PC link: the STM32's UART4 to the lab's PC program (shared/pc_link.md), byte for byte.
+// PC link: the STM32's UART4 to the lab's PC program (docs/pc_link.md#the-protocol), byte for byte.
 //
 // Two unsolicited streams at 500000 baud 8N1: a 59-byte telemetry packet from the robot
 // every control cycle and 69-byte command packets from the PC. A packet is 7E 5B | body |
@@ -23,7 +23,7 @@ constexpr std::size_t kTelemetryBytes = 59;
 constexpr std::size_t kCommandBytes = 69;
 constexpr std::uint8_t kStart0 = 0x7E, kStart1 = 0x5B, kStop0 = 0x5D, kStop1 = 0x7E;
 
-// The opcodes the final firmware (2d5d643) handles (pc_link.md sec. 5).
+// The opcodes the final firmware (2d5d643) handles (docs/pc_link.md#the-op-codes-12-handled).
 enum Op : std::uint8_t {
   kKillBridge = 0,
   kWriteEnable = 1,
@@ -72,7 +72,7 @@ struct Telemetry {
 // the two-sample "integral" terms E_r and E_s.
 enum LogSlot { kICmd1 = 0, kICmd2, kFr, kFs, kR, kS, kEr, kEs };
 
-// A telemetry packet in SI, by the firmware's own conversions (firmware.md sec. 2).
+// A telemetry packet in SI, by the firmware's own conversions (docs/rig_firmware.md#units-final).
 struct TelemetrySI {
   std::array<double, 2> phi{}, dphi{}, current_a{};  // rad, rad/s, A (the drives' readings)
   std::array<double, 2> i_cmd_a{};                   // current commands, A
@@ -98,7 +98,7 @@ std::uint16_t body_crc(const std::uint8_t* p, std::size_t n);
 // A 59-byte telemetry packet: false if its START or CRC is wrong (STOP is not checked).
 bool decode_telemetry(const std::uint8_t* p, Telemetry* out);
 
-// The firmware's reception (pc_link.md sec. 6): after a start-up delay, DMA windows of
+// The firmware's reception (docs/pc_link.md#reception): after a start-up delay, DMA windows of
 // exactly 69 bytes; in each, the first 7E 5B at index k is taken with the 68 bytes after it
 // (past the window: the buffer's never-written zeros), so a packet starting at k <= 2 is
 // still accepted and one at k >= 3 fails its CRC. A bad CRC still overwrites the packet
@@ -107,7 +107,7 @@ bool decode_telemetry(const std::uint8_t* p, Telemetry* out);
 struct ReceiverParams {
   std::int64_t start_delay_ns = 1'000'000'000;  // HAL_Delay(1000) before the first window
   std::int64_t rearm_ns = 200'000;              // window end to the DMA re-armed (one tick)
-  // The optional fault mode (pc_link.md sec. 7, inferred): two or more bytes while the DMA is
+  // The optional fault mode (docs/pc_link.md#timing, inferred): two or more bytes while the DMA is
   // not armed overrun the UART, whose error aborts reception for good.
   bool overrun_kills = false;
 };

@@ -1,5 +1,5 @@
 // Metrics: the headline numbers of a run, computed from ground-truth signals at the physics
-// rate as shared/design.md defines them (contact debounce, hops, apex, windowed peak force,
+// rate as docs/cli.md#metrics defines them (contact debounce, hops, apex, windowed peak force,
 // impulse, natural frequency, damping ratio, tracking correlation), and the run's counters.
 // SI units. Every metric is declared once, in the registry (metric_registry): its name, unit,
 // definition and the code that computes it; summary.json, `expect`, `check`, sweeps and

@@ -19,7 +19,7 @@ namespace baleka {
 
 struct ViewOptions {
   std::string out_dir;  // where the run's results go
-  std::string script;   // --script FILE: timed inputs (docs: README, "Watching a run")
+  std::string script;   // --script FILE: timed inputs (docs/view.md)
   std::vector<std::pair<double, std::string>> screenshots;  // --screenshot T PATH
   double speed = 1.0;  // wanted multiple of real time; 0: as fast as it goes
   int width = 1280, height = 720;
