@@ -154,6 +154,7 @@ if(BALEKA_BUILD_PYTHON)
   add_subdirectory(python)
 endif()
 
+file(GLOB BALEKA_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
 if(BALEKA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -180,10 +181,12 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/balekaConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/balekaConfigVersion.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baleka)
 
-# libFuzzer targets (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON
+# libFuzzer targets (clang only): cmake -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON. One per
+# fuzz/fuzz_<name>.cpp; test_fuzz_regressions replays their corpora in the ordinary build.
 if(BALEKA_FUZZ)
-  foreach(t fuzz_amc_decoder fuzz_firmware_parser fuzz_scenario_loader fuzz_pc_link)
-    add_executable(${t} fuzz/${t}.cpp)
+  foreach(src ${BALEKA_FUZZ_SOURCES})
+    get_filename_component(t ${src} NAME_WE)
+    add_executable(${t} ${src})
     target_link_options(${t} PRIVATE -fsanitize=fuzzer)
     target_link_libraries(${t} PRIVATE baleka baleka_warnings)
   endforeach()

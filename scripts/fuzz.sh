@@ -12,14 +12,19 @@ source scripts/lib/packages.sh
 install_missing "${PKGS[@]}"
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_BUILD_TESTS=OFF \
   -DBALEKA_BUILD_BENCH=OFF -DBALEKA_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
-# The four targets alone (they link the library; the tool and the view are not needed).
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_amc_decoder fuzz_firmware_parser \
-  fuzz_scenario_loader fuzz_pc_link
+# The targets alone, one per fuzz/fuzz_<name>.cpp (they link the library; the tool and the
+# view are not needed).
+TARGETS=()
+for src in fuzz/fuzz_*.cpp; do
+  t=$(basename "$src" .cpp)
+  TARGETS+=("${t#fuzz_}")
+done
+cmake --build build-fuzz -j"$(nproc)" --target "${TARGETS[@]/#/fuzz_}"
 # What this build read comes from setup.sh's packages or this script's own.
 scripts/declared_packages.py build-fuzz --also scripts/fuzz.sh
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
 mkdir -p build-fuzz/artifacts
-for t in amc_decoder firmware_parser scenario_loader pc_link; do
+for t in "${TARGETS[@]}"; do
   work="build-fuzz/corpus/$t"
   mkdir -p "$work"
   cp -n fuzz/corpus/$t/* "$work"/ 2>/dev/null || true

@@ -32,6 +32,9 @@ baleka_test(test_fit)
 target_compile_definitions(test_sweep PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>")
 add_dependencies(test_sweep baleka_cli)
 baleka_test(test_cli)
+baleka_test(test_hostile_input)
+target_compile_definitions(test_hostile_input PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>")
+add_dependencies(test_hostile_input baleka_cli)
 target_compile_definitions(test_cli PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
   BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_cli baleka_cli)
@@ -71,13 +74,11 @@ add_test(NAME calibration_refits
 set_tests_properties(calibration_refits PROPERTIES TIMEOUT 1800 LABELS slow COST 10000)
 
 # The fuzz entry points, renamed, replaying their corpora and committed regression inputs.
-baleka_test(test_fuzz_regressions ${PROJECT_SOURCE_DIR}/fuzz/fuzz_amc_decoder.cpp
-  ${PROJECT_SOURCE_DIR}/fuzz/fuzz_firmware_parser.cpp ${PROJECT_SOURCE_DIR}/fuzz/fuzz_scenario_loader.cpp
-  ${PROJECT_SOURCE_DIR}/fuzz/fuzz_pc_link.cpp)
+baleka_test(test_fuzz_regressions ${BALEKA_FUZZ_SOURCES})
 target_compile_definitions(test_fuzz_regressions PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-foreach(t amc_decoder firmware_parser scenario_loader pc_link)
-  set_source_files_properties(${PROJECT_SOURCE_DIR}/fuzz/fuzz_${t}.cpp PROPERTIES
-    COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=fuzz_${t})
+foreach(src ${BALEKA_FUZZ_SOURCES})
+  get_filename_component(t ${src} NAME_WE)
+  set_source_files_properties(${src} PROPERTIES COMPILE_DEFINITIONS LLVMFuzzerTestOneInput=${t})
 endforeach()
 
 # The sweep as a real Slurm job array (skipped, code 77, where no Slurm cluster is up).

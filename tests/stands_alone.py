@@ -28,8 +28,9 @@ import sys
 
 TEXT = re.compile(r"\.(md|txt|cpp|hpp|h|c|cmake|sh|py|yaml|yml|in|dict|supp|xml|json)$|"
                   r"(^|/)(CMakeLists\.txt|run|LICENSE|\.gitignore|\.clang-format)$")
-# Generated inputs and outputs that are data, not prose (fuzz inputs, recorded sessions).
-SKIP = re.compile(r"^(fuzz/(corpus|regressions)/|tests/data/.*\.(csv|bin)$|calibrations/data/)")
+# Data, not prose: fuzz inputs, recorded sessions, and the faults the checks' own test plants.
+SKIP = re.compile(r"^(fuzz/(corpus|regressions)/|tests/data/.*\.(csv|bin)$|calibrations/data/|"
+                  r"tests/docs_checks_can_fail\.py$|tests/stands_alone\.py$)")
 DOC = re.compile(r"(?<![\w/.$-])((?:\.\./|\./)*(?:[\w.-]+/)*[\w-][\w.-]*\.md)(?![\w/-])")
 MACHINE = re.compile(r"(?<![\w.-])/(?:work|home|Users|mnt/c)/[\w.-]+")
 BESIDE = re.compile(r"(?<![\w.])\.\./(?:\.\./)*shared\b|(?<![\w./-])shared/[\w-]+\.md")

@@ -12,6 +12,8 @@ extern "C" int fuzz_amc_decoder(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_firmware_parser(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_scenario_loader(const std::uint8_t*, std::size_t);
 extern "C" int fuzz_pc_link(const std::uint8_t*, std::size_t);
+extern "C" int fuzz_fit_loader(const std::uint8_t*, std::size_t);
+extern "C" int fuzz_recording(const std::uint8_t*, std::size_t);
 
 namespace fs = std::filesystem;
 
@@ -44,4 +46,10 @@ TEST(FuzzRegressions, ScenarioLoader) {
 }
 TEST(FuzzRegressions, PcLink) {
   EXPECT_GT(replay("pc_link", fuzz_pc_link), 0);
+}
+TEST(FuzzRegressions, FitLoader) {
+  EXPECT_GT(replay("fit_loader", fuzz_fit_loader), 0);
+}
+TEST(FuzzRegressions, Recording) {
+  EXPECT_GT(replay("recording", fuzz_recording), 0);
 }

@@ -152,14 +152,17 @@ TEST(View, AScriptedSessionShowsTheModelAndItsRecordRerunsByteForByte) {
   EXPECT_EQ(phase_at(traj, 0.62), "launch");
   EXPECT_EQ(phase_at(traj, 0.76), "flight");
   // The inputs are in the record, and `baleka run` of it is the session, byte for byte.
-  const std::string rec = slurp(d / "live" / "scenario.resolved.yaml");
-  for (const char* e : {"type: trigger", "type: force", "type: set", "type: kill_bridge"})
-    EXPECT_NE(rec.find(e), std::string::npos) << e;
+  EXPECT_NE(slurp(d / "live" / "scenario.resolved.yaml").find("recorded_inputs: inputs.csv"),
+            std::string::npos);
+  const std::string rec = slurp(d / "live" / "inputs.csv");
+  for (const char* e : {",trigger,", ",force,", ",set,controller.phases.", ",kill_bridge,"})
+    EXPECT_NE(rec.find(e), std::string::npos) << e << " in\n" << rec;
   ASSERT_EQ(
       sh(std::string(BALEKA_CLI) + " run " + (d / "live" / "scenario.resolved.yaml").string() +
          " --out " + (d / "rerun").string()),
       0);
-  for (const char* f : {"trajectory.csv", "summary.json", "state.csv", "scenario.resolved.yaml"})
+  for (const char* f :
+       {"trajectory.csv", "summary.json", "state.csv", "scenario.resolved.yaml", "inputs.csv"})
     EXPECT_EQ(slurp(d / "live" / f), slurp(d / "rerun" / f)) << f;
   // The bridge kill: no current flows once the drives have it.
   std::ifstream f(traj);
@@ -212,6 +215,39 @@ TEST(View, WithNoInputTheViewWritesWhatRunWrites) {
   EXPECT_FALSE(fs::exists(d / "early"));
   EXPECT_NE(slurp(d / "early.partial" / "run.json").find("closed at t = 1.000 s"),
             std::string::npos);
+  fs::remove_all(d);
+}
+
+// Round three: a file that appears in DIR while the view runs (here the session's own
+// screenshot) kept the session nowhere (exit 2, no DIR.partial); a replay's screenshot past
+// the run's end aborted the view (std::length_error, 134).
+TEST(View, ASessionWhoseDirGainedAFileIsKeptAndAReplayPastTheEndIsRefused) {
+  const fs::path d = testing_files::scratch("view", "busy");
+  fs::create_directories(d);
+  const std::string jump = kSrc + "/scenarios/jump_table91.yaml";
+  std::ofstream(d / "shoot.txt") << "0.5 screenshot " << (d / "out" / "shot.png").string() << "\n";
+  std::string out;
+  EXPECT_EQ(view(jump + " --speed 0 --no-plots --script " + (d / "shoot.txt").string() + " --out " +
+                     (d / "out").string(),
+                 &out),
+            2)
+      << out;
+  EXPECT_NE(out.find("the session is kept in " + (d / "out.partial").string()), std::string::npos)
+      << out;
+  EXPECT_TRUE(fs::exists(d / "out" / "shot.png"));
+  EXPECT_TRUE(fs::exists(d / "out.partial" / "trajectory.csv"));
+  EXPECT_NE(slurp(d / "out.partial" / "run.json").find("refusing to replace it"),
+            std::string::npos);
+  ASSERT_EQ(sh(std::string(BALEKA_CLI) + " run " + jump + " --set duration_s=1 --out " +
+               (d / "run").string()),
+            0);
+  EXPECT_EQ(
+      view("--replay " + (d / "run").string() + " --screenshot 5 " + (d / "late.png").string(),
+           &out),
+      2);
+  EXPECT_NE(out.find("--screenshot 5: outside the recorded run (0 to 1.000 s)"), std::string::npos)
+      << out;
+  EXPECT_FALSE(fs::exists(d / "late.png"));
   fs::remove_all(d);
 }
 

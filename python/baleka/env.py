@@ -62,6 +62,9 @@ class HopperEnv:
     action "currents": the two current commands (A), clamped as the firmware clamps (+-58 A).
     action "virtual_model": r_cmd (m), s_cmd (m) and the radial and tangential ks (N/m) and kd
     (N s/m) of the virtual model, which turns them into currents.
+    An action outside action_space is clipped to it: info["action_clipped"] is then True and
+    info["action"] holds what was commanded. A value that is not a finite number raises
+    ValueError.
     reward(obs, info, start) -> float (default: height_gain); terminate(obs, info) -> bool
     (default: body_on_floor); a simulation that fails also terminates.
     reset(seed) seeds the run (its sensor noise and bus faults): the same seed and actions give

@@ -6,6 +6,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <csignal>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -79,6 +81,14 @@ class PyController : public baleka::Controller {
 baleka::Controller* as_controller(const py::object& o);
 // take_error() of a PyController (nothing for any other controller).
 void rethrow_controller_error(baleka::Controller* c);
+
+// Runs `work` without the GIL on a thread of its own while this thread checks Python's
+// signals every 50 ms: on Ctrl-C it sets *stop for `work`, waits for it to end and raises
+// KeyboardInterrupt (work's own exception otherwise). Call with the GIL held.
+void interruptible(const std::function<void(const volatile std::sig_atomic_t* stop)>& work);
+// With the GIL released: true (and the Python error set) when a signal handler raised, which
+// a long loop calls now and then to answer Ctrl-C.
+bool python_signalled();
 
 // A result's trajectory as numpy arrays named like trajectory.csv's columns.
 py::dict trajectory_dict(const std::vector<baleka::StepSample>& rows,

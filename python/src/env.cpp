@@ -5,6 +5,7 @@
 // condition), so the physics never runs while Python looks at it and the result does not
 // depend on timing: the same seed and actions give the same episode.
 #include <algorithm>
+#include <cmath>
 #include <condition_variable>
 #include <limits>
 #include <mutex>
@@ -142,18 +143,37 @@ class EnvCore {
     if (static_cast<std::size_t>(action.size()) != need)
       throw py::value_error("HopperEnv: the action must have " + std::to_string(need) +
                             " values, got " + std::to_string(action.size()));
+    // A value that is not a number is refused; one outside the action space is clipped to
+    // it, and info says so (action_clipped, and the action commanded).
+    const py::tuple bounds = action_bounds();
+    const auto lo = bounds[0].cast<std::vector<double>>(),
+               hi = bounds[1].cast<std::vector<double>>();
+    std::array<double, 6> a{};
+    bool clipped = false;
+    for (std::size_t k = 0; k < need; ++k) {
+      const double v = action.data()[k];
+      if (!std::isfinite(v))
+        throw py::value_error("HopperEnv: action[" + std::to_string(k) + "] is " +
+                              std::to_string(v) + ": every action must be a finite number");
+      a[k] = std::clamp(v, lo[k], hi[k]);
+      clipped = clipped || a[k] != v;
+    }
     {
       py::gil_scoped_release nogil;
       std::unique_lock<std::mutex> lock(x_->m);
       if (!x_->finished) {
-        std::copy(action.data(), action.data() + need, x_->action.begin());
+        x_->action = a;
         x_->action_ready = true;
         x_->obs_ready = false;
         x_->cv.notify_all();
         x_->cv.wait(lock, [&] { return x_->obs_ready || x_->finished; });
       }
     }
-    return answer();
+    py::tuple out = answer();
+    py::dict info = out[1];
+    info["action_clipped"] = clipped;
+    info["action"] = std::vector<double>(a.begin(), a.begin() + static_cast<long>(need));
+    return out;
   }
 
   // The observation's bounds: DC1's int16 range for the currents, the leg's reach for r, the

@@ -1,7 +1,11 @@
 // Scenarios and runs: load, run, run_many and the results they return.
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdlib>
 #include <limits>
+#include <mutex>
+#include <thread>
 
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
@@ -87,15 +91,56 @@ py::dict bus_dict(const std::vector<baleka::CaptureRecord>& cap) {
 std::shared_ptr<Result> run_one(const ScenarioPtr& s, baleka::Controller* ctl, bool capture) {
   auto res = std::make_shared<Result>();
   res->scenario = s;
-  {
-    py::gil_scoped_release nogil;
-    res->data = baleka::simulate_kept(*s, ctl, capture);
-  }
+  interruptible([&](const volatile std::sig_atomic_t* stop) {
+    res->data = baleka::simulate_kept(*s, ctl, capture, stop);
+  });
   rethrow_controller_error(ctl);
   return res;
 }
 
 }  // namespace
+
+void interruptible(const std::function<void(const volatile std::sig_atomic_t* stop)>& work) {
+  volatile std::sig_atomic_t stop = 0;
+  std::exception_ptr failure;
+  std::mutex mu;
+  std::condition_variable cv;
+  bool finished = false;
+  std::thread worker([&] {
+    try {
+      work(&stop);
+    } catch (...) {
+      failure = std::current_exception();
+    }
+    std::lock_guard<std::mutex> l(mu);
+    finished = true;
+    cv.notify_all();
+  });
+  bool interrupted = false;
+  for (;;) {
+    {
+      py::gil_scoped_release nogil;
+      std::unique_lock<std::mutex> l(mu);
+      if (cv.wait_for(l, std::chrono::milliseconds(50), [&] { return finished; })) break;
+    }
+    if (PyErr_CheckSignals() != 0) {
+      interrupted = true;
+      stop = SIGINT;
+      break;
+    }
+  }
+  {
+    py::gil_scoped_release nogil;
+    worker.join();
+  }
+  if (interrupted) throw py::error_already_set();
+  if (failure) std::rethrow_exception(failure);
+}
+
+bool python_signalled() {
+  py::gil_scoped_acquire gil;
+  return PyErr_CheckSignals() != 0;
+}
 
 py::dict trajectory_dict(const std::vector<baleka::StepSample>& rows,
                          const std::vector<std::string>& phase_names) {
@@ -243,17 +288,17 @@ void bind_scenario_run(py::module_& m) {
           out[i] = std::make_shared<Result>();
           out[i]->scenario = scenarios[i];
         }
-        {
-          py::gil_scoped_release nogil;
+        interruptible([&](const volatile std::sig_atomic_t* stop) {
           baleka::PoolOptions po;
           po.jobs = jobs;
+          po.stop = stop;
           baleka::run_parallel(
               scenarios.size(),
               [&](std::size_t i) {
-                out[i]->data = baleka::simulate_kept(*scenarios[i], nullptr, capture);
+                out[i]->data = baleka::simulate_kept(*scenarios[i], nullptr, capture, stop);
               },
               po);
-        }
+        });
         return out;
       },
       py::arg("scenarios"), py::arg("jobs") = 0, py::arg("capture") = false);

@@ -12,6 +12,8 @@ constexpr const char* kStateNames[] = {"t",      "body_z", "body_vz", "phi1",  "
                                        "dphi1",  "dphi2",  "r",       "theta", "grf_z",
                                        "foot_x", "foot_z", "i1",      "i2"};
 constexpr std::size_t kNState = sizeof(kStateNames) / sizeof(kStateNames[0]);
+// Physics steps between two looks at Python's signals (Ctrl-C) in a long step or run_until.
+constexpr long kSignalEvery = 2000;
 
 class Simulator {
  public:
@@ -23,37 +25,58 @@ class Simulator {
     refresh(nullptr);
   }
 
+  // n physics steps (physics.timestep_s each), at most to the scenario's end.
   void step(long n) {
     if (n < 0) throw py::value_error("step: n must be >= 0");
+    if (n > 0 && session_.done())
+      throw py::value_error("step: the run is at its end (duration_s " +
+                            std::to_string(s_->run.duration_s) + " s)");
+    bool signalled = false;
     {
       py::gil_scoped_release nogil;
-      for (long k = 0; k < n && !failed(); ++k) one();
+      for (long k = 0; k < n && !failed() && !session_.done(); ++k) {
+        one();
+        if (k % kSignalEvery == kSignalEvery - 1 && (signalled = python_signalled())) break;
+      }
     }
+    if (signalled) throw py::error_already_set();
     rethrow_controller_error(&session_.controller());
   }
 
+  // To run time t (s), which must lie within the scenario's duration.
   void run_until(double t) {
+    if (!(t <= s_->run.duration_s + 1e-12))
+      throw py::value_error("run_until: t = " + std::to_string(t) +
+                            " s is after the run's end (duration_s " +
+                            std::to_string(s_->run.duration_s) + " s)");
+    bool signalled = false;
     {
       py::gil_scoped_release nogil;
-      while (session_.time_s() < t - 1e-12 && !failed()) one();
+      for (long k = 0; session_.time_s() < t - 1e-12 && !failed() && !session_.done(); ++k) {
+        one();
+        if (k % kSignalEvery == kSignalEvery - 1 && (signalled = python_signalled())) break;
+      }
     }
+    if (signalled) throw py::error_already_set();
     rethrow_controller_error(&session_.controller());
   }
 
-  void add(baleka::TimedEvent::Kind kind, double value, double value2, const std::string& key) {
-    baleka::TimedEvent e;
-    e.t_s = session_.time_s();
-    e.kind = kind;
-    e.value = value;
-    e.value2 = value2;
+  // An input now, checked as a scenario's event is (its key in the --set form and range):
+  // ValueError when it is not valid. Recorded, so result().write() reruns with it.
+  void input(const std::string& type, const std::string& key, double value, double duration) {
+    baleka::EventInput e;
+    e.type = type;
     e.key = key;
-    session_.runner().add_event(e);
+    e.value = value;
+    e.duration_s = duration;
+    try {
+      session_.input(e);
+    } catch (const baleka::ScenarioError& err) {
+      throw py::value_error(err.what());
+    }
   }
 
-  // Applied at the next step, as the timeline's `set` events are (an unknown key fails there).
-  void set(const std::string& key, double value) {
-    add(baleka::TimedEvent::Kind::set, value, 0, key);
-  }
+  void set(const std::string& key, double value) { input("set", key, value, 0); }
 
   py::array state_view(const py::object& self) {
     py::list fields;
@@ -75,9 +98,11 @@ class Simulator {
   bool done() const { return session_.done(); }
   const baleka::Scenario& scenario() const { return *s_; }
 
+  // The run so far; its scenario records the inputs, so write() gives a run that reruns.
   std::shared_ptr<Result> result() const {
     auto r = std::make_shared<Result>();
-    r->scenario = s_;
+    r->scenario =
+        session_.inputs().empty() ? s_ : std::make_shared<baleka::Scenario>(session_.recorded());
     r->data = session_.kept(rows_);
     return r;
   }
@@ -125,7 +150,6 @@ class Simulator {
 }  // namespace
 
 void bind_simulator(py::module_& m) {
-  using K = baleka::TimedEvent::Kind;
   py::class_<Simulator>(m, "Simulator", R"(A run of a scenario stepped from Python.
 
 Simulator(scenario, controller=None, capture=False): controller None runs the scenario's own;
@@ -135,8 +159,10 @@ dphi1, dphi2, r, theta, grf_z, foot_x, foot_z, i1, i2; SI). trigger(), push() an
 events to the timeline at the present time. result() is the run so far.)")
       .def(py::init<std::shared_ptr<baleka::Scenario>, py::object, bool>(), py::arg("scenario"),
            py::arg("controller") = py::none(), py::arg("capture") = false)
-      .def("step", &Simulator::step, py::arg("n") = 1)
-      .def("run_until", &Simulator::run_until, py::arg("t"))
+      .def("step", &Simulator::step, py::arg("n") = 1,
+           "advance n physics steps (physics.timestep_s each); ValueError at the run's end")
+      .def("run_until", &Simulator::run_until, py::arg("t"),
+           "advance to time t (s), within the scenario's duration (ValueError beyond it)")
       .def_property_readonly("time", &Simulator::time, "s")
       .def_property_readonly("done", &Simulator::done, "the scenario's duration is reached")
       .def_property_readonly(
@@ -154,18 +180,18 @@ events to the timeline at the present time. result() is the run so far.)")
           "grf_z", [](const Simulator& s) { return s.get(9); }, "N")
       .def(
           "trigger",
-          [](Simulator& s, bool on) { s.add(on ? K::trigger : K::trigger_off, 0, 0, ""); },
+          [](Simulator& s, bool on) { s.input(on ? "trigger" : "trigger_off", "", 0, 0); },
           py::arg("on") = true, "set (or clear) the external trigger now")
       .def(
           "push",
           [](Simulator& s, double force, double duration) {
-            if (!(duration > 0)) throw py::value_error("push: duration must be > 0 s");
-            s.add(K::body_force, force, duration, "");
+            s.input("force", "", force, duration);
           },
           py::arg("force"), py::arg("duration"),
-          "a vertical force on the body (N, + up) for `duration` s, from now")
+          "a vertical force on the body (N, + up) for `duration` s (> 0), from now")
       .def("set", &Simulator::set, py::arg("key"), py::arg("value"),
-           "a controller key (as a scenario's `set` event), from the next step")
+           "a controller key as --set names it (controller.phases.<index or *>.radial.ks, ...), "
+           "from the next step; checked against the key's range (ValueError)")
       .def("result", &Simulator::result);
 }
 

@@ -21,11 +21,22 @@ const std::vector<std::string>& Args::all(const std::string& name) const {
   return it == values.end() ? none : it->second;
 }
 
+bool whole_number(const std::string& v, long lo, long hi, long* out) {
+  // Digits only (a leading minus aside): strtol alone would take " 80" or "+80".
+  const std::size_t first = !v.empty() && v[0] == '-' ? 1 : 0;
+  if (v.size() == first || v.size() > 18 ||
+      v.find_first_not_of("0123456789", first) != std::string::npos)
+    return false;
+  const long x = std::strtol(v.c_str(), nullptr, 10);
+  if (x < lo || x > hi) return false;
+  *out = x;
+  return true;
+}
+
 bool Args::integer(const std::string& name, long lo, long hi, long* out) {
   const std::string v = value(name);
-  char* end = nullptr;
-  const long x = std::strtol(v.c_str(), &end, 10);
-  if (v.empty() || *end || x < lo || x > hi) {
+  long x = 0;
+  if (!whole_number(v, lo, hi, &x)) {
     if (error.empty())
       error = "--" + name + " needs a whole number from " + std::to_string(lo) + " to " +
               std::to_string(hi) + " (got '" + v + "')";

@@ -35,6 +35,8 @@ struct Args {
 };
 
 Args parse_args(int argc, char** argv, const std::vector<Option>& options);
+// `v` is a whole number written in digits alone (a leading minus allowed), in [lo, hi].
+bool whole_number(const std::string& v, long lo, long hi, long* out);
 
 // Exit codes: 0 success, 1 an expectation failed, 2 bad usage or input, 3 the simulation
 // failed, 4 the results could not be written, 5 the run was degraded; over several, the worst

@@ -4,6 +4,7 @@
 
 #include "baleka/fit/fit.hpp"
 #include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "cli.hpp"
 
@@ -11,27 +12,43 @@ namespace cli {
 
 namespace {
 
-const char* kFitUsage =
-    "usage: baleka fit FIT.yaml [--jobs N] [--out DIR]\n"
-    "\n"
-    "Fits the fit file's parameters (scenario keys) to its targets - recorded series in\n"
-    "trajectory.csv's column names, scenario metrics - and priors, by NLopt's BOBYQA (or the\n"
-    "method the file names) on N workers (default: all cores). Writes into DIR (default\n"
-    "out/fits/<name>/): fit.yaml (the fitted values, their uncertainties and correlations,\n"
-    "warnings, the physics settings; a scenario applies it with model.calibration: PATH),\n"
-    "residuals.csv, plots/ (each recorded series beside the model before and after),\n"
-    "fit_run.json (wall time, evaluations) and evaluations.csv: a rerun after an interruption\n"
-    "replays it and goes on. See docs/calibration.md.\n";
+// The help, with the optimizer's defaults as the code has them.
+std::string fit_usage() {
+  const baleka::FitOptimizer d{};
+  std::string methods;
+  for (const auto& m : baleka::fit_methods())
+    if (m != d.method) methods += (methods.empty() ? "" : ", ") + m;
+  char opt[256];
+  std::snprintf(opt, sizeof opt,
+                "by\nNLopt's %s (the default; or %s, as optimizer.method names), at most\n"
+                "%d evaluations a local start (optimizer.max_evaluations),",
+                d.method.c_str(), methods.c_str(), d.max_evaluations);
+  return std::string(
+             "usage: baleka fit FIT.yaml [--jobs N] [--out DIR]\n"
+             "\n"
+             "Fits the fit file's parameters (scenario keys) to its targets - recorded series in\n"
+             "trajectory.csv's column names, scenario metrics - and priors, ") +
+         opt +
+         "\non N workers (default: all cores). Writes into DIR (default out/fits/<name>/):\n"
+         "fit.yaml (the fitted values, their uncertainties and correlations, warnings, the\n"
+         "physics settings; a scenario applies it with model.calibration: PATH), residuals.csv,\n"
+         "plots/ (each recorded series beside the model before and after), fit_run.json (wall\n"
+         "time, evaluations) and evaluations.csv: a rerun after an interruption replays it and\n"
+         "goes on. Exit 130 (SIGINT) or 143 (SIGTERM) when interrupted. See "
+         "docs/calibration.md.\n";
+}
 
 }  // namespace
 
 int cmd_fit(int argc, char** argv, const std::string&) {
   Args a = parse_args(argc, argv, {{"jobs", true}, {"out", true}});
-  const int c = common_checks(a, kFitUsage, "fit file");
+  const std::string usage = fit_usage();
+  const int c = common_checks(a, usage.c_str(), "fit file");
   if (c >= 0) return c;
-  if (a.positional.size() != 1) return usage_error("give one fit file", kFitUsage);
+  if (a.positional.size() != 1) return usage_error("give one fit file", usage.c_str());
   long jobs = 0;
-  if (a.has("jobs") && !a.integer("jobs", 1, 1024, &jobs)) return usage_error(a.error, kFitUsage);
+  if (a.has("jobs") && !a.integer("jobs", 1, 1024, &jobs))
+    return usage_error(a.error, usage.c_str());
   try {
     const baleka::FitSpec f = baleka::load_fit(a.positional.front());
     const std::string dir = a.has("out") ? a.value("out") : "out/fits/" + f.name;

@@ -25,10 +25,12 @@ const char* kServeUsage =
     "op 31 its trigger, the PC's gains to the current phase).\n"
     "The run is paced to the wall clock at --speed times real time (default 1); --lockstep runs\n"
     "as fast as the client reads instead: one control cycle per telemetry packet read.\n"
-    "It ends at the scenario's duration_s or on Ctrl-C, and writes the results either way into\n"
-    "DIR (default out/<name>/): trajectory.csv, summary.json (the pc_* counts of the PC's\n"
-    "packets), and scenario.resolved.yaml with the PC's bytes as `pc` events, which `baleka\n"
-    "run` replays byte for byte. --capture adds bus.csv, the PC link's frames marked `pc`.\n"
+    "It ends at the scenario's duration_s (exit 0) or on Ctrl-C (130; SIGTERM 143), and writes\n"
+    "the results either way into DIR (default out/<name>/): trajectory.csv, summary.json (the\n"
+    "pc_* counts of the PC's packets), inputs.csv (the PC's bytes as `pc` inputs, as it sent\n"
+    "them) and scenario.resolved.yaml, which `baleka run` replays byte for byte. Bytes sent\n"
+    "faster than the link carries (over 0.5 s of them waiting) are dropped and counted.\n"
+    "--capture adds bus.csv, the PC link's frames marked `pc`.\n"
     "--ready-file FILE: write the device path or host:port there once the link is open.\n";
 
 }  // namespace
@@ -50,9 +52,8 @@ int cmd_serve(int argc, char** argv, const std::string& cl) {
   if (a.has("pty") && a.has("tcp")) return usage_error("--pty or --tcp, not both", kServeUsage);
   if (a.has("tcp")) {
     const std::string v = a.value("tcp");
-    char* end = nullptr;
-    const long p = std::strtol(v.c_str(), &end, 10);
-    if (v.empty() || *end || p < 0 || p > 65535)
+    long p = 0;
+    if (!whole_number(v, 0, 65535, &p))
       return usage_error("--tcp: '" + v + "' is not a port (0 to 65535)", kServeUsage);
     o.tcp = true;
     o.tcp_port = static_cast<int>(p);

@@ -71,9 +71,13 @@ int cmd_view(int argc, char** argv, const std::string& cl) {
   }
   if (a.has("size")) {
     const std::string v = a.value("size");
-    if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 64 ||
-        o.height < 64 || o.width > 8192 || o.height > 8192)
+    const std::size_t x = v.find('x');
+    long w = 0, h = 0;
+    if (x == std::string::npos || !whole_number(v.substr(0, x), 64, 8192, &w) ||
+        !whole_number(v.substr(x + 1), 64, 8192, &h))
       return usage_error("--size: '" + v + "' is not WIDTHxHEIGHT (64 to 8192)", kViewUsage);
+    o.width = static_cast<int>(w);
+    o.height = static_cast<int>(h);
   }
   o.plots = !a.has("no-plots");
   o.script = a.value("script");

@@ -2,6 +2,9 @@
 // the optimum, the evaluation cache, and the outputs.
 #include "baleka/fit/fit.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
@@ -35,6 +38,13 @@ namespace {
 constexpr double kFailed = 1e3;
 // Central differences on the normalized parameters.
 constexpr double kJacobianStep = 0.01;
+// A residual beyond this is this (a metric target of 1e300 with a sigma of 1e-10): squares and
+// their sums stay finite, so every evaluation has an objective the optimizer can compare.
+constexpr double kMaxResidual = 1e100;
+
+double bounded(double r) {
+  return std::isnan(r) ? kFailed : std::clamp(r, -kMaxResidual, kMaxResidual);
+}
 
 std::string num(double v) {
   std::string s;
@@ -175,12 +185,7 @@ class Problem {
     const double v0 = interp(r.t, r.cols[col], te + o, &in);
     return in ? v - v0 : NAN;
   }
-  double data_ref(const FitTarget& t, const FitColumn& c) const {
-    if (!t.relative) return 0;
-    bool in = false;
-    const double v = interp(t.t, c.v, 0.0, &in);
-    return in ? v : c.v.front();
-  }
+  double data_ref(const FitTarget& t, const FitColumn& c) const { return reference_value(t, c); }
   std::size_t col_index(const FitTarget& t, const std::string& name) const {
     const auto& cs = columns_[base_of(t)];
     return static_cast<std::size_t>(std::find(cs.begin(), cs.end(), name) - cs.begin());
@@ -199,7 +204,7 @@ class Problem {
           continue;
         }
         const double m = model_at(t, r, ci, te, o, t.t[i]);
-        out->push_back(std::isnan(m) ? kFailed : (m - (c.v[i] - ref)) / c.sigma);
+        out->push_back(std::isnan(m) ? kFailed : bounded((m - (c.v[i] - ref)) / c.sigma));
       }
     }
   }
@@ -243,13 +248,13 @@ class Problem {
       series_residuals(t, r, ok ? te : NAN, o, &out);
       for (const FitMetric& m : t.metrics) {
         const double* v = r.ok ? r.metrics.find(m.name) : nullptr;
-        out.push_back(v && std::isfinite(*v) ? (*v - m.value) / m.sigma : kFailed);
+        out.push_back(v && std::isfinite(*v) ? bounded((*v - m.value) / m.sigma) : kFailed);
       }
     }
     for (const FitPrior& p : f_.priors) {
       std::size_t k = 0;
       while (f_.parameters[k].key != p.key) ++k;
-      out.push_back((x[k] - p.value) / p.sigma);
+      out.push_back(bounded((x[k] - p.value) / p.sigma));
     }
     return out;
   }
@@ -268,37 +273,48 @@ double sum_sq(const std::vector<double>& r) {
   return s;
 }
 
-// Every evaluation, keyed by its parameter values' bits, stored as a line of hex floats.
+// Every evaluation, keyed by its parameter values' bits, stored as a line of hex floats that
+// ends in a checksum of the line. Each line goes to the file in one write() of its own, and
+// a line is replayed only when its checksum holds, so a line a full disk or a kill cut short
+// (`0x1.0e498e15e834p-2` cut to `0x1.0`) is run again, never read as another number. A write
+// that fails stops the fit (OutputError), at the first evaluation that cannot be stored.
 class Cache {
  public:
-  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m) {
-    char h[64];
-    std::snprintf(h, sizeof h, "# baleka fit evaluations %016" PRIx64 " %zu %zu", hash, n, m);
+  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m) : path_(path) {
+    char h[80];
+    std::snprintf(h, sizeof h, "# baleka fit evaluations v2 %016" PRIx64 " %zu %zu", hash, n, m);
     header_ = h;
     std::ifstream in(path);
     std::string line;
-    if (in && std::getline(in, line) && line == header_) {
+    const bool had = in && std::getline(in, line);
+    other_inputs_ = had && line != header_;
+    if (had && line == header_) {
       while (std::getline(in, line)) {
-        std::stringstream ss(line);
+        const std::size_t cut = line.rfind(",#");
+        if (cut == std::string::npos || line.substr(cut + 2) != checksum(line.substr(0, cut)))
+          break;  // a line cut short: it and the rest are run again
+        std::stringstream ss(line.substr(0, cut));
         std::vector<double> v;
         for (std::string c; std::getline(ss, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
-        if (v.size() != n + m) break;  // a line cut by a kill: the rest is rerun
+        if (v.size() != n + m) break;
         map_[std::vector<double>(v.begin(), v.begin() + static_cast<long>(n))] =
             std::vector<double>(v.begin() + static_cast<long>(n), v.end());
       }
-      stale_ = false;
     }
     // Rewrite what was read (drops a cut last line), then append.
-    f_ = std::fopen(path.c_str(), "w");
-    if (!f_) throw OutputError(write_failure(path, errno));
-    std::fprintf(f_, "%s\n", header_.c_str());
-    for (const auto& kv : map_) write_line(kv.first, kv.second);
-    std::fflush(f_);
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw OutputError(write_failure(path, errno));
+    std::string all = header_ + "\n";
+    for (const auto& kv : map_) all += line_of(kv.first, kv.second);
+    write_all(all);
   }
   ~Cache() {
-    if (f_) std::fclose(f_);
+    if (fd_ >= 0) ::close(fd_);
   }
-  bool stale() const { return stale_ && !map_.empty(); }
+  Cache(const Cache&) = delete;
+  Cache& operator=(const Cache&) = delete;
+  // The file held evaluations of other inputs (or of another build): they are not replayed.
+  bool stale() const { return other_inputs_; }
   std::size_t size() const { return map_.size(); }
   // A copy, under the lock: workers look up and add at once.
   bool find(const std::vector<double>& x, std::vector<double>* r) {
@@ -315,29 +331,46 @@ class Cache {
   }
   void put(const std::vector<double>& x, const std::vector<double>& r) {
     std::lock_guard<std::mutex> l(mu_);
+    write_all(line_of(x, r));
     map_[x] = r;
-    write_line(x, r);
-    std::fflush(f_);
   }
 
  private:
-  void write_line(const std::vector<double>& x, const std::vector<double>& r) {
+  static std::string checksum(const std::string& s) {
+    std::uint32_t h = 2166136261u;
+    for (unsigned char c : s) h = (h ^ c) * 16777619u;
+    char b[16];
+    std::snprintf(b, sizeof b, "%08" PRIx32, h);
+    return b;
+  }
+  static std::string line_of(const std::vector<double>& x, const std::vector<double>& r) {
     std::string s;
     for (double v : x) s += hex(v) + ",";
     for (std::size_t i = 0; i < r.size(); ++i) s += hex(r[i]) + (i + 1 < r.size() ? "," : "");
-    std::fprintf(f_, "%s\n", s.c_str());
+    return s + ",#" + checksum(s) + "\n";
+  }
+  // One write() for the whole text where the kernel takes it so; a short or failed write (a
+  // full disk) is an error, and what it left is a line the checksum refuses.
+  void write_all(const std::string& text) {
+    std::size_t done = 0;
+    while (done < text.size()) {
+      const ssize_t w = ::write(fd_, text.data() + done, text.size() - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) throw OutputError(write_failure(path_, w < 0 ? errno : ENOSPC));
+      done += static_cast<std::size_t>(w);
+    }
   }
   static std::string hex(double v) {
     char b[40];
     std::snprintf(b, sizeof b, "%a", v);
     return b;
   }
-  std::string header_;
-  bool stale_ = true;
+  std::string path_, header_;
+  bool other_inputs_ = false;
   std::map<std::vector<double>, std::vector<double>> map_;
   int hits_ = 0;
   std::mutex mu_;
-  std::FILE* f_ = nullptr;
+  int fd_ = -1;
 };
 
 struct Interrupted {};
@@ -383,7 +416,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     std::lock_guard<std::mutex> l(mu);
     ++res.evaluations;
     const double ss = sum_sq(r);
-    if (ss < best) best = ss, best_x = x, best_r = r;
+    if (best_x.empty() || ss < best) best = ss, best_x = x, best_r = r;
     if (o.progress) {
       char b[96];
       std::snprintf(b, sizeof b, "fit %s: %d evaluations (%d from the cache), best objective %.4g",
@@ -477,6 +510,9 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
       }
     }
     // The Jacobian of the residuals at the optimum: all its points at once on the pool.
+    if (o.progress)
+      o.progress("fit " + f.name + ": the Jacobian at the optimum (" + std::to_string(2 * n) +
+                 " evaluations)");
     std::vector<double> ub(n);
     for (std::size_t k = 0; k < n; ++k) ub[k] = pb.to_u(k, best_x[k]);
     std::vector<std::vector<double>> pts;
@@ -567,9 +603,17 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   }
 
   // Outputs: the model's series at the start and at the best values, for residuals and plots.
+  if (o.progress) o.progress("fit " + f.name + ": the model at the start and at the optimum");
   std::vector<double> x0(n);
   for (std::size_t k = 0; k < n; ++k) x0[k] = f.parameters[k].start;
   const std::vector<BaseRun> runs0 = pb.run_all(x0, o.jobs), runs1 = pb.run_all(best_x, o.jobs);
+  if (o.stop && *o.stop) {
+    // Runs cut short would write a wrong fit.yaml: stop as an interrupted fit does.
+    res.exit_code = 128 + static_cast<int>(*o.stop);
+    res.error = "interrupted while writing the results, after " + std::to_string(res.evaluations) +
+                " evaluations; they are kept in evaluations.csv and a rerun replays them";
+    return res;
+  }
   std::vector<double> off0, off1;
   const std::vector<double> rr0 = pb.residuals(x0, runs0, &off0),
                             rr1 = pb.residuals(best_x, runs1, &off1);
@@ -664,8 +708,9 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
         const double ref = pb.data_ref(t, col);
         for (std::size_t i = 0; i < t.t.size(); ++i)
           if (!std::isnan(col.v[i])) d.x.push_back(t.t[i]), d.y.push_back(col.v[i] - ref);
-        const double lo = t.t.front() - 0.1 * (t.t.back() - t.t.front()),
-                     hi = t.t.back() + 0.1 * (t.t.back() - t.t.front());
+        // The data's span and a tenth more each side (a single row: 0.05 s each side).
+        const double span = t.t.back() - t.t.front(), pad = span > 0 ? 0.1 * span : 0.05;
+        const double lo = t.t.front() - pad, hi = t.t.back() + pad;
         lines.push_back(d);
         for (int which = 0; which < 2; ++which) {
           const BaseRun& r = which ? runs1[pb.base_of(t)] : runs0[pb.base_of(t)];
@@ -675,7 +720,8 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
           if (ok) {
             const double off = which ? off1[ti] : off0[ti];
             const std::size_t ci = pb.col_index(t, col.name);
-            for (double td = lo; td <= hi; td += (hi - lo) / 400) {
+            for (int k = 0; k <= 400; ++k) {
+              const double td = lo + (hi - lo) * k / 400;
               const double v = pb.model_at(t, r, ci, te, off, td);
               if (!std::isnan(v)) l.x.push_back(td), l.y.push_back(v);
             }

@@ -175,9 +175,14 @@ StateLog read_state_csv(const std::string& path) {
       }
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
-      if (end == cell.c_str() || *end)
+      if (end == cell.c_str() || *end || !std::isfinite(v))
         throw std::runtime_error(path + ":" + std::to_string(no) + ": not a number: '" + cell +
                                  "'");
+      // The time column: increasing, from 0 on.
+      if (k == 0 && (v < 0 || (log.values.size() >= log.columns.size() &&
+                               !(v > log.values[log.values.size() - log.columns.size()]))))
+        throw std::runtime_error(path + ":" + std::to_string(no) + ": t = " + cell +
+                                 ": times must increase from 0");
       log.values.push_back(v);
       ++k;
     }

@@ -65,7 +65,7 @@ fs::path result_path(const std::string& dir) {
   return p;
 }
 
-void check_replaceable(const fs::path& dir, ResultKind kind, bool partial) {
+void check_replaceable(const fs::path& dir, ResultKind kind) {
   std::error_code ec;
   const fs::file_status st = fs::symlink_status(dir, ec);
   if (ec || !fs::exists(st)) return;
@@ -89,7 +89,10 @@ void check_replaceable(const fs::path& dir, ResultKind kind, bool partial) {
       else if (files)
         listed.insert(line);
     }
-    if (partial || kind != ResultKind::run) return;
+    if (kind != ResultKind::run) return;
+    // A partial result whose marker lists no files (its list could not be written, or it
+    // is older than the list): only the names a run writes count as baleka's.
+    if (!files) marked = false;
   } else if (kind == ResultKind::fit) {
     refuse(dir, kind, "exists, is not empty and is not a fit result");
   } else if (kind == ResultKind::sweep) {

@@ -56,12 +56,7 @@ Calibration load_calibration(const std::string& name_or_path) {
   if (!std::filesystem::exists(c.file))
     throw ScenarioError(c.file, 0, "model.calibration",
                         "no calibration '" + name_or_path + "' (looked for " + c.file + ")");
-  YAML::Node root;
-  try {
-    root = YAML::Load(schema::read_bounded(c.file));
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(c.file, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = schema::load_document(schema::read_bounded(c.file), c.file);
   const schema::Ctx ctx{c.file, {}};
   if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map (a fit.yaml)");
   for (const char* need : {"values", "physics"})

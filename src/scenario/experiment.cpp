@@ -237,13 +237,23 @@ fs::path make_temp_dir(const fs::path& final_dir) {
 // A run's directory, made as the header says: `produce` writes the run's own files into the
 // temporary directory and returns the outcome; the common files, the marker and the swap (or
 // DIR.partial/) are done here.
+// `ran`: the run happened already (a live session, a kept run): a DIR that may not be
+// replaced then keeps the results in DIR.partial/ with the reason (exit 2) rather than
+// refusing them: a session cannot be run again.
 RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOptions& opt,
-                      const std::function<RunOutcome(const fs::path& tmp)>& produce) {
+                      const std::function<RunOutcome(const fs::path& tmp)>& produce,
+                      bool ran = false) {
   const fs::path final_dir = result_path(dir);
   const fs::path partial = final_dir.string() + ".partial";
   // Refused before any work: baleka replaces only what it wrote itself.
-  check_replaceable(final_dir, ResultKind::run);
-  check_replaceable(partial, ResultKind::run, true);
+  std::string refused;
+  try {
+    check_replaceable(final_dir, ResultKind::run);
+  } catch (const OutputRefused& e) {
+    if (!ran) throw;
+    refused = e.what();
+  }
+  if (!ran) check_replaceable(partial, ResultKind::run);
   if (final_dir.has_parent_path()) {
     std::error_code ec;
     fs::create_directories(final_dir.parent_path(), ec);
@@ -256,6 +266,7 @@ RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOption
     write_marker(tmp, ResultKind::run, false);
     out = produce(tmp);
     write_file((tmp / "scenario.resolved.yaml").string(), s.resolved);
+    if (!s.recorded_inputs.empty()) write_file((tmp / "inputs.csv").string(), s.recorded_inputs);
     write_file((tmp / "summary.json").string(), out.summary_json);
     if (out.exit_code == 0 && opt.video && fs::exists(tmp / "frames"))
       out.note = make_video(tmp, s.render.fps);
@@ -268,6 +279,10 @@ RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOption
     out.exit_code = 4;
     out.error = e.what();
   }
+  if (!refused.empty() && out.exit_code == 0) {
+    out.exit_code = 2;
+    out.error = refused;
+  }
   // Someone may have put files into DIR while it ran: check again before the swap.
   if (out.exit_code == 0) {
     try {
@@ -277,9 +292,25 @@ RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOption
       out.error = e.what();
     }
   }
+  // DIR.partial/ is replaced only if it still holds nothing but baleka's files (a user may
+  // have put notes into it since the run began).
+  auto partial_is_ours = [&] {
+    try {
+      check_replaceable(partial, ResultKind::run);
+      return true;
+    } catch (const OutputRefused&) {
+      return false;
+    }
+  };
   if (out.exit_code != 0) {
     // Keep what there is in DIR.partial/ with the reason; DIR stays as it was.
     std::error_code ec;
+    if (!partial_is_ours()) {
+      out.error += " (the partial result is kept in " + tmp.string() + ": " + partial.string() +
+                   " holds files baleka did not write)";
+      out.partial_dir = tmp.string();
+      return out;
+    }
     fs::remove_all(partial, ec);
     fs::rename(tmp, partial, ec);
     if (ec) {
@@ -293,6 +324,7 @@ RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOption
       out.error.replace(at, tmp.string().size(), partial.string());
     try {
       write_file((partial / "run.json").string(), run_json(s, opt, out, true));
+      write_marker(partial, ResultKind::run, true);  // its files, so a rerun may replace it
     } catch (const OutputError&) {
       // The disk is full: no half-written run.json; the reason still goes to the caller.
       fs::remove(partial / "run.json", ec);
@@ -313,7 +345,7 @@ RunOutcome commit_run(const Scenario& s, const std::string& dir, const RunOption
     return out;
   }
   fs::remove_all(old, ec);
-  fs::remove_all(partial, ec);
+  if (partial_is_ours()) fs::remove_all(partial, ec);
   return out;
 }
 
@@ -337,10 +369,12 @@ RunOutcome run_to_directory(const Scenario& s, const std::string& dir, const Run
   });
 }
 
-RunData simulate_kept(const Scenario& s, Controller* controller, bool capture) {
+RunData simulate_kept(const Scenario& s, Controller* controller, bool capture,
+                      const volatile std::sig_atomic_t* stop) {
   RunData d;
   RunOptions opt;
   opt.controller = controller;
+  opt.stop = stop;
   opt.record = &d.record;
   opt.states = &d.states;
   d.captured = capture;
@@ -351,16 +385,19 @@ RunData simulate_kept(const Scenario& s, Controller* controller, bool capture) {
 }
 
 RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir,
-                     const RunOptions& opt) {
-  return commit_run(s, dir, opt, [&](const fs::path& tmp) {
-    TrajectoryWriter traj((tmp / "trajectory.csv").string(), d.phase_names);
-    for (const StepSample& st : d.rows) traj.write(st);
-    traj.close();
-    if (d.captured) write_bus_csv((tmp / "bus.csv").string(), d.capture);
-    if (d.states.rows()) write_state_csv((tmp / "state.csv").string(), d.states);
-    if (opt.plots) write_run_plots(s, (tmp / "plots").string(), d.record, d.outcome.metrics);
-    return d.outcome;
-  });
+                     const RunOptions& opt, bool session) {
+  return commit_run(
+      s, dir, opt,
+      [&](const fs::path& tmp) {
+        TrajectoryWriter traj((tmp / "trajectory.csv").string(), d.phase_names);
+        for (const StepSample& st : d.rows) traj.write(st);
+        traj.close();
+        if (d.captured) write_bus_csv((tmp / "bus.csv").string(), d.capture);
+        if (d.states.rows()) write_state_csv((tmp / "state.csv").string(), d.states);
+        if (opt.plots) write_run_plots(s, (tmp / "plots").string(), d.record, d.outcome.metrics);
+        return d.outcome;
+      },
+      session);
 }
 
 }  // namespace baleka

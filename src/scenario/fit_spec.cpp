@@ -14,6 +14,8 @@
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/sim/paths.hpp"
+#include "baleka/sim/plant.hpp"
 #include "schema.hpp"
 
 namespace baleka {
@@ -74,18 +76,27 @@ std::vector<Field> fit_schema() {
             list("metrics", {mname, mval, msig}, "scalar metrics of the scenario")},
            "what the fit matches");
   targets.required = true;
-  Field opt =
-      group("optimizer",
-            {choice("method", "sbplx", {"sbplx", "bobyqa", "neldermead"}, "NLopt's local method"),
-             Field{"max_evaluations", Kind::integer, "300", 1, 1e6, false, "", "per start"},
-             Field{"global_samples", Kind::integer, "0", 0, 100000, false, "",
-                   "a first pass: seeded points in the box, evaluated at once on the pool"},
-             Field{"starts", Kind::integer, "1", 1, 1000, false, "",
-                   "local searches: the start values, then the first pass's best points"},
-             Field{"seed", Kind::integer, "1", 0, 4e18, false, "", "seed of the extra starts"},
-             num("xtol_rel", "1e-4", 0, 1, "", "stop: relative step on normalized parameters"),
-             num("ftol_rel", "1e-6", 0, 1, "", "stop: relative change of the objective")},
-            "the optimizer");
+  // The defaults are FitOptimizer's own (one home).
+  const FitOptimizer d{};
+  auto text = [](double v) {
+    std::string t;
+    append_number(&t, v);
+    return t;
+  };
+  Field opt = group(
+      "optimizer",
+      {choice("method", d.method, fit_methods(), "NLopt's local method"),
+       Field{"max_evaluations", Kind::integer, text(d.max_evaluations), 1, 1e6, false, "",
+             "per start"},
+       Field{"global_samples", Kind::integer, text(d.global_samples), 0, 100000, false, "",
+             "a first pass: seeded points in the box, evaluated at once on the pool"},
+       Field{"starts", Kind::integer, text(d.starts), 1, 1000, false, "",
+             "local searches: the start values, then the first pass's best points"},
+       Field{"seed", Kind::integer, text(static_cast<double>(d.seed)), 0, 4e18, false, "",
+             "seed of the extra starts"},
+       num("xtol_rel", text(d.xtol_rel), 0, 1, "", "stop: relative step on normalized parameters"),
+       num("ftol_rel", text(d.ftol_rel), 0, 1, "", "stop: relative change of the objective")},
+      "the optimizer");
   return {name,    str("description", "\"\"", "what the fit calibrates"),
           set,     bases,
           params,  priors,
@@ -152,11 +163,33 @@ void read_series(FitTarget* t, const std::string& path, double from, double unti
       throw ScenarioError(path, ln, "t", "times must increase");
     if (tv < from || tv > until) continue;
     t->t.push_back(tv);
+    t->lines.push_back(ln);
     for (std::size_t k = 0; k < want.size(); ++k)
       t->columns[k].v.push_back(number(want[k], t->columns[k].name, &empty));  // NaN: no data
   }
   if (header.empty()) throw ScenarioError(path, 1, "(file)", "no header line");
   if (t->t.empty()) throw ScenarioError(path, ln, "t", "no rows in the time range");
+}
+
+const std::vector<std::string>& fit_methods() {
+  static const std::vector<std::string> m = {"sbplx", "bobyqa", "neldermead"};
+  return m;
+}
+
+double reference_value(const FitTarget& t, const FitColumn& c) {
+  if (!t.relative) return 0;
+  if (t.t.empty()) return NAN;
+  // The row at 0, or the two rows around it; a row beyond the ends counts within one spacing.
+  const std::size_t n = t.t.size();
+  const double step = n > 1 ? t.t[1] - t.t[0] : 0;
+  if (0 < t.t.front() - step || 0 > t.t.back() + step) return NAN;
+  if (t.t.front() >= 0) return c.v.front();
+  if (t.t.back() <= 0) return c.v.back();
+  std::size_t j = 1;
+  while (t.t[j] < 0) ++j;
+  const double a = -t.t[j - 1] / (t.t[j] - t.t[j - 1]);
+  if (std::isnan(c.v[j - 1]) || std::isnan(c.v[j])) return a < 0.5 ? c.v[j - 1] : c.v[j];
+  return c.v[j - 1] + a * (c.v[j] - c.v[j - 1]);
 }
 
 std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::vector<double>& x) {
@@ -174,16 +207,20 @@ std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::ve
   return out;
 }
 
+namespace {
+FitSpec load_fit_impl(const std::string& path);
+}  // namespace
+
 FitSpec load_fit(const std::string& path) {
+  return file_errors(path, [&] { return load_fit_impl(path); });
+}
+
+namespace {
+FitSpec load_fit_impl(const std::string& path) {
   FitSpec f;
   f.file = path;
   const std::string text = read_bounded(path);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = load_document(text, path);
   const Ctx ctx{path, {}};
   if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
   static const std::vector<Field> schema = fit_schema();
@@ -192,6 +229,7 @@ FitSpec load_fit(const std::string& path) {
   const fs::path dir = fs::path(path).parent_path();
   f.input_hash = fnv(0xcbf29ce484222325ull, text);
   f.name = r["name"].as<std::string>();
+  if (!is_output_name(f.name)) ctx.fail(src(root["name"]), "name", output_name_rule(f.name));
   f.description = r["description"].as<std::string>();
   f.sets = map_sets(r["set"]);
   for (std::size_t b = 0; b < r["scenarios"].size(); ++b) {
@@ -307,6 +345,12 @@ FitSpec load_fit(const std::string& path) {
         ctx.fail(src(at["series"]), p + ".series", "no file " + t.series_file);
       read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
       f.input_hash = fnv(f.input_hash, read_bounded(t.series_file));
+      for (const FitColumn& c : t.columns)
+        if (t.relative && std::isnan(reference_value(t, c)))
+          throw ScenarioError(
+              t.series_file, t.lines.front(), c.name,
+              "relative: true takes the column relative to its value at data time 0, and it has "
+              "none there (an empty cell, or no row near t = 0)");
     }
     f.targets.push_back(t);
   }
@@ -320,6 +364,10 @@ FitSpec load_fit(const std::string& path) {
   f.optimizer.xtol_rel = o["xtol_rel"].as<double>();
   f.optimizer.ftol_rel = o["ftol_rel"].as<double>();
   // Every base scenario loads with its overrides and the parameters at their start and bounds.
+  // What an evaluation depends on beyond the files' texts goes into the hash: each scenario as
+  // resolved (a calibration's values are in it), the model, the program's build.
+  f.input_hash = fnv(f.input_hash, build_id());
+  f.input_hash = fnv(f.input_hash, read_bounded(default_model_path()));
   for (std::size_t b = 0; b < f.bases.size(); ++b) {
     f.input_hash = fnv(f.input_hash, read_bounded(f.bases[b].file));
     for (int corner = 0; corner < 3; ++corner) {
@@ -327,7 +375,8 @@ FitSpec load_fit(const std::string& path) {
       for (const FitParameter& p : f.parameters)
         x.push_back(corner == 0 ? p.start : corner == 1 ? p.lo : p.hi);
       try {
-        load_scenario(f.bases[b].file, fit_sets(f, b, x));
+        const Scenario s = load_scenario(f.bases[b].file, fit_sets(f, b, x));
+        if (corner == 0) f.input_hash = fnv(f.input_hash, s.resolved);
       } catch (const ScenarioError& e) {
         ctx.fail(
             src(root["scenarios"][b]), "scenarios." + std::to_string(b),
@@ -337,5 +386,7 @@ FitSpec load_fit(const std::string& path) {
   }
   return f;
 }
+
+}  // namespace
 
 }  // namespace baleka

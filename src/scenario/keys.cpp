@@ -145,6 +145,12 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_int<std::uint64_t>("seed", 0, 4e18,
                                      "seed of every random draw (faults, latency jitter)",
                                      [](S& s) -> std::uint64_t& { return s.run.seed; }));
+  v.push_back(key_text(
+      "recorded_inputs",
+      "the inputs a live session recorded (`baleka view`, `baleka serve`): a CSV file beside the "
+      "scenario (t_s, type, key, value, duration_s: an event a row), read as events are but "
+      "without the bounds of a hand-written file; its results directory keeps it as inputs.csv",
+      [](S& s) -> std::string& { return s.recorded_inputs_file; }));
   // model
   v.push_back(key_text("model.calibration",
                        "a calibration applied first (calibrations/NAME.yaml or a fit.yaml path); "

@@ -2,6 +2,8 @@
 // every default filled in (the resolved map, in schema order). The resolved tree holds
 // copies of the input's scalars, never the input's nodes: yaml-cpp merges the memory of a
 // node's whole document into every tree it is put in, which made loading quadratic.
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -15,21 +17,120 @@ namespace baleka::schema {
 // The file's text, refused past a size no scenario needs (so /dev/zero or a stray data file
 // is an error at once, not a machine's memory).
 std::string read_bounded(const std::string& path) {
+  return read_bounded(path, kMaxScenarioBytes, "(file)",
+                      "not a scenario (a scenario file is a few kilobytes)");
+}
+
+std::string read_bounded(const std::string& path, std::size_t limit, const std::string& key,
+                         const std::string& what) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw ScenarioError(path, 0, "(file)", "cannot open the file");
+  if (!f) throw ScenarioError(path, 0, key, "cannot open the file");
   // In 64 KiB pieces up to one byte past the limit (a few-kB file costs a few kB).
   std::string text;
   char buf[1 << 16];
-  while (text.size() <= kMaxScenarioBytes && f.read(buf, sizeof buf).gcount() > 0) {
+  while (text.size() <= limit && f.read(buf, sizeof buf).gcount() > 0) {
     text.append(buf, static_cast<std::size_t>(f.gcount()));
     if (!f) break;
   }
-  if (text.size() > kMaxScenarioBytes)
-    throw ScenarioError(path, 0, "(file)",
-                        "over 1 MiB: not a scenario (a scenario file is a few kilobytes)");
+  if (text.size() > limit)
+    throw ScenarioError(path, 0, key, "over " + std::to_string(limit >> 20) + " MiB: " + what);
   if (text.find('\0') != std::string::npos)
-    throw ScenarioError(path, 0, "(file)", "holds NUL bytes: not a text file");
+    throw ScenarioError(path, 0, key, "holds NUL bytes: not a text file");
   return text;
+}
+
+namespace {
+// Counts what YAML aliases add to a document: an alias of a node stands for all of that node's
+// nodes, so aliases of aliases multiply (a few hundred bytes can stand for millions).
+class AliasCount : public YAML::EventHandler {
+ public:
+  AliasCount(const std::string& path, std::size_t limit) : path_(path), limit_(limit) {}
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t a) override { leaf(a); }
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t a,
+                const std::string&) override {
+    leaf(a);
+  }
+  void OnAlias(const YAML::Mark& m, YAML::anchor_t a) override {
+    // An alias inside the node it names makes a cycle, which no reader comes out of.
+    for (const auto& o : open_)
+      if (o.first == a && a != YAML::NullAnchor)
+        throw ScenarioError(path_, m.line + 1, "(yaml)",
+                            "a YAML alias inside the node it names (a cycle): write the "
+                            "values out");
+    const std::size_t n = a < size_.size() ? size_[a] : 1;
+    added_ += n;
+    if (added_ > limit_)
+      throw ScenarioError(path_, m.line + 1, "(yaml)",
+                          "YAML aliases here stand for over " + std::to_string(limit_) +
+                              " nodes (aliases of aliases multiply): write the values out");
+    add(n);
+  }
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t a,
+                       YAML::EmitterStyle::value) override {
+    open_.push_back({a, 1});
+  }
+  void OnSequenceEnd() override { close(); }
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t a,
+                  YAML::EmitterStyle::value) override {
+    open_.push_back({a, 1});
+  }
+  void OnMapEnd() override { close(); }
+
+ private:
+  void leaf(YAML::anchor_t a) {
+    record(a, 1);
+    add(1);
+  }
+  void add(std::size_t n) {
+    if (!open_.empty()) open_.back().second += n;
+  }
+  void record(YAML::anchor_t a, std::size_t n) {
+    if (a == YAML::NullAnchor) return;
+    if (size_.size() <= a) size_.resize(a + 1, 1);
+    size_[a] = n;
+  }
+  void close() {
+    const auto [a, n] = open_.back();
+    open_.pop_back();
+    record(a, n);
+    add(n);
+  }
+  std::string path_;
+  std::size_t limit_, added_ = 0;
+  std::vector<std::pair<YAML::anchor_t, std::size_t>> open_;
+  std::vector<std::size_t> size_;
+};
+}  // namespace
+
+bool is_output_name(const std::string& s) {
+  return !s.empty() && s != "." && s != ".." &&
+         s.find_first_not_of(
+             "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.+") ==
+             std::string::npos;
+}
+
+std::string output_name_rule(const std::string& got) {
+  return "must be one word of letters, digits, '_', '-', '.' or '+' (it names the output "
+         "directory), got '" +
+         got + "'";
+}
+
+YAML::Node load_document(const std::string& text, const std::string& path) {
+  try {
+    std::stringstream in(text);
+    YAML::Parser parser(in);
+    AliasCount count(path, kMaxAliasNodes);
+    parser.HandleNextDocument(count);
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    // yaml-cpp reports its nesting limit as "bad file".
+    throw ScenarioError(path, e.mark.line + 1, "(yaml)",
+                        e.msg == YAML::ErrorMsg::BAD_FILE
+                            ? "nested deeper than the YAML reader goes (brackets or indents)"
+                            : "not valid YAML: " + e.msg);
+  }
 }
 
 namespace {
@@ -167,7 +268,9 @@ YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
     ctx.fail(in, path.empty() ? "(top)" : path, "expected a map");
   if (in.IsMap()) {
     for (auto it = in.begin(); it != in.end(); ++it) {
-      const std::string k = it->first.as<std::string>();
+      if (!it->first.IsScalar())
+        ctx.fail(it->first, path.empty() ? "(top)" : path, "a key must be a name");
+      const std::string k = it->first.Scalar();
       if (std::none_of(fields.begin(), fields.end(), [&](const Field& f) { return f.key == k; })) {
         std::string known;
         for (const auto& f : fields) known += (known.empty() ? "" : ", ") + f.key;

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -61,6 +63,7 @@ int Ctx::line(const YAML::Node& n) const {
   return m.is_null() ? 0 : m.line + 1;
 }
 void Ctx::fail(const YAML::Node& at, const std::string& key, const std::string& msg) const {
+  if (unlined) throw ScenarioError(file, 0, key, msg);
   const int l = at.IsDefined() && !from_set(key) ? line(at) : 0;
   throw ScenarioError(l > 0 ? file : "--set", l, key, msg);
 }
@@ -103,6 +106,7 @@ Field events_field() {
 namespace {
 
 using namespace schema;
+namespace fs = std::filesystem;
 
 // ---------------------------------------------------------------- errors and locations
 
@@ -325,6 +329,113 @@ YAML::Node at(const YAML::Node& root, const std::string& dotted) {
   return n;
 }
 
+// An event of the timeline from its resolved node (src: where in the file, for errors): its
+// kind, its key (a `set` key in the --set form, turned into the controller's runtime key and
+// range-checked; `pc` bytes as hex), its time within the run. `probe`, when given, must take
+// a `set` key (a throwaway controller of the run's kind).
+TimedEvent read_event(const YAML::Node& ev, const YAML::Node& src, const std::string& p,
+                      const Ctx& ctx, const Controller& names, Controller* probe,
+                      const RunConfig& rc, std::vector<std::string>* warnings) {
+  static const std::map<std::string, TimedEvent::Kind> kinds = {
+      {"trigger", TimedEvent::Kind::trigger},
+      {"trigger_off", TimedEvent::Kind::trigger_off},
+      {"set", TimedEvent::Kind::set},
+      {"force", TimedEvent::Kind::body_force},
+      {"faults", TimedEvent::Kind::faults},
+      {"lock_body", TimedEvent::Kind::lock_body},
+      {"release_body", TimedEvent::Kind::release_body},
+      {"kill_bridge", TimedEvent::Kind::kill_bridge},
+      {"pc", TimedEvent::Kind::pc_bytes}};
+  TimedEvent e;
+  e.t_s = D(ev["t_s"]);
+  e.kind = kinds.at(S(ev["type"]));
+  e.key = S(ev["key"]);
+  e.value = D(ev["value"]);
+  e.value2 = D(ev["duration_s"]);
+  if (e.kind == TimedEvent::Kind::faults) {
+    e.value = D(ev["bit_error_rate"]);
+    e.value2 = D(ev["frame_drop_rate"]);
+  }
+  if (e.kind == TimedEvent::Kind::set) {
+    std::vector<std::string> ignored;
+    e.key = runtime_key(e.key, names, ctx, src, p, e.value, warnings ? warnings : &ignored);
+    if (probe && !probe->set(e.key, e.value))
+      ctx.fail(src, p + ".key", "the controller has no key '" + S(ev["key"]) + "'");
+  }
+  if (e.kind == TimedEvent::Kind::body_force && !(e.value2 > 0))
+    ctx.fail(src, p + ".duration_s", "force: needs a duration > 0 s");
+  if (e.kind == TimedEvent::Kind::pc_bytes) {
+    if (!rc.firmware.pc_link)
+      ctx.fail(src, p + ".type", "pc bytes need the PC link (pc_link.mode flashed or phase_table)");
+    std::string digits;
+    for (char ch : e.key)
+      if (ch != ' ') digits += ch;
+    const bool hex = digits.size() % 2 == 0 && !digits.empty() &&
+                     digits.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
+    if (!hex)
+      ctx.fail(src, p + ".key", "pc: expected the bytes as hex digit pairs (spaces between)");
+  }
+  if (e.t_s > rc.duration_s) ctx.fail(src, p + ".t_s", "after the end of the run");
+  return e;
+}
+
+// The YAML map of one input, as an `events:` item gives it.
+YAML::Node event_node(const EventInput& in) {
+  YAML::Node n(YAML::NodeType::Map);
+  n["t_s"] = shortest(in.t_s);
+  n["type"] = in.type;
+  if (!in.key.empty()) n["key"] = in.key;
+  if (in.type == "set" || in.type == "force") n["value"] = shortest(in.value);
+  if (in.type == "force") n["duration_s"] = shortest(in.duration_s);
+  return n;
+}
+
+// A recorded-inputs file is bounded by what a session can send (its limit is the run's 600 s
+// at the PC link's 50 kB/s, hex and all), not by a hand-written file's 1 MiB.
+constexpr std::size_t kMaxInputsBytes = std::size_t{1} << 28;
+
+// Each row of a recorded-inputs text as an `events:` item, resolved against its schema, with
+// a context naming the file and the row's line.
+void for_each_input(const std::string& text, const std::string& file,
+                    const std::function<void(const YAML::Node&, const Ctx&)>& fn) {
+  static const std::vector<Field> item = events_field().children;
+  std::size_t at_char = 0;
+  int line = 0;
+  while (at_char < text.size()) {
+    const std::size_t nl = text.find('\n', at_char);
+    std::string row = text.substr(at_char, nl == std::string::npos ? nl : nl - at_char);
+    at_char = nl == std::string::npos ? text.size() : nl + 1;
+    ++line;
+    if (!row.empty() && row.back() == '\r') row.pop_back();
+    if (line == 1) {
+      if (row != kInputsHeader)
+        throw ScenarioError(file, 1, "recorded_inputs",
+                            "expected the header '" + std::string(kInputsHeader) + "'");
+      continue;
+    }
+    if (row.empty()) continue;
+    std::vector<std::string> cell;
+    std::stringstream rs(row);
+    for (std::string c; std::getline(rs, c, ',');) cell.push_back(c);
+    if (!row.empty() && row.back() == ',') cell.push_back("");
+    if (cell.size() != 5)
+      throw ScenarioError(file, line, "recorded_inputs",
+                          "expected 5 cells (t_s, type, key, value, duration_s), got " +
+                              std::to_string(cell.size()));
+    YAML::Node n(YAML::NodeType::Map);
+    const char* names[] = {"t_s", "type", "key", "value", "duration_s"};
+    for (int k = 0; k < 5; ++k)
+      if (!cell[static_cast<std::size_t>(k)].empty())
+        n[names[k]] = cell[static_cast<std::size_t>(k)];
+    const Ctx ctx{file, {}, true};
+    try {
+      fn(resolve_map(n, item, "recorded_inputs", ctx), ctx);
+    } catch (const ScenarioError& e) {
+      throw ScenarioError(file, line, e.key(), e.message());
+    }
+  }
+}
+
 }  // namespace
 
 ScenarioError::ScenarioError(const std::string& file, int line, const std::string& key,
@@ -333,7 +444,8 @@ ScenarioError::ScenarioError(const std::string& file, int line, const std::strin
                          msg),
       file_(file),
       line_(line),
-      key_(key) {}
+      key_(key),
+      msg_(msg) {}
 
 namespace {
 // The document structure of a scenario's text, by its lines: whether any line holds more
@@ -381,52 +493,50 @@ DocumentLines document_lines(const std::string& text) {
 }
 
 Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
-                            const std::string* given_text = nullptr);
+                            const std::string* given_text = nullptr,
+                            const std::string* given_inputs = nullptr);
 }  // namespace
 
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& sets) {
-  try {
-    return load_scenario_impl(path, sets);
-  } catch (const ScenarioError&) {
-    throw;
-  } catch (const YAML::Exception& e) {
-    // A shape the schema did not foresee (say, a map where a key's name should be).
-    throw ScenarioError(path, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
-  }
+  return file_errors(path, [&] { return load_scenario_impl(path, sets); });
 }
 
-Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra,
-                     const std::vector<std::string>& sets) {
-  YAML::Node root = YAML::Load(s.resolved);
-  for (const EventInput& e : extra) {
-    YAML::Node n;
-    n.SetStyle(YAML::EmitterStyle::Flow);
-    n["t_s"] = shortest(e.t_s);
-    n["type"] = e.type;
-    if (e.type == "set") {
-      n["key"] = e.key;
-      n["value"] = shortest(e.value);
-    }
-    if (e.type == "force") {
-      n["value"] = shortest(e.value);
-      n["duration_s"] = shortest(e.duration_s);
-    }
-    if (e.type == "pc") n["key"] = e.key;
-    root["events"].push_back(n);
+std::string inputs_csv(const std::vector<EventInput>& inputs) {
+  std::string csv = std::string(kInputsHeader) + "\n";
+  for (const EventInput& e : inputs) {
+    append_number(&csv, e.t_s);
+    csv += "," + e.type + "," + e.key + ",";
+    if (e.type == "set" || e.type == "force") append_number(&csv, e.value);
+    csv += ",";
+    if (e.type == "force") append_number(&csv, e.duration_s);
+    csv += "\n";
   }
-  YAML::Emitter em;
-  em << root;
-  const std::string text = std::string(em.c_str()) + "\n";
-  try {
-    return load_scenario_impl(s.file, sets, &text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(s.file, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
-  }
+  return csv;
+}
+
+Scenario with_recorded_inputs(const Scenario& s, const std::vector<EventInput>& inputs,
+                              const std::vector<std::string>& sets) {
+  if (inputs.empty() && s.recorded_inputs.empty())  // nothing to record
+    return file_errors(s.file, [&] { return load_scenario_impl(s.file, sets, &s.resolved); });
+  // The inputs the scenario had recorded already, then these.
+  std::string csv = s.recorded_inputs.empty() ? inputs_csv({}) : s.recorded_inputs;
+  const std::string more = inputs_csv(inputs);
+  csv += more.substr(more.find('\n') + 1);
+  return file_errors(s.file, [&] { return load_scenario_impl(s.file, sets, &s.resolved, &csv); });
+}
+
+TimedEvent check_input(const Scenario& s, const EventInput& in, const Controller& names,
+                       Controller* probe) {
+  YAML::Node n = event_node(in);
+  const Ctx ctx{"input", {}, true};
+  static const std::vector<Field> item = events_field().children;
+  const YAML::Node r = resolve_map(n, item, "input", ctx);
+  return read_event(r, n, "input", ctx, names, probe, s.run, nullptr);
 }
 
 namespace {
 Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
-                            const std::string* given_text) {
+                            const std::string* given_text, const std::string* given_inputs) {
   Ctx ctx{path, {}};
   YAML::Node root;
   {
@@ -437,15 +547,7 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     if (doc.second_document)
       throw ScenarioError(path, doc.second_document, "(yaml)",
                           "a second YAML document: a scenario is one document (remove the '---')");
-    try {
-      root.reset(YAML::Load(text));
-    } catch (const YAML::ParserException& e) {
-      // yaml-cpp reports its nesting limit as "bad file".
-      throw ScenarioError(path, e.mark.line + 1, "(yaml)",
-                          e.msg == YAML::ErrorMsg::BAD_FILE
-                              ? "nested deeper than the YAML reader goes (brackets or indents)"
-                              : "not valid YAML: " + e.msg);
-    }
+    root.reset(load_document(text, path));
     // Nothing but comments is an empty file; anything else yaml-cpp could not read.
     if (!root.IsDefined() || root.IsNull())
       throw doc.any_text
@@ -511,14 +613,7 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     if (k.type == KeyType::string || k.type == KeyType::choice) v.text = S(n);
     k.set(sc, v);
   }
-  if (sc.name.empty() || sc.name == "." || sc.name == ".." ||
-      sc.name.find_first_not_of(
-          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.+") !=
-          std::string::npos)
-    ctx.fail(at(root, "name"), "name",
-             "must be one word of letters, digits, '_', '-', '.' or '+' (it names the output "
-             "directory), got '" +
-                 sc.name + "'");
+  if (!is_output_name(sc.name)) ctx.fail(at(root, "name"), "name", output_name_rule(sc.name));
   RunConfig& rc = sc.run;
 
   // The initial height: a hip height or a foot clearance (0 when neither is given).
@@ -584,20 +679,21 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   if (sc.check_bus_timing && !rc.ideal_bus) {
     const BusTimingReport bt = probe_bus_timing(rc);
     if (!bt.fits) {
-      // Blame the key the file (or --set) gave among those that set this timing.
+      // Blame, among the keys that set this timing, one a --set gave, else one the file gave;
+      // with neither, the file as a whole (its defaults do not fit together).
       std::vector<std::string> keys = {bt.key};
       if (bt.key == "bus.latency_us")
-        keys = {"bus.baud", "bus.latency_us", "bus.latency_jitter_us", "bus.parse_delay_us"};
-      if (bt.key == "bus.read_spacing_us") keys = {"bus.read_spacing_us", "bus.baud"};
+        keys = {"bus.latency_us", "bus.latency_jitter_us", "bus.baud", "bus.parse_delay_us"};
+      if (bt.key == "bus.read_spacing_us")
+        keys = {"bus.read_spacing_us", "bus.latency_us", "bus.latency_jitter_us", "bus.baud"};
       if (bt.key == "controller.rate_hz")
-        keys = {"controller.rate_hz", "bus.read_spacing_us", "bus.baud"};
-      std::string key = keys.front();
+        keys = {"controller.rate_hz", "bus.read_spacing_us", "bus.baud", "bus.latency_us"};
+      const std::string why = bt.problem + " (bus.check_timing: false runs it anyway)";
       for (const auto& k : keys)
-        if (at(root, k).IsScalar() || ctx.from_set(k)) {
-          key = k;
-          break;
-        }
-      ctx.fail(at(root, key), key, bt.problem + " (bus.check_timing: false runs it anyway)");
+        if (ctx.from_set(k)) ctx.fail(at(root, k), k, why);
+      for (const auto& k : keys)
+        if (at(root, k).IsScalar()) ctx.fail(at(root, k), k, why);
+      throw ScenarioError(path, 0, keys.front(), why);
     }
   }
 
@@ -645,49 +741,26 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
 
   const YAML::Node ev = r["events"];
   for (std::size_t i = 0; i < ev.size(); ++i) {
-    const std::string p = "events." + std::to_string(i);
-    TimedEvent e;
-    e.t_s = D(ev[i]["t_s"]);
-    const std::string type = S(ev[i]["type"]);
-    static const std::map<std::string, TimedEvent::Kind> kinds = {
-        {"trigger", TimedEvent::Kind::trigger},
-        {"trigger_off", TimedEvent::Kind::trigger_off},
-        {"set", TimedEvent::Kind::set},
-        {"force", TimedEvent::Kind::body_force},
-        {"faults", TimedEvent::Kind::faults},
-        {"lock_body", TimedEvent::Kind::lock_body},
-        {"release_body", TimedEvent::Kind::release_body},
-        {"kill_bridge", TimedEvent::Kind::kill_bridge},
-        {"pc", TimedEvent::Kind::pc_bytes}};
-    e.kind = kinds.at(type);
-    e.key = S(ev[i]["key"]);
-    e.value = D(ev[i]["value"]);
-    e.value2 = D(ev[i]["duration_s"]);
-    if (e.kind == TimedEvent::Kind::faults) {
-      e.value = D(ev[i]["bit_error_rate"]);
-      e.value2 = D(ev[i]["frame_drop_rate"]);
-    }
     const YAML::Node src =
         root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root;
-    if (e.kind == TimedEvent::Kind::set) {
-      e.key = runtime_key(e.key, *probe, ctx, src, p, e.value, &sc.warnings);
-      if (!probe->set(e.key, e.value))
-        ctx.fail(src, p + ".key", "the controller has no key '" + S(ev[i]["key"]) + "'");
-    }
-    if (e.kind == TimedEvent::Kind::pc_bytes) {
-      if (!rc.firmware.pc_link)
-        ctx.fail(src, p + ".type",
-                 "pc bytes need the PC link (pc_link.mode flashed or phase_table)");
-      std::string digits;
-      for (char ch : e.key)
-        if (ch != ' ') digits += ch;
-      const bool hex = digits.size() % 2 == 0 && !digits.empty() &&
-                       digits.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
-      if (!hex)
-        ctx.fail(src, p + ".key", "pc: expected the bytes as hex digit pairs (spaces between)");
-    }
-    if (e.t_s > rc.duration_s) ctx.fail(src, p + ".t_s", "after the end of the run");
-    rc.events.push_back(e);
+    rc.events.push_back(read_event(ev[i], src, "events." + std::to_string(i), ctx, *probe,
+                                   probe.get(), rc, &sc.warnings));
+  }
+  // The inputs a live session recorded (view, serve), read without the bounds of a
+  // hand-written file: a session may send a command every cycle for minutes.
+  if (given_inputs || !S(r["recorded_inputs"]).empty()) {
+    const std::string file =
+        given_inputs ? "inputs.csv"
+                     : (fs::path(path).parent_path() / S(r["recorded_inputs"])).string();
+    const std::string text = given_inputs ? *given_inputs
+                                          : read_bounded(file, kMaxInputsBytes, "recorded_inputs",
+                                                         "not a session's inputs");
+    for_each_input(text, file, [&](const YAML::Node& n, const Ctx& at_line) {
+      rc.events.push_back(
+          read_event(n, n, "recorded_inputs", at_line, *probe, probe.get(), rc, &sc.warnings));
+    });
+    sc.recorded_inputs = text;
+    r["recorded_inputs"] = "inputs.csv";  // where the result directory keeps them
   }
 
   const YAML::Node mt = r["metrics"];

@@ -53,6 +53,7 @@ Field perturbations_field();
 struct Ctx {
   std::string file;
   std::set<std::string> overridden;  // keys given with --set
+  bool unlined = false;              // errors name the file alone (an input, not a file's line)
   bool from_set(const std::string& key) const;
   int line(const YAML::Node& n) const;
   [[noreturn]] void fail(const YAML::Node& at, const std::string& key,
@@ -74,6 +75,31 @@ inline std::string S(const YAML::Node& n) {
 // /dev/zero or a stray data file is an error at once, not a machine's memory.
 constexpr std::size_t kMaxScenarioBytes = 1 << 20;
 std::string read_bounded(const std::string& path);
+// The same with another bound, for files that are not written by hand (`what`: their kind).
+std::string read_bounded(const std::string& path, std::size_t limit, const std::string& key,
+                         const std::string& what);
+
+// f() with a YAML exception (a shape the schema did not foresee, say a map where a name should
+// be) turned into the file's ScenarioError: a bad file is never a YAML exception.
+template <class F>
+auto file_errors(const std::string& path, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(path, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
+  }
+}
+
+// A YAML document's text parsed, as ScenarioError (file, line) when it is not YAML, is nested
+// past the reader's limit, or holds aliases that stand for more than kMaxAliasNodes nodes in
+// all (an alias of an alias multiplies: a few hundred bytes could stand for millions).
+constexpr std::size_t kMaxAliasNodes = 10000;
+YAML::Node load_document(const std::string& text, const std::string& path);
+
+// A name that can name an output directory: one word of letters, digits and `_ - . +`, not
+// `.` or `..` (so `name: ../../x` cannot write outside out/). The error text says so.
+bool is_output_name(const std::string& s);
+std::string output_name_rule(const std::string& got);
 
 // A finite number in a scalar node.
 bool as_number(const YAML::Node& n, double* v);

@@ -111,6 +111,20 @@ Metrics Session::metrics() const {
   return compute_metrics(rec_, mo, c);
 }
 
+void Session::input(EventInput e) {
+  e.t_s = std::max(e.t_s, runner_.time_s());
+  // Keys are checked against the running controller's phases; a throwaway of the scenario's
+  // own controller (when it runs) also takes them, as the loader's probe does.
+  if (own_ && !probe_) probe_ = make_scenario_controller(s_);
+  const TimedEvent te = check_input(s_, e, *ctl_, own_ ? probe_.get() : nullptr);
+  runner_.add_event(te);
+  inputs_.push_back(std::move(e));
+}
+
+Scenario Session::recorded(const std::vector<std::string>& sets) const {
+  return with_recorded_inputs(s_, inputs_, sets);
+}
+
 RunData Session::kept(const std::vector<StepSample>& rows) const {
   RunData d;
   d.rows = rows;

@@ -186,7 +186,7 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
 
 std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs,
                         const std::string& out) {
-  std::map<std::size_t, std::string> rows, files;
+  std::map<std::size_t, std::string> rows, files, from;
   const std::string first = dirs.empty() ? "" : slurp(dirs.front() + "/sweep.yaml");
   for (const auto& d : dirs) {
     if (!fs::exists(d + "/points"))
@@ -212,11 +212,23 @@ std::size_t merge_sweep(const Sweep& s, const std::vector<std::string>& dirs,
                                  "rerun that shard to replace it");
       rows[i] = std::move(row);
       files[i] = slurp(e.path().string());
+      from[i] = d;
     }
   }
   for (std::size_t i = 0; i < s.points(); ++i)
     if (!rows.count(i))
       throw std::runtime_error("point " + std::to_string(i) + " is missing from the shards");
+  // Each point file carries the hash of the scenario it ran: it must be the scenario the
+  // files give now (a base, or its calibration, edited between two shards would mix results).
+  std::vector<char> same(s.points(), 0);
+  run_parallel(s.points(), [&](std::size_t i) {
+    same[i] = !read_point(s, from.at(i), i, point_hash(s, i)).empty();
+  });
+  for (std::size_t i = 0; i < s.points(); ++i)
+    if (!same[i])
+      throw std::runtime_error(point_path(from.at(i), i) +
+                               ": ran another scenario than the base scenario gives now (was it, "
+                               "or its calibration, edited since?): rerun that shard");
   prepare_sweep_dir(out);
   for (const auto& kv : files) write_atomic(point_path(out, kv.first), kv.second);
   for (const auto& d : dirs)

@@ -107,7 +107,7 @@ std::vector<std::string> Sweep::point_sets(std::size_t i) const {
 
 bool is_sweep_file(const std::string& path) {
   try {
-    const YAML::Node root = YAML::Load(read_bounded(path));
+    const YAML::Node root = load_document(read_bounded(path), path);
     return root.IsMap() && (root["base"].IsDefined() || root["axes"].IsDefined());
   } catch (const YAML::Exception&) {
     return false;
@@ -116,21 +116,26 @@ bool is_sweep_file(const std::string& path) {
   }
 }
 
+namespace {
+Sweep load_sweep_impl(const std::string& path);
+}  // namespace
+
 Sweep load_sweep(const std::string& path) {
+  return file_errors(path, [&] { return load_sweep_impl(path); });
+}
+
+namespace {
+Sweep load_sweep_impl(const std::string& path) {
   Sweep s;
   s.file = path;
-  YAML::Node root;
-  try {
-    root = YAML::Load(read_bounded(path));
-  } catch (const YAML::ParserException& e) {
-    throw ScenarioError(path, e.mark.line + 1, "(yaml)", "not valid YAML: " + e.msg);
-  }
+  const YAML::Node root = load_document(read_bounded(path), path);
   const Ctx ctx{path, {}};
   if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
   static const std::vector<Field> schema = sweep_schema();
   const YAML::Node r = resolve_map(root, schema, "", ctx);
   auto src = [&](const YAML::Node& n) { return n.IsDefined() ? n : root; };
   s.name = r["name"].as<std::string>();
+  if (!is_output_name(s.name)) ctx.fail(src(root["name"]), "name", output_name_rule(s.name));
   s.base = (fs::path(path).parent_path() / r["base"].as<std::string>()).lexically_normal().string();
   s.seed = r["seed"].as<std::uint64_t>();
   for (auto it = r["set"].begin(); it != r["set"].end(); ++it)
@@ -212,5 +217,7 @@ Sweep load_sweep(const std::string& path) {
   }
   return s;
 }
+
+}  // namespace
 
 }  // namespace baleka

@@ -28,6 +28,8 @@ using Clock = std::chrono::steady_clock;
 constexpr int kAnswerUs = 300;
 // Lock-step's wait for the client to read, from its first to its longest (us).
 constexpr int kIdleFirstUs = 50, kIdleLastUs = 20000;
+// How far ahead of the run the client's bytes may queue (s of the link's own time).
+constexpr double kMaxAheadS = 0.5;
 
 double seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
@@ -94,7 +96,6 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   const auto t_start = Clock::now();
   Session ses(s, nullptr, o.capture);
   std::vector<StepSample> rows;
-  std::vector<EventInput> inputs;
   std::vector<WireFrame> out;
   out.reserve(256);
   std::uint64_t written = 0, unread = 0;
@@ -109,25 +110,33 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
     const StepSample& st = ses.step();
     if (ses.row_due()) rows.push_back(st);
   };
-  // The client's bytes enter the run now, as an event of its timeline; a write after an
+  // The client's bytes enter the run now, as an input of its timeline; a write after an
   // earlier one waits until 1 ms after that one's last byte (a PC's own pacing: the firmware
   // needs the gap to re-arm its receive), plus a physics step for the event's rounding.
+  // Bytes that would wait more than kMaxAheadS behind the ones before them (a client sending
+  // faster than the link's 500000 baud carries) are dropped and counted, so a flood holds
+  // the server to a bounded buffer.
   const double byte_s = 10.0 / pclink::kBaud, step_s = s.run.plant.timestep_s;
   double next_free_s = 0;
   int idle_us = kIdleFirstUs;
+  std::uint64_t dropped = 0, late = 0;
   auto take_input = [&] {
     for (std::size_t n; (n = port->read_some(buf, sizeof(buf))) > 0;) {
       EventInput e;
       e.t_s = std::max(ses.time_s(), next_free_s);
+      if (e.t_s - ses.time_s() > kMaxAheadS) {
+        dropped += n;
+        continue;
+      }
       e.type = "pc";
       e.key = hex_bytes(buf, n);
+      try {
+        ses.input(e);
+      } catch (const ScenarioError&) {
+        late += n;  // after the run's end: the firmware never sees them
+        continue;
+      }
       next_free_s = e.t_s + static_cast<double>(n) * byte_s + step_s + 1e-3;
-      TimedEvent te;
-      te.t_s = e.t_s;
-      te.kind = TimedEvent::Kind::pc_bytes;
-      te.key = e.key;
-      ses.runner().add_event(te);
-      inputs.push_back(std::move(e));
     }
   };
   try {
@@ -193,12 +202,6 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   for (const auto t_end = Clock::now(); !port->drained() && seconds_since(t_end) < 2.0;)
     port->wait(1000);
   const bool stopped = !ses.done() && code == 0;
-  // Bytes that came after the run's end (or its stop) never reached the firmware.
-  std::size_t late = 0;
-  while (!inputs.empty() && inputs.back().t_s > ses.time_s()) {
-    inputs.pop_back();
-    ++late;
-  }
   // A session stopped early records its length, so `baleka run` of it reruns this session.
   std::vector<std::string> sets;
   if (stopped) sets.push_back("duration_s=" + number(ses.time_s()));
@@ -212,10 +215,22 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   ro.capture = o.capture;
   RunOutcome w;
   try {
-    w = write_run(with_events(s, inputs, sets), d, o.out_dir, ro);
+    // Inputs after the stop never reached the firmware: the recorded session ends there.
+    std::vector<EventInput> kept_inputs;
+    for (const EventInput& e : ses.inputs())
+      if (e.t_s <= ses.time_s())
+        kept_inputs.push_back(e);
+      else
+        late += e.key.size() / 3 + 1;
+    w = write_run(with_recorded_inputs(s, kept_inputs, sets), d, o.out_dir, ro, true);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "baleka serve: results not written: %s\n", e.what());
     return 4;
+  }
+  if (w.exit_code != code && !w.partial_dir.empty()) {
+    std::fprintf(stderr, "baleka serve: %s; the session is kept in %s\n", w.error.c_str(),
+                 w.partial_dir.c_str());
+    return w.exit_code;
   }
   if (w.exit_code == 4) {
     std::fprintf(stderr, "baleka serve: results not written: %s\n", w.error.c_str());
@@ -224,15 +239,21 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   const auto& pc = ses.runner().firmware().pc_receiver().counters();
   std::printf(
       "serve: %.3f s of run in %.2f s%s; %llu telemetry packets sent (%llu not taken up); from "
-      "the PC: %llu bytes, %llu packets accepted, %llu windows rejected, %llu bytes lost%s; "
+      "the PC: %llu bytes, %llu packets accepted, %llu windows rejected, %llu bytes lost%s%s; "
       "results in %s\n",
       ses.time_s(), seconds_since(t_start), stopped ? " (stopped)" : "",
       static_cast<unsigned long long>(written), static_cast<unsigned long long>(unread),
       static_cast<unsigned long long>(pc.bytes), static_cast<unsigned long long>(pc.valid),
       static_cast<unsigned long long>(pc.no_start + pc.crc_errors),
       static_cast<unsigned long long>(pc.bytes_lost),
-      late ? (", " + std::to_string(late) + " writes after the end").c_str() : "",
+      late ? (", " + std::to_string(late) + " bytes after the end").c_str() : "",
+      dropped ? (", " + std::to_string(dropped) +
+                 " bytes dropped (sent faster than the link's 500000 baud carries)")
+                    .c_str()
+              : "",
       o.out_dir.c_str());
+  // Stopped by a signal: the results are complete up to then, and the exit says so.
+  if (code == 0 && o.stop && *o.stop) return 128 + static_cast<int>(*o.stop);
   return code;
 }
 

@@ -118,22 +118,15 @@ class LiveRun {
 
   void reset() {
     session_ = std::make_unique<Session>(base_);
-    inputs_.clear();
     rows_.clear();
     sets_.clear();
     written_ = false;
   }
 
-  // An input now: checked by resolving the scenario with it, then put on the timeline.
-  // Returns "" or what is wrong with it.
-  std::string input(EventInput e) {
-    e.t_s = session_->time_s();
-    std::vector<EventInput> trial = inputs_;
-    trial.push_back(e);
+  // An input now, checked and recorded by the session. Returns "" or what is wrong with it.
+  std::string input(const EventInput& e) {
     try {
-      const Scenario rec = with_events(base_, trial);
-      session_->runner().add_event(rec.run.events.back());
-      inputs_ = std::move(trial);
+      session_->input(e);
       if (e.type == "set") sets_[e.key] = e.value;
       return "";
     } catch (const ScenarioError& err) {
@@ -160,7 +153,7 @@ class LiveRun {
   RunOutcome write(const std::string& dir, const ViewOptions& o, int code,
                    const std::string& reason, double wall_s, double physics_s) {
     written_ = true;
-    const Scenario rec = with_events(base_, inputs_);
+    const Scenario rec = session_->recorded();
     RunData d = session_->kept(rows_);
     d.outcome.exit_code = code;
     d.outcome.error = reason;
@@ -168,18 +161,17 @@ class LiveRun {
     d.outcome.sim_wall_s = physics_s;
     RunOptions ro;
     ro.command_line = o.command_line;
-    return write_run(rec, d, dir, ro);
+    return write_run(rec, d, dir, ro, true);
   }
 
   Session& session() { return *session_; }
   const std::vector<StepSample>& rows() const { return rows_; }
   bool written() const { return written_; }
-  std::size_t inputs() const { return inputs_.size(); }
+  std::size_t inputs() const { return session_->inputs().size(); }
 
  private:
   const Scenario& base_;
   std::unique_ptr<Session> session_;
-  std::vector<EventInput> inputs_;
   std::vector<StepSample> rows_;
   std::map<std::string, double> sets_;
   bool written_ = false;
@@ -309,7 +301,21 @@ int view_run(const Scenario& s, const ViewOptions& o) {
     std::fprintf(stderr, "baleka view: %s\n", e.what());
     return 2;
   }
-  for (const auto& sh : o.screenshots) script.push_back({sh.first, "screenshot", {sh.second}, 0});
+  // A line after the run's end would never come: the view would wait for it for ever.
+  for (const ScriptLine& l : script)
+    if (l.t > s.run.duration_s + 1e-9) {
+      std::fprintf(stderr, "baleka view: %s:%d: t = %g s is after the run's end (duration_s %g)\n",
+                   o.script.c_str(), l.line, l.t, s.run.duration_s);
+      return 2;
+    }
+  for (const auto& sh : o.screenshots) {
+    if (!(sh.first >= 0 && sh.first <= s.run.duration_s + 1e-9)) {
+      std::fprintf(stderr, "baleka view: --screenshot %g: outside the run (0 to duration_s %g)\n",
+                   sh.first, s.run.duration_s);
+      return 2;
+    }
+    script.push_back({sh.first, "screenshot", {sh.second}, 0});
+  }
   std::stable_sort(script.begin(), script.end(),
                    [](const ScriptLine& a, const ScriptLine& b) { return a.t < b.t; });
   const bool scripted = !o.script.empty() || !o.screenshots.empty();
@@ -442,6 +448,11 @@ int view_run(const Scenario& s, const ViewOptions& o) {
       std::printf("view: results in %s\n", result_path(o.out_dir).c_str());
     } else if (w.exit_code == run_code && !w.partial_dir.empty()) {
       std::printf("view: %s; the run up to then is in %s\n", reason.c_str(), w.partial_dir.c_str());
+    } else if (!w.partial_dir.empty()) {
+      // The session cannot be run again: its results are kept, where it says.
+      std::fprintf(stderr, "baleka view: %s; the session is kept in %s\n", w.error.c_str(),
+                   w.partial_dir.c_str());
+      code = w.exit_code == 2 ? 2 : 4;
     } else {
       std::fprintf(stderr, "baleka view: %s\n", w.error.c_str());
       code = w.exit_code == 2 ? 2 : 4;
@@ -629,10 +640,17 @@ int view_replay(const std::string& dir, const ViewOptions& o) {
     return 2;
   }
   Plant plant(s.run.plant);
-  if (log.columns.size() != static_cast<std::size_t>(plant.model()->nq) + 1) {
-    std::fprintf(stderr, "baleka view: --replay %s: state.csv has %zu coordinates, the model %d\n",
-                 dir.c_str(), log.columns.size() - 1, plant.model()->nq);
-    return 2;
+  // The model's coordinates by name: each is state.csv's column of that name.
+  const std::vector<std::string> names = plant.qpos_names();
+  std::vector<std::size_t> column(names.size());
+  for (std::size_t q = 0; q < names.size(); ++q) {
+    const auto it = std::find(log.columns.begin(), log.columns.end(), names[q]);
+    if (it == log.columns.end()) {
+      std::fprintf(stderr, "baleka view: --replay %s: state.csv has no column %s (the model's)\n",
+                   dir.c_str(), names[q].c_str());
+      return 2;
+    }
+    column[q] = static_cast<std::size_t>(it - log.columns.begin());
   }
   const std::size_t n = log.columns.size(), rows = log.rows();
   if (rows == 0) {
@@ -640,6 +658,12 @@ int view_replay(const std::string& dir, const ViewOptions& o) {
     return 2;
   }
   const double t_end = log.values[(rows - 1) * n];
+  for (const auto& sh : o.screenshots)
+    if (!(sh.first >= 0 && sh.first <= t_end + 1e-9)) {
+      std::fprintf(stderr, "baleka view: --screenshot %g: outside the recorded run (0 to %.3f s)\n",
+                   sh.first, t_end);
+      return 2;
+    }
   std::unique_ptr<Window> win;
   try {
     win = std::make_unique<Window>(o.width, o.height, "baleka view --replay " + dir);
@@ -689,11 +713,11 @@ int view_replay(const std::string& dir, const ViewOptions& o) {
     // The state at or before t.
     std::size_t row = 0;
     while (row + 1 < rows && log.values[(row + 1) * n] <= t + 1e-9) ++row;
-    for (std::size_t k = 1; k < n; ++k) d->qpos[k - 1] = log.values[row * n + k];
+    for (std::size_t q = 0; q < column.size(); ++q) d->qpos[q] = log.values[row * n + column[q]];
     mj_forward(plant.model(), d);
     pic.fit(plant.model(), *win);
     pic.apply_mouse(in);
-    const int bar = static_cast<int>(40 * t / std::max(t_end, 1e-9));
+    const int bar = std::clamp(static_cast<int>(40 * t / std::max(t_end, 1e-9)), 0, 40);
     std::vector<WindowText> text;
     text.push_back({10,
                     10,

@@ -177,7 +177,7 @@ def test_tcp_and_ctrl_c_write_the_results(cli, source, tmp_path):
         assert all(f is not None and f.status == 0x3F for f in frames[1:])
         p.send_signal(signal.SIGINT)
         stdout, stderr = p.communicate(timeout=30)
-    assert p.returncode == 0, stderr
+    assert p.returncode == 130, stderr  # interrupted, with its results complete up to then
     assert "(stopped)" in stdout
     assert (out / "trajectory.csv").exists() and not (tmp_path / "tcp.partial").exists()
     resolved = (out / "scenario.resolved.yaml").read_text()
@@ -213,7 +213,7 @@ def test_lockstep_survives_a_client_that_flushes_instead_of_reading(cli, source,
         assert all(t is not None for t in got)
     p.send_signal(signal.SIGINT)
     p.communicate(timeout=30)
-    assert p.returncode == 0
+    assert p.returncode == 130
 
 
 def test_serve_refuses_bad_options(cli, source, tmp_path):
@@ -236,7 +236,7 @@ def test_the_documented_sessions_run(cli, source, tmp_path):
         exec(block, scope)
         p.send_signal(signal.SIGINT)
         p.communicate(timeout=30)
-        assert p.returncode == 0
+        assert p.returncode == 130
         finals.append(scope)
     assert abs(finals[0]["log"][-1][0] - 0.36) < 0.01
     assert abs(finals[1]["t"].r - 0.32) < 0.01

@@ -2,6 +2,8 @@
 import os
 import re
 
+import pytest
+
 from conftest import SOURCE
 
 
@@ -10,10 +12,16 @@ def python_blocks(name):
     return re.findall(r"```python\n(.*?)```", text, re.S)
 
 
-def test_the_readme_examples_run(tmp_path, monkeypatch):
+@pytest.fixture
+def clone(tmp_path, monkeypatch):
+    """A working directory that looks like the top of a clone, as the examples assume."""
     for name in ("scenarios", "examples", "models", "calibrations"):
         (tmp_path / name).symlink_to(os.path.join(SOURCE, name))
     monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_the_python_page_examples_run(clone):
     blocks = python_blocks("docs/python.md")
     assert len(blocks) == 2
     first = {}
@@ -24,10 +32,7 @@ def test_the_readme_examples_run(tmp_path, monkeypatch):
     assert abs(second["res"].trajectory["r"][-1] - 0.32) < 0.01
 
 
-def test_the_readme_controller_runs(tmp_path, monkeypatch, capsys):
-    for name in ("scenarios", "examples", "models", "calibrations"):
-        (tmp_path / name).symlink_to(os.path.join(SOURCE, name))
-    monkeypatch.chdir(tmp_path)
+def test_the_readme_controller_runs(clone, capsys):
     blocks = python_blocks("README.md")
     assert len(blocks) == 1
     scope = {}

@@ -86,9 +86,8 @@ def test_a_push_and_a_set_change_the_run(tmp_path):
     pushed.run_until(1.6)
     assert calm.r - pushed.r == pytest.approx(40 / 632.8, rel=0.5)
     bad = baleka.Simulator(stand)
-    bad.set("no.such.key", 1.0)
     with pytest.raises(ValueError, match="no.such.key"):
-        bad.step()
+        bad.set("no.such.key", 1.0)
 
 
 def test_a_python_controller_in_the_simulator():

@@ -23,7 +23,8 @@ namespace baleka {
 struct FitOptions {
   int jobs = 0;  // workers; 0: all cores
   const volatile std::sig_atomic_t* stop = nullptr;
-  std::function<void(const std::string& line)> progress;  // after each evaluation
+  // After each evaluation, and as the Jacobian and the output runs begin.
+  std::function<void(const std::string& line)> progress;
 };
 
 struct FitParameterResult {

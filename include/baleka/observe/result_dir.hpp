@@ -39,11 +39,12 @@ std::filesystem::path result_path(const std::string& dir);
 
 // Throws OutputRefused (naming the reason) unless `dir` may be replaced: it does not exist,
 // is an empty directory, or is a result directory of `kind` whose marker lists every file
-// in it (or, for a run's partial or a sweep's directory, that carries the marker at all).
+// in it (a run's partial too; for a sweep's or a fit's directory, the marker alone: they are
+// resumed). A partial whose marker lists no files holds only the names a run writes.
 // An empty marker (its writing failed on a full disk) counts as baleka's. A run directory
 // written before markers existed (nothing but a run's file names, and a run.json), or a
 // sweep directory with points/ and sweep.yaml, is accepted too.
-void check_replaceable(const std::filesystem::path& dir, ResultKind kind, bool partial = false);
+void check_replaceable(const std::filesystem::path& dir, ResultKind kind);
 
 // Writes the marker of `kind` into dir; with `list_files`, followed by every file below dir.
 void write_marker(const std::filesystem::path& dir, ResultKind kind, bool list_files);

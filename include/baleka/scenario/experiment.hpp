@@ -72,10 +72,13 @@ struct RunData {
 };
 // A run kept in memory: simulate() with every row, the record, the state log (and the bus
 // frames when `capture`). controller: nullptr runs the scenario's own.
-RunData simulate_kept(const Scenario& s, Controller* controller = nullptr, bool capture = false);
+RunData simulate_kept(const Scenario& s, Controller* controller = nullptr, bool capture = false,
+                      const volatile std::sig_atomic_t* stop = nullptr);
 // Writes a kept run into DIR as run_to_directory would have written it (without frames):
 // the same files, bytes and contract. Returns the run's outcome with this write's status.
+// A DIR that may not be replaced throws OutputRefused, unless `session`: a live session,
+// which cannot be run again, then keeps its results in DIR.partial/ with the reason (exit 2).
 RunOutcome write_run(const Scenario& s, const RunData& d, const std::string& dir,
-                     const RunOptions& opt = {});
+                     const RunOptions& opt = {}, bool session = false);
 
 }  // namespace baleka

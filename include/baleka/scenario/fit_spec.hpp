@@ -49,6 +49,7 @@ struct FitTarget {
   std::string series_file;
   std::string series_name;  // as the fit file gives it (relative to the fit file)
   std::vector<double> t;
+  std::vector<int> lines;  // each row's line in series_file
   std::vector<FitColumn> columns;
   // Alignment: data time 0 is the model's `event` (start, launch, liftoff, touchdown: the
   // first hop's) plus offset_s; with fit_offset the offset is searched in [offset_lo, hi].
@@ -80,12 +81,22 @@ struct FitSpec {
   std::vector<FitPrior> priors;
   std::vector<FitTarget> targets;
   FitOptimizer optimizer;
-  std::uint64_t input_hash = 0;  // of the fit file, its series and its scenarios' texts
+  // Of everything an evaluation's result depends on: the fit file, its series, each base
+  // scenario as resolved (its calibration's values included), the model file, and the
+  // program's build (version and binary), so a changed input is never replayed from a cache.
+  std::uint64_t input_hash = 0;
 };
 
 FitSpec load_fit(const std::string& path);
+// The local methods optimizer.method may name (NLopt's LN_SBPLX, LN_BOBYQA, LN_NELDERMEAD).
+const std::vector<std::string>& fit_methods();
 // Reads t's columns (names and sigmas given) from a CSV, rows with from_s <= t <= until_s.
+// At least one row; times increasing.
 void read_series(FitTarget* t, const std::string& path, double from_s, double until_s);
+
+// A column's reference: its value at data time 0 for a `relative` target (interpolated, or
+// the nearest row's within one row's spacing), 0 otherwise; NaN where the data have none.
+double reference_value(const FitTarget& t, const FitColumn& c);
 
 // The --set overrides of base scenario `b` for parameter values x (the fixed ones first).
 std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::vector<double>& x);

@@ -27,11 +27,12 @@ class ScenarioError : public std::runtime_error {
   const std::string& file() const { return file_; }
   int line() const { return line_; }
   const std::string& key() const { return key_; }
+  const std::string& message() const { return msg_; }  // what is wrong, without file and key
 
  private:
   std::string file_;
   int line_;
-  std::string key_;
+  std::string key_, msg_;
 };
 
 // A bound on one metric: value +- tolerance (relative and/or absolute), or [min, max].
@@ -94,6 +95,8 @@ struct Scenario {
   RenderConfig render{};
   std::vector<Expectation> expect;
   std::vector<Perturbation> perturbations;
+  std::string recorded_inputs_file;   // recorded_inputs: the CSV, relative to the scenario
+  std::string recorded_inputs;        // its text (written as inputs.csv beside the results)
   std::string resolved;               // the resolved YAML text
   std::vector<std::string> warnings;  // accepted, but worth saying (an old key form, ...)
 };
@@ -108,11 +111,22 @@ struct EventInput {
   std::string key;
   double value = 0, duration_s = 0;
 };
-// The scenario with `extra` appended to its events, resolved again (what a live session records:
-// `baleka run` of its resolved file reruns the session). Throws ScenarioError.
-// `sets` (KEY=VALUE, as --set) apply on top (a session stopped early records its length).
-Scenario with_events(const Scenario& s, const std::vector<EventInput>& extra,
-                     const std::vector<std::string>& sets = {});
+// One input of a live session checked as the loader checks the same event in a file (its
+// type, its key in the --set form and the key's range, its time within the run), and made the
+// timeline's event. `probe`: a controller of the run's kind the check may call set() on (a
+// throwaway; nullptr: the keys are checked against `names`' phases only). Throws
+// ScenarioError, its file "input".
+TimedEvent check_input(const Scenario& s, const EventInput& e, const Controller& names,
+                       Controller* probe);
+// The recorded inputs as their CSV text (this header, then an event a row).
+inline constexpr const char* kInputsHeader = "t_s,type,key,value,duration_s";
+std::string inputs_csv(const std::vector<EventInput>& inputs);
+// The scenario with a live session's inputs recorded (recorded_inputs: inputs.csv, its text
+// in recorded_inputs), resolved again: `baleka run` of the results' scenario.resolved.yaml
+// reruns the session. `sets` (KEY=VALUE, as --set) apply on top (a session stopped early
+// records its length). No bound on the number of inputs. Throws ScenarioError.
+Scenario with_recorded_inputs(const Scenario& s, const std::vector<EventInput>& inputs,
+                              const std::vector<std::string>& sets = {});
 // The controller the scenario selects (the virtual model or a registered one).
 std::unique_ptr<Controller> make_scenario_controller(const Scenario& s);
 // docs/scenarios.md: every key with its type, unit, default and range, and every metric.

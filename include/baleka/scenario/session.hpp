@@ -48,10 +48,21 @@ class Session {
   // The run so far as a kept run (write_run writes it), with these trajectory rows.
   RunData kept(const std::vector<StepSample>& rows) const;
 
+  // An input, at its t_s or now if that has passed: checked as the loader checks the same
+  // event in a file (check_input), put on the run's timeline and recorded. Throws
+  // ScenarioError (file "input") and changes nothing when it is not valid.
+  void input(EventInput e);
+  // The inputs recorded so far, in order.
+  const std::vector<EventInput>& inputs() const { return inputs_; }
+  // The scenario with the recorded inputs (with_recorded_inputs): what reruns this session.
+  Scenario recorded(const std::vector<std::string>& sets = {}) const;
+
  private:
   const Scenario& s_;
   std::unique_ptr<Controller> own_;
   Controller* ctl_;
+  std::unique_ptr<Controller> probe_;  // a throwaway of the scenario's controller, for inputs
+  std::vector<EventInput> inputs_;
   Runner runner_;
   RunRecord rec_;
   StateLog states_;

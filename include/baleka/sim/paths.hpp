@@ -12,5 +12,8 @@ std::string find_data_file(const std::string& relative);
 
 // The version string of this build, e.g. "0.1.0".
 const char* version();
+// The version and a hash of the binary this code runs from: what a cache of results keys on,
+// so a rebuilt program never replays results an older one computed.
+const std::string& build_id();
 
 }  // namespace baleka

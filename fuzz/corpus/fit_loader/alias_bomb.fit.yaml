@@ -1,0 +1,10 @@
+name: bomb
+scenarios: &s0 [{name: base, file: base.yaml}]
+x1: &s1 [*s0, *s0, *s0, *s0, *s0, *s0, *s0, *s0, *s0]
+x2: &s2 [*s1, *s1, *s1, *s1, *s1, *s1, *s1, *s1, *s1]
+x3: &s3 [*s2, *s2, *s2, *s2, *s2, *s2, *s2, *s2, *s2]
+x4: &s4 [*s3, *s3, *s3, *s3, *s3, *s3, *s3, *s3, *s3]
+x5: &s5 [*s4, *s4, *s4, *s4, *s4, *s4, *s4, *s4, *s4]
+x6: &s6 [*s5, *s5, *s5, *s5, *s5, *s5, *s5, *s5, *s5]
+x7: &s7 [*s6, *s6, *s6, *s6, *s6, *s6, *s6, *s6, *s6]
+parameters: [{key: model.guide_friction_n, lo: 0, hi: 2, start: 0.66}]
