@@ -45,8 +45,9 @@ set(BALEKA_INSTALL_DATA_DIR "${CMAKE_INSTALL_FULL_DATADIR}/baleka")
 # nothing else: its include directory holds only baleka/<layer>, so an include in the wrong
 # direction does not compile. (tests/layer_includes.cmake also checks MuJoCo and yaml-cpp,
 # whose headers the system include path always has, stay out of the layers below sim.)
-#   control   kinematics, feedback, virtual model, phase machine, controllers (std + Eigen)
-#   bus       CRC-16, AMC frames, serial links (std)
+#   base      conventions (pi, the drives' signs) and number text (std)
+#   control   kinematics, feedback, virtual model, phase machine, controllers (std + Eigen) -> base
+#   bus       CRC-16, AMC frames, serial links (std)                 -> base
 #   drive     the AMC drives and their protocol endpoints          -> bus
 #   firmware  the STM32 firmware's cycle                           -> bus, control
 #   sim       MuJoCo plant, bus system, runner, data paths         -> firmware, drive, ...
@@ -67,11 +68,12 @@ function(baleka_layer layer)
   target_link_libraries(baleka_layer_${layer} PUBLIC ${L_LIBS} PRIVATE baleka_warnings)
 endfunction()
 
+baleka_layer(base SOURCES src/base/number_text.cpp)
 baleka_layer(control SOURCES src/control/kinematics.cpp src/control/feedback.cpp
   src/control/virtual_model.cpp src/control/phase_machine.cpp src/control/controller.cpp
-  src/control/trajectory.cpp src/control/flashed_controller.cpp LIBS Eigen3::Eigen)
-baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_link.cpp)
-baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus)
+  src/control/trajectory.cpp src/control/flashed_controller.cpp DEPS base LIBS Eigen3::Eigen)
+baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_link.cpp DEPS base)
+baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus base)
 baleka_layer(firmware SOURCES src/firmware/firmware.cpp src/firmware/pc_link.cpp DEPS bus control)
 baleka_layer(sim SOURCES src/sim/plant.cpp src/sim/bus_system.cpp src/sim/runner.cpp
   src/sim/paths.cpp src/sim/version.cpp src/sim/bus_timing.cpp DEPS firmware drive bus control LIBS mujoco::mujoco)
@@ -102,17 +104,19 @@ baleka_layer(serve SOURCES src/serve/server.cpp src/serve/port.cpp src/serve/pc_
   DEPS scenario)
 
 set(BALEKA_LAYER_INCLUDES)
-foreach(layer control bus drive firmware sim observe scenario fit serve)
+foreach(layer base control bus drive firmware sim observe scenario fit serve)
   list(APPEND BALEKA_LAYER_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/${layer}>)
 endforeach()
 
 # --- baleka::control: the portable part (control, bus, drive, firmware: std + Eigen only) ---
-add_library(baleka_control STATIC $<TARGET_OBJECTS:baleka_layer_control>
+add_library(baleka_control STATIC $<TARGET_OBJECTS:baleka_layer_base>
+  $<TARGET_OBJECTS:baleka_layer_control>
   $<TARGET_OBJECTS:baleka_layer_bus> $<TARGET_OBJECTS:baleka_layer_drive>
   $<TARGET_OBJECTS:baleka_layer_firmware>)
 add_library(baleka::control ALIAS baleka_control)
 set_target_properties(baleka_control PROPERTIES EXPORT_NAME control POSITION_INDEPENDENT_CODE ON)
 target_include_directories(baleka_control PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/base>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/control>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/bus>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/drive>

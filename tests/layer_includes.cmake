@@ -3,16 +3,18 @@
 # where the layer uses them (MuJoCo from sim up, yaml-cpp in scenario's sources alone, libpng
 # and OSMesa in observe, GLFW and X11 in view). Then the compiler itself: with a layer's include directory, a
 # header of a layer above it is not found.
-set(allowed_control control)
-set(allowed_bus bus)
-set(allowed_drive drive bus)
-set(allowed_firmware firmware bus control)
-set(allowed_sim sim firmware drive bus control)
+set(allowed_base base)
+set(allowed_control control base)
+set(allowed_bus bus base)
+set(allowed_drive drive bus base)
+set(allowed_firmware firmware bus control base)
+set(allowed_sim sim firmware drive bus control base)
 set(allowed_observe observe ${allowed_sim})
 set(allowed_scenario scenario ${allowed_observe})
 set(allowed_fit fit ${allowed_scenario})
 set(allowed_view view ${allowed_scenario})
 set(allowed_serve serve ${allowed_scenario})
+set(third_base "")
 set(third_control "Eigen/")
 set(third_bus "")
 set(third_drive "")
@@ -25,7 +27,7 @@ set(third_view "mujoco/;GLFW/;X11/")
 set(third_serve "")
 set(errors "")
 set(nfiles 0)
-foreach(layer control bus drive firmware sim observe scenario fit view serve)
+foreach(layer base control bus drive firmware sim observe scenario fit view serve)
   file(GLOB_RECURSE files ${SRC}/src/${layer}/*.cpp ${SRC}/src/${layer}/*.hpp
     ${SRC}/include/baleka/${layer}/*.hpp)
   foreach(f ${files})
@@ -64,9 +66,9 @@ endif()
 # The compiler enforces it too.
 file(WRITE ${WORK}/up.cpp "#include \"baleka/firmware/firmware.hpp\"\n")
 file(WRITE ${WORK}/own.cpp "#include \"baleka/control/kinematics.hpp\"\n")
-execute_process(COMMAND ${CXX} -std=c++17 -fsyntax-only -I${LAYERS}/control
+execute_process(COMMAND ${CXX} -std=c++17 -fsyntax-only -I${LAYERS}/control -I${LAYERS}/base
   -I/usr/include/eigen3 ${WORK}/up.cpp RESULT_VARIABLE up OUTPUT_QUIET ERROR_QUIET)
-execute_process(COMMAND ${CXX} -std=c++17 -fsyntax-only -I${LAYERS}/control
+execute_process(COMMAND ${CXX} -std=c++17 -fsyntax-only -I${LAYERS}/control -I${LAYERS}/base
   -I/usr/include/eigen3 ${WORK}/own.cpp RESULT_VARIABLE own ERROR_VARIABLE own_err)
 if(up EQUAL 0)
   message(FATAL_ERROR "control compiled with a firmware header: the layer is not enforced")

@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/control/phase_machine.hpp"
 #include "baleka/control/virtual_model.hpp"
 #include "baleka/control/vm_controller.hpp"
@@ -10,7 +11,6 @@
 using namespace baleka;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 VmState at(double r, double th) {
   const auto q = inverse({}, {r, th}).value;
   return {q.phi1, q.phi2, 0, 0};
@@ -208,7 +208,6 @@ TEST(Controller, PhiWindowAsksForABridgeKillOnlyWhenEnabled) {
 }
 
 TEST(FeedbackDecoder, CountsRatesAndCurrentsInSIWithTheDrivesSigns) {
-  constexpr double kPi = 3.14159265358979323846;
   const FeedbackScale s;
   // A quarter turn on each encoder: motor 1 counts up as phi1 decreases, motor 2 as phi2 grows.
   // One revolution per second is 2000 counts/s = 2000 / (20 kHz / 2^17) DS1 = 13107.2 DS1.

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/drive/drive.hpp"
 
 using namespace baleka;
@@ -139,7 +140,6 @@ TEST(Drive, CutOutLatchesUntilResetAndReEnable) {
 }
 
 TEST(Drive, EncoderCountsAndVelocityEstimate) {
-  constexpr double kPi = 3.14159265358979323846;
   Drive d = enabled();
   const double h = d.loop_period_s();
   // A constant 2 rad/s for 0.2 s: counts follow 2000/rev, the observer settles on the speed.

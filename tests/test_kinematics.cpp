@@ -4,12 +4,12 @@
 
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/control/kinematics.hpp"
 
 using namespace baleka;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 const double kLo = 20 * kPi / 180, kHi = 195 * kPi / 180;
 bool in_range(const MotorAngles& q) {
   return q.phi1 >= kLo && q.phi1 <= kHi && q.phi2 >= kLo && q.phi2 <= kHi;

@@ -3,13 +3,12 @@
 
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/observe/metrics.hpp"
 
 using namespace baleka;
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
+namespace {}
 
 TEST(Metrics, NaturalFrequencyAndDampingOfADampedSine) {
   const double w0 = 20.0, zeta = 0.2, wd = w0 * std::sqrt(1 - zeta * zeta);

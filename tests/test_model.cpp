@@ -10,7 +10,6 @@
 using namespace baleka;
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 struct Extremes {
   double loop = 0, penetration = 0, min_r = 1, max_r = 0;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/control/kinematics.hpp"
 #include "baleka/fit/fit.hpp"
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/experiment.hpp"
@@ -57,8 +58,9 @@ struct Runner {
     SquareErrors e;
     const auto r = baleka::simulate(sc, {}, [&](const baleka::StepSample& st) {
       if (st.controller_runs == 0 || st.t < sc.trajectory.start_s || !(st.diag.r_cmd > 0)) return;
-      const double rc = st.diag.r_cmd, th = st.diag.s_cmd / rc;
-      const double x = rc * std::sin(th), y = -rc * std::cos(th);
+      const double rc = st.diag.r_cmd;
+      const baleka::FootXY target = baleka::to_xy({rc, st.diag.s_cmd / rc});
+      const double x = target.x, y = target.y;
       const double err = std::hypot(x - st.truth.foot_x, y - st.truth.foot_z);
       if (err > e.max) e.max = err, e.t_max = st.t;
       if (y > -0.255 && std::fabs(x) < 0.08) e.top_edge = std::max(e.top_edge, err);

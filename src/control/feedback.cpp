@@ -1,10 +1,10 @@
 #include "baleka/control/feedback.hpp"
 
+#include "baleka/base/conventions.hpp"
+
 namespace baleka {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
+namespace {}
 
 JointFeedback decode_feedback(const std::array<std::int32_t, 2>& counts,
                               const std::array<std::int32_t, 2>& velocity_ds1,

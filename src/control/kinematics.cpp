@@ -2,10 +2,11 @@
 
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
+
 namespace baleka {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap_pi(double a) {
   a = std::fmod(a + kPi, 2.0 * kPi);

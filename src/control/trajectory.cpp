@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
+
 namespace baleka {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
+namespace {}
 
 std::vector<TrajectoryPoint> circle_trajectory(double center_r, double radius, double period_s,
                                                double rate_hz, double duration_s) {

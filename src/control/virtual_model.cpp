@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
+
 namespace baleka {
 
 void VirtualModel::reset() {
@@ -123,7 +125,7 @@ VmResult VirtualModel::step(const VmState& x, const LegMeasure& leg, const VmSet
 
   const double tau[2] = {out.tau1, out.tau2};
   for (int m = 0; m < 2; ++m) {
-    const double i = p_.polarity[m] * tau[m] / p_.kt_nm_per_a;
+    const double i = (-kDriveSign[m]) * tau[m] / p_.kt_nm_per_a;
     out.unclamped[m] = i;
     out.current[m] = std::clamp(i, -p_.current_clamp_a, p_.current_clamp_a);
     out.saturated[m] = std::fabs(i) > p_.current_clamp_a;

@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
+
 namespace baleka {
 
-namespace {
-constexpr double kPi = 3.14159265358979323846;
-}
+namespace {}
 
 Drive::Drive(const DriveParams& p, std::uint64_t noise_seed) : p_(p), noise_rng_(noise_seed) {
   h_ = 1.0 / p_.loop_hz;

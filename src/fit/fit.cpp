@@ -46,12 +46,6 @@ double bounded(double r) {
   return std::isnan(r) ? kFailed : std::clamp(r, -kMaxResidual, kMaxResidual);
 }
 
-std::string num(double v) {
-  std::string s;
-  append_number(&s, v);
-  return s;
-}
-
 // One base scenario's run: its metrics and the columns its series targets need.
 struct BaseRun {
   bool ok = false;
@@ -397,7 +391,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     std::string s;
     for (std::size_t k = 0; k < n; ++k)
       s += " " + f.parameters[k].key.substr(f.parameters[k].key.find('.') + 1) + "=" +
-           num(std::round(best_x[k] * 1e4) / 1e4);
+           number_text(std::round(best_x[k] * 1e4) / 1e4);
     return s;
   };
   // One evaluation (from the cache when it holds it); `jobs` for its base scenarios.
@@ -581,16 +575,16 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
       if (std::isinf(pr.sigma))
         res.warnings.push_back(pr.key + ": the data do not constrain it");
       else if (pr.sigma > 0.5 * (f.parameters[k].hi - f.parameters[k].lo))
-        res.warnings.push_back(pr.key + ": barely constrained (sigma " + num(pr.sigma) +
-                               " over a range of " + num(f.parameters[k].hi - f.parameters[k].lo) +
-                               ")");
+        res.warnings.push_back(pr.key + ": barely constrained (sigma " + number_text(pr.sigma) +
+                               " over a range of " +
+                               number_text(f.parameters[k].hi - f.parameters[k].lo) + ")");
     }
     for (std::size_t k = 0; k < n; ++k)
       for (std::size_t j = k + 1; j < n; ++j)
         if (std::fabs(res.correlation[k][j]) > 0.95)
           res.warnings.push_back(f.parameters[k].key + " and " + f.parameters[j].key +
                                  ": correlation " +
-                                 num(std::round(res.correlation[k][j] * 1000) / 1000) +
+                                 number_text(std::round(res.correlation[k][j] * 1000) / 1000) +
                                  ", the data can hardly tell them apart");
     res.objective = best;
     res.cached = cache.hits();
@@ -624,10 +618,11 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                     "\n# Apply it with model.calibration: <this file> (or copy it to "
                     "calibrations/NAME.yaml and give NAME).\n";
     y += "name: " + f.name + "\nfit_file: " + fit_name + "\n";
-    y += "objective: {start: " + num(res.objective_start) + ", best: " + num(res.objective) +
+    y += "objective: {start: " + number_text(res.objective_start) +
+         ", best: " + number_text(res.objective) +
          "}  # sum of squared residuals over sigma, priors included\n";
     y += "residuals: " + std::to_string(m) + "\nvalues:\n";
-    for (const auto& p : res.parameters) y += "  " + p.key + ": " + num(p.value) + "\n";
+    for (const auto& p : res.parameters) y += "  " + p.key + ": " + number_text(p.value) + "\n";
     y += "physics:  # the settings it was fitted under\n";
     {
       const Scenario s = load_scenario(f.bases[0].file, fit_sets(f, 0, best_x));
@@ -638,20 +633,22 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     for (std::size_t k = 0; k < n; ++k) {
       const auto& p = res.parameters[k];
       const FitParameter& fp = f.parameters[k];
-      y += "  " + p.key + ": {value: " + num(p.value) +
-           ", sigma: " + (std::isinf(p.sigma) ? std::string(".inf") : num(p.sigma)) +
-           ", start: " + num(fp.start) + ", lo: " + num(fp.lo) + ", hi: " + num(fp.hi);
+      y += "  " + p.key + ": {value: " + number_text(p.value) +
+           ", sigma: " + (std::isinf(p.sigma) ? std::string(".inf") : number_text(p.sigma)) +
+           ", start: " + number_text(fp.start) + ", lo: " + number_text(fp.lo) +
+           ", hi: " + number_text(fp.hi);
       for (const FitPrior& pr : f.priors)
         if (pr.key == p.key)
-          y += ", prior: {value: " + num(pr.value) + ", sigma: " + num(pr.sigma) +
-               ", pull: " + num(std::round((p.value - pr.value) / pr.sigma * 1000) / 1000) + "}";
+          y += ", prior: {value: " + number_text(pr.value) + ", sigma: " + number_text(pr.sigma) +
+               ", pull: " + number_text(std::round((p.value - pr.value) / pr.sigma * 1000) / 1000) +
+               "}";
       y += "}\n";
     }
     y += "correlations:\n";
     for (std::size_t k = 0; k < n; ++k) {
       y += "  - [";
       for (std::size_t j = 0; j < n; ++j)
-        y += (j ? ", " : "") + num(std::round(res.correlation[k][j] * 1000) / 1000);
+        y += (j ? ", " : "") + number_text(std::round(res.correlation[k][j] * 1000) / 1000);
       y += "]\n";
     }
     y += "targets:\n";
@@ -663,19 +660,20 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
       for (std::size_t i = at; i < at + cnt; ++i) s0 += rr0[i] * rr0[i], s1 += rr1[i] * rr1[i];
       y += "  - {scenario: " + t.scenario +
            (t.series_name.empty() ? "" : ", series: " + t.series_name) +
-           ", chi2_start: " + num(s0) + ", chi2_best: " + num(s1);
-      if (!t.columns.empty()) y += ", offset_s: " + num(off1[ti]);
+           ", chi2_start: " + number_text(s0) + ", chi2_best: " + number_text(s1);
+      if (!t.columns.empty()) y += ", offset_s: " + number_text(off1[ti]);
       for (const FitColumn& c : t.columns) {
         double ss = 0;
         std::size_t cn = 0;
         const std::size_t base = at + static_cast<std::size_t>(&c - t.columns.data()) * t.t.size();
         for (std::size_t i = 0; i < t.t.size(); ++i)
           if (!std::isnan(c.v[i])) ss += std::pow(rr1[base + i] * c.sigma, 2), ++cn;
-        y += ", rms_" + c.name + ": " + num(cn ? std::sqrt(ss / static_cast<double>(cn)) : NAN);
+        y += ", rms_" + c.name + ": " +
+             number_text(cn ? std::sqrt(ss / static_cast<double>(cn)) : NAN);
       }
       for (const FitMetric& mm : t.metrics) {
         const double* v = runs1[pb.base_of(t)].metrics.find(mm.name);
-        y += ", " + mm.name + ": " + (v ? num(*v) : std::string(".nan"));
+        y += ", " + mm.name + ": " + (v ? number_text(*v) : std::string(".nan"));
       }
       y += "}\n";
       at += cnt;
@@ -692,9 +690,9 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     for (std::size_t i = 0; i < m; ++i) {
       const Residual& q = L[i];
       auto model = [&](const std::vector<double>& r) { return q.data + r[i] * q.sigma; };
-      c += q.target + "," + q.quantity + "," + (std::isnan(q.t) ? "" : num(q.t)) + "," +
-           num(q.data) + "," + num(q.sigma) + "," + num(model(rr0)) + "," + num(model(rr1)) + "," +
-           num(rr1[i]) + "\n";
+      c += q.target + "," + q.quantity + "," + (std::isnan(q.t) ? "" : number_text(q.t)) + "," +
+           number_text(q.data) + "," + number_text(q.sigma) + "," + number_text(model(rr0)) + "," +
+           number_text(model(rr1)) + "," + number_text(rr1[i]) + "\n";
     }
     write_file((dir / "residuals.csv").string(), c);
 
@@ -737,7 +735,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     }
     res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     write_file((dir / "fit_run.json").string(),
-               "{\"wall_time_s\": " + num(res.wall_s) +
+               "{\"wall_time_s\": " + number_text(res.wall_s) +
                    ", \"evaluations\": " + std::to_string(res.evaluations) +
                    ", \"from_cache\": " + std::to_string(res.cached) +
                    ", \"cache_entries_at_start\": " + std::to_string(replayable) + "}\n");

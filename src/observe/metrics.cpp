@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "baleka/base/conventions.hpp"
+#include "baleka/control/kinematics.hpp"
+
 namespace baleka {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 bool contains(const std::vector<int>& v, int x) {
   return std::find(v.begin(), v.end(), x) != v.end();
 }
@@ -204,8 +206,9 @@ struct MetricContext {
     if (opt.tracking) {
       for (std::size_t i = 0; i < n; ++i) {
         if (t[i] < opt.tracking_start_s || rec.r_cmd[i] <= 0) continue;
-        const double rc = rec.r_cmd[i], th = rec.s_cmd[i] / rc;
-        const double x = rc * std::sin(th), y = -rc * std::cos(th);
+        const double rc = rec.r_cmd[i];
+        const FootXY target = to_xy({rc, rec.s_cmd[i] / rc});
+        const double x = target.x, y = target.y;
         tx.push_back(x);
         ty.push_back(y);
         fx.push_back(rec.foot_x[i]);

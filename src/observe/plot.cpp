@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "baleka/control/kinematics.hpp"
 #include "baleka/observe/png_writer.hpp"
 #include "baleka/observe/render.hpp"
 
@@ -208,9 +209,9 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     std::vector<double> tx, ty, fx, fz;
     for (std::size_t i = 0; i < r.t.size(); ++i) {
       if (r.r_cmd[i] <= 0) continue;
-      const double th = r.s_cmd[i] / r.r_cmd[i];
-      tx.push_back(r.r_cmd[i] * std::sin(th));
-      ty.push_back(-r.r_cmd[i] * std::cos(th));
+      const FootXY target = to_xy({r.r_cmd[i], r.s_cmd[i] / r.r_cmd[i]});
+      tx.push_back(target.x);
+      ty.push_back(target.y);
       fx.push_back(r.foot_x[i]);
       fz.push_back(r.foot_z[i]);
     }

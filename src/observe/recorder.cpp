@@ -31,17 +31,6 @@ void record_step(RunRecord* rec, const StepSample& s) {
   if (s.truth.loop_error_m > rec->max_loop_error_m) rec->max_loop_error_m = s.truth.loop_error_m;
 }
 
-void append_number(std::string* out, double v) {
-  if (!std::isfinite(v)) {
-    *out += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
-    return;
-  }
-  if (v == 0) v = 0;  // no "-0"
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
-  out->append(buf, r.ptr);
-}
-
 namespace {
 // One home for the trajectory's columns after t and phase: name, and whether the controller
 // measured it (empty before its first decoded cycle).

@@ -40,9 +40,8 @@ std::vector<std::pair<std::string, std::string>> read_values(const YAML::Node& m
       double v = 0;
       if (!schema::as_number(it->second, &v)) ctx.fail(it->second, p, "expected a number");
       if (v < key->lo || v > key->hi || (key->lo_open && v == key->lo))
-        ctx.fail(
-            it->second, p,
-            "out of range [" + schema::shortest(key->lo) + ", " + schema::shortest(key->hi) + "]");
+        ctx.fail(it->second, p,
+                 "out of range [" + number_text(key->lo) + ", " + number_text(key->hi) + "]");
     }
     out.push_back({k, it->second.Scalar()});
   }

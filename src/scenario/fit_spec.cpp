@@ -78,11 +78,7 @@ std::vector<Field> fit_schema() {
   targets.required = true;
   // The defaults are FitOptimizer's own (one home).
   const FitOptimizer d{};
-  auto text = [](double v) {
-    std::string t;
-    append_number(&t, v);
-    return t;
-  };
+  auto text = [](double v) { return number_text(v, NumberStyle::readable); };
   Field opt = group(
       "optimizer",
       {choice("method", d.method, fit_methods(), "NLopt's local method"),
@@ -200,9 +196,7 @@ std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::ve
     if (!p.scenarios.empty() &&
         std::find(p.scenarios.begin(), p.scenarios.end(), f.bases[b].name) == p.scenarios.end())
       continue;
-    std::string v;
-    append_number(&v, x[k]);
-    out.push_back(p.key + "=" + v);
+    out.push_back(p.key + "=" + number_text(x[k]));
   }
   return out;
 }
@@ -265,9 +259,9 @@ FitSpec load_fit_impl(const std::string& path) {
       ctx.fail(src(at["key"]), p + ".key", "'" + fp.key + "' is not a number key of the scenario");
     if (!(fp.lo < fp.hi)) ctx.fail(at, p, "needs lo < hi");
     if (fp.lo < key->lo || fp.hi > key->hi)
-      ctx.fail(
-          at, p,
-          "bounds outside the key's range [" + shortest(key->lo) + ", " + shortest(key->hi) + "]");
+      ctx.fail(at, p,
+               "bounds outside the key's range [" + number_text(key->lo) + ", " +
+                   number_text(key->hi) + "]");
     if (fp.start < fp.lo || fp.start > fp.hi)
       ctx.fail(src(at["start"]), p + ".start", "outside [lo, hi]");
     if (fp.log && !(fp.lo > 0)) ctx.fail(src(at["log"]), p + ".log", "a log scale needs lo > 0");

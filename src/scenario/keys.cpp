@@ -15,14 +15,6 @@ namespace {
 
 using A = std::function<double&(Scenario&)>;  // the field a number key fills
 
-// A number as the shortest text that reads back to it, in plain notation where that is as
-// short (0.0002, not 2e-04).
-std::string number_text(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
-  return std::string(buf, r.ptr);
-}
-
 // A number bound to a double field.
 KeyInfo key_num(std::string path, std::string unit, double lo, double hi, std::string doc, A field,
                 bool lo_open = false) {
@@ -34,7 +26,9 @@ KeyInfo key_num(std::string path, std::string unit, double lo, double hi, std::s
   k.hi = hi;
   k.lo_open = lo_open;
   k.doc = std::move(doc);
-  k.get = [field](const Scenario& s) { return number_text(field(const_cast<Scenario&>(s))); };
+  k.get = [field](const Scenario& s) {
+    return number_text(field(const_cast<Scenario&>(s)), NumberStyle::readable);
+  };
   k.set = [field](Scenario& s, const KeyValue& v) { field(s) = v.number; };
   return k;
 }
@@ -44,7 +38,7 @@ KeyInfo key_num_as(std::string path, std::string unit, double lo, double hi, std
                    std::function<double(const Scenario&)> get,
                    std::function<void(Scenario&, double)> set) {
   KeyInfo k = key_num(std::move(path), std::move(unit), lo, hi, std::move(doc), nullptr);
-  k.get = [get](const Scenario& s) { return number_text(get(s)); };
+  k.get = [get](const Scenario& s) { return number_text(get(s), NumberStyle::readable); };
   k.set = [set](Scenario& s, const KeyValue& v) { set(s, v.number); };
   return k;
 }

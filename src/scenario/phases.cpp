@@ -71,10 +71,10 @@ void write_table(const PhaseTable& t, YAML::Node ctl) {
   auto gains = [](const AxisGains& g) {
     YAML::Node n(YAML::NodeType::Map);
     n.SetStyle(YAML::EmitterStyle::Flow);
-    n["ks"] = shortest(g.ks);
-    n["kd"] = shortest(g.kd);
-    n["ki"] = shortest(g.ki);
-    n["scale"] = shortest(g.scale);
+    n["ks"] = number_text(g.ks);
+    n["kd"] = number_text(g.kd);
+    n["ki"] = number_text(g.ki);
+    n["scale"] = number_text(g.scale);
     return n;
   };
   for (int i = 0; i < t.nphases; ++i) {
@@ -83,8 +83,8 @@ void write_table(const PhaseTable& t, YAML::Node ctl) {
     n["name"] = std::string(p.name.data());
     n["radial"] = gains(p.sp.radial);
     n["tangential"] = gains(p.sp.tangential);
-    n["r_cmd"] = shortest(p.sp.r_cmd);
-    n["s_cmd"] = shortest(p.sp.s_cmd);
+    n["r_cmd"] = number_text(p.sp.r_cmd);
+    n["s_cmd"] = number_text(p.sp.s_cmd);
     n["on_entry_trigger"] = p.on_entry_trigger < 0 ? "keep" : p.on_entry_trigger ? "set" : "clear";
     phases.push_back(n);
   }
@@ -102,7 +102,7 @@ void write_table(const PhaseTable& t, YAML::Node ctl) {
       gn.SetStyle(YAML::EmitterStyle::Flow);
       gn["var"] = vars[static_cast<int>(tr.guards[static_cast<std::size_t>(g)].var)];
       gn["cmp"] = cmps[static_cast<int>(tr.guards[static_cast<std::size_t>(g)].cmp)];
-      gn["value"] = shortest(tr.guards[static_cast<std::size_t>(g)].value);
+      gn["value"] = number_text(tr.guards[static_cast<std::size_t>(g)].value);
       when.push_back(gn);
     }
     n["when"] = when;

@@ -72,12 +72,6 @@ std::string join(const std::string& a, const std::string& b) {
   return a.empty() ? b : a + "." + b;
 }
 
-std::string shortest(double v) {
-  std::string s;
-  append_number(&s, v);
-  return s;
-}
-
 Field events_field() {
   Field ev = group(
       "event",
@@ -382,11 +376,11 @@ TimedEvent read_event(const YAML::Node& ev, const YAML::Node& src, const std::st
 // The YAML map of one input, as an `events:` item gives it.
 YAML::Node event_node(const EventInput& in) {
   YAML::Node n(YAML::NodeType::Map);
-  n["t_s"] = shortest(in.t_s);
+  n["t_s"] = number_text(in.t_s);
   n["type"] = in.type;
   if (!in.key.empty()) n["key"] = in.key;
-  if (in.type == "set" || in.type == "force") n["value"] = shortest(in.value);
-  if (in.type == "force") n["duration_s"] = shortest(in.duration_s);
+  if (in.type == "set" || in.type == "force") n["value"] = number_text(in.value);
+  if (in.type == "force") n["duration_s"] = number_text(in.duration_s);
   return n;
 }
 

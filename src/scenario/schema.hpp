@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/base/number_text.hpp"
 #include "baleka/scenario/scenario.hpp"
 
 namespace baleka::schema {
@@ -108,8 +109,6 @@ bool as_number(const YAML::Node& n, double* v);
 YAML::Node resolve_map(const YAML::Node& in, const std::vector<Field>& fields,
                        const std::string& path, const Ctx& ctx);
 
-// The shortest text that reads back to the same double.
-std::string shortest(double v);
 // a.b, or b when a is empty.
 std::string join(const std::string& a, const std::string& b);
 

@@ -69,12 +69,6 @@ std::vector<Field> sweep_schema() {
       plot};
 }
 
-std::string num_text(double v) {
-  std::string s;
-  append_number(&s, v);
-  return s;
-}
-
 }  // namespace
 
 std::size_t Sweep::points() const {
@@ -164,7 +158,7 @@ Sweep load_sweep_impl(const std::string& path) {
       const double from = a["range"]["from"].as<double>(), to = a["range"]["to"].as<double>();
       const int steps = a["range"]["steps"].as<int>();
       for (int i = 0; i < steps; ++i)
-        ax.values.push_back(num_text(steps == 1 ? from : from + (to - from) * i / (steps - 1)));
+        ax.values.push_back(number_text(steps == 1 ? from : from + (to - from) * i / (steps - 1)));
     }
     if (has_random) {
       const double lo = a["random"]["min"].as<double>(), hi = a["random"]["max"].as<double>();
@@ -172,13 +166,13 @@ Sweep load_sweep_impl(const std::string& path) {
       std::mt19937_64 rng(splitmix64(s.seed ^ (0xA5A5ull + k)));
       std::uniform_real_distribution<double> u(lo, hi);
       for (int i = 0; i < a["random"]["count"].as<int>(); ++i)
-        ax.values.push_back(num_text(u(rng)));
+        ax.values.push_back(number_text(u(rng)));
     }
     total *= static_cast<double>(ax.values.size());
     if (total > kMaxPoints)
       ctx.fail(at, p,
-               "the axes make " + num_text(total) + " points or more; at most " +
-                   num_text(kMaxPoints) + " (split the study into several sweeps)");
+               "the axes make " + number_text(total) + " points or more; at most " +
+                   number_text(kMaxPoints) + " (split the study into several sweeps)");
     // The key must be one the scenario knows, with a value of the right kind.
     try {
       std::vector<std::string> sets = s.sets;

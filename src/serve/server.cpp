@@ -47,12 +47,6 @@ std::string hex_bytes(const std::uint8_t* b, std::size_t n) {
   return s;
 }
 
-std::string number(double v) {
-  std::string s;
-  append_number(&s, v);
-  return s;
-}
-
 }  // namespace
 
 int serve_run(const Scenario& s, const ServeOptions& o) {
@@ -204,7 +198,7 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   const bool stopped = !ses.done() && code == 0;
   // A session stopped early records its length, so `baleka run` of it reruns this session.
   std::vector<std::string> sets;
-  if (stopped) sets.push_back("duration_s=" + number(ses.time_s()));
+  if (stopped) sets.push_back("duration_s=" + number_text(ses.time_s()));
   RunData d = ses.kept(rows);
   d.outcome.exit_code = code;
   d.outcome.error = error;

@@ -5,10 +5,11 @@
 #include <limits>
 #include <stdexcept>
 
+#include "baleka/base/conventions.hpp"
+
 namespace baleka {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 std::int64_t to_ns(double s) {
   return std::llround(s * 1e9);

@@ -7,11 +7,9 @@
 #include <array>
 #include <cstdint>
 
-namespace baleka {
+#include "baleka/base/conventions.hpp"  // kDriveSign: each drive's sign against its joint
 
-// The sign of each drive relative to its joint: shaft angle = sign * (phi - pi), joint torque
-// = sign * Kt * I. Motor 1 counts up as phi1 decreases (docs/rig_firmware.md#units-final).
-constexpr std::array<double, 2> kDriveSign{-1.0, +1.0};
+namespace baleka {
 
 // The units of the drives' feedback as the controller assumes them (the AMC drives as set up
 // on the robot: 2000-count encoders, DS1 at a 20 kHz switching frequency, DC1 for a 60 A

@@ -1,7 +1,8 @@
 // VirtualModel: the thesis's virtual spring-damper (eq. 5.3) mapped to motor currents.
 //
 // f_a = ks (a_fbk - a_cmd) + kd (da_fbk - da_cmd) - ki E_a, per axis, times the axis scale
-// (the firmware's k_r, k_s); tau = J^T F (eq. 8.2), I = polarity * tau / Kt (eq. 8.4),
+// (the firmware's k_r, k_s); tau = J^T F (eq. 8.2), I = -kDriveSign * tau / Kt (eq. 8.4:
+// tau is what the leg exerts, the drives turn against it; I1 = +tau1 / Kt, I2 = -tau2 / Kt),
 // clamped to +-clamp (the firmware used 58 A) with saturation reported. Topologies: full
 // leg on (r, s = r theta) (default) or on (r, theta), or joint springs on phi1, phi2
 // (constants scaled by 0.01, sec. 9.3.2). Laws: `thesis` (true integral with anti-windup,
@@ -34,7 +35,6 @@ struct VirtualModelParams {
   Topology topology = Topology::full_leg_arc;
   VelocitySource velocity = VelocitySource::jacobian;
   double kt_nm_per_a = 0.08;
-  std::array<double, 2> polarity{+1.0, -1.0};  // I1 = +tau1 / Kt, I2 = -tau2 / Kt
   double current_clamp_a = 58.0;
   double joint_scale = 0.01;          // joint topology constants scale (sec. 9.3.2)
   double integral_limit = 1.0;        // |E| clamp (firmware: +-1; thesis: anti-windup bound)

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/control/controller.hpp"
 #include "baleka/control/phase_machine.hpp"
 #include "baleka/control/trajectory.hpp"
@@ -20,8 +21,8 @@ struct VmControllerConfig {
   double traj_r_min = 0.15, traj_r_max = 0.45;
   // Safety window of earlier firmware: a phi outside [lo, hi] asks for a bridge kill.
   bool phi_window_enabled = false;
-  double phi_window_lo_rad = 25.0 * 3.14159265358979323846 / 180.0;
-  double phi_window_hi_rad = 195.0 * 3.14159265358979323846 / 180.0;
+  double phi_window_lo_rad = 25.0 * kPi / 180.0;
+  double phi_window_hi_rad = 195.0 * kPi / 180.0;
 };
 
 // A virtual-model step's diagnostics (r, forces, torques, currents, the "integral" terms E)

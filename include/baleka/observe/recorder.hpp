@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/base/number_text.hpp"  // append_number, the files' numbers
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/sim/runner.hpp"
@@ -13,9 +14,6 @@ namespace baleka {
 
 // Append one physics step's signals to the record the metrics are computed from.
 void record_step(RunRecord* rec, const StepSample& s);
-
-// Append a double to `out` as the shortest text that reads back to the same value.
-void append_number(std::string* out, double v);
 
 // trajectory.csv's columns in file order (t, phase, then the numbers), and a step's value in
 // column k (k >= 2, or 0 for t; NaN for phase and for the controller's columns before its

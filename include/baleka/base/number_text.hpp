@@ -1,0 +1,18 @@
+// Number text: the one way baleka writes a number, as the shortest text that reads back to
+// exactly that double. Two spellings of it: `shortest` (the fewer characters: 2e-04, 1e+06;
+// the data files: trajectory.csv, summary.json, state.csv) and `readable` (plain notation
+// for 1e-4 <= |v| < 10^digits, as printf's %g: 0.0002; what people read: scenario keys,
+// resolved scenarios, fit files, the schema). NaN is "nan", infinities "inf" and "-inf", and
+// -0 is written 0. No allocation beyond the string appended to.
+#pragma once
+
+#include <string>
+
+namespace baleka {
+
+enum class NumberStyle { shortest, readable };
+
+void append_number(std::string* out, double v, NumberStyle style = NumberStyle::shortest);
+std::string number_text(double v, NumberStyle style = NumberStyle::shortest);
+
+}  // namespace baleka

@@ -1,0 +1,27 @@
+#include "baleka/base/number_text.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace baleka {
+
+void append_number(std::string* out, double v, NumberStyle style) {
+  if (!std::isfinite(v)) {
+    *out += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    return;
+  }
+  if (v == 0) v = 0;  // no "-0"
+  char buf[32];
+  const auto r = style == NumberStyle::shortest
+                     ? std::to_chars(buf, buf + sizeof buf, v)
+                     : std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
+  out->append(buf, r.ptr);
+}
+
+std::string number_text(double v, NumberStyle style) {
+  std::string s;
+  append_number(&s, v, style);
+  return s;
+}
+
+}  // namespace baleka
