@@ -85,7 +85,7 @@ baleka_layer(observe SOURCES src/observe/recorder.cpp src/observe/metrics.cpp
   src/observe/result_dir.cpp src/observe/render.cpp src/observe/plot.cpp
   src/observe/png_writer.cpp DEPS sim LIBS PkgConfig::OSMESA PNG::PNG)
 baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
-  src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/experiment.cpp
+  src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/run_writer.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
   src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp
   src/scenario/session.cpp DEPS observe LIBS yaml-cpp)

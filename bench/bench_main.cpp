@@ -19,8 +19,8 @@
 #include "baleka/firmware/firmware.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/scenario/sweep.hpp"
 #include "baleka/sim/bus_system.hpp"
 #include "baleka/sim/paths.hpp"
@@ -227,7 +227,9 @@ static void BM_Scenario(benchmark::State& st, std::string path) {
   const Scenario sc = load_scenario(path);
   double sim = 0, wall = 0;
   for (auto _ : st) {
-    const RunOutcome o = simulate(sc);
+    Session ses(sc);
+    ses.run();
+    const RunOutcome o = ses.outcome();
     sim += o.sim_time_s;
     wall += o.wall_time_s;
   }

@@ -28,9 +28,9 @@
 #include <string>
 #include <vector>
 
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "baleka/sim/paths.hpp"
 
@@ -86,8 +86,10 @@ Result run_one(const std::string& file, const std::vector<std::string>& sets) {
   Result r;
   try {
     const Scenario sc = load_scenario(file, sets);
-    const RunOutcome o = simulate(sc);
-    if (o.exit_code != 0) {
+    Session ses(sc);
+    ses.run();
+    const RunOutcome o = ses.outcome();
+    if (!o.ok()) {
       r.error = o.error;
       return r;
     }
@@ -105,7 +107,9 @@ Result run_one(const std::string& file, const std::vector<std::string>& sets) {
 
 // Wall seconds per simulated second of one run.
 double cost_once(const Scenario& sc) {
-  const RunOutcome o = simulate(sc);
+  Session ses(sc);
+  ses.run();
+  const RunOutcome o = ses.outcome();
   return o.wall_time_s / std::max(o.sim_time_s, 1e-9);
 }
 

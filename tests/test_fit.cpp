@@ -12,9 +12,10 @@
 #include "baleka/fit/fit.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/calibration.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 #include "support/files.hpp"
+#include "support/run.hpp"
 
 using namespace baleka;
 using testing_files::slurp;
@@ -55,8 +56,10 @@ TEST(Fit, RecoversThreeParametersFromARecordingOfTheModel) {
                                           "duration_s=1.0"};
   std::vector<std::string> drop_truth = truth;
   drop_truth.push_back("initial.foot_clearance_m=0.1");
-  ASSERT_EQ(run_to_directory(load_scenario(swing, truth), (d / "swing").string()).exit_code, 0);
-  ASSERT_EQ(run_to_directory(load_scenario(drop, drop_truth), (d / "drop").string()).exit_code, 0);
+  ASSERT_EQ(testing_runs::run_to(load_scenario(swing, truth), (d / "swing").string()).status,
+            RunStatus::done);
+  ASSERT_EQ(testing_runs::run_to(load_scenario(drop, drop_truth), (d / "drop").string()).status,
+            RunStatus::done);
   put(d / "identify.fit.yaml",
       "name: identify\n"
       "set: {duration_s: 1.0, model.foot_damping_n_s_per_m: 50}\n"
@@ -83,7 +86,7 @@ TEST(Fit, RecoversThreeParametersFromARecordingOfTheModel) {
   FitOptions o;
   o.jobs = 2;
   const FitResult r = run_fit(f, (d / "fit").string(), o);
-  ASSERT_EQ(r.exit_code, 0) << r.error;
+  ASSERT_EQ(r.status, RunStatus::done) << r.error;
   std::printf("%s", r.table.c_str());
   for (std::size_t k = 0; k < 3; ++k) {
     const auto& p = r.parameters[k];
@@ -101,8 +104,8 @@ fs::path small_fit(const fs::path& d) {
   const std::string jump = fs::absolute(kScenarios + "/jump_table91.yaml").string();
   const Scenario truth =
       load_scenario(jump, {"drive.peak_current_a=45", "duration_s=1.2", "logging.rate_hz=1000"});
-  const RunOutcome o = run_to_directory(truth, (d / "recording").string());
-  EXPECT_EQ(o.exit_code, 0);
+  const RunOutcome o = testing_runs::run_to(truth, (d / "recording").string());
+  EXPECT_EQ(o.status, RunStatus::done);
   std::string apex;
   append_number(&apex, *o.metrics.find("apex_height_m"));
   put(d / "small.fit.yaml",
@@ -133,8 +136,8 @@ TEST(Fit, SameInputsGiveTheSameBytesAndAKilledFitReplays) {
   two.jobs = 2;
   const FitResult a = run_fit(f, (d / "a").string(), one);
   const FitResult b = run_fit(f, (d / "b").string(), two);
-  ASSERT_EQ(a.exit_code, 0) << a.error;
-  ASSERT_EQ(b.exit_code, 0) << b.error;
+  ASSERT_EQ(a.status, RunStatus::done) << a.error;
+  ASSERT_EQ(b.status, RunStatus::done) << b.error;
   EXPECT_EQ(slurp(d / "a/fit.yaml"), slurp(d / "b/fit.yaml"));
   EXPECT_EQ(slurp(d / "a/residuals.csv"), slurp(d / "b/residuals.csv"));
   EXPECT_NEAR(value_in(slurp(d / "a/fit.yaml"), "drive.peak_current_a"), 45, 0.05 * 45);
@@ -145,7 +148,7 @@ TEST(Fit, SameInputsGiveTheSameBytesAndAKilledFitReplays) {
   put(d / "a/evaluations.csv", ev.substr(0, cut) + ev.substr(cut, 25));
   fs::remove(d / "a/fit.yaml");
   const FitResult c = run_fit(f, (d / "a").string(), one);
-  ASSERT_EQ(c.exit_code, 0) << c.error;
+  ASSERT_EQ(c.status, RunStatus::done) << c.error;
   EXPECT_GE(c.cached, a.evaluations / 2 - 1);
   EXPECT_EQ(slurp(d / "a/fit.yaml"), slurp(d / "b/fit.yaml"));
   fs::remove_all(d);

@@ -11,12 +11,12 @@
 
 #include "baleka/fit/fit.hpp"
 #include "baleka/observe/recorder.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/scenario/sweep.hpp"
 #include "support/files.hpp"
+#include "support/run.hpp"
 
 using namespace baleka;
 using testing_files::slurp;
@@ -70,7 +70,7 @@ TEST(RoundThree, AOneRowRecordingFitsAndIsPlotted) {
   ASSERT_EQ(f.targets[0].t.size(), 1u);
   const auto t0 = std::chrono::steady_clock::now();
   const FitResult r = run_fit(f, (d / "out").string(), FitOptions{});
-  ASSERT_EQ(r.exit_code, 0) << r.error;
+  ASSERT_EQ(r.status, RunStatus::done) << r.error;
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60);
   EXPECT_TRUE(fs::exists(d / "out/plots/0_drop_r.png"));
   fs::remove_all(d);
@@ -98,7 +98,7 @@ TEST(RoundThree, AnAstronomicalMetricTargetStillEndsTheFit) {
                 "  - scenario: drop\n"
                 "    metrics: [{name: peak_grf_n, value: 1e300, sigma: 1e-10}]\n"));
   const FitResult r = run_fit(load_fit((d / "f.fit.yaml").string()), (d / "out").string(), {});
-  ASSERT_EQ(r.exit_code, 0) << r.error;
+  ASSERT_EQ(r.status, RunStatus::done) << r.error;
   EXPECT_TRUE(std::isfinite(r.objective));
   ASSERT_EQ(r.parameters.size(), 1u);
   EXPECT_GE(r.parameters[0].value, 0);
@@ -118,13 +118,14 @@ TEST(RoundThree, AnInterruptionDuringTheOutputRunsIsAnInterruption) {
     if (line.find("the model at the start and at the optimum") != std::string::npos) stop = SIGINT;
   };
   const FitResult r = run_fit(f, (d / "out").string(), o);
-  EXPECT_EQ(r.exit_code, 128 + SIGINT) << r.error;
+  EXPECT_EQ(r.status, RunStatus::interrupted) << r.error;
+  EXPECT_EQ(r.signal, SIGINT);
   EXPECT_FALSE(fs::exists(d / "out/fit.yaml"));
   EXPECT_EQ(slurp(d / "out/.baleka-result").find("complete"), std::string::npos)
       << slurp(d / "out/.baleka-result");
   // Rerun: everything replays, and the results are written.
   const FitResult again = run_fit(f, (d / "out").string(), FitOptions{});
-  ASSERT_EQ(again.exit_code, 0) << again.error;
+  ASSERT_EQ(again.status, RunStatus::done) << again.error;
   EXPECT_EQ(again.cached, again.evaluations);
   EXPECT_TRUE(fs::exists(d / "out/fit.yaml"));
   fs::remove_all(d);
@@ -143,7 +144,7 @@ TEST(RoundThree, TheEvaluationCacheKeysOnTheCalibrationAScenarioApplies) {
   put(d / "f.fit.yaml", small_fit("cal", kRadiusTarget, (d / "base.yaml").string()));
   const std::string fit = (d / "f.fit.yaml").string();
   const FitResult a = run_fit(load_fit(fit), (d / "out").string(), {});
-  ASSERT_EQ(a.exit_code, 0) << a.error;
+  ASSERT_EQ(a.status, RunStatus::done) << a.error;
   const FitResult same = run_fit(load_fit(fit), (d / "out").string(), {});
   EXPECT_EQ(same.cached, same.evaluations);  // the same inputs replay
   put(d / "mycal.yaml",
@@ -152,7 +153,7 @@ TEST(RoundThree, TheEvaluationCacheKeysOnTheCalibrationAScenarioApplies) {
   FitOptions o;
   o.progress = [&](const std::string& line) { said += line + "\n"; };
   const FitResult changed = run_fit(load_fit(fit), (d / "out").string(), o);
-  ASSERT_EQ(changed.exit_code, 0) << changed.error;
+  ASSERT_EQ(changed.status, RunStatus::done) << changed.error;
   EXPECT_NE(said.find("evaluations.csv was of other inputs: starting over"), std::string::npos)
       << said;
   EXPECT_LT(changed.cached, changed.evaluations);  // only its own repeated points
@@ -167,7 +168,7 @@ TEST(RoundThree, AnEvaluationLineCutInsideANumberIsRunAgain) {
   put(d / "f.fit.yaml", small_fit("cut", kRadiusTarget));
   const FitSpec f = load_fit((d / "f.fit.yaml").string());
   const FitResult whole = run_fit(f, (d / "out").string(), {});
-  ASSERT_EQ(whole.exit_code, 0) << whole.error;
+  ASSERT_EQ(whole.status, RunStatus::done) << whole.error;
   const std::string good = slurp(d / "out/fit.yaml");
   // The last line cut inside its last hex number: what is left still parses as numbers.
   std::string ev = slurp(d / "out/evaluations.csv");
@@ -176,7 +177,7 @@ TEST(RoundThree, AnEvaluationLineCutInsideANumberIsRunAgain) {
   ASSERT_GT(p, last);
   put(d / "out/evaluations.csv", ev.substr(0, p - 3));
   const FitResult again = run_fit(f, (d / "out").string(), {});
-  ASSERT_EQ(again.exit_code, 0) << again.error;
+  ASSERT_EQ(again.status, RunStatus::done) << again.error;
   EXPECT_EQ(again.cached, again.evaluations - 1);
   EXPECT_EQ(slurp(d / "out/fit.yaml"), good);
   fs::remove_all(d);
@@ -235,19 +236,19 @@ TEST(RoundThree, ARunNeverDeletesAUsersFilesInThePartialResult) {
   const fs::path d = scratch("partial");
   const Scenario s = load_scenario(drop_file(), {"duration_s=0.2"});
   volatile std::sig_atomic_t stop = SIGINT;
-  RunOptions interrupted;
-  interrupted.stop = &stop;
+  SessionOptions interrupted;
+  interrupted.stop = StopToken(&stop);
   const std::string dir = (d / "r").string();
-  EXPECT_EQ(run_to_directory(s, dir, interrupted).exit_code, 128 + SIGINT);
+  EXPECT_EQ(testing_runs::run_to(s, dir, interrupted).status, RunStatus::interrupted);
   ASSERT_TRUE(fs::exists(d / "r.partial/run.json"));
   // A partial of baleka's own is replaced by the next complete run.
-  ASSERT_EQ(run_to_directory(s, dir).exit_code, 0);
+  ASSERT_EQ(testing_runs::run_to(s, dir).status, RunStatus::done);
   EXPECT_FALSE(fs::exists(d / "r.partial"));
-  EXPECT_EQ(run_to_directory(s, dir, interrupted).exit_code, 128 + SIGINT);
+  EXPECT_EQ(testing_runs::run_to(s, dir, interrupted).status, RunStatus::interrupted);
   put(d / "r.partial/my_analysis.txt", "mine\n");
   fs::create_directories(d / "r.partial/mine");
   put(d / "r.partial/mine/x.csv", "1,2\n");
-  const std::string e = message([&] { run_to_directory(s, dir); });
+  const std::string e = message([&] { testing_runs::run_to(s, dir); });
   EXPECT_NE(e.find("r.partial: holds m"), std::string::npos) << e;
   EXPECT_EQ(slurp(d / "r.partial/my_analysis.txt"), "mine\n");
   EXPECT_EQ(slurp(d / "r.partial/mine/x.csv"), "1,2\n");
@@ -296,8 +297,9 @@ TEST(RoundThree, ALongSessionsInputsAreKeptAndReplay) {
   const std::string bench =
       fs::absolute(kScenarios + "/../examples/pc_link_bench.yaml").lexically_normal().string();
   const Scenario s = load_scenario(bench, {"duration_s=31"});
-  Session ses(s);
-  std::vector<StepSample> rows;
+  SessionOptions so;
+  so.keep_rows = true;
+  Session ses(s, so);
   // 6,000 writes, one every 5 ms cycle: each a packet's 69 bytes that fail their CRC.
   std::string packet = "7E 5B";
   for (int b = 2; b < 69; ++b) packet += " 3C";
@@ -308,18 +310,17 @@ TEST(RoundThree, ALongSessionsInputsAreKeptAndReplay) {
     e.key = packet;
     ses.input(e);
   }
-  while (!ses.done()) {
-    const StepSample& st = ses.step();
-    if (ses.row_due()) rows.push_back(st);
-  }
-  const RunOutcome w = write_run(ses.recorded(), ses.kept(rows), (d / "live").string(), {}, true);
-  ASSERT_EQ(w.exit_code, 0) << w.error;
+  ses.run();
+  WriteOptions live;
+  live.live = true;
+  const RunOutcome w = RunWriter::write(ses.recorded(), ses.kept(), (d / "live").string(), live);
+  ASSERT_EQ(w.status, RunStatus::done) << w.error;
   EXPECT_GT(fs::file_size(d / "live/inputs.csv"), std::uintmax_t{1} << 20);
   EXPECT_LT(fs::file_size(d / "live/scenario.resolved.yaml"), std::uintmax_t{64} << 10);
   // The replay loads, and is the session byte for byte.
   const Scenario again = load_scenario((d / "live/scenario.resolved.yaml").string());
   EXPECT_EQ(again.run.events.size(), 6000u);
-  ASSERT_EQ(run_to_directory(again, (d / "replay").string()).exit_code, 0);
+  ASSERT_EQ(testing_runs::run_to(again, (d / "replay").string()).status, RunStatus::done);
   for (const char* f : {"trajectory.csv", "summary.json", "scenario.resolved.yaml", "inputs.csv"})
     EXPECT_EQ(slurp(d / "live" / f), slurp(d / "replay" / f)) << f;
   // A bad row names the file and its line.

@@ -11,9 +11,10 @@
 #include <sstream>
 
 #include "baleka/observe/metrics.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using namespace baleka;
@@ -136,7 +137,12 @@ TEST(KeyRegistry, EventsSetKeysAsSetNamesThemWithinTheirRanges) {
     const Scenario s = load_scenario(kTiny, sets);
     *warnings = s.warnings;
     double r = 0;
-    simulate(s, {}, [&](const StepSample& st) { r = st.true_r; });
+    Session ses(s);
+    SinkFn last([&](const Session&, const StepSample& st, bool row) {
+      if (row) r = st.true_r;
+      return true;
+    });
+    ses.run({&last});
     return r;
   };
   std::vector<std::string> w;

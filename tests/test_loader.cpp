@@ -8,8 +8,9 @@
 #include <fstream>
 #include <string>
 
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using namespace baleka;
@@ -131,8 +132,8 @@ TEST(Loader, TheFootNeverStartsInsideTheFloor) {
   EXPECT_EQ(error_of("name: t\ninitial: {hip_height_m: 0.8}\n"), "");
   // A foot pressed 5 mm into the floor is allowed (the key's range starts at -0.01 m): it runs.
   const Scenario s = load_scenario(kTiny, {"initial.foot_clearance_m=-0.005"});
-  const RunOutcome o = simulate(s);
-  EXPECT_EQ(o.exit_code, 0) << o.error;
+  const RunOutcome o = testing_runs::run_only(s);
+  EXPECT_EQ(o.status, RunStatus::done) << o.error;
   // Pressed in, the floor pushes back at once; no more than the leg's spring can give.
   ASSERT_NE(o.metrics.find("peak_grf_n"), nullptr);
   EXPECT_LT(*o.metrics.find("peak_grf_n"), 500.0);

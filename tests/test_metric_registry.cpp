@@ -8,8 +8,9 @@
 #include <set>
 
 #include "baleka/observe/metrics.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "support/run.hpp"
 
 namespace fs = std::filesystem;
 using namespace baleka;
@@ -35,8 +36,8 @@ TEST(MetricRegistry, EveryMetricIsProducedInSummaryAndBoundableByExpect) {
   std::sort(files.begin(), files.end());
   for (const auto& f : files) {
     const Scenario s = load_scenario(f.string());
-    const RunOutcome o = simulate(s);
-    ASSERT_EQ(o.exit_code, 0) << f << ": " << o.error;
+    const RunOutcome o = testing_runs::run_only(s);
+    ASSERT_EQ(o.status, RunStatus::done) << f << ": " << o.error;
     for (const auto& m : o.metrics.values) {
       ASSERT_NE(find_metric(m.name), nullptr) << m.name << " is not in the registry";
       EXPECT_NE(o.summary_json.find("\"" + m.name + "\": "), std::string::npos) << m.name;
@@ -49,7 +50,7 @@ TEST(MetricRegistry, EveryMetricIsProducedInSummaryAndBoundableByExpect) {
     // A bound around the produced value must be accepted by the loader and hold.
     const Scenario s =
         load_scenario(it->second, {"expect={" + m.name + ": {min: -1e12, max: 1e12}}"});
-    const RunOutcome o = simulate(s);
+    const RunOutcome o = testing_runs::run_only(s);
     bool bounded = false;
     for (const auto& e : s.expect)
       if (e.metric == m.name) {

@@ -616,13 +616,14 @@ TEST(PcLinkPhaseTable, Op31FiresTable91sJumpWithThePcsStanceGains) {
   const auto names = ses.phase_names();
   std::string seen;
   double z_fire = 0, z_max = 0;
-  while (!ses.done()) {
-    const StepSample& st = ses.step();
+  SinkFn watch([&](const Session&, const StepSample& st, bool) {
     const std::string& ph = names[static_cast<std::size_t>(st.diag.phase)];
     if (seen.empty() || seen.substr(seen.rfind(' ') + 1) != ph) seen += " " + ph;
     if (st.t <= 2.0) z_fire = st.truth.body_z;
     if (st.t > 2.0) z_max = std::max(z_max, st.truth.body_z);
-  }
+    return true;
+  });
+  ses.run({&watch});
   EXPECT_EQ(seen, " stance launch flight landing");
   // A jump as table 9.1's (the scenario's own trigger gives an apex of 0.40 m).
   EXPECT_GT(z_max - z_fire, 0.30);

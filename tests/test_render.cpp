@@ -7,9 +7,10 @@
 #include <sstream>
 
 #include "baleka/observe/render.hpp"
-#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/sim/plant.hpp"
 #include "support/files.hpp"
+#include "support/run.hpp"
 
 using namespace baleka;
 using testing_files::slurp;
@@ -73,8 +74,8 @@ TEST(Render, RunWritesFramesAtTheFrameRateDeterministically) {
   const std::string f = std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml";
   const Scenario sc = load_scenario(f, {"render.enabled=true", "render.fps=24", "render.width=160",
                                         "render.height=120", "duration_s=0.5"});
-  ASSERT_EQ(run_to_directory(sc, (dir / "a").string()).exit_code, 0);
-  ASSERT_EQ(run_to_directory(sc, (dir / "b").string()).exit_code, 0);
+  ASSERT_EQ(testing_runs::run_to(sc, (dir / "a").string()).status, RunStatus::done);
+  ASSERT_EQ(testing_runs::run_to(sc, (dir / "b").string()).status, RunStatus::done);
   std::vector<fs::path> frames;
   for (const auto& e : fs::directory_iterator(dir / "a" / "frames")) frames.push_back(e.path());
   std::sort(frames.begin(), frames.end());
@@ -108,7 +109,7 @@ TEST(Render, FreeAndFrontCamerasFromTheScenario) {
         load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml",
                       {"render.enabled=true", cam, "render.fps=10", "render.width=96",
                        "render.height=72", "duration_s=0.1", "render.azimuth_deg=45"});
-    ASSERT_EQ(run_to_directory(sc, (dir / std::to_string(k)).string()).exit_code, 0);
+    ASSERT_EQ(testing_runs::run_to(sc, (dir / std::to_string(k)).string()).status, RunStatus::done);
     first[k] = slurp(dir / std::to_string(k) / "frames" / "frame_00000.png");
     EXPECT_EQ(png_size(first[k]), std::make_pair(96, 72));
     ++k;
@@ -121,7 +122,7 @@ TEST(Render, NoRenderingUnlessAsked) {
   const fs::path dir = fs::temp_directory_path() / ("baleka_norender_" + std::to_string(getpid()));
   fs::remove_all(dir);
   const Scenario sc = load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml");
-  ASSERT_EQ(run_to_directory(sc, dir.string()).exit_code, 0);
+  ASSERT_EQ(testing_runs::run_to(sc, dir.string()).status, RunStatus::done);
   EXPECT_FALSE(fs::exists(dir / "frames"));
   EXPECT_TRUE(fs::exists(dir / "plots" / "height.png"));
   fs::remove_all(dir);

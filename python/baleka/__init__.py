@@ -68,7 +68,7 @@ def run(scenario, out=None, controller=None, capture=False):
     A simulation that fails raises SimulationError; a Python controller's exception propagates.
     """
     res = _core._run(_scenario(scenario), controller, capture)
-    if res.exit_code == 3:
+    if res.status == "simulation_failed":
         raise SimulationError(res)
     if out is not None:
         res.write(_os.fspath(out))
@@ -95,6 +95,6 @@ def run_many(scenarios, jobs=0, controllers=None, capture=False):
         if c is not None:
             results[i] = _core._run(scs[i], c, capture)
     for r in results:
-        if r.exit_code == 3:
+        if r.status == "simulation_failed":
             raise SimulationError(r)
     return results

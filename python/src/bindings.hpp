@@ -13,7 +13,6 @@
 #include <vector>
 
 #include "baleka/control/controller.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 

@@ -10,6 +10,7 @@
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/run_writer.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "bindings.hpp"
 
@@ -88,11 +89,40 @@ py::dict bus_dict(const std::vector<baleka::CaptureRecord>& cap) {
 }
 
 // One run in memory; the caller holds the GIL (it is released around the stepping here).
+// A run kept in memory (every row, the record, the state log, the frames when captured).
+baleka::RunData run_kept(const baleka::Scenario& s, baleka::Controller* ctl, bool capture,
+                         const volatile std::sig_atomic_t* stop) {
+  baleka::SessionOptions o;
+  o.controller = ctl;
+  o.capture = capture;
+  o.keep_rows = true;
+  o.stop = baleka::StopToken(stop);
+  baleka::Session ses(s, o);
+  ses.run();
+  return ses.kept();
+}
+
+const char* status_name(baleka::RunStatus s) {
+  switch (s) {
+    case baleka::RunStatus::done:
+      return "done";
+    case baleka::RunStatus::interrupted:
+      return "interrupted";
+    case baleka::RunStatus::simulation_failed:
+      return "simulation_failed";
+    case baleka::RunStatus::output_failed:
+      return "output_failed";
+    case baleka::RunStatus::output_refused:
+      return "output_refused";
+  }
+  return "?";
+}
+
 std::shared_ptr<Result> run_one(const ScenarioPtr& s, baleka::Controller* ctl, bool capture) {
   auto res = std::make_shared<Result>();
   res->scenario = s;
   interruptible([&](const volatile std::sig_atomic_t* stop) {
-    res->data = baleka::simulate_kept(*s, ctl, capture, stop);
+    res->data = run_kept(*s, ctl, capture, stop);
   });
   rethrow_controller_error(ctl);
   return res;
@@ -225,10 +255,13 @@ void bind_scenario_run(py::module_& m) {
                                if (!r.data.captured) return py::none();
                                return bus_dict(r.data.capture);
                              })
-      .def_property_readonly("exit_code", [](const Result& r) { return r.data.outcome.exit_code; })
+      .def_property_readonly(
+          "status", [](const Result& r) { return status_name(r.data.outcome.status); },
+          "how the run ended: done, interrupted, simulation_failed, output_failed, "
+          "output_refused")
       .def_property_readonly("error",
                              [](const Result& r) -> py::object {
-                               if (r.data.outcome.exit_code == 0) return py::none();
+                               if (r.data.outcome.ok()) return py::none();
                                return py::str(r.data.outcome.error);
                              })
       .def_property_readonly("sim_time", [](const Result& r) { return r.data.outcome.sim_time_s; })
@@ -256,17 +289,19 @@ void bind_scenario_run(py::module_& m) {
           "write",
           [](const Result& r, const py::object& path, bool plots) {
             const std::string dir = py::str(py::module_::import("os").attr("fspath")(path));
-            baleka::RunOptions o;
+            baleka::WriteOptions o;
             o.command_line = "python: Result.write";
             o.plots = plots;
             baleka::RunOutcome w;
             {
               py::gil_scoped_release nogil;
-              w = baleka::write_run(*r.scenario, r.data, dir, o);
+              w = baleka::RunWriter::write(*r.scenario, r.data, dir, o);
             }
-            if (w.exit_code == 2) throw py::value_error(w.error);
-            if (w.exit_code == 4) PyErr_SetString(PyExc_OSError, w.error.c_str());
-            if (w.exit_code == 4) throw py::error_already_set();
+            if (w.status == baleka::RunStatus::output_refused) throw py::value_error(w.error);
+            if (w.status == baleka::RunStatus::output_failed) {
+              PyErr_SetString(PyExc_OSError, w.error.c_str());
+              throw py::error_already_set();
+            }
             return w.partial_dir.empty() ? baleka::result_path(dir).string() : w.partial_dir;
           },
           py::arg("dir"), py::arg("plots") = true,
@@ -295,7 +330,7 @@ void bind_scenario_run(py::module_& m) {
           baleka::run_parallel(
               scenarios.size(),
               [&](std::size_t i) {
-                out[i]->data = baleka::simulate_kept(*scenarios[i], nullptr, capture, stop);
+                out[i]->data = run_kept(*scenarios[i], nullptr, capture, stop);
               },
               po);
         });

@@ -1,6 +1,5 @@
 // baleka.Simulator: a run stepped from Python, with its ground truth as live numpy views and
 // the scenario's event timeline open to new events.
-#include "baleka/scenario/experiment.hpp"
 #include "bindings.hpp"
 
 namespace baleka_py {
@@ -15,12 +14,20 @@ constexpr std::size_t kNState = sizeof(kStateNames) / sizeof(kStateNames[0]);
 // Physics steps between two looks at Python's signals (Ctrl-C) in a long step or run_until.
 constexpr long kSignalEvery = 2000;
 
+baleka::SessionOptions options(baleka::Controller* c, bool capture) {
+  baleka::SessionOptions o;
+  o.controller = c;
+  o.capture = capture;
+  o.keep_rows = true;
+  return o;
+}
+
 class Simulator {
  public:
   Simulator(std::shared_ptr<baleka::Scenario> s, py::object controller, bool capture)
       : s_(std::move(s)),
         pyctl_(std::move(controller)),
-        session_(*s_, as_controller(pyctl_), capture),
+        session_(*s_, options(as_controller(pyctl_), capture)),
         py_(dynamic_cast<PyController*>(&session_.controller())) {
     refresh(nullptr);
   }
@@ -31,16 +38,7 @@ class Simulator {
     if (n > 0 && session_.done())
       throw py::value_error("step: the run is at its end (duration_s " +
                             std::to_string(s_->run.duration_s) + " s)");
-    bool signalled = false;
-    {
-      py::gil_scoped_release nogil;
-      for (long k = 0; k < n && !failed() && !session_.done(); ++k) {
-        one();
-        if (k % kSignalEvery == kSignalEvery - 1 && (signalled = python_signalled())) break;
-      }
-    }
-    if (signalled) throw py::error_already_set();
-    rethrow_controller_error(&session_.controller());
+    if (n > 0) advance(1e300, n);
   }
 
   // To run time t (s), which must lie within the scenario's duration.
@@ -49,16 +47,7 @@ class Simulator {
       throw py::value_error("run_until: t = " + std::to_string(t) +
                             " s is after the run's end (duration_s " +
                             std::to_string(s_->run.duration_s) + " s)");
-    bool signalled = false;
-    {
-      py::gil_scoped_release nogil;
-      for (long k = 0; session_.time_s() < t - 1e-12 && !failed() && !session_.done(); ++k) {
-        one();
-        if (k % kSignalEvery == kSignalEvery - 1 && (signalled = python_signalled())) break;
-      }
-    }
-    if (signalled) throw py::error_already_set();
-    rethrow_controller_error(&session_.controller());
+    advance(t, -1);
   }
 
   // An input now, checked as a scenario's event is (its key in the --set form and range):
@@ -103,7 +92,7 @@ class Simulator {
     auto r = std::make_shared<Result>();
     r->scenario =
         session_.inputs().empty() ? s_ : std::make_shared<baleka::Scenario>(session_.recorded());
-    r->data = session_.kept(rows_);
+    r->data = session_.kept();
     return r;
   }
 
@@ -111,10 +100,25 @@ class Simulator {
   // Checked every physics step: the Python controller, if any, was found once.
   bool failed() const { return py_ && py_->has_error(); }
 
-  void one() {
-    const baleka::StepSample& st = session_.step();
-    if (session_.row_due()) rows_.push_back(st);
-    refresh(&st);
+  // The session's run to time t (or n steps), without the GIL, stopping for a Python
+  // controller's exception and, every kSignalEvery steps, for Python's signals (Ctrl-C).
+  void advance(double t, long n) {
+    long k = 0;
+    bool signalled = false;
+    baleka::SinkFn watch([&](const baleka::Session&, const baleka::StepSample&, bool) {
+      ++k;
+      if (failed()) return false;
+      if (k % kSignalEvery == 0 && (signalled = python_signalled())) return false;
+      return n < 0 || k < n;
+    });
+    {
+      py::gil_scoped_release nogil;
+      session_.run_until(t, {&watch});
+    }
+    refresh(k > 0 ? &session_.runner().sample() : nullptr);
+    if (signalled) throw py::error_already_set();
+    rethrow_controller_error(&session_.controller());
+    if (session_.failed()) throw std::runtime_error(session_.outcome().error);
   }
 
   void refresh(const baleka::StepSample* st) {
@@ -143,7 +147,6 @@ class Simulator {
   py::object pyctl_;  // keeps a Python controller alive as long as the session runs it
   baleka::Session session_;
   PyController* py_;  // session_'s controller when it is Python's, else nullptr
-  std::vector<baleka::StepSample> rows_;
   std::array<double, kNState> state_{};
 };
 

@@ -87,6 +87,22 @@ Args parse_args(int argc, char** argv, const std::vector<Option>& options) {
   return a;
 }
 
+int exit_code(const baleka::RunOutcome& r) {
+  switch (r.status) {
+    case baleka::RunStatus::done:
+      return 0;
+    case baleka::RunStatus::interrupted:
+      return 128 + r.signal;
+    case baleka::RunStatus::simulation_failed:
+      return 3;
+    case baleka::RunStatus::output_failed:
+      return 4;
+    case baleka::RunStatus::output_refused:
+      return 2;
+  }
+  return 4;
+}
+
 int worst(int a, int b) {
   auto rank = [](int code) {
     switch (code) {

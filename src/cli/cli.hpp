@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 
 namespace cli {
 
@@ -42,6 +43,9 @@ bool whole_number(const std::string& v, long lo, long hi, long* out);
 // failed, 4 the results could not be written, 5 the run was degraded; over several, the worst
 // (2 over 4 over 3 over 5 over 1).
 int worst(int a, int b);
+// A run's exit code from its outcome: 0 done, 130 / 143 interrupted (128 + the signal), 3 the
+// simulation failed, 4 the results could not be written, 2 they were refused.
+int exit_code(const baleka::RunOutcome& r);
 int usage_error(const std::string& msg, const char* usage);
 // --help (0), a parse error (2), no file given (2), or -1: go on.
 int common_checks(const Args& a, const char* usage, const char* what = "scenario");

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "cli.hpp"
 
@@ -25,7 +25,7 @@ const char* kCheckUsage =
 
 }  // namespace
 
-int cmd_check(int argc, char** argv, const std::string& cl) {
+int cmd_check(int argc, char** argv, const std::string&) {
   Args a = parse_args(argc, argv, {{"set", true}, {"jobs", true}});
   long jobs = 0;
   if (a.has("jobs")) a.integer("jobs", 1, 1024, &jobs);
@@ -49,10 +49,11 @@ int cmd_check(int argc, char** argv, const std::string& cl) {
   std::mutex mu;
   baleka::run_parallel(scenarios.size(),
                        [&](std::size_t i) {
-                         baleka::RunOptions o;
-                         o.command_line = cl;
-                         o.stop = &g_stop;
-                         outcomes[i] = baleka::simulate(scenarios[i], o);
+                         baleka::SessionOptions o;
+                         o.stop = baleka::StopToken(&g_stop);
+                         baleka::Session ses(scenarios[i], o);
+                         ses.run();
+                         outcomes[i] = ses.outcome();
                          const std::size_t d = ++done;
                          std::lock_guard<std::mutex> lock(mu);
                          bar.text("check: " + std::to_string(d) + " / " +
@@ -64,9 +65,9 @@ int cmd_check(int argc, char** argv, const std::string& cl) {
     const baleka::Scenario& s = scenarios[i];
     const baleka::RunOutcome& r = outcomes[i];
     if (g_stop) return 128 + g_stop;
-    if (r.exit_code != 0) {
+    if (!r.ok()) {
       std::fprintf(stderr, "baleka: %s: %s\n", s.name.c_str(), r.error.c_str());
-      code = worst(code, r.exit_code);
+      code = worst(code, exit_code(r));
       continue;
     }
     code = worst(code, degraded_code(s, r.metrics));

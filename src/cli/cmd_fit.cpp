@@ -68,9 +68,9 @@ int cmd_fit(int argc, char** argv, const std::string&) {
     };
     const baleka::FitResult r = baleka::run_fit(f, dir, o);
     if (bar.shown) std::fprintf(stderr, "\r%120s\r", "");
-    if (r.exit_code != 0) {
+    if (r.status != baleka::RunStatus::done) {
       std::fprintf(stderr, "baleka: fit: %s\n", r.error.c_str());
-      return r.exit_code;
+      return r.status == baleka::RunStatus::interrupted ? 128 + r.signal : 4;
     }
     std::fputs(r.table.c_str(), stdout);
     std::printf("%s: %d evaluations in %.1f s -> %s/fit.yaml\n", f.name.c_str(), r.evaluations,

@@ -5,7 +5,8 @@
 #include <vector>
 
 #include "baleka/observe/result_dir.hpp"
-#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/run_writer.hpp"
+#include "baleka/scenario/session.hpp"
 #include "cli.hpp"
 
 namespace cli {
@@ -60,16 +61,20 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
     }
     const std::string dir = out.empty() ? "out/" + s.name : out;
     Progress bar(s.name);
-    baleka::RunOptions o;
-    o.capture = a.has("capture");
-    o.render = a.has("render") || a.has("video");
-    o.video = a.has("video");
-    o.command_line = cl;
-    o.stop = &g_stop;
-    o.progress = [&](double x) { bar(x); };
+    baleka::SessionOptions so;
+    so.capture = a.has("capture");
+    so.stop = baleka::StopToken(&g_stop);
+    so.progress = [&](double x) { bar(x); };
+    baleka::WriteOptions wo;
+    wo.render = a.has("render") || a.has("video");
+    wo.video = a.has("video");
+    wo.command_line = cl;
     baleka::RunOutcome r;
     try {
-      r = baleka::run_to_directory(s, dir, o);
+      baleka::Session ses(s, so);
+      baleka::RunWriter w(ses, dir, wo);
+      ses.run({&w});
+      r = w.finish(ses);
     } catch (const baleka::OutputRefused& e) {
       bar.done();
       std::fprintf(stderr, "baleka: %s: %s\n", f.c_str(), e.what());
@@ -82,16 +87,16 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
       continue;
     }
     bar.done();
-    if (r.exit_code != 0) {
+    if (!r.ok()) {
       std::fprintf(stderr, "baleka: %s: %s; %s\n", s.name.c_str(), r.error.c_str(),
                    r.partial_dir.empty() ? "nothing kept"
                                          : ("partial results in " + r.partial_dir + "/").c_str());
-      if (r.exit_code >= 128) return r.exit_code;
-      code = worst(code, r.exit_code);
+      if (r.status == baleka::RunStatus::interrupted) return exit_code(r);
+      code = worst(code, exit_code(r));
       continue;
     }
     code = worst(code, degraded_code(s, r.metrics));
-    rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, r.exit_code});
+    rows.push_back({s.name, r.metrics, r.wall_time_s, r.sim_time_s, 0});
     if (!r.note.empty()) std::fprintf(stderr, "baleka: %s: %s\n", s.name.c_str(), r.note.c_str());
     std::printf("%s: %.2f s simulated in %.2f s -> %s/\n", s.name.c_str(), r.sim_time_s,
                 r.wall_time_s, dir.c_str());

@@ -12,9 +12,9 @@
 #include "baleka/control/kinematics.hpp"
 #include "baleka/fit/fit.hpp"
 #include "baleka/scenario/calibration.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/sim/paths.hpp"
 
 namespace {
@@ -41,8 +41,10 @@ struct Runner {
     if (it != cache.end()) return it->second;
     const baleka::Scenario s =
         baleka::load_scenario(baleka::find_data_file("scenarios/" + scenario + ".yaml"), sets);
-    auto r = baleka::simulate(s);
-    if (r.exit_code != 0) throw std::runtime_error(scenario + ": " + r.error);
+    baleka::Session ses(s);
+    ses.run();
+    const baleka::RunOutcome r = ses.outcome();
+    if (!r.ok()) throw std::runtime_error(scenario + ": " + r.error);
     return cache[key] = r.metrics;
   }
   // The square's errors by region (the run's own samples).
@@ -56,8 +58,10 @@ struct Runner {
     const baleka::Scenario sc =
         baleka::load_scenario(baleka::find_data_file("scenarios/square_d30mm.yaml"), sets);
     SquareErrors e;
-    const auto r = baleka::simulate(sc, {}, [&](const baleka::StepSample& st) {
-      if (st.controller_runs == 0 || st.t < sc.trajectory.start_s || !(st.diag.r_cmd > 0)) return;
+    baleka::Session ses(sc);
+    baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
+      if (!row || st.controller_runs == 0 || st.t < sc.trajectory.start_s || !(st.diag.r_cmd > 0))
+        return true;
       const double rc = st.diag.r_cmd;
       const baleka::FootXY target = baleka::to_xy({rc, st.diag.s_cmd / rc});
       const double x = target.x, y = target.y;
@@ -65,8 +69,10 @@ struct Runner {
       if (err > e.max) e.max = err, e.t_max = st.t;
       if (y > -0.255 && std::fabs(x) < 0.08) e.top_edge = std::max(e.top_edge, err);
       if (rc >= 0.4399) e.corners = std::max(e.corners, err);
+      return true;
     });
-    if (r.exit_code != 0) throw std::runtime_error("square_d30mm: " + r.error);
+    ses.run({&rows});
+    if (!ses.outcome().ok()) throw std::runtime_error("square_d30mm: " + ses.outcome().error);
     return squares[key] = e;
   }
   double get(const std::string& scenario, const char* metric, const Sets& sets = {}) {

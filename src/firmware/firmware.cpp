@@ -173,15 +173,8 @@ void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,
         }
         if (killed_) break;
         const std::int64_t tw = a.t + p_.write_delay_ns;
-        // KILL_BRIDGE to both drives; nothing is written after it.
-        auto kill = [&] {
-          const Bytes b = encode_write_u16(kSeqKill, kControlWord, kCtlBridgeInhibit, pad);
-          for (int m = 0; m < 2; ++m) send(m, tw, b, tx);
-          killed_ = true;
-          ++c_.bridge_kills;
-        };
         if (kill_requested_) {
-          kill();
+          kill(tw, tx);
           last_ran_ = false;
           break;
         }
@@ -204,30 +197,59 @@ void Firmware::process(std::int64_t t, std::array<SerialChannel*, 2> tx,
         in.dt_s = static_cast<double>(p_.period_ns) * 1e-9;
         in.cycle = ncontrol_++;
         in.trigger = trigger_;
+        if (deferred_) {
+          // The controller's step is someone else's: wait here for its answer.
+          pending_ = true;
+          pending_in_ = in;
+          pending_tw_ = tw;
+          pending_tx_ = tx;
+          return;
+        }
         ctl_->step(in, &out_);
-        ++c_.controller_runs;
-        last_ran_ = true;
-        if (out_.clear_trigger) trigger_ = false;
-        if (p_.pc_link) {
-          const ControlDiagnostics& d = out_.diag;
-          const double log[8] = {
-              out_.current_a[0], out_.current_a[1], d.f_r, d.f_s, d.r, d.s, d.e_r, d.e_s};
-          for (std::size_t k = 0; k < 8; ++k) tele_.log[k] = static_cast<float>(log[k]);
-          icmd_pending_ = false;  // the controller's command replaces the PC's
-        }
-        if (out_.kill_bridge) {
-          kill();
-          break;
-        }
-        for (int m = 0; m < 2; ++m) {
-          const Bytes b = encode_write_i32(kSeqCurrent, kCurrentCommand,
-                                           current_to_command(out_.current_a[m], p_.scale), pad);
-          send(m, tw, b, tx);
-        }
+        finish_control(tw, tx);
         break;
       }
     }
   }
+}
+
+// KILL_BRIDGE to both drives at tw; nothing is written after it.
+void Firmware::kill(std::int64_t tw, std::array<SerialChannel*, 2> tx) {
+  const Bytes b = encode_write_u16(kSeqKill, kControlWord, kCtlBridgeInhibit, p_.frame_pad_bytes);
+  for (int m = 0; m < 2; ++m) send(m, tw, b, tx);
+  killed_ = true;
+  ++c_.bridge_kills;
+}
+
+// After the controller's step (out_): its log, and its current commands on the wire at tw.
+void Firmware::finish_control(std::int64_t tw, std::array<SerialChannel*, 2> tx) {
+  ++c_.controller_runs;
+  last_ran_ = true;
+  if (out_.clear_trigger) trigger_ = false;
+  if (p_.pc_link) {
+    const ControlDiagnostics& d = out_.diag;
+    const double log[8] = {
+        out_.current_a[0], out_.current_a[1], d.f_r, d.f_s, d.r, d.s, d.e_r, d.e_s};
+    for (std::size_t k = 0; k < 8; ++k) tele_.log[k] = static_cast<float>(log[k]);
+    icmd_pending_ = false;  // the controller's command replaces the PC's
+  }
+  if (out_.kill_bridge) {
+    kill(tw, tx);
+    return;
+  }
+  for (int m = 0; m < 2; ++m) {
+    const Bytes b =
+        encode_write_i32(kSeqCurrent, kCurrentCommand,
+                         current_to_command(out_.current_a[m], p_.scale), p_.frame_pad_bytes);
+    send(m, tw, b, tx);
+  }
+}
+
+void Firmware::answer(const ControlOutput& out) {
+  if (!pending_) return;
+  pending_ = false;
+  out_ = out;
+  finish_control(pending_tw_, pending_tx_);
 }
 
 void Firmware::on_rx_frame(int m, const WireFrame& f, const SerialChannel& ch) {

@@ -22,9 +22,9 @@
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 
 namespace baleka {
@@ -144,15 +144,19 @@ class Problem {
         idx.push_back(
             static_cast<std::size_t>(std::find(names.begin(), names.end(), c) - names.begin()));
       r.cols.resize(idx.size());
-      RunOptions opt;
-      opt.stop = stop_;
-      const RunOutcome o = simulate(s, opt, [&](const StepSample& st) {
-        if (idx.empty()) return;
+      SessionOptions opt;
+      opt.stop = StopToken(stop_);
+      Session ses(s, opt);
+      SinkFn columns([&](const Session&, const StepSample& st, bool row) {
+        if (!row || idx.empty()) return true;
         r.t.push_back(st.t);
         for (std::size_t k = 0; k < idx.size(); ++k)
           r.cols[k].push_back(trajectory_value(st, idx[k]));
+        return true;
       });
-      r.ok = o.exit_code == 0;
+      ses.run({&columns});
+      const RunOutcome o = ses.outcome();
+      r.ok = o.ok();
       r.error = o.error;
       r.metrics = o.metrics;
     } catch (const std::exception& e) {
@@ -590,7 +594,8 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     res.cached = cache.hits();
   } catch (const Interrupted&) {
     res.cached = cache.hits();
-    res.exit_code = 128 + static_cast<int>(*o.stop);
+    res.status = RunStatus::interrupted;
+    res.signal = static_cast<int>(*o.stop);
     res.error = "interrupted after " + std::to_string(res.evaluations) +
                 " evaluations; they are kept in evaluations.csv and a rerun replays them";
     return res;
@@ -603,7 +608,8 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   const std::vector<BaseRun> runs0 = pb.run_all(x0, o.jobs), runs1 = pb.run_all(best_x, o.jobs);
   if (o.stop && *o.stop) {
     // Runs cut short would write a wrong fit.yaml: stop as an interrupted fit does.
-    res.exit_code = 128 + static_cast<int>(*o.stop);
+    res.status = RunStatus::interrupted;
+    res.signal = static_cast<int>(*o.stop);
     res.error = "interrupted while writing the results, after " + std::to_string(res.evaluations) +
                 " evaluations; they are kept in evaluations.csv and a rerun replays them";
     return res;
@@ -741,7 +747,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                    ", \"cache_entries_at_start\": " + std::to_string(replayable) + "}\n");
     write_marker(dir, ResultKind::fit, true);
   } catch (const OutputError& e) {
-    res.exit_code = 4;
+    res.status = RunStatus::output_failed;
     res.error = e.what();
     return res;
   }

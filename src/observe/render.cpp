@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 #include <stdexcept>
@@ -268,6 +270,21 @@ void FigureRenderer::last_pixels(std::vector<unsigned char>* out) const {
   out->resize(p_->rgb.size());
   for (int y = 0; y < p_->vp.height; ++y)
     std::memcpy(out->data() + row * y, p_->rgb.data() + row * (p_->vp.height - 1 - y), row);
+}
+
+std::string make_video(const std::filesystem::path& dir, double fps) {
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0)
+    return "no ffmpeg on the PATH: no video made, the frames are in frames/";
+  char cmd[2048];
+  std::snprintf(
+      cmd, sizeof cmd,
+      "ffmpeg -loglevel error -y -framerate %g -i '%s/frames/frame_%%05d.png' -pix_fmt yuv420p "
+      "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s/video.mp4'",
+      fps, dir.c_str(), dir.c_str());
+  if (std::system(cmd) == 0) return "";
+  std::error_code ec;
+  std::filesystem::remove(dir / "video.mp4", ec);
+  return "ffmpeg failed: no video made, the frames are in frames/";
 }
 
 }  // namespace baleka

@@ -1,6 +1,11 @@
 #include "baleka/observe/result_dir.hpp"
 
+#include <signal.h>
+#include <stdlib.h>
+#include <unistd.h>
+
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <set>
@@ -157,6 +162,144 @@ void write_file(const std::string& path, const std::string& text) {
   OutputFile f(path);
   f.write(text);
   f.close();
+}
+
+namespace {
+
+// The process's umask, read without changing it (umask(2) would race with other threads).
+fs::perms process_umask() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  unsigned mask = 022;
+  if (f) {
+    char line[128];
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "Umask: %o", &mask) == 1) break;
+    std::fclose(f);
+  }
+  return static_cast<fs::perms>(mask & 0777);
+}
+
+// Temporary directories beside `final_dir` left by runs that were killed (SIGKILL, a power
+// cut): DIR.tmp-<pid>-XXXXXX of a process that no longer exists, and with baleka's marker.
+void remove_stale_temp_dirs(const fs::path& final_dir) {
+  std::error_code ec;
+  const fs::path parent = final_dir.has_parent_path() ? final_dir.parent_path() : ".";
+  const std::string prefix = final_dir.filename().string() + ".tmp-";
+  for (const auto& e : fs::directory_iterator(parent, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind(prefix, 0) != 0 || !e.is_directory(ec)) continue;
+    const long pid = std::strtol(n.c_str() + prefix.size(), nullptr, 10);
+    // Only a process that is gone (ESRCH): a live one, or one not ours to ask, keeps its own.
+    if (pid <= 0 || ::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;
+    if (!fs::exists(e.path() / kResultMarker, ec)) continue;
+    fs::remove_all(e.path(), ec);
+  }
+}
+
+// A fresh, uniquely named directory beside `final_dir`, with the permissions a new
+// directory would get (mkdtemp makes it private).
+fs::path make_temp_dir(const fs::path& final_dir) {
+  std::string templ = final_dir.string() + ".tmp-" + std::to_string(::getpid()) + "-XXXXXX";
+  if (!::mkdtemp(templ.data())) throw OutputError(write_failure(templ, errno));
+  std::error_code ec;
+  fs::permissions(templ, fs::perms::all & ~process_umask(), ec);
+  return templ;
+}
+
+bool replaceable(const fs::path& dir) {
+  try {
+    check_replaceable(dir, ResultKind::run);
+    return true;
+  } catch (const OutputRefused&) {
+    return false;
+  }
+}
+
+}  // namespace
+
+ResultTransaction::ResultTransaction(const std::string& dir, bool live)
+    : dir_(result_path(dir)), partial_(dir_.string() + ".partial") {
+  // Refused before any work: baleka replaces only what it wrote itself.
+  try {
+    check_replaceable(dir_, ResultKind::run);
+  } catch (const OutputRefused& e) {
+    if (!live) throw;
+    refused_ = e.what();
+  }
+  if (!live) check_replaceable(partial_, ResultKind::run);
+  if (dir_.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(dir_.parent_path(), ec);
+    if (ec) throw OutputError(write_failure(dir_.parent_path().string(), ec.value()));
+  }
+  remove_stale_temp_dirs(dir_);
+  tmp_ = make_temp_dir(dir_);
+  write_marker(tmp_, ResultKind::run, false);
+}
+
+ResultTransaction::Commit ResultTransaction::commit(
+    bool complete, std::string reason,
+    const std::function<std::string(const std::string& reason)>& run_json) {
+  Commit c;
+  std::error_code ec;
+  if (complete && !refused_.empty()) complete = false, reason = refused_;
+  // Someone may have put files into DIR while it ran: check again before the swap.
+  if (complete) {
+    try {
+      write_marker(tmp_, ResultKind::run, true);
+      check_replaceable(dir_, ResultKind::run);
+    } catch (const OutputRefused& e) {
+      complete = false;
+      reason = e.what();
+    } catch (const OutputError& e) {
+      complete = false;
+      reason = e.what();
+    }
+  }
+  if (complete) {
+    const fs::path old = tmp_.string() + ".old";
+    const bool had = fs::exists(fs::symlink_status(dir_));
+    if (had) fs::rename(dir_, old, ec);
+    if (!ec) fs::rename(tmp_, dir_, ec);
+    if (ec) {
+      if (had && !fs::exists(fs::symlink_status(dir_))) fs::rename(old, dir_, ec);
+      fs::remove_all(tmp_, ec);
+      c.result = Result::failed;
+      c.error = write_failure(dir_.string(), ec.value());
+      return c;
+    }
+    fs::remove_all(old, ec);
+    // DIR.partial/ goes too, if it still holds nothing but baleka's files.
+    if (replaceable(partial_)) fs::remove_all(partial_, ec);
+    c.where = dir_.string();
+    return c;
+  }
+  // Keep what there is in DIR.partial/ (replaced only if it holds nothing but baleka's
+  // files: a user may have put notes into it); DIR stays as it was.
+  fs::path where = tmp_;
+  c.result = Result::kept_temporary;
+  if (replaceable(partial_)) {
+    fs::remove_all(partial_, ec);
+    fs::rename(tmp_, partial_, ec);
+    if (!ec) where = partial_, c.result = Result::kept_partial;
+  }
+  // Name the files where they are now.
+  for (auto at = reason.find(tmp_.string()); at != std::string::npos && where != tmp_;
+       at = reason.find(tmp_.string(), at + 1))
+    reason.replace(at, tmp_.string().size(), where.string());
+  if (c.result == Result::kept_temporary)
+    reason += " (the partial result is kept in " + tmp_.string() + ": " + partial_.string() +
+              " holds files baleka did not write)";
+  try {
+    write_file((where / "run.json").string(), run_json(reason));
+    write_marker(where, ResultKind::run, true);  // its files, so a rerun may replace it
+  } catch (const OutputError&) {
+    // The disk is full: no half-written run.json; the reason still goes to the caller.
+    fs::remove(where / "run.json", ec);
+  }
+  c.where = where.string();
+  c.error = reason;
+  return c;
 }
 
 }  // namespace baleka

@@ -1,6 +1,7 @@
 #include "baleka/scenario/session.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "baleka/observe/recorder.hpp"
@@ -19,14 +20,50 @@ Controller* checked(Controller* c, const Scenario& s) {
   return c;
 }
 
+// Wall time spent inside the session's own loop (the simulation's share of a run).
+class Stopwatch {
+ public:
+  explicit Stopwatch(double* total) : total_(total), t0_(std::chrono::steady_clock::now()) {}
+  ~Stopwatch() {
+    *total_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
+  }
+
+ private:
+  double* total_;
+  std::chrono::steady_clock::time_point t0_;
+};
+
 }  // namespace
 
-Session::Session(const Scenario& s, Controller* controller, bool capture)
+std::string summary_json(const Scenario& s, const Metrics& m) {
+  Json j;
+  j.begin_object().str("scenario", s.name).begin_object("metrics");
+  for (const auto& v : m.values) j.num(v.name, v.value);
+  j.end_object();
+  if (s.metrics.hops) j.begin_array("hops");
+  for (const auto& h : m.hops) {
+    j.begin_object()
+        .num("t_launch_s", h.t_launch_s)
+        .num("t_liftoff_s", h.t_liftoff_s)
+        .num("t_touchdown_s", h.t_touchdown_s)
+        .num("apex_height_m", h.apex_height_m)
+        .num("peak_grf_n", h.peak_grf_n)
+        .end_object();
+  }
+  if (s.metrics.hops) j.end_array();
+  j.end_object();
+  return j.text();
+}
+
+Session::Session(const Scenario& s, SessionOptions o)
     : s_(s),
-      own_(controller ? nullptr : make_scenario_controller(s)),
-      ctl_(checked(controller ? controller : own_.get(), s)),
-      runner_(with_capture(s.run, capture), ctl_),
+      o_(std::move(o)),
+      own_(o_.controller ? nullptr : make_scenario_controller(s)),
+      ctl_(checked(o_.controller ? o_.controller : own_.get(), s)),
+      runner_(with_capture(s.run, o_.capture), ctl_),
       log_period_ns_(std::llround(1e9 / s.log_rate_hz)) {
+  Stopwatch w(&wall_s_);
+  runner_.set_deferred_control(o_.deferred_control);
   rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2);
   if (s.state_rate_hz > 0) {
     states_.columns = runner_.plant().qpos_names();
@@ -44,8 +81,8 @@ void Session::log_state() {
   ++state_k_;
 }
 
-const StepSample& Session::step() {
-  const StepSample& st = runner_.step();
+// The bookkeeping of one finished physics step, then the sinks.
+void Session::after_step(const StepSample& st, const std::vector<SessionSink*>& sinks, bool* more) {
   record_step(&rec_, st);
   // State k at the first step at or after k / rate.
   if (s_.state_rate_hz > 0 &&
@@ -62,7 +99,78 @@ const StepSample& Session::step() {
   // End of a control period: the drive's current against the command it holds.
   if (st.control_cycle && std::fabs(st.i_cmd[0]) > 0.5)
     track_err_ = std::max(track_err_, std::fabs(st.i[0] - st.i_cmd[0]) / std::fabs(st.i_cmd[0]));
-  return st;
+  const bool row = runner_.time_ns() % log_period_ns_ == 0;
+  if (row && o_.keep_rows) rows_.push_back(st);
+  for (SessionSink* k : sinks)
+    if (!k->on_step(*this, st, row)) *more = false;
+  if (o_.progress && st.t >= next_progress_) {
+    o_.progress(st.t / s_.run.duration_s);
+    next_progress_ += s_.run.duration_s / 100.0;
+  }
+  if (o_.stop.requested() && outcome_.status == RunStatus::done) {
+    outcome_.status = RunStatus::interrupted;
+    outcome_.signal = o_.stop.signal();
+    outcome_.error = "interrupted at t = " + std::to_string(st.t) + " s";
+  }
+}
+
+Session::Stop Session::stopped_by() const {
+  if (outcome_.status == RunStatus::simulation_failed) return Stop::failed;
+  if (outcome_.status == RunStatus::interrupted) return Stop::interrupted;
+  return done() ? Stop::end : Stop::time;
+}
+
+Session::Stop Session::run_until(double t_s, const std::vector<SessionSink*>& sinks) {
+  Stopwatch w(&wall_s_);
+  bool more = true;
+  try {
+    while (outcome_.ok() && !done() && runner_.time_s() < t_s - 1e-12 && more) {
+      const StepSample& st = runner_.step();  // the loop's one step
+      after_step(st, sinks, &more);
+    }
+  } catch (const SimulationError& e) {
+    outcome_.status = RunStatus::simulation_failed;
+    outcome_.error = e.what();
+  }
+  const Stop why = stopped_by();
+  return why == Stop::time && !more ? Stop::sink : why;
+}
+
+Session::Stop Session::run(const std::vector<SessionSink*>& sinks) {
+  return run_until(s_.run.duration_s + 1.0, sinks);
+}
+
+const ControlInput* Session::advance_to_control_request(const std::vector<SessionSink*>& sinks) {
+  Stopwatch w(&wall_s_);
+  bool more = true;
+  try {
+    while (outcome_.ok() && !done()) {
+      if (!runner_.advance()) return &runner_.pending_input();  // the controller is due
+      after_step(runner_.sample(), sinks, &more);
+    }
+  } catch (const SimulationError& e) {
+    outcome_.status = RunStatus::simulation_failed;
+    outcome_.error = e.what();
+  }
+  return nullptr;
+}
+
+void Session::answer(const ControlOutput& out) {
+  runner_.answer(out);
+}
+
+void Session::input(EventInput e) {
+  e.t_s = std::max(e.t_s, runner_.time_s());
+  // Keys are checked against the running controller's phases; a throwaway of the scenario's
+  // own controller (when it runs) also takes them, as the loader's probe does.
+  if (own_ && !probe_) probe_ = make_scenario_controller(s_);
+  const TimedEvent te = check_input(s_, e, *ctl_, own_ ? probe_.get() : nullptr);
+  runner_.add_event(te);
+  inputs_.push_back(std::move(e));
+}
+
+Scenario Session::recorded(const std::vector<std::string>& sets) const {
+  return with_recorded_inputs(s_, inputs_, sets);
 }
 
 std::vector<std::string> Session::phase_names() const {
@@ -111,31 +219,27 @@ Metrics Session::metrics() const {
   return compute_metrics(rec_, mo, c);
 }
 
-void Session::input(EventInput e) {
-  e.t_s = std::max(e.t_s, runner_.time_s());
-  // Keys are checked against the running controller's phases; a throwaway of the scenario's
-  // own controller (when it runs) also takes them, as the loader's probe does.
-  if (own_ && !probe_) probe_ = make_scenario_controller(s_);
-  const TimedEvent te = check_input(s_, e, *ctl_, own_ ? probe_.get() : nullptr);
-  runner_.add_event(te);
-  inputs_.push_back(std::move(e));
+RunOutcome Session::outcome() const {
+  const auto t0 = std::chrono::steady_clock::now();
+  RunOutcome out = outcome_;
+  out.sim_time_s = runner_.time_s();
+  out.metrics = metrics();
+  out.summary_json = summary_json(s_, out.metrics);
+  out.sim_wall_s =
+      wall_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.wall_time_s = out.sim_wall_s;
+  return out;
 }
 
-Scenario Session::recorded(const std::vector<std::string>& sets) const {
-  return with_recorded_inputs(s_, inputs_, sets);
-}
-
-RunData Session::kept(const std::vector<StepSample>& rows) const {
+RunData Session::kept() const {
   RunData d;
-  d.rows = rows;
+  d.rows = rows_;
   d.record = rec_;
   d.states = states_;
   d.phase_names = phase_names();
   d.captured = runner_.config().capture;
   if (d.captured) d.capture = runner_.capture();
-  d.outcome.metrics = metrics();
-  d.outcome.summary_json = summary_json(s_, d.outcome.metrics);
-  d.outcome.sim_time_s = runner_.time_s();
+  d.outcome = outcome();
   return d;
 }
 

@@ -10,8 +10,9 @@
 
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
-#include "baleka/scenario/experiment.hpp"
+#include "baleka/scenario/run_writer.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "sweep_store.hpp"
 
@@ -30,11 +31,29 @@ std::string point_hash(const Sweep& s, std::size_t i) {
   }
 }
 
+// A panel's signal from a run's record (true_r, body_z, grf_z or r_meas), decimated to at
+// most about 400 samples: "t,value" lines.
+std::string panel_series(const RunRecord& rec, const std::string& name) {
+  const std::vector<double>& v = name == "true_r"   ? rec.true_r
+                                 : name == "body_z" ? rec.body_z
+                                 : name == "grf_z"  ? rec.grf_z
+                                                    : rec.r_meas;
+  std::string out;
+  const std::size_t step = std::max<std::size_t>(1, rec.t.size() / 400);
+  for (std::size_t i = 0; i < rec.t.size(); i += step) {
+    append_number(&out, rec.t[i]);
+    out += ',';
+    append_number(&out, v[i]);
+    out += '\n';
+  }
+  return out;
+}
+
 struct PointResult {
   std::string row, hash, series;
   bool interrupted = false;
   int signal = 0;
-  double sim_wall_s = 0;  // inside simulate()
+  double sim_wall_s = 0;  // inside the point's session
 };
 
 // One point: its row of results.csv, its key, and its signal for the panel grid if asked.
@@ -47,36 +66,33 @@ PointResult run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
   try {
     const Scenario sc = load_scenario(s.base, s.point_sets(i));
     pr.hash = text_hash(sc.resolved);
+    SessionOptions so;
+    so.stop = StopToken(stop);
+    Session ses(sc, so);
     RunOutcome o;
-    RunOptions so;
-    so.series = s.plot_panels;
-    so.stop = stop;
     if (keep) {
       char b[32];
       std::snprintf(b, sizeof b, "/runs/%06zu", i);
-      so.plots = false;  // one OpenGL context, and it lives on the main thread
-      o = run_to_directory(sc, dir + b, so);
+      WriteOptions wo;
+      wo.plots = false;  // one OpenGL context, and it lives on the main thread
+      RunWriter w(ses, dir + b, wo);
+      ses.run({&w});
+      o = w.finish(ses);
       // A point whose files cannot be written is no result: the sweep stops there.
-      if (o.exit_code == 4) throw OutputError(o.error);
+      if (o.status == RunStatus::output_failed) throw OutputError(o.error);
     } else {
-      o = simulate(sc, so);
+      ses.run();
+      o = ses.outcome();
     }
     pr.sim_wall_s = o.sim_wall_s;
-    if (o.exit_code >= 128) {
+    if (o.status == RunStatus::interrupted) {
       pr.interrupted = true;
-      pr.signal = o.exit_code - 128;
+      pr.signal = o.signal;
       return pr;
     }
-    if (!s.plot_panels.empty()) {
-      for (std::size_t k = 0; k < o.series_t.size(); ++k) {
-        append_number(&pr.series, o.series_t[k]);
-        pr.series += ',';
-        append_number(&pr.series, o.series_v[k]);
-        pr.series += '\n';
-      }
-    }
+    if (!s.plot_panels.empty()) pr.series = panel_series(ses.record(), s.plot_panels);
     m = o.metrics;
-    if (o.exit_code != 0) {
+    if (!o.ok()) {
       status = "failed";
       error = o.error;
     }

@@ -12,8 +12,8 @@
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/pacer.hpp"
+#include "baleka/scenario/run_writer.hpp"
 #include "baleka/scenario/session.hpp"
 #include "port.hpp"
 
@@ -88,22 +88,22 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   std::fflush(stdout);
 
   const auto t_start = Clock::now();
-  Session ses(s, nullptr, o.capture);
-  std::vector<StepSample> rows;
+  SessionOptions so;
+  so.capture = o.capture;
+  so.keep_rows = true;
+  Session ses(s, so);
   std::vector<WireFrame> out;
   out.reserve(256);
   std::uint64_t written = 0, unread = 0;
-  double physics_s = 0;
   Pacer pacer;
   auto wall = Clock::now(), last_progress = Clock::now();
   std::uint8_t buf[4096];
   int code = 0;
   std::string error;
 
-  auto step = [&] {
-    const StepSample& st = ses.step();
-    if (ses.row_due()) rows.push_back(st);
-  };
+  // Stops a run_until at the first telemetry packet on the wire (lock-step's one cycle).
+  SinkFn until_packet(
+      [&](const Session& x, const StepSample&, bool) { return !x.runner().pc_output_pending(); });
   // The client's bytes enter the run now, as an input of its timeline; a write after an
   // earlier one waits until 1 ms after that one's last byte (a PC's own pacing: the firmware
   // needs the gap to re-arm its receive), plus a physics step for the event's rounding.
@@ -145,9 +145,7 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
           // The client's answer to the packet it just read belongs before the next cycle.
           port->wait_input(kAnswerUs);
           take_input();
-          const auto t_steps = Clock::now();
-          while (!ses.done() && !ses.runner().pc_output_pending()) step();
-          physics_s += seconds_since(t_steps);
+          if (!ses.runner().pc_output_pending()) ses.run_until(1e300, {&until_packet});
           ses.runner().take_pc_output(&out);
           idle_us = kIdleFirstUs;
         } else {
@@ -159,12 +157,11 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
       } else {
         const double t0 = ses.time_s();
         const double target = o.speed > 0 ? t0 + pacer.owe(now_wall, o.speed) : 1e300;
-        while (!ses.done() && ses.time_s() < target - 1e-12) {
-          step();
-          if (seconds_since(t_phys) > 0.05) break;  // slower than real time
-        }
+        // Slower than real time: the link is still served every 50 ms of the wall clock.
+        SinkFn budget(
+            [&](const Session&, const StepSample&, bool) { return seconds_since(t_phys) <= 0.05; });
+        ses.run_until(target, {&budget});
         if (o.speed > 0) pacer.paid(ses.time_s() - t0);
-        physics_s += seconds_since(t_phys);
         ses.runner().take_pc_output(&out);
       }
       for (const WireFrame& f : out) {
@@ -189,8 +186,9 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   } catch (const std::exception& e) {
     code = 3;
     error = e.what();
-    std::fprintf(stderr, "baleka serve: %s\n", e.what());
   }
+  if (ses.failed()) code = 3, error = ses.outcome().error;
+  if (code == 3) std::fprintf(stderr, "baleka serve: %s\n", error.c_str());
   // The last packets are the client's too: give it a moment to take them before the link
   // closes (a closed terminal's unread bytes are gone).
   for (const auto t_end = Clock::now(); !port->drained() && seconds_since(t_end) < 2.0;)
@@ -199,14 +197,11 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   // A session stopped early records its length, so `baleka run` of it reruns this session.
   std::vector<std::string> sets;
   if (stopped) sets.push_back("duration_s=" + number_text(ses.time_s()));
-  RunData d = ses.kept(rows);
-  d.outcome.exit_code = code;
-  d.outcome.error = error;
-  d.outcome.wall_time_s = seconds_since(t_start);
-  d.outcome.sim_wall_s = physics_s;
-  RunOptions ro;
-  ro.command_line = o.command_line;
-  ro.capture = o.capture;
+  WriteOptions wo;
+  wo.command_line = o.command_line;
+  wo.live = true;
+  wo.wall_time_s = seconds_since(t_start);
+  if (code == 3 && !ses.failed()) wo.incomplete = error;
   RunOutcome w;
   try {
     // Inputs after the stop never reached the firmware: the recorded session ends there.
@@ -216,17 +211,17 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
         kept_inputs.push_back(e);
       else
         late += e.key.size() / 3 + 1;
-    w = write_run(with_recorded_inputs(s, kept_inputs, sets), d, o.out_dir, ro, true);
+    w = RunWriter::write(with_recorded_inputs(s, kept_inputs, sets), ses.kept(), o.out_dir, wo);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "baleka serve: results not written: %s\n", e.what());
     return 4;
   }
-  if (w.exit_code != code && !w.partial_dir.empty()) {
+  if (w.status == RunStatus::output_refused) {
     std::fprintf(stderr, "baleka serve: %s; the session is kept in %s\n", w.error.c_str(),
                  w.partial_dir.c_str());
-    return w.exit_code;
+    return 2;
   }
-  if (w.exit_code == 4) {
+  if (w.status == RunStatus::output_failed) {
     std::fprintf(stderr, "baleka serve: results not written: %s\n", w.error.c_str());
     return 4;
   }

@@ -73,10 +73,12 @@ void BusSystem::kill_bridge() {
     fw_.request_kill();
 }
 
-void BusSystem::ideal_control(std::int64_t t) {
-  if (t < next_ideal_ns_) return;
+bool BusSystem::ideal_control(std::int64_t t) {
+  if (ideal_pending_) return false;
+  if (t < next_ideal_ns_) return true;
   next_ideal_ns_ += period_ns_;
-  ControlInput in;
+  ControlInput& in = ideal_in_;
+  in = {};
   for (std::size_t m = 0; m < 2; ++m) {
     in.fb.counts[m] = drives_[m]->read_position_counts();
     in.fb.velocity_ds1[m] = amc::counts_per_s_to_ds1(drives_[m]->velocity_counts_per_s());
@@ -85,14 +87,40 @@ void BusSystem::ideal_control(std::int64_t t) {
   in.dt_s = static_cast<double>(period_ns_) * 1e-9;
   in.cycle = ideal_cycles_++;
   in.trigger = fw_.trigger();
+  if (ideal_deferred_) {
+    ideal_pending_ = true;
+    return false;
+  }
   ctl_->step(in, &ideal_out_);
+  ideal_apply();
+  return true;
+}
+
+void BusSystem::ideal_apply() {
   if (ideal_out_.kill_bridge)
     for (Drive* d : drives_) d->set_bridge(false);
   for (std::size_t m = 0; m < 2; ++m) drives_[m]->set_command(ideal_out_.current_a[m]);
 }
 
-void BusSystem::process_until(std::int64_t T) {
+void BusSystem::set_deferred_control(bool on) {
+  ideal_deferred_ = on;
+  fw_.set_deferred_control(on);
+}
+
+void BusSystem::answer(const ControlOutput& out) {
+  if (ideal_) {
+    if (!ideal_pending_) return;
+    ideal_pending_ = false;
+    ideal_out_ = out;
+    ideal_apply();
+  } else {
+    fw_.answer(out);
+  }
+}
+
+bool BusSystem::process_until(std::int64_t T) {
   if (ideal_) return ideal_control(T);
+  if (fw_.control_pending()) return false;
   constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
   for (;;) {
     // The earliest thing due; on a tie, deliveries to the firmware first, then to the drives,
@@ -119,7 +147,7 @@ void BusSystem::process_until(std::int64_t T) {
     }
     const std::int64_t f = fw_.next_event_ns();
     if (f < best) best = f, kind = 3;
-    if (best > T || kind < 0) return;
+    if (best > T || kind < 0) return true;
     switch (kind) {
       case 0:
         fw_.on_rx_frame(which, rx_[which]->pop(), *rx_[which]);
@@ -132,6 +160,7 @@ void BusSystem::process_until(std::int64_t T) {
         break;
       case 3:
         fw_.process(best, {tx_[0].get(), tx_[1].get()}, {rx_[0].get(), rx_[1].get()});
+        if (fw_.control_pending()) return false;
         break;
       case 4:
         fw_.on_pc_frame(pc_rx_->pop(), *pc_rx_);

@@ -113,20 +113,39 @@ void Runner::apply_events() {
 }
 
 const StepSample& Runner::step() {
-  apply_events();
-  const MotorAngles q = plant_.motor_angles();
-  const auto w = plant_.motor_velocities();
-  const double phi[2] = {q.phi1, q.phi2};
-  const std::int64_t t0 = t_ns_;
-  for (int k = 0; k < ticks_per_step_; ++k) {
-    const std::int64_t tk = t0 + k * h_ns_;
-    bus_.process_until(tk);
+  if (!advance())
+    throw std::logic_error("a control request in a run whose controller runs in place");
+  return s_;
+}
+
+bool Runner::advance() {
+  if (!in_step_) {
+    apply_events();
+    const MotorAngles q = plant_.motor_angles();
+    const auto w = plant_.motor_velocities();
+    step_phi_ = {q.phi1, q.phi2};
+    step_w_ = {w[0], w[1]};
+    step_t0_ = t_ns_;
+    tick_ = 0;
+    in_step_ = true;
+  }
+  const std::int64_t t0 = step_t0_;
+  for (; tick_ < ticks_per_step_; ++tick_) {
+    const std::int64_t tk = t0 + tick_ * h_ns_;
+    if (!bus_.process_until(tk)) return false;  // a control request: answer() it first
     const double dt = static_cast<double>(tk - t0) * 1e-9;
     for (int m = 0; m < 2; ++m) {
-      const double angle = kDriveSign[m] * (phi[m] - kPi + w[m] * dt);
-      drives_[m].tick(angle, kDriveSign[m] * w[m]);
+      const double angle = kDriveSign[m] * (step_phi_[m] - kPi + step_w_[m] * dt);
+      drives_[m].tick(angle, kDriveSign[m] * step_w_[m]);
     }
   }
+  in_step_ = false;
+  finish_step();
+  return true;
+}
+
+void Runner::finish_step() {
+  const std::int64_t t0 = step_t0_;
   std::array<double, 2> tau{};
   for (int m = 0; m < 2; ++m) {
     s_.i[m] = drives_[m].take_mean_current();
@@ -157,7 +176,6 @@ const StepSample& Runner::step() {
       lat_max_ = std::max(lat_max_, s_.latency_ns);
     }
   }
-  return s_;
 }
 
 }  // namespace baleka

@@ -21,8 +21,8 @@
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/observe/result_dir.hpp"
-#include "baleka/scenario/experiment.hpp"
 #include "baleka/scenario/pacer.hpp"
+#include "baleka/scenario/run_writer.hpp"
 #include "baleka/scenario/session.hpp"
 #include "window.hpp"
 
@@ -117,8 +117,9 @@ class LiveRun {
   explicit LiveRun(const Scenario& s) : base_(s) { reset(); }
 
   void reset() {
-    session_ = std::make_unique<Session>(base_);
-    rows_.clear();
+    SessionOptions so;
+    so.keep_rows = true;  // the plots draw them, and the results are written from them
+    session_ = std::make_unique<Session>(base_, so);
     sets_.clear();
     written_ = false;
   }
@@ -134,11 +135,6 @@ class LiveRun {
     }
   }
 
-  void step() {
-    const StepSample& st = session_->step();
-    if (session_->row_due()) rows_.push_back(st);
-  }
-
   // The value a set-point or gain has now: the last set, or the scenario's phase table.
   double phase_value(int phase, const std::string& what) const {
     const std::string key = "controller.phases." + std::to_string(phase) + "." + what;
@@ -148,31 +144,28 @@ class LiveRun {
     return what == "r_cmd" ? p.r_cmd : p.radial.ks;
   }
 
-  // Writes the results: complete (the run reached its end), or DIR.partial/ with `reason`;
-  // run.json gets the session's wall time and the part of it spent stepping the physics.
-  RunOutcome write(const std::string& dir, const ViewOptions& o, int code,
-                   const std::string& reason, double wall_s, double physics_s) {
+  // Writes the results: complete (the run reached its end), or DIR.partial/ with
+  // `incomplete` as the reason; run.json gets the session's wall time (its simulation time
+  // is the session's own stepping).
+  RunOutcome write(const std::string& dir, const ViewOptions& o, const std::string& incomplete,
+                   double wall_s) {
     written_ = true;
-    const Scenario rec = session_->recorded();
-    RunData d = session_->kept(rows_);
-    d.outcome.exit_code = code;
-    d.outcome.error = reason;
-    d.outcome.wall_time_s = wall_s;
-    d.outcome.sim_wall_s = physics_s;
-    RunOptions ro;
-    ro.command_line = o.command_line;
-    return write_run(rec, d, dir, ro, true);
+    WriteOptions wo;
+    wo.command_line = o.command_line;
+    wo.live = true;
+    wo.incomplete = incomplete;
+    wo.wall_time_s = wall_s;
+    return RunWriter::write(session_->recorded(), session_->kept(), dir, wo);
   }
 
   Session& session() { return *session_; }
-  const std::vector<StepSample>& rows() const { return rows_; }
+  const std::vector<StepSample>& rows() const { return session_->rows(); }
   bool written() const { return written_; }
   std::size_t inputs() const { return session_->inputs().size(); }
 
  private:
   const Scenario& base_;
   std::unique_ptr<Session> session_;
-  std::vector<StepSample> rows_;
   std::map<std::string, double> sets_;
   bool written_ = false;
 };
@@ -433,29 +426,32 @@ int view_run(const Scenario& s, const ViewOptions& o) {
     }
   };
   // The results: DIR when the run reached its end, DIR.partial/ with the reason otherwise.
-  auto finish = [&](int run_code, const std::string& reason) {
+  auto finish = [&](const std::string& incomplete) {
     RunOutcome w;
     try {
-      w = live.write(o.out_dir, o, run_code, reason, seconds_since(t_start), physics_s);
+      w = live.write(o.out_dir, o, incomplete, seconds_since(t_start));
     } catch (const OutputRefused& e) {
-      w.exit_code = 2;
+      w.status = RunStatus::output_refused;
       w.error = e.what();
     } catch (const OutputError& e) {
-      w.exit_code = 4;
+      w.status = RunStatus::output_failed;
       w.error = e.what();
     }
-    if (w.exit_code == run_code && run_code == 0) {
+    const bool written =
+        w.status != RunStatus::output_refused && w.status != RunStatus::output_failed;
+    if (written && w.partial_dir.empty()) {
       std::printf("view: results in %s\n", result_path(o.out_dir).c_str());
-    } else if (w.exit_code == run_code && !w.partial_dir.empty()) {
-      std::printf("view: %s; the run up to then is in %s\n", reason.c_str(), w.partial_dir.c_str());
+    } else if (written) {
+      std::printf("view: %s; the run up to then is in %s\n", incomplete.c_str(),
+                  w.partial_dir.c_str());
     } else if (!w.partial_dir.empty()) {
       // The session cannot be run again: its results are kept, where it says.
       std::fprintf(stderr, "baleka view: %s; the session is kept in %s\n", w.error.c_str(),
                    w.partial_dir.c_str());
-      code = w.exit_code == 2 ? 2 : 4;
+      code = w.status == RunStatus::output_refused ? 2 : 4;
     } else {
       std::fprintf(stderr, "baleka view: %s\n", w.error.c_str());
-      code = w.exit_code == 2 ? 2 : 4;
+      code = w.status == RunStatus::output_refused ? 2 : 4;
     }
   };
 
@@ -520,11 +516,13 @@ int view_run(const Scenario& s, const ViewOptions& o) {
           target = 1e300;
         }
         if (next < script.size()) target = std::min(target, script[next].t);
-        while (!ses.done() && ses.time_s() < target - 1e-12) {
-          live.step();
-          if (speed <= 0 && seconds_since(t_phys) > 0.033) break;
-          if (speed > 0 && seconds_since(t_phys) > 0.05) break;  // slower than real time
-        }
+        // A frame's share of the wall clock: slower than real time, the picture still comes.
+        const double budget_s = speed <= 0 ? 0.033 : 0.05;
+        SinkFn budget([&](const Session&, const StepSample&, bool) {
+          return seconds_since(t_phys) <= budget_s;
+        });
+        ses.run_until(target, {&budget});
+        if (ses.failed()) throw SimulationError(ses.outcome().error, ses.time_s());
         if (speed > 0) pacer.paid(ses.time_s() - t0);
         physics_s += seconds_since(t_phys);
         run_script();
@@ -537,7 +535,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
         run_wall_s += now_wall;
       }
       if (ses.done() && !live.written()) {
-        finish(0, "");
+        finish("");
         if (scripted && next >= script.size()) quit = true;
       }
 
@@ -599,7 +597,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "baleka view: %s\n", e.what());
-    if (!live.written()) finish(3, e.what());
+    if (!live.written()) finish(e.what());
     return code ? code : 3;
   }
   const double wall_s = seconds_since(t_start);
@@ -607,9 +605,9 @@ int view_run(const Scenario& s, const ViewOptions& o) {
   if (!live.written()) {
     if (o.stop && *o.stop) {
       code = 128 + *o.stop;
-      finish(code, "interrupted at t = " + fmt("%.3f", ses.time_s()) + " s");
+      finish("interrupted at t = " + fmt("%.3f", ses.time_s()) + " s");
     } else if (code == 0) {
-      finish(1, "the view was closed at t = " + fmt("%.3f", ses.time_s()) + " s");
+      finish("the view was closed at t = " + fmt("%.3f", ses.time_s()) + " s");
     }
   }
   const double nf = static_cast<double>(std::max(frames, 1L));

@@ -86,6 +86,15 @@ class Firmware {
   std::uint8_t fresh_bits() const { return fresh_; }
   std::int64_t last_parse_ns() const { return last_parse_ns_; }
 
+  // Deferred control: the firmware does not call its controller's step at a cycle's parse; it
+  // stops there (process() returns, control_pending()) with the input it would have given,
+  // and answer() gives the step's output, which the firmware then sends as it would have
+  // (the same time, the same bytes). Off by default.
+  void set_deferred_control(bool on) { deferred_ = on; }
+  bool control_pending() const { return pending_; }
+  const ControlInput& pending_input() const { return pending_in_; }
+  void answer(const ControlOutput& out);
+
   // Parse an RX buffer exactly as the firmware did; updates values and fresh bits.
   // Exposed for tests: it checks only the data CRC.
   static std::uint8_t parse_buffer(const std::uint8_t* buf, std::size_t n, int motor,
@@ -104,6 +113,8 @@ class Firmware {
   void handle_command(const pclink::Command& c);
   void enqueue(int m, const amc::Bytes& b);
   void send_telemetry(std::int64_t t);
+  void finish_control(std::int64_t tw, std::array<SerialChannel*, 2> tx);
+  void kill(std::int64_t tw, std::array<SerialChannel*, 2> tx);
 
   FirmwareParams p_;
   Controller* ctl_;
@@ -134,6 +145,11 @@ class Firmware {
   bool icmd_pending_ = false, pcmd_pending_ = false;
   pclink::Telemetry tele_{};
   Counters c_;
+  // Deferred control: the request waiting for its answer.
+  bool deferred_ = false, pending_ = false;
+  ControlInput pending_in_{};
+  std::int64_t pending_tw_ = 0;
+  std::array<SerialChannel*, 2> pending_tx_{};
 };
 
 }  // namespace baleka

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "baleka/scenario/fit_spec.hpp"
+#include "baleka/scenario/session.hpp"
 
 namespace baleka {
 
@@ -33,7 +34,8 @@ struct FitParameterResult {
 };
 
 struct FitResult {
-  int exit_code = 0;  // 0 done, 4 outputs not written, 130/143 interrupted (rerun resumes)
+  RunStatus status = RunStatus::done;  // done, interrupted (a rerun resumes), output_failed
+  int signal = 0;                      // interrupted: the signal's number
   std::string error;
   std::vector<FitParameterResult> parameters;
   std::vector<std::vector<double>> correlation;

@@ -6,6 +6,7 @@
 // costs a context set-up, so a run that does not render never creates one.
 #pragma once
 
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -85,5 +86,9 @@ class FigureRenderer {
   struct Impl;
   std::unique_ptr<Impl> p_;
 };
+
+// DIR/frames/frame_NNNNN.png into DIR/video.mp4 with ffmpeg at `fps`, if there is one on the
+// PATH; "" when made, else a note saying why not (the frames stay).
+std::string make_video(const std::filesystem::path& dir, double fps);
 
 }  // namespace baleka

@@ -9,6 +9,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -73,5 +74,43 @@ class OutputFile {
 
 // "cannot write PATH: REASON" for the errno value `err`.
 std::string write_failure(const std::string& path, int err);
+
+// A run's result directory written as one transaction. Its files go into a temporary
+// directory beside DIR (DIR.tmp-<pid>-XXXXXX, marked as baleka's), which replaces DIR once
+// complete; a run that did not complete is kept as DIR.partial/ instead, with the reason in
+// its run.json, and DIR stays as it was. DIR, and DIR.partial/, must be new, empty or
+// baleka's own (check_replaceable): anything else is refused before any work. A live session,
+// which cannot be run again, is never refused: its results go to DIR.partial/ with the refusal
+// as the reason. Temporary directories of killed runs are removed as it opens.
+class ResultTransaction {
+ public:
+  // Throws OutputRefused (not `live`) or OutputError.
+  ResultTransaction(const std::string& dir, bool live);
+  ResultTransaction(const ResultTransaction&) = delete;
+  ResultTransaction& operator=(const ResultTransaction&) = delete;
+  const std::filesystem::path& tmp() const { return tmp_; }
+  const std::filesystem::path& dir() const { return dir_; }
+  const std::filesystem::path& partial() const { return partial_; }
+  // A live session's DIR that may not be replaced: why ("" if it may).
+  const std::string& refused() const { return refused_; }
+
+  enum class Result { replaced, kept_partial, kept_temporary, failed };
+  struct Commit {
+    Result result = Result::replaced;
+    std::string where;  // DIR, DIR.partial/ or the temporary directory
+    std::string error;  // why it is not in DIR (with the paths where the files now are)
+  };
+  // Ends it. complete: the marker lists the files and the temporary directory replaces DIR
+  // (checked again first: a DIR that gained someone's files meanwhile keeps them, and the
+  // run goes to DIR.partial/). Otherwise, or refused: the files are kept in DIR.partial/
+  // (or, if that gained someone's files, left in the temporary directory), `run_json(reason)`
+  // is written there as run.json, and the marker lists the files. Never throws.
+  Commit commit(bool complete, std::string reason,
+                const std::function<std::string(const std::string& reason)>& run_json);
+
+ private:
+  std::filesystem::path dir_, partial_, tmp_;
+  std::string refused_;
+};
 
 }  // namespace baleka

@@ -58,7 +58,7 @@ struct SweepSummary {
   int signal = 0;              // the signal that stopped it (results.csv then not rewritten)
   double wall_s = 0;
   double points_wall_s = 0;  // of which running the points (not results.csv and the plot)
-  double sim_wall_s = 0;     // the points' simulations (simulate()), summed over the workers
+  double sim_wall_s = 0;     // the points' simulations (their sessions), summed over the workers
 };
 
 // Runs the points of this shard not yet done into dir, then writes dir/results.csv (the

@@ -28,8 +28,15 @@ class BusSystem {
             std::array<Drive*, 2> drives, Controller* controller, std::uint64_t seed, bool capture,
             bool ideal = false);
   // Deliver frames, send replies and run the firmware for everything due at or before t
-  // (ideal: run the controller if a control instant is due).
-  void process_until(std::int64_t t_ns);
+  // (ideal: run the controller if a control instant is due). Returns false when it stopped
+  // before t at a control request (deferred control): answer() it, then call again.
+  bool process_until(std::int64_t t_ns);
+  // Deferred control (Firmware::set_deferred_control, and the same for the ideal bus): the
+  // controller's step is done outside, between process_until calls.
+  void set_deferred_control(bool on);
+  bool control_pending() const { return ideal_ ? ideal_pending_ : fw_.control_pending(); }
+  const ControlInput& pending_input() const { return ideal_ ? ideal_in_ : fw_.pending_input(); }
+  void answer(const ControlOutput& out);
   // Once the drives are reset: the ideal bus enables their bridges at once (on the real bus
   // the firmware's set-up commands do it).
   void start();
@@ -65,7 +72,10 @@ class BusSystem {
   std::vector<WireFrame> pc_out_;
   std::uint64_t pc_out_lost_ = 0;
   // Ideal mode.
-  void ideal_control(std::int64_t t_ns);
+  bool ideal_control(std::int64_t t_ns);
+  void ideal_apply();
+  bool ideal_deferred_ = false, ideal_pending_ = false;
+  ControlInput ideal_in_{};
   bool ideal_ = false;
   std::array<Drive*, 2> drives_{};
   Controller* ctl_ = nullptr;

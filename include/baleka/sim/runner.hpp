@@ -78,7 +78,19 @@ class Runner {
  public:
   Runner(const RunConfig& cfg, Controller* controller);
   // Advance one physics step; returns the sample. Throws SimulationError on instability.
+  // With deferred control a control request within the step is a logic_error: use advance().
   const StepSample& step();
+  // Deferred control: the controller's step is done by the caller. advance() runs the
+  // physics step up to a control request (control_pending(): the firmware, or the ideal
+  // bus, waits with the input it would give its controller) and returns false; answer(out)
+  // gives the output, and advance() again goes on from there, the same instant, as if the
+  // controller had run in place. Returns true when the step is complete (sample()).
+  void set_deferred_control(bool on) { bus_.set_deferred_control(on); }
+  bool advance();
+  bool control_pending() const { return bus_.control_pending(); }
+  const ControlInput& pending_input() const { return bus_.pending_input(); }
+  void answer(const ControlOutput& out) { bus_.answer(out); }
+  const StepSample& sample() const { return s_; }
   bool done() const;
   // Add an event to the timeline: it takes effect at the first step that starts at or after
   // e.t_s (at once if that is already past), after the events already due then.
@@ -122,6 +134,12 @@ class Runner {
   std::uint64_t lat_n_ = 0;
   std::int64_t lat_max_ = 0;
   StepSample s_{};
+  // A step under way (advance() stopped at a control request inside it).
+  bool in_step_ = false;
+  int tick_ = 0;
+  std::int64_t step_t0_ = 0;
+  std::array<double, 2> step_phi_{}, step_w_{};
+  void finish_step();
 };
 
 }  // namespace baleka
