@@ -172,7 +172,10 @@ install(TARGETS baleka baleka_control EXPORT balekaTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS baleka_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/baleka DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Every layer's headers but the view's: the view is linked into the tool alone, with no
+# installed library behind its header.
+install(DIRECTORY include/baleka DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  PATTERN view EXCLUDE)
 install(DIRECTORY models scenarios calibrations DESTINATION ${CMAKE_INSTALL_DATADIR}/baleka)
 install(EXPORT balekaTargets NAMESPACE baleka:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baleka)
 include(CMakePackageConfigHelpers)

@@ -247,7 +247,7 @@ int main(int argc, char** argv) {
         ++done;
         std::cerr << "\r" << done << "/" << res.size() << " runs" << std::flush;
       },
-      PoolOptions{jobs, nullptr});
+      PoolOptions{jobs, {}});
   std::cerr << "\n";
 
   std::vector<Scenario> scen;

@@ -13,6 +13,10 @@ foreach(f include/baleka/control/kinematics.hpp include/baleka/scenario/keys.hpp
     message(FATAL_ERROR "not installed: ${f}")
   endif()
 endforeach()
+# A header is installed only with a library behind it: the view is the tool's alone.
+if(EXISTS ${WORK}/prefix/include/baleka/view)
+  message(FATAL_ERROR "include/baleka/view is installed, without a library that has the view")
+endif()
 # The installed tool runs from its prefix (a relative RPATH finds the installed library).
 execute_process(COMMAND ${WORK}/prefix/bin/baleka --version RESULT_VARIABLE rc
   OUTPUT_VARIABLE out ERROR_VARIABLE err)

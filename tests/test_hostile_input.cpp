@@ -113,7 +113,7 @@ TEST(RoundThree, AnInterruptionDuringTheOutputRunsIsAnInterruption) {
   const FitSpec f = load_fit((d / "f.fit.yaml").string());
   volatile std::sig_atomic_t stop = 0;
   FitOptions o;
-  o.stop = &stop;
+  o.stop = StopToken(&stop);
   o.progress = [&](const std::string& line) {
     if (line.find("the model at the start and at the optimum") != std::string::npos) stop = SIGINT;
   };

@@ -11,6 +11,7 @@
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/scenario/run_writer.hpp"
+#include "baleka/scenario/verdicts.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "bindings.hpp"
 
@@ -114,6 +115,8 @@ const char* status_name(baleka::RunStatus s) {
       return "output_failed";
     case baleka::RunStatus::output_refused:
       return "output_refused";
+    case baleka::RunStatus::invalid_input:
+      return "invalid_input";
   }
   return "?";
 }
@@ -272,19 +275,29 @@ void bind_scenario_run(py::module_& m) {
           "check",
           [](const Result& r) {
             py::list l;
-            for (const auto& e : r.scenario->expect) {
-              const double* v = r.data.outcome.metrics.find(e.metric);
+            const baleka::Verdicts vs = baleka::verdicts(*r.scenario, r.data.outcome.metrics);
+            for (const baleka::Verdict& v : vs.rows) {
               py::dict d;
-              d["metric"] = e.metric;
-              d["value"] = v ? *v : std::numeric_limits<double>::quiet_NaN();
-              d["lo"] = e.lo();
-              d["hi"] = e.hi();
-              d["passed"] = v && e.holds(*v);
+              d["metric"] = v.metric;
+              d["value"] = v.value;
+              d["lo"] = v.lo;
+              d["hi"] = v.hi;
+              d["passed"] = v.passed;
+              l.append(d);
+            }
+            if (vs.degraded) {
+              py::dict d;
+              d["metric"] = "degraded";
+              d["value"] = 1.0;
+              d["lo"] = 0.0;
+              d["hi"] = 0.0;
+              d["passed"] = false;
               l.append(d);
             }
             return l;
           },
-          "the scenario's expect verdicts: metric, value, lo, hi, passed (as `baleka check`)")
+          "the scenario's expect verdicts: metric, value, lo, hi, passed (as `baleka check`); "
+          "a run degraded without its expect block saying so adds a failed row `degraded`")
       .def(
           "write",
           [](const Result& r, const py::object& path, bool plots) {
@@ -326,7 +339,7 @@ void bind_scenario_run(py::module_& m) {
         interruptible([&](const volatile std::sig_atomic_t* stop) {
           baleka::PoolOptions po;
           po.jobs = jobs;
-          po.stop = stop;
+          po.stop = baleka::StopToken(stop);
           baleka::run_parallel(
               scenarios.size(),
               [&](std::size_t i) {

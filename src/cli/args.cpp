@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "baleka/scenario/verdicts.hpp"
 #include "cli.hpp"
 
 namespace cli {
@@ -98,9 +99,26 @@ int exit_code(const baleka::RunOutcome& r) {
     case baleka::RunStatus::output_failed:
       return 4;
     case baleka::RunStatus::output_refused:
+    case baleka::RunStatus::invalid_input:
       return 2;
   }
   return 4;
+}
+
+baleka::Reporter reporter() {
+  baleka::Reporter r;
+  r.say = [](const std::string& line) {
+    std::printf("%s\n", line.c_str());
+    std::fflush(stdout);
+  };
+  r.warn = [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); };
+  return r;
+}
+
+int finished(const char* verb, const baleka::RunOutcome& r) {
+  if (!r.ok() && r.status != baleka::RunStatus::interrupted)
+    std::fprintf(stderr, "baleka %s: %s\n", verb, r.error.c_str());
+  return exit_code(r);
 }
 
 int worst(int a, int b) {
@@ -168,15 +186,12 @@ void Progress::done() {
 }
 
 int degraded_code(const baleka::Scenario& s, const baleka::Metrics& m) {
-  const double* d = m.find("degraded");
-  if (!d || *d < 1) return 0;
-  for (const auto& e : s.expect)
-    if (e.metric == "degraded") return 0;  // expected: the scenario is about that
-  const double* f = m.find("controller_ran_fraction");
+  const baleka::Verdicts v = baleka::verdicts(s, m);
+  if (!v.degraded) return 0;
   std::fprintf(stderr,
                "baleka: %s: degraded: the controller ran in %.0f %% of its cycles; its metrics "
                "describe a leg that was not controlled (exit 5; expect degraded to accept it)\n",
-               s.name.c_str(), f ? 100 * *f : 0.0);
+               s.name.c_str(), 100 * v.controller_ran_fraction);
   return 5;
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/scenario/reporter.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 
@@ -44,7 +45,8 @@ bool whole_number(const std::string& v, long lo, long hi, long* out);
 // (2 over 4 over 3 over 5 over 1).
 int worst(int a, int b);
 // A run's exit code from its outcome: 0 done, 130 / 143 interrupted (128 + the signal), 3 the
-// simulation failed, 4 the results could not be written, 2 they were refused.
+// simulation failed, 4 the results could not be written, 2 they were refused or the input
+// cannot run.
 int exit_code(const baleka::RunOutcome& r);
 int usage_error(const std::string& msg, const char* usage);
 // --help (0), a parse error (2), no file given (2), or -1: go on.
@@ -66,6 +68,11 @@ struct Progress {
 // 5 (and a message) if the run was degraded (its controller ran in under half its cycles)
 // and the scenario does not expect it; else 0.
 int degraded_code(const baleka::Scenario& s, const baleka::Metrics& m);
+
+// What a live surface reports, printed: its lines on stdout, its warnings on stderr.
+baleka::Reporter reporter();
+// A live surface's outcome: its error printed (as "baleka VERB: ..."), its exit code.
+int finished(const char* verb, const baleka::RunOutcome& r);
 
 // The scenario with its warnings printed, or its error printed and false.
 bool load(const std::string& file, const std::vector<std::string>& sets, baleka::Scenario* s);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "baleka/scenario/session.hpp"
+#include "baleka/scenario/verdicts.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "cli.hpp"
 
@@ -59,7 +60,7 @@ int cmd_check(int argc, char** argv, const std::string&) {
                          bar.text("check: " + std::to_string(d) + " / " +
                                   std::to_string(scenarios.size()) + " scenarios");
                        },
-                       {static_cast<int>(jobs), &g_stop});
+                       {static_cast<int>(jobs), baleka::StopToken(&g_stop)});
   bar.done();
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const baleka::Scenario& s = scenarios[i];
@@ -72,13 +73,11 @@ int cmd_check(int argc, char** argv, const std::string&) {
     }
     code = worst(code, degraded_code(s, r.metrics));
     if (s.expect.empty()) std::printf("%-30s (no expect block)\n", s.name.c_str());
-    for (const auto& e : s.expect) {
-      const double* v = r.metrics.find(e.metric);
-      const bool ok = v && e.holds(*v);
-      ok ? ++npass : ++nfail;
-      if (!ok) code = worst(code, 1);
-      std::printf("%-30s %-26s %12.6g  [%.6g, %.6g]  %s\n", s.name.c_str(), e.metric.c_str(),
-                  v ? *v : NAN, e.lo(), e.hi(), ok ? "pass" : (v ? "FAIL" : "FAIL (absent)"));
+    for (const baleka::Verdict& v : baleka::verdicts(s, r.metrics).rows) {
+      v.passed ? ++npass : ++nfail;
+      if (!v.passed) code = worst(code, 1);
+      std::printf("%-30s %-26s %12.6g  [%.6g, %.6g]  %s\n", s.name.c_str(), v.metric.c_str(),
+                  v.value, v.lo, v.hi, v.passed ? "pass" : (v.present ? "FAIL" : "FAIL (absent)"));
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

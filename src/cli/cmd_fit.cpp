@@ -55,7 +55,7 @@ int cmd_fit(int argc, char** argv, const std::string&) {
     Progress bar(f.name);
     baleka::FitOptions o;
     o.jobs = static_cast<int>(jobs);
-    o.stop = &g_stop;
+    o.stop = baleka::StopToken(&g_stop);
     int last = 0;
     o.progress = [&](const std::string& line) {
       if (bar.tty) {

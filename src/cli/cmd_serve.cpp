@@ -86,8 +86,9 @@ int cmd_serve(int argc, char** argv, const std::string& cl) {
   o.ready_file = a.value("ready-file");
   o.out_dir = a.has("out") ? a.value("out") : "out/" + s.name;
   o.command_line = cl;
-  o.stop = &g_stop;
-  return baleka::serve_run(s, o);
+  o.stop = baleka::StopToken(&g_stop);
+  o.report = reporter();
+  return finished("serve", baleka::serve_run(s, o));
 }
 
 }  // namespace cli

@@ -96,7 +96,7 @@ int cmd_sweep(int argc, char** argv, const std::string&) {
     o.shard = shard;
     o.shards = shards;
     o.keep_runs = keep;
-    o.stop = &g_stop;
+    o.stop = baleka::StopToken(&g_stop);
     o.progress = [&](std::size_t done, std::size_t total, double eta) {
       if (!bar.tty) return;
       bar.shown = true;

@@ -82,11 +82,12 @@ int cmd_view(int argc, char** argv, const std::string& cl) {
   o.plots = !a.has("no-plots");
   o.script = a.value("script");
   o.command_line = cl;
-  o.stop = &g_stop;
+  o.stop = baleka::StopToken(&g_stop);
+  o.report = reporter();
   if (a.has("replay")) {
     if (!a.positional.empty() || a.has("script") || a.has("set"))
       return usage_error("--replay takes a result directory alone", kViewUsage);
-    return baleka::view_replay(a.value("replay"), o);
+    return finished("view", baleka::view_replay(a.value("replay"), o));
   }
   if (a.positional.size() != 1)
     return usage_error(a.positional.empty() ? "no scenario given" : "view takes one scenario",
@@ -94,7 +95,7 @@ int cmd_view(int argc, char** argv, const std::string& cl) {
   baleka::Scenario s;
   if (!load(a.positional.front(), a.all("set"), &s)) return 2;
   o.out_dir = a.has("out") ? a.value("out") : "out/" + s.name;
-  return baleka::view_run(s, o);
+  return finished("view", baleka::view_run(s, o));
 }
 
 }  // namespace cli

@@ -145,7 +145,7 @@ class Problem {
             static_cast<std::size_t>(std::find(names.begin(), names.end(), c) - names.begin()));
       r.cols.resize(idx.size());
       SessionOptions opt;
-      opt.stop = StopToken(stop_);
+      opt.stop = stop_;
       Session ses(s, opt);
       SinkFn columns([&](const Session&, const StepSample& st, bool row) {
         if (!row || idx.empty()) return true;
@@ -257,7 +257,7 @@ class Problem {
     return out;
   }
 
-  const volatile std::sig_atomic_t* stop_ = nullptr;
+  StopToken stop_;
 
  private:
   const FitSpec& f_;
@@ -402,9 +402,9 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   auto evaluate = [&](const std::vector<double>& x, int jobs) {
     std::vector<double> hit;
     if (cache.find(x, &hit)) return hit;
-    if (o.stop && *o.stop) throw Interrupted{};
+    if (o.stop.requested()) throw Interrupted{};
     const std::vector<BaseRun> runs = pb.run_all(x, jobs);
-    if (o.stop && *o.stop) throw Interrupted{};
+    if (o.stop.requested()) throw Interrupted{};
     std::vector<double> r = pb.residuals(x, runs);
     cache.put(x, r);
     return r;
@@ -452,7 +452,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
       po.stop = o.stop;
       run_parallel(
           N, [&](std::size_t i) { rs[i] = evaluate(pb.xs(us[i]), 1); }, po);
-      if (o.stop && *o.stop) throw Interrupted{};
+      if (o.stop.requested()) throw Interrupted{};
       std::vector<std::size_t> order(N);
       for (std::size_t i = 0; i < N; ++i) {
         order[i] = i;
@@ -530,7 +530,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
     po.stop = o.stop;
     run_parallel(
         pts.size(), [&](std::size_t i) { rs[i] = evaluate(pts[i], 1); }, po);
-    if (o.stop && *o.stop) throw Interrupted{};
+    if (o.stop.requested()) throw Interrupted{};
     res.evaluations += static_cast<int>(pts.size());
     // On the normalized parameters, so that what "undetermined" means does not depend on the
     // keys' units; the covariance is scaled back to them below.
@@ -595,7 +595,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   } catch (const Interrupted&) {
     res.cached = cache.hits();
     res.status = RunStatus::interrupted;
-    res.signal = static_cast<int>(*o.stop);
+    res.signal = o.stop.signal();
     res.error = "interrupted after " + std::to_string(res.evaluations) +
                 " evaluations; they are kept in evaluations.csv and a rerun replays them";
     return res;
@@ -606,10 +606,10 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   std::vector<double> x0(n);
   for (std::size_t k = 0; k < n; ++k) x0[k] = f.parameters[k].start;
   const std::vector<BaseRun> runs0 = pb.run_all(x0, o.jobs), runs1 = pb.run_all(best_x, o.jobs);
-  if (o.stop && *o.stop) {
+  if (o.stop.requested()) {
     // Runs cut short would write a wrong fit.yaml: stop as an interrupted fit does.
     res.status = RunStatus::interrupted;
-    res.signal = static_cast<int>(*o.stop);
+    res.signal = o.stop.signal();
     res.error = "interrupted while writing the results, after " + std::to_string(res.evaluations) +
                 " evaluations; they are kept in evaluations.csv and a rerun replays them";
     return res;

@@ -3,9 +3,38 @@
 #include <algorithm>
 #include <cmath>
 
+#include "baleka/scenario/verdicts.hpp"
 #include "schema.hpp"
 
 namespace baleka {
+
+bool Verdicts::passed() const {
+  for (const Verdict& v : rows)
+    if (!v.passed) return false;
+  return true;
+}
+
+Verdicts verdicts(const Scenario& s, const Metrics& m) {
+  Verdicts out;
+  bool expects_degraded = false;
+  for (const Expectation& e : s.expect) {
+    Verdict v;
+    v.metric = e.metric;
+    const double* x = m.find(e.metric);
+    v.present = x != nullptr;
+    v.value = x ? *x : NAN;
+    v.lo = e.lo();
+    v.hi = e.hi();
+    v.passed = x && e.holds(*x);
+    out.rows.push_back(v);
+    expects_degraded = expects_degraded || e.metric == "degraded";
+  }
+  const double* d = m.find("degraded");
+  const double* f = m.find("controller_ran_fraction");
+  out.controller_ran_fraction = f ? *f : 1;
+  out.degraded = d && *d >= 1 && !expects_degraded;
+  return out;
+}
 
 bool Expectation::holds(double v) const {
   return std::isfinite(v) && v >= lo() && v <= hi();

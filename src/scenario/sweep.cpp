@@ -3,6 +3,7 @@
 #include "baleka/scenario/sweep.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -13,6 +14,7 @@
 #include "baleka/scenario/run_writer.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
+#include "baleka/scenario/verdicts.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "sweep_store.hpp"
 
@@ -58,7 +60,7 @@ struct PointResult {
 
 // One point: its row of results.csv, its key, and its signal for the panel grid if asked.
 PointResult run_point(const Sweep& s, std::size_t i, const std::string& dir, bool keep,
-                      const volatile std::sig_atomic_t* stop) {
+                      const StopToken& stop) {
   PointResult pr;
   const auto vals = s.point(i);
   std::string status = "ok", error;
@@ -67,7 +69,7 @@ PointResult run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
     const Scenario sc = load_scenario(s.base, s.point_sets(i));
     pr.hash = text_hash(sc.resolved);
     SessionOptions so;
-    so.stop = StopToken(stop);
+    so.stop = stop;
     Session ses(sc, so);
     RunOutcome o;
     if (keep) {
@@ -95,6 +97,10 @@ PointResult run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
     if (!o.ok()) {
       status = "failed";
       error = o.error;
+    } else if (const Verdicts v = verdicts(sc, m); v.degraded) {
+      status = "degraded";
+      error = "the controller ran in " + number_text(std::round(100 * v.controller_ran_fraction)) +
+              " % of its cycles";
     }
   } catch (const ScenarioError& e) {
     status = "invalid";
@@ -136,7 +142,7 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
                [&](std::size_t k) {
                  done[k] = !read_point(s, dir, stored[k], point_hash(s, stored[k])).empty();
                },
-               {o.jobs, nullptr});
+               {o.jobs, {}});
   std::vector<std::size_t> todo;
   {
     std::size_t k = 0;
@@ -189,7 +195,7 @@ SweepSummary run_sweep(const Sweep& s, const std::string& dir, const SweepOption
   sum.run = finished;
   sum.sim_wall_s = sim_wall;
   sum.failed = failed;
-  if (o.stop && *o.stop && signal == 0) signal = *o.stop;
+  if (o.stop.requested() && signal == 0) signal = o.stop.signal();
   sum.signal = signal;
   // This directory's results: every valid point file present.
   std::map<std::size_t, std::string> rows;

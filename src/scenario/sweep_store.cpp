@@ -129,7 +129,8 @@ std::string read_point(const Sweep& s, const std::string& dir, std::size_t i,
   const auto f = split_csv(row.substr(0, row.size() - 1));
   if (f.size() != results_columns(s) || f.front() != std::to_string(i)) return "";
   const std::string& status = f[f.size() - 2];
-  if (status != "ok" && status != "failed" && status != "invalid") return "";
+  if (status != "ok" && status != "failed" && status != "invalid" && status != "degraded")
+    return "";
   for (std::size_t k = 0; k < s.axes.size(); ++k)
     if (f[1 + k] != s.point(i)[k]) return "";  // another sweep's point
   return row;

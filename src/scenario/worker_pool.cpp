@@ -21,7 +21,7 @@ std::size_t run_parallel(std::size_t n, const std::function<void(std::size_t)>& 
   std::mutex mu;
   auto worker = [&] {
     for (;;) {
-      if (failed || (o.stop && *o.stop)) return;
+      if (failed || o.stop.requested()) return;
       const std::size_t i = next++;
       if (i >= n) return;
       ++started;

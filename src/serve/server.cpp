@@ -47,45 +47,45 @@ std::string hex_bytes(const std::uint8_t* b, std::size_t n) {
   return s;
 }
 
+RunOutcome failed(RunStatus status, const std::string& why) {
+  RunOutcome r;
+  r.status = status;
+  r.error = why;
+  return r;
+}
+
 }  // namespace
 
-int serve_run(const Scenario& s, const ServeOptions& o) {
-  if (!s.run.firmware.pc_link) {
-    std::fprintf(stderr,
-                 "baleka serve: %s: pc_link.mode is off: serve needs the firmware's PC link "
-                 "(--set pc_link.mode=flashed, or phase_table)\n",
-                 s.file.c_str());
-    return 2;
-  }
+RunOutcome serve_run(const Scenario& s, const ServeOptions& o) {
+  if (!s.run.firmware.pc_link)
+    return failed(RunStatus::invalid_input,
+                  s.file +
+                      ": pc_link.mode is off: serve needs the firmware's PC link "
+                      "(--set pc_link.mode=flashed, or phase_table)");
   try {
     check_replaceable(result_path(o.out_dir), ResultKind::run);
   } catch (const OutputRefused& e) {
-    std::fprintf(stderr, "baleka serve: %s\n", e.what());
-    return 2;
+    return failed(RunStatus::output_refused, e.what());
   }
   std::unique_ptr<PcPort> port;
   try {
     port = o.tcp ? open_tcp_port(o.tcp_port) : open_pty_port();
   } catch (const std::runtime_error& e) {
-    std::fprintf(stderr, "baleka serve: cannot open the PC link: %s\n", e.what());
-    return 2;
+    return failed(RunStatus::invalid_input, std::string("cannot open the PC link: ") + e.what());
   }
-  // The ready file first: whoever waits for the printed line may read it at once.
+  // The ready file first: whoever waits for the reported line may read it at once.
   if (!o.ready_file.empty()) {
     std::ofstream f(o.ready_file);
     f << port->where() << "\n";
-    if (!f.flush()) {
-      std::fprintf(stderr, "baleka serve: --ready-file %s: cannot write it\n",
-                   o.ready_file.c_str());
-      return 2;
-    }
+    if (!f.flush())
+      return failed(RunStatus::invalid_input, "--ready-file " + o.ready_file + ": cannot write it");
   }
-  std::printf("baleka serve: PC link on %s (%s; %s)\n", port->where().c_str(),
-              o.lockstep ? "lock-step: one control cycle per telemetry packet read" : "real time",
-              s.run.firmware.pc_link && s.pc_link_mode == "flashed"
-                  ? "the final firmware as flashed"
-                  : "second mode: the scenario's phase table, op 31 its trigger");
-  std::fflush(stdout);
+  o.report.info(
+      "baleka serve: PC link on " + port->where() + " (" +
+      (o.lockstep ? "lock-step: one control cycle per telemetry packet read" : "real time") + "; " +
+      (s.pc_link_mode == "flashed" ? "the final firmware as flashed"
+                                   : "second mode: the scenario's phase table, op 31 its trigger") +
+      ")");
 
   const auto t_start = Clock::now();
   SessionOptions so;
@@ -98,7 +98,7 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   Pacer pacer;
   auto wall = Clock::now(), last_progress = Clock::now();
   std::uint8_t buf[4096];
-  int code = 0;
+  bool crashed = false;  // the loop ended on an error of its own (error)
   std::string error;
 
   // Stops a run_until at the first telemetry packet on the wire (lock-step's one cycle).
@@ -134,7 +134,7 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
     }
   };
   try {
-    while (!ses.done() && !(o.stop && *o.stop)) {
+    while (!ses.done() && !o.stop.requested()) {
       take_input();
       const auto t_phys = Clock::now();
       const double now_wall = std::chrono::duration<double>(t_phys - wall).count();
@@ -175,25 +175,25 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
       if (!o.quiet && seconds_since(last_progress) >= 5.0) {
         last_progress = Clock::now();
         const auto& pc = ses.runner().firmware().pc_receiver().counters();
-        std::fprintf(stderr,
-                     "serve: t = %.1f s of %.1f s, %llu telemetry sent, %llu packets accepted, "
-                     "%llu windows rejected\n",
-                     ses.time_s(), s.run.duration_s, static_cast<unsigned long long>(written),
-                     static_cast<unsigned long long>(pc.valid),
-                     static_cast<unsigned long long>(pc.no_start + pc.crc_errors));
+        char line[200];
+        std::snprintf(line, sizeof line,
+                      "serve: t = %.1f s of %.1f s, %llu telemetry sent, %llu packets accepted, "
+                      "%llu windows rejected",
+                      ses.time_s(), s.run.duration_s, static_cast<unsigned long long>(written),
+                      static_cast<unsigned long long>(pc.valid),
+                      static_cast<unsigned long long>(pc.no_start + pc.crc_errors));
+        o.report.problem(line);
       }
     }
   } catch (const std::exception& e) {
-    code = 3;
+    crashed = true;
     error = e.what();
   }
-  if (ses.failed()) code = 3, error = ses.outcome().error;
-  if (code == 3) std::fprintf(stderr, "baleka serve: %s\n", error.c_str());
   // The last packets are the client's too: give it a moment to take them before the link
   // closes (a closed terminal's unread bytes are gone).
   for (const auto t_end = Clock::now(); !port->drained() && seconds_since(t_end) < 2.0;)
     port->wait(1000);
-  const bool stopped = !ses.done() && code == 0;
+  const bool stopped = !ses.done() && !crashed && !ses.failed();
   // A session stopped early records its length, so `baleka run` of it reruns this session.
   std::vector<std::string> sets;
   if (stopped) sets.push_back("duration_s=" + number_text(ses.time_s()));
@@ -201,7 +201,7 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
   wo.command_line = o.command_line;
   wo.live = true;
   wo.wall_time_s = seconds_since(t_start);
-  if (code == 3 && !ses.failed()) wo.incomplete = error;
+  if (crashed) wo.incomplete = error;
   RunOutcome w;
   try {
     // Inputs after the stop never reached the firmware: the recorded session ends there.
@@ -213,23 +213,20 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
         late += e.key.size() / 3 + 1;
     w = RunWriter::write(with_recorded_inputs(s, kept_inputs, sets), ses.kept(), o.out_dir, wo);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka serve: results not written: %s\n", e.what());
-    return 4;
+    return failed(RunStatus::output_failed, std::string("results not written: ") + e.what());
   }
-  if (w.status == RunStatus::output_refused) {
-    std::fprintf(stderr, "baleka serve: %s; the session is kept in %s\n", w.error.c_str(),
-                 w.partial_dir.c_str());
-    return 2;
-  }
-  if (w.status == RunStatus::output_failed) {
-    std::fprintf(stderr, "baleka serve: results not written: %s\n", w.error.c_str());
-    return 4;
-  }
+  if (w.status == RunStatus::output_refused)
+    return failed(RunStatus::output_refused, w.error + "; the session is kept in " + w.partial_dir);
+  if (w.status == RunStatus::output_failed)
+    return failed(RunStatus::output_failed, "results not written: " + w.error);
+  if (crashed) return failed(RunStatus::simulation_failed, error);
   const auto& pc = ses.runner().firmware().pc_receiver().counters();
-  std::printf(
+  char line[640];
+  std::snprintf(
+      line, sizeof line,
       "serve: %.3f s of run in %.2f s%s; %llu telemetry packets sent (%llu not taken up); from "
       "the PC: %llu bytes, %llu packets accepted, %llu windows rejected, %llu bytes lost%s%s; "
-      "results in %s\n",
+      "results in %s",
       ses.time_s(), seconds_since(t_start), stopped ? " (stopped)" : "",
       static_cast<unsigned long long>(written), static_cast<unsigned long long>(unread),
       static_cast<unsigned long long>(pc.bytes), static_cast<unsigned long long>(pc.valid),
@@ -241,9 +238,11 @@ int serve_run(const Scenario& s, const ServeOptions& o) {
                     .c_str()
               : "",
       o.out_dir.c_str());
-  // Stopped by a signal: the results are complete up to then, and the exit says so.
-  if (code == 0 && o.stop && *o.stop) return 128 + static_cast<int>(*o.stop);
-  return code;
+  o.report.info(line);
+  RunOutcome r = w;
+  // Stopped by a signal: the results are complete up to then, and the outcome says so.
+  if (r.ok() && o.stop.requested()) r.status = RunStatus::interrupted, r.signal = o.stop.signal();
+  return r;
 }
 
 }  // namespace baleka

@@ -262,6 +262,13 @@ struct Picture {
   }
 };
 
+RunOutcome invalid(const std::string& why) {
+  RunOutcome r;
+  r.status = RunStatus::invalid_input;
+  r.error = why;
+  return r;
+}
+
 void save_screenshot(Window& w, const std::string& path) {
   int width = 0, height = 0;
   const std::vector<unsigned char> px = w.read(&width, &height);
@@ -286,50 +293,43 @@ bool display_available(std::string* why) {
   return false;
 }
 
-int view_run(const Scenario& s, const ViewOptions& o) {
+RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
   std::vector<ScriptLine> script;
   try {
     if (!o.script.empty()) script = read_script(o.script);
   } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "baleka view: %s\n", e.what());
-    return 2;
+    return invalid(e.what());
   }
   // A line after the run's end would never come: the view would wait for it for ever.
   for (const ScriptLine& l : script)
-    if (l.t > s.run.duration_s + 1e-9) {
-      std::fprintf(stderr, "baleka view: %s:%d: t = %g s is after the run's end (duration_s %g)\n",
-                   o.script.c_str(), l.line, l.t, s.run.duration_s);
-      return 2;
-    }
+    if (l.t > s.run.duration_s + 1e-9)
+      return invalid(o.script + ":" + std::to_string(l.line) + ": t = " + fmt("%g", l.t) +
+                     " s is after the run's end (duration_s " + fmt("%g", s.run.duration_s) + ")");
   for (const auto& sh : o.screenshots) {
-    if (!(sh.first >= 0 && sh.first <= s.run.duration_s + 1e-9)) {
-      std::fprintf(stderr, "baleka view: --screenshot %g: outside the run (0 to duration_s %g)\n",
-                   sh.first, s.run.duration_s);
-      return 2;
-    }
+    if (!(sh.first >= 0 && sh.first <= s.run.duration_s + 1e-9))
+      return invalid("--screenshot " + fmt("%g", sh.first) + ": outside the run (0 to duration_s " +
+                     fmt("%g", s.run.duration_s) + ")");
     script.push_back({sh.first, "screenshot", {sh.second}, 0});
   }
   std::stable_sort(script.begin(), script.end(),
                    [](const ScriptLine& a, const ScriptLine& b) { return a.t < b.t; });
   const bool scripted = !o.script.empty() || !o.screenshots.empty();
   std::string why;
-  if (!display_available(&why)) {
-    std::fprintf(stderr, "baleka view: %s\n", why.c_str());
-    return 2;
-  }
+  if (!display_available(&why)) return invalid(why);
   try {
     check_replaceable(result_path(o.out_dir), ResultKind::run);
   } catch (const OutputRefused& e) {
-    std::fprintf(stderr, "baleka view: %s\n", e.what());
-    return 2;
+    RunOutcome r;
+    r.status = RunStatus::output_refused;
+    r.error = e.what();
+    return r;
   }
 
   std::unique_ptr<Window> win;
   try {
     win = std::make_unique<Window>(o.width, o.height, "baleka view: " + s.name);
   } catch (const std::runtime_error& e) {
-    std::fprintf(stderr, "baleka view: %s\n", e.what());
-    return 2;
+    return invalid(e.what());
   }
   LiveRun live(s);
   Picture pic;
@@ -338,7 +338,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
   double speed = o.speed;
   std::size_t next = 0;  // the next script line
   std::string message;   // the last input's problem, shown until the next input
-  int code = 0;
+  RunOutcome result;     // done, unless something below says otherwise
   long frames = 0;
   double render_s = 0, present_s = 0, physics_s = 0, sim_run_s = 0, run_wall_s = 0;
   const auto t_start = Clock::now();
@@ -439,19 +439,16 @@ int view_run(const Scenario& s, const ViewOptions& o) {
     }
     const bool written =
         w.status != RunStatus::output_refused && w.status != RunStatus::output_failed;
+    result.partial_dir = w.partial_dir;
     if (written && w.partial_dir.empty()) {
-      std::printf("view: results in %s\n", result_path(o.out_dir).c_str());
+      o.report.info("view: results in " + result_path(o.out_dir).string());
     } else if (written) {
-      std::printf("view: %s; the run up to then is in %s\n", incomplete.c_str(),
-                  w.partial_dir.c_str());
-    } else if (!w.partial_dir.empty()) {
-      // The session cannot be run again: its results are kept, where it says.
-      std::fprintf(stderr, "baleka view: %s; the session is kept in %s\n", w.error.c_str(),
-                   w.partial_dir.c_str());
-      code = w.status == RunStatus::output_refused ? 2 : 4;
+      o.report.info("view: " + incomplete + "; the run up to then is in " + w.partial_dir);
     } else {
-      std::fprintf(stderr, "baleka view: %s\n", w.error.c_str());
-      code = w.status == RunStatus::output_refused ? 2 : 4;
+      // The session cannot be run again: its results are kept, where it says.
+      result.status = w.status;
+      result.error =
+          w.error + (w.partial_dir.empty() ? "" : "; the session is kept in " + w.partial_dir);
     }
   };
 
@@ -464,7 +461,7 @@ int view_run(const Scenario& s, const ViewOptions& o) {
         handle_key(in.keys.front());
         in.keys.pop_front();
       }
-      if (o.stop && *o.stop) break;
+      if (o.stop.requested()) break;
       Session& ses = live.session();
       const double now_wall = seconds_since(wall);
       wall = Clock::now();
@@ -491,9 +488,8 @@ int view_run(const Scenario& s, const ViewOptions& o) {
           else
             do_input(l.action, "", 0, 0);
           if (!message.empty() && l.line > 0) {
-            std::fprintf(stderr, "baleka view: %s:%d: %s\n", o.script.c_str(), l.line,
-                         message.c_str());
-            code = 2;
+            result.status = RunStatus::invalid_input;
+            result.error = o.script + ":" + std::to_string(l.line) + ": " + message;
             quit = true;
           }
         }
@@ -589,53 +585,54 @@ int view_run(const Scenario& s, const ViewOptions& o) {
       present_s += seconds_since(t_show);
       for (const auto& path : shots) {
         save_screenshot(*win, path);
-        std::printf("view: screenshot at t = %.3f s in %s\n", ses.time_s(), path.c_str());
+        o.report.info("view: screenshot at t = " + fmt("%.3f", ses.time_s()) + " s in " + path);
       }
       ++frames;
       if (frames == 2) t_steady = Clock::now();
       if (scripted && next >= script.size() && ses.done()) quit = true;
     }
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka view: %s\n", e.what());
     if (!live.written()) finish(e.what());
-    return code ? code : 3;
+    if (result.ok()) result.status = RunStatus::simulation_failed, result.error = e.what();
+    return result;
   }
   const double wall_s = seconds_since(t_start);
   Session& ses = live.session();
   if (!live.written()) {
-    if (o.stop && *o.stop) {
-      code = 128 + *o.stop;
-      finish("interrupted at t = " + fmt("%.3f", ses.time_s()) + " s");
-    } else if (code == 0) {
+    if (o.stop.requested()) {
+      const std::string at = "interrupted at t = " + fmt("%.3f", ses.time_s()) + " s";
+      finish(at);
+      if (result.ok()) result.status = RunStatus::interrupted, result.error = at;
+      result.signal = o.stop.signal();
+    } else if (result.ok()) {
       finish("the view was closed at t = " + fmt("%.3f", ses.time_s()) + " s");
     }
   }
   const double nf = static_cast<double>(std::max(frames, 1L));
   const double steady_s = seconds_since(t_steady);
-  std::printf(
+  char line[320];
+  std::snprintf(
+      line, sizeof line,
       "view: %ld frames in %.2f s: %.1f frames/s at %dx%d %s (a frame: %.2f ms drawn, "
-      "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)\n",
+      "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)",
       frames, wall_s, frames > 2 ? static_cast<double>(frames - 2) / std::max(steady_s, 1e-9) : 0.0,
       pic.r ? pic.r->width() : 0, pic.r ? pic.r->height() : 0,
       o.plots ? "with the plots" : "without plots", 1e3 * render_s / nf, 1e3 * present_s / nf,
       ses.time_s(), sim_run_s / std::max(run_wall_s, 1e-9), speed_text(o.speed).c_str());
-  return code;
+  o.report.info(line);
+  return result;
 }
 
-int view_replay(const std::string& dir, const ViewOptions& o) {
+RunOutcome view_replay(const std::string& dir, const ViewOptions& o) {
   std::string why;
-  if (!display_available(&why)) {
-    std::fprintf(stderr, "baleka view: %s\n", why.c_str());
-    return 2;
-  }
+  if (!display_available(&why)) return invalid(why);
   Scenario s;
   StateLog log;
   try {
     s = load_scenario((fs::path(dir) / "scenario.resolved.yaml").string());
     log = read_state_csv((fs::path(dir) / "state.csv").string());
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka view: --replay %s: %s\n", dir.c_str(), e.what());
-    return 2;
+    return invalid("--replay " + dir + ": " + e.what());
   }
   Plant plant(s.run.plant);
   // The model's coordinates by name: each is state.csv's column of that name.
@@ -643,31 +640,23 @@ int view_replay(const std::string& dir, const ViewOptions& o) {
   std::vector<std::size_t> column(names.size());
   for (std::size_t q = 0; q < names.size(); ++q) {
     const auto it = std::find(log.columns.begin(), log.columns.end(), names[q]);
-    if (it == log.columns.end()) {
-      std::fprintf(stderr, "baleka view: --replay %s: state.csv has no column %s (the model's)\n",
-                   dir.c_str(), names[q].c_str());
-      return 2;
-    }
+    if (it == log.columns.end())
+      return invalid("--replay " + dir + ": state.csv has no column " + names[q] +
+                     " (the model's)");
     column[q] = static_cast<std::size_t>(it - log.columns.begin());
   }
   const std::size_t n = log.columns.size(), rows = log.rows();
-  if (rows == 0) {
-    std::fprintf(stderr, "baleka view: --replay %s: state.csv has no rows\n", dir.c_str());
-    return 2;
-  }
+  if (rows == 0) return invalid("--replay " + dir + ": state.csv has no rows");
   const double t_end = log.values[(rows - 1) * n];
   for (const auto& sh : o.screenshots)
-    if (!(sh.first >= 0 && sh.first <= t_end + 1e-9)) {
-      std::fprintf(stderr, "baleka view: --screenshot %g: outside the recorded run (0 to %.3f s)\n",
-                   sh.first, t_end);
-      return 2;
-    }
+    if (!(sh.first >= 0 && sh.first <= t_end + 1e-9))
+      return invalid("--screenshot " + fmt("%g", sh.first) + ": outside the recorded run (0 to " +
+                     fmt("%.3f", t_end) + " s)");
   std::unique_ptr<Window> win;
   try {
     win = std::make_unique<Window>(o.width, o.height, "baleka view --replay " + dir);
   } catch (const std::runtime_error& e) {
-    std::fprintf(stderr, "baleka view: %s\n", e.what());
-    return 2;
+    return invalid(e.what());
   }
   std::vector<std::pair<double, std::string>> shots = o.screenshots;
   std::sort(shots.begin(), shots.end());
@@ -678,7 +667,7 @@ int view_replay(const std::string& dir, const ViewOptions& o) {
   bool paused = false;
   auto wall = Clock::now();
   mjData* d = plant.data();
-  while (!win->should_close() && !(o.stop && *o.stop)) {
+  while (!win->should_close() && !o.stop.requested()) {
     win->poll();
     WindowInput& in = win->input();
     while (!in.keys.empty()) {
@@ -733,12 +722,14 @@ int view_replay(const std::string& dir, const ViewOptions& o) {
     win->present(pic.r->image(), pic.r->width(), pic.r->height(), text);
     if (scripted) {
       save_screenshot(*win, shots[next_shot].second);
-      std::printf("view: replay screenshot at t = %.3f s in %s\n", log.values[row * n],
-                  shots[next_shot].second.c_str());
+      o.report.info("view: replay screenshot at t = " + fmt("%.3f", log.values[row * n]) +
+                    " s in " + shots[next_shot].second);
       if (++next_shot >= shots.size()) break;
     }
   }
-  return o.stop && *o.stop ? 128 + *o.stop : 0;
+  RunOutcome r;
+  if (o.stop.requested()) r.status = RunStatus::interrupted, r.signal = o.stop.signal();
+  return r;
 }
 
 }  // namespace baleka

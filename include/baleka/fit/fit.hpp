@@ -18,12 +18,13 @@
 
 #include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/session.hpp"
+#include "baleka/scenario/stop_token.hpp"
 
 namespace baleka {
 
 struct FitOptions {
-  int jobs = 0;  // workers; 0: all cores
-  const volatile std::sig_atomic_t* stop = nullptr;
+  int jobs = 0;    // workers; 0: all cores
+  StopToken stop;  // Ctrl-C: the fit stops at once, its evaluations kept for a rerun
   // After each evaluation, and as the Jacobian and the output runs begin.
   std::function<void(const std::string& line)> progress;
 };

@@ -37,6 +37,7 @@ enum class RunStatus {
   simulation_failed,  // MuJoCo went unstable (error)
   output_failed,      // its files could not be written (error: which, why)
   output_refused,     // DIR may not be replaced (error); a live session is kept in partial
+  invalid_input,      // what it was given cannot run (error: a bad script line, no display)
 };
 
 struct RunOutcome {

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "baleka/scenario/stop_token.hpp"
+
 namespace baleka {
 
 struct SweepAxis {
@@ -47,7 +49,7 @@ struct SweepOptions {
   int jobs = 0;               // workers; 0: all cores
   int shard = 0, shards = 1;  // run only points with index % shards == shard
   bool keep_runs = false;     // each point's own result directory in DIR/runs/NNNNNN/
-  const volatile std::sig_atomic_t* stop = nullptr;  // a signal's number: stop promptly
+  StopToken stop;             // requested: stop promptly (the points in flight are not stored)
   std::function<void(std::size_t done, std::size_t total, double eta_s)> progress;
 };
 

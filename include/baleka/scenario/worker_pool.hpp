@@ -8,11 +8,13 @@
 #include <cstddef>
 #include <functional>
 
+#include "baleka/scenario/stop_token.hpp"
+
 namespace baleka {
 
 struct PoolOptions {
-  int jobs = 0;                                      // threads; 0: all cores
-  const volatile std::sig_atomic_t* stop = nullptr;  // set (by a signal): hand out no more
+  int jobs = 0;    // threads; 0: all cores
+  StopToken stop;  // requested: hand out no more
 };
 
 // The number of workers `jobs` asks for (0: the machine's cores), at most n, at least 1.

@@ -6,15 +6,18 @@
 // to the wall clock with the live view's loop (Pacer); in lock-step it runs as fast as the
 // client reads: one control cycle per telemetry packet read (on a pseudo-terminal, read from
 // the terminal; over TCP, taken up by the client's socket). The client's bytes enter the run
-// at the simulated time they are read and are recorded as `pc` events in the result's
-// scenario.resolved.yaml, so `baleka run` of that file replays the session byte for byte.
+// at the simulated time they are read and are recorded as `pc` inputs in the result's
+// inputs.csv, so `baleka run` of that file replays the session byte for byte.
 // Times in seconds.
 #pragma once
 
 #include <csignal>
 #include <string>
 
+#include "baleka/scenario/reporter.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "baleka/scenario/stop_token.hpp"
 
 namespace baleka {
 
@@ -27,14 +30,15 @@ struct ServeOptions {
   bool capture = false;    // bus.csv: every frame, the PC link's marked `pc`
   std::string ready_file;  // written with the device path or host:port once it is open
   std::string command_line;
-  const volatile std::sig_atomic_t* stop = nullptr;  // a signal's number, set by a handler
-  bool quiet = false;                                // no progress lines
+  StopToken stop;      // Ctrl-C: the session ends there, its results complete up to then
+  Reporter report;     // the link's address, progress (when not quiet), the closing counts
+  bool quiet = false;  // no progress lines
 };
 
-// Serves `s` (its pc_link.mode must be on) until the run's end or a stop signal; writes the
-// results either way (a stopped session records its length as duration_s). Returns the exit
-// code: 0 done, 2 bad options or the port cannot be opened, 3 simulation failed, 4 results
-// not written.
-int serve_run(const Scenario& s, const ServeOptions& o);
+// Serves `s` (its pc_link.mode must be on) until the run's end or a stop; writes the results
+// either way (a stopped session records its length as duration_s). Its outcome: done,
+// interrupted (the results written), invalid_input (no PC link, a port that cannot open),
+// simulation_failed, output_refused (the session kept in DIR.partial/) or output_failed.
+RunOutcome serve_run(const Scenario& s, const ServeOptions& o);
 
 }  // namespace baleka

@@ -13,7 +13,10 @@
 #include <utility>
 #include <vector>
 
+#include "baleka/scenario/reporter.hpp"
 #include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "baleka/scenario/stop_token.hpp"
 
 namespace baleka {
 
@@ -25,19 +28,22 @@ struct ViewOptions {
   int width = 1280, height = 720;
   bool plots = true;  // the four live plots
   std::string command_line;
-  const volatile std::sig_atomic_t* stop = nullptr;  // a signal's number, set by a handler
+  StopToken stop;   // Ctrl-C: the run ends there, kept in DIR.partial/
+  Reporter report;  // results written, screenshots taken, the frame rate at the end
 };
 
 // Whether a display is there to open a window on (DISPLAY or WAYLAND_DISPLAY set); if not,
 // false with the reason in *why.
 bool display_available(std::string* why);
 
-// A live session of `s`; returns the exit code (0; 2 bad script or no display; 4 results not
-// written; 130/143 interrupted) and prints one summary line (frames per second, real time).
-int view_run(const Scenario& s, const ViewOptions& o);
+// A live session of `s`. Its outcome: done (also when the window was closed early: the run is
+// then kept in DIR.partial/), interrupted, invalid_input (a bad script, no display, no
+// window), simulation_failed, output_refused or output_failed; the error says why. It reports
+// one summary line at the end (frames per second, real time).
+RunOutcome view_run(const Scenario& s, const ViewOptions& o);
 
 // Plays a finished run's directory (its state.csv, trajectory.csv and resolved scenario) with
-// scrubbing. Same exit codes.
-int view_replay(const std::string& dir, const ViewOptions& o);
+// scrubbing. Outcomes as view_run's.
+RunOutcome view_replay(const std::string& dir, const ViewOptions& o);
 
 }  // namespace baleka
