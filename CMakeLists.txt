@@ -71,7 +71,8 @@ endfunction()
 baleka_layer(base SOURCES src/base/number_text.cpp)
 baleka_layer(control SOURCES src/control/kinematics.cpp src/control/feedback.cpp
   src/control/virtual_model.cpp src/control/phase_machine.cpp src/control/controller.cpp
-  src/control/trajectory.cpp src/control/flashed_controller.cpp DEPS base LIBS Eigen3::Eigen)
+  src/control/trajectory.cpp src/control/flashed_controller.cpp src/control/setpoint_fields.cpp
+  DEPS base LIBS Eigen3::Eigen)
 baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_link.cpp DEPS base)
 baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus base)
 baleka_layer(firmware SOURCES src/firmware/firmware.cpp src/firmware/pc_link.cpp DEPS bus control)

@@ -39,7 +39,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Setting {
+struct PhysicsSetting {
   std::string name;
   std::vector<std::string> sets;  // key=value, as --set takes them
 };
@@ -134,7 +134,7 @@ std::string pct(double rel) {
 }
 
 struct Row {
-  const Setting* setting;
+  const PhysicsSetting* setting;
   double wall_per_sim_drop = 0, wall_per_sim_jump = 0, us_per_step = 0;
   double worst_loop = 0;
   std::string worst_loop_at;
@@ -206,8 +206,8 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  const Setting reference{"reference: 0.05 ms", {"physics.timestep_s=0.00005"}};
-  std::vector<Setting> settings;
+  const PhysicsSetting reference{"reference: 0.05 ms", {"physics.timestep_s=0.00005"}};
+  std::vector<PhysicsSetting> settings;
   settings.push_back({extra.empty() ? "defaults (preset accurate)" : "defaults with --set", extra});
   // The reference's own convergence: a metric whose 0.1 ms value is outside its tolerance of
   // the 0.05 ms one is not converged (a hop sequence that bifurcates): reported, not judged.
@@ -233,7 +233,7 @@ int main(int argc, char** argv) {
   }
 
   // Every (setting, scenario) run on the pool; the reference first.
-  std::vector<const Setting*> all{&reference};
+  std::vector<const PhysicsSetting*> all{&reference};
   for (const auto& s : settings) all.push_back(&s);
   const std::size_t nf = files.size();
   std::vector<Result> res(all.size() * nf);

@@ -27,6 +27,15 @@ class JointPdController : public baleka::Controller {
   }
   const char* name() const override { return "joint_pd"; }
   void reset() override {}
+  // The gains a scenario's `set` events may change (controller.params.kp, ...).
+  std::vector<baleka::Setting> settings() const override {
+    return {{"kp", "N m/rad", 0, 1000}, {"kd", "N m s/rad", 0, 100}};
+  }
+  bool set(int index, double value) override {
+    if (index == 0) kp_ = value;
+    if (index == 1) kd_ = value;
+    return index == 0 || index == 1;
+  }
   void step(const baleka::ControlInput& in, baleka::ControlOutput* out) override {
     // The feedback in SI (rad, rad/s), with the drives' signs taken care of.
     const baleka::JointFeedback j = in.decoded();

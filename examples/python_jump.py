@@ -19,8 +19,15 @@ def gains(ks_r, kd_r, ks_s, kd_s, r_cmd):
             "tangential": {"ks": ks_s, "kd": kd_s, "scale": 1.0}, "r_cmd": r_cmd, "s_cmd": 0.0}
 
 
+FIELDS = ("radial.ks", "radial.kd", "radial.scale", "tangential.ks", "tangential.kd",
+          "tangential.scale", "r_cmd", "s_cmd")
+
+
 class Jump(baleka.Controller):
     phases = ["stance", "launch", "flight", "landing"]
+    # What a scenario's `set` events may change: controller.phases.<phase>.<field> reaches
+    # "phases.<phase>.<field>" (the range: any finite value).
+    settings = [f"phases.{p}.{f}" for p in phases for f in FIELDS]
 
     def __init__(self):
         super().__init__()
@@ -31,17 +38,14 @@ class Jump(baleka.Controller):
     def reset(self):
         self.phase, self.cycles, self.armed, self.prev_trigger = 0, 0, False, False
 
-    def set(self, key, value):
-        # A scenario's `set` events: "<phase or all>.<radial|tangential>.<ks|kd|scale>".
-        where, *rest = key.split(".")
-        for i, name in enumerate(self.phases):
-            if where in ("all", name):
-                if rest in (["r_cmd"], ["s_cmd"]):
-                    self.table[i][rest[0]] = value
-                elif len(rest) == 2 and rest[1] in ("ks", "kd", "scale"):
-                    self.table[i][rest[0]][rest[1]] = value
-                else:
-                    return False
+    def set(self, name, value):
+        # One of self.settings: "phases.<phase>.<field>".
+        _, phase, *field = name.split(".")
+        g = self.table[self.phases.index(phase)]
+        if len(field) == 1:
+            g[field[0]] = value
+        else:
+            g[field[0]][field[1]] = value
         return True
 
     def transition(self, r, r_dot, dt):

@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "baleka/control/setpoint_fields.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/scenario/scenario.hpp"
@@ -173,6 +174,99 @@ TEST(KeyRegistry, EventsSetKeysAsSetNamesThemWithinTheirRanges) {
   EXPECT_THROW(
       load_scenario(kTiny, {"events=[{t_s: 0.1, type: set, key: controller.phases.3.r_cmd}]"}),
       ScenarioError);
+}
+
+TEST(KeyRegistry, PhasesAreAddressedByNameIndexOrStarAndAnUnknownOneListsThem) {
+  const std::string jump = std::string(BALEKA_SOURCE_DIR) + "/scenarios/jump_table91.yaml";
+  // --set by the phase's name is --set by its index (the launch is phase 1 of table 9.1).
+  const Scenario by_name = load_scenario(jump, {"controller.phases.launch.radial.ks=1200"});
+  const Scenario by_index = load_scenario(jump, {"controller.phases.1.radial.ks=1200"});
+  EXPECT_EQ(by_name.resolved, by_index.resolved);
+  EXPECT_DOUBLE_EQ(by_name.vm.phases.phases[1].sp.radial.ks, 1200);
+  EXPECT_NE(load_scenario(jump).vm.phases.phases[1].sp.radial.ks, 1200);
+  // * sets every phase; an out-of-range value by name is blamed on --set, as by index.
+  const Scenario all = load_scenario(jump, {"controller.phases.*.r_cmd=0.33"});
+  for (int i = 0; i < all.vm.phases.nphases; ++i)
+    EXPECT_DOUBLE_EQ(all.vm.phases.phases[static_cast<std::size_t>(i)].sp.r_cmd, 0.33);
+  auto error = [&](const std::vector<std::string>& sets) {
+    try {
+      load_scenario(jump, sets);
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(error({"controller.phases.launch.radial.ks=-5"}),
+            error({"controller.phases.1.radial.ks=-5"}));
+  EXPECT_EQ(error({"controller.phases.launch.radial.ks=-5"}).rfind("--set: ", 0), 0u);
+  EXPECT_NE(error({"controller.phases.lanch.radial.ks=1"})
+                .find("no item 'lanch' in phases (0 stance, 1 launch, 2 flight, 3 landing;"),
+            std::string::npos);
+  // Events take the phase by name too, bound to the same setting as by index.
+  const Scenario ev_name = load_scenario(
+      jump, {"events=[{t_s: 0.1, type: set, key: controller.phases.launch.r_cmd, value: 0.4}]"});
+  const Scenario ev_index = load_scenario(
+      jump, {"events=[{t_s: 0.1, type: set, key: controller.phases.1.r_cmd, value: 0.4}]"});
+  ASSERT_EQ(ev_name.run.events.size(), 1u);
+  EXPECT_EQ(ev_name.run.events[0].settings, ev_index.run.events[0].settings);
+  const auto ctl = make_scenario_controller(ev_name);
+  const std::vector<Setting> st = ctl->settings();
+  ASSERT_EQ(ev_name.run.events[0].settings.size(), 1u);
+  EXPECT_EQ(st[static_cast<std::size_t>(ev_name.run.events[0].settings[0])].name,
+            "phases.launch.r_cmd");
+  EXPECT_NE(error({"events=[{t_s: 0.1, type: set, key: controller.phases.lunch.r_cmd}]"})
+                .find("no phase 'lunch' (the phases: 0 stance, 1 launch, 2 flight, 3 landing"),
+            std::string::npos);
+}
+
+TEST(KeyRegistry, APhaseSetPointIsDeclaredOnceForTheSchemaAndTheRunningController) {
+  // The virtual model's settings are the phase schema's keys, with the same ranges: each field
+  // of setpoint_fields() at its bounds loads, and just past them is refused, by --set and by
+  // an event alike; the controller takes the value by index.
+  const Scenario s = load_scenario(kTiny);
+  const auto ctl = make_scenario_controller(s);
+  const std::vector<Setting> st = ctl->settings();
+  ASSERT_EQ(st.size(), static_cast<std::size_t>(kSetpointFields));  // tiny: one phase, "hold"
+  for (int k = 0; k < kSetpointFields; ++k) {
+    const SetpointField& f = setpoint_fields()[static_cast<std::size_t>(k)];
+    const std::string key = std::string("controller.phases.0.") + f.name;
+    EXPECT_EQ(st[static_cast<std::size_t>(k)].name, std::string("phases.hold.") + f.name);
+    EXPECT_NO_THROW(load_scenario(kTiny, {key + "=" + std::to_string(f.hi)})) << key;
+    EXPECT_THROW(load_scenario(kTiny, {key + "=" + std::to_string(f.hi + 1)}), ScenarioError)
+        << key;
+    EXPECT_THROW(load_scenario(kTiny, {"events=[{t_s: 0.1, type: set, key: " + key +
+                                       ", value: " + std::to_string(f.hi + 1) + "}]"}),
+                 ScenarioError)
+        << key;
+    EXPECT_TRUE(ctl->set(k, f.lo)) << key;
+    EXPECT_FALSE(ctl->set(k, f.hi + 1)) << key;
+  }
+  EXPECT_FALSE(ctl->set(kSetpointFields, 0.3));  // no second phase
+  // A registered controller's own settings: joint_pd declares kp and kd.
+  const Scenario pd =
+      load_scenario(std::string(BALEKA_SOURCE_DIR) + "/examples/joint_pd.yaml",
+                    {"events=[{t_s: 0.1, type: set, key: controller.params.kp, value: 30}]"});
+  ASSERT_EQ(pd.run.events.size(), 1u);
+  EXPECT_EQ(pd.run.events[0].settings, std::vector<int>{0});
+  EXPECT_THROW(load_scenario(std::string(BALEKA_SOURCE_DIR) + "/examples/joint_pd.yaml",
+                             {"events=[{t_s: 0.1, type: set, key: controller.params.kq}]"}),
+               ScenarioError);
+}
+
+TEST(KeyRegistry, SetEventsDropRemovesOnlyTheScenariosSetEvents) {
+  const std::string jump = std::string(BALEKA_SOURCE_DIR) + "/scenarios/jump_table91.yaml";
+  const Scenario keep = load_scenario(jump);
+  const Scenario drop = load_scenario(jump, {"controller.set_events=drop"});
+  auto sets = [](const Scenario& s) {
+    int n = 0;
+    for (const TimedEvent& e : s.run.events) n += e.kind == TimedEvent::Kind::set;
+    return n;
+  };
+  EXPECT_EQ(sets(keep), 1);
+  EXPECT_EQ(sets(drop), 0);
+  EXPECT_EQ(drop.run.events.size(), keep.run.events.size() - 1);  // the trigger stays
+  ASSERT_EQ(drop.event_origins.size(), drop.run.events.size());
+  EXPECT_EQ(drop.event_origins[0].where, "events.1");
 }
 
 TEST(KeyRegistry, PhysicsPresetFillsOnlyThePhysicsKeysNotGiven) {

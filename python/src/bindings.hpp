@@ -52,8 +52,13 @@ class PyController : public baleka::Controller {
   const char* name() const override { return "python"; }
   void reset() override;
   void step(const baleka::ControlInput& in, baleka::ControlOutput* out) override;
-  bool set(const std::string& key, double value) override;
+  // The Python attribute `settings`: a list of names (any finite value), or a dict of
+  // name: (lo, hi). Read once.
+  std::vector<baleka::Setting> settings() const override;
+  // Calls the Python set(name, value) with the setting's name.
+  bool set(int index, double value) override;
   const char* phase_name(int i) const override;
+  std::string python_class() const override;
 
   // What Python overrides (trampoline in controller.cpp).
   virtual void py_reset() {}
@@ -74,6 +79,8 @@ class PyController : public baleka::Controller {
   std::unique_ptr<py::error_already_set> error_;
   mutable std::vector<std::string> phases_;
   mutable bool phases_read_ = false;
+  mutable std::vector<baleka::Setting> settings_;
+  mutable bool settings_read_ = false;
 };
 
 // The C++ controller a Python object stands for: nullptr for None, else a PyController.

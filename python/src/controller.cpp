@@ -1,5 +1,6 @@
 // baleka.Controller: controllers written in Python, run by the emulated firmware like any other.
 #include <cmath>
+#include <limits>
 
 #include "baleka/control/kinematics.hpp"
 #include "bindings.hpp"
@@ -36,9 +37,59 @@ void PyController::reset() {
   py_reset();
 }
 
-bool PyController::set(const std::string& key, double value) {
+std::vector<baleka::Setting> PyController::settings() const {
+  if (settings_read_) return settings_;
   py::gil_scoped_acquire gil;
-  return py_set(key, value);
+  settings_read_ = true;
+  py::object self = py::cast(this, py::return_value_policy::reference);
+  const py::object decl = py::getattr(self, "settings", py::none());
+  if (decl.is_none()) return settings_;
+  const std::string bad =
+      "Controller.settings must be a list of names or a dict of name: (lo, "
+      "hi), got ";
+  if (py::isinstance<py::dict>(decl)) {
+    for (const auto& kv : py::reinterpret_borrow<py::dict>(decl)) {
+      if (!py::isinstance<py::str>(kv.first))
+        throw py::type_error(bad + std::string(py::repr(decl)));
+      baleka::Setting st;
+      st.name = py::str(kv.first);
+      try {
+        const py::sequence range = py::reinterpret_borrow<py::sequence>(kv.second);
+        if (!py::isinstance<py::sequence>(kv.second) || py::len(range) != 2) throw py::cast_error();
+        st.lo = range[0].cast<double>();
+        st.hi = range[1].cast<double>();
+      } catch (const py::cast_error&) {
+        throw py::type_error(bad + std::string(py::repr(decl)));
+      }
+      if (!(st.lo <= st.hi))
+        throw py::value_error("Controller.settings: '" + st.name + "' has an empty range");
+      settings_.push_back(st);
+    }
+  } else if (py::isinstance<py::sequence>(decl) && !py::isinstance<py::str>(decl)) {
+    for (const auto& n : decl) {
+      if (!py::isinstance<py::str>(n)) throw py::type_error(bad + std::string(py::repr(decl)));
+      baleka::Setting st;
+      st.name = py::str(n);
+      st.lo = -std::numeric_limits<double>::max();
+      st.hi = std::numeric_limits<double>::max();
+      settings_.push_back(st);
+    }
+  } else {
+    throw py::type_error(bad + std::string(py::repr(decl)));
+  }
+  return settings_;
+}
+
+bool PyController::set(int index, double value) {
+  if (index < 0 || static_cast<std::size_t>(index) >= settings().size()) return false;
+  py::gil_scoped_acquire gil;
+  return py_set(settings_[static_cast<std::size_t>(index)].name, value);
+}
+
+std::string PyController::python_class() const {
+  py::gil_scoped_acquire gil;
+  const py::object self = py::cast(this, py::return_value_policy::reference);
+  return py::str(self.attr("__class__").attr("__name__"));
 }
 
 const char* PyController::phase_name(int i) const {
@@ -191,9 +242,11 @@ void bind_controller(py::module_& m) {
 
 Subclass it, call super().__init__(), and define step(feedback) -> (i1, i2): the two current
 commands (A) for this control period. It runs at the control rate inside the emulated firmware,
-after the bus, exactly where a C++ controller runs. Optional: reset(), set(key, value) -> bool
-(a scenario's `set` events), a list `phases` of phase names, and self.diag (phase, r_cmd, f_r,
-...) for trajectory.csv's controller columns.)")
+after the bus, exactly where a C++ controller runs. Optional: reset(); a list `phases` of phase
+names (what metrics.launch_phases and flight_phases match); `settings`, the numbers it takes
+while it runs (a list of names, or a dict of name: (lo, hi)), with set(name, value) -> bool
+receiving a scenario's `set` events and live inputs aimed at them; and self.diag (phase, r_cmd,
+f_r, ...) for trajectory.csv's controller columns.)")
       .def(py::init<>())
       .def("reset", &PyController::py_reset)
       .def("step", &PyController::py_step)

@@ -91,8 +91,11 @@ py::dict bus_dict(const std::vector<baleka::CaptureRecord>& cap) {
 
 // One run in memory; the caller holds the GIL (it is released around the stepping here).
 // A run kept in memory (every row, the record, the state log, the frames when captured).
+// `recorded`, when given and the controller is the caller's: the scenario that reruns it
+// (with controller.python for a Python controller).
 baleka::RunData run_kept(const baleka::Scenario& s, baleka::Controller* ctl, bool capture,
-                         const volatile std::sig_atomic_t* stop) {
+                         const volatile std::sig_atomic_t* stop,
+                         std::shared_ptr<const baleka::Scenario>* recorded = nullptr) {
   baleka::SessionOptions o;
   o.controller = ctl;
   o.capture = capture;
@@ -100,6 +103,7 @@ baleka::RunData run_kept(const baleka::Scenario& s, baleka::Controller* ctl, boo
   o.stop = baleka::StopToken(stop);
   baleka::Session ses(s, o);
   ses.run();
+  if (recorded && ctl) *recorded = std::make_shared<const baleka::Scenario>(ses.recorded());
   return ses.kept();
 }
 
@@ -125,7 +129,7 @@ std::shared_ptr<Result> run_one(const ScenarioPtr& s, baleka::Controller* ctl, b
   auto res = std::make_shared<Result>();
   res->scenario = s;
   interruptible([&](const volatile std::sig_atomic_t* stop) {
-    res->data = run_kept(*s, ctl, capture, stop);
+    res->data = run_kept(*s, ctl, capture, stop, &res->scenario);
   });
   rethrow_controller_error(ctl);
   return res;

@@ -90,8 +90,9 @@ class Simulator {
   // The run so far; its scenario records the inputs, so write() gives a run that reruns.
   std::shared_ptr<Result> result() const {
     auto r = std::make_shared<Result>();
-    r->scenario =
-        session_.inputs().empty() ? s_ : std::make_shared<baleka::Scenario>(session_.recorded());
+    r->scenario = session_.inputs().empty() && !py_
+                      ? s_
+                      : std::make_shared<baleka::Scenario>(session_.recorded());
     r->data = session_.kept();
     return r;
   }

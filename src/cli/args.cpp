@@ -198,6 +198,7 @@ int degraded_code(const baleka::Scenario& s, const baleka::Metrics& m) {
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {
   try {
     *s = baleka::load_scenario(f, sets);
+    baleka::check_own_controller(*s);
     for (const auto& w : s->warnings) std::fprintf(stderr, "baleka: warning: %s\n", w.c_str());
     return true;
   } catch (const baleka::ScenarioError& e) {

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "baleka/control/flashed_controller.hpp"
+#include "baleka/control/setpoint_fields.hpp"
 #include "baleka/control/vm_controller.hpp"
 
 namespace baleka {
@@ -87,43 +88,24 @@ void VirtualModelController::reset() {
   killed_ = false;
 }
 
-bool VirtualModelController::set(const std::string& key, double v) {
-  // "<phase>.<axis>.<gain>" or "all.<axis>.<gain>", axis radial|tangential, gain ks|kd|ki|scale;
-  // "<phase>.r_cmd", "<phase>.s_cmd".
-  const auto dot = key.find('.');
-  if (dot == std::string::npos) return false;
-  const std::string ph = key.substr(0, dot), rest = key.substr(dot + 1);
-  bool any = false;
+std::vector<Setting> VirtualModelController::settings() const {
+  std::vector<Setting> out;
   const PhaseTable& t = pm_.table();
-  for (int i = 0; i < t.nphases; ++i) {
-    if (ph != "all" && ph != t.phases[static_cast<std::size_t>(i)].name.data()) continue;
-    VmSetpoint& sp = pm_.mutable_phase(i).sp;
-    if (rest == "r_cmd") {
-      sp.r_cmd = v;
-    } else if (rest == "s_cmd") {
-      sp.s_cmd = v;
-    } else {
-      const auto d2 = rest.find('.');
-      if (d2 == std::string::npos) return false;
-      const std::string axis = rest.substr(0, d2), g = rest.substr(d2 + 1);
-      AxisGains* a = axis == "radial"       ? &sp.radial
-                     : axis == "tangential" ? &sp.tangential
-                                            : nullptr;
-      if (!a) return false;
-      if (g == "ks")
-        a->ks = v;
-      else if (g == "kd")
-        a->kd = v;
-      else if (g == "ki")
-        a->ki = v;
-      else if (g == "scale")
-        a->scale = v;
-      else
-        return false;
-    }
-    any = true;
-  }
-  return any;
+  for (int i = 0; i < t.nphases; ++i)
+    for (const SetpointField& f : setpoint_fields())
+      out.push_back({"phases." + std::string(t.phases[static_cast<std::size_t>(i)].name.data()) +
+                         "." + f.name,
+                     f.unit, f.lo, f.hi});
+  return out;
+}
+
+bool VirtualModelController::set(int index, double v) {
+  const int phase = index / kSetpointFields, field = index % kSetpointFields;
+  if (index < 0 || phase >= pm_.table().nphases) return false;
+  const SetpointField& f = setpoint_fields()[static_cast<std::size_t>(field)];
+  if (!(v >= f.lo && v <= f.hi)) return false;
+  *f.of(&pm_.mutable_phase(phase).sp) = v;
+  return true;
 }
 
 bool VirtualModelController::load_gains(const GainSet& g) {

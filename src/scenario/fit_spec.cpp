@@ -370,6 +370,7 @@ FitSpec load_fit_impl(const std::string& path) {
         x.push_back(corner == 0 ? p.start : corner == 1 ? p.lo : p.hi);
       try {
         const Scenario s = load_scenario(f.bases[b].file, fit_sets(f, b, x));
+        check_own_controller(s);
         if (corner == 0) f.input_hash = fnv(f.input_hash, s.resolved);
       } catch (const ScenarioError& e) {
         ctx.fail(

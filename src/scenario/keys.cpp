@@ -379,6 +379,15 @@ std::vector<KeyInfo> declare() {
       [](S& s) -> std::string& { return s.controller_table; }));
   v.push_back(key_text("controller.initial_phase", "phase to start in (default: the table's)",
                        [](S& s) -> std::string& { return s.initial_phase; }));
+  v.push_back(key_pick<std::string>(
+      "controller.set_events",
+      "the `set` events of `events:`: keep, or drop them (to run a controller of your own, "
+      "which does not take the scenario's settings, on the scenario's timeline)",
+      {{"keep", "keep"}, {"drop", "drop"}}, [](S& s) -> std::string& { return s.set_events; }));
+  v.push_back(key_text("controller.python",
+                       "the Python controller class that ran this file (Python writes it; the "
+                       "command line refuses to run such a file)",
+                       [](S& s) -> std::string& { return s.python_controller; }));
   // trajectory
   v.push_back(key_pick<std::string>("trajectory.type", "foot set-point table",
                                     {{"none", "none"}, {"circle", "circle"}, {"square", "square"}},
@@ -602,7 +611,8 @@ std::string schema_markdown() {
       "Every key is optional unless marked required; a missing key takes its default, and the\n"
       "run writes the scenario with every default filled in as `scenario.resolved.yaml`.\n"
       "Override any key with `--set a.b.c=value` (list items by index: "
-      "`controller.phases.1.r_cmd`).\n\n"
+      "`controller.phases.1.r_cmd`; phases also by name, `controller.phases.launch.r_cmd`, or "
+      "`*` for each).\n\n"
       "| key | type | unit | default | range | meaning |\n| --- | --- | --- | --- | --- | --- |\n";
   doc_rows(schema::tree(), "", &s);
   s += "\n## Metrics\n\n"

@@ -4,28 +4,33 @@
 #include <map>
 #include <set>
 
+#include "baleka/control/setpoint_fields.hpp"
 #include "schema.hpp"
 
 namespace baleka::schema {
 
 namespace {
 
-std::vector<Field> gains_fields() {
-  return {num("ks", "0", 0, 1e5, "N/m",
-              "spring constant (joint topology: N m/rad before the 0.01 scale)"),
-          num("kd", "0", 0, 1e4, "N s/m", "damping constant"),
-          num("ki", "0", 0, 1e5, "", "integral gain"),
-          num("scale", "1", 0, 10, "", "axis scale factor (the firmware's k_r, k_s)")};
+// The schema of the set-point fields under `prefix` ("radial.", "tangential." or "": the
+// set-points), from the control layer's one declaration.
+std::vector<Field> setpoint_schema(const std::string& prefix) {
+  std::vector<Field> out;
+  for (const SetpointField& f : setpoint_fields()) {
+    const std::string name = f.name;
+    if (name.rfind(prefix, 0) != 0 || name.find('.', prefix.size()) != std::string::npos) continue;
+    out.push_back(num(name.substr(prefix.size()), f.default_text, f.lo, f.hi, f.unit, f.about));
+  }
+  return out;
 }
 
 VmSetpoint to_setpoint(const YAML::Node& p) {
   VmSetpoint sp;
-  for (auto [key, g] :
-       {std::pair<const char*, AxisGains*>{"radial", &sp.radial}, {"tangential", &sp.tangential}}) {
-    *g = {D(p[key]["ks"]), D(p[key]["kd"]), D(p[key]["ki"]), D(p[key]["scale"])};
+  for (const SetpointField& f : setpoint_fields()) {
+    const std::string name = f.name;
+    const auto dot = name.find('.');
+    *f.of(&sp) =
+        dot == std::string::npos ? D(p[name]) : D(p[name.substr(0, dot)][name.substr(dot + 1)]);
   }
-  sp.r_cmd = D(p["r_cmd"]);
-  sp.s_cmd = D(p["s_cmd"]);
   return sp;
 }
 
@@ -34,10 +39,10 @@ VmSetpoint to_setpoint(const YAML::Node& p) {
 Field phases_field() {
   Field item =
       group("phase",
-            {str("name", "", "phase name"), group("radial", gains_fields(), "radial (r) gains"),
-             group("tangential", gains_fields(), "arc-length (s) or theta gains"),
-             num("r_cmd", "0.30", 0.15, 0.45, "m", "radial set-point"),
-             num("s_cmd", "0.0", -0.5, 0.5, "m", "arc-length set-point"),
+            {str("name", "", "phase name"),
+             group("radial", setpoint_schema("radial."), "radial (r) gains"),
+             group("tangential", setpoint_schema("tangential."), "arc-length (s) or theta gains"),
+             setpoint_schema("")[0], setpoint_schema("")[1],
              choice("on_entry_trigger", "keep", {"keep", "set", "clear"},
                     "set or clear the trigger on entry")},
             "");

@@ -73,17 +73,19 @@ std::string join(const std::string& a, const std::string& b) {
 }
 
 Field events_field() {
+  std::vector<std::string> kinds;
+  std::string about = "what happens:";
+  for (const EventKind& k : event_kinds()) {
+    kinds.push_back(k.name);
+    about += std::string(kinds.size() > 1 ? "; " : " ") + "`" + k.name + "` " + k.about;
+  }
   Field ev = group(
       "event",
-      {num("t_s", "", 0, 600, "s", "time"),
-       choice("type", "",
-              {"trigger", "trigger_off", "set", "force", "faults", "lock_body", "release_body",
-               "kill_bridge", "pc"},
-              "what happens (pc: bytes from the PC on the PC link)"),
+      {num("t_s", "", 0, 600, "s", "time"), choice("type", "", kinds, about),
        str("key", "\"\"",
-           "set: the key as --set names it: controller.phases.<index or *>.<radial or "
-           "tangential>.<ks, kd, ki or scale>, controller.phases.<index or *>.<r_cmd or s_cmd> "
-           "(a registered controller: controller.params.<name>); pc: the bytes in hex, as "
+           "set: the setting as --set names it: controller.phases.<index, name or *>.<radial or "
+           "tangential>.<ks, kd, ki or scale>, controller.phases.<index, name or *>.<r_cmd or "
+           "s_cmd> (a registered controller: controller.params.<name>); pc: the bytes in hex, as "
            "`baleka serve` records them"),
        num("value", "0", -1e13, 1e13, "", "set: value; force: vertical force on the body (N)"),
        num("duration_s", "0", 0, 600, "s", "force: how long"),
@@ -96,6 +98,142 @@ Field events_field() {
 }
 
 }  // namespace schema
+
+const std::vector<EventKind>& event_kinds() {
+  static const std::vector<EventKind> k = {
+      {"trigger", TimedEvent::Kind::trigger, "raise the external trigger (the GUI's op 31)"},
+      {"trigger_off", TimedEvent::Kind::trigger_off, "lower it"},
+      {"set", TimedEvent::Kind::set, "a controller setting (key) to value"},
+      {"force", TimedEvent::Kind::body_force, "value N on the body for duration_s"},
+      {"faults", TimedEvent::Kind::faults, "new bus fault rates"},
+      {"lock_body", TimedEvent::Kind::lock_body, "hold the body where it is"},
+      {"release_body", TimedEvent::Kind::release_body, "let it go"},
+      {"kill_bridge", TimedEvent::Kind::kill_bridge, "both drives' bridges off"},
+      {"pc", TimedEvent::Kind::pc_bytes, "bytes from the PC on the PC link (key)"}};
+  return k;
+}
+
+std::string controller_label(const Controller& c) {
+  const std::string py = c.python_class();
+  return py.empty() ? "the controller '" + std::string(c.name()) + "'"
+                    : "the Python controller '" + py + "'";
+}
+
+namespace {
+// "0 stance, 1 launch, ..." (or "none").
+std::string phase_list(const std::vector<std::string>& phases) {
+  std::string out;
+  for (std::size_t i = 0; i < phases.size(); ++i)
+    out += (i ? ", " : "") + std::to_string(i) + " " + phases[i];
+  return out.empty() ? "none" : out;
+}
+
+int find_name(const std::vector<std::string>& names, const std::string& n) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == n) return static_cast<int>(i);
+  return -1;
+}
+
+std::string settings_list(const std::vector<Setting>& settings,
+                          const std::vector<std::string>& phases) {
+  std::string out;
+  int n = 0;
+  for (const Setting& st : settings) {
+    std::string name = st.name;
+    if (!phases.empty()) {
+      const std::string pre = "phases." + phases.front() + ".";
+      if (name.rfind("phases.", 0) == 0 && name.rfind(pre, 0) != 0) continue;
+      if (name.rfind(pre, 0) == 0) name = "phases.<phase>." + name.substr(pre.size());
+    }
+    if (++n > 16) return out + ", ...";
+    out += (out.empty() ? "" : ", ") + name;
+  }
+  return out.empty() ? "it declares none" : out;
+}
+}  // namespace
+
+SettingBinding bind_setting(const Controller& c, const std::vector<Setting>& settings,
+                            const std::string& key, double value) {
+  SettingBinding b;
+  const std::vector<std::string> phases = phase_names(c);
+  auto exact = [&](const std::string& name) {
+    for (std::size_t i = 0; i < settings.size(); ++i)
+      if (settings[i].name == name) return static_cast<int>(i);
+    return -1;
+  };
+  auto unknown = [&](const std::string& what) {
+    b.problem = controller_label(c) + " has no setting '" + what +
+                (what.find("' (") == std::string::npos ? "' (" : "; ") +
+                settings_list(settings, phases) + ")";
+  };
+  // The phases a token names (an index, a name or *), and the field after it.
+  auto by_phase = [&](const std::string& token, const std::string& field) {
+    std::vector<int> which;
+    if (phases.empty()) return unknown(key + "' (it has no phases");
+    if (token == "*") {
+      for (std::size_t i = 0; i < phases.size(); ++i) which.push_back(static_cast<int>(i));
+    } else if (!token.empty() && token.size() < 3 &&
+               token.find_first_not_of("0123456789") == std::string::npos &&
+               std::stoul(token) < phases.size()) {
+      which.push_back(std::stoi(token));
+    } else if (find_name(phases, token) >= 0) {
+      which.push_back(find_name(phases, token));
+    } else {
+      b.problem = "no phase '" + token + "' (the phases: " + phase_list(phases) + "; or * for all)";
+      return;
+    }
+    for (const int i : which) {
+      const int k = exact("phases." + phases[static_cast<std::size_t>(i)] + "." + field);
+      if (k < 0) return unknown("phases." + token + "." + field);
+      b.indices.push_back(k);
+    }
+  };
+  const std::string cp = "controller.phases.", pp = "controller.params.";
+  if (key.rfind(cp, 0) == 0 || key.rfind("phases.", 0) == 0) {
+    const std::string tail = key.substr(key.rfind(cp, 0) == 0 ? cp.size() : 7);
+    const auto dot = tail.find('.');
+    if (dot == std::string::npos) {
+      b.problem = "expected " + cp + "<index, name or *>.<setting>";
+      return b;
+    }
+    by_phase(tail.substr(0, dot), tail.substr(dot + 1));
+  } else if (key.rfind(pp, 0) == 0 || exact(key) >= 0) {
+    const std::string name = key.rfind(pp, 0) == 0 ? key.substr(pp.size()) : key;
+    if (exact(name) < 0) {
+      unknown(name);
+      return b;
+    }
+    b.indices.push_back(exact(name));
+  } else {
+    // The older <phase or all>.<setting> form.
+    const auto dot = key.find('.');
+    const std::string token = key.substr(0, dot);
+    if (dot == std::string::npos || (token != "all" && find_name(phases, token) < 0)) {
+      unknown(key);
+      return b;
+    }
+    by_phase(token == "all" ? "*" : token, key.substr(dot + 1));
+    const int k = find_name(phases, token);
+    b.old_form = cp + (token == "all" ? "*" : std::to_string(k)) + "." + key.substr(dot + 1);
+  }
+  if (!b.problem.empty()) {
+    b.indices.clear();
+    return b;
+  }
+  for (const int k : b.indices) {
+    const Setting& st = settings[static_cast<std::size_t>(k)];
+    if (!(value >= st.lo && value <= st.hi)) {
+      std::ostringstream os;
+      os << "out of range for " << key << ": " << value << " not in [" << st.lo << ", " << st.hi
+         << "]" << (st.unit.empty() ? "" : " " + st.unit);
+      b.problem = os.str();
+      b.value_problem = true;
+      b.indices.clear();
+      return b;
+    }
+  }
+  return b;
+}
 
 namespace {
 
@@ -122,7 +260,9 @@ void apply_physics_preset(YAML::Node root) {
   }
 }
 
-void apply_set(YAML::Node root, const std::string& spec);
+// Applies KEY=VALUE; `applied` (when given) gets the keys it set, list items by index.
+void apply_set(YAML::Node root, const std::string& spec,
+               std::vector<std::string>* applied = nullptr);
 YAML::Node at(const YAML::Node& root, const std::string& dotted);
 
 // model.calibration: its values fill the keys the scenario (and --set) do not give.
@@ -146,7 +286,7 @@ std::optional<Calibration> apply_calibration(YAML::Node root, const Ctx& ctx) {
   return c;
 }
 
-void apply_set(YAML::Node root, const std::string& spec) {
+void apply_set(YAML::Node root, const std::string& spec, std::vector<std::string>* applied) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0)
     throw ScenarioError("--set", 0, spec, "expected KEY=VALUE");
@@ -169,7 +309,30 @@ void apply_set(YAML::Node root, const std::string& spec) {
   std::vector<YAML::Node> chain{root};
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node cur = chain.back();
-    const bool idx = !parts[i].empty() && std::all_of(parts[i].begin(), parts[i].end(), ::isdigit);
+    bool idx = !parts[i].empty() && std::all_of(parts[i].begin(), parts[i].end(), ::isdigit);
+    if (cur.IsSequence() && !idx) {
+      // An item by its name (the phases: controller.phases.launch.r_cmd), or * for each.
+      std::string names;
+      std::vector<std::string> each;
+      for (std::size_t k = 0; k < cur.size(); ++k) {
+        const YAML::Node n = cur[k].IsMap() ? cur[k]["name"] : YAML::Node();
+        const std::string name = n.IsScalar() ? n.Scalar() : "";
+        names += (k ? ", " : "") + std::to_string(k) + (name.empty() ? "" : " " + name);
+        if (parts[i] == "*" || name == parts[i]) each.push_back(std::to_string(k));
+      }
+      if (each.empty())
+        throw ScenarioError("--set", 0, key,
+                            "no item '" + parts[i] + "' in " + parts[i - (i > 0)] + " (" +
+                                (names.empty() ? "it is empty" : names) +
+                                "; give an index, a name or *)");
+      for (const std::string& k : each) {
+        std::string one;
+        for (std::size_t j = 0; j < parts.size(); ++j)
+          one += (j ? "." : "") + (j == i ? k : parts[j]);
+        apply_set(root, one + "=" + value, applied);
+      }
+      return;
+    }
     if (cur.IsSequence() && idx) {
       const std::size_t k = parts[i].size() > 6 ? cur.size() : std::stoul(parts[i]);
       if (k >= cur.size())
@@ -183,6 +346,7 @@ void apply_set(YAML::Node root, const std::string& spec) {
       chain.push_back(cur[parts[i]]);
     }
   }
+  if (applied) applied->push_back(key);
   YAML::Node last = chain.back();
   const std::string& leaf = parts.back();
   if (last.IsSequence() && std::all_of(leaf.begin(), leaf.end(), ::isdigit)) {
@@ -237,80 +401,6 @@ void check_document(const YAML::Node& n, const Ctx& ctx, const std::string& path
   }
 }
 
-// An event's `set` key, written as --set writes it (controller.phases.<index|*>.<key> for
-// the virtual model, controller.params.<name> for a registered controller), as the
-// controller's runtime key; the value is range-checked as the key's own. The older
-// <phase|all>.<key> form is accepted with a warning naming the canonical one.
-std::string runtime_key(const std::string& key, const Controller& ctl, const Ctx& ctx,
-                        const YAML::Node& src, const std::string& where, double value,
-                        std::vector<std::string>* warnings) {
-  const std::string phases = "controller.phases.", params = "controller.params.";
-  if (!ctl.phase_name(0)) {
-    if (key.rfind(params, 0) == 0) return key.substr(params.size());
-    return key;  // a registered controller's own key
-  }
-  int nphases = 0;
-  while (ctl.phase_name(nphases)) ++nphases;
-  auto find = [&](const std::string& name) {
-    for (int i = 0; i < nphases; ++i)
-      if (name == ctl.phase_name(i)) return i;
-    return -1;
-  };
-  std::string phase, rest;
-  if (key.rfind(phases, 0) == 0) {
-    const std::string tail = key.substr(phases.size());
-    const auto dot = tail.find('.');
-    if (dot == std::string::npos) ctx.fail(src, where + ".key", "expected " + phases + "<i>.<key>");
-    const std::string idx = tail.substr(0, dot);
-    rest = tail.substr(dot + 1);
-    if (idx == "*") {
-      phase = "all";
-    } else if (!idx.empty() && idx.size() < 3 &&
-               idx.find_first_not_of("0123456789") == std::string::npos &&
-               std::stoi(idx) < nphases) {
-      phase = ctl.phase_name(std::stoi(idx));
-    } else {
-      ctx.fail(src, where + ".key",
-               "no phase " + idx + " (the table has " + std::to_string(nphases) +
-                   "; use an index or *)");
-    }
-  } else {
-    const auto dot = key.find('.');
-    phase = key.substr(0, dot);
-    rest = dot == std::string::npos ? "" : key.substr(dot + 1);
-    std::string canon = phases + "*." + rest;
-    if (phase != "all") {
-      const int k = find(phase);
-      if (k < 0) ctx.fail(src, where + ".key", "the controller has no key '" + key + "'");
-      canon = phases + std::to_string(k) + "." + rest;
-    }
-    const int line = ctx.from_set(where) ? 0 : ctx.line(src);
-    warnings->push_back((line > 0 ? ctx.file + ":" + std::to_string(line) : "--set") + ": " +
-                        where + ".key: '" + key + "' is the old form; write '" + canon + "'");
-  }
-  // The value within the phase key's own range.
-  static const Field item = phases_field();
-  const std::vector<Field>* level = &item.children;
-  const Field* f = nullptr;
-  std::stringstream rs(rest);
-  for (std::string part; std::getline(rs, part, '.');) {
-    f = nullptr;
-    for (const Field& c : *level)
-      if (c.key == part) f = &c;
-    if (!f) break;
-    level = &f->children;
-  }
-  if (!f || f->kind != Kind::number)
-    ctx.fail(src, where + ".key", "the controller has no key '" + key + "'");
-  if (value < f->lo || value > f->hi) {
-    std::ostringstream os;
-    os << "out of range for " << key << ": " << value << " not in [" << f->lo << ", " << f->hi
-       << "]" << (f->unit.empty() ? "" : " " + f->unit);
-    ctx.fail(src, where + ".value", os.str());
-  }
-  return phase + "." + rest;
-}
-
 // Source node for error locations: the key in the original file if present.
 YAML::Node at(const YAML::Node& root, const std::string& dotted) {
   YAML::Node n;
@@ -324,25 +414,15 @@ YAML::Node at(const YAML::Node& root, const std::string& dotted) {
 }
 
 // An event of the timeline from its resolved node (src: where in the file, for errors): its
-// kind, its key (a `set` key in the --set form, turned into the controller's runtime key and
-// range-checked; `pc` bytes as hex), its time within the run. `probe`, when given, must take
-// a `set` key (a throwaway controller of the run's kind).
+// kind, its `set` key bound to the controller's settings (range-checked; the old form noted
+// in warnings), `pc` bytes as hex, its time within the run.
 TimedEvent read_event(const YAML::Node& ev, const YAML::Node& src, const std::string& p,
-                      const Ctx& ctx, const Controller& names, Controller* probe,
+                      const Ctx& ctx, const Controller& ctl, const std::vector<Setting>& settings,
                       const RunConfig& rc, std::vector<std::string>* warnings) {
-  static const std::map<std::string, TimedEvent::Kind> kinds = {
-      {"trigger", TimedEvent::Kind::trigger},
-      {"trigger_off", TimedEvent::Kind::trigger_off},
-      {"set", TimedEvent::Kind::set},
-      {"force", TimedEvent::Kind::body_force},
-      {"faults", TimedEvent::Kind::faults},
-      {"lock_body", TimedEvent::Kind::lock_body},
-      {"release_body", TimedEvent::Kind::release_body},
-      {"kill_bridge", TimedEvent::Kind::kill_bridge},
-      {"pc", TimedEvent::Kind::pc_bytes}};
   TimedEvent e;
   e.t_s = D(ev["t_s"]);
-  e.kind = kinds.at(S(ev["type"]));
+  for (const EventKind& k : event_kinds())
+    if (S(ev["type"]) == k.name) e.kind = k.kind;
   e.key = S(ev["key"]);
   e.value = D(ev["value"]);
   e.value2 = D(ev["duration_s"]);
@@ -351,10 +431,14 @@ TimedEvent read_event(const YAML::Node& ev, const YAML::Node& src, const std::st
     e.value2 = D(ev["frame_drop_rate"]);
   }
   if (e.kind == TimedEvent::Kind::set) {
-    std::vector<std::string> ignored;
-    e.key = runtime_key(e.key, names, ctx, src, p, e.value, warnings ? warnings : &ignored);
-    if (probe && !probe->set(e.key, e.value))
-      ctx.fail(src, p + ".key", "the controller has no key '" + S(ev["key"]) + "'");
+    const SettingBinding b = bind_setting(ctl, settings, e.key, e.value);
+    if (!b.problem.empty()) ctx.fail(src, p + (b.value_problem ? ".value" : ".key"), b.problem);
+    if (!b.old_form.empty() && warnings) {
+      const int line = ctx.from_set(p + ".key") ? 0 : ctx.line(src);
+      warnings->push_back((line > 0 ? ctx.file + ":" + std::to_string(line) : ctx.file) + ": " + p +
+                          ".key: '" + e.key + "' is the old form; write '" + b.old_form + "'");
+    }
+    e.settings = b.indices;
   }
   if (e.kind == TimedEvent::Kind::body_force && !(e.value2 > 0))
     ctx.fail(src, p + ".duration_s", "force: needs a duration > 0 s");
@@ -519,13 +603,91 @@ Scenario with_recorded_inputs(const Scenario& s, const std::vector<EventInput>& 
   return file_errors(s.file, [&] { return load_scenario_impl(s.file, sets, &s.resolved, &csv); });
 }
 
-TimedEvent check_input(const Scenario& s, const EventInput& in, const Controller& names,
-                       Controller* probe) {
+TimedEvent check_input(const Scenario& s, const EventInput& in, const Controller& c,
+                       const std::vector<Setting>& settings) {
   YAML::Node n = event_node(in);
   const Ctx ctx{"input", {}, true};
   static const std::vector<Field> item = events_field().children;
   const YAML::Node r = resolve_map(n, item, "input", ctx);
-  return read_event(r, n, "input", ctx, names, probe, s.run, nullptr);
+  return read_event(r, n, "input", ctx, c, settings, s.run, nullptr);
+}
+
+namespace {
+// The phase indices of `names` among the controller's phases; the defaults (given false) are
+// whichever of `defaults` it has. Returns the first name it does not have ("" if none).
+std::string phase_indices(const std::vector<std::string>& phases,
+                          const std::vector<std::string>& names, bool given,
+                          std::initializer_list<const char*> defaults, std::vector<int>* out) {
+  out->clear();
+  if (!given) {
+    for (const char* d : defaults)
+      if (find_name(phases, d) >= 0) out->push_back(find_name(phases, d));
+    return "";
+  }
+  for (const std::string& n : names) {
+    if (find_name(phases, n) < 0) return n;
+    out->push_back(find_name(phases, n));
+  }
+  return "";
+}
+}  // namespace
+
+namespace {
+// The metrics phases the scenario names that controller c does not have: ScenarioError.
+void check_metrics_phases(const Scenario& s, const Controller& c, MetricsOptions* metrics) {
+  const std::vector<std::string> phases = phase_names(c);
+  std::vector<int> ignored;
+  for (auto [key, names, defaults, out] :
+       {std::tuple<std::string, const Scenario::PhaseNames*, std::initializer_list<const char*>,
+                   std::vector<int>*>{"metrics.launch_phases",
+                                      &s.launch_phases,
+                                      {"launch", "thrust"},
+                                      metrics ? &metrics->launch_phases : &ignored},
+        {"metrics.flight_phases",
+         &s.flight_phases,
+         {"flight", "catch"},
+         metrics ? &metrics->flight_phases : &ignored}}) {
+    const std::string bad = phase_indices(phases, names->names, names->given, defaults, out);
+    if (!bad.empty() && !phases.empty())
+      throw ScenarioError(names->line > 0 ? s.file : "--set", names->line, key,
+                          "no phase named '" + bad + "': " + controller_label(c) +
+                              " has the phases " + phase_list(phases));
+  }
+}
+}  // namespace
+
+void check_own_controller(const Scenario& s) {
+  if (!s.python_controller.empty())
+    throw ScenarioError(s.file, s.python_controller_line, "controller.python",
+                        "this run's controller was the Python class '" + s.python_controller +
+                            "', which only Python can give: baleka.run(\"" + s.file +
+                            "\", controller=" + s.python_controller +
+                            "()) reruns it (remove the key to run the scenario's own controller)");
+  const auto c = make_scenario_controller(s);
+  if (c) check_metrics_phases(s, *c, nullptr);
+}
+
+void bind_controller(const Scenario& s, const Controller& c, RunConfig* run,
+                     MetricsOptions* metrics) {
+  if (c.python_class().empty() && !s.python_controller.empty()) check_own_controller(s);
+  const std::vector<Setting> settings = c.settings();
+  for (std::size_t i = 0; i < run->events.size(); ++i) {
+    TimedEvent& e = run->events[i];
+    if (e.kind != TimedEvent::Kind::set) continue;
+    const SettingBinding b = bind_setting(c, settings, e.key, e.value);
+    if (b.problem.empty()) {
+      e.settings = b.indices;
+      continue;
+    }
+    const EventOrigin o =
+        i < s.event_origins.size() ? s.event_origins[i] : EventOrigin{s.file, "events", 0};
+    throw ScenarioError(o.file, o.line, o.where + (b.value_problem ? ".value" : ".key"),
+                        "this `set` event is for the scenario's own controller (" + s.controller +
+                            "); " + b.problem +
+                            ". To run without the scenario's set events, give "
+                            "controller.set_events: drop (--set controller.set_events=drop)");
+  }
+  check_metrics_phases(s, c, metrics);
 }
 
 namespace {
@@ -581,8 +743,9 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     return a.substr(0, a.find('=')) < b.substr(0, b.find('='));
   });
   for (const auto& s : sorted) {
-    apply_set(root, s);
-    ctx.overridden.insert(s.substr(0, s.find('=')));
+    std::vector<std::string> applied;
+    apply_set(root, s, &applied);
+    ctx.overridden.insert(applied.begin(), applied.end());
   }
 
   const std::optional<Calibration> calibration = apply_calibration(root, ctx);
@@ -608,6 +771,8 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     k.set(sc, v);
   }
   if (!is_output_name(sc.name)) ctx.fail(at(root, "name"), "name", output_name_rule(sc.name));
+  if (!sc.python_controller.empty() && at(root, "controller.python").IsScalar())
+    sc.python_controller_line = ctx.line(at(root, "controller.python"));
   RunConfig& rc = sc.run;
 
   // The initial height: a hip height or a foot clearance (0 when neither is given).
@@ -713,7 +878,6 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   if (!probe)
     ctx.fail(at(root, "controller.name"), "controller.name",
              "no controller registered as '" + sc.controller + "'");
-  const bool has_phases = probe->phase_name(0) != nullptr;
   if (sc.pc_link_mode == "phase_table" && !probe->load_gains(GainSet{}))
     ctx.fail(at(root, "controller.name"), "controller.name",
              "pc_link.mode phase_table: controller '" + sc.controller +
@@ -733,12 +897,17 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                          static_cast<std::size_t>(std::llround(tj.start_s * rate)), first);
   }
 
+  const std::vector<Setting> settings = probe->settings();
   const YAML::Node ev = r["events"];
   for (std::size_t i = 0; i < ev.size(); ++i) {
     const YAML::Node src =
         root["events"].IsSequence() && i < root["events"].size() ? root["events"][i] : root;
-    rc.events.push_back(read_event(ev[i], src, "events." + std::to_string(i), ctx, *probe,
-                                   probe.get(), rc, &sc.warnings));
+    const std::string where = "events." + std::to_string(i);
+    // Dropped (controller.set_events: drop) before they are bound: they are for a controller
+    // that does not run.
+    if (sc.set_events == "drop" && S(ev[i]["type"]) == "set") continue;
+    rc.events.push_back(read_event(ev[i], src, where, ctx, *probe, settings, rc, &sc.warnings));
+    sc.event_origins.push_back({ctx.from_set(where) ? "--set" : path, where, ctx.line(src)});
   }
   // The inputs a live session recorded (view, serve), read without the bounds of a
   // hand-written file: a session may send a command every cycle for minutes.
@@ -751,36 +920,35 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                                                          "not a session's inputs");
     for_each_input(text, file, [&](const YAML::Node& n, const Ctx& at_line) {
       rc.events.push_back(
-          read_event(n, n, "recorded_inputs", at_line, *probe, probe.get(), rc, &sc.warnings));
+          read_event(n, n, "recorded_inputs", at_line, *probe, settings, rc, &sc.warnings));
+      sc.event_origins.push_back({file, "recorded_inputs", 0});
     });
     sc.recorded_inputs = text;
     r["recorded_inputs"] = "inputs.csv";  // where the result directory keeps them
   }
 
-  const YAML::Node mt = r["metrics"];
-  auto phase_index = [&](const std::string& name) {
-    for (int i = 0; probe->phase_name(i); ++i)
-      if (name == probe->phase_name(i)) return i;
-    return -1;
-  };
-  auto names_to_idx = [&](const YAML::Node& l, const std::string& key, std::vector<int>* out) {
-    for (std::size_t i = 0; i < l.size(); ++i) {
-      const int k = phase_index(S(l[i]));
-      if (k < 0 && has_phases)
-        ctx.fail(at(root, key), key + "." + std::to_string(i), "no phase named '" + S(l[i]) + "'");
-      out->push_back(k);
-    }
-  };
-  if (mt["launch_phases"].size() == 0 && has_phases) {
-    for (const char* n : {"launch", "thrust"})
-      if (phase_index(n) >= 0) r["metrics"]["launch_phases"].push_back(std::string(n));
+  // launch_phases, flight_phases: names of the controller's phases (by default, those it has
+  // of launch or thrust, flight or catch), written out as resolved; checked against the
+  // controller that runs (check_own_controller, bind_controller).
+  const std::vector<std::string> phases = phase_names(*probe);
+  for (auto [key, names, defaults] :
+       {std::tuple<std::string, Scenario::PhaseNames*, std::vector<const char*>>{
+            "launch_phases", &sc.launch_phases, {"launch", "thrust"}},
+        {"flight_phases", &sc.flight_phases, {"flight", "catch"}}}) {
+    const YAML::Node l = r["metrics"][key];
+    names->given = l.size() > 0;
+    const YAML::Node src = at(root, "metrics." + key);
+    names->line = !src.is(root) && !ctx.from_set("metrics." + key) ? ctx.line(src) : 0;
+    for (std::size_t i = 0; i < l.size(); ++i) names->names.push_back(S(l[i]));
+    if (!names->given)
+      for (const char* d : defaults)
+        if (find_name(phases, d) >= 0) {
+          names->names.push_back(d);
+          r["metrics"][key].push_back(std::string(d));
+        }
   }
-  if (mt["flight_phases"].size() == 0 && has_phases) {
-    for (const char* n : {"flight", "catch"})
-      if (phase_index(n) >= 0) r["metrics"]["flight_phases"].push_back(std::string(n));
-  }
-  names_to_idx(r["metrics"]["launch_phases"], "metrics.launch_phases", &sc.metrics.launch_phases);
-  names_to_idx(r["metrics"]["flight_phases"], "metrics.flight_phases", &sc.metrics.flight_phases);
+  phase_indices(phases, sc.launch_phases.names, true, {}, &sc.metrics.launch_phases);
+  phase_indices(phases, sc.flight_phases.names, true, {}, &sc.metrics.flight_phases);
   sc.metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
   sc.metrics.foot_starts_on_floor = !rc.init.body_locked && !std::isnan(rc.init.foot_clearance_m) &&
                                     rc.init.foot_clearance_m < 0.002;

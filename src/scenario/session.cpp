@@ -10,11 +10,6 @@ namespace baleka {
 
 namespace {
 
-RunConfig with_capture(RunConfig cfg, bool capture) {
-  cfg.capture = capture;
-  return cfg;
-}
-
 Controller* checked(Controller* c, const Scenario& s) {
   if (!c) throw ScenarioError(s.file, 0, "controller", "no controller to run");
   return c;
@@ -60,7 +55,8 @@ Session::Session(const Scenario& s, SessionOptions o)
       o_(std::move(o)),
       own_(o_.controller ? nullptr : make_scenario_controller(s)),
       ctl_(checked(o_.controller ? o_.controller : own_.get(), s)),
-      runner_(with_capture(s.run, o_.capture), ctl_),
+      bound_(bind(s, *ctl_, own_ != nullptr, o_.capture)),
+      runner_(bound_.run, ctl_),
       log_period_ns_(std::llround(1e9 / s.log_rate_hz)) {
   Stopwatch w(&wall_s_);
   runner_.set_deferred_control(o_.deferred_control);
@@ -70,6 +66,16 @@ Session::Session(const Scenario& s, SessionOptions o)
     states_.columns.insert(states_.columns.begin(), "t");
     log_state();
   }
+}
+
+Session::Bound Session::bind(const Scenario& s, const Controller& c, bool own, bool capture) {
+  Bound b{s.run, s.metrics, c.settings()};
+  b.run.capture = capture;
+  if (!own)
+    bind_controller(s, c, &b.run, &b.metrics);
+  else
+    check_own_controller(s);
+  return b;
 }
 
 void Session::log_state() {
@@ -161,16 +167,17 @@ void Session::answer(const ControlOutput& out) {
 
 void Session::input(EventInput e) {
   e.t_s = std::max(e.t_s, runner_.time_s());
-  // Keys are checked against the running controller's phases; a throwaway of the scenario's
-  // own controller (when it runs) also takes them, as the loader's probe does.
-  if (own_ && !probe_) probe_ = make_scenario_controller(s_);
-  const TimedEvent te = check_input(s_, e, *ctl_, own_ ? probe_.get() : nullptr);
+  // Checked against the running controller's declared settings.
+  const TimedEvent te = check_input(s_, e, *ctl_, bound_.settings);
   runner_.add_event(te);
   inputs_.push_back(std::move(e));
 }
 
 Scenario Session::recorded(const std::vector<std::string>& sets) const {
-  return with_recorded_inputs(s_, inputs_, sets);
+  std::vector<std::string> all = sets;
+  const std::string py = own_ ? std::string() : ctl_->python_class();
+  if (!py.empty()) all.push_back("controller.python=" + py);
+  return with_recorded_inputs(s_, inputs_, all);
 }
 
 std::vector<std::string> Session::phase_names() const {
@@ -213,7 +220,7 @@ Metrics Session::metrics() const {
   // With the PC link, cycles with START clear are the PC's choice, not a fault of the loop.
   c.control_cycles =
       s_.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles - fc.idle_cycles);
-  MetricsOptions mo = s_.metrics;
+  MetricsOptions mo = bound_.metrics;
   mo.total_mass_kg = runner_.plant().total_mass_kg();
   mo.gravity = s_.run.plant.gravity_m_s2;
   return compute_metrics(rec_, mo, c);

@@ -177,7 +177,7 @@ Sweep load_sweep_impl(const std::string& path) {
     try {
       std::vector<std::string> sets = s.sets;
       for (const auto& kk : ax.keys) sets.push_back(kk + "=" + ax.values.front());
-      load_scenario(s.base, sets);
+      check_own_controller(load_scenario(s.base, sets));
     } catch (const ScenarioError& e) {
       ctx.fail(src(root["axes"][k]["key"]), p + ".key",
                std::string("the base scenario does not take it: ") + e.what());

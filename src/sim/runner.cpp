@@ -73,8 +73,12 @@ void Runner::apply_events() {
         bus_.firmware().set_trigger(false);
         break;
       case TimedEvent::Kind::set:
-        if (!ctl_->set(e.key, e.value))
-          throw std::invalid_argument("controller does not know the key '" + e.key + "'");
+        // Bound to this controller's settings when the run was set up: a refusal here is a
+        // controller that takes less than it declared.
+        for (const int k : e.settings)
+          if (!ctl_->set(k, e.value))
+            throw std::invalid_argument("the controller refused its own setting '" + e.key +
+                                        "' = " + std::to_string(e.value));
         break;
       case TimedEvent::Kind::body_force:
         plant_.set_body_force(e.value);

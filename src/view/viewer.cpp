@@ -96,8 +96,7 @@ std::vector<ScriptLine> read_script(const std::string& file) {
                                                    std::to_string(l.args.size())));
     if (l.action == "push") {
       number(file, no, l.args[0], "push force");
-      if (!(number(file, no, l.args[1], "push duration") > 0))
-        throw std::invalid_argument(script_error(file, no, "push duration: must be > 0 s"));
+      number(file, no, l.args[1], "push duration");
     }
     if (l.action == "set") number(file, no, l.args[1], "set value");
     if (l.action == "speed" && number(file, no, l.args[0], "speed") < 0)
@@ -108,6 +107,25 @@ std::vector<ScriptLine> read_script(const std::string& file) {
     out.push_back(l);
   }
   return out;
+}
+
+// The session input a script line gives (its type empty for the view's own actions:
+// screenshot, speed, pause, resume, quit). A push is a `force` event.
+EventInput script_input(const ScriptLine& l) {
+  EventInput e;
+  e.t_s = l.t;
+  if (l.action == "push") {
+    e.type = "force";
+    e.value = std::strtod(l.args[0].c_str(), nullptr);
+    e.duration_s = std::strtod(l.args[1].c_str(), nullptr);
+  } else if (l.action == "set") {
+    e.type = "set";
+    e.key = l.args[0];
+    e.value = std::strtod(l.args[1].c_str(), nullptr);
+  } else if (l.action == "trigger" || l.action == "trigger_off" || l.action == "kill_bridge") {
+    e.type = l.action;
+  }
+  return e;
 }
 
 // --- a live run: a session whose inputs are recorded as events -----------------------------
@@ -305,6 +323,21 @@ RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
     if (l.t > s.run.duration_s + 1e-9)
       return invalid(o.script + ":" + std::to_string(l.line) + ": t = " + fmt("%g", l.t) +
                      " s is after the run's end (duration_s " + fmt("%g", s.run.duration_s) + ")");
+  // Every input line checked now, as the session will check it (the same message as any
+  // other surface gives for the same input), so a bad line is found before the window opens.
+  if (!script.empty()) {
+    const auto ctl = make_scenario_controller(s);
+    const std::vector<Setting> settings = ctl ? ctl->settings() : std::vector<Setting>{};
+    for (const ScriptLine& l : script) {
+      const EventInput e = script_input(l);
+      if (e.type.empty() || !ctl) continue;
+      try {
+        check_input(s, e, *ctl, settings);
+      } catch (const ScenarioError& err) {
+        return invalid(o.script + ":" + std::to_string(l.line) + ": " + err.what());
+      }
+    }
+  }
   for (const auto& sh : o.screenshots) {
     if (!(sh.first >= 0 && sh.first <= s.run.duration_s + 1e-9))
       return invalid("--screenshot " + fmt("%g", sh.first) + ": outside the run (0 to duration_s " +
@@ -480,13 +513,8 @@ RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
             paused = false;
           else if (l.action == "speed")
             speed = std::strtod(l.args[0].c_str(), nullptr);
-          else if (l.action == "push")
-            do_input("force", "", std::strtod(l.args[0].c_str(), nullptr),
-                     std::strtod(l.args[1].c_str(), nullptr));
-          else if (l.action == "set")
-            do_input("set", l.args[0], std::strtod(l.args[1].c_str(), nullptr), 0);
           else
-            do_input(l.action, "", 0, 0);
+            message = live.input(script_input(l));
           if (!message.empty() && l.line > 0) {
             result.status = RunStatus::invalid_input;
             result.error = o.script + ":" + std::to_string(l.line) + ": " + message;

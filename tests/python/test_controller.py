@@ -5,7 +5,7 @@ import pytest
 import baleka
 from conftest import SOURCE, scenario_path
 from python_joint_pd import JointPD
-from python_jump import Jump
+from python_jump import FIELDS, Jump
 
 
 def max_difference(a, b):
@@ -97,3 +97,38 @@ def test_currents_beyond_the_drive_limit_saturate_without_a_crash():
                                  set={"duration_s": 0.3}), controller=Slam())
     # The drive's current loop limits what flows to its 60 A peak.
     assert res.metrics["max_current_a"] <= 60.0 + 1e-6
+
+
+class Renamed(Jump):
+    """Table 9.1's jump under phase names of its own."""
+    phases = ["settle", "thrust", "flight", "recover"]
+    settings = [f"phases.{p}.{f}" for p in phases for f in FIELDS]
+
+
+def test_a_controller_s_own_phase_names_are_what_metrics_and_events_match(cli, tmp_path):
+    s = baleka.load(scenario_path("jump_table91.yaml"))
+    cpp = baleka.run(s)
+    # The scenario's `controller.phases.*` event reaches every phase of the controller; the
+    # launches are counted in its own launch phase, found by name (thrust), not by index.
+    py = baleka.run(s, controller=Renamed())
+    assert cpp.metrics["launches"] == py.metrics["launches"] == 1
+    assert py.metrics["launch_duration_s"] == pytest.approx(cpp.metrics["launch_duration_s"],
+                                                            abs=1e-9)
+    assert py.hops[0]["t_launch_s"] == cpp.hops[0]["t_launch_s"] > 0.6
+    assert set(py.trajectory["phase"]) == {"-", "settle", "thrust", "flight", "recover"}
+    # Named in the scenario, the controller's phases are taken by the run that has them...
+    named = baleka.load(scenario_path("jump_table91.yaml"),
+                        set={"metrics.launch_phases": "[thrust]",
+                             "metrics.flight_phases": "[flight]"})
+    assert baleka.run(named, controller=Renamed()).metrics["launches"] == 1
+    # ... and refused, listing the phases, by a run whose controller has no such phase.
+    with pytest.raises(ValueError, match=r"no phase named 'thrust'.*0 stance, 1 launch"):
+        baleka.run(named)
+    with pytest.raises(ValueError, match=r"no phase named 'launch'.*0 settle, 1 thrust"):
+        baleka.run(baleka.load(scenario_path("jump_table91.yaml"),
+                               set={"metrics.launch_phases": "[launch]"}), controller=Renamed())
+    # A gain set by phase name, from Python, reaches that phase only.
+    sim = baleka.Simulator(s, controller=Renamed())
+    sim.set("controller.phases.thrust.radial.ks", 1500.0)
+    with pytest.raises(ValueError, match=r"no phase 'launch' \(the phases: 0 settle, 1 thrust"):
+        sim.set("controller.phases.launch.radial.ks", 1500.0)

@@ -38,4 +38,7 @@ def test_the_readme_controller_runs(clone, capsys):
     scope = {}
     exec(blocks[0], scope)
     assert abs(scope["res"].trajectory["r"][-1] - 0.32) < 0.01
-    assert "r at the end: 0.3" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "r at the end: 0.3" in out
+    # The jump with the scenario's set events dropped: it ran, and the PD never launched.
+    assert scope["hop"].status == "done" and "launches: 0" in out

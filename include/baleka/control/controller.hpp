@@ -15,6 +15,7 @@
 
 #include "baleka/control/feedback.hpp"
 #include "baleka/control/gain_set.hpp"
+#include "baleka/control/setting.hpp"
 
 namespace baleka {
 
@@ -66,13 +67,19 @@ class Controller {
   virtual void reset() = 0;
   // One control period. Must not allocate.
   virtual void step(const ControlInput& in, ControlOutput* out) = 0;
-  // Runtime changes from a scenario's event timeline (gains, set-points): key = value.
-  // Returns false if the key is unknown. Not called from the control step.
-  virtual bool set(const std::string& key, double value) {
-    (void)key;
+  // The settings it takes while it runs (a scenario's `set` events, live inputs), in index
+  // order. Not called from the control step.
+  virtual std::vector<Setting> settings() const { return {}; }
+  // Setting `index` of settings() to `value` (within its declared range). Returns false if it
+  // has no such setting. Not called from the control step.
+  virtual bool set(int index, double value) {
+    (void)index;
     (void)value;
     return false;
   }
+  // A controller a Python class implements: the class's name (what a resolved scenario
+  // records, so that the command line refuses to run it without that class); "" otherwise.
+  virtual std::string python_class() const { return {}; }
   // The PC link's gain set (every valid packet, taken at the controller's next run). Returns
   // false if the controller has no use for one. Must not allocate.
   virtual bool load_gains(const GainSet& g) {

@@ -36,7 +36,10 @@ class VirtualModelController : public Controller {
   const char* name() const override { return "virtual_model"; }
   void reset() override;
   void step(const ControlInput& in, ControlOutput* out) override;
-  bool set(const std::string& key, double value) override;
+  // For each phase in table order, each setpoint_fields() entry: "phases.<name>.<field>"
+  // (index = phase * kSetpointFields + field).
+  std::vector<Setting> settings() const override;
+  bool set(int index, double value) override;
   // The PC link's second mode: the gains and set-points go to the current phase.
   bool load_gains(const GainSet& g) override;
   const char* phase_name(int i) const override;

@@ -61,6 +61,38 @@ struct RenderConfig {
   double azimuth_deg = 90, elevation_deg = -10, distance_m = 1.6, lookat_z_m = 0.35;  // free camera
 };
 
+// Where an event of the timeline came from: the file, the key path ("events.3",
+// "recorded_inputs", "input") and the line (0: none).
+struct EventOrigin {
+  std::string file, where;
+  int line = 0;
+};
+
+// The kinds of event a timeline takes: their names in a file and what each does (the one
+// declaration the schema, the loader, the view's script and the docs read).
+struct EventKind {
+  const char* name;
+  TimedEvent::Kind kind;
+  const char* about;
+};
+const std::vector<EventKind>& event_kinds();
+
+// A `set` key bound to a controller's declared settings: the indices it sets, or why not.
+// Keys: controller.phases.<index, name or *>.<field> (a controller with phases),
+// controller.params.<name>, a setting's own name (phases.launch.r_cmd, kp), or the older
+// <phase or all>.<field> (old_form: the key to write instead). The value is checked against
+// each setting's range.
+struct SettingBinding {
+  std::vector<int> indices;  // into settings (empty: problem says why)
+  std::string problem;
+  bool value_problem = false;  // the value is out of range (else the key is unknown)
+  std::string old_form;        // the canonical key, when the old form was given
+};
+SettingBinding bind_setting(const Controller& c, const std::vector<Setting>& settings,
+                            const std::string& key, double value);
+// "the controller 'virtual_model'", "the Python controller 'JointPD'".
+std::string controller_label(const Controller& c);
+
 // A foot set-point table to play (trajectory.type none, circle or square) and its shape.
 struct TrajectorySpec {
   std::string type = "none";
@@ -80,6 +112,9 @@ struct Scenario {
   VmControllerConfig vm{};
   std::string controller_table = "thesis_jump";  // the phase table the file named
   std::string initial_phase;                     // "" : the table's own
+  std::string set_events = "keep";  // controller.set_events: keep or drop the events: `set`s
+  std::string python_controller;    // controller.python: the Python class that ran it ("": none)
+  int python_controller_line = 0;   // its line in the file (0: not from the file)
   TrajectorySpec trajectory{};
   std::string physics_preset = "accurate";  // physics.preset (its values are in run.plant)
   std::string calibration;                  // model.calibration ("": none; values in run)
@@ -87,7 +122,15 @@ struct Scenario {
   // pc_link.mode: off, flashed (the final firmware's own controller) or phase_table (the
   // scenario's controller); on (run.firmware.pc_link) for the last two.
   std::string pc_link_mode = "off";
-  MetricsOptions metrics{};
+  MetricsOptions metrics{};  // its phase indices are the scenario's own controller's
+  // metrics.launch_phases and flight_phases by name: what the running controller's phases
+  // are matched by (check_controller, bind_controller).
+  struct PhaseNames {
+    std::vector<std::string> names;
+    bool given = false;  // by the file or --set (else: the defaults the controller has)
+    int line = 0;        // where the file gave them (0: not in the file)
+  };
+  PhaseNames launch_phases, flight_phases;
   double log_rate_hz = 200;
   double state_rate_hz = 50;      // state.csv (0: none)
   bool current_tracking = false;  // the current_tracking_error_pct metric
@@ -95,10 +138,11 @@ struct Scenario {
   RenderConfig render{};
   std::vector<Expectation> expect;
   std::vector<Perturbation> perturbations;
-  std::string recorded_inputs_file;   // recorded_inputs: the CSV, relative to the scenario
-  std::string recorded_inputs;        // its text (written as inputs.csv beside the results)
-  std::string resolved;               // the resolved YAML text
-  std::vector<std::string> warnings;  // accepted, but worth saying (an old key form, ...)
+  std::string recorded_inputs_file;        // recorded_inputs: the CSV, relative to the scenario
+  std::string recorded_inputs;             // its text (written as inputs.csv beside the results)
+  std::string resolved;                    // the resolved YAML text
+  std::vector<EventOrigin> event_origins;  // where each of run.events came from
+  std::vector<std::string> warnings;       // accepted, but worth saying (an old key form, ...)
 };
 
 // Load, override, validate and resolve. Throws ScenarioError.
@@ -112,12 +156,23 @@ struct EventInput {
   double value = 0, duration_s = 0;
 };
 // One input of a live session checked as the loader checks the same event in a file (its
-// type, its key in the --set form and the key's range, its time within the run), and made the
-// timeline's event. `probe`: a controller of the run's kind the check may call set() on (a
-// throwaway; nullptr: the keys are checked against `names`' phases only). Throws
-// ScenarioError, its file "input".
-TimedEvent check_input(const Scenario& s, const EventInput& e, const Controller& names,
-                       Controller* probe);
+// type, its `set` key bound to the running controller's settings and their range, its time
+// within the run), and made the timeline's event. Throws ScenarioError, its file "input".
+TimedEvent check_input(const Scenario& s, const EventInput& e, const Controller& c,
+                       const std::vector<Setting>& settings);
+// The scenario's timeline and metrics options for controller c, a caller's controller that
+// replaces the scenario's own: each `set` event bound to c's settings, and the launch and
+// flight phases matched by name among c's phases (the defaults: those of c's phases named
+// launch or thrust, flight or catch). Refuses (ScenarioError naming the event, its line and
+// the controller) a `set` event c does not declare: controller.set_events: drop runs without
+// them. Also refuses a scenario a Python controller ran (controller.python) when c is not
+// one.
+void bind_controller(const Scenario& s, const Controller& c, RunConfig* run,
+                     MetricsOptions* metrics);
+// The checks of a scenario that runs its own controller, as every command-line run does
+// (ScenarioError): not one recorded with a Python controller (controller.python: the command
+// line cannot run it), and its metrics phases among its controller's phases.
+void check_own_controller(const Scenario& s);
 // The recorded inputs as their CSV text (this header, then an event a row).
 inline constexpr const char* kInputsHeader = "t_s,type,key,value,duration_s";
 std::string inputs_csv(const std::vector<EventInput>& inputs);

@@ -104,6 +104,9 @@ struct RunData {
 
 class Session {
  public:
+  // A caller's controller is bound to the scenario here (bind_controller): a `set` event it
+  // does not declare, a metrics phase it does not have, or a scenario recorded with a Python
+  // controller run without one throws ScenarioError before anything runs.
   explicit Session(const Scenario& s, SessionOptions o = {});
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
@@ -127,7 +130,8 @@ class Session {
   // ScenarioError (file "input") and changes nothing when it is not valid.
   void input(EventInput e);
   const std::vector<EventInput>& inputs() const { return inputs_; }
-  // The scenario with the recorded inputs (with_recorded_inputs): what reruns this session.
+  // The scenario with the recorded inputs (with_recorded_inputs): what reruns this session;
+  // a Python controller's class is recorded as controller.python.
   Scenario recorded(const std::vector<std::string>& sets = {}) const;
 
   bool done() const { return runner_.done(); }
@@ -157,10 +161,20 @@ class Session {
   void log_state();
   Stop stopped_by() const;
 
+  // The scenario's timeline and metrics options bound to the running controller, and its
+  // declared settings (what inputs are checked against).
+  struct Bound {
+    RunConfig run;
+    MetricsOptions metrics;
+    std::vector<Setting> settings;
+  };
+  static Bound bind(const Scenario& s, const Controller& c, bool own, bool capture);
+
   const Scenario& s_;
   SessionOptions o_;
   std::unique_ptr<Controller> own_;
   Controller* ctl_;
+  Bound bound_;
   Runner runner_;
   RunRecord rec_;
   StateLog states_;
@@ -171,7 +185,6 @@ class Session {
   double max_i_ = 0, max_cmd_ = 0, track_err_ = 0;
   std::uint64_t saturated_ = 0;
   std::uint32_t clipped_ = 0;
-  std::unique_ptr<Controller> probe_;  // a throwaway of the scenario's controller, for inputs
   std::vector<EventInput> inputs_;
   RunOutcome outcome_;  // status and error so far
 };

@@ -38,9 +38,10 @@ struct TimedEvent {
   };
   double t_s = 0;
   Kind kind = Kind::trigger;
-  std::string key;    // set: controller key; pc_bytes: the bytes, hex pairs (spaces allowed)
-  double value = 0;   // set: value; body_force: N; faults: bit-error rate
-  double value2 = 0;  // body_force: duration s; faults: frame-drop rate
+  std::string key;  // set: the key as given; pc_bytes: the bytes, hex pairs (spaces allowed)
+  std::vector<int> settings;  // set: the indices of the controller's settings() it sets
+  double value = 0;           // set: value; body_force: N; faults: bit-error rate
+  double value2 = 0;          // body_force: duration s; faults: frame-drop rate
 };
 
 struct RunConfig {
