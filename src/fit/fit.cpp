@@ -373,63 +373,70 @@ class Cache {
 
 struct Interrupted {};
 
-}  // namespace
+// One fit from its start to its results: the optimizer's passes, the covariance at the
+// optimum, the files. Its evaluations go through the cache and are counted in res.
+class Fitting {
+ public:
+  Fitting(const FitSpec& f, const FitOptions& o, const fs::path& dir)
+      : f_(f),
+        o_(o),
+        pb_(f),
+        n_(pb_.n()),
+        m_(pb_.layout().size()),
+        cache_((dir / "evaluations.csv").string(), f.input_hash, n_, m_) {
+    pb_.stop_ = o.stop;
+  }
 
-FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  FitResult res;
-  const fs::path dir = result_path(dir_s);
-  check_replaceable(dir, ResultKind::fit);
-  fs::create_directories(dir);
-  write_marker(dir, ResultKind::fit, false);
-  Problem pb(f);
-  pb.stop_ = o.stop;
-  const std::size_t n = pb.n(), m = pb.layout().size();
-  Cache cache((dir / "evaluations.csv").string(), f.input_hash, n, m);
-  if (cache.stale() && o.progress) o.progress("evaluations.csv was of other inputs: starting over");
-  const std::size_t replayable = cache.size();
+  Cache& cache() { return cache_; }
+  const std::vector<double>& best_x() const { return best_x_; }
+  Problem& problem() { return pb_; }
 
-  std::vector<double> best_x, best_r;
-  double best = INFINITY;
-  auto describe = [&]() {
-    std::string s;
-    for (std::size_t k = 0; k < n; ++k)
-      s += " " + f.parameters[k].key.substr(f.parameters[k].key.find('.') + 1) + "=" +
-           number_text(std::round(best_x[k] * 1e4) / 1e4);
-    return s;
-  };
   // One evaluation (from the cache when it holds it); `jobs` for its base scenarios.
-  auto evaluate = [&](const std::vector<double>& x, int jobs) {
+  std::vector<double> evaluate(const std::vector<double>& x, int jobs) {
     std::vector<double> hit;
-    if (cache.find(x, &hit)) return hit;
-    if (o.stop.requested()) throw Interrupted{};
-    const std::vector<BaseRun> runs = pb.run_all(x, jobs);
-    if (o.stop.requested()) throw Interrupted{};
-    std::vector<double> r = pb.residuals(x, runs);
-    cache.put(x, r);
+    if (cache_.find(x, &hit)) return hit;
+    if (o_.stop.requested()) throw Interrupted{};
+    const std::vector<BaseRun> runs = pb_.run_all(x, jobs);
+    if (o_.stop.requested()) throw Interrupted{};
+    std::vector<double> r = pb_.residuals(x, runs);
+    cache_.put(x, r);
     return r;
-  };
-  std::mutex mu;
-  auto account = [&](const std::vector<double>& x, const std::vector<double>& r) {
-    std::lock_guard<std::mutex> l(mu);
-    ++res.evaluations;
+  }
+
+  // Counts an evaluation, keeps the best, reports progress.
+  void account(const std::vector<double>& x, const std::vector<double>& r, FitResult* res) {
+    std::lock_guard<std::mutex> l(mu_);
+    ++res->evaluations;
     const double ss = sum_sq(r);
-    if (best_x.empty() || ss < best) best = ss, best_x = x, best_r = r;
-    if (o.progress) {
+    if (best_x_.empty() || ss < best_) best_ = ss, best_x_ = x, best_r_ = r;
+    if (o_.progress) {
       char b[96];
       std::snprintf(b, sizeof b, "fit %s: %d evaluations (%d from the cache), best objective %.4g",
-                    f.name.c_str(), res.evaluations, cache.hits(), best);
-      o.progress(b + describe());
+                    f_.name.c_str(), res->evaluations, cache_.hits(), best_);
+      std::string s;
+      for (std::size_t k = 0; k < n_; ++k)
+        s += " " + f_.parameters[k].key.substr(f_.parameters[k].key.find('.') + 1) + "=" +
+             number_text(std::round(best_x_[k] * 1e4) / 1e4);
+      o_.progress(b + s);
     }
-  };
+  }
 
-  try {
+  // The start, a seeded Latin hypercube on the pool, then the local method from each start.
+  void optimize(FitResult* res) {
+    const FitSpec& f = f_;
+    const FitOptions& o = o_;
+    Problem& pb = pb_;
+    const std::size_t n = n_;
+    auto account = [&](const std::vector<double>& x, const std::vector<double>& r) {
+      this->account(x, r, res);
+    };
+    auto evaluate = [&](const std::vector<double>& x, int jobs) { return this->evaluate(x, jobs); };
     std::vector<double> u0(n);
     for (std::size_t k = 0; k < n; ++k) u0[k] = pb.to_u(k, f.parameters[k].start);
     const std::vector<double> x0 = pb.xs(u0);
     const std::vector<double> r0 = evaluate(x0, o.jobs);
     account(x0, r0);
-    res.objective_start = sum_sq(r0);
+    res->objective_start = sum_sq(r0);
     // Starts: the given values, then seeded points in the box.
     std::exception_ptr failure;
     std::mt19937_64 rng(f.optimizer.seed);
@@ -507,6 +514,19 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
         // The best point so far stands.
       }
     }
+  }
+
+  // The covariance of the parameters at the optimum, from the Jacobian of the residuals
+  // there (all its points at once on the pool), with the warnings of what the data do not
+  // determine.
+  void covariance(FitResult* r) {
+    FitResult& res = *r;
+    const FitSpec& f = f_;
+    const FitOptions& o = o_;
+    Problem& pb = pb_;
+    const std::size_t n = n_, m = m_;
+    const std::vector<double>& best_x = best_x_;
+    auto evaluate = [&](const std::vector<double>& x, int jobs) { return this->evaluate(x, jobs); };
     // The Jacobian of the residuals at the optimum: all its points at once on the pool.
     if (o.progress)
       o.progress("fit " + f.name + ": the Jacobian at the optimum (" + std::to_string(2 * n) +
@@ -590,168 +610,169 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                                  ": correlation " +
                                  number_text(std::round(res.correlation[k][j] * 1000) / 1000) +
                                  ", the data can hardly tell them apart");
-    res.objective = best;
-    res.cached = cache.hits();
-  } catch (const Interrupted&) {
-    res.cached = cache.hits();
-    res.status = RunStatus::interrupted;
-    res.signal = o.stop.signal();
-    res.error = "interrupted after " + std::to_string(res.evaluations) +
-                " evaluations; they are kept in evaluations.csv and a rerun replays them";
-    return res;
+    res.objective = best_;
   }
 
-  // Outputs: the model's series at the start and at the best values, for residuals and plots.
-  if (o.progress) o.progress("fit " + f.name + ": the model at the start and at the optimum");
-  std::vector<double> x0(n);
-  for (std::size_t k = 0; k < n; ++k) x0[k] = f.parameters[k].start;
-  const std::vector<BaseRun> runs0 = pb.run_all(x0, o.jobs), runs1 = pb.run_all(best_x, o.jobs);
-  if (o.stop.requested()) {
-    // Runs cut short would write a wrong fit.yaml: stop as an interrupted fit does.
-    res.status = RunStatus::interrupted;
-    res.signal = o.stop.signal();
-    res.error = "interrupted while writing the results, after " + std::to_string(res.evaluations) +
-                " evaluations; they are kept in evaluations.csv and a rerun replays them";
-    return res;
+ private:
+  const FitSpec& f_;
+  const FitOptions& o_;
+  Problem pb_;
+  std::size_t n_, m_;
+  Cache cache_;
+  std::vector<double> best_x_, best_r_;
+  double best_ = INFINITY;
+  std::mutex mu_;
+};
+
+// The model at the start and at the optimum, for residuals and plots.
+struct FitOutputs {
+  std::vector<BaseRun> runs0, runs1;
+  std::vector<double> rr0, rr1, off0, off1;
+};
+
+// fit.yaml's text.
+std::string fit_yaml(const FitSpec& f, const FitResult& res, Problem& pb, const FitOutputs& out,
+                     const std::vector<double>& best_x) {
+  const std::size_t n = pb.n(), m = pb.layout().size();
+  const std::vector<double>&rr0 = out.rr0, &rr1 = out.rr1, &off1 = out.off1;
+  const std::vector<BaseRun>& runs1 = out.runs1;
+  // fit.yaml
+  const std::string fit_name = fs::path(f.file).filename().string();
+  std::string y = "# baleka fit " + fit_name +
+                  "\n# Apply it with model.calibration: <this file> (or copy it to "
+                  "calibrations/NAME.yaml and give NAME).\n";
+  y += "name: " + f.name + "\nfit_file: " + fit_name + "\n";
+  y += "objective: {start: " + number_text(res.objective_start) +
+       ", best: " + number_text(res.objective) +
+       "}  # sum of squared residuals over sigma, priors included\n";
+  y += "residuals: " + std::to_string(m) + "\nvalues:\n";
+  for (const auto& p : res.parameters) y += "  " + p.key + ": " + number_text(p.value) + "\n";
+  y += "physics:  # the settings it was fitted under\n";
+  {
+    const Scenario s = load_scenario(f.bases[0].file, fit_sets(f, 0, best_x));
+    for (const KeyInfo& k : scenario_keys())
+      if (k.path.rfind("physics.", 0) == 0) y += "  " + k.path + ": " + k.get(s) + "\n";
   }
-  std::vector<double> off0, off1;
-  const std::vector<double> rr0 = pb.residuals(x0, runs0, &off0),
-                            rr1 = pb.residuals(best_x, runs1, &off1);
-  try {
-    // fit.yaml
-    const std::string fit_name = fs::path(f.file).filename().string();
-    std::string y = "# baleka fit " + fit_name +
-                    "\n# Apply it with model.calibration: <this file> (or copy it to "
-                    "calibrations/NAME.yaml and give NAME).\n";
-    y += "name: " + f.name + "\nfit_file: " + fit_name + "\n";
-    y += "objective: {start: " + number_text(res.objective_start) +
-         ", best: " + number_text(res.objective) +
-         "}  # sum of squared residuals over sigma, priors included\n";
-    y += "residuals: " + std::to_string(m) + "\nvalues:\n";
-    for (const auto& p : res.parameters) y += "  " + p.key + ": " + number_text(p.value) + "\n";
-    y += "physics:  # the settings it was fitted under\n";
-    {
-      const Scenario s = load_scenario(f.bases[0].file, fit_sets(f, 0, best_x));
-      for (const KeyInfo& k : scenario_keys())
-        if (k.path.rfind("physics.", 0) == 0) y += "  " + k.path + ": " + k.get(s) + "\n";
+  y += "parameters:\n";
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& p = res.parameters[k];
+    const FitParameter& fp = f.parameters[k];
+    y += "  " + p.key + ": {value: " + number_text(p.value) +
+         ", sigma: " + (std::isinf(p.sigma) ? std::string(".inf") : number_text(p.sigma)) +
+         ", start: " + number_text(fp.start) + ", lo: " + number_text(fp.lo) +
+         ", hi: " + number_text(fp.hi);
+    for (const FitPrior& pr : f.priors)
+      if (pr.key == p.key)
+        y += ", prior: {value: " + number_text(pr.value) + ", sigma: " + number_text(pr.sigma) +
+             ", pull: " + number_text(std::round((p.value - pr.value) / pr.sigma * 1000) / 1000) +
+             "}";
+    y += "}\n";
+  }
+  y += "correlations:\n";
+  for (std::size_t k = 0; k < n; ++k) {
+    y += "  - [";
+    for (std::size_t j = 0; j < n; ++j)
+      y += (j ? ", " : "") + number_text(std::round(res.correlation[k][j] * 1000) / 1000);
+    y += "]\n";
+  }
+  y += "targets:\n";
+  std::size_t at = 0;
+  for (std::size_t ti = 0; ti < f.targets.size(); ++ti) {
+    const FitTarget& t = f.targets[ti];
+    std::size_t cnt = t.columns.size() * t.t.size() + t.metrics.size();
+    double s0 = 0, s1 = 0;
+    for (std::size_t i = at; i < at + cnt; ++i) s0 += rr0[i] * rr0[i], s1 += rr1[i] * rr1[i];
+    y += "  - {scenario: " + t.scenario +
+         (t.series_name.empty() ? "" : ", series: " + t.series_name) +
+         ", chi2_start: " + number_text(s0) + ", chi2_best: " + number_text(s1);
+    if (!t.columns.empty()) y += ", offset_s: " + number_text(off1[ti]);
+    for (const FitColumn& c : t.columns) {
+      double ss = 0;
+      std::size_t cn = 0;
+      const std::size_t base = at + static_cast<std::size_t>(&c - t.columns.data()) * t.t.size();
+      for (std::size_t i = 0; i < t.t.size(); ++i)
+        if (!std::isnan(c.v[i])) ss += std::pow(rr1[base + i] * c.sigma, 2), ++cn;
+      y += ", rms_" + c.name + ": " +
+           number_text(cn ? std::sqrt(ss / static_cast<double>(cn)) : NAN);
     }
-    y += "parameters:\n";
-    for (std::size_t k = 0; k < n; ++k) {
-      const auto& p = res.parameters[k];
-      const FitParameter& fp = f.parameters[k];
-      y += "  " + p.key + ": {value: " + number_text(p.value) +
-           ", sigma: " + (std::isinf(p.sigma) ? std::string(".inf") : number_text(p.sigma)) +
-           ", start: " + number_text(fp.start) + ", lo: " + number_text(fp.lo) +
-           ", hi: " + number_text(fp.hi);
-      for (const FitPrior& pr : f.priors)
-        if (pr.key == p.key)
-          y += ", prior: {value: " + number_text(pr.value) + ", sigma: " + number_text(pr.sigma) +
-               ", pull: " + number_text(std::round((p.value - pr.value) / pr.sigma * 1000) / 1000) +
-               "}";
-      y += "}\n";
+    for (const FitMetric& mm : t.metrics) {
+      const double* v = runs1[pb.base_of(t)].metrics.find(mm.name);
+      y += ", " + mm.name + ": " + (v ? number_text(*v) : std::string(".nan"));
     }
-    y += "correlations:\n";
-    for (std::size_t k = 0; k < n; ++k) {
-      y += "  - [";
-      for (std::size_t j = 0; j < n; ++j)
-        y += (j ? ", " : "") + number_text(std::round(res.correlation[k][j] * 1000) / 1000);
-      y += "]\n";
-    }
-    y += "targets:\n";
-    std::size_t at = 0;
-    for (std::size_t ti = 0; ti < f.targets.size(); ++ti) {
-      const FitTarget& t = f.targets[ti];
-      std::size_t cnt = t.columns.size() * t.t.size() + t.metrics.size();
-      double s0 = 0, s1 = 0;
-      for (std::size_t i = at; i < at + cnt; ++i) s0 += rr0[i] * rr0[i], s1 += rr1[i] * rr1[i];
-      y += "  - {scenario: " + t.scenario +
-           (t.series_name.empty() ? "" : ", series: " + t.series_name) +
-           ", chi2_start: " + number_text(s0) + ", chi2_best: " + number_text(s1);
-      if (!t.columns.empty()) y += ", offset_s: " + number_text(off1[ti]);
-      for (const FitColumn& c : t.columns) {
-        double ss = 0;
-        std::size_t cn = 0;
-        const std::size_t base = at + static_cast<std::size_t>(&c - t.columns.data()) * t.t.size();
-        for (std::size_t i = 0; i < t.t.size(); ++i)
-          if (!std::isnan(c.v[i])) ss += std::pow(rr1[base + i] * c.sigma, 2), ++cn;
-        y += ", rms_" + c.name + ": " +
-             number_text(cn ? std::sqrt(ss / static_cast<double>(cn)) : NAN);
-      }
-      for (const FitMetric& mm : t.metrics) {
-        const double* v = runs1[pb.base_of(t)].metrics.find(mm.name);
-        y += ", " + mm.name + ": " + (v ? number_text(*v) : std::string(".nan"));
-      }
-      y += "}\n";
-      at += cnt;
-    }
-    y += "warnings:\n";
-    for (const auto& w : res.warnings) y += "  - \"" + w + "\"\n";
-    if (res.warnings.empty()) y = y.substr(0, y.size() - 1) + " []\n";
-    write_file((dir / "fit.yaml.tmp").string(), y);
-    fs::rename(dir / "fit.yaml.tmp", dir / "fit.yaml");
+    y += "}\n";
+    at += cnt;
+  }
+  y += "warnings:\n";
+  for (const auto& w : res.warnings) y += "  - \"" + w + "\"\n";
+  if (res.warnings.empty()) y = y.substr(0, y.size() - 1) + " []\n";
 
-    // residuals.csv
-    std::string c = "target,quantity,t,data,sigma,model_start,model_best,residual_best\n";
-    const auto& L = pb.layout();
-    for (std::size_t i = 0; i < m; ++i) {
-      const Residual& q = L[i];
-      auto model = [&](const std::vector<double>& r) { return q.data + r[i] * q.sigma; };
-      c += q.target + "," + q.quantity + "," + (std::isnan(q.t) ? "" : number_text(q.t)) + "," +
-           number_text(q.data) + "," + number_text(q.sigma) + "," + number_text(model(rr0)) + "," +
-           number_text(model(rr1)) + "," + number_text(rr1[i]) + "\n";
-    }
-    write_file((dir / "residuals.csv").string(), c);
+  return y;
+}
 
-    // Plots: each series column, the recording beside the model before and after.
-    fs::create_directories(dir / "plots");
-    for (std::size_t ti = 0; ti < f.targets.size(); ++ti) {
-      const FitTarget& t = f.targets[ti];
-      for (const FitColumn& col : t.columns) {
-        std::vector<Line> lines;
-        Line d{"recorded", {}, {}};
-        const double ref = pb.data_ref(t, col);
-        for (std::size_t i = 0; i < t.t.size(); ++i)
-          if (!std::isnan(col.v[i])) d.x.push_back(t.t[i]), d.y.push_back(col.v[i] - ref);
-        // The data's span and a tenth more each side (a single row: 0.05 s each side).
-        const double span = t.t.back() - t.t.front(), pad = span > 0 ? 0.1 * span : 0.05;
-        const double lo = t.t.front() - pad, hi = t.t.back() + pad;
-        lines.push_back(d);
-        for (int which = 0; which < 2; ++which) {
-          const BaseRun& r = which ? runs1[pb.base_of(t)] : runs0[pb.base_of(t)];
-          Line l{which ? "model, fitted" : "model, start", {}, {}};
-          bool ok = r.ok;
-          const double te = ok ? event_time(t, r.metrics, &ok) : NAN;
-          if (ok) {
-            const double off = which ? off1[ti] : off0[ti];
-            const std::size_t ci = pb.col_index(t, col.name);
-            for (int k = 0; k <= 400; ++k) {
-              const double td = lo + (hi - lo) * k / 400;
-              const double v = pb.model_at(t, r, ci, te, off, td);
-              if (!std::isnan(v)) l.x.push_back(td), l.y.push_back(v);
-            }
+// residuals.csv's text.
+std::string residuals_csv(Problem& pb, const FitOutputs& out) {
+  const std::size_t m = pb.layout().size();
+  const std::vector<double>&rr0 = out.rr0, &rr1 = out.rr1;
+  // residuals.csv
+  std::string c = "target,quantity,t,data,sigma,model_start,model_best,residual_best\n";
+  const auto& L = pb.layout();
+  for (std::size_t i = 0; i < m; ++i) {
+    const Residual& q = L[i];
+    auto model = [&](const std::vector<double>& r) { return q.data + r[i] * q.sigma; };
+    c += q.target + "," + q.quantity + "," + (std::isnan(q.t) ? "" : number_text(q.t)) + "," +
+         number_text(q.data) + "," + number_text(q.sigma) + "," + number_text(model(rr0)) + "," +
+         number_text(model(rr1)) + "," + number_text(rr1[i]) + "\n";
+  }
+
+  return c;
+}
+
+// plots/: each series column, the recording beside the model before and after.
+void write_fit_plots(const FitSpec& f, Problem& pb, const FitOutputs& out, const fs::path& dir) {
+  const std::vector<double>&off0 = out.off0, &off1 = out.off1;
+  const std::vector<BaseRun>&runs0 = out.runs0, &runs1 = out.runs1;
+  // Plots: each series column, the recording beside the model before and after.
+  fs::create_directories(dir / "plots");
+  for (std::size_t ti = 0; ti < f.targets.size(); ++ti) {
+    const FitTarget& t = f.targets[ti];
+    for (const FitColumn& col : t.columns) {
+      std::vector<Line> lines;
+      Line d{"recorded", {}, {}};
+      const double ref = pb.data_ref(t, col);
+      for (std::size_t i = 0; i < t.t.size(); ++i)
+        if (!std::isnan(col.v[i])) d.x.push_back(t.t[i]), d.y.push_back(col.v[i] - ref);
+      // The data's span and a tenth more each side (a single row: 0.05 s each side).
+      const double span = t.t.back() - t.t.front(), pad = span > 0 ? 0.1 * span : 0.05;
+      const double lo = t.t.front() - pad, hi = t.t.back() + pad;
+      lines.push_back(d);
+      for (int which = 0; which < 2; ++which) {
+        const BaseRun& r = which ? runs1[pb.base_of(t)] : runs0[pb.base_of(t)];
+        Line l{which ? "model, fitted" : "model, start", {}, {}};
+        bool ok = r.ok;
+        const double te = ok ? event_time(t, r.metrics, &ok) : NAN;
+        if (ok) {
+          const double off = which ? off1[ti] : off0[ti];
+          const std::size_t ci = pb.col_index(t, col.name);
+          for (int k = 0; k <= 400; ++k) {
+            const double td = lo + (hi - lo) * k / 400;
+            const double v = pb.model_at(t, r, ci, te, off, td);
+            if (!std::isnan(v)) l.x.push_back(td), l.y.push_back(v);
           }
-          lines.push_back(l);
         }
-        write_lines_plot(
-            (dir / "plots" / (std::to_string(ti) + "_" + t.scenario + "_" + col.name + ".png"))
-                .string(),
-            f.name + ": " + t.scenario + " " + col.name + (t.relative ? " (relative)" : ""),
-            "time from the aligned event (s)", lines);
+        lines.push_back(l);
       }
+      write_lines_plot(
+          (dir / "plots" / (std::to_string(ti) + "_" + t.scenario + "_" + col.name + ".png"))
+              .string(),
+          f.name + ": " + t.scenario + " " + col.name + (t.relative ? " (relative)" : ""),
+          "time from the aligned event (s)", lines);
     }
-    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    write_file((dir / "fit_run.json").string(),
-               "{\"wall_time_s\": " + number_text(res.wall_s) +
-                   ", \"evaluations\": " + std::to_string(res.evaluations) +
-                   ", \"from_cache\": " + std::to_string(res.cached) +
-                   ", \"cache_entries_at_start\": " + std::to_string(replayable) + "}\n");
-    write_marker(dir, ResultKind::fit, true);
-  } catch (const OutputError& e) {
-    res.status = RunStatus::output_failed;
-    res.error = e.what();
-    return res;
   }
+}
 
+// The table `baleka fit` prints.
+std::string fit_table(const FitSpec& f, const FitResult& res, std::size_t m) {
+  const std::size_t n = f.parameters.size();
   // The printed table.
   char b[256];
   std::string tb =
@@ -776,7 +797,70 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
                 res.objective_start, res.objective, m, res.evaluations, res.cached);
   tb += b;
   for (const auto& w : res.warnings) tb += "warning: " + w + "\n";
-  res.table = tb;
+  return tb;
+}
+
+FitResult interrupted(FitResult res, const FitOptions& o, const std::string& when) {
+  res.status = RunStatus::interrupted;
+  res.signal = o.stop.signal();
+  res.error = "interrupted " + when + std::to_string(res.evaluations) +
+              " evaluations; they are kept in evaluations.csv and a rerun replays them";
+  return res;
+}
+
+}  // namespace
+
+FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  FitResult res;
+  const fs::path dir = result_path(dir_s);
+  check_replaceable(dir, ResultKind::fit);
+  fs::create_directories(dir);
+  write_marker(dir, ResultKind::fit, false);
+  Fitting fit(f, o, dir);
+  Problem& pb = fit.problem();
+  const std::size_t n = pb.n(), m = pb.layout().size();
+  if (fit.cache().stale() && o.progress)
+    o.progress("evaluations.csv was of other inputs: starting over");
+  const std::size_t replayable = fit.cache().size();
+  try {
+    fit.optimize(&res);
+    fit.covariance(&res);
+    res.cached = fit.cache().hits();
+  } catch (const Interrupted&) {
+    res.cached = fit.cache().hits();
+    return interrupted(res, o, "after ");
+  }
+
+  if (o.progress) o.progress("fit " + f.name + ": the model at the start and at the optimum");
+  const std::vector<double>& best_x = fit.best_x();
+  std::vector<double> x0(n);
+  for (std::size_t k = 0; k < n; ++k) x0[k] = f.parameters[k].start;
+  FitOutputs out;
+  out.runs0 = pb.run_all(x0, o.jobs);
+  out.runs1 = pb.run_all(best_x, o.jobs);
+  // Runs cut short would write a wrong fit.yaml: stop as an interrupted fit does.
+  if (o.stop.requested()) return interrupted(res, o, "while writing the results, after ");
+  out.rr0 = pb.residuals(x0, out.runs0, &out.off0);
+  out.rr1 = pb.residuals(best_x, out.runs1, &out.off1);
+  try {
+    write_file((dir / "fit.yaml.tmp").string(), fit_yaml(f, res, pb, out, best_x));
+    fs::rename(dir / "fit.yaml.tmp", dir / "fit.yaml");
+    write_file((dir / "residuals.csv").string(), residuals_csv(pb, out));
+    write_fit_plots(f, pb, out, dir);
+    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_file((dir / "fit_run.json").string(),
+               "{\"wall_time_s\": " + number_text(res.wall_s) +
+                   ", \"evaluations\": " + std::to_string(res.evaluations) +
+                   ", \"from_cache\": " + std::to_string(res.cached) +
+                   ", \"cache_entries_at_start\": " + std::to_string(replayable) + "}\n");
+    write_marker(dir, ResultKind::fit, true);
+  } catch (const OutputError& e) {
+    res.status = RunStatus::output_failed;
+    res.error = e.what();
+    return res;
+  }
+  res.table = fit_table(f, res, m);
   return res;
 }
 

@@ -210,43 +210,44 @@ FitSpec load_fit(const std::string& path) {
 }
 
 namespace {
-FitSpec load_fit_impl(const std::string& path) {
-  FitSpec f;
-  f.file = path;
-  const std::string text = read_bounded(path);
-  const YAML::Node root = load_document(text, path);
-  const Ctx ctx{path, {}};
-  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
-  static const std::vector<Field> schema = fit_schema();
-  const YAML::Node r = resolve_map(root, schema, "", ctx);
-  auto src = [&](const YAML::Node& n) { return n.IsDefined() ? n : root; };
-  const fs::path dir = fs::path(path).parent_path();
-  f.input_hash = fnv(0xcbf29ce484222325ull, text);
-  f.name = r["name"].as<std::string>();
-  if (!is_output_name(f.name)) ctx.fail(src(root["name"]), "name", output_name_rule(f.name));
-  f.description = r["description"].as<std::string>();
-  f.sets = map_sets(r["set"]);
-  for (std::size_t b = 0; b < r["scenarios"].size(); ++b) {
-    const YAML::Node n = r["scenarios"][b];
+// A fit file being read: its text's root, the resolved document, where errors point.
+struct FitDoc {
+  const YAML::Node& root;
+  const YAML::Node& r;
+  const Ctx& ctx;
+  fs::path dir;  // the fit file's folder, that its paths are relative to
+  YAML::Node src(const YAML::Node& n) const { return n.IsDefined() ? n : root; }
+};
+
+int base_index(const FitSpec& f, const std::string& n) {
+  for (std::size_t b = 0; b < f.bases.size(); ++b)
+    if (f.bases[b].name == n) return static_cast<int>(b);
+  return -1;
+}
+
+// scenarios: each base scenario, its file and overrides; names unique.
+void read_bases(const FitDoc& d, FitSpec* f) {
+  for (std::size_t b = 0; b < d.r["scenarios"].size(); ++b) {
+    const YAML::Node n = d.r["scenarios"][b];
     FitBase base;
     base.name = n["name"].as<std::string>();
-    base.file = (dir / n["file"].as<std::string>()).lexically_normal().string();
+    base.file = (d.dir / n["file"].as<std::string>()).lexically_normal().string();
     base.sets = map_sets(n["set"]);
-    for (const FitBase& o : f.bases)
+    for (const FitBase& o : f->bases)
       if (o.name == base.name)
-        ctx.fail(src(root["scenarios"][b]["name"]), "scenarios." + std::to_string(b) + ".name",
-                 "a second scenario named '" + base.name + "'");
-    f.bases.push_back(base);
+        d.ctx.fail(d.src(d.root["scenarios"][b]["name"]),
+                   "scenarios." + std::to_string(b) + ".name",
+                   "a second scenario named '" + base.name + "'");
+    f->bases.push_back(base);
   }
-  if (f.bases.empty()) ctx.fail(src(root["scenarios"]), "scenarios", "expected a list");
-  auto base_index = [&](const std::string& n) {
-    for (std::size_t b = 0; b < f.bases.size(); ++b)
-      if (f.bases[b].name == n) return static_cast<int>(b);
-    return -1;
-  };
-  for (std::size_t k = 0; k < r["parameters"].size(); ++k) {
-    const YAML::Node n = r["parameters"][k];
-    const YAML::Node at = src(root["parameters"][k]);
+  if (f->bases.empty()) d.ctx.fail(d.src(d.root["scenarios"]), "scenarios", "expected a list");
+}
+
+// parameters (a number key of the scenario each, bounded within its range) and priors.
+void read_parameters(const FitDoc& d, FitSpec* f) {
+  for (std::size_t k = 0; k < d.r["parameters"].size(); ++k) {
+    const YAML::Node n = d.r["parameters"][k];
+    const YAML::Node at = d.src(d.root["parameters"][k]);
     const std::string p = "parameters." + std::to_string(k);
     FitParameter fp;
     fp.key = n["key"].as<std::string>();
@@ -256,99 +257,148 @@ FitSpec load_fit_impl(const std::string& path) {
     fp.log = n["log"].as<bool>();
     const KeyInfo* key = find_key(fp.key);
     if (!key || (key->type != KeyType::number && key->type != KeyType::integer))
-      ctx.fail(src(at["key"]), p + ".key", "'" + fp.key + "' is not a number key of the scenario");
-    if (!(fp.lo < fp.hi)) ctx.fail(at, p, "needs lo < hi");
+      d.ctx.fail(d.src(at["key"]), p + ".key",
+                 "'" + fp.key + "' is not a number key of the scenario");
+    if (!(fp.lo < fp.hi)) d.ctx.fail(at, p, "needs lo < hi");
     if (fp.lo < key->lo || fp.hi > key->hi)
-      ctx.fail(at, p,
-               "bounds outside the key's range [" + number_text(key->lo) + ", " +
-                   number_text(key->hi) + "]");
+      d.ctx.fail(at, p,
+                 "bounds outside the key's range [" + number_text(key->lo) + ", " +
+                     number_text(key->hi) + "]");
     if (fp.start < fp.lo || fp.start > fp.hi)
-      ctx.fail(src(at["start"]), p + ".start", "outside [lo, hi]");
-    if (fp.log && !(fp.lo > 0)) ctx.fail(src(at["log"]), p + ".log", "a log scale needs lo > 0");
+      d.ctx.fail(d.src(at["start"]), p + ".start", "outside [lo, hi]");
+    if (fp.log && !(fp.lo > 0))
+      d.ctx.fail(d.src(at["log"]), p + ".log", "a log scale needs lo > 0");
     for (std::size_t j = 0; j < n["scenarios"].size(); ++j) {
       const std::string s = n["scenarios"][j].as<std::string>();
-      if (base_index(s) < 0)
-        ctx.fail(src(at["scenarios"]), p + ".scenarios", "no base scenario '" + s + "'");
+      if (base_index(*f, s) < 0)
+        d.ctx.fail(d.src(at["scenarios"]), p + ".scenarios", "no base scenario '" + s + "'");
       fp.scenarios.push_back(s);
     }
-    for (const FitParameter& o : f.parameters)
-      if (o.key == fp.key) ctx.fail(src(at["key"]), p + ".key", "a second parameter " + fp.key);
-    f.parameters.push_back(fp);
+    for (const FitParameter& o : f->parameters)
+      if (o.key == fp.key) d.ctx.fail(d.src(at["key"]), p + ".key", "a second parameter " + fp.key);
+    f->parameters.push_back(fp);
   }
-  if (f.parameters.empty()) ctx.fail(src(root["parameters"]), "parameters", "expected a list");
-  for (std::size_t k = 0; k < r["priors"].size(); ++k) {
-    const YAML::Node n = r["priors"][k];
+  if (f->parameters.empty())
+    d.ctx.fail(d.src(d.root["parameters"]), "parameters", "expected a list");
+  for (std::size_t k = 0; k < d.r["priors"].size(); ++k) {
+    const YAML::Node n = d.r["priors"][k];
     FitPrior pr{n["key"].as<std::string>(), n["value"].as<double>(), n["sigma"].as<double>()};
-    if (std::none_of(f.parameters.begin(), f.parameters.end(),
+    if (std::none_of(f->parameters.begin(), f->parameters.end(),
                      [&](const FitParameter& p) { return p.key == pr.key; }))
-      ctx.fail(src(root["priors"][k]["key"]), "priors." + std::to_string(k) + ".key",
-               "'" + pr.key + "' is not a fitted parameter");
-    f.priors.push_back(pr);
+      d.ctx.fail(d.src(d.root["priors"][k]["key"]), "priors." + std::to_string(k) + ".key",
+                 "'" + pr.key + "' is not a fitted parameter");
+    f->priors.push_back(pr);
   }
-  for (std::size_t k = 0; k < r["targets"].size(); ++k) {
-    const YAML::Node n = r["targets"][k];
-    const YAML::Node at = src(root["targets"][k]);
-    const std::string p = "targets." + std::to_string(k);
-    FitTarget t;
-    t.scenario = n["scenario"].as<std::string>();
-    if (base_index(t.scenario) < 0)
-      ctx.fail(src(at["scenario"]), p + ".scenario", "no base scenario '" + t.scenario + "'");
-    const YAML::Node al = n["align"];
-    t.event = al["event"].as<std::string>();
-    t.offset_s = al["offset_s"].as<double>();
-    if (al["fit_offset_s"].size() > 0) {
-      const YAML::Node fo = al["fit_offset_s"];
-      double a = 0, b = 0;
-      if (fo.size() != 2 || !as_number(fo[0], &a) || !as_number(fo[1], &b) || !(a < b) ||
-          b - a > 10)
-        ctx.fail(src(at["align"]), p + ".align.fit_offset_s",
+}
+
+// targets[k]: a recorded series (its columns, alignment, file read and hashed) or metrics.
+FitTarget read_target(const FitDoc& d, std::size_t k, FitSpec* f) {
+  const YAML::Node n = d.r["targets"][k];
+  const YAML::Node at = d.src(d.root["targets"][k]);
+  const std::string p = "targets." + std::to_string(k);
+  FitTarget t;
+  t.scenario = n["scenario"].as<std::string>();
+  if (base_index(*f, t.scenario) < 0)
+    d.ctx.fail(d.src(at["scenario"]), p + ".scenario", "no base scenario '" + t.scenario + "'");
+  const YAML::Node al = n["align"];
+  t.event = al["event"].as<std::string>();
+  t.offset_s = al["offset_s"].as<double>();
+  if (al["fit_offset_s"].size() > 0) {
+    const YAML::Node fo = al["fit_offset_s"];
+    double a = 0, b = 0;
+    if (fo.size() != 2 || !as_number(fo[0], &a) || !as_number(fo[1], &b) || !(a < b) || b - a > 10)
+      d.ctx.fail(d.src(at["align"]), p + ".align.fit_offset_s",
                  "expected [lo, hi], lo < hi, at most 10 s apart");
-      t.fit_offset = true, t.offset_lo = a, t.offset_hi = b;
-    }
-    t.relative = n["relative"].as<bool>();
-    for (std::size_t j = 0; j < n["metrics"].size(); ++j) {
-      const YAML::Node m = n["metrics"][j];
-      FitMetric fm{m["name"].as<std::string>(), m["value"].as<double>(), m["sigma"].as<double>()};
-      if (!find_metric(fm.name))
-        ctx.fail(src(at["metrics"][j]["name"]), p + ".metrics." + std::to_string(j) + ".name",
-                 "unknown metric '" + fm.name + "'");
-      t.metrics.push_back(fm);
-    }
-    const bool series = n["series"].IsDefined() && !n["series"].as<std::string>().empty();
-    if (series == !t.metrics.empty())
-      ctx.fail(at, p, "give a series (with columns) or metrics, one of them");
-    if (series) {
-      const auto& names = trajectory_columns();
-      for (auto it = n["columns"].begin(); it != n["columns"].end(); ++it) {
-        FitColumn c;
-        c.name = it->first.as<std::string>();
-        double sg = 0;
-        if (c.name == "t" || c.name == "phase" ||
-            std::find(names.begin(), names.end(), c.name) == names.end())
-          ctx.fail(src(at["columns"]), p + ".columns." + c.name,
-                   "not a trajectory.csv number column");
-        if (!as_number(it->second, &sg) || !(sg > 0))
-          ctx.fail(src(at["columns"]), p + ".columns." + c.name, "expected a sigma > 0");
-        c.sigma = sg;
-        t.columns.push_back(c);
-      }
-      if (t.columns.empty()) ctx.fail(at, p + ".columns", "a series needs columns: name: sigma");
-      t.series_name = n["series"].as<std::string>();
-      t.series_file = (dir / t.series_name).lexically_normal().string();
-      if (!fs::exists(t.series_file))
-        ctx.fail(src(at["series"]), p + ".series", "no file " + t.series_file);
-      read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
-      f.input_hash = fnv(f.input_hash, read_bounded(t.series_file));
-      for (const FitColumn& c : t.columns)
-        if (t.relative && std::isnan(reference_value(t, c)))
-          throw ScenarioError(
-              t.series_file, t.lines.front(), c.name,
-              "relative: true takes the column relative to its value at data time 0, and it has "
-              "none there (an empty cell, or no row near t = 0)");
-    }
-    f.targets.push_back(t);
+    t.fit_offset = true, t.offset_lo = a, t.offset_hi = b;
   }
-  if (f.targets.empty()) ctx.fail(src(root["targets"]), "targets", "expected a list");
+  t.relative = n["relative"].as<bool>();
+  for (std::size_t j = 0; j < n["metrics"].size(); ++j) {
+    const YAML::Node m = n["metrics"][j];
+    FitMetric fm{m["name"].as<std::string>(), m["value"].as<double>(), m["sigma"].as<double>()};
+    if (!find_metric(fm.name))
+      d.ctx.fail(d.src(at["metrics"][j]["name"]), p + ".metrics." + std::to_string(j) + ".name",
+                 "unknown metric '" + fm.name + "'");
+    t.metrics.push_back(fm);
+  }
+  const bool series = n["series"].IsDefined() && !n["series"].as<std::string>().empty();
+  if (series == !t.metrics.empty())
+    d.ctx.fail(at, p, "give a series (with columns) or metrics, one of them");
+  if (series) {
+    const auto& names = trajectory_columns();
+    for (auto it = n["columns"].begin(); it != n["columns"].end(); ++it) {
+      FitColumn c;
+      c.name = it->first.as<std::string>();
+      double sg = 0;
+      if (c.name == "t" || c.name == "phase" ||
+          std::find(names.begin(), names.end(), c.name) == names.end())
+        d.ctx.fail(d.src(at["columns"]), p + ".columns." + c.name,
+                   "not a trajectory.csv number column");
+      if (!as_number(it->second, &sg) || !(sg > 0))
+        d.ctx.fail(d.src(at["columns"]), p + ".columns." + c.name, "expected a sigma > 0");
+      c.sigma = sg;
+      t.columns.push_back(c);
+    }
+    if (t.columns.empty()) d.ctx.fail(at, p + ".columns", "a series needs columns: name: sigma");
+    t.series_name = n["series"].as<std::string>();
+    t.series_file = (d.dir / t.series_name).lexically_normal().string();
+    if (!fs::exists(t.series_file))
+      d.ctx.fail(d.src(at["series"]), p + ".series", "no file " + t.series_file);
+    read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
+    f->input_hash = fnv(f->input_hash, read_bounded(t.series_file));
+    for (const FitColumn& c : t.columns)
+      if (t.relative && std::isnan(reference_value(t, c)))
+        throw ScenarioError(
+            t.series_file, t.lines.front(), c.name,
+            "relative: true takes the column relative to its value at data time 0, and it has "
+            "none there (an empty cell, or no row near t = 0)");
+  }
+  return t;
+}
+
+// Every base scenario loads with its overrides at the parameters' start and bounds; what an
+// evaluation depends on beyond the files' texts goes into the hash.
+void check_bases(const FitDoc& d, FitSpec* f) {
+  // Each scenario as resolved (a calibration's values are in it), the model, the build.
+  f->input_hash = fnv(f->input_hash, build_id());
+  f->input_hash = fnv(f->input_hash, read_bounded(default_model_path()));
+  for (std::size_t b = 0; b < f->bases.size(); ++b) {
+    f->input_hash = fnv(f->input_hash, read_bounded(f->bases[b].file));
+    for (int corner = 0; corner < 3; ++corner) {
+      std::vector<double> x;
+      for (const FitParameter& p : f->parameters)
+        x.push_back(corner == 0 ? p.start : corner == 1 ? p.lo : p.hi);
+      try {
+        const Scenario s = load_scenario(f->bases[b].file, fit_sets(*f, b, x));
+        check_own_controller(s);
+        if (corner == 0) f->input_hash = fnv(f->input_hash, s.resolved);
+      } catch (const ScenarioError& e) {
+        d.ctx.fail(
+            d.src(d.root["scenarios"][b]), "scenarios." + std::to_string(b),
+            std::string(corner == 0 ? "at the start values" : "at the bounds") + ": " + e.what());
+      }
+    }
+  }
+}
+
+FitSpec load_fit_impl(const std::string& path) {
+  FitSpec f;
+  f.file = path;
+  const std::string text = read_bounded(path);
+  const YAML::Node root = load_document(text, path);
+  const Ctx ctx{path, {}};
+  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
+  static const std::vector<Field> schema = fit_schema();
+  const YAML::Node r = resolve_map(root, schema, "", ctx);
+  const FitDoc d{root, r, ctx, fs::path(path).parent_path()};
+  f.input_hash = fnv(0xcbf29ce484222325ull, text);
+  f.name = r["name"].as<std::string>();
+  if (!is_output_name(f.name)) ctx.fail(d.src(root["name"]), "name", output_name_rule(f.name));
+  f.description = r["description"].as<std::string>();
+  f.sets = map_sets(r["set"]);
+  read_bases(d, &f);
+  read_parameters(d, &f);
+  for (std::size_t k = 0; k < r["targets"].size(); ++k) f.targets.push_back(read_target(d, k, &f));
+  if (f.targets.empty()) ctx.fail(d.src(root["targets"]), "targets", "expected a list");
   const YAML::Node o = r["optimizer"];
   f.optimizer.method = o["method"].as<std::string>();
   f.optimizer.max_evaluations = o["max_evaluations"].as<int>();
@@ -357,28 +407,7 @@ FitSpec load_fit_impl(const std::string& path) {
   f.optimizer.seed = o["seed"].as<std::uint64_t>();
   f.optimizer.xtol_rel = o["xtol_rel"].as<double>();
   f.optimizer.ftol_rel = o["ftol_rel"].as<double>();
-  // Every base scenario loads with its overrides and the parameters at their start and bounds.
-  // What an evaluation depends on beyond the files' texts goes into the hash: each scenario as
-  // resolved (a calibration's values are in it), the model, the program's build.
-  f.input_hash = fnv(f.input_hash, build_id());
-  f.input_hash = fnv(f.input_hash, read_bounded(default_model_path()));
-  for (std::size_t b = 0; b < f.bases.size(); ++b) {
-    f.input_hash = fnv(f.input_hash, read_bounded(f.bases[b].file));
-    for (int corner = 0; corner < 3; ++corner) {
-      std::vector<double> x;
-      for (const FitParameter& p : f.parameters)
-        x.push_back(corner == 0 ? p.start : corner == 1 ? p.lo : p.hi);
-      try {
-        const Scenario s = load_scenario(f.bases[b].file, fit_sets(f, b, x));
-        check_own_controller(s);
-        if (corner == 0) f.input_hash = fnv(f.input_hash, s.resolved);
-      } catch (const ScenarioError& e) {
-        ctx.fail(
-            src(root["scenarios"][b]), "scenarios." + std::to_string(b),
-            std::string(corner == 0 ? "at the start values" : "at the bounds") + ": " + e.what());
-      }
-    }
-  }
+  check_bases(d, &f);
   return f;
 }
 

@@ -691,9 +691,8 @@ void bind_controller(const Scenario& s, const Controller& c, RunConfig* run,
 }
 
 namespace {
-Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
-                            const std::string* given_text, const std::string* given_inputs) {
-  Ctx ctx{path, {}};
+// Parse: the text read as one YAML document of keys, within its limits.
+YAML::Node parse_document(const std::string& path, const std::string* given_text, const Ctx& ctx) {
   YAML::Node root;
   {
     const std::string text = given_text ? *given_text : read_bounded(path);
@@ -713,6 +712,13 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
       throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
     check_document(root, ctx, "");
   }
+  return root;
+}
+
+// A built-in phase table written out into the document, so --set reaches its phases and
+// transitions like any other key; then the overrides.
+void expand_and_override(YAML::Node root, const std::vector<std::string>& sets, Ctx* pctx) {
+  Ctx& ctx = *pctx;
   // A built-in phase table is written out into the document first, so --set can reach its
   // phases and transitions like any other key.
   {
@@ -747,14 +753,11 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     apply_set(root, s, &applied);
     ctx.overridden.insert(applied.begin(), applied.end());
   }
+}
 
-  const std::optional<Calibration> calibration = apply_calibration(root, ctx);
-  apply_physics_preset(root);
-  YAML::Node r = resolve_map(root, tree(), "", ctx);
-
+// Bind: every scalar key of the resolved document into the field it is bound to.
+void bind_keys(const YAML::Node& root, const YAML::Node& r, const Ctx& ctx, Scenario* sc) {
   // Every scalar key into the field it is bound to.
-  Scenario sc;
-  sc.file = path;
   for (const KeyInfo& k : scenario_keys()) {
     YAML::Node n;
     n.reset(r);  // reset, not =: assigning a yaml-cpp node overwrites what it refers to
@@ -768,12 +771,17 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     if (k.type == KeyType::number || k.type == KeyType::integer) v.number = D(n);
     if (k.type == KeyType::boolean) v.boolean = B(n);
     if (k.type == KeyType::string || k.type == KeyType::choice) v.text = S(n);
-    k.set(sc, v);
+    k.set(*sc, v);
   }
-  if (!is_output_name(sc.name)) ctx.fail(at(root, "name"), "name", output_name_rule(sc.name));
-  if (!sc.python_controller.empty() && at(root, "controller.python").IsScalar())
-    sc.python_controller_line = ctx.line(at(root, "controller.python"));
-  RunConfig& rc = sc.run;
+  if (!is_output_name(sc->name)) ctx.fail(at(root, "name"), "name", output_name_rule(sc->name));
+  if (!sc->python_controller.empty() && at(root, "controller.python").IsScalar())
+    sc->python_controller_line = ctx.line(at(root, "controller.python"));
+}
+
+// Cross-check: the keys that must agree (the initial height and reach, the drive's limits,
+// periods that nest, a bus cycle that fits, the PC link's needs).
+void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario* sc) {
+  RunConfig& rc = sc->run;
 
   // The initial height: a hip height or a foot clearance (0 when neither is given).
   const YAML::Node in = r["initial"];
@@ -814,10 +822,9 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   rc.endpoint.scale.peak_a = dp.peak_current_a;
 
   // Periods must nest: drive loop | timestep | control period | logging period.
-  const YAML::Node c = r["controller"];
   const std::int64_t h = ns(1.0 / dp.loop_hz), dt = ns(rc.plant.timestep_s);
   const std::int64_t period = rc.firmware.period_ns;
-  const std::int64_t logp = ns(1.0 / sc.log_rate_hz);
+  const std::int64_t logp = ns(1.0 / sc->log_rate_hz);
   if (h <= 0 || dt % h != 0)
     ctx.fail(at(root, "physics.timestep_s"), "physics.timestep_s",
              "must be a whole number of drive-loop periods (" + std::to_string(h) + " ns)");
@@ -835,7 +842,7 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                  " ns)");
 
   // The bus's steady-state cycle, run on the real links and firmware: it must be able to run.
-  if (sc.check_bus_timing && !rc.ideal_bus) {
+  if (sc->check_bus_timing && !rc.ideal_bus) {
     const BusTimingReport bt = probe_bus_timing(rc);
     if (!bt.fits) {
       // Blame, among the keys that set this timing, one a --set gave, else one the file gave;
@@ -852,38 +859,46 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
         if (ctx.from_set(k)) ctx.fail(at(root, k), k, why);
       for (const auto& k : keys)
         if (at(root, k).IsScalar()) ctx.fail(at(root, k), k, why);
-      throw ScenarioError(path, 0, keys.front(), why);
+      throw ScenarioError(ctx.file, 0, keys.front(), why);
     }
   }
 
   // The PC link: the flashed firmware runs its own controller.
-  rc.firmware.pc_link = sc.pc_link_mode != "off";
+  rc.firmware.pc_link = sc->pc_link_mode != "off";
   if (rc.firmware.pc_link && rc.ideal_bus)
     ctx.fail(at(root, "pc_link.mode"), "pc_link.mode",
              "the PC link needs the firmware on its bytes (bus.ideal: false)");
-  if (sc.pc_link_mode == "flashed") sc.controller = "flashed";
+  if (sc->pc_link_mode == "flashed") sc->controller = "flashed";
+}
 
-  VmControllerConfig& vm = sc.vm;
+// Derive, the controller: its phase table and params, the controller they make (its phases
+// and settings are what events and metrics name), its trajectory.
+std::unique_ptr<Controller> derive_controller(const YAML::Node& root, const YAML::Node& r,
+                                              const Ctx& ctx, Scenario* sc) {
+  const YAML::Node c = r["controller"];
+  const RunConfig& rc = sc->run;
+  const std::int64_t period = rc.firmware.period_ns;
+  VmControllerConfig& vm = sc->vm;
   vm.phases = read_table(c, ctx, at(root, "controller"));
   for (auto it = c["params"].begin(); it != c["params"].end(); ++it) {
     double v;
     if (!as_number(it->second, &v))
       ctx.fail(at(root, "controller.params"), "controller.params." + S(it->first),
                "expected a number");
-    sc.controller_params[S(it->first)] = v;
+    sc->controller_params[S(it->first)] = v;
   }
   // The controller the block describes, built by the registry (as every run builds it): it
   // names the phases that events and metrics refer to.
-  const auto probe = make_scenario_controller(sc);
+  auto probe = make_scenario_controller(*sc);
   if (!probe)
     ctx.fail(at(root, "controller.name"), "controller.name",
-             "no controller registered as '" + sc.controller + "'");
-  if (sc.pc_link_mode == "phase_table" && !probe->load_gains(GainSet{}))
+             "no controller registered as '" + sc->controller + "'");
+  if (sc->pc_link_mode == "phase_table" && !probe->load_gains(GainSet{}))
     ctx.fail(at(root, "controller.name"), "controller.name",
-             "pc_link.mode phase_table: controller '" + sc.controller +
+             "pc_link.mode phase_table: controller '" + sc->controller +
                  "' takes no gain set from the PC");
 
-  const TrajectorySpec& tj = sc.trajectory;
+  const TrajectorySpec& tj = sc->trajectory;
   const double rate = 1e9 / static_cast<double>(period);
   if (tj.type != "none") {
     const double len = std::max(0.0, rc.duration_s - tj.start_s);
@@ -897,6 +912,16 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
                          static_cast<std::size_t>(std::llround(tj.start_s * rate)), first);
   }
 
+  return probe;
+}
+
+// Derive, the timeline and the metrics: the events bound to the controller's settings, the
+// recorded inputs, the metrics' phases, the expectations and perturbations.
+void derive_timeline(const YAML::Node& root, YAML::Node r, const Ctx& ctx,
+                     const std::string* given_inputs, const Controller& ctl, Scenario* sc) {
+  RunConfig& rc = sc->run;
+  const Controller* probe = &ctl;
+  const TrajectorySpec& tj = sc->trajectory;
   const std::vector<Setting> settings = probe->settings();
   const YAML::Node ev = r["events"];
   for (std::size_t i = 0; i < ev.size(); ++i) {
@@ -905,25 +930,25 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
     const std::string where = "events." + std::to_string(i);
     // Dropped (controller.set_events: drop) before they are bound: they are for a controller
     // that does not run.
-    if (sc.set_events == "drop" && S(ev[i]["type"]) == "set") continue;
-    rc.events.push_back(read_event(ev[i], src, where, ctx, *probe, settings, rc, &sc.warnings));
-    sc.event_origins.push_back({ctx.from_set(where) ? "--set" : path, where, ctx.line(src)});
+    if (sc->set_events == "drop" && S(ev[i]["type"]) == "set") continue;
+    rc.events.push_back(read_event(ev[i], src, where, ctx, *probe, settings, rc, &sc->warnings));
+    sc->event_origins.push_back({ctx.from_set(where) ? "--set" : ctx.file, where, ctx.line(src)});
   }
   // The inputs a live session recorded (view, serve), read without the bounds of a
   // hand-written file: a session may send a command every cycle for minutes.
   if (given_inputs || !S(r["recorded_inputs"]).empty()) {
     const std::string file =
         given_inputs ? "inputs.csv"
-                     : (fs::path(path).parent_path() / S(r["recorded_inputs"])).string();
+                     : (fs::path(ctx.file).parent_path() / S(r["recorded_inputs"])).string();
     const std::string text = given_inputs ? *given_inputs
                                           : read_bounded(file, kMaxInputsBytes, "recorded_inputs",
                                                          "not a session's inputs");
     for_each_input(text, file, [&](const YAML::Node& n, const Ctx& at_line) {
       rc.events.push_back(
-          read_event(n, n, "recorded_inputs", at_line, *probe, settings, rc, &sc.warnings));
-      sc.event_origins.push_back({file, "recorded_inputs", 0});
+          read_event(n, n, "recorded_inputs", at_line, *probe, settings, rc, &sc->warnings));
+      sc->event_origins.push_back({file, "recorded_inputs", 0});
     });
-    sc.recorded_inputs = text;
+    sc->recorded_inputs = text;
     r["recorded_inputs"] = "inputs.csv";  // where the result directory keeps them
   }
 
@@ -933,8 +958,8 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
   const std::vector<std::string> phases = phase_names(*probe);
   for (auto [key, names, defaults] :
        {std::tuple<std::string, Scenario::PhaseNames*, std::vector<const char*>>{
-            "launch_phases", &sc.launch_phases, {"launch", "thrust"}},
-        {"flight_phases", &sc.flight_phases, {"flight", "catch"}}}) {
+            "launch_phases", &sc->launch_phases, {"launch", "thrust"}},
+        {"flight_phases", &sc->flight_phases, {"flight", "catch"}}}) {
     const YAML::Node l = r["metrics"][key];
     names->given = l.size() > 0;
     const YAML::Node src = at(root, "metrics." + key);
@@ -947,14 +972,30 @@ Scenario load_scenario_impl(const std::string& path, const std::vector<std::stri
           r["metrics"][key].push_back(std::string(d));
         }
   }
-  phase_indices(phases, sc.launch_phases.names, true, {}, &sc.metrics.launch_phases);
-  phase_indices(phases, sc.flight_phases.names, true, {}, &sc.metrics.flight_phases);
-  sc.metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
-  sc.metrics.foot_starts_on_floor = !rc.init.body_locked && !std::isnan(rc.init.foot_clearance_m) &&
-                                    rc.init.foot_clearance_m < 0.002;
-  sc.expect = read_expectations(r["expect"]);
-  sc.perturbations = read_perturbations(r["perturbations"]);
+  phase_indices(phases, sc->launch_phases.names, true, {}, &sc->metrics.launch_phases);
+  phase_indices(phases, sc->flight_phases.names, true, {}, &sc->metrics.flight_phases);
+  sc->metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
+  sc->metrics.foot_starts_on_floor = !rc.init.body_locked &&
+                                     !std::isnan(rc.init.foot_clearance_m) &&
+                                     rc.init.foot_clearance_m < 0.002;
+  sc->expect = read_expectations(r["expect"]);
+  sc->perturbations = read_perturbations(r["perturbations"]);
+}
 
+Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
+                            const std::string* given_text, const std::string* given_inputs) {
+  Ctx ctx{path, {}};
+  YAML::Node root = parse_document(path, given_text, ctx);
+  expand_and_override(root, sets, &ctx);
+  const std::optional<Calibration> calibration = apply_calibration(root, ctx);
+  apply_physics_preset(root);
+  YAML::Node r = resolve_map(root, tree(), "", ctx);
+  Scenario sc;
+  sc.file = path;
+  bind_keys(root, r, ctx, &sc);
+  cross_check(root, r, ctx, &sc);
+  const std::unique_ptr<Controller> probe = derive_controller(root, r, ctx, &sc);
+  derive_timeline(root, r, ctx, given_inputs, *probe, &sc);
   YAML::Emitter em;
   em << r;
   sc.resolved = std::string(em.c_str()) + "\n";

@@ -177,6 +177,7 @@ class LiveRun {
   }
 
   Session& session() { return *session_; }
+  const Session& session_const() const { return *session_; }
   const std::vector<StepSample>& rows() const { return session_->rows(); }
   bool written() const { return written_; }
   std::size_t inputs() const { return session_->inputs().size(); }
@@ -311,24 +312,27 @@ bool display_available(std::string* why) {
   return false;
 }
 
-RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
-  std::vector<ScriptLine> script;
+namespace {
+
+// The script and screenshots of a view, checked before the window opens: every input line
+// as the session will check it (the message any other surface gives for the same input),
+// nothing after the run's end. The lines in time order, or why not (invalid_input).
+std::optional<RunOutcome> checked_script(const Scenario& s, const ViewOptions& o,
+                                         std::vector<ScriptLine>* script) {
   try {
-    if (!o.script.empty()) script = read_script(o.script);
+    if (!o.script.empty()) *script = read_script(o.script);
   } catch (const std::invalid_argument& e) {
     return invalid(e.what());
   }
   // A line after the run's end would never come: the view would wait for it for ever.
-  for (const ScriptLine& l : script)
+  for (const ScriptLine& l : *script)
     if (l.t > s.run.duration_s + 1e-9)
       return invalid(o.script + ":" + std::to_string(l.line) + ": t = " + fmt("%g", l.t) +
                      " s is after the run's end (duration_s " + fmt("%g", s.run.duration_s) + ")");
-  // Every input line checked now, as the session will check it (the same message as any
-  // other surface gives for the same input), so a bad line is found before the window opens.
-  if (!script.empty()) {
+  if (!script->empty()) {
     const auto ctl = make_scenario_controller(s);
     const std::vector<Setting> settings = ctl ? ctl->settings() : std::vector<Setting>{};
-    for (const ScriptLine& l : script) {
+    for (const ScriptLine& l : *script) {
       const EventInput e = script_input(l);
       if (e.type.empty() || !ctl) continue;
       try {
@@ -342,124 +346,283 @@ RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
     if (!(sh.first >= 0 && sh.first <= s.run.duration_s + 1e-9))
       return invalid("--screenshot " + fmt("%g", sh.first) + ": outside the run (0 to duration_s " +
                      fmt("%g", s.run.duration_s) + ")");
-    script.push_back({sh.first, "screenshot", {sh.second}, 0});
+    script->push_back({sh.first, "screenshot", {sh.second}, 0});
   }
-  std::stable_sort(script.begin(), script.end(),
+  std::stable_sort(script->begin(), script->end(),
                    [](const ScriptLine& a, const ScriptLine& b) { return a.t < b.t; });
-  const bool scripted = !o.script.empty() || !o.screenshots.empty();
-  std::string why;
-  if (!display_available(&why)) return invalid(why);
-  try {
-    check_replaceable(result_path(o.out_dir), ResultKind::run);
-  } catch (const OutputRefused& e) {
-    RunOutcome r;
-    r.status = RunStatus::output_refused;
-    r.error = e.what();
-    return r;
+  return std::nullopt;
+}
+
+// A live session in a window: the keys and the script as inputs, the physics paced to the
+// wall clock, the picture, the results when the run ends or the view closes.
+class LiveView {
+ public:
+  LiveView(const Scenario& s, const ViewOptions& o, std::vector<ScriptLine> script,
+           std::unique_ptr<Window> win)
+      : s_(s),
+        o_(o),
+        script_(std::move(script)),
+        scripted_(!o.script.empty() || !o.screenshots.empty()),
+        win_(std::move(win)),
+        live_(s),
+        plots_(s.run.drive.peak_current_a),
+        show_plots_(o.plots),
+        speed_(o.speed) {}
+
+  RunOutcome run() {
+    try {
+      while (!win_->should_close() && !quit_) {
+        win_->poll();
+        WindowInput& in = win_->input();
+        while (!in.keys.empty()) {
+          handle_key(in.keys.front());
+          in.keys.pop_front();
+        }
+        if (o_.stop.requested()) break;
+        const double now_wall = seconds_since(wall_);
+        wall_ = Clock::now();
+        // The script's lines due now (before the next step), screenshots after the frame.
+        std::vector<std::string> shots;
+        run_script(&shots);
+        if (quit_ && shots.empty()) break;
+        Session& ses = live_.session();
+        const double t0 = ses.time_s();
+        step_physics(now_wall, &shots);
+        // The real-time factor kept, from the third frame on (the first two hold the start-up).
+        if (!paused_ && !ses.done() && frames_ >= 2) {
+          sim_run_s_ += ses.time_s() - t0;
+          run_wall_s_ += now_wall;
+        }
+        if (ses.done() && !live_.written()) {
+          finish("");
+          if (scripted_ && next_ >= script_.size()) quit_ = true;
+        }
+        draw(shots);
+        ++frames_;
+        if (frames_ == 2) t_steady_ = Clock::now();
+        if (scripted_ && next_ >= script_.size() && ses.done()) quit_ = true;
+      }
+    } catch (const std::exception& e) {
+      if (!live_.written()) finish(e.what());
+      if (result_.ok()) result_.status = RunStatus::simulation_failed, result_.error = e.what();
+      return result_;
+    }
+    Session& ses = live_.session();
+    if (!live_.written()) {
+      if (o_.stop.requested()) {
+        const std::string at = "interrupted at t = " + fmt("%.3f", ses.time_s()) + " s";
+        finish(at);
+        if (result_.ok()) result_.status = RunStatus::interrupted, result_.error = at;
+        result_.signal = o_.stop.signal();
+      } else if (result_.ok()) {
+        finish("the view was closed at t = " + fmt("%.3f", ses.time_s()) + " s");
+      }
+    }
+    report();
+    return result_;
   }
 
-  std::unique_ptr<Window> win;
-  try {
-    win = std::make_unique<Window>(o.width, o.height, "baleka view: " + s.name);
-  } catch (const std::runtime_error& e) {
-    return invalid(e.what());
-  }
-  LiveRun live(s);
-  Picture pic;
-  Plots plots(s.run.drive.peak_current_a);
-  bool show_plots = o.plots, show_help = true, paused = false, step_once = false;
-  double speed = o.speed;
-  std::size_t next = 0;  // the next script line
-  std::string message;   // the last input's problem, shown until the next input
-  RunOutcome result;     // done, unless something below says otherwise
-  long frames = 0;
-  double render_s = 0, present_s = 0, physics_s = 0, sim_run_s = 0, run_wall_s = 0;
-  const auto t_start = Clock::now();
-  auto t_steady = t_start;  // from the third frame on: past the window's and renderer's start
-  auto wall = Clock::now();
-  Pacer pacer;  // sim time owed to real time, at `speed`
-
-  auto do_input = [&](const std::string& type, const std::string& key, double v, double dur) {
+ private:
+  void input(const std::string& type, const std::string& key, double v, double dur) {
     EventInput e;
     e.type = type;
     e.key = key;
     e.value = v;
     e.duration_s = dur;
-    message = live.input(e);
-  };
-  auto phase_now = [&]() {
-    const auto& rows = live.rows();
+    message_ = live_.input(e);
+  }
+
+  int phase_now() const {
+    const auto& rows = live_.rows();
     const int p = rows.empty() ? 0 : rows.back().diag.phase;
-    const int n = s.vm.phases.nphases;
+    const int n = s_.vm.phases.nphases;
     return std::clamp(p, 0, std::max(0, n - 1));
-  };
-  auto handle_key = [&](int key) {
+  }
+
+  void handle_key(int key) {
     const int ph = phase_now();
     const std::string prefix = "controller.phases." + std::to_string(ph) + ".";
     switch (key) {
       case GLFW_KEY_SPACE:
-        paused = !paused;
+        paused_ = !paused_;
         break;
       case GLFW_KEY_RIGHT:
-        step_once = true;
-        paused = true;
+        step_once_ = true;
+        paused_ = true;
         break;
       case GLFW_KEY_BACKSPACE:
-        live.reset();
-        message.clear();
+        live_.reset();
+        message_.clear();
         break;
       case GLFW_KEY_EQUAL:
       case GLFW_KEY_KP_ADD:
-        speed = speed <= 0 ? 0 : std::min(speed * 2, 16.0);
+        speed_ = speed_ <= 0 ? 0 : std::min(speed_ * 2, 16.0);
         break;
       case GLFW_KEY_MINUS:
       case GLFW_KEY_KP_SUBTRACT:
-        speed = speed <= 0 ? 16.0 : std::max(speed / 2, 1.0 / 16);
+        speed_ = speed_ <= 0 ? 16.0 : std::max(speed_ / 2, 1.0 / 16);
         break;
       case GLFW_KEY_0:
-        speed = 0;
+        speed_ = 0;
         break;
       case GLFW_KEY_T:
-        do_input("trigger", "", 0, 0);
+        input("trigger", "", 0, 0);
         break;
       case GLFW_KEY_U:
-        do_input("force", "", 40.0, 0.1);
+        input("force", "", 40.0, 0.1);
         break;
       case GLFW_KEY_D:
-        do_input("force", "", -40.0, 0.1);
+        input("force", "", -40.0, 0.1);
         break;
       case GLFW_KEY_K:
-        do_input("kill_bridge", "", 0, 0);
+        input("kill_bridge", "", 0, 0);
         break;
       case GLFW_KEY_UP:
       case GLFW_KEY_DOWN:
-        if (s.vm.phases.nphases > 0)
-          do_input("set", prefix + "r_cmd",
-                   live.phase_value(ph, "r_cmd") + (key == GLFW_KEY_UP ? 0.01 : -0.01), 0);
+        if (s_.vm.phases.nphases > 0)
+          input("set", prefix + "r_cmd",
+                live_.phase_value(ph, "r_cmd") + (key == GLFW_KEY_UP ? 0.01 : -0.01), 0);
         break;
       case GLFW_KEY_PAGE_UP:
       case GLFW_KEY_PAGE_DOWN:
-        if (s.vm.phases.nphases > 0)
-          do_input("set", prefix + "radial.ks",
-                   live.phase_value(ph, "radial.ks") * (key == GLFW_KEY_PAGE_UP ? 1.1 : 1 / 1.1),
-                   0);
+        if (s_.vm.phases.nphases > 0)
+          input("set", prefix + "radial.ks",
+                live_.phase_value(ph, "radial.ks") * (key == GLFW_KEY_PAGE_UP ? 1.1 : 1 / 1.1), 0);
         break;
       case GLFW_KEY_P:
-        show_plots = !show_plots;
+        show_plots_ = !show_plots_;
         break;
       case GLFW_KEY_H:
-        show_help = !show_help;
+        show_help_ = !show_help_;
         break;
       case GLFW_KEY_Q:
       case GLFW_KEY_ESCAPE:
-        win->close();
+        win_->close();
         break;
       default:
         break;
     }
-  };
+  }
+
+  // The script's lines due now; screenshots into *shots, taken after the frame.
+  void run_script(std::vector<std::string>* shots) {
+    Session& ses = live_.session();
+    while (next_ < script_.size() && script_[next_].t <= ses.time_s() + 1e-9) {
+      const ScriptLine& l = script_[next_++];
+      if (l.action == "screenshot")
+        shots->push_back(l.args[0]);
+      else if (l.action == "quit")
+        quit_ = true;
+      else if (l.action == "pause")
+        paused_ = true;
+      else if (l.action == "resume")
+        paused_ = false;
+      else if (l.action == "speed")
+        speed_ = std::strtod(l.args[0].c_str(), nullptr);
+      else
+        message_ = live_.input(script_input(l));
+      if (!message_.empty() && l.line > 0) {
+        result_.status = RunStatus::invalid_input;
+        result_.error = o_.script + ":" + std::to_string(l.line) + ": " + message_;
+        quit_ = true;
+      }
+    }
+  }
+
+  // Physics: real time at `speed` (owed time carried over, at most 0.25 s of it), or as
+  // much as fits in a frame's share of the wall clock; stopped at the next script line's time.
+  void step_physics(double now_wall, std::vector<std::string>* shots) {
+    Session& ses = live_.session();
+    const auto t_phys = Clock::now();
+    const double t0 = ses.time_s();
+    if (ses.done() || (paused_ && !step_once_)) {
+      pacer_.reset();
+      return;
+    }
+    double target;
+    if (step_once_) {
+      const double period = static_cast<double>(s_.run.firmware.period_ns) * 1e-9;
+      target = (std::floor(t0 / period + 1e-9) + 1) * period;
+      step_once_ = false;
+    } else if (speed_ > 0) {
+      target = t0 + pacer_.owe(now_wall, speed_);
+    } else {
+      target = 1e300;
+    }
+    if (next_ < script_.size()) target = std::min(target, script_[next_].t);
+    // A frame's share of the wall clock: slower than real time, the picture still comes.
+    const double budget_s = speed_ <= 0 ? 0.033 : 0.05;
+    SinkFn budget(
+        [&](const Session&, const StepSample&, bool) { return seconds_since(t_phys) <= budget_s; });
+    ses.run_until(target, {&budget});
+    if (ses.failed()) throw SimulationError(ses.outcome().error, ses.time_s());
+    if (speed_ > 0) pacer_.paid(ses.time_s() - t0);
+    run_script(shots);
+  }
+
+  // The picture: the scene, the status text, the help, the plots; then the screenshots.
+  void draw(const std::vector<std::string>& shots) {
+    Session& ses = live_.session();
+    WindowInput& in = win_->input();
+    const auto t_draw = Clock::now();
+    pic_.fit(ses.runner().plant().model(), *win_);
+    pic_.apply_mouse(in);
+    const auto& rows = live_.rows();
+    const StepSample* last = rows.empty() ? nullptr : &rows.back();
+    const char* pname = last ? ses.controller().phase_name(last->diag.phase) : nullptr;
+    const Runner& r = ses.runner();
+    const double rtf = run_wall_s_ > 0 ? sim_run_s_ / run_wall_s_ : 0;
+    std::string faults;
+    for (int m = 0; m < 2; ++m)
+      if (r.drive(m).cutouts()) faults += fmt("drive %g cut out  ", m + 1);
+    if (r.firmware().counters().bridge_kills) faults += "bridge killed  ";
+    if (r.firmware().counters().crc_errors)
+      faults += fmt("%g CRC errors", static_cast<double>(r.firmware().counters().crc_errors));
+    std::vector<WindowText> text(1);
+    text[0].x = text[0].y = 10;
+    text[0].lines = {
+        "time      " + fmt("%.3f s", ses.time_s()) +
+            (paused_      ? "  (paused_)"
+             : ses.done() ? "  (end)"
+                          : ""),
+        "speed_     " + speed_text(speed_) + fmt("  (%.2fx real time)", rtf),
+        std::string("phase     ") + (pname ? pname : "-"),
+        "r / r_cmd " + fmt("%.3f / %.3f m", last ? last->diag.r : 0, last ? last->diag.r_cmd : 0),
+        "i1 / i2   " + fmt("%+.1f / %+.1f A of %g A", last ? last->i[0] : 0, last ? last->i[1] : 0,
+                           s_.run.drive.peak_current_a),
+        "faults    " + (faults.empty() ? std::string("none") : faults),
+        "inputs    " + std::to_string(live_.inputs())};
+    if (show_help_) {
+      WindowText h;
+      h.x = 10;
+      h.y = -10;
+      std::istringstream ss(kHelp);
+      for (std::string l; std::getline(ss, l);) h.lines.push_back(l);
+      text.push_back(h);
+    }
+    if (!message_.empty()) text.push_back({10, 200, {message_}});
+    std::vector<FigurePanel> panels;
+    if (show_plots_) {
+      plots_.update(rows);
+      panels = plots_.panels();
+    }
+    pic_.r->render(r.plant().data(), {}, panels);
+    render_s_ += seconds_since(t_draw);
+    const auto t_show = Clock::now();
+    win_->present(pic_.r->image(), pic_.r->width(), pic_.r->height(), text);
+    present_s_ += seconds_since(t_show);
+    for (const auto& path : shots) {
+      save_screenshot(*win_, path);
+      o_.report.info("view: screenshot at t = " + fmt("%.3f", ses.time_s()) + " s in " + path);
+    }
+  }
+
   // The results: DIR when the run reached its end, DIR.partial/ with the reason otherwise.
-  auto finish = [&](const std::string& incomplete) {
+  void finish(const std::string& incomplete) {
+    const ViewOptions& o = o_;
+    RunOutcome& result = result_;
+    LiveRun& live = live_;
+    const auto t_start = t_start_;
     RunOutcome w;
     try {
       w = live.write(o.out_dir, o, incomplete, seconds_since(t_start));
@@ -483,172 +646,74 @@ RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
       result.error =
           w.error + (w.partial_dir.empty() ? "" : "; the session is kept in " + w.partial_dir);
     }
-  };
+  }
 
-  bool quit = false;
+  void report() const {
+    const ViewOptions& o = o_;
+    const Session& ses = live_.session_const();
+    const double wall_s = seconds_since(t_start_);
+    const long frames = frames_;
+    const double render_s = render_s_, present_s = present_s_, sim_run_s = sim_run_s_,
+                 run_wall_s = run_wall_s_;
+    const Picture& pic = pic_;
+    const double nf = static_cast<double>(std::max(frames, 1L));
+    const double steady_s = seconds_since(t_steady_);
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "view: %ld frames in %.2f s: %.1f frames/s at %dx%d %s (a frame: %.2f ms drawn, "
+                  "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)",
+                  frames, wall_s,
+                  frames > 2 ? static_cast<double>(frames - 2) / std::max(steady_s, 1e-9) : 0.0,
+                  pic.r ? pic.r->width() : 0, pic.r ? pic.r->height() : 0,
+                  o.plots ? "with the plots" : "without plots", 1e3 * render_s / nf,
+                  1e3 * present_s / nf, ses.time_s(), sim_run_s / std::max(run_wall_s, 1e-9),
+                  speed_text(o.speed).c_str());
+    o.report.info(line);
+  }
+
+  const Scenario& s_;
+  const ViewOptions& o_;
+  std::vector<ScriptLine> script_;
+  const bool scripted_;
+  std::unique_ptr<Window> win_;
+  LiveRun live_;
+  Picture pic_;
+  Plots plots_;
+  bool show_plots_, show_help_ = true, paused_ = false, step_once_ = false, quit_ = false;
+  double speed_;
+  std::size_t next_ = 0;  // the next script line
+  std::string message_;   // the last input's problem, shown until the next input
+  RunOutcome result_;     // done, unless something says otherwise
+  long frames_ = 0;
+  double render_s_ = 0, present_s_ = 0, sim_run_s_ = 0, run_wall_s_ = 0;
+  const Clock::time_point t_start_ = Clock::now();
+  Clock::time_point t_steady_ = t_start_;  // from the third frame on: past the start-up
+  Clock::time_point wall_ = t_start_;
+  Pacer pacer_;  // sim time owed to real time, at `speed`
+};
+
+}  // namespace
+
+RunOutcome view_run(const Scenario& s, const ViewOptions& o) {
+  std::vector<ScriptLine> script;
+  if (const auto bad = checked_script(s, o, &script)) return *bad;
+  std::string why;
+  if (!display_available(&why)) return invalid(why);
   try {
-    while (!win->should_close() && !quit) {
-      win->poll();
-      WindowInput& in = win->input();
-      while (!in.keys.empty()) {
-        handle_key(in.keys.front());
-        in.keys.pop_front();
-      }
-      if (o.stop.requested()) break;
-      Session& ses = live.session();
-      const double now_wall = seconds_since(wall);
-      wall = Clock::now();
-      // The script's lines due now (before the next step), screenshots after the frame.
-      std::vector<std::string> shots;
-      auto run_script = [&]() {
-        while (next < script.size() && script[next].t <= ses.time_s() + 1e-9) {
-          const ScriptLine& l = script[next++];
-          if (l.action == "screenshot")
-            shots.push_back(l.args[0]);
-          else if (l.action == "quit")
-            quit = true;
-          else if (l.action == "pause")
-            paused = true;
-          else if (l.action == "resume")
-            paused = false;
-          else if (l.action == "speed")
-            speed = std::strtod(l.args[0].c_str(), nullptr);
-          else
-            message = live.input(script_input(l));
-          if (!message.empty() && l.line > 0) {
-            result.status = RunStatus::invalid_input;
-            result.error = o.script + ":" + std::to_string(l.line) + ": " + message;
-            quit = true;
-          }
-        }
-      };
-      run_script();
-      if (quit && shots.empty()) break;
-      // Physics: real time at `speed` (owed time carried over, at most 0.25 s of it), or as
-      // much as fits in 15 ms of wall time; stopped at the next script line's time.
-      const auto t_phys = Clock::now();
-      const double t0 = ses.time_s();
-      if (!ses.done() && (!paused || step_once)) {
-        double target;
-        if (step_once) {
-          const double period = static_cast<double>(s.run.firmware.period_ns) * 1e-9;
-          target = (std::floor(t0 / period + 1e-9) + 1) * period;
-          step_once = false;
-        } else if (speed > 0) {
-          target = t0 + pacer.owe(now_wall, speed);
-        } else {
-          target = 1e300;
-        }
-        if (next < script.size()) target = std::min(target, script[next].t);
-        // A frame's share of the wall clock: slower than real time, the picture still comes.
-        const double budget_s = speed <= 0 ? 0.033 : 0.05;
-        SinkFn budget([&](const Session&, const StepSample&, bool) {
-          return seconds_since(t_phys) <= budget_s;
-        });
-        ses.run_until(target, {&budget});
-        if (ses.failed()) throw SimulationError(ses.outcome().error, ses.time_s());
-        if (speed > 0) pacer.paid(ses.time_s() - t0);
-        physics_s += seconds_since(t_phys);
-        run_script();
-      } else {
-        pacer.reset();
-      }
-      // The real-time factor kept, from the third frame on (the first two hold the start-up).
-      if (!paused && !ses.done() && frames >= 2) {
-        sim_run_s += ses.time_s() - t0;
-        run_wall_s += now_wall;
-      }
-      if (ses.done() && !live.written()) {
-        finish("");
-        if (scripted && next >= script.size()) quit = true;
-      }
-
-      // The picture.
-      const auto t_draw = Clock::now();
-      pic.fit(ses.runner().plant().model(), *win);
-      pic.apply_mouse(in);
-      const auto& rows = live.rows();
-      const StepSample* last = rows.empty() ? nullptr : &rows.back();
-      const char* pname = last ? ses.controller().phase_name(last->diag.phase) : nullptr;
-      const Runner& r = ses.runner();
-      const double rtf = run_wall_s > 0 ? sim_run_s / run_wall_s : 0;
-      std::string faults;
-      for (int m = 0; m < 2; ++m)
-        if (r.drive(m).cutouts()) faults += fmt("drive %g cut out  ", m + 1);
-      if (r.firmware().counters().bridge_kills) faults += "bridge killed  ";
-      if (r.firmware().counters().crc_errors)
-        faults += fmt("%g CRC errors", static_cast<double>(r.firmware().counters().crc_errors));
-      std::vector<WindowText> text(1);
-      text[0].x = text[0].y = 10;
-      text[0].lines = {
-          "time      " + fmt("%.3f s", ses.time_s()) +
-              (paused       ? "  (paused)"
-               : ses.done() ? "  (end)"
-                            : ""),
-          "speed     " + speed_text(speed) + fmt("  (%.2fx real time)", rtf),
-          std::string("phase     ") + (pname ? pname : "-"),
-          "r / r_cmd " + fmt("%.3f / %.3f m", last ? last->diag.r : 0, last ? last->diag.r_cmd : 0),
-          "i1 / i2   " + fmt("%+.1f / %+.1f A of %g A", last ? last->i[0] : 0,
-                             last ? last->i[1] : 0, s.run.drive.peak_current_a),
-          "faults    " + (faults.empty() ? std::string("none") : faults),
-          "inputs    " + std::to_string(live.inputs())};
-      if (show_help) {
-        WindowText h;
-        h.x = 10;
-        h.y = -10;
-        std::istringstream ss(kHelp);
-        for (std::string l; std::getline(ss, l);) h.lines.push_back(l);
-        text.push_back(h);
-      }
-      if (!message.empty()) text.push_back({10, 200, {message}});
-      std::vector<FigurePanel> panels;
-      if (show_plots) {
-        plots.update(rows);
-        panels = plots.panels();
-      }
-      pic.r->render(r.plant().data(), {}, panels);
-      render_s += seconds_since(t_draw);
-      const auto t_show = Clock::now();
-      win->present(pic.r->image(), pic.r->width(), pic.r->height(), text);
-      present_s += seconds_since(t_show);
-      for (const auto& path : shots) {
-        save_screenshot(*win, path);
-        o.report.info("view: screenshot at t = " + fmt("%.3f", ses.time_s()) + " s in " + path);
-      }
-      ++frames;
-      if (frames == 2) t_steady = Clock::now();
-      if (scripted && next >= script.size() && ses.done()) quit = true;
-    }
-  } catch (const std::exception& e) {
-    if (!live.written()) finish(e.what());
-    if (result.ok()) result.status = RunStatus::simulation_failed, result.error = e.what();
-    return result;
+    check_replaceable(result_path(o.out_dir), ResultKind::run);
+  } catch (const OutputRefused& e) {
+    RunOutcome r;
+    r.status = RunStatus::output_refused;
+    r.error = e.what();
+    return r;
   }
-  const double wall_s = seconds_since(t_start);
-  Session& ses = live.session();
-  if (!live.written()) {
-    if (o.stop.requested()) {
-      const std::string at = "interrupted at t = " + fmt("%.3f", ses.time_s()) + " s";
-      finish(at);
-      if (result.ok()) result.status = RunStatus::interrupted, result.error = at;
-      result.signal = o.stop.signal();
-    } else if (result.ok()) {
-      finish("the view was closed at t = " + fmt("%.3f", ses.time_s()) + " s");
-    }
+  std::unique_ptr<Window> win;
+  try {
+    win = std::make_unique<Window>(o.width, o.height, "baleka view: " + s.name);
+  } catch (const std::runtime_error& e) {
+    return invalid(e.what());
   }
-  const double nf = static_cast<double>(std::max(frames, 1L));
-  const double steady_s = seconds_since(t_steady);
-  char line[320];
-  std::snprintf(
-      line, sizeof line,
-      "view: %ld frames in %.2f s: %.1f frames/s at %dx%d %s (a frame: %.2f ms drawn, "
-      "%.2f ms shown); %.3f s of run at %.2fx real time (asked: %s)",
-      frames, wall_s, frames > 2 ? static_cast<double>(frames - 2) / std::max(steady_s, 1e-9) : 0.0,
-      pic.r ? pic.r->width() : 0, pic.r ? pic.r->height() : 0,
-      o.plots ? "with the plots" : "without plots", 1e3 * render_s / nf, 1e3 * present_s / nf,
-      ses.time_s(), sim_run_s / std::max(run_wall_s, 1e-9), speed_text(o.speed).c_str());
-  o.report.info(line);
-  return result;
+  return LiveView(s, o, std::move(script), std::move(win)).run();
 }
 
 RunOutcome view_replay(const std::string& dir, const ViewOptions& o) {
