@@ -9,7 +9,10 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -295,6 +298,54 @@ TEST(FlashedController, TriggerPlaysTheTableOnceThenClearsIt) {
   EXPECT_TRUE(out.clear_trigger);
   EXPECT_NEAR(out.diag.r_cmd, 0.25, 1e-6);
   EXPECT_EQ(firmware_square_table().size(), 4000u);
+}
+
+// A C array of floats `float NAME[N]={...};` from a firmware header.
+std::vector<double> c_float_array(const std::string& path) {
+  std::ifstream f(path);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string t = ss.str();
+  std::vector<double> v;
+  const auto open = t.find('{'), close = t.find('}');
+  if (open == std::string::npos || close == std::string::npos) return v;
+  std::stringstream body(t.substr(open + 1, close - open - 1));
+  for (std::string cell; std::getline(body, cell, ',');)
+    if (cell.find_first_not_of(" \t\r\n") != std::string::npos) v.push_back(std::stod(cell));
+  return v;
+}
+
+TEST(FlashedController, TheSquareTableIsTheRigsOwnNotItsMirror) {
+  // The rig's table starts at (+0.1, -0.25) m and heads towards -x (an earlier copy started
+  // at -0.1 and went the other way); its lower corners lie beyond the leg's 0.45 m reach.
+  const std::vector<TrajectoryPoint> t = firmware_square_table();
+  ASSERT_EQ(t.size(), 4000u);
+  EXPECT_NEAR(t[0].x, 0.1, 1e-12);
+  EXPECT_NEAR(t[0].y, -0.25, 1e-12);
+  EXPECT_LT(t[1].x, t[0].x);
+  EXPECT_NEAR(t[999].x, -0.1, 1e-12);  // each side's ends included: the corner twice
+  EXPECT_NEAR(t[1000].x, -0.1, 1e-12);
+  EXPECT_NEAR(t[2000].y, -0.45, 1e-12);
+  double r_max = 0;
+  for (const TrajectoryPoint& p : t) r_max = std::max(r_max, to_polar({p.x, p.y}).r);
+  EXPECT_NEAR(r_max, std::hypot(0.1, 0.45), 1e-12);  // 0.461 m
+  // Against the tree's own rtraj/thetatraj, when one is given.
+  const char* dir = std::getenv("BALEKA_FIRMWARE_DIR");
+  if (!dir || !*dir) {
+    if (std::getenv("BALEKA_REQUIRE_FIRMWARE"))
+      FAIL() << "BALEKA_REQUIRE_FIRMWARE is set but BALEKA_FIRMWARE_DIR is not";
+    GTEST_SKIP() << "BALEKA_FIRMWARE_DIR is not set: the rig's own table is not compared";
+  }
+  const std::vector<double> r = c_float_array(std::string(dir) + "/Inc/rtraj_lookuptable.h");
+  const std::vector<double> th = c_float_array(std::string(dir) + "/Inc/thetatraj_lookuptable.h");
+  ASSERT_EQ(r.size(), 4000u) << dir;
+  ASSERT_EQ(th.size(), 4000u) << dir;
+  double worst = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const Polar p = to_polar({t[i].x, t[i].y});
+    worst = std::max({worst, std::fabs(p.r - r[i]), std::fabs(p.theta - th[i])});
+  }
+  EXPECT_LT(worst, 1e-6);  // the tables are floats
 }
 
 TEST(FlashedController, ForceIsTheFirmwareSpringOnItsGainSet) {

@@ -14,7 +14,18 @@ VirtualModelParams firmware_params(VirtualModelParams p) {
 }  // namespace
 
 std::vector<TrajectoryPoint> firmware_square_table() {
-  return square_trajectory(0.1, -0.45, -0.25, 5.0, 200.0, 20.0);
+  const TrajectoryPoint corner[4] = {{0.1, -0.25}, {-0.1, -0.25}, {-0.1, -0.45}, {0.1, -0.45}};
+  constexpr int kSide = 1000;  // points a side, both ends included
+  std::vector<TrajectoryPoint> t;
+  t.reserve(4 * kSide);
+  for (int k = 0; k < 4; ++k) {
+    const TrajectoryPoint &a = corner[k], &b = corner[(k + 1) % 4];
+    for (int j = 0; j < kSide; ++j) {
+      const double f = static_cast<double>(j) / (kSide - 1);
+      t.push_back({a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)});
+    }
+  }
+  return t;
 }
 
 FlashedController::FlashedController(const FlashedConfig& c) : c_(c), vm_(firmware_params(c.vm)) {

@@ -19,7 +19,9 @@ struct FlashedConfig {
   std::vector<TrajectoryPoint> table;  // empty: the firmware's square (rtraj, thetatraj)
 };
 
-// The firmware's rtraj/thetatraj: the 0.2 m square, 5 s a side, 4000 points at 200 Hz.
+// The firmware's rtraj/thetatraj (Inc/square/ at 2d5d643) as foot points (m): the 0.2 m square
+// from (+0.1, -0.25) towards -x, then down, across and back up; 1000 points a side with both
+// of its ends (each corner held for two samples), 4000 at 200 Hz (5 s a side).
 std::vector<TrajectoryPoint> firmware_square_table();
 
 class FlashedController : public Controller {
