@@ -11,8 +11,6 @@ import sys
 import baleka
 from baleka import kinematics
 
-KT, SIGN = 0.08, (-1.0, 1.0)  # the torque constant the controller assumes; the drives' signs
-
 
 class JointPD(baleka.Controller):
     def __init__(self, r=0.3, theta=0.0, kp=20.0, kd=0.5, clamp=58.0):
@@ -22,13 +20,11 @@ class JointPD(baleka.Controller):
         self.r_cmd = kinematics.forward(*self.target)[0]
 
     def step(self, fb):
-        currents = []
-        for m in range(2):
-            tau = -(self.kp * (fb.phi[m] - self.target[m]) + self.kd * fb.phi_dot[m])
-            i = SIGN[m] * tau / KT
-            currents.append(min(max(i, -self.clamp), self.clamp))
+        tau = [-(self.kp * (fb.phi[m] - self.target[m]) + self.kd * fb.phi_dot[m]) for m in range(2)]
+        # The drives' signs and the torque constant the controller assumes, as in C++.
+        currents = baleka.drive.currents_for_torques(tau)
         self.diag.r_cmd = self.r_cmd
-        return currents
+        return [min(max(i, -self.clamp), self.clamp) for i in currents]
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ import sys
 import baleka
 from baleka import kinematics
 
-KT, POLARITY, CLAMP, R_MIN, R_MAX = 0.08, (1.0, -1.0), 58.0, 0.15, 0.45
+CLAMP, R_MIN, R_MAX = 58.0, 0.15, 0.45
 
 
 def gains(ks_r, kd_r, ks_s, kd_s, r_cmd):
@@ -82,7 +82,9 @@ class Jump(baleka.Controller):
         d = self.diag
         d.phase, d.r_cmd, d.s_cmd, d.f_r, d.f_s = self.phase, r_cmd, g["s_cmd"], F0, F1
         d.tau1, d.tau2 = tau
-        return [min(max(POLARITY[m] * tau[m] / KT, -CLAMP), CLAMP) for m in range(2)]
+        # tau is what the leg exerts: the drives turn against it (I = -sign tau / Kt).
+        currents = baleka.drive.currents_for_torques((-tau[0], -tau[1]))
+        return [min(max(i, -CLAMP), CLAMP) for i in currents]
 
 
 if __name__ == "__main__":

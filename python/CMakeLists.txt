@@ -2,7 +2,7 @@
 # `baleka._core` and the pure-Python package around it, laid out in build/python/baleka so that
 # PYTHONPATH=build/python imports it, and installed where that interpreter looks.
 set(BALEKA_PY_SOURCES src/scenario_run.cpp src/controller.cpp src/simulator.cpp src/env.cpp
-  src/kinematics.cpp src/pclink.cpp)
+  src/kinematics.cpp src/pclink.cpp src/drive.cpp)
 # The bindings as a library: the module links it, and so does bench/ (to time a Python
 # controller's call in an embedded interpreter).
 add_library(baleka_python_bindings STATIC ${BALEKA_PY_SOURCES})

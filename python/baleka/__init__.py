@@ -2,27 +2,28 @@
 
     import baleka
     res = baleka.run("scenarios/jump_table91.yaml")
-    print(res.metrics["jump_height_m"])
+    print(res.metrics["apex_height_m"])
 
 load() reads a scenario (with keys set by name), run() runs it to a Result, run_many() runs
 many on the worker pool, Simulator steps one from Python, Controller is the base of a
 controller written in Python, HopperEnv is a Gymnasium-style environment, kinematics holds
-the leg's forward and inverse kinematics, and pclink speaks the robot's PC link (to `baleka
-serve` or the robot itself).
+the leg's forward and inverse kinematics, drive the drives' signs, torque constant and the
+torque-current conversions, metric_names() every metric a run reports, and pclink speaks the
+robot's PC link (to `baleka serve` or the robot itself).
 """
 
 import os as _os
 
 from . import _core
 from ._core import (Controller, Diagnostics, Feedback, Result, Scenario, ScenarioError,
-                    Simulator, kinematics)
+                    Simulator, drive, kinematics, metric_names)
 from . import pclink
 from .env import Box, HopperEnv
 
 __version__ = _core.__version__
 __all__ = ["load", "run", "run_many", "Scenario", "Result", "Simulator", "Controller",
            "Feedback", "Diagnostics", "ScenarioError", "SimulationError", "HopperEnv", "Box",
-           "kinematics", "pclink"]
+           "kinematics", "drive", "metric_names", "pclink"]
 
 
 class SimulationError(RuntimeError):
@@ -33,9 +34,13 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
-def _yaml_text(value):
-    # A Python value as the YAML text `--set` takes: floats in their shortest exact form.
+def _yaml_text(value, inner=False):
+    # A Python value as the YAML text `--set` takes: floats in their shortest exact form, lists
+    # and dicts in YAML's flow style (`events=[]`, `metrics.launch_phases=[thrust]`), None as ~.
+    import json
     import numpy as np
+    if value is None:
+        return "~"
     if isinstance(value, (bool, np.bool_)):
         return "true" if value else "false"
     if isinstance(value, (int, np.integer)):
@@ -43,8 +48,13 @@ def _yaml_text(value):
     if isinstance(value, (float, np.floating)):
         return repr(float(value))
     if isinstance(value, str):
-        return value
-    raise TypeError(f"set: {value!r} is not a number, a bool or a string")
+        return json.dumps(value) if inner else value
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_yaml_text(v, True) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{_yaml_text(str(k), True)}: {_yaml_text(v, True)}"
+                               for k, v in value.items()) + "}"
+    raise TypeError(f"set: {value!r} is not a number, a bool, a string, a list, a dict or None")
 
 
 def load(path, set=None):

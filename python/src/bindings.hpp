@@ -106,5 +106,6 @@ void bind_simulator(py::module_& m);
 void bind_env(py::module_& m);
 void bind_kinematics(py::module_& m);
 void bind_pclink(py::module_& m);
+void bind_drive(py::module_& m);
 
 }  // namespace baleka_py

@@ -197,32 +197,43 @@ void bind_controller(py::module_& m) {
       .def_readonly("dt", &Feedback::dt_s, "control period, s")
       .def_readonly("cycle", &Feedback::cycle, "control cycles since the start")
       .def_readonly("trigger", &Feedback::trigger, "the external trigger (the GUI's op 31)")
-      .def_property_readonly("counts",
-                             [](const Feedback& f) { return pair(f.counts[0], f.counts[1]); })
+      .def_property_readonly(
+          "counts", [](const Feedback& f) { return pair(f.counts[0], f.counts[1]); },
+          "encoder counts (motor 1, motor 2): 2000 a revolution, 0 with the leg straight down")
       .def_property_readonly(
           "velocity_ds1",
-          [](const Feedback& f) { return pair(f.velocity_ds1[0], f.velocity_ds1[1]); })
+          [](const Feedback& f) { return pair(f.velocity_ds1[0], f.velocity_ds1[1]); },
+          "the drives' velocity words (DS1 units), raw")
       .def_property_readonly(
-          "current_dc1", [](const Feedback& f) { return pair(f.current_dc1[0], f.current_dc1[1]); })
+          "current_dc1", [](const Feedback& f) { return pair(f.current_dc1[0], f.current_dc1[1]); },
+          "the drives' current words (DC1 units: 60 A / 8192), raw")
       .def_property_readonly(
           "phi", [](const Feedback& f) { return pair(f.phi[0], f.phi[1]); },
-          "motor angles, rad (pi with the leg straight down)")
+          "motor angles (phi1, phi2), rad (pi with the leg straight down)")
       .def_property_readonly(
-          "phi_dot", [](const Feedback& f) { return pair(f.phi_dot[0], f.phi_dot[1]); }, "rad/s")
+          "phi_dot", [](const Feedback& f) { return pair(f.phi_dot[0], f.phi_dot[1]); },
+          "motor rates (dphi1, dphi2), rad/s")
       .def_property_readonly(
           "current", [](const Feedback& f) { return pair(f.current_a[0], f.current_a[1]); },
-          "measured winding currents, A")
-      .def_property_readonly("phi1", [](const Feedback& f) { return f.phi[0]; })
-      .def_property_readonly("phi2", [](const Feedback& f) { return f.phi[1]; })
-      .def_property_readonly("dphi1", [](const Feedback& f) { return f.phi_dot[0]; })
-      .def_property_readonly("dphi2", [](const Feedback& f) { return f.phi_dot[1]; })
-      .def_property_readonly("i1", [](const Feedback& f) { return f.current_a[0]; })
-      .def_property_readonly("i2", [](const Feedback& f) { return f.current_a[1]; })
-      .def_readonly("r", &Feedback::r, "leg length, m (coaxial kinematics)")
+          "measured winding currents (i1, i2), A, each drive's own sign")
+      .def_property_readonly(
+          "phi1", [](const Feedback& f) { return f.phi[0]; }, "phi[0], rad")
+      .def_property_readonly(
+          "phi2", [](const Feedback& f) { return f.phi[1]; }, "phi[1], rad")
+      .def_property_readonly(
+          "dphi1", [](const Feedback& f) { return f.phi_dot[0]; }, "phi_dot[0], rad/s")
+      .def_property_readonly(
+          "dphi2", [](const Feedback& f) { return f.phi_dot[1]; }, "phi_dot[1], rad/s")
+      .def_property_readonly(
+          "i1", [](const Feedback& f) { return f.current_a[0]; }, "current[0], A")
+      .def_property_readonly(
+          "i2", [](const Feedback& f) { return f.current_a[1]; }, "current[1], A")
+      .def_readonly("r", &Feedback::r, "leg length, m (coaxial kinematics of phi)")
       .def_readonly("theta", &Feedback::theta, "leg angle from straight down, rad")
-      .def_readonly("r_dot", &Feedback::r_dot, "m/s")
-      .def_readonly("theta_dot", &Feedback::theta_dot, "rad/s")
-      .def_readonly("kinematics_valid", &Feedback::kinematics_valid);
+      .def_readonly("r_dot", &Feedback::r_dot, "rate of r, m/s (the Jacobian times phi_dot)")
+      .def_readonly("theta_dot", &Feedback::theta_dot, "rate of theta, rad/s")
+      .def_readonly("kinematics_valid", &Feedback::kinematics_valid,
+                    "False where phi has no leg pose (r, theta and their rates then mean nothing)");
 
   py::class_<baleka::ControlDiagnostics>(m, "Diagnostics",
                                          "A controller's log: trajectory.csv's controller columns.")

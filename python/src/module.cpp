@@ -11,4 +11,5 @@ PYBIND11_MODULE(_core, m) {
   baleka_py::bind_env(m);
   baleka_py::bind_kinematics(m);
   baleka_py::bind_pclink(m);
+  baleka_py::bind_drive(m);
 }

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "baleka/observe/metrics.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/keys.hpp"
@@ -355,6 +356,14 @@ void bind_scenario_run(py::module_& m) {
       },
       py::arg("scenarios"), py::arg("jobs") = 0, py::arg("capture") = false);
 
+  m.def(
+      "metric_names",
+      [] {
+        std::vector<std::string> n;
+        for (const auto& d : baleka::metric_registry()) n.push_back(d.name);
+        return n;
+      },
+      "every metric summary.json can hold, in its order (docs/scenarios.md#metrics)");
   m.def("worker_count", &baleka::worker_count, py::arg("jobs"), py::arg("n"),
         "the workers run_many uses for `jobs` (0: every core) and n runs");
 }

@@ -156,13 +156,23 @@ class Simulator {
 void bind_simulator(py::module_& m) {
   py::class_<Simulator>(m, "Simulator", R"(A run of a scenario stepped from Python.
 
-Simulator(scenario, controller=None, capture=False): controller None runs the scenario's own;
+Simulator(scenario, controller=None, capture=False): scenario a Scenario or a path; controller
+None runs the scenario's own;
 a baleka.Controller runs in its place. step(n) advances n physics steps, run_until(t) to time
 t (s). state is a live read-only view of the ground truth (t, body_z, body_vz, phi1, phi2,
 dphi1, dphi2, r, theta, grf_z, foot_x, foot_z, i1, i2; SI). trigger(), push() and set() add
 events to the timeline at the present time. result() is the run so far.)")
-      .def(py::init<std::shared_ptr<baleka::Scenario>, py::object, bool>(), py::arg("scenario"),
-           py::arg("controller") = py::none(), py::arg("capture") = false)
+      .def(py::init([](const py::object& scenario, py::object controller, bool capture) {
+             // A Scenario, or a path to load as baleka.load(path) does.
+             std::shared_ptr<baleka::Scenario> s;
+             if (py::isinstance<baleka::Scenario>(scenario))
+               s = scenario.cast<std::shared_ptr<baleka::Scenario>>();
+             else
+               s = std::make_shared<baleka::Scenario>(baleka::load_scenario(
+                   py::str(py::module_::import("os").attr("fspath")(scenario))));
+             return new Simulator(std::move(s), std::move(controller), capture);
+           }),
+           py::arg("scenario"), py::arg("controller") = py::none(), py::arg("capture") = false)
       .def("step", &Simulator::step, py::arg("n") = 1,
            "advance n physics steps (physics.timestep_s each); ValueError at the run's end")
       .def("run_until", &Simulator::run_until, py::arg("t"),

@@ -130,7 +130,7 @@ class TcpPort : public PcPort {
     if (client_ >= 0) close(client_);
     close(listen_);
   }
-  std::string where() const override { return "127.0.0.1:" + std::to_string(port_); }
+  std::string where() const override { return "tcp:127.0.0.1:" + std::to_string(port_); }
   std::size_t read_some(std::uint8_t* buf, std::size_t n) override {
     if (!accept_client()) return 0;
     const ssize_t k = recv(client_, buf, n, 0);

@@ -20,7 +20,7 @@ inline std::runtime_error sys_error(const std::string& what) {
 class PcPort {
  public:
   virtual ~PcPort() = default;
-  // The device path, or 127.0.0.1:PORT.
+  // The device path, or tcp:127.0.0.1:PORT: what pclink.Link and PcClient take.
   virtual std::string where() const = 0;
   // Bytes from the client now (0: none, or no client).
   virtual std::size_t read_some(std::uint8_t* buf, std::size_t n) = 0;

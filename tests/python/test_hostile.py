@@ -136,7 +136,7 @@ def rss_peak_mb(pid):
 def test_a_flooding_client_leaves_the_server_s_memory_bounded(cli, source, tmp_path):
     p, where = serve(cli, source, tmp_path / "flood", "--tcp", "0", "--quiet",
                      "--set", "duration_s=8")
-    host, port = where.split(":")
+    _, host, port = where.split(":")  # tcp:HOST:PORT
     try:
         base = rss_peak_mb(p.pid)
         with socket.create_connection((host, int(port))) as c:

@@ -170,9 +170,10 @@ def test_tcp_and_ctrl_c_write_the_results(cli, source, tmp_path):
     ready = tmp_path / "ready"
     p, where = serve(cli, source, out, "--tcp", "0", "--lockstep", "--quiet",
                      "--ready-file", str(ready))
-    assert where.startswith("127.0.0.1:")
+    # The ready file holds what the clients take: pclink.Link opens it as it is.
+    assert where.startswith("tcp:127.0.0.1:")
     assert ready.read_text().strip() == where
-    with pclink.Link("tcp:" + where, timeout=5) as link:
+    with pclink.Link(ready.read_text().strip(), timeout=5) as link:
         frames = [link.read() for _ in range(50)]
         assert all(f is not None and f.status == 0x3F for f in frames[1:])
         p.send_signal(signal.SIGINT)

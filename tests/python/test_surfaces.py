@@ -150,7 +150,7 @@ def test_serve_takes_pc_packets_and_its_record_reruns(cli, tmp_path):
     try:
         line = proc.stdout.readline()
         assert " on " in line, line + proc.stderr.read()
-        with pclink.Link("tcp:" + line.split(" on ")[1].split(" ")[0], timeout=10) as link:
+        with pclink.Link(line.split(" on ")[1].split(" ")[0], timeout=10) as link:
             for k in range(380):
                 assert link.read() is not None, k
                 if k == 210:  # after the firmware's first second

@@ -37,5 +37,9 @@ JointFeedback decode_feedback(const std::array<std::int32_t, 2>& counts,
 // The drive currents that apply joint torques tau (N m, positive along +phi): sign tau / Kt.
 std::array<double, 2> currents_for_torques(const std::array<double, 2>& tau,
                                            const FeedbackScale& s = {});
+// Its inverse: the joint torques (N m, positive along +phi) that drive currents i (A) apply,
+// sign Kt i.
+std::array<double, 2> torques_for_currents(const std::array<double, 2>& i,
+                                           const FeedbackScale& s = {});
 
 }  // namespace baleka
