@@ -617,10 +617,10 @@ namespace {
 // whichever of `defaults` it has. Returns the first name it does not have ("" if none).
 std::string phase_indices(const std::vector<std::string>& phases,
                           const std::vector<std::string>& names, bool given,
-                          std::initializer_list<const char*> defaults, std::vector<int>* out) {
+                          const std::vector<std::string>& defaults, std::vector<int>* out) {
   out->clear();
   if (!given) {
-    for (const char* d : defaults)
+    for (const std::string& d : defaults)
       if (find_name(phases, d) >= 0) out->push_back(find_name(phases, d));
     return "";
   }
@@ -630,26 +630,32 @@ std::string phase_indices(const std::vector<std::string>& phases,
   }
   return "";
 }
-}  // namespace
 
-namespace {
+// One metrics phase list: its key, what the scenario named, the default phase names.
+struct PhaseKey {
+  const char* key;
+  const Scenario::PhaseNames* names;
+  std::vector<std::string> defaults;
+  std::vector<int>* out;
+};
+
 // The metrics phases the scenario names that controller c does not have: ScenarioError.
 void check_metrics_phases(const Scenario& s, const Controller& c, MetricsOptions* metrics) {
   const std::vector<std::string> phases = phase_names(c);
   std::vector<int> ignored;
-  for (auto [key, names, defaults, out] :
-       {std::tuple<std::string, const Scenario::PhaseNames*, std::initializer_list<const char*>,
-                   std::vector<int>*>{"metrics.launch_phases",
-                                      &s.launch_phases,
-                                      {"launch", "thrust"},
-                                      metrics ? &metrics->launch_phases : &ignored},
-        {"metrics.flight_phases",
-         &s.flight_phases,
-         {"flight", "catch"},
-         metrics ? &metrics->flight_phases : &ignored}}) {
-    const std::string bad = phase_indices(phases, names->names, names->given, defaults, out);
+  const PhaseKey keys[] = {{"metrics.launch_phases",
+                            &s.launch_phases,
+                            {"launch", "thrust"},
+                            metrics ? &metrics->launch_phases : &ignored},
+                           {"metrics.flight_phases",
+                            &s.flight_phases,
+                            {"flight", "catch"},
+                            metrics ? &metrics->flight_phases : &ignored}};
+  for (const PhaseKey& k : keys) {
+    const std::string bad =
+        phase_indices(phases, k.names->names, k.names->given, k.defaults, k.out);
     if (!bad.empty() && !phases.empty())
-      throw ScenarioError(names->line > 0 ? s.file : "--set", names->line, key,
+      throw ScenarioError(k.names->line > 0 ? s.file : "--set", k.names->line, k.key,
                           "no phase named '" + bad + "': " + controller_label(c) +
                               " has the phases " + phase_list(phases));
   }
