@@ -89,7 +89,7 @@ baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
   src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/run_writer.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
   src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp
-  src/scenario/session.cpp DEPS observe LIBS yaml-cpp)
+  src/scenario/session.cpp src/scenario/compare.cpp DEPS observe LIBS yaml-cpp)
 
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 baleka_layer(fit SOURCES src/fit/fit.cpp DEPS scenario LIBS PkgConfig::NLOPT)
@@ -140,7 +140,7 @@ target_link_libraries(baleka
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
   src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp
-  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp)
+  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warnings)
 

@@ -2,7 +2,7 @@
 # Apply it with model.calibration: <this file> (or copy it to calibrations/NAME.yaml and give NAME).
 name: thesis_rig
 fit_file: thesis_rig.fit.yaml
-objective: {start: 777.7547018533694, best: 187.3564880007964}  # sum of squared residuals over sigma, priors included
+objective: {start: 777.7547018533694, best: 187.3564880007964, per_dof: 20.817387555644043}  # sum of squared residuals over sigma, priors included
 residuals: 17
 values:
   drive.peak_current_a: 60

@@ -22,8 +22,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double from = size % 3 == 1 ? 0.05 : -1e9;
   const double until = size % 3 == 2 ? 0.2 : 1e9;
   baleka::FitTarget t;
-  t.columns.push_back({"body_z", 0.01, {}});
-  t.columns.push_back({"r", 0.01, {}});
+  for (const char* name : {"body_z", "r"}) {
+    baleka::FitColumn c;
+    c.name = name;
+    c.sigma = 0.01;
+    c.scale = 0.001;  // as a recording in mm maps it
+    t.columns.push_back(c);
+  }
   try {
     baleka::read_series(&t, path, from, until);
     if (t.t.empty() || t.lines.size() != t.t.size()) std::abort();

@@ -76,6 +76,8 @@ def check_line(cli, src, text, helps):
         i += 1
     if verb == "sweep" and positional[:1] == ["merge"]:
         return None
+    if verb == "compare":  # result directories, which a run makes
+        return None
     files = []
     for p in positional:
         if p.endswith((".yaml", ".yml", ".csv", ".txt")) or "/" in p:

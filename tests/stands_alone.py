@@ -16,7 +16,8 @@ Every tracked text file (sources, tests, scripts, documents) is read for citatio
   pages do not have;
 - nothing may point at a folder beside the repository (`../shared`, `../anything`) or at a
   path on a developer's machine (`/work/...`, `/home/...`).
-One file is exempt from the second and third rules: .ci/run hands test data from beside the
+A document the tool writes (compare.md, in a comparison's output folder) is output, not a
+citation. One file is exempt from the second and third rules: .ci/run hands test data from beside the
 repository to the tests through environment variables (BALEKA_FIRMWARE_DIR).
 Exit 1 listing every bad citation as file:line: citation: why.
 """
@@ -36,6 +37,8 @@ MACHINE = re.compile(r"(?<![\w.-])/(?:work|home|Users|mnt/c)/[\w.-]+")
 BESIDE = re.compile(r"(?<![\w.])\.\./(?:\.\./)*shared\b|(?<![\w./-])shared/[\w-]+\.md")
 NUMBERED = re.compile(r"([\w.-]+\.md),?\s+(?:sec\.|section)\s*\d")
 LINK = re.compile(r"\]\(([^)\s]+)\)")
+# Documents baleka writes into its results: named, never cited.
+WRITTEN = {"compare.md"}
 PLACEHOLDER = re.compile(r"<[^>]*>|\{[^}]*\}|\$|(?<![\w-])[A-Z][A-Z_]+(?![\w-])")
 
 
@@ -117,6 +120,8 @@ def main():
             for m in NUMBERED.finditer(line):
                 bad.append(f"{f}:{n}: {m.group(0)}: cite a heading (file.md#anchor), not a number")
             for m in DOC.finditer(line):
+                if os.path.basename(m.group(1)) in WRITTEN:
+                    continue
                 if not doc_target(src, files, f, m.group(1)):
                     bad.append(f"{f}:{n}: {m.group(1)}: no such document in the repository")
             if f.endswith(".md"):

@@ -260,6 +260,95 @@ TEST(Cli, ValidateTakesSweepFilesAsSweeps) {
   EXPECT_NE(out.find("sweep_bad.yaml:5: metrics.1: unknown metric"), std::string::npos) << out;
 }
 
+TEST(Cli, CompareSetsRunsSideBySideLabelledByWhatSeparatesThem) {
+  const fs::path d = scratch("compare");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::string out;
+  const std::string stiff = "controller.phases.hold.radial.ks";
+  ASSERT_EQ(
+      run("run " + kData + "/tiny.yaml --out " + (d / "soft").string() + " --set " + stiff + "=300",
+          &out),
+      0)
+      << out;
+  ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + (d / "stiff").string() + " --set " + stiff +
+                    "=1200",
+                &out),
+            0)
+      << out;
+  const std::string both = (d / "soft").string() + " " + (d / "stiff").string();
+  ASSERT_EQ(run("compare " + both + " --out " + (d / "c").string(), &out), 0) << out;
+  // Each run is labelled by the one key that separates them, in its resolved form.
+  EXPECT_NE(out.find("run 1: " + (d / "soft").string() + ": controller.phases.0.radial.ks=300"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("controller.phases.0.radial.ks=1200"), std::string::npos) << out;
+  // A stiffer leg squats less: the difference has the sign physics gives it.
+  const std::size_t row = out.find("| min_leg_radius_m | m |");
+  ASSERT_NE(row, std::string::npos) << out;
+  const std::string line = out.substr(row, out.find('\n', row) - row);
+  EXPECT_NE(line.find("(+"), std::string::npos) << line;
+  EXPECT_NE(out.find("| sim_time_s | s | 0.4 | 0.4 (same) |"), std::string::npos) << out;
+  const std::string md = slurp(d / "c/compare.md");
+  EXPECT_NE(md.find("- `controller.phases.0.radial.ks`: 300 1200"), std::string::npos) << md;
+  EXPECT_NE(md.find("![body_z](plots/body_z.png)"), std::string::npos) << md;
+  EXPECT_EQ(slurp(d / "c/plots/body_z.png").substr(1, 3), "PNG");
+  // Again into its own directory; not into a user's; not from a directory that is no result.
+  EXPECT_EQ(run("compare " + both + " --out " + (d / "c").string(), &out), 0) << out;
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine/notes.txt") << "keep\n";
+  EXPECT_EQ(run("compare " + both + " --out " + (d / "mine").string(), &out), 2) << out;
+  EXPECT_TRUE(fs::exists(d / "mine/notes.txt"));
+  EXPECT_EQ(run("compare " + (d / "soft").string() + " " + (d / "mine").string(), &out), 2) << out;
+  EXPECT_NE(out.find((d / "mine/summary.json").string() + ": (file): not found"), std::string::npos)
+      << out;
+  EXPECT_EQ(run("compare " + (d / "soft").string(), &out), 2) << out;
+  fs::remove_all(d);
+}
+
+TEST(Cli, ARunWithoutOutKeepsTheEarlierResultUnderItsTime) {
+  const fs::path d = scratch("keep_earlier");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  std::string out;
+  const std::string cd = "cd " + d.string() + " && " + BALEKA_CLI + " ";
+  ASSERT_EQ(testing_process::run(cd + "run " + kData + "/tiny.yaml", &out), 0) << out;
+  const std::string first = slurp(d / "out/tiny/summary.json");
+  ASSERT_EQ(
+      testing_process::run(
+          cd + "run " + kData + "/tiny.yaml --set controller.phases.hold.radial.ks=1000", &out),
+      0)
+      << out;
+  const std::size_t at = out.find("the earlier result is kept in out/tiny.");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string kept = out.substr(at + 30, out.find('/', at + 34) - at - 30);
+  EXPECT_EQ(slurp(d / kept / "summary.json"), first) << kept;
+  EXPECT_NE(slurp(d / "out/tiny/summary.json"), first);
+  // compare reads the two as a baseline and a change.
+  EXPECT_EQ(testing_process::run(cd + "compare " + kept + " out/tiny", &out), 0) << out;
+  EXPECT_NE(out.find("controller.phases.0.radial.ks=1000"), std::string::npos) << out;
+  fs::remove_all(d);
+}
+
+TEST(Cli, ValidateTakesFitFilesAsFits) {
+  std::string out;
+  EXPECT_EQ(run("validate " + kSrc + "/calibrations/thesis_rig.fit.yaml", &out), 0) << out;
+  EXPECT_NE(out.find("ok (fit thesis_rig, 8 parameters, 3 targets, 9 recorded rows)"),
+            std::string::npos)
+      << out;
+  // A fit file's own errors, not "set: unknown key" from reading it as a scenario.
+  const fs::path d = scratch("validate_fit");
+  fs::create_directories(d);
+  std::ofstream(d / "bad.fit.yaml")
+      << "name: bad\nscenarios: [{name: drop, file: " << kSrc
+      << "/scenarios/drop_ks632_kd15.yaml}]\nparameters: [{key: model.nope, lo: 0, hi: 1, start: "
+         "0}]\ntargets: [{scenario: drop, metrics: [{name: apex_height_m, value: 1, sigma: "
+         "1}]}]\n";
+  EXPECT_EQ(run("validate " + (d / "bad.fit.yaml").string(), &out), 2) << out;
+  EXPECT_NE(out.find("bad.fit.yaml:3: parameters.0.key"), std::string::npos) << out;
+  fs::remove_all(d);
+}
+
 TEST(Cli, CheckReportsPassAndFail) {
   std::string out;
   EXPECT_EQ(run("check " + kData + "/tiny.yaml", &out), 0) << out;

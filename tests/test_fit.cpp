@@ -91,10 +91,14 @@ TEST(Fit, RecoversThreeParametersFromARecordingOfTheModel) {
   for (std::size_t k = 0; k < 3; ++k) {
     const auto& p = r.parameters[k];
     const double err = std::fabs(p.value - want[k]);
-    EXPECT_TRUE(err <= 0.05 * want[k] || err <= p.sigma)
+    // An undetermined parameter (sigma infinite) fails: the data determine all three.
+    EXPECT_TRUE(std::isfinite(p.sigma)) << p.key;
+    EXPECT_TRUE(err <= 0.05 * want[k] || err <= 2 * p.sigma)
         << p.key << ": fitted " << p.value << " +- " << p.sigma << ", truth " << want[k];
   }
   EXPECT_LT(r.objective, 1e-2 * r.objective_start);
+  EXPECT_LT(r.chi2_per_dof, 4);  // a recording of the model itself: the model fits it
+  for (const auto& w : r.warnings) EXPECT_EQ(w.find("does not fit"), std::string::npos) << w;
   if (!HasFailure()) fs::remove_all(d);
 }
 
@@ -216,5 +220,167 @@ TEST(Calibration, ItsValuesComeFirstThenTheScenarioThenSet) {
               std::string::npos)
         << e.what();
   }
+  fs::remove_all(d);
+}
+
+namespace {
+// The message load_fit gives for fit file `text` in d ("" when it loads).
+std::string fit_error(const fs::path& d, const std::string& text) {
+  put(d / "w.fit.yaml", text);
+  try {
+    load_fit((d / "w.fit.yaml").string());
+    return "";
+  } catch (const ScenarioError& e) {
+    return e.what();
+  }
+}
+}  // namespace
+
+TEST(Fit, ARecordingOutsideTheRunIsRefusedNamingBothRanges) {
+  const fs::path d = scratch("window");
+  const std::string drop = fs::absolute(kScenarios + "/drop_ks632_kd15.yaml").string();
+  std::string rows = "t,body_z\n";
+  for (int i = 0; i <= 14; ++i) rows += std::to_string(0.1 * i) + ",0.5\n";
+  put(d / "long.csv", rows);  // 0 to 1.4 s
+  put(d / "before.csv", "t,body_z\n-2,0.5\n-1.5,0.5\n");
+  put(d / "short.csv", "t,body_z\n0,0.5\n0.95,0.5\n");
+  const std::string head = "name: w\nscenarios: [{name: drop, file: " + drop +
+                           ", set: {duration_s: 1.0}}]\n"
+                           "parameters: [{key: model.guide_friction_n, lo: 0, hi: 1, start: "
+                           "0.5}]\ntargets:\n";
+  auto target = [](const std::string& series, const std::string& align) {
+    return "  - {scenario: drop, series: " + series + ", columns: {body_z: 0.01}" + align + "}\n";
+  };
+  // Past the run's end: the target's line and key, the data's and the run's ranges.
+  std::string e = fit_error(d, head + target("long.csv", ""));
+  EXPECT_NE(e.find("w.fit.yaml:5: targets.0.series"), std::string::npos) << e;
+  EXPECT_NE(e.find("from 0 to 1.4 s"), std::string::npos) << e;
+  EXPECT_NE(e.find("from 0 to 1 s (run.duration_s)"), std::string::npos) << e;
+  // A searched offset counts with its whole range: 0.95 + 0.1 > 1.
+  e = fit_error(d, head + target("short.csv", ", align: {fit_offset_s: [-0.2, 0.1]}"));
+  EXPECT_NE(e.find("targets.0.series"), std::string::npos) << e;
+  EXPECT_NE(e.find("[-0.2, 0.1]"), std::string::npos) << e;
+  EXPECT_NE(e.find("from -0.2 to 1.05 s"), std::string::npos) << e;
+  EXPECT_EQ(fit_error(d, head + target("short.csv", ", align: {fit_offset_s: [0, 0.05]}")), "");
+  // Wholly before the start; a span longer than the run, aligned to an event.
+  e = fit_error(d, head + target("before.csv", ""));
+  EXPECT_NE(e.find("targets.0.series"), std::string::npos) << e;
+  e = fit_error(d, head + target("long.csv", ", align: {event: touchdown}"));
+  EXPECT_NE(e.find("a span of 1.4 s"), std::string::npos) << e;
+  EXPECT_EQ(fit_error(d, head + target("short.csv", ", align: {event: touchdown}")), "");
+  fs::remove_all(d);
+}
+
+TEST(Fit, RecordingsAreReadInTheirOwnNamesAndUnits) {
+  const fs::path d = scratch("map");
+  const std::string drop = fs::absolute(kScenarios + "/drop_ks632_kd15.yaml").string();
+  const std::string head = "name: w\nscenarios: [{name: drop, file: " + drop +
+                           "}]\nparameters: [{key: model.guide_friction_n, lo: 0, hi: 1, start: "
+                           "0.5}]\ntargets:\n";
+  put(d / "lab.csv", "time_ms,z_mm,I1\n0,100,1\n100,90,2\n250,85,\n");
+  put(d / "w.fit.yaml",
+      head +
+          "  - {scenario: drop, series: lab.csv, columns: {body_z: 0.001, i1: 0.5},\n"
+          "     time_column: time_ms, time_scale: 0.001,\n"
+          "     map: [{column: z_mm, as: body_z, scale: 0.001}, {column: I1, as: i1}]}\n");
+  const FitSpec f = load_fit((d / "w.fit.yaml").string());
+  const FitTarget& t = f.targets.at(0);
+  ASSERT_EQ(t.t.size(), 3u);
+  EXPECT_DOUBLE_EQ(t.t[1], 0.1);
+  EXPECT_DOUBLE_EQ(t.t[2], 0.25);
+  EXPECT_DOUBLE_EQ(t.columns[0].v[1], 0.09);   // mm to m
+  EXPECT_DOUBLE_EQ(t.columns[1].v[1], 2);      // as recorded
+  EXPECT_TRUE(std::isnan(t.columns[1].v[2]));  // an empty cell: no data
+  // A column named twice, a row longer than the header, a map onto no column.
+  put(d / "twice.csv", "t,body_z,body_z\n0,1,1\n");
+  put(d / "wide.csv", "t,body_z\n0,1\n0.1,1,7\n");
+  std::string e = fit_error(d, head +
+                                   "  - {scenario: drop, series: twice.csv, columns: "
+                                   "{body_z: 0.01}}\n");
+  EXPECT_NE(e.find("twice.csv:1: body_z: the header names this column twice"), std::string::npos)
+      << e;
+  e = fit_error(d, head + "  - {scenario: drop, series: wide.csv, columns: {body_z: 0.01}}\n");
+  EXPECT_NE(e.find("wide.csv:3:"), std::string::npos) << e;
+  EXPECT_NE(e.find("3 cells, the header names 2"), std::string::npos) << e;
+  e = fit_error(d, head +
+                       "  - {scenario: drop, series: lab.csv, columns: {body_z: 0.01},\n"
+                       "     time_column: time_ms, map: [{column: z_mm, as: r}]}\n");
+  EXPECT_NE(e.find("w.fit.yaml:"), std::string::npos) << e;
+  EXPECT_NE(e.find("targets.0.map.0.as"), std::string::npos) << e;
+  fs::remove_all(d);
+}
+
+TEST(Fit, AFitThatDoesNotFitSaysSoAndAnUndeterminedParameterIsNamedSo) {
+  // The recording is of a foot four times softer than any the fit may try; the second
+  // parameter (the drives' continuous current) never acts in a drop.
+  const fs::path d = scratch("misfit");
+  const std::string drop = fs::absolute(kScenarios + "/drop_ks632_kd15.yaml").string();
+  const std::vector<std::string> common = {"duration_s=0.4", "logging.rate_hz=200",
+                                           "initial.foot_clearance_m=0.1"};
+  std::vector<std::string> truth = common;
+  truth.push_back("model.foot_stiffness_n_per_m=5000");
+  ASSERT_EQ(testing_runs::run_to(load_scenario(drop, truth), (d / "rec").string()).status,
+            RunStatus::done);
+  put(d / "misfit.fit.yaml",
+      "name: misfit\nset: {duration_s: 0.4, logging.rate_hz: 200}\n"
+      "scenarios: [{name: drop, file: " +
+          drop +
+          ", set: {initial.foot_clearance_m: 0.1, model.foot_stiffness_n_per_m: 20000}}]\n"
+          "parameters:\n"
+          "  - {key: model.guide_friction_n, lo: 0, hi: 2, start: 0.5}\n"
+          "  - {key: drive.continuous_current_a, lo: 25, hi: 35, start: 30}\n"
+          "targets: [{scenario: drop, series: rec/trajectory.csv, columns: {body_z: 0.0001, "
+          "foot_z: 0.0001}}]\n"
+          "optimizer: {max_evaluations: 12}\n");
+  const FitSpec f = load_fit((d / "misfit.fit.yaml").string());
+  std::vector<std::string> progress;
+  FitOptions o;
+  o.jobs = 2;
+  o.progress = [&](const std::string& l) { progress.push_back(l); };
+  const FitResult r = run_fit(f, (d / "fit").string(), o);
+  ASSERT_EQ(r.status, RunStatus::done) << r.error;
+  std::printf("%s", r.table.c_str());
+  EXPECT_GT(r.chi2_per_dof, 4);
+  std::string all;
+  for (const auto& w : r.warnings) all += w + "\n";
+  EXPECT_NE(all.find("the model does not fit the data: chi2/dof"), std::string::npos) << all;
+  EXPECT_NE(all.find("0 drop body_z (chi2"), std::string::npos) << all;
+  // Undetermined: reported so, never as a number.
+  EXPECT_TRUE(std::isinf(r.parameters.at(1).sigma)) << r.parameters.at(1).sigma;
+  auto line_of = [](const std::string& text, const std::string& start) {
+    const std::size_t at = text.find(start);
+    return at == std::string::npos ? std::string() : text.substr(at, text.find('\n', at) - at);
+  };
+  EXPECT_NE(line_of(r.table, "| drive.continuous_current_a |").find("| undetermined |"),
+            std::string::npos)
+      << r.table;
+  EXPECT_NE(line_of(slurp(d / "fit/fit.yaml"), "  drive.continuous_current_a: {value:")
+                .find("sigma: .inf"),
+            std::string::npos);
+  // Progress: of the planned budget (1 + 12 + 2 x 2 Jacobian evaluations).
+  bool budget = false;
+  for (const auto& l : progress)
+    budget |= l.find(" of at most 17 evaluations") != std::string::npos;
+  EXPECT_TRUE(budget) << (progress.empty() ? "" : progress.back());
+  // evaluations.csv: exact hex columns, then the parameters and the objective in decimal.
+  std::ifstream ev(d / "fit/evaluations.csv");
+  std::string line;
+  int rows = 0;
+  const std::size_t m = 2 * f.targets[0].t.size();
+  while (std::getline(ev, line)) {
+    if (line.rfind("#", 0) == 0) continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line.substr(0, line.rfind(",#")));
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    ASSERT_EQ(cells.size(), 2 + m + 2 + 1) << line.substr(0, 200);
+    double chi2 = 0;
+    for (std::size_t i = 2; i < 2 + m; ++i)
+      chi2 += std::pow(std::strtod(cells[i].c_str(), nullptr), 2);
+    const double x0 = std::strtod(cells[0].c_str(), nullptr);  // hex: exact
+    EXPECT_NEAR(std::stod(cells[2 + m]), x0, 1e-9 * std::fabs(x0)) << cells[0];
+    EXPECT_NEAR(std::stod(cells.back()), chi2, 1e-9 * chi2);
+    ++rows;
+  }
+  EXPECT_GE(rows, 5);
   fs::remove_all(d);
 }

@@ -178,6 +178,37 @@ TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
   EXPECT_NEAR(*m.find("impact_impulse_n_s"), 0.4, 0.01);
 }
 
+TEST(Metrics, ARecoilHasNoLaunchOfItsOwn) {
+  // One launch (0.5 s, 10 ms) and its hop (lift-off 0.52 s, apex 0.05 m), then a rebound
+  // from the landing (lift-off 0.9 s, apex 0.0125 m) with no launch phase before it.
+  RunRecord r = blank(3000);
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    const double t = r.t[i];
+    r.grf_z[i] = 20;
+    r.body_z[i] = 0.3;
+    if (t >= 0.5 && t < 0.51) r.phase[i] = 1;
+    if (t >= 0.51 && t < 0.8) r.phase[i] = 2;
+    auto flight = [&](double t0, double v) {
+      const double tau = t - t0;
+      if (tau < 0 || tau >= 2 * v / 10.0) return;
+      r.grf_z[i] = 0;
+      r.body_z[i] = 0.3 + v * tau - 0.5 * 10.0 * tau * tau;
+    };
+    flight(0.52, 1.0);
+    flight(0.9, 0.5);
+  }
+  MetricsOptions o;
+  o.launch_phases = {1};
+  o.flight_phases = {2};
+  const Metrics m = compute_metrics(r, o);
+  ASSERT_EQ(m.hops.size(), 2u);
+  EXPECT_NEAR(m.hops[0].t_launch_s, 0.5, 1e-9);
+  EXPECT_NEAR(m.hops[1].t_liftoff_s, 0.9, 0.003);
+  EXPECT_EQ(m.hops[1].t_launch_s, -1);  // not the first hop's launch again
+  EXPECT_NEAR(m.hops[1].apex_height_m, 0.0125, 1e-3);
+  EXPECT_EQ(*m.find("launches"), 1.0);
+}
+
 TEST(Metrics, ForceGradientFromPlateausAndTrackingError) {
   RunRecord r = blank(8000);
   for (std::size_t i = 0; i < r.t.size(); ++i) {

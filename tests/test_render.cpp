@@ -1,11 +1,13 @@
 // Headless frames and plots: sizes, orientation, content, frame timing and determinism.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "baleka/observe/plot.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/sim/plant.hpp"
@@ -126,4 +128,32 @@ TEST(Render, NoRenderingUnlessAsked) {
   EXPECT_FALSE(fs::exists(dir / "frames"));
   EXPECT_TRUE(fs::exists(dir / "plots" / "height.png"));
   fs::remove_all(dir);
+}
+
+TEST(Plot, AxesTickAtRoundValuesThatEncloseTheData) {
+  struct Case {
+    double lo, hi;
+  } cases[] = {{-0.0754, 0.43}, {0, 3},        {0.155, 0.159}, {-310, 4221}, {17.3, 17.3000001},
+               {-2e-5, 3e-5},   {0.6032, 1.2}, {0.3, 0.3},     {0, 0}};
+  for (const Case& c : cases) {
+    const baleka::Axis a = baleka::round_axis(c.lo, c.hi);
+    // Enclosing, to a billionth of a step (an end that is a tick up to rounding stays one).
+    EXPECT_LE(a.lo, c.lo + 1e-9 * a.step) << c.lo;
+    EXPECT_GE(a.hi, c.hi - 1e-9 * a.step) << c.hi;
+    const int intervals = a.ticks - 1;
+    EXPECT_GE(intervals, 4) << c.lo << " " << c.hi;
+    EXPECT_LE(intervals, 10) << c.lo << " " << c.hi;
+    EXPECT_NEAR(a.lo + intervals * a.step, a.hi, 1e-9 * a.step);
+    // The step is 1, 2 or 5 times a power of ten, and every tick a whole number of steps.
+    const double mant = a.step / std::pow(10.0, std::floor(std::log10(a.step) + 1e-12));
+    EXPECT_TRUE(std::fabs(mant - 1) < 1e-9 || std::fabs(mant - 2) < 1e-9 ||
+                std::fabs(mant - 5) < 1e-9)
+        << a.step;
+    EXPECT_NEAR(a.lo / a.step, std::round(a.lo / a.step), 1e-6) << a.lo << " " << a.step;
+  }
+  // The height plot's old ticks (0.43, 0.304, 0.177, -0.0754) become 0.1 apart from -0.1.
+  const baleka::Axis h = baleka::round_axis(-0.0754, 0.43);
+  EXPECT_DOUBLE_EQ(h.step, 0.1);
+  EXPECT_NEAR(h.lo, -0.1, 1e-12);
+  EXPECT_NEAR(h.hi, 0.5, 1e-12);
 }

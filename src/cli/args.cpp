@@ -1,8 +1,11 @@
 // The tool's one argument parser and the helpers every verb shares.
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
+#include <filesystem>
 
 #include "baleka/scenario/verdicts.hpp"
 #include "cli.hpp"
@@ -193,6 +196,34 @@ int degraded_code(const baleka::Scenario& s, const baleka::Metrics& m) {
                "describe a leg that was not controlled (exit 5; expect degraded to accept it)\n",
                s.name.c_str(), 100 * v.controller_ran_fraction);
   return 5;
+}
+
+std::string output_dir(const std::string& out, const std::string& name) {
+  if (!out.empty()) return out;
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path("out") / name;
+  struct stat st {};
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "summary.json", ec) ||
+      !fs::is_regular_file(dir / "run.json", ec) ||
+      ::stat((dir / "summary.json").c_str(), &st) != 0)
+    return dir.string();
+  char when[32];
+  std::tm tm{};
+  gmtime_r(&st.st_mtime, &tm);
+  std::strftime(when, sizeof when, "%Y%m%d-%H%M%S", &tm);
+  fs::path kept = fs::path("out") / (name + "." + when);
+  for (int k = 2; fs::exists(kept, ec); ++k)
+    kept = fs::path("out") / (name + "." + when + "-" + std::to_string(k));
+  fs::rename(dir, kept, ec);
+  if (ec) {
+    std::fprintf(stderr, "baleka: %s: cannot move the earlier result aside to %s (%s)\n",
+                 name.c_str(), kept.c_str(), ec.message().c_str());
+    return dir.string();  // the run's own checks then refuse or replace it as before
+  }
+  std::fprintf(stderr, "baleka: %s: the earlier result is kept in %s/\n", name.c_str(),
+               kept.c_str());
+  return dir.string();
 }
 
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {

@@ -74,6 +74,11 @@ baleka::Reporter reporter();
 // A live surface's outcome: its error printed (as "baleka VERB: ..."), its exit code.
 int finished(const char* verb, const baleka::RunOutcome& r);
 
+// The directory a run of scenario `name` writes into: `out` when given, else out/<name>/,
+// where an earlier complete result is first moved aside to out/<name>.<UTC time of its
+// summary.json, YYYYmmdd-HHMMSS>/ and the move printed, so that no run replaces one silently.
+std::string output_dir(const std::string& out, const std::string& name);
+
 // The scenario with its warnings printed, or its error printed and false.
 bool load(const std::string& file, const std::vector<std::string>& sets, baleka::Scenario* s);
 
@@ -90,6 +95,7 @@ int cmd_check(int argc, char** argv, const std::string& cl);
 int cmd_validate(int argc, char** argv, const std::string& cl);
 int cmd_sweep(int argc, char** argv, const std::string& cl);
 int cmd_fit(int argc, char** argv, const std::string& cl);
+int cmd_compare(int argc, char** argv, const std::string& cl);
 int cmd_schema(int argc, char** argv, const std::string& cl);
 int cmd_view(int argc, char** argv, const std::string& cl);
 int cmd_serve(int argc, char** argv, const std::string& cl);

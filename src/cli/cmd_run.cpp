@@ -59,7 +59,7 @@ int cmd_run(int argc, char** argv, const std::string& cl) {
       code = worst(code, 2);
       continue;
     }
-    const std::string dir = out.empty() ? "out/" + s.name : out;
+    const std::string dir = output_dir(out, s.name);
     Progress bar(s.name);
     baleka::SessionOptions so;
     so.capture = a.has("capture");

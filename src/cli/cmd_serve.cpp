@@ -85,7 +85,7 @@ int cmd_serve(int argc, char** argv, const std::string& cl) {
   o.capture = a.has("capture");
   o.quiet = a.has("quiet");
   o.ready_file = a.value("ready-file");
-  o.out_dir = a.has("out") ? a.value("out") : "out/" + s.name;
+  o.out_dir = output_dir(a.value("out"), s.name);
   o.command_line = cl;
   o.stop = baleka::StopToken(&g_stop);
   o.report = reporter();

@@ -1,8 +1,9 @@
-// `baleka validate`: scenarios and sweep files parsed and checked, not run.
+// `baleka validate`: scenarios, sweep files and fit files parsed and checked, not run.
 #include <cstdio>
 #include <string>
 #include <vector>
 
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/sweep.hpp"
 #include "cli.hpp"
 
@@ -11,10 +12,11 @@ namespace cli {
 namespace {
 
 const char* kValidateUsage =
-    "usage: baleka validate SCENARIO.yaml... [--set KEY=VALUE]...\n"
+    "usage: baleka validate FILE.yaml... [--set KEY=VALUE]...\n"
     "\n"
-    "Parses and checks each scenario (or sweep file) without running it; prints the resolved\n"
-    "scenario of a single file with --print.\n";
+    "Parses and checks each scenario, sweep file or fit file without running it (a fit file's\n"
+    "recordings are read, and each base scenario loaded at the parameters' start and bounds);\n"
+    "prints the resolved scenario of a single scenario file with --print.\n";
 
 }  // namespace
 
@@ -27,6 +29,19 @@ int cmd_validate(int argc, char** argv, const std::string&) {
       try {
         const baleka::Sweep sw = baleka::load_sweep(f);
         std::printf("%s: ok (sweep %s, %zu points)\n", f.c_str(), sw.name.c_str(), sw.points());
+      } catch (const baleka::ScenarioError& e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        code = 2;
+      }
+      continue;
+    }
+    if (baleka::is_fit_file(f)) {
+      try {
+        const baleka::FitSpec fit = baleka::load_fit(f);
+        std::size_t rows = 0;
+        for (const auto& t : fit.targets) rows += t.t.size();
+        std::printf("%s: ok (fit %s, %zu parameters, %zu targets, %zu recorded rows)\n", f.c_str(),
+                    fit.name.c_str(), fit.parameters.size(), fit.targets.size(), rows);
       } catch (const baleka::ScenarioError& e) {
         std::fprintf(stderr, "%s\n", e.what());
         code = 2;

@@ -94,7 +94,7 @@ int cmd_view(int argc, char** argv, const std::string& cl) {
                        kViewUsage);
   baleka::Scenario s;
   if (!load(a.positional.front(), a.all("set"), &s)) return 2;
-  o.out_dir = a.has("out") ? a.value("out") : "out/" + s.name;
+  o.out_dir = output_dir(a.value("out"), s.name);
   return finished("view", baleka::view_run(s, o));
 }
 

@@ -271,30 +271,40 @@ double sum_sq(const std::vector<double>& r) {
   return s;
 }
 
-// Every evaluation, keyed by its parameter values' bits, stored as a line of hex floats that
-// ends in a checksum of the line. Each line goes to the file in one write() of its own, and
-// a line is replayed only when its checksum holds, so a line a full disk or a kill cut short
+// Every evaluation, keyed by its parameter values' bits, stored as a line of hex floats (the
+// parameters, then the residuals: exact), then the parameters and the objective in decimal
+// (for reading), ending in a checksum of the line. Each line goes to the file in one write() of its
+// own, and a line is replayed only when its checksum holds, so a line a full disk or a kill cut
+// short
 // (`0x1.0e498e15e834p-2` cut to `0x1.0`) is run again, never read as another number. A write
 // that fails stops the fit (OutputError), at the first evaluation that cannot be stored.
 class Cache {
  public:
-  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m) : path_(path) {
+  Cache(const std::string& path, std::uint64_t hash, std::size_t n, std::size_t m,
+        const std::vector<std::string>& keys)
+      : path_(path) {
     char h[80];
-    std::snprintf(h, sizeof h, "# baleka fit evaluations v2 %016" PRIx64 " %zu %zu", hash, n, m);
+    std::snprintf(h, sizeof h, "# baleka fit evaluations v3 %016" PRIx64 " %zu %zu", hash, n, m);
     header_ = h;
+    columns_ = "# columns: " + std::to_string(n) + " parameters and " + std::to_string(m) +
+               " residuals over sigma as hex floats (exact), then in decimal:";
+    for (const std::string& k : keys) columns_ += " " + k;
+    columns_ += " objective; a checksum";
     std::ifstream in(path);
     std::string line;
     const bool had = in && std::getline(in, line);
     other_inputs_ = had && line != header_;
     if (had && line == header_) {
       while (std::getline(in, line)) {
+        if (line.rfind("# ", 0) == 0) continue;
         const std::size_t cut = line.rfind(",#");
         if (cut == std::string::npos || line.substr(cut + 2) != checksum(line.substr(0, cut)))
           break;  // a line cut short: it and the rest are run again
         std::stringstream ss(line.substr(0, cut));
         std::vector<double> v;
         for (std::string c; std::getline(ss, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
-        if (v.size() != n + m) break;
+        if (v.size() != n + m + n + 1) break;
+        v.resize(n + m);
         map_[std::vector<double>(v.begin(), v.begin() + static_cast<long>(n))] =
             std::vector<double>(v.begin() + static_cast<long>(n), v.end());
       }
@@ -302,7 +312,7 @@ class Cache {
     // Rewrite what was read (drops a cut last line), then append.
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd_ < 0) throw OutputError(write_failure(path, errno));
-    std::string all = header_ + "\n";
+    std::string all = header_ + "\n" + columns_ + "\n";
     for (const auto& kv : map_) all += line_of(kv.first, kv.second);
     write_all(all);
   }
@@ -344,7 +354,10 @@ class Cache {
   static std::string line_of(const std::vector<double>& x, const std::vector<double>& r) {
     std::string s;
     for (double v : x) s += hex(v) + ",";
-    for (std::size_t i = 0; i < r.size(); ++i) s += hex(r[i]) + (i + 1 < r.size() ? "," : "");
+    double ss = 0;
+    for (double v : r) s += hex(v) + ",", ss += v * v;
+    for (double v : x) s += decimal(v) + ",";
+    s += decimal(ss);
     return s + ",#" + checksum(s) + "\n";
   }
   // One write() for the whole text where the kernel takes it so; a short or failed write (a
@@ -363,7 +376,12 @@ class Cache {
     std::snprintf(b, sizeof b, "%a", v);
     return b;
   }
-  std::string path_, header_;
+  static std::string decimal(double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.10g", v);
+    return b;
+  }
+  std::string path_, header_, columns_;
   bool other_inputs_ = false;
   std::map<std::vector<double>, std::vector<double>> map_;
   int hits_ = 0;
@@ -383,8 +401,21 @@ class Fitting {
         pb_(f),
         n_(pb_.n()),
         m_(pb_.layout().size()),
-        cache_((dir / "evaluations.csv").string(), f.input_hash, n_, m_) {
+        cache_((dir / "evaluations.csv").string(), f.input_hash, n_, m_, keys(f)),
+        started_(std::chrono::steady_clock::now()) {
     pb_.stop_ = o.stop;
+  }
+
+  static std::vector<std::string> keys(const FitSpec& f) {
+    std::vector<std::string> k;
+    for (const FitParameter& p : f.parameters) k.push_back(p.key);
+    return k;
+  }
+  // The evaluations the fit plans: the start, the first pass, each local search's budget, the
+  // Jacobian at the optimum (a local search may end sooner).
+  int budget() const {
+    return 1 + f_.optimizer.global_samples + f_.optimizer.starts * f_.optimizer.max_evaluations +
+           2 * static_cast<int>(n_);
   }
 
   Cache& cache() { return cache_; }
@@ -410,9 +441,17 @@ class Fitting {
     const double ss = sum_sq(r);
     if (best_x_.empty() || ss < best_) best_ = ss, best_x_ = x, best_r_ = r;
     if (o_.progress) {
-      char b[96];
-      std::snprintf(b, sizeof b, "fit %s: %d evaluations (%d from the cache), best objective %.4g",
-                    f_.name.c_str(), res->evaluations, cache_.hits(), best_);
+      const int hits = cache_.hits(), run = res->evaluations - hits;
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+      const int left = std::max(0, budget() - res->evaluations);
+      char eta[48] = "";
+      if (run >= 3 && left > 0)
+        std::snprintf(eta, sizeof eta, ", at most %.0f s left", wall / run * left);
+      char b[200];
+      std::snprintf(b, sizeof b,
+                    "fit %s: %d of at most %d evaluations (%d from the cache)%s, best %.4g",
+                    f_.name.c_str(), res->evaluations, budget(), hits, eta, best_);
       std::string s;
       for (std::size_t k = 0; k < n_; ++k)
         s += " " + f_.parameters[k].key.substr(f_.parameters[k].key.find('.') + 1) + "=" +
@@ -622,6 +661,7 @@ class Fitting {
   std::vector<double> best_x_, best_r_;
   double best_ = INFINITY;
   std::mutex mu_;
+  std::chrono::steady_clock::time_point started_;
 };
 
 // The model at the start and at the optimum, for residuals and plots.
@@ -629,6 +669,50 @@ struct FitOutputs {
   std::vector<BaseRun> runs0, runs1;
   std::vector<double> rr0, rr1, off0, off1;
 };
+
+// What the residuals at the optimum say of the fit: chi2 per degree of freedom (and, above 4
+// with 20 or more residuals, a warning naming the worst columns), and the recorded samples
+// the model had no value for (outside its run, or its event never came).
+void fit_quality(const FitSpec& f, Problem& pb, const std::vector<double>& rr1, FitResult* res) {
+  const auto& L = pb.layout();
+  std::size_t used = 0, failed = 0;
+  std::map<std::string, std::pair<double, std::size_t>> by;  // "target quantity": chi2, count
+  std::vector<std::string> order;
+  for (std::size_t i = 0; i < L.size(); ++i) {
+    if (std::isnan(L[i].data)) continue;
+    ++used;
+    if (!std::isnan(L[i].t) && std::fabs(rr1[i]) == kFailed) ++failed;
+    const std::string k = L[i].target + " " + L[i].quantity;
+    if (!by.count(k)) order.push_back(k);
+    by[k].first += rr1[i] * rr1[i], ++by[k].second;
+  }
+  const std::size_t n = f.parameters.size();
+  if (used > n) res->chi2_per_dof = sum_sq(rr1) / static_cast<double>(used - n);
+  if (failed > 0)
+    res->warnings.push_back(std::to_string(failed) +
+                            " recorded samples had no model value at the optimum (aligned "
+                            "outside the run, or the event never came): each counted as a "
+                            "residual of " +
+                            number_text(kFailed) + " sigma");
+  if (used >= 20 && res->chi2_per_dof > 4) {
+    std::stable_sort(order.begin(), order.end(), [&](const std::string& a, const std::string& b) {
+      return by[a].first > by[b].first;
+    });
+    std::string worst;
+    for (std::size_t i = 0; i < std::min<std::size_t>(3, order.size()); ++i) {
+      const auto& [chi2, count] = by[order[i]];
+      worst += (i ? ", " : "") + order[i] + " (chi2 " + number_text(std::round(chi2 * 10) / 10) +
+               " over " + std::to_string(count) + ")";
+    }
+    res->warnings.push_back("the model does not fit the data: chi2/dof " +
+                            number_text(std::round(res->chi2_per_dof * 100) / 100) + " over " +
+                            std::to_string(used) +
+                            " residuals (near 1 when the sigmas are right and the model "
+                            "can follow the data); the sigmas above assume a fit and are "
+                            "too small; the worst columns: " +
+                            worst);
+  }
+}
 
 // fit.yaml's text.
 std::string fit_yaml(const FitSpec& f, const FitResult& res, Problem& pb, const FitOutputs& out,
@@ -643,7 +727,7 @@ std::string fit_yaml(const FitSpec& f, const FitResult& res, Problem& pb, const 
                   "calibrations/NAME.yaml and give NAME).\n";
   y += "name: " + f.name + "\nfit_file: " + fit_name + "\n";
   y += "objective: {start: " + number_text(res.objective_start) +
-       ", best: " + number_text(res.objective) +
+       ", best: " + number_text(res.objective) + ", per_dof: " + number_text(res.chi2_per_dof) +
        "}  # sum of squared residuals over sigma, priors included\n";
   y += "residuals: " + std::to_string(m) + "\nvalues:\n";
   for (const auto& p : res.parameters) y += "  " + p.key + ": " + number_text(p.value) + "\n";
@@ -718,10 +802,13 @@ std::string residuals_csv(Problem& pb, const FitOutputs& out) {
   const auto& L = pb.layout();
   for (std::size_t i = 0; i < m; ++i) {
     const Residual& q = L[i];
-    auto model = [&](const std::vector<double>& r) { return q.data + r[i] * q.sigma; };
+    // Empty where the model had no value (the residual kFailed stands for it).
+    auto model = [&](const std::vector<double>& r) {
+      return std::fabs(r[i]) == kFailed ? std::string() : number_text(q.data + r[i] * q.sigma);
+    };
     c += q.target + "," + q.quantity + "," + (std::isnan(q.t) ? "" : number_text(q.t)) + "," +
-         number_text(q.data) + "," + number_text(q.sigma) + "," + number_text(model(rr0)) + "," +
-         number_text(model(rr1)) + "," + number_text(rr1[i]) + "\n";
+         number_text(q.data) + "," + number_text(q.sigma) + "," + model(rr0) + "," + model(rr1) +
+         "," + number_text(rr1[i]) + "\n";
   }
 
   return c;
@@ -744,7 +831,6 @@ void write_fit_plots(const FitSpec& f, Problem& pb, const FitOutputs& out, const
       // The data's span and a tenth more each side (a single row: 0.05 s each side).
       const double span = t.t.back() - t.t.front(), pad = span > 0 ? 0.1 * span : 0.05;
       const double lo = t.t.front() - pad, hi = t.t.back() + pad;
-      lines.push_back(d);
       for (int which = 0; which < 2; ++which) {
         const BaseRun& r = which ? runs1[pb.base_of(t)] : runs0[pb.base_of(t)];
         Line l{which ? "model, fitted" : "model, start", {}, {}};
@@ -761,10 +847,24 @@ void write_fit_plots(const FitSpec& f, Problem& pb, const FitOutputs& out, const
         }
         lines.push_back(l);
       }
+      // Sparse data as markers with their sigma (a tick across at the value, a bar of +- sigma),
+      // each a line of its own in the first one's colour; dense data as a line.
+      if (d.x.size() <= 40) {
+        const double w = 0.006 * (hi - lo);
+        for (std::size_t i = 0; i < d.x.size(); ++i) {
+          const double x = d.x[i], y = d.y[i], s = col.sigma;
+          lines.push_back({i == 0 ? "recorded, +- sigma" : "",
+                           {x - w, x + w, x, x, x},
+                           {y, y, y, y + s, y - s}});
+        }
+      } else {
+        lines.push_back(d);
+      }
       write_lines_plot(
           (dir / "plots" / (std::to_string(ti) + "_" + t.scenario + "_" + col.name + ".png"))
               .string(),
-          f.name + ": " + t.scenario + " " + col.name + (t.relative ? " (relative)" : ""),
+          f.name + ": " + t.scenario + " " + col.name + " (" + trajectory_unit(col.name) +
+              (t.relative ? ", relative)" : ")"),
           "time from the aligned event (s)", lines);
     }
   }
@@ -788,13 +888,17 @@ std::string fit_table(const FitSpec& f, const FitResult& res, std::size_t m) {
         std::snprintf(b, sizeof b, "%+.2f", (p.value - pr.value) / pr.sigma);
         pull = b;
       }
-    std::snprintf(b, sizeof b, "| %s | %.4g | %.5g | %.3g | %s | %s |\n", p.key.c_str(), p.start,
-                  p.value, p.sigma, prior.c_str(), pull.c_str());
+    char sg[32] = "undetermined";
+    if (!std::isinf(p.sigma)) std::snprintf(sg, sizeof sg, "%.3g", p.sigma);
+    std::snprintf(b, sizeof b, "| %s | %.4g | %.5g | %s | %s | %s |\n", p.key.c_str(), p.start,
+                  p.value, sg, prior.c_str(), pull.c_str());
     tb += b;
   }
   std::snprintf(b, sizeof b,
-                "objective %.5g -> %.5g over %zu residuals, %d evaluations (%d from the cache)\n",
-                res.objective_start, res.objective, m, res.evaluations, res.cached);
+                "objective %.5g -> %.5g over %zu residuals (chi2/dof %.3g), %d evaluations (%d "
+                "from the cache)\n",
+                res.objective_start, res.objective, m, res.chi2_per_dof, res.evaluations,
+                res.cached);
   tb += b;
   for (const auto& w : res.warnings) tb += "warning: " + w + "\n";
   return tb;
@@ -843,6 +947,7 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   if (o.stop.requested()) return interrupted(res, o, "while writing the results, after ");
   out.rr0 = pb.residuals(x0, out.runs0, &out.off0);
   out.rr1 = pb.residuals(best_x, out.runs1, &out.off1);
+  fit_quality(f, pb, out.rr1, &res);
   try {
     write_file((dir / "fit.yaml.tmp").string(), fit_yaml(f, res, pb, out, best_x));
     fs::rename(dir / "fit.yaml.tmp", dir / "fit.yaml");

@@ -256,13 +256,17 @@ struct MetricContext {
     }
     const auto ch = contact_changes(t, rec.grf_z, opt.foot_starts_on_floor);
     contacts = ch;
+    double prev_liftoff = -INFINITY;
     for (std::size_t k = 0; k < ch.size(); ++k) {
       if (ch[k].on) continue;
       Hop h;
       h.t_liftoff_s = ch[k].t;
       h.t_touchdown_s = k + 1 < ch.size() ? ch[k + 1].t : t.back();
+      // Its own launch: the last one entered since the lift-off before it (the controller may
+      // enter it a little before the touchdown it senses counts); a rebound has none.
       for (double tl : launches)
-        if (tl <= h.t_liftoff_s) h.t_launch_s = tl;
+        if (tl <= h.t_liftoff_s && tl > prev_liftoff) h.t_launch_s = tl;
+      prev_liftoff = h.t_liftoff_s;
       double zmax = -1e9;
       for (std::size_t i = 0; i < n; ++i)
         if (t[i] >= h.t_liftoff_s && t[i] <= h.t_touchdown_s) zmax = std::max(zmax, rec.body_z[i]);

@@ -36,18 +36,22 @@ struct Fig {
   int lines = 0;
   double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
   bool fixed_y = false;
-  // Axis ranges from the data, with a margin (MuJoCo's auto-extend starts from [0, 1]).
+  // Axis ranges from the data, on round ticks (MuJoCo's auto-extend starts from [0, 1]).
   void finish() {
     f->flg_extend = 0;
-    if (xhi > xlo) {
-      f->range[0][0] = static_cast<float>(xlo);
-      f->range[0][1] = static_cast<float>(xhi);
-    }
+    if (xhi > xlo) axis(0, xlo, xhi);
     if (!fixed_y && yhi >= ylo) {
-      const double pad = yhi > ylo ? 0.06 * (yhi - ylo) : 0.5 * std::max(1e-3, std::fabs(yhi));
-      f->range[1][0] = static_cast<float>(ylo - pad);
-      f->range[1][1] = static_cast<float>(yhi + pad);
+      const double pad = yhi > ylo ? 0.0 : 0.5 * std::max(1e-3, std::fabs(yhi));
+      axis(1, ylo - pad, yhi + pad);
+    } else if (fixed_y) {
+      axis(1, f->range[1][0], f->range[1][1]);
     }
+  }
+  void axis(int k, double lo, double hi) {
+    const Axis a = round_axis(lo, hi);
+    f->range[k][0] = static_cast<float>(a.lo);
+    f->range[k][1] = static_cast<float>(a.hi);
+    f->gridsize[k] = a.ticks;
   }
   Fig(const std::string& title, const std::string& xlabel) {
     mjv_defaultFigure(f.get());
@@ -66,7 +70,7 @@ struct Fig {
     f->gridsize[0] = 6;
     f->gridsize[1] = 5;
     std::snprintf(f->xformat, sizeof f->xformat, "%%.2f");
-    std::snprintf(f->yformat, sizeof f->yformat, "%%.3g");
+    std::snprintf(f->yformat, sizeof f->yformat, "%%g");
   }
   // Add a line; decimated by min/max per window so peaks survive.
   void line(const std::string& name, const std::vector<double>& x, const std::vector<double>& y) {
@@ -109,6 +113,13 @@ struct Fig {
       yhi = std::max(yhi, static_cast<double>(f->linedata[L][2 * i + 1]));
     }
   }
+  // Line k in a pale tint of its colour; line k in line j's colour (a measure and its command).
+  void pale(int k) {
+    for (int c = 0; c < 3; ++c) f->linergb[k][c] = 0.55f + 0.45f * f->linergb[k][c];
+  }
+  void same_colour(int k, int j) {
+    for (int c = 0; c < 3; ++c) f->linergb[k][c] = kColors[j % 8][c];
+  }
   void constant(const std::string& name, double x0, double x1, double y) {
     line(name, {x0, x1}, {y, y});
   }
@@ -118,6 +129,47 @@ struct Fig {
     fixed_y = true;
   }
 };
+
+}  // namespace
+
+Axis round_axis(double lo, double hi, int max_intervals) {
+  Axis a;
+  if (!std::isfinite(lo) || !std::isfinite(hi)) lo = hi = 0;
+  if (!(hi > lo)) {  // a constant: a twentieth of its size each side
+    const double c = lo, pad = std::max(0.05 * std::fabs(c), 1e-3);
+    lo = c - pad, hi = c + pad;
+  }
+  // The smallest round step with at most max_intervals intervals.
+  const double raw = (hi - lo) / std::max(1, max_intervals);
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    a.step = m * p;
+    if (a.step >= raw * (1 - 1e-12)) break;
+  }
+  a.lo = std::floor(lo / a.step + 1e-9) * a.step;
+  a.hi = std::ceil(hi / a.step - 1e-9) * a.step;
+  a.ticks = static_cast<int>(std::lround((a.hi - a.lo) / a.step)) + 1;
+  // Very near zero, a tick's value prints as 0, not -1e-17.
+  if (std::fabs(a.lo) < 1e-9 * a.step) a.lo = 0;
+  if (std::fabs(a.hi) < 1e-9 * a.step) a.hi = 0;
+  return a;
+}
+
+namespace {
+
+// The trailing mean of x over window_s at every sample (samples uniformly spaced).
+std::vector<double> moving_mean(const std::vector<double>& t, const std::vector<double>& x,
+                                double window_s) {
+  std::vector<double> out(x.size());
+  double sum = 0;
+  std::size_t a = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    sum += x[i];
+    while (t[i] - t[a] >= window_s - 1e-12 && a < i) sum -= x[a++];
+    out[i] = sum / static_cast<double>(i - a + 1);
+  }
+  return out;
+}
 
 double range_of(const std::vector<double>& v, bool hi) {
   if (v.empty()) return 0;
@@ -133,6 +185,11 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   std::filesystem::create_directories(dir);
   FigureRenderer& R = renderer(o.width, o.height);
   const double t0 = r.t.front(), t1 = r.t.back();
+  // A measured column from the controller's first decoded cycle on.
+  auto after = [&](const std::vector<double>& v) {
+    const std::size_t from = std::min(r.first_cycle, v.size());
+    return std::vector<double>(v.begin() + static_cast<long>(from), v.end());
+  };
   auto save = [&](Fig& f, const char* name) {
     f.finish();
     const std::string p = dir + "/" + name;
@@ -160,18 +217,37 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     save(f, "height.png");
   }
   {
+    // The ground force as its 5 ms trailing mean (what peak_grf_n reads): a touchdown's
+    // one-step contact spike would otherwise set the scale and flatten everything else. The
+    // spike is marked where it is, with its value, off the scale.
+    const std::vector<double> grf = moving_mean(r.t, r.grf_z, 0.005);
     Fig f(o.title + ": foot forces (N)", "time (s)");
-    f.line("virtual f_r", r.t, r.f_r);
-    f.line("virtual f_s", r.t, r.f_s);
-    f.line("true vertical GRF", r.t, r.grf_z);
+    f.line("virtual f_r", after(r.t), after(r.f_r));
+    f.line("virtual f_s", after(r.t), after(r.f_s));
+    f.line("true vertical GRF, 5 ms mean", r.t, grf);
+    const auto raw = std::max_element(r.grf_z.begin(), r.grf_z.end());
+    const double shown =
+        std::max({range_of(r.f_r, true), range_of(r.f_s, true), range_of(grf, true)});
+    if (raw != r.grf_z.end() && *raw > 1.5 * shown && shown > 0) {
+      const double tp = r.t[static_cast<std::size_t>(raw - r.grf_z.begin())];
+      char label[96];
+      std::snprintf(label, sizeof label, "one-step contact peak %.0f N at %.3f s (off scale)", *raw,
+                    tp);
+      f.line(label, {tp, tp}, {0.8 * shown, shown});
+    }
     save(f, "forces.png");
   }
   {
+    // The commands first, thin and pale, so the measured currents drawn over them show.
     Fig f(o.title + ": motor currents (A)", "time (s)");
-    f.line("command 1", r.t, r.i_cmd1);
+    f.line("command 1 (pale)", r.t, r.i_cmd1);
+    f.line("command 2 (pale)", r.t, r.i_cmd2);
+    f.pale(0);
+    f.pale(1);
     f.line("measured 1", r.t, r.i1);
-    f.line("command 2", r.t, r.i_cmd2);
     f.line("measured 2", r.t, r.i2);
+    f.same_colour(2, 0);
+    f.same_colour(3, 1);
     f.constant("peak limit", t0, t1, o.peak_current_a);
     f.constant("", t0, t1, -o.peak_current_a);
     f.constant("continuous limit", t0, t1, o.continuous_current_a);
@@ -182,8 +258,8 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   {
     Fig f(o.title + ": leg radius (m)", "time (s)");
     f.line("true r", r.t, r.true_r);
-    f.line("measured r (firmware)", r.t, r.r_meas);
-    f.line("set-point r_cmd", r.t, r.r_cmd);
+    f.line("measured r (firmware)", after(r.t), after(r.r_meas));
+    f.line("set-point r_cmd", after(r.t), after(r.r_cmd));
     f.yrange(0.14, 0.46);
     save(f, "radius.png");
   }

@@ -11,6 +11,7 @@
 namespace baleka {
 
 void record_step(RunRecord* rec, const StepSample& s) {
+  if (s.controller_runs > 0 && rec->first_cycle > rec->t.size()) rec->first_cycle = rec->t.size();
   rec->t.push_back(s.t);
   rec->body_z.push_back(s.truth.body_z);
   rec->grf_z.push_back(s.truth.grf_z);
@@ -37,12 +38,14 @@ namespace {
 struct Column {
   const char* name;
   bool measured;
+  const char* unit;
 };
 constexpr Column kColumns[] = {
-    {"body_z", false}, {"phi1", true},    {"phi2", true},  {"r", true},       {"theta", true},
-    {"r_cmd", true},   {"f_r", true},     {"f_s", true},   {"i_cmd1", false}, {"i_cmd2", false},
-    {"i1", false},     {"i2", false},     {"tau1", false}, {"tau2", false},   {"grf_z", false},
-    {"foot_x", false}, {"foot_z", false}, {"s_cmd", true}};
+    {"body_z", false, "m"}, {"phi1", true, "rad"},  {"phi2", true, "rad"}, {"r", true, "m"},
+    {"theta", true, "rad"}, {"r_cmd", true, "m"},   {"f_r", true, "N"},    {"f_s", true, "N"},
+    {"i_cmd1", false, "A"}, {"i_cmd2", false, "A"}, {"i1", false, "A"},    {"i2", false, "A"},
+    {"tau1", false, "N m"}, {"tau2", false, "N m"}, {"grf_z", false, "N"}, {"foot_x", false, "m"},
+    {"foot_z", false, "m"}, {"s_cmd", true, "m"}};
 constexpr std::size_t kNColumns = sizeof(kColumns) / sizeof(kColumns[0]);
 }  // namespace
 
@@ -53,6 +56,13 @@ const std::vector<std::string>& trajectory_columns() {
     return v;
   }();
   return names;
+}
+
+std::string trajectory_unit(const std::string& column) {
+  if (column == "t") return "s";
+  for (const Column& c : kColumns)
+    if (column == c.name) return c.unit;
+  return "";
 }
 
 double trajectory_value(const StepSample& s, std::size_t column) {

@@ -20,7 +20,8 @@ namespace {
 const char* kind_line(ResultKind k) {
   return k == ResultKind::run     ? "baleka run result"
          : k == ResultKind::sweep ? "baleka sweep result"
-                                  : "baleka fit result";
+         : k == ResultKind::fit   ? "baleka fit result"
+                                  : "baleka compare result";
 }
 
 // What a run directory from before the marker held: its files' names.
@@ -94,12 +95,14 @@ void check_replaceable(const fs::path& dir, ResultKind kind) {
       else if (files)
         listed.insert(line);
     }
-    if (kind != ResultKind::run) return;
+    if (kind != ResultKind::run && kind != ResultKind::compare) return;
     // A partial result whose marker lists no files (its list could not be written, or it
     // is older than the list): only the names a run writes count as baleka's.
     if (!files) marked = false;
-  } else if (kind == ResultKind::fit) {
-    refuse(dir, kind, "exists, is not empty and is not a fit result");
+  } else if (kind == ResultKind::fit || kind == ResultKind::compare) {
+    refuse(dir, kind,
+           std::string("exists, is not empty and is not a ") +
+               (kind == ResultKind::fit ? "fit" : "comparison") + " result");
   } else if (kind == ResultKind::sweep) {
     // A sweep directory from before the marker: points/ and the sweep file beside it.
     if (fs::is_directory(dir / "points") && fs::exists(dir / "sweep.yaml")) return;

@@ -63,6 +63,9 @@ std::vector<Field> fit_schema() {
                     "the model's event data time 0 is put at (the first hop's)"),
              num("offset_s", "0", -100, 100, "s", "data time 0 at the event plus this"), fo},
             "how data time maps to model time");
+  Field mcol = str("column", "", "the recording's column");
+  Field mas = str("as", "", "the trajectory.csv column it is");
+  mcol.required = mas.required = true;
   Field mname = str("name", "", "a metric");
   Field mval = num("value", "", -1e300, 1e300, "", "its measured value");
   Field msig = num("sigma", "", 0, 1e300, "", "its standard deviation", true);
@@ -73,6 +76,15 @@ std::vector<Field> fit_schema() {
             columns, num("from_s", "-1e9", -1e9, 1e9, "s", "data rows from this time"),
             num("until_s", "1e9", -1e9, 1e9, "s", "data rows up to this time"), align,
             boolean("relative", "false", "columns relative to their value at data time 0"),
+            str("time_column", "t", "the recording's time column"),
+            num("time_scale", "1", 0, 1e6, "s", "its unit in s (0.001: milliseconds)", true),
+            list("map",
+                 {mcol, mas,
+                  num("scale", "1", -1e12, 1e12, "",
+                      "recording value x scale = the "
+                      "column's value in its SI unit")},
+                 "columns of the recording under names of their own: {column: z_mm, as: "
+                 "body_z, scale: 0.001}"),
             list("metrics", {mname, mval, msig}, "scalar metrics of the scenario")},
            "what the fit matches");
   targets.required = true;
@@ -131,17 +143,27 @@ void read_series(FitTarget* t, const std::string& path, double from, double unti
     for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
     if (header.empty()) {
       header = cells;
-      for (std::size_t i = 0; i < header.size(); ++i)
-        if (header[i] == "t") tcol = static_cast<int>(i);
-      if (tcol < 0) throw ScenarioError(path, ln, "t", "the header has no time column 't'");
+      for (std::size_t i = 0; i < header.size(); ++i) {
+        for (std::size_t j = 0; j < i; ++j)
+          if (header[j] == header[i])
+            throw ScenarioError(path, ln, header[i], "the header names this column twice");
+        if (header[i] == t->time_column) tcol = static_cast<int>(i);
+      }
+      if (tcol < 0)
+        throw ScenarioError(path, ln, t->time_column,
+                            "the header has no time column '" + t->time_column + "'");
       for (const FitColumn& c : t->columns) {
-        const auto it = std::find(header.begin(), header.end(), c.name);
-        if (it == header.end())
-          throw ScenarioError(path, ln, c.name, "the header has no such column");
+        const std::string src = c.source.empty() ? c.name : c.source;
+        const auto it = std::find(header.begin(), header.end(), src);
+        if (it == header.end()) throw ScenarioError(path, ln, src, "the header has no such column");
         want.push_back(static_cast<int>(it - header.begin()));
       }
       continue;
     }
+    if (cells.size() > header.size())
+      throw ScenarioError(path, ln, "(row)",
+                          std::to_string(cells.size()) + " cells, the header names " +
+                              std::to_string(header.size()));
     auto number = [&](int i, const std::string& col, bool* empty) {
       const std::string c = static_cast<std::size_t>(i) < cells.size() ? cells[i] : "";
       *empty = c.find_first_not_of(" \t") == std::string::npos;
@@ -153,18 +175,21 @@ void read_series(FitTarget* t, const std::string& path, double from, double unti
       return v;
     };
     bool empty = false;
-    const double tv = number(tcol, "t", &empty);
-    if (empty) throw ScenarioError(path, ln, "t", "no time");
+    const double tv = number(tcol, t->time_column, &empty) * t->time_scale;
+    if (empty) throw ScenarioError(path, ln, t->time_column, "no time");
     if (!t->t.empty() && !(tv > t->t.back()) && tv >= from && tv <= until)
-      throw ScenarioError(path, ln, "t", "times must increase");
+      throw ScenarioError(path, ln, t->time_column, "times must increase");
     if (tv < from || tv > until) continue;
     t->t.push_back(tv);
     t->lines.push_back(ln);
-    for (std::size_t k = 0; k < want.size(); ++k)
-      t->columns[k].v.push_back(number(want[k], t->columns[k].name, &empty));  // NaN: no data
+    for (std::size_t k = 0; k < want.size(); ++k) {
+      const FitColumn& c = t->columns[k];
+      const double v = number(want[k], c.source.empty() ? c.name : c.source, &empty);
+      t->columns[k].v.push_back(v * c.scale);  // NaN: no data
+    }
   }
   if (header.empty()) throw ScenarioError(path, 1, "(file)", "no header line");
-  if (t->t.empty()) throw ScenarioError(path, ln, "t", "no rows in the time range");
+  if (t->t.empty()) throw ScenarioError(path, ln, t->time_column, "no rows in the time range");
 }
 
 const std::vector<std::string>& fit_methods() {
@@ -204,6 +229,17 @@ std::vector<std::string> fit_sets(const FitSpec& f, std::size_t b, const std::ve
 namespace {
 FitSpec load_fit_impl(const std::string& path);
 }  // namespace
+
+bool is_fit_file(const std::string& path) {
+  try {
+    const YAML::Node root = load_document(read_bounded(path), path);
+    return root.IsMap() && root["targets"].IsDefined() && root["parameters"].IsDefined();
+  } catch (const YAML::Exception&) {
+    return false;
+  } catch (const ScenarioError&) {
+    return false;  // load_scenario says why
+  }
+}
 
 FitSpec load_fit(const std::string& path) {
   return file_errors(path, [&] { return load_fit_impl(path); });
@@ -339,6 +375,20 @@ FitTarget read_target(const FitDoc& d, std::size_t k, FitSpec* f) {
       t.columns.push_back(c);
     }
     if (t.columns.empty()) d.ctx.fail(at, p + ".columns", "a series needs columns: name: sigma");
+    // The recording's own names and units.
+    t.time_column = n["time_column"].as<std::string>();
+    t.time_scale = n["time_scale"].as<double>();
+    for (std::size_t j = 0; j < n["map"].size(); ++j) {
+      const YAML::Node mp = n["map"][j];
+      const std::string as = mp["as"].as<std::string>(), where = p + ".map." + std::to_string(j);
+      auto c = std::find_if(t.columns.begin(), t.columns.end(),
+                            [&](const FitColumn& col) { return col.name == as; });
+      if (c == t.columns.end())
+        d.ctx.fail(d.src(at["map"]), where + ".as", "'" + as + "' is not one of the columns");
+      if (!c->source.empty()) d.ctx.fail(d.src(at["map"]), where + ".as", "mapped twice");
+      c->source = mp["column"].as<std::string>();
+      c->scale = mp["scale"].as<double>();
+    }
     t.series_name = n["series"].as<std::string>();
     t.series_file = (d.dir / t.series_name).lexically_normal().string();
     if (!fs::exists(t.series_file))
@@ -355,6 +405,44 @@ FitTarget read_target(const FitDoc& d, std::size_t k, FitSpec* f) {
   return t;
 }
 
+// A series target's recording, aligned, lies within base scenario s's run [0, duration]: for
+// the start event exactly (a searched offset with its whole range), for the others as far as
+// can be known before the run (the event lies within the run).
+void check_window(const FitDoc& d, const FitSpec& f, double dur, std::size_t b) {
+  const double eps = 1e-9;
+  for (std::size_t k = 0; k < f.targets.size(); ++k) {
+    const FitTarget& t = f.targets[k];
+    if (t.t.empty() || t.scenario != f.bases[b].name) continue;
+    const double lo = t.fit_offset ? t.offset_lo : t.offset_s;
+    const double hi = t.fit_offset ? t.offset_hi : t.offset_s;
+    const double t0 = t.t.front(), t1 = t.t.back();
+    const std::string data = "the recording's rows run from " + number_text(t0) + " to " +
+                             number_text(t1) + " s after the " + t.event + " event";
+    const std::string off =
+        t.fit_offset
+            ? " with an offset searched in [" + number_text(lo) + ", " + number_text(hi) + "] s"
+        : t.offset_s != 0 ? " with an offset of " + number_text(t.offset_s) + " s"
+                          : "";
+    const std::string run = "base scenario '" + t.scenario + "' runs from 0 to " +
+                            number_text(dur) + " s (run.duration_s)";
+    std::string why;
+    if (t.event == "start") {
+      if (t0 + lo < -eps || t1 + hi > dur + eps)
+        why = data + off + ", so the model would need times from " + number_text(t0 + lo) + " to " +
+              number_text(t1 + hi) + " s; " + run;
+    } else if (t1 - t0 > dur + eps) {
+      why = data + ", a span of " + number_text(t1 - t0) + " s; " + run;
+    } else if (t1 + lo > dur + eps || t0 + hi < -dur - eps) {
+      why = data + off + ", outside any run: " + run;
+    }
+    if (!why.empty())
+      d.ctx.fail(d.src(d.root["targets"][k]), "targets." + std::to_string(k) + ".series",
+                 why +
+                     ". Lengthen the run (run.duration_s in the base's set), or keep the rows "
+                     "within it (from_s, until_s)");
+  }
+}
+
 // Every base scenario loads with its overrides at the parameters' start and bounds; what an
 // evaluation depends on beyond the files' texts goes into the hash.
 void check_bases(const FitDoc& d, FitSpec* f) {
@@ -363,6 +451,7 @@ void check_bases(const FitDoc& d, FitSpec* f) {
   f->input_hash = fnv(f->input_hash, read_bounded(default_model_path()));
   for (std::size_t b = 0; b < f->bases.size(); ++b) {
     f->input_hash = fnv(f->input_hash, read_bounded(f->bases[b].file));
+    double duration = 0;
     for (int corner = 0; corner < 3; ++corner) {
       std::vector<double> x;
       for (const FitParameter& p : f->parameters)
@@ -371,12 +460,14 @@ void check_bases(const FitDoc& d, FitSpec* f) {
         const Scenario s = load_scenario(f->bases[b].file, fit_sets(*f, b, x));
         check_own_controller(s);
         if (corner == 0) f->input_hash = fnv(f->input_hash, s.resolved);
+        if (corner == 0) duration = s.run.duration_s;
       } catch (const ScenarioError& e) {
         d.ctx.fail(
             d.src(d.root["scenarios"][b]), "scenarios." + std::to_string(b),
             std::string(corner == 0 ? "at the start values" : "at the bounds") + ": " + e.what());
       }
     }
+    check_window(d, *f, duration, b);
   }
 }
 

@@ -49,7 +49,10 @@ void write_run_plots(const Scenario& s, const std::string& dir, const RunRecord&
   if (s.plot_thesis_jump) {
     // Table E.1, from the file the calibration is fitted to.
     FitTarget e1;
-    e1.columns.push_back({"body_z", 1, {}});
+    FitColumn z;
+    z.name = "body_z";
+    z.sigma = 1;
+    e1.columns.push_back(z);
     read_series(&e1, find_data_file("calibrations/data/table_e1.csv"), -1e9, 1e9);
     po.video_t = e1.t;
     po.video_h = e1.columns.front().v;

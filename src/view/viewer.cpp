@@ -17,6 +17,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "baleka/observe/plot.hpp"
 #include "baleka/observe/png_writer.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
@@ -237,6 +238,40 @@ struct Plots {
     line(fig[2], 2, [&](const StepSample&) { return peak_a_; });
     line(fig[2], 3, [&](const StepSample&) { return -peak_a_; });
     line(fig[3], 0, [](const StepSample& s) { return s.truth.grf_z; });
+    // The measured r and f_r from the controller's first decoded cycle on.
+    for (int k = 0; k < 2; ++k)
+      for (int l = 0; l < 2; ++l) {
+        int keep = 0;
+        for (int i = 0; i < fig[k].linepnt[l]; ++i) {
+          const std::size_t row = first + static_cast<std::size_t>(i) * stride;
+          if (row < rows.size() && rows[row].controller_runs == 0) continue;
+          fig[k].linedata[l][2 * keep] = fig[k].linedata[l][2 * i];
+          fig[k].linedata[l][2 * keep + 1] = fig[k].linedata[l][2 * i + 1];
+          ++keep;
+        }
+        fig[k].linepnt[l] = keep;
+      }
+    // Each panel's axes from what it shows (MuJoCo's own extension only ever grows from
+    // [0, 1]), on round ticks, few of them: each label is text, which software OpenGL draws
+    // slowly.
+    for (mjvFigure& f : fig) {
+      double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
+      for (int l = 0; l < 4; ++l)
+        for (int i = 0; i < f.linepnt[l]; ++i) {
+          xlo = std::min<double>(xlo, f.linedata[l][2 * i]);
+          xhi = std::max<double>(xhi, f.linedata[l][2 * i]);
+          ylo = std::min<double>(ylo, f.linedata[l][2 * i + 1]);
+          yhi = std::max<double>(yhi, f.linedata[l][2 * i + 1]);
+        }
+      if (xhi < xlo) continue;
+      f.flg_extend = 0;
+      f.range[0][0] = static_cast<float>(xlo);
+      f.range[0][1] = static_cast<float>(std::max(xhi, xlo + 1e-3));
+      const baleka::Axis y = baleka::round_axis(ylo, yhi, 3);
+      f.range[1][0] = static_cast<float>(y.lo);
+      f.range[1][1] = static_cast<float>(y.hi);
+      f.gridsize[1] = y.ticks;
+    }
   }
   std::vector<FigurePanel> panels() {
     std::vector<FigurePanel> p;

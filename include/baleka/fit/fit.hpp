@@ -11,6 +11,7 @@
 // evaluation is appended to DIR/evaluations.csv and replayed from there on a rerun.
 #pragma once
 
+#include <cmath>
 #include <csignal>
 #include <functional>
 #include <string>
@@ -41,6 +42,9 @@ struct FitResult {
   std::vector<FitParameterResult> parameters;
   std::vector<std::vector<double>> correlation;
   double objective_start = 0, objective = 0;
+  // objective / (residuals with data - parameters): near 1 when the model fits and the
+  // sigmas are right; above 4 (20 or more residuals) a warning says the model does not fit.
+  double chi2_per_dof = NAN;
   int evaluations = 0, cached = 0;  // cached: replayed from evaluations.csv
   std::vector<std::string> warnings;
   std::string table;  // the printed summary

@@ -20,6 +20,9 @@ struct RunRecord {
   std::vector<int> phase;
   std::vector<double> r_meas, r_cmd, s_cmd, f_r, f_s, i1, i2, i_cmd1, i_cmd2;
   double max_loop_error_m = 0;  // the five-bar's worst closure error over the run
+  // The first sample after the controller's first decoded cycle: the measured columns (r_meas,
+  // r_cmd, s_cmd, f_r, f_s) hold nothing before it; SIZE_MAX while none has come.
+  std::size_t first_cycle = static_cast<std::size_t>(-1);
   void reserve(std::size_t n);
 };
 

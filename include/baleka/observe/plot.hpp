@@ -10,6 +10,15 @@
 
 namespace baleka {
 
+// An axis over [lo, hi] with ticks at round values: a step of 1, 2 or 5 times a power of ten
+// giving at most max_intervals intervals (and at least max_intervals / 2.5), the ends on
+// ticks that enclose [lo, hi].
+struct Axis {
+  double lo = 0, hi = 1, step = 0.2;
+  int ticks = 6;  // lines drawn, both ends included
+};
+Axis round_axis(double lo, double hi, int max_intervals = 10);
+
 struct PlotOptions {
   std::string title;           // the scenario's name
   double peak_current_a = 60;  // drawn on the current plot

@@ -19,6 +19,9 @@ void record_step(RunRecord* rec, const StepSample& s);
 // column k (k >= 2, or 0 for t; NaN for phase and for the controller's columns before its
 // first decoded cycle). A lab's recording for `baleka fit` uses the same names.
 const std::vector<std::string>& trajectory_columns();
+// A trajectory.csv column's unit ("m", "rad", "A", "N", "N m", "s"; "" for phase or a name
+// it does not have).
+std::string trajectory_unit(const std::string& column);
 double trajectory_value(const StepSample& s, std::size_t column);
 
 class TrajectoryWriter {

@@ -30,9 +30,9 @@ class OutputRefused : public std::runtime_error {
 // The marker file's name inside a result directory.
 inline constexpr const char* kResultMarker = ".baleka-result";
 
-// The kind of directory a marker stands for: a run's results, a sweep's or a fit's (the
-// latter two are resumed, so their marker alone makes them baleka's).
-enum class ResultKind { run, sweep, fit };
+// The kind of directory a marker stands for: a run's results, a sweep's, a fit's or a
+// comparison's (for all but a run's, the marker alone makes them baleka's).
+enum class ResultKind { run, sweep, fit, compare };
 
 // `dir` without trailing slashes; throws OutputRefused for an empty name, ".", "..", or a
 // name with a control character (newline, NUL, ...).

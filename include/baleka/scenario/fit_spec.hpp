@@ -33,8 +33,10 @@ struct FitPrior {
 };
 
 struct FitColumn {
-  std::string name;  // a trajectory.csv column
-  double sigma = 0;  // in its unit
+  std::string name;    // a trajectory.csv column
+  double sigma = 0;    // in its unit
+  std::string source;  // the recording's column it is read from ("": name)
+  double scale = 1;    // source value x scale = the value in the column's unit
   std::vector<double> v;
 };
 
@@ -47,8 +49,10 @@ struct FitTarget {
   std::string scenario;  // a base scenario's name
   // A recorded series (series_file non-empty): rows with from_s <= t <= until_s.
   std::string series_file;
-  std::string series_name;  // as the fit file gives it (relative to the fit file)
-  std::vector<double> t;
+  std::string series_name;        // as the fit file gives it (relative to the fit file)
+  std::string time_column = "t";  // the recording's time column, and its unit in s
+  double time_scale = 1;
+  std::vector<double> t;   // s
   std::vector<int> lines;  // each row's line in series_file
   std::vector<FitColumn> columns;
   // Alignment: data time 0 is the model's `event` (start, launch, liftoff, touchdown: the
@@ -88,10 +92,13 @@ struct FitSpec {
 };
 
 FitSpec load_fit(const std::string& path);
+// Whether a file reads as a fit file (a map with targets and parameters), for `validate`.
+bool is_fit_file(const std::string& path);
 // The local methods optimizer.method may name (NLopt's LN_SBPLX, LN_BOBYQA, LN_NELDERMEAD).
 const std::vector<std::string>& fit_methods();
-// Reads t's columns (names and sigmas given) from a CSV, rows with from_s <= t <= until_s.
-// At least one row; times increasing.
+// Reads t's columns (names, sources, scales and sigmas given) from a CSV, rows with
+// from_s <= t <= until_s (s, after time_scale). At least one row; times increasing; a header
+// naming a column twice, or a row with more cells than the header, is an error.
 void read_series(FitTarget* t, const std::string& path, double from_s, double until_s);
 
 // A column's reference: its value at data time 0 for a `relative` target (interpolated, or
