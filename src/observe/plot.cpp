@@ -52,6 +52,10 @@ struct Fig {
     f->range[k][0] = static_cast<float>(a.lo);
     f->range[k][1] = static_cast<float>(a.hi);
     f->gridsize[k] = a.ticks;
+    // As many decimals as the step has: round ticks print round (and a zero as 0, not as
+    // the 1e-9 the figure's float arithmetic leaves).
+    const int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(a.step) + 1e-9)), 0, 6);
+    std::snprintf(k == 0 ? f->xformat : f->yformat, sizeof f->xformat, "%%.%df", decimals);
   }
   Fig(const std::string& title, const std::string& xlabel) {
     mjv_defaultFigure(f.get());
@@ -238,16 +242,17 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     save(f, "forces.png");
   }
   {
-    // The commands first, thin and pale, so the measured currents drawn over them show.
+    // Each command pale under its measured current, in the same colour (MuJoCo draws a
+    // figure's first line last, on top).
     Fig f(o.title + ": motor currents (A)", "time (s)");
-    f.line("command 1 (pale)", r.t, r.i_cmd1);
-    f.line("command 2 (pale)", r.t, r.i_cmd2);
-    f.pale(0);
-    f.pale(1);
     f.line("measured 1", r.t, r.i1);
     f.line("measured 2", r.t, r.i2);
+    f.line("command 1", r.t, r.i_cmd1);
+    f.line("command 2", r.t, r.i_cmd2);
     f.same_colour(2, 0);
     f.same_colour(3, 1);
+    f.pale(2);
+    f.pale(3);
     f.constant("peak limit", t0, t1, o.peak_current_a);
     f.constant("", t0, t1, -o.peak_current_a);
     f.constant("continuous limit", t0, t1, o.continuous_current_a);
@@ -328,9 +333,10 @@ void write_lines_plot(const std::string& path, const std::string& title, const s
 
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
-                    const std::vector<std::string>& ys, const std::vector<double>& value) {
+                    const std::vector<std::string>& ys, const std::vector<double>& value,
+                    const std::string& zlabel) {
   FigureRenderer& R = renderer(1000, 600);
-  R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value);
+  R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value, zlabel);
 }
 
 void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
@@ -340,11 +346,17 @@ void write_panel_grid(const std::string& path, const std::string& title, const s
   const int W = cols * pw, H = rows * ph;
   std::vector<unsigned char> img(static_cast<std::size_t>(3) * W * H, 255);
   FigureRenderer& R = renderer(pw, ph);
+  // One y scale for all, so that panels compare at a glance.
+  double ylo = 1e300, yhi = -1e300;
+  for (const Panel& p : panels)
+    for (double v : p.x)
+      if (std::isfinite(v)) ylo = std::min(ylo, v), yhi = std::max(yhi, v);
   // Each panel is rendered on its own and pasted in; read back through a raw buffer.
   std::vector<unsigned char> buf(static_cast<std::size_t>(3) * pw * ph);
   for (std::size_t k = 0; k < panels.size(); ++k) {
     Fig f(k == 0 ? title + ": " + ylabel + " | " + panels[k].label : panels[k].label, "time (s)");
     f.line(panels[k].label, panels[k].t, panels[k].x);
+    if (yhi >= ylo) f.yrange(ylo, yhi);
     f.f->flg_legend = 0;
     f.finish();
     R.draw(f.f.get());

@@ -177,7 +177,36 @@ void FigureRenderer::draw(mjvFigure_* fig) {
   ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
-  mjr_figure(p_->vp, fig, &p_->con);
+  // The legend beside the axes, in the plain font, never over the data: the figure takes
+  // the width its names leave.
+  std::vector<int> named;
+  int widest = 0;
+  if (fig->flg_legend)
+    for (int l = 0; l < mjMAXLINE; ++l) {
+      if (fig->linepnt[l] <= 0 || fig->linename[l][0] == '\0') continue;
+      named.push_back(l);
+      int w = 0;
+      for (const char* c = fig->linename[l]; *c; ++c)
+        w += p_->con.charWidth[static_cast<unsigned char>(*c) & 0x7f];
+      widest = std::max(widest, w);
+    }
+  const int W = p_->vp.width, H = p_->vp.height;
+  const int side = named.empty() ? 0 : std::min(W * 2 / 5, widest + 44);
+  const int keep = fig->flg_legend;
+  fig->flg_legend = 0;
+  mjr_figure(mjrRect{0, 0, W - side, H}, fig, &p_->con);
+  fig->flg_legend = keep;
+  const int line_h = p_->con.charHeight + 6;
+  for (std::size_t k = 0; k < named.size(); ++k) {
+    const int l = named[k];
+    const int y = H - 40 - static_cast<int>(k + 1) * line_h;
+    if (y < 10) break;
+    const float* c = fig->linergb[l];
+    mjr_rectangle(mjrRect{W - side + 4, y + line_h / 2 - 2, 22, 4}, c[0], c[1], c[2], 1);
+    mjr_rectangle(p_->vp, 1, 1, 1, 0);  // mjr_text draws in the last viewport set
+    mjr_text(mjFONT_NORMAL, fig->linename[l], &p_->con, static_cast<float>(W - side + 32) / W,
+             static_cast<float>(y + 3) / H, 0.1f, 0.1f, 0.1f);
+  }
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
 }
 
@@ -204,7 +233,7 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
                                     const std::string& xlabel, const std::string& ylabel,
                                     const std::vector<std::string>& xs,
                                     const std::vector<std::string>& ys,
-                                    const std::vector<double>& value) {
+                                    const std::vector<double>& value, const std::string& zlabel) {
   ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   const int W = p_->vp.width, H = p_->vp.height;
@@ -212,7 +241,7 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   double lo = 1e300, hi = -1e300;
   for (double v : value)
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  const int left = 150, right = 130, top = 50, bottom = 70;
+  const int left = 150, right = 170, top = 50, bottom = 70;
   const int gw = W - left - right, gh = H - top - bottom;
   const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
   // mjr_text draws in the last viewport set; an invisible full-size rectangle restores it.
@@ -244,8 +273,16 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   for (const auto& x : xs) widest = std::max(widest, x.size());
   const int xstep = std::max(1, (nx * (static_cast<int>(widest) * 8 + 8) + gw - 1) / gw);
   const int ystep = std::max(1, (ny * 18 + gh - 1) / gh);
-  for (int i = 0; i < nx; i += xstep)
-    txt(xs[static_cast<std::size_t>(i)], left + i * gw / nx + 4, bottom - 22);
+  // x labels centred under their cells.
+  auto width = [&](const std::string& t) {
+    int w = 0;
+    for (char c : t) w += p_->con.charWidth[static_cast<unsigned char>(c) & 0x7f];
+    return w;
+  };
+  for (int i = 0; i < nx; i += xstep) {
+    const std::string& x = xs[static_cast<std::size_t>(i)];
+    txt(x, left + i * gw / nx + gw / nx / 2 - width(x) / 2, bottom - 22);
+  }
   for (int j = 0; j < ny; j += ystep)
     txt(ys[static_cast<std::size_t>(j)], 10, bottom + j * gh / ny + gh / ny / 2 - 6);
   txt(title, left, H - 30);
@@ -257,10 +294,14 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
     viridis(k / 19.0, c);
     mjr_rectangle(mjrRect{W - right + 30, bottom + k * gh / 20, 25, gh / 20}, c[0], c[1], c[2], 1);
   }
-  std::snprintf(buf, sizeof buf, "%.3g", lo);
-  txt(buf, W - right + 60, bottom);
-  std::snprintf(buf, sizeof buf, "%.3g", hi);
-  txt(buf, W - right + 60, bottom + gh - 14);
+  // Five values along it, and what it shows.
+  for (int k = 0; k <= 4 && hi >= lo; ++k) {
+    std::snprintf(buf, sizeof buf, "%.4g", lo + (hi - lo) * k / 4);
+    const int y = bottom + k * (gh - 14) / 4;
+    mjr_rectangle(mjrRect{W - right + 55, y + 6, 5, 1}, 0, 0, 0, 1);
+    txt(buf, W - right + 64, y);
+  }
+  if (!zlabel.empty()) txt(zlabel, std::max(0, W - 5 - width(zlabel)), bottom + gh + 10);
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
   write_png(path, p_->rgb.data(), W, H, true);
 }

@@ -5,8 +5,11 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "baleka/control/setpoint_fields.hpp"
+#include "baleka/observe/metrics.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/keys.hpp"
 #include "sweep_store.hpp"
 
 namespace baleka {
@@ -29,6 +32,32 @@ Panel read_series(const std::string& path) {
     p.x.push_back(x);
   }
   return p;
+}
+
+// An axis named by what its key is: "drive.peak_current_a [A]", a phase's field as
+// "phase 1 radial ks [N/m]" (the registry's and the set-point table's units).
+std::string axis_label(const std::string& key) {
+  if (const KeyInfo* k = find_key(key)) return key + (k->unit.empty() ? "" : " [" + k->unit + "]");
+  const std::string p = "controller.phases.";
+  if (key.rfind(p, 0) == 0) {
+    const std::size_t dot = key.find('.', p.size());
+    if (dot != std::string::npos) {
+      const std::string phase = key.substr(p.size(), dot - p.size()), field = key.substr(dot + 1);
+      for (const SetpointField& f : setpoint_fields())
+        if (field == f.name) {
+          std::string words = field;
+          std::replace(words.begin(), words.end(), '.', ' ');
+          return "phase " + phase + " " + words +
+                 (f.unit[0] ? " [" + std::string(f.unit) + "]" : "");
+        }
+    }
+  }
+  return key;
+}
+
+std::string metric_label(const std::string& name) {
+  const MetricDef* d = find_metric(name);
+  return name + (d && !d->unit.empty() ? " [" + d->unit + "]" : "");
 }
 
 }  // namespace
@@ -85,7 +114,8 @@ void write_sweep_plots(const Sweep& s, const std::map<std::size_t, std::string>&
           x.push_back(std::stod(r[static_cast<std::size_t>(xc)]));
           y.push_back(std::stod(r[static_cast<std::size_t>(mcol)]));
         }
-      write_line_plot(dir + "/plot.png", s.name + ": " + s.plot_metric, s.plot_x, x, y);
+      write_line_plot(dir + "/plot.png", s.name + ": " + metric_label(s.plot_metric),
+                      axis_label(s.plot_x), x, y);
     } else {
       std::vector<std::string> xs, ys;
       std::map<std::pair<std::string, std::string>, double> v;
@@ -103,8 +133,9 @@ void write_sweep_plots(const Sweep& s, const std::map<std::size_t, std::string>&
           auto it = v.find({xs[i], ys[j]});
           if (it != v.end()) grid[j * xs.size() + i] = it->second;
         }
-      write_heat_map(dir + "/plot.png", s.name + ": " + s.plot_metric, s.plot_x, s.plot_y, xs, ys,
-                     grid);
+      write_heat_map(dir + "/plot.png", s.name + ": " + metric_label(s.plot_metric),
+                     axis_label(s.plot_x), axis_label(s.plot_y), xs, ys, grid,
+                     metric_label(s.plot_metric));
     }
   } catch (const OutputError&) {
     throw;

@@ -48,11 +48,13 @@ void write_lines_plot(const std::string& path, const std::string& title, const s
                       const std::vector<Line>& lines);
 
 // A metric over two swept axes: cell (i, j) = value[j * xs.size() + i]; NaN cells stay grey.
+// The colour bar is labelled with zlabel (the metric and its unit) and five values.
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
-                    const std::vector<std::string>& ys, const std::vector<double>& value);
+                    const std::vector<std::string>& ys, const std::vector<double>& value,
+                    const std::string& zlabel = "");
 
-// One panel per (label, t, x) series, for grids such as fig. 9.8's drops.
+// One panel per (label, t, x) series, for grids such as fig. 9.8's drops, on one shared y scale.
 struct Panel {
   std::string label;
   std::vector<double> t, x;

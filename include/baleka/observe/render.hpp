@@ -78,7 +78,8 @@ class FigureRenderer {
   // A heat map with labels, drawn with MuJoCo's rectangles and fonts.
   void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                       const std::string& ylabel, const std::vector<std::string>& xs,
-                      const std::vector<std::string>& ys, const std::vector<double>& value);
+                      const std::vector<std::string>& ys, const std::vector<double>& value,
+                      const std::string& zlabel);
   // The last figure's pixels, RGB, rows top first.
   void last_pixels(std::vector<unsigned char>* out) const;
 
