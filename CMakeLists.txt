@@ -89,7 +89,8 @@ baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
   src/scenario/phases.cpp src/scenario/expect.cpp src/scenario/resolve.cpp src/scenario/worker_pool.cpp src/scenario/run_writer.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
   src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp
-  src/scenario/session.cpp src/scenario/compare.cpp DEPS observe LIBS yaml-cpp)
+  src/scenario/session.cpp src/scenario/compare.cpp src/scenario/controller_library.cpp
+  DEPS observe LIBS yaml-cpp ${CMAKE_DL_LIBS})
 
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 baleka_layer(fit SOURCES src/fit/fit.cpp DEPS scenario LIBS PkgConfig::NLOPT)
@@ -147,6 +148,7 @@ target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warning
 # --- the example second controller, registered by name ---
 add_library(baleka_examples STATIC examples/joint_pd_controller.cpp)
 target_link_libraries(baleka_examples PUBLIC baleka_control PRIVATE baleka_warnings)
+set_target_properties(baleka_examples PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(baleka_cli PRIVATE -Wl,--whole-archive baleka_examples -Wl,--no-whole-archive)
 
 # --- the Python module, for Debian's own interpreter (another python3 on the PATH may lack

@@ -33,6 +33,16 @@ baleka_test(test_fit)
 target_compile_definitions(test_sweep PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>")
 add_dependencies(test_sweep baleka_cli)
 baleka_test(test_cli)
+# The example controller library, built in the tree for test_cli (the installed-consumer test
+# builds it against the install).
+add_library(test_controller_library MODULE
+  ${PROJECT_SOURCE_DIR}/examples/controller_library/joint_pd_library.cpp)
+target_include_directories(test_controller_library PRIVATE ${PROJECT_SOURCE_DIR}/examples)
+target_link_libraries(test_controller_library PRIVATE baleka_control baleka_warnings)
+add_dependencies(test_cli test_controller_library)
+target_compile_definitions(test_cli PRIVATE
+  BALEKA_CONTROLLER_LIBRARY_FILE="$<TARGET_FILE:test_controller_library>"
+  BALEKA_SHARED_LIBRARY_FILE="$<TARGET_FILE:baleka>")
 baleka_test(test_hostile_input)
 target_compile_definitions(test_hostile_input PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>")
 add_dependencies(test_hostile_input baleka_cli)

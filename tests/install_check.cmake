@@ -56,3 +56,37 @@ message(STATUS "${out}")
 if(rc)
   message(FATAL_ERROR "consumer run failed")
 endif()
+# A controller of one's own, built as a library against the installed package (the
+# documented example, examples/controller_library), and run by the installed tool from a
+# scenario's controller.library: the leg is held where the library's controller holds it.
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SRC}/examples/controller_library
+  -B ${WORK}/controller_library -DCMAKE_PREFIX_PATH=${WORK}/prefix RESULT_VARIABLE rc
+  OUTPUT_QUIET)
+if(rc)
+  message(FATAL_ERROR "examples/controller_library does not configure against the install")
+endif()
+execute_process(COMMAND ${CMAKE_COMMAND} --build ${WORK}/controller_library RESULT_VARIABLE rc
+  OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "examples/controller_library does not build: ${out} ${err}")
+endif()
+set(lib ${WORK}/controller_library/libjoint_pd_library.so)
+execute_process(COMMAND ${WORK}/prefix/bin/baleka run ${SRC}/examples/joint_pd.yaml
+  --set controller.library=${lib} --out ${WORK}/library_run
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "the installed tool does not run the library's controller: ${out} ${err}")
+endif()
+# Released from r = 0.28 m, held at 0.32 m: the leg never folds below where it started.
+execute_process(COMMAND ${WORK}/prefix/bin/baleka check ${SRC}/examples/joint_pd.yaml
+  --set controller.library=${lib} --set expect.min_leg_radius_m.min=0.27
+  --set expect.min_leg_radius_m.max=0.29
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc)
+  message(FATAL_ERROR "the library's controller does not hold the leg: ${out} ${err}")
+endif()
+file(READ ${WORK}/library_run/scenario.resolved.yaml resolved)
+if(NOT resolved MATCHES "library: ${WORK}/controller_library/libjoint_pd_library.so")
+  message(FATAL_ERROR "the resolved scenario does not record the library: ${resolved}")
+endif()
+message(STATUS "controller library: ${out}")

@@ -330,6 +330,59 @@ TEST(Cli, ARunWithoutOutKeepsTheEarlierResultUnderItsTime) {
   fs::remove_all(d);
 }
 
+TEST(Cli, AControllerLibraryRunsAsTheBuiltInControllerAndBadOnesAreNamed) {
+  const fs::path d = scratch("controller_library");
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string lib = BALEKA_CONTROLLER_LIBRARY_FILE;
+  const std::string pd = kSrc + "/examples/joint_pd.yaml";
+  std::string out;
+  // The same controller, registered in the tool and loaded from its library: the same run.
+  ASSERT_EQ(run("run " + pd + " --out " + (d / "builtin").string(), &out), 0) << out;
+  ASSERT_EQ(
+      run("run " + pd + " --set controller.library=" + lib + " --out " + (d / "library").string(),
+          &out),
+      0)
+      << out;
+  EXPECT_EQ(slurp(d / "library/trajectory.csv"), slurp(d / "builtin/trajectory.csv"));
+  const std::string resolved = slurp(d / "library/scenario.resolved.yaml");
+  EXPECT_NE(resolved.find("library: " + lib), std::string::npos) << resolved;
+  // The resolved file reruns it from anywhere; a path is relative to its scenario file.
+  ASSERT_EQ(run("run " + (d / "library/scenario.resolved.yaml").string() + " --out " +
+                    (d / "again").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_EQ(slurp(d / "again/trajectory.csv"), slurp(d / "builtin/trajectory.csv"));
+  fs::copy_file(lib, d / "mine.so");
+  const std::string head =
+      "name: mine\nduration_s: 0.3\ninitial: {r_m: 0.28, hip_height_m: "
+      "0.6, body_locked: true}\nmetrics: {hops: false}\ncontroller:\n";
+  std::ofstream(d / "mine.yaml") << head << "  library: mine.so\n  params: {r: 0.32}\n";
+  EXPECT_EQ(run("run " + (d / "mine.yaml").string() + " --out " + (d / "mine").string(), &out), 0)
+      << out;
+  // A missing file, a file that is no library, a library without the entry points, and a
+  // name that is not the library's: each names the file, the line and the key.
+  struct Case {
+    std::string block, want;
+  } cases[] = {
+      {"  library: nope.so\n",
+       "mine.yaml:6: controller.library: no file " + (d / "nope.so").string()},
+      {"  library: mine.yaml\n", "mine.yaml:6: controller.library: cannot load"},
+      {"  library: " + std::string(BALEKA_SHARED_LIBRARY_FILE) + "\n",
+       "is not a controller library"},
+      {"  name: virtual_model\n  library: mine.so\n",
+       "mine.yaml:6: controller.name: controller.library gives the controller, 'joint_pd'"},
+  };
+  for (const Case& c : cases) {
+    std::ofstream(d / "mine.yaml") << head << c.block;
+    EXPECT_EQ(run("run " + (d / "mine.yaml").string() + " --out " + (d / "bad").string(), &out), 2)
+        << c.block << out;
+    EXPECT_NE(out.find(c.want), std::string::npos) << c.block << out;
+  }
+  fs::remove_all(d);
+}
+
 TEST(Cli, ValidateTakesFitFilesAsFits) {
   std::string out;
   EXPECT_EQ(run("validate " + kSrc + "/calibrations/thesis_rig.fit.yaml", &out), 0) << out;

@@ -384,6 +384,11 @@ std::vector<KeyInfo> declare() {
       "the `set` events of `events:`: keep, or drop them (to run a controller of your own, "
       "which does not take the scenario's settings, on the scenario's timeline)",
       {{"keep", "keep"}, {"drop", "drop"}}, [](S& s) -> std::string& { return s.set_events; }));
+  v.push_back(key_text("controller.library",
+                       "a controller built as a shared library of its own (a path, relative to "
+                       "the scenario file; docs/controllers.md): it runs instead of "
+                       "controller.name's, with controller.params",
+                       [](S& s) -> std::string& { return s.controller_library; }));
   v.push_back(key_text("controller.python",
                        "the Python controller class that ran this file (Python writes it; the "
                        "command line refuses to run such a file)",

@@ -18,6 +18,7 @@
 
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/calibration.hpp"
+#include "baleka/scenario/controller_library.hpp"
 #include "baleka/scenario/keys.hpp"
 #include "baleka/sim/bus_timing.hpp"
 #include "schema.hpp"
@@ -893,12 +894,36 @@ std::unique_ptr<Controller> derive_controller(const YAML::Node& root, const YAML
                "expected a number");
     sc->controller_params[S(it->first)] = v;
   }
+  // A controller library: its path relative to the scenario file, recorded absolute (so the
+  // resolved file reruns from anywhere), loaded now so that a bad one names this key.
+  if (!sc->controller_library.empty()) {
+    fs::path p(sc->controller_library);
+    if (p.is_relative()) p = fs::path(ctx.file).parent_path() / p;
+    p = fs::absolute(p).lexically_normal();
+    if (!fs::is_regular_file(p))
+      ctx.fail(at(root, "controller.library"), "controller.library", "no file " + p.string());
+    sc->controller_library = p.string();
+  }
   // The controller the block describes, built by the registry (as every run builds it): it
   // names the phases that events and metrics refer to.
-  auto probe = make_scenario_controller(*sc);
+  std::unique_ptr<Controller> probe;
+  try {
+    probe = make_scenario_controller(*sc);
+  } catch (const ControllerLibraryError& e) {
+    ctx.fail(at(root, "controller.library"), "controller.library", e.what());
+  }
   if (!probe)
     ctx.fail(at(root, "controller.name"), "controller.name",
              "no controller registered as '" + sc->controller + "'");
+  if (!sc->controller_library.empty()) {
+    const std::string own = probe->name();
+    const bool named = root["controller"].IsMap() && root["controller"]["name"].IsDefined();
+    if ((named || ctx.from_set("controller.name")) && sc->controller != own)
+      ctx.fail(at(root, "controller.name"), "controller.name",
+               "controller.library gives the controller, '" + own +
+                   "': leave controller.name out (or give that name)");
+    sc->controller = own;
+  }
   if (sc->pc_link_mode == "phase_table" && !probe->load_gains(GainSet{}))
     ctx.fail(at(root, "controller.name"), "controller.name",
              "pc_link.mode phase_table: controller '" + sc->controller +
@@ -1029,6 +1054,7 @@ std::unique_ptr<Controller> make_scenario_controller(const Scenario& s) {
   ControllerSpec spec;
   spec.params = s.controller_params;
   spec.vm = &s.vm;
+  if (!s.controller_library.empty()) return make_library_controller(s.controller_library, spec);
   return make_controller(s.controller, spec);
 }
 

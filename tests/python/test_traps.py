@@ -85,3 +85,18 @@ def test_load_set_takes_what_the_command_line_set_takes(cli, tmp_path):
     assert baleka.load(JUMP, set={"events": []}).to_yaml().count("type: trigger") == 0
     with pytest.raises(TypeError, match="not a number"):
         baleka.load(JUMP, set={"duration_s": object()})
+
+
+def test_step_counts_physics_steps_and_refuses_to_run_past_the_end():
+    # tiny.yaml keeps the default physics rate, 5 kHz: ten steps are 2 ms.
+    sim = baleka.Simulator(os.path.join(SOURCE, "tests", "data", "tiny.yaml"))
+    t0 = sim.time
+    sim.step(10)
+    assert abs(sim.time - t0 - 10 * 0.0002) < 1e-9, (t0, sim.time)
+    assert "physics steps" in baleka.Simulator.step.__doc__
+    sim.run_until(0.4)
+    assert sim.done
+    with pytest.raises(ValueError, match="at its end"):
+        sim.step(1)
+    with pytest.raises(ValueError, match="after the run's end"):
+        sim.run_until(0.5)

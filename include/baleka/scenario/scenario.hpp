@@ -113,6 +113,7 @@ struct Scenario {
   std::string controller_table = "thesis_jump";  // the phase table the file named
   std::string initial_phase;                     // "" : the table's own
   std::string set_events = "keep";  // controller.set_events: keep or drop the events: `set`s
+  std::string controller_library;   // controller.library: its absolute path ("": none)
   std::string python_controller;    // controller.python: the Python class that ran it ("": none)
   int python_controller_line = 0;   // its line in the file (0: not from the file)
   TrajectorySpec trajectory{};
