@@ -36,6 +36,20 @@ TEST(Model, TotalMassIsTwoPointTwoKilograms) {
   EXPECT_NEAR(p.total_mass_kg(), 2.2, 0.01);
 }
 
+TEST(Model, TheKneeStopsAreAtTheModelsStatedRadii) {
+  // The model states its knee range as the stops at r = 0.16 and 0.44 m (leg upright).
+  Plant p;
+  const auto r = p.stop_radii();
+  EXPECT_NEAR(r[0], 0.16, 1e-4);
+  EXPECT_NEAR(r[1], 0.44, 1e-4);
+  // At the folded stop the knee is at the end of its range, by the analytic kinematics.
+  const auto q = exact_inverse(p.geometry(), {0.0, -r[0]});
+  ASSERT_TRUE(q.ok());
+  const int j = mj_name2id(p.model(), mjOBJ_JOINT, "knee1");
+  EXPECT_NEAR(knee_angles(p.geometry(), q.value).value.knee1, p.model()->jnt_range[2 * j + 1],
+              1e-9);
+}
+
 TEST(Model, FootSiteMatchesForwardMapAcrossTheWorkspace) {
   for (double d : {0.0, 0.03}) {
     PlantParams pp;

@@ -334,13 +334,14 @@ void write_lines_plot(const std::string& path, const std::string& title, const s
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
                     const std::vector<std::string>& ys, const std::vector<double>& value,
-                    const std::string& zlabel) {
+                    const std::string& zlabel, const Limits& limits) {
   FigureRenderer& R = renderer(1000, 600);
-  R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value, zlabel);
+  R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value, zlabel, limits);
 }
 
 void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
-                      const std::vector<Panel>& panels, int cols, int pw, int ph) {
+                      const std::vector<Panel>& panels, int cols, int pw, int ph,
+                      const Limits& limits) {
   if (panels.empty()) return;
   const int rows = (static_cast<int>(panels.size()) + cols - 1) / cols;
   const int W = cols * pw, H = rows * ph;
@@ -351,11 +352,23 @@ void write_panel_grid(const std::string& path, const std::string& title, const s
   for (const Panel& p : panels)
     for (double v : p.x)
       if (std::isfinite(v)) ylo = std::min(ylo, v), yhi = std::max(yhi, v);
+  for (const auto& l : limits) ylo = std::min(ylo, l.second), yhi = std::max(yhi, l.second);
   // Each panel is rendered on its own and pasted in; read back through a raw buffer.
   std::vector<unsigned char> buf(static_cast<std::size_t>(3) * pw * ph);
   for (std::size_t k = 0; k < panels.size(); ++k) {
-    Fig f(k == 0 ? title + ": " + ylabel + " | " + panels[k].label : panels[k].label, "time (s)");
+    std::string named;  // the limits, named under the first panel
+    for (const auto& l : limits) {
+      char b[64];
+      std::snprintf(b, sizeof b, "; line: %s %.3g", l.first.c_str(), l.second);
+      named += b;
+    }
+    Fig f(k == 0 ? title + ": " + ylabel + " | " + panels[k].label : panels[k].label,
+          k == 0 ? "time (s)" + named : "time (s)");
     f.line(panels[k].label, panels[k].t, panels[k].x);
+    double t0 = 1e300, t1 = -1e300;
+    for (double t : panels[k].t) t0 = std::min(t0, t), t1 = std::max(t1, t);
+    for (const auto& l : limits)
+      if (t1 > t0) f.constant(l.first, t0, t1, l.second);
     if (yhi >= ylo) f.yrange(ylo, yhi);
     f.f->flg_legend = 0;
     f.finish();

@@ -233,7 +233,8 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
                                     const std::string& xlabel, const std::string& ylabel,
                                     const std::vector<std::string>& xs,
                                     const std::vector<std::string>& ys,
-                                    const std::vector<double>& value, const std::string& zlabel) {
+                                    const std::vector<double>& value, const std::string& zlabel,
+                                    const std::vector<std::pair<std::string, double>>& limits) {
   ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   const int W = p_->vp.width, H = p_->vp.height;
@@ -241,6 +242,9 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   double lo = 1e300, hi = -1e300;
   for (double v : value)
     if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  for (const auto& l : limits)
+    if (std::isfinite(l.second) && hi >= lo)
+      lo = std::min(lo, l.second), hi = std::max(hi, l.second);
   const int left = 150, right = 170, top = 50, bottom = 70;
   const int gw = W - left - right, gh = H - top - bottom;
   const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
@@ -294,10 +298,22 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
     viridis(k / 19.0, c);
     mjr_rectangle(mjrRect{W - right + 30, bottom + k * gh / 20, 25, gh / 20}, c[0], c[1], c[2], 1);
   }
-  // Five values along it, and what it shows.
+  // The limits across it, named; five values along it (where no limit's name is), and what
+  // it shows.
+  std::vector<int> taken;
+  for (const auto& l : limits) {
+    if (!std::isfinite(l.second) || !(hi > lo)) continue;
+    const int y = bottom + static_cast<int>(std::lround((l.second - lo) / (hi - lo) * gh));
+    mjr_rectangle(mjrRect{W - right + 26, y - 1, 33, 3}, 0, 0, 0, 1);
+    std::snprintf(buf, sizeof buf, "%s %.4g", l.first.c_str(), l.second);
+    txt(buf, W - right + 64, std::min(y - 6, bottom + gh - 14));
+    taken.push_back(y - 6);
+  }
   for (int k = 0; k <= 4 && hi >= lo; ++k) {
     std::snprintf(buf, sizeof buf, "%.4g", lo + (hi - lo) * k / 4);
     const int y = bottom + k * (gh - 14) / 4;
+    if (std::any_of(taken.begin(), taken.end(), [&](int t) { return std::abs(t - y) < 16; }))
+      continue;
     mjr_rectangle(mjrRect{W - right + 55, y + 6, 5, 1}, 0, 0, 0, 1);
     txt(buf, W - right + 64, y);
   }

@@ -10,6 +10,8 @@
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/sim/plant.hpp"
 #include "sweep_store.hpp"
 
 namespace baleka {
@@ -55,6 +57,19 @@ std::string axis_label(const std::string& key) {
   return key;
 }
 
+// The leg's stops (m) under the sweep's base scenario: the lines a radius is drawn against.
+// None when the base cannot be loaded here (the picture goes without).
+Limits stop_lines(const Sweep& s) {
+  try {
+    const Scenario base = load_scenario(s.base, s.sets);
+    const Plant plant(base.run.plant);
+    const auto r = plant.stop_radii();
+    return {{"stop", r[0]}, {"stop", r[1]}};
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
 std::string metric_label(const std::string& name) {
   const MetricDef* d = find_metric(name);
   return name + (d && !d->unit.empty() ? " [" + d->unit + "]" : "");
@@ -82,7 +97,14 @@ void write_sweep_plots(const Sweep& s, const std::map<std::size_t, std::string>&
                                 : s.plot_panels == "body_z" ? "hip height (m)"
                                 : s.plot_panels == "grf_z"  ? "ground reaction force (N)"
                                                             : "leg radius r (m), measured";
-      write_panel_grid(dir + "/panels.png", s.name, label, panels, std::min(cols, 6));
+      // A radius against the folded stop (the one a drop reaches).
+      Limits lines;
+      if (s.plot_panels == "true_r" || s.plot_panels == "r_meas") {
+        const Limits stops = stop_lines(s);
+        if (!stops.empty()) lines.push_back(stops.front());
+      }
+      write_panel_grid(dir + "/panels.png", s.name, label, panels, std::min(cols, 6), 320, 220,
+                       lines);
     } catch (const OutputError&) {
       throw;
     } catch (const std::exception&) {
@@ -133,9 +155,15 @@ void write_sweep_plots(const Sweep& s, const std::map<std::size_t, std::string>&
           auto it = v.find({xs[i], ys[j]});
           if (it != v.end()) grid[j * xs.size() + i] = it->second;
         }
+      // A leg radius on a scale that holds the folded stop, marked.
+      Limits lines;
+      if (s.plot_metric.find("leg_radius") != std::string::npos) {
+        const Limits stops = stop_lines(s);
+        if (!stops.empty()) lines.push_back(stops.front());
+      }
       write_heat_map(dir + "/plot.png", s.name + ": " + metric_label(s.plot_metric),
                      axis_label(s.plot_x), axis_label(s.plot_y), xs, ys, grid,
-                     metric_label(s.plot_metric));
+                     metric_label(s.plot_metric), lines);
     }
   } catch (const OutputError&) {
     throw;

@@ -283,6 +283,26 @@ double Plant::foot_radius_m() const {
   return m_->geom_size[3 * geom_foot_];
 }
 
+std::array<double, 2> Plant::stop_radii() const {
+  const int j = id_or_throw(m_, mjOBJ_JOINT, "knee1");
+  // The knee bends further the more the leg folds: bisect r for each end of its range.
+  auto knee_at = [&](double r) {
+    const auto q = exact_inverse(geom_, {0.0, -r});
+    return q.ok() ? knee_angles(geom_, q.value).value.knee1 : NAN;
+  };
+  std::array<double, 2> out{};
+  for (int end = 0; end < 2; ++end) {
+    const double limit = m_->jnt_range[2 * j + (end == 0 ? 1 : 0)];
+    double lo = 0.1501, hi = 0.4499;  // inside the singular ends
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (knee_at(mid) > limit ? lo : hi) = mid;
+    }
+    out[end] = 0.5 * (lo + hi);
+  }
+  return out;
+}
+
 double Plant::hip_height_for_clearance(double clearance_m, double r_m, double theta_rad) const {
   return clearance_m - to_xy({r_m, theta_rad}).y + foot_radius_m();
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "baleka/observe/metrics.hpp"
@@ -48,19 +49,22 @@ void write_lines_plot(const std::string& path, const std::string& title, const s
                       const std::vector<Line>& lines);
 
 // A metric over two swept axes: cell (i, j) = value[j * xs.size() + i]; NaN cells stay grey.
-// The colour bar is labelled with zlabel (the metric and its unit) and five values.
+// The colour bar is labelled with zlabel (the metric and its unit) and five values; each
+// limit (a name and a value, such as the leg's stop) is taken into its scale and marked on it.
+using Limits = std::vector<std::pair<std::string, double>>;
 void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                     const std::string& ylabel, const std::vector<std::string>& xs,
                     const std::vector<std::string>& ys, const std::vector<double>& value,
-                    const std::string& zlabel = "");
+                    const std::string& zlabel = "", const Limits& limits = {});
 
 // One panel per (label, t, x) series, for grids such as fig. 9.8's drops, on one shared y scale.
 struct Panel {
   std::string label;
   std::vector<double> t, x;
 };
+// Each limit is a line in every panel, named in the first panel's title.
 void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
                       const std::vector<Panel>& panels, int cols, int panel_w = 320,
-                      int panel_h = 220);
+                      int panel_h = 220, const Limits& limits = {});
 
 }  // namespace baleka

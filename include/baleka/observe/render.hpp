@@ -79,7 +79,8 @@ class FigureRenderer {
   void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                       const std::string& ylabel, const std::vector<std::string>& xs,
                       const std::vector<std::string>& ys, const std::vector<double>& value,
-                      const std::string& zlabel);
+                      const std::string& zlabel,
+                      const std::vector<std::pair<std::string, double>>& limits);
   // The last figure's pixels, RGB, rows top first.
   void last_pixels(std::vector<unsigned char>* out) const;
 

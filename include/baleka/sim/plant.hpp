@@ -117,6 +117,9 @@ class Plant {
   LegGeometry geometry() const { return geom_; }
   double total_mass_kg() const;
   double foot_radius_m() const;
+  // The leg radius (m) at each hard stop of the knee (knee1's joint range), the leg upright
+  // (theta 0): {the folded stop, the extended one}.
+  std::array<double, 2> stop_radii() const;
   // The foot pad's deflection below its rest height (m; 0 without a pad).
   double foot_pad_deflection_m() const;
   // Effective radial mass of the leg at the present configuration, body held:
