@@ -25,8 +25,7 @@ std::array<double, 2> currents_for_torques(const std::array<double, 2>& tau,
   return {kDriveSign[0] * tau[0] / s.kt_nm_per_a, kDriveSign[1] * tau[1] / s.kt_nm_per_a};
 }
 
-std::array<double, 2> torques_for_currents(const std::array<double, 2>& i,
-                                           const FeedbackScale& s) {
+std::array<double, 2> torques_for_currents(const std::array<double, 2>& i, const FeedbackScale& s) {
   return {kDriveSign[0] * s.kt_nm_per_a * i[0], kDriveSign[1] * s.kt_nm_per_a * i[1]};
 }
 
