@@ -255,7 +255,7 @@ TEST(Fit, ARecordingOutsideTheRunIsRefusedNamingBothRanges) {
   std::string e = fit_error(d, head + target("long.csv", ""));
   EXPECT_NE(e.find("w.fit.yaml:5: targets.0.series"), std::string::npos) << e;
   EXPECT_NE(e.find("from 0 to 1.4 s"), std::string::npos) << e;
-  EXPECT_NE(e.find("from 0 to 1 s (run.duration_s)"), std::string::npos) << e;
+  EXPECT_NE(e.find("from 0 to 1 s (duration_s)"), std::string::npos) << e;
   // A searched offset counts with its whole range: 0.95 + 0.1 > 1.
   e = fit_error(d, head + target("short.csv", ", align: {fit_offset_s: [-0.2, 0.1]}"));
   EXPECT_NE(e.find("targets.0.series"), std::string::npos) << e;

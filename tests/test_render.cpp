@@ -1,5 +1,6 @@
 // Headless frames and plots: sizes, orientation, content, frame timing and determinism.
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <sstream>
 
 #include "baleka/observe/plot.hpp"
+#include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/sim/plant.hpp"
@@ -156,4 +158,62 @@ TEST(Plot, AxesTickAtRoundValuesThatEncloseTheData) {
   EXPECT_DOUBLE_EQ(h.step, 0.1);
   EXPECT_NEAR(h.lo, -0.1, 1e-12);
   EXPECT_NEAR(h.hi, 0.5, 1e-12);
+}
+
+TEST(Plot, TheLegendSitsBesideTheAxesNotOverTheData) {
+  // A line across the whole plot, its top right corner included, and a long name: the
+  // legend's swatch and text lie in a strip right of the axes, which no data reaches.
+  FigureRenderer R(800, 400);
+  mjvFigure f;
+  mjv_defaultFigure(&f);
+  f.flg_legend = 1;
+  f.flg_extend = 0;
+  f.range[0][0] = 0, f.range[0][1] = 1, f.range[1][0] = 0, f.range[1][1] = 1;
+  std::snprintf(f.linename[0], sizeof f.linename[0], "a rather long line name");
+  f.linergb[0][0] = 1, f.linergb[0][1] = 0, f.linergb[0][2] = 0;  // pure red: only it is red
+  f.linepnt[0] = 2;
+  f.linedata[0][0] = 0, f.linedata[0][1] = 0, f.linedata[0][2] = 1, f.linedata[0][3] = 1;
+  R.draw(&f);
+  std::vector<unsigned char> img;  // RGB, rows top first
+  R.last_pixels(&img);
+  auto red = [&](int x, int y) {
+    const unsigned char* p = &img[(static_cast<std::size_t>(y) * 800 + x) * 3];
+    return p[0] > 200 && p[1] < 60 && p[2] < 60;
+  };
+  // The swatch: a horizontal run of red (15 px or more) in a row; the line: red elsewhere,
+  // a few pixels a row.
+  int swatch_left = 800, line_right = -1;
+  for (int y = 0; y < 400; ++y) {
+    int run = 0, best = 0, best_start = 0;
+    for (int x = 0; x < 800; ++x) {
+      run = red(x, y) ? run + 1 : 0;
+      if (run > best) best = run, best_start = x - run + 1;
+    }
+    if (best >= 15) {
+      swatch_left = std::min(swatch_left, best_start);
+      continue;
+    }
+    for (int x = 0; x < 800; ++x)
+      if (red(x, y)) line_right = std::max(line_right, x);
+  }
+  ASSERT_LT(swatch_left, 800) << "no legend swatch";
+  ASSERT_GT(line_right, 400) << "the line does not reach the right of the axes";
+  // The whole line, its top right end included, lies left of the legend.
+  EXPECT_LT(line_right + 4, swatch_left) << "the legend overlaps the data";
+}
+
+TEST(Plot, MeasuredColumnsStartAtTheFirstDecodedCycle) {
+  // A recorded step before and after the controller's first cycle.
+  RunRecord r;
+  StepSample s;
+  for (int i = 0; i < 5; ++i) {
+    s.t = i * 0.0002;
+    s.controller_runs = i < 3 ? 0 : 1;
+    record_step(&r, s);
+  }
+  EXPECT_EQ(r.first_cycle, 3u);
+  RunRecord none;
+  s.controller_runs = 0;
+  record_step(&none, s);
+  EXPECT_GT(none.first_cycle, none.t.size());  // none has come
 }

@@ -424,7 +424,7 @@ void check_window(const FitDoc& d, const FitSpec& f, double dur, std::size_t b) 
         : t.offset_s != 0 ? " with an offset of " + number_text(t.offset_s) + " s"
                           : "";
     const std::string run = "base scenario '" + t.scenario + "' runs from 0 to " +
-                            number_text(dur) + " s (run.duration_s)";
+                            number_text(dur) + " s (duration_s)";
     std::string why;
     if (t.event == "start") {
       if (t0 + lo < -eps || t1 + hi > dur + eps)
@@ -438,7 +438,7 @@ void check_window(const FitDoc& d, const FitSpec& f, double dur, std::size_t b) 
     if (!why.empty())
       d.ctx.fail(d.src(d.root["targets"][k]), "targets." + std::to_string(k) + ".series",
                  why +
-                     ". Lengthen the run (run.duration_s in the base's set), or keep the rows "
+                     ". Lengthen the run (duration_s in the base's set), or keep the rows "
                      "within it (from_s, until_s)");
   }
 }
