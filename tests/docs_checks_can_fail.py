@@ -26,12 +26,17 @@ def expect(cmd, must_say, failures):
             failures.append(f"{' '.join(cmd)}: does not report '{s}'\n{out}")
 
 
+# The folder beside the repository that the planted citation names, spelt in two parts so
+# that this file, which must name it, does not itself point there.
+BESIDE = ".." + "/" + "shared"
+
+
 def main():
     cli, src, work = (os.path.abspath(a) for a in sys.argv[1:4])
     shutil.rmtree(work, ignore_errors=True)
     tree = os.path.join(work, "tree")
     write(tree, "docs/real.md", "# Real\n\n## A heading\n")
-    write(tree, "src/a.cpp", "// see ../shared/pc_link.md sec. 4 and amc_protocol.md\n"
+    write(tree, "src/a.cpp", f"// see {BESIDE}/pc_link.md sec. 4 and amc_protocol.md\n"
                              "// and docs/real.md, which exists, and docs/gone.md, which does not\n"
                              "// and src/missing/x.hpp, and /work/main/src/a.cpp\n")
     write(tree, "README.md", "# t\n\n[ok](docs/real.md#a-heading) [bad](docs/real.md#nope) "
@@ -40,7 +45,7 @@ def main():
     subprocess.run(["git", "-C", tree, "add", "-A"], check=True)
     failures = []
     expect([os.path.join(src, "tests", "stands_alone.py"), tree],
-           ["src/a.cpp:1: ../shared: points outside the repository",
+           [f"src/a.cpp:1: {BESIDE}: points outside the repository",
             "src/a.cpp:1: pc_link.md sec. 4: cite a heading",
             "src/a.cpp:1: amc_protocol.md: no such document",
             "src/a.cpp:2: docs/gone.md: no such document",

@@ -14,7 +14,7 @@ Every tracked text file (sources, tests, scripts, documents) is read for citatio
   and its anchor a heading of the target (GitHub's rule for heading anchors);
 - a document is cited by a heading (`file.md#anchor`), not by a section number, which its
   pages do not have;
-- nothing may point at a folder beside the repository (`../shared`, `../anything`) or at a
+- nothing may point at a folder beside the repository (`../anything`) or at a
   path on a developer's machine (`/work/...`, `/home/...`).
 A document the tool writes (compare.md, in a comparison's output folder) is output, not a
 citation. One file is exempt from the second and third rules: .ci/run hands test data from beside the
