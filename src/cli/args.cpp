@@ -7,6 +7,7 @@
 #include <ctime>
 #include <filesystem>
 
+#include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/verdicts.hpp"
 #include "cli.hpp"
 
@@ -224,6 +225,24 @@ std::string output_dir(const std::string& out, const std::string& name) {
   std::fprintf(stderr, "baleka: %s: the earlier result is kept in %s/\n", name.c_str(),
                kept.c_str());
   return dir.string();
+}
+
+int guarded(const char* verb, int other, const std::function<int()>& work) {
+  try {
+    return work();
+  } catch (const baleka::ScenarioError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
+  } catch (const baleka::OutputRefused& e) {
+    std::fprintf(stderr, "baleka: %s: %s\n", verb, e.what());
+    return 2;
+  } catch (const baleka::OutputError& e) {
+    std::fprintf(stderr, "baleka: %s: %s\n", verb, e.what());
+    return 4;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "baleka: %s: %s\n", verb, e.what());
+    return other;
+  }
 }
 
 bool load(const std::string& f, const std::vector<std::string>& sets, baleka::Scenario* s) {

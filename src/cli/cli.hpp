@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <csignal>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -78,6 +79,11 @@ int finished(const char* verb, const baleka::RunOutcome& r);
 // where an earlier complete result is first moved aside to out/<name>.<UTC time of its
 // summary.json, YYYYmmdd-HHMMSS>/ and the move printed, so that no run replaces one silently.
 std::string output_dir(const std::string& out, const std::string& name);
+
+// A verb's work, with what it throws printed and turned into the exit code every verb gives:
+// bad input 2 (its own "file:line: key: ..." message), an output directory baleka will not
+// replace 2, a write that failed 4, anything else `other` (each as "baleka: VERB: ...").
+int guarded(const char* verb, int other, const std::function<int()>& work);
 
 // The scenario with its warnings printed, or its error printed and false.
 bool load(const std::string& file, const std::vector<std::string>& sets, baleka::Scenario* s);

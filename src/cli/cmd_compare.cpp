@@ -30,7 +30,7 @@ int cmd_compare(int argc, char** argv, const std::string&) {
   if (a.positional.size() < 2)
     return usage_error("give two or more result directories", kCompareUsage);
   const std::string out = a.has("out") ? a.value("out") : "out/compare";
-  try {
+  return guarded("compare", 4, [&]() -> int {
     const baleka::Comparison c = baleka::compare_runs(a.positional);
     for (std::size_t i = 0; i < c.runs.size(); ++i)
       std::printf("run %zu: %s: %s\n", i + 1, c.runs[i].dir.c_str(), c.runs[i].label.c_str());
@@ -39,16 +39,7 @@ int cmd_compare(int argc, char** argv, const std::string&) {
     baleka::write_comparison(c, out);
     std::printf("\n-> %s/compare.md, %s/plots/\n", out.c_str(), out.c_str());
     return 0;
-  } catch (const baleka::ScenarioError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const baleka::OutputRefused& e) {
-    std::fprintf(stderr, "baleka compare: %s\n", e.what());
-    return 2;
-  } catch (const baleka::OutputError& e) {
-    std::fprintf(stderr, "baleka compare: %s\n", e.what());
-    return 4;
-  }
+  });
 }
 
 }  // namespace cli

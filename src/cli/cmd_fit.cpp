@@ -49,7 +49,7 @@ int cmd_fit(int argc, char** argv, const std::string&) {
   long jobs = 0;
   if (a.has("jobs") && !a.integer("jobs", 1, 1024, &jobs))
     return usage_error(a.error, usage.c_str());
-  try {
+  return guarded("fit", 3, [&]() -> int {
     const baleka::FitSpec f = baleka::load_fit(a.positional.front());
     const std::string dir = a.has("out") ? a.value("out") : "out/fits/" + f.name;
     Progress bar(f.name);
@@ -76,19 +76,7 @@ int cmd_fit(int argc, char** argv, const std::string&) {
     std::printf("%s: %d evaluations in %.1f s -> %s/fit.yaml\n", f.name.c_str(), r.evaluations,
                 r.wall_s, dir.c_str());
     return 0;
-  } catch (const baleka::ScenarioError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const baleka::OutputRefused& e) {
-    std::fprintf(stderr, "baleka: fit: %s\n", e.what());
-    return 2;
-  } catch (const baleka::OutputError& e) {
-    std::fprintf(stderr, "baleka: fit: %s\n", e.what());
-    return 4;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka: fit: %s\n", e.what());
-    return 3;
-  }
+  });
 }
 
 }  // namespace cli

@@ -55,7 +55,7 @@ int cmd_sweep(int argc, char** argv, const std::string&) {
     a.error = "--shard needs I/N with 0 <= I < N";
   if (!a.error.empty()) return usage_error(a.error, kSweepUsage);
   const bool keep = a.has("keep-runs"), slurm = a.has("slurm"), submit = a.has("submit");
-  try {
+  return guarded("sweep", 2, [&]() -> int {
     if (merge) {
       if (files.empty()) return usage_error("merge needs result directories", kSweepUsage);
       const baleka::Sweep sw = baleka::load_sweep(files.front() + "/sweep.yaml");
@@ -124,16 +124,7 @@ int cmd_sweep(int argc, char** argv, const std::string&) {
         sw.name.c_str(), r.total, r.run, r.skipped, r.failed, r.wall_s,
         r.points_wall_s > 0 ? static_cast<double>(r.run) / r.points_wall_s : 0.0, dir.c_str());
     return 0;
-  } catch (const baleka::ScenarioError& e) {
-    std::fprintf(stderr, "%s\n", e.what());
-    return 2;
-  } catch (const baleka::OutputError& e) {
-    std::fprintf(stderr, "baleka: sweep: %s\n", e.what());
-    return 4;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka: sweep: %s\n", e.what());
-    return 2;
-  }
+  });
 }
 
 }  // namespace cli
