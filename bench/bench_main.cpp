@@ -137,6 +137,27 @@ static void BM_DriveTick(benchmark::State& st) {
 }
 BENCHMARK(BM_DriveTick);
 
+static void BM_DriveStep(benchmark::State& st) {
+  // One 0.5 ms physics step of one drive: 10 loop periods with no bus event between them,
+  // ticked (0) or in closed form (1); the command steps each 5 ms so the loop is never settled.
+  DriveParams p;
+  p.exact = st.range(0) != 0;
+  Drive d(p);
+  d.set_bridge(true);
+  double angles[10];
+  double a = 0;
+  int n = 0;
+  for (auto _ : st) {
+    if (++n % 10 == 0) d.set_command(n % 20 == 0 ? 20.0 : 5.0);
+    for (double& x : angles) x = (a += 6e-4);
+    d.tick_many(angles, 10, 12.0);
+  }
+  benchmark::DoNotOptimize(d.current());
+  st.counters["exact_share"] = static_cast<double>(d.exact_periods()) /
+                               static_cast<double>(std::max<std::uint64_t>(1, d.periods()));
+}
+BENCHMARK(BM_DriveStep)->Arg(0)->Arg(1)->ArgName("exact");
+
 namespace {
 RunConfig period_config(double timestep_s) {
   RunConfig cfg;
@@ -151,35 +172,41 @@ RunConfig period_config(double timestep_s) {
 static void BM_ClosedLoopPeriod(benchmark::State& st) {
   // One 5 ms control period: physics, drives, bus, firmware, controller; logging optional
   // (the run record the metrics use plus a trajectory.csv row).
-  // logging 0: none; 1: the run record and trajectory.csv, as a run does; 2: only the CSV.
+  // logging 0: none; 1: the run record a run without plots keeps (check, fit, sweep points)
+  // and trajectory.csv; 2: only the CSV; 3: the record with the plots' columns too, and the CSV.
   const int logging = static_cast<int>(st.range(0));
   VirtualModelController ctl(VmControllerConfig{});
-  Runner r(period_config(static_cast<double>(st.range(1)) * 1e-6), &ctl);
+  RunConfig cfg = period_config(static_cast<double>(st.range(1)) * 1e-6);
+  cfg.drive.exact = st.range(2) != 0;  // drive.integration: ticked (0) or exact (1)
+  Runner r(cfg, &ctl);
   const int steps = static_cast<int>(0.005 / r.config().plant.timestep_s + 0.5);
   TrajectoryWriter traj("/dev/null");
   RunRecord rec;
-  rec.reserve(1 << 22);
+  RecordColumns cols;
+  cols.currents = cols.foot = logging == 3;
+  rec.reserve(1 << 22, cols);
+  const RecordStepFn record = record_step_fn(cols);
   for (int i = 0; i < 100; ++i) r.step();  // started
   const long a0 = heap_allocations();
   std::int64_t periods = 0;
   for (auto _ : st) {
     for (int i = 0; i < steps; ++i) {
       const StepSample& s = r.step();
-      if (logging == 1) record_step(&rec, s);
+      if (logging == 1 || logging == 3) record(&rec, s);
       if (logging && s.control_cycle) traj.write(s);
     }
     ++periods;
     if (rec.t.size() > (1u << 22) - 64) {
       rec = RunRecord{};
-      rec.reserve(1 << 22);
+      rec.reserve(1 << 22, cols);
     }
   }
   st.counters["allocs_per_period"] =
       static_cast<double>(heap_allocations() - a0) / static_cast<double>(periods);
 }
 BENCHMARK(BM_ClosedLoopPeriod)
-    ->ArgsProduct({{0, 1, 2}, {200, 500}})
-    ->ArgNames({"logging", "dt_us"})
+    ->ArgsProduct({{0, 1, 2, 3}, {200, 500}, {0, 1}})
+    ->ArgNames({"logging", "dt_us", "exact"})
     ->Unit(benchmark::kMicrosecond);
 
 static void BM_BareMujocoPeriod(benchmark::State& st) {

@@ -16,6 +16,7 @@
 // --check: only the defaults against the reference, on --scenarios (names), exit 1 outside
 // the tolerances. The test suite runs it on a few scenarios.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +34,7 @@
 #include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 #include "baleka/sim/paths.hpp"
+#include "baleka/sim/plant.hpp"
 
 using namespace baleka;
 namespace fs = std::filesystem;
@@ -113,6 +115,36 @@ double cost_once(const Scenario& sc) {
   return o.wall_time_s / std::max(o.sim_time_s, 1e-9);
 }
 
+// A run's joint torques, step by step, and the body height it ended at (untimed).
+struct Torques {
+  std::vector<std::array<double, 2>> tau;
+  double final_body_z = 0;
+};
+Torques torques_of(const Scenario& sc) {
+  Torques t;
+  SinkFn keep([&](const Session&, const StepSample& st, bool) {
+    t.tau.push_back(st.tau);
+    t.final_body_z = st.truth.body_z;
+    return true;
+  });
+  Session ses(sc);
+  ses.run({&keep});
+  return t;
+}
+
+// The same run's MuJoCo alone: a fresh plant stepped with the run's torques (MuJoCo is
+// deterministic, so it passes through the run's states); wall s per simulated s. Sets *same
+// when it ended where the run did, bit for bit.
+double bare_once(const Scenario& sc, const Torques& t, bool* same) {
+  Plant p(sc.run.plant);
+  p.reset(sc.run.init);
+  const auto a = std::chrono::steady_clock::now();
+  for (const auto& tau : t.tau) p.step(tau);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
+  *same = p.truth().body_z == t.final_body_z;
+  return wall / std::max(1e-9, static_cast<double>(t.tau.size()) * sc.run.plant.timestep_s);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0 : v[v.size() / 2];
@@ -136,6 +168,8 @@ std::string pct(double rel) {
 struct Row {
   const PhysicsSetting* setting;
   double wall_per_sim_drop = 0, wall_per_sim_jump = 0, us_per_step = 0;
+  double bare_per_sim = 0;  // MuJoCo alone on the same runs (drop and jump, mean)
+  bool replayed = true;     // the bare replays ended where the runs did
   double worst_loop = 0;
   std::string worst_loop_at;
   double worst1 = 0, worst5 = 0;  // the worst deviation in each class, relative
@@ -340,18 +374,29 @@ int main(int argc, char** argv) {
   }
   std::vector<double> drops_dt;
   for (const auto& d : drops) drops_dt.push_back(d.run.plant.timestep_s);
-  std::vector<std::vector<double>> cd(rows.size()), cj(rows.size());
+  std::vector<std::vector<double>> cd(rows.size()), cj(rows.size()), bd(rows.size()),
+      bj(rows.size());
+  std::vector<Torques> td, tj;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    td.push_back(torques_of(drops[i]));
+    tj.push_back(torques_of(jumps[i]));
+  }
   for (int k = 0; k < reps; ++k) {
     std::cerr << "\rtiming, round " << k + 1 << "/" << reps << std::flush;
     for (std::size_t i = 0; i < rows.size(); ++i) {
+      bool same_d = true, same_j = true;
       cd[i].push_back(cost_once(drops[i]));
+      bd[i].push_back(bare_once(drops[i], td[i], &same_d));
       cj[i].push_back(cost_once(jumps[i]));
+      bj[i].push_back(bare_once(jumps[i], tj[i], &same_j));
+      rows[i].replayed = rows[i].replayed && same_d && same_j;
     }
   }
   std::cerr << "\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     rows[i].wall_per_sim_drop = median(cd[i]);
     rows[i].wall_per_sim_jump = median(cj[i]);
+    rows[i].bare_per_sim = 0.5 * (median(bd[i]) + median(bj[i]));
     rows[i].us_per_step = 0.5 * (rows[i].wall_per_sim_drop + rows[i].wall_per_sim_jump) * 1e6 *
                           drops[i].run.plant.timestep_s;
   }
@@ -380,16 +425,28 @@ int main(int argc, char** argv) {
      << reps
      << " runs taken round robin over the settings, as real-time factors (simulated seconds "
         "per wall second) of the drop (drop_ks500_kd10) and the jump (jump_table91); us per "
-        "step is their mean times the timestep. This machine is noisy: the ratios between "
-        "rows hold better than the absolute figures.\n\n"
-        "| setting | us per step | drop: x real time | jump: x real time | worst 1 % class "
-        "| worst 5 % class | worst loop error | within |\n|---|---|---|---|---|---|---|---|\n";
+        "step is their mean times the timestep. Per 5 ms control period: the whole loop, "
+        "MuJoCo alone (a fresh model stepped with each run's own torques, so through the "
+        "same states) and the difference, the loop's own cost (drives, bus, firmware, "
+        "controller, the record and the metrics), all in us, means of the drop and the jump. "
+        "This machine is noisy: the ratios between rows hold better than the absolute "
+        "figures. The baseline, the same benchmarks before the drives' exact integration, "
+        "the batched bus and the lean record, and the targets are in performance.md's "
+        "benchmarks: the loop's own cost with the record was 16.6 us a period at 0.2 ms and "
+        "12.7 us at 0.5 ms.\n\n"
+        "| setting | us per step | us per period | MuJoCo alone | the loop's own | drop: x real "
+        "time | jump: x real time | worst 1 % class | worst 5 % class | worst loop error | "
+        "within |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : rows) {
-    md << "| " << r.setting->name << " | " << fmt(r.us_per_step, 3) << " | "
-       << fmt(1 / r.wall_per_sim_drop, 3) << " | " << fmt(1 / r.wall_per_sim_jump, 3) << " | "
-       << pct(r.worst1) << " (" << r.worst1_at << ") | " << pct(r.worst5) << " (" << r.worst5_at
-       << ") | " << fmt(r.worst_loop * 1e3, 2) << " mm (" << r.worst_loop_at << ") | "
-       << (r.within ? "yes" : "no") << (r.failures.empty() ? "" : " (runs failed)") << " |\n";
+    const double per = 0.5 * (r.wall_per_sim_drop + r.wall_per_sim_jump) * 0.005e6;
+    const double bare = r.bare_per_sim * 0.005e6;
+    md << "| " << r.setting->name << " | " << fmt(r.us_per_step, 3) << " | " << fmt(per, 3) << " | "
+       << fmt(bare, 3) << (r.replayed ? "" : " (replay differs)") << " | " << fmt(per - bare, 2)
+       << " | " << fmt(1 / r.wall_per_sim_drop, 3) << " | " << fmt(1 / r.wall_per_sim_jump, 3)
+       << " | " << pct(r.worst1) << " (" << r.worst1_at << ") | " << pct(r.worst5) << " ("
+       << r.worst5_at << ") | " << fmt(r.worst_loop * 1e3, 2) << " mm (" << r.worst_loop_at
+       << ") | " << (r.within ? "yes" : "no") << (r.failures.empty() ? "" : " (runs failed)")
+       << " |\n";
   }
   // The fastest setting within the tolerances.
   const Row* best = nullptr;

@@ -28,6 +28,7 @@ target_link_libraries(test_key_registry PRIVATE -Wl,--whole-archive baleka_examp
 baleka_test(test_loader)
 target_compile_definitions(test_key_registry PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_definitions(test_metric_registry PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_metrics PRIVATE BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 baleka_test(test_sweep)
 baleka_test(test_fit)
 target_compile_definitions(test_sweep PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>")

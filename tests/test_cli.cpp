@@ -630,16 +630,18 @@ TEST(Cli, FitKilledOrInterruptedResumesToTheSameResult) {
                 &out),
             0)
       << out;
+  // From 52 A: above about 50 A this 1.2 s jump never reaches the clamp, the objective is
+  // flat there and the search's path would hang on last-bit ties.
   std::ofstream(d / "f.fit.yaml")
       << "name: f\nscenarios: [{name: jump, file: " << kSrc
       << "/scenarios/jump_table91.yaml, set: {duration_s: 1.2}}]\n"
-         "parameters: [{key: drive.peak_current_a, lo: 31, hi: 60, start: 58}]\n"
+         "parameters: [{key: drive.peak_current_a, lo: 31, hi: 60, start: 52}]\n"
          "targets: [{scenario: jump, series: rec/trajectory.csv, columns: {body_z: 0.001}}]\n"
          "optimizer: {max_evaluations: 30}\n";
   const fs::path fit = d / "f.fit.yaml";
   ASSERT_EQ(run("fit " + fit.string() + " --jobs 1 --out " + (d / "whole").string(), &out), 0)
       << out;
-  EXPECT_NE(out.find("| drive.peak_current_a | 58 |"), std::string::npos) << out;
+  EXPECT_NE(out.find("| drive.peak_current_a | 52 |"), std::string::npos) << out;
   // A kill (no chance to clean up), then a rerun: the evaluations replay.
   EXPECT_EQ(fit_killed(fit, d / "killed", SIGKILL, 8), 128 + SIGKILL);
   ASSERT_EQ(run("fit " + fit.string() + " --jobs 1 --out " + (d / "killed").string(), &out), 0)

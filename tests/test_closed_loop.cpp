@@ -288,7 +288,7 @@ TEST(ClosedLoop, FootCreepStaysUnderTwoMillimetresPerStance) {
   int stances = 0;
   while (!r.done()) {
     const GroundTruth& g = r.step().truth;
-    const double x = g.foot_world_x - rho * g.foot_roll_rad;  // material contact point
+    const double x = g.foot_world_x - rho * r.plant().foot_roll_rad();  // material contact point
     const bool now = g.grf_z > 5.0;
     if (now && !on) {
       x0 = x;

@@ -2,8 +2,10 @@
 // docs/amc_drive.md#current-limiting.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "baleka/base/conventions.hpp"
 #include "baleka/drive/drive.hpp"
@@ -196,4 +198,107 @@ TEST(Drive, ReadingNoiseHasItsSigmaAndIsSeeded) {
   quiet.reset(1.0);
   EXPECT_EQ(quiet.read_position_counts(), quiet.position_counts());
   EXPECT_EQ(quiet.read_current(), quiet.current());
+}
+
+namespace {
+// A ticked drive and an exact one fed the same inputs, run by run: each run is k loop periods
+// with the shaft angle moving at a held speed, the command and bridge changed only between runs
+// (as the bus changes them). After every run the two must agree within 1e-12 A + 1e-9 relative.
+struct Pair {
+  Drive ticked, exact;
+  double angle = 0;
+  double worst = 0;  // the largest disagreement seen, in units of the tolerance
+  explicit Pair(DriveParams p) : ticked(with(p, false)), exact(with(p, true)) {}
+  static Drive with(DriveParams p, bool exact) {
+    p.exact = exact;
+    Drive d(p);
+    d.set_bridge(true);
+    return d;
+  }
+  void command(double a) {
+    ticked.set_command(a);
+    exact.set_command(a);
+  }
+  void run(int k, double speed) {
+    std::vector<double> angles(static_cast<std::size_t>(k));
+    for (double& x : angles) x = (angle += speed * ticked.loop_period_s());
+    for (double x : angles) ticked.tick(x, speed);
+    exact.tick_many(angles.data(), k, speed);
+    agree(ticked.current(), exact.current());
+    agree(ticked.take_mean_current(), exact.take_mean_current());
+    agree(ticked.max_abs_current(), exact.max_abs_current());
+    agree(ticked.limit_a(), exact.limit_a());
+    ASSERT_EQ(ticked.position_counts(), exact.position_counts());
+    ASSERT_EQ(ticked.velocity_counts_per_s(), exact.velocity_counts_per_s());
+    ASSERT_EQ(ticked.fault(), exact.fault());
+    ASSERT_EQ(ticked.limiting(), exact.limiting());
+  }
+  void agree(double a, double b) {
+    const double tol = 1e-12 + 1e-9 * std::fabs(a);
+    worst = std::max(worst, std::fabs(a - b) / tol);
+    ASSERT_LE(std::fabs(a - b), tol) << "ticked " << a << " exact " << b;
+  }
+};
+}  // namespace
+
+TEST(Drive, ExactRunsAgreeWithTheTickedLoopStepByStep) {
+  // Commands within every limit, runs of 1 to 40 periods, speeds up to 30 rad/s.
+  Pair p{DriveParams{}};
+  std::uint32_t s = 12345;
+  auto u = [&s] { return (s = s * 1664525u + 1013904223u) / 4294967296.0; };
+  for (int n = 0; n < 4000; ++n) {
+    if (n % 7 == 0) p.command(50.0 * (u() - 0.5));
+    p.run(1 + static_cast<int>(u() * 40), 60.0 * (u() - 0.5));
+  }
+  // The closed form did the work (a test that never took it would prove nothing).
+  EXPECT_GT(p.exact.exact_periods(), p.exact.periods() * 9 / 10);
+  EXPECT_EQ(p.ticked.exact_periods(), 0u);
+}
+
+TEST(Drive, ExactRunsTickWhereTheSupplyVoltageSaturates) {
+  // 300 rad/s of back-EMF (24 V) and a step to +-55 A: the loop asks for more than 40 V.
+  Pair p{DriveParams{}};
+  for (int n = 0; n < 400; ++n) {
+    if (n % 50 == 0) p.command(n % 100 == 0 ? 55.0 : -55.0);
+    p.run(10, 300.0);
+  }
+  EXPECT_LT(p.exact.exact_periods(), p.exact.periods());  // some runs had to tick
+  EXPECT_GT(p.exact.exact_periods(), 0u);                 // and others did not
+}
+
+TEST(Drive, ExactRunsHoldThePeakClampFoldbackAndCutOut) {
+  {
+    // A 100 A demand: clamped to 60 A, the cycle-by-cycle clamp on the winding current.
+    Pair p{DriveParams{}};
+    p.command(100.0);
+    for (int n = 0; n < 100; ++n) p.run(10, 0.0);
+    EXPECT_NEAR(p.exact.current(), 60.0, 1e-6);
+    EXPECT_TRUE(p.exact.limiting());
+  }
+  {
+    // 45 A for 8 s: 2 s at the peak limit, then the foldback ramp towards 30 A (42 A at 8 s,
+    // below the demand); then 20 A.
+    Pair p{DriveParams{}};
+    p.command(45.0);
+    for (int n = 0; n < 16000; ++n) p.run(10, 5.0);
+    EXPECT_TRUE(p.exact.foldback_active());
+    EXPECT_NEAR(p.exact.limit_a(), 42.0, 1e-6);
+    EXPECT_TRUE(p.exact.limiting());
+    p.command(20.0);
+    for (int n = 0; n < 2000; ++n) p.run(10, 5.0);
+  }
+  {
+    // A cut-out at 40 A after 10 ms: tripped, the bridge off, the current gone.
+    DriveParams dp;
+    dp.cutout_enabled = true;
+    dp.cutout_current_a = 40.0;
+    Pair p{dp};
+    p.command(30.0);
+    for (int n = 0; n < 40; ++n) p.run(10, 0.0);
+    EXPECT_FALSE(p.exact.fault());
+    p.command(45.0);
+    for (int n = 0; n < 40; ++n) p.run(10, 0.0);
+    EXPECT_TRUE(p.exact.fault());
+    EXPECT_EQ(p.exact.current(), 0.0);
+  }
 }

@@ -104,6 +104,8 @@ TEST(Fit, RecoversThreeParametersFromARecordingOfTheModel) {
 
 namespace {
 // A small fit (the jump's peak current from a recording at 45 A), for determinism and replay.
+// It starts at 52 A: above about 50 A this 1.2 s jump never reaches the clamp, the objective
+// is flat there and the search's path would hang on last-bit ties.
 fs::path small_fit(const fs::path& d) {
   const std::string jump = fs::absolute(kScenarios + "/jump_table91.yaml").string();
   const Scenario truth =
@@ -117,7 +119,7 @@ fs::path small_fit(const fs::path& d) {
       "scenarios: [{name: jump, file: " +
           jump +
           ", set: {duration_s: 1.2}}]\n"
-          "parameters: [{key: drive.peak_current_a, lo: 31, hi: 60, start: 58},\n"
+          "parameters: [{key: drive.peak_current_a, lo: 31, hi: 60, start: 52},\n"
           "             {key: model.guide_friction_n, lo: 0, hi: 5, start: 0.66}]\n"
           "priors: [{key: model.guide_friction_n, value: 0.66, sigma: 0.2}]\n"
           "targets:\n"

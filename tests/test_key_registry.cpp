@@ -140,7 +140,7 @@ TEST(KeyRegistry, EventsSetKeysAsSetNamesThemWithinTheirRanges) {
     double r = 0;
     Session ses(s);
     SinkFn last([&](const Session&, const StepSample& st, bool row) {
-      if (row) r = st.true_r;
+      if (row) r = st.true_r();
       return true;
     });
     ses.run({&last});

@@ -2,9 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
 
 #include "baleka/base/conventions.hpp"
 #include "baleka/observe/metrics.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
 
 using namespace baleka;
 
@@ -102,7 +107,6 @@ TEST(Metrics, HopApexFromRestHeight) {
     r.t.push_back(s);
     r.body_z.push_back(z);
     r.grf_z.push_back(f);
-    r.body_floor_fz.push_back(0);
     r.true_r.push_back(0.3);
     r.foot_x.push_back(0);
     r.foot_z.push_back(-0.3);
@@ -124,14 +128,28 @@ TEST(Metrics, HopApexFromRestHeight) {
 }
 
 namespace {
-// A record of n samples at 0.5 ms with every column filled.
-RunRecord blank(std::size_t n) {
-  RunRecord r;
+// A run's columns one value per step, to write by index; record() is the run record of them.
+struct Columns {
+  std::vector<double> t, body_z, grf_z, true_r, foot_x, foot_z, r_meas, r_cmd, s_cmd, f_r, f_s;
+  std::vector<int> phase;
+  RunRecord record() const {
+    RunRecord r;
+    r.t = t, r.body_z = body_z, r.grf_z = grf_z, r.true_r = true_r, r.foot_x = foot_x;
+    r.foot_z = foot_z, r.r_meas = r_meas, r.r_cmd = r_cmd, r.s_cmd = s_cmd, r.f_r = f_r;
+    r.f_s = f_s, r.phase = phase;
+    r.i1 = r.i2 = std::vector<double>(t.size(), 0.0);
+    r.i_cmd1 = r.i_cmd2 = std::vector<double>(t.size(), 0.0);
+    return r;
+  }
+};
+
+// n samples at 0.5 ms with every column filled.
+Columns blank(std::size_t n) {
+  Columns r;
   for (std::size_t i = 0; i < n; ++i) {
     r.t.push_back(i * 0.0005);
-    for (auto* v :
-         {&r.body_z, &r.grf_z, &r.body_floor_fz, &r.true_r, &r.foot_x, &r.foot_z, &r.r_meas,
-          &r.r_cmd, &r.s_cmd, &r.f_r, &r.f_s, &r.i1, &r.i2, &r.i_cmd1, &r.i_cmd2})
+    for (auto* v : {&r.body_z, &r.grf_z, &r.true_r, &r.foot_x, &r.foot_z, &r.r_meas, &r.r_cmd,
+                    &r.s_cmd, &r.f_r, &r.f_s})
       v->push_back(0.0);
     r.phase.push_back(0);
   }
@@ -142,7 +160,7 @@ RunRecord blank(std::size_t n) {
 TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
   // Three hops launched at 0.5, 1.2 and 2.0 s (periods 0.7 and 0.8 s): launch phase (1) lasts
   // 10 ms, then flight (2) where r settles to within 5 mm 30 ms after the flight entry.
-  RunRecord r = blank(6000);
+  Columns r = blank(6000);
   const double launches[] = {0.5, 1.2, 2.0};
   for (std::size_t i = 0; i < r.t.size(); ++i) {
     const double t = r.t[i];
@@ -166,7 +184,7 @@ TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
   MetricsOptions o;
   o.launch_phases = {1};
   o.flight_phases = {2};
-  const Metrics m = compute_metrics(r, o);
+  const Metrics m = compute_metrics(r.record(), o);
   ASSERT_EQ(m.hops.size(), 3u);
   EXPECT_NEAR(*m.find("launch_duration_s"), 0.010, 1e-9);
   EXPECT_NEAR(*m.find("recovery_time_s"), 0.030, 0.001);
@@ -181,7 +199,7 @@ TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
 TEST(Metrics, ARecoilHasNoLaunchOfItsOwn) {
   // One launch (0.5 s, 10 ms) and its hop (lift-off 0.52 s, apex 0.05 m), then a rebound
   // from the landing (lift-off 0.9 s, apex 0.0125 m) with no launch phase before it.
-  RunRecord r = blank(3000);
+  Columns r = blank(3000);
   for (std::size_t i = 0; i < r.t.size(); ++i) {
     const double t = r.t[i];
     r.grf_z[i] = 20;
@@ -200,7 +218,7 @@ TEST(Metrics, ARecoilHasNoLaunchOfItsOwn) {
   MetricsOptions o;
   o.launch_phases = {1};
   o.flight_phases = {2};
-  const Metrics m = compute_metrics(r, o);
+  const Metrics m = compute_metrics(r.record(), o);
   ASSERT_EQ(m.hops.size(), 2u);
   EXPECT_NEAR(m.hops[0].t_launch_s, 0.5, 1e-9);
   EXPECT_NEAR(m.hops[1].t_liftoff_s, 0.9, 0.003);
@@ -210,7 +228,7 @@ TEST(Metrics, ARecoilHasNoLaunchOfItsOwn) {
 }
 
 TEST(Metrics, ForceGradientFromPlateausAndTrackingError) {
-  RunRecord r = blank(8000);
+  Columns r = blank(8000);
   for (std::size_t i = 0; i < r.t.size(); ++i) {
     const int step = static_cast<int>(r.t[i]);  // set-point plateaus of 1 s
     r.r_cmd[i] = 0.30 + 0.05 * step;
@@ -223,10 +241,56 @@ TEST(Metrics, ForceGradientFromPlateausAndTrackingError) {
   o.hops = false;
   o.force_calibration = true;
   o.tracking = true;
-  const Metrics m = compute_metrics(r, o);
+  const Metrics m = compute_metrics(r.record(), o);
   EXPECT_NEAR(*m.find("force_gradient_n_per_m"), 185.0, 1e-6);
   EXPECT_NEAR(*m.find("force_offset_n"), -5.0, 1e-6);
   EXPECT_NEAR(*m.find("max_tracking_error_m"), 0.003, 1e-9);
   EXPECT_NEAR(*m.find("rms_tracking_error_m"), 0.003, 1e-9);
   EXPECT_NEAR(*m.find("rho_y"), 1.0, 1e-9);
+}
+
+TEST(Metrics, AHeldSignalReadsBackEveryStepAndKeepsOnlyItsChanges) {
+  // A staircase with repeats, a NaN run (NaN never equals itself: compared bit for bit) and
+  // a change at the last step.
+  const std::vector<double> steps = {0, 0, 0, 1.5, 1.5, NAN, NAN, NAN, -2, -2, -2, -2, 7};
+  const HeldSignal<double> h(steps);
+  ASSERT_EQ(h.size(), steps.size());
+  EXPECT_EQ(h.changes(), 5u);
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    if (std::isnan(steps[i]))
+      EXPECT_TRUE(std::isnan(h[i])) << i;
+    else
+      EXPECT_EQ(h[i], steps[i]) << i;
+  }
+  const std::vector<double> back = h.per_step();
+  ASSERT_EQ(back.size(), steps.size());
+  EXPECT_EQ(back[4], 1.5);
+  EXPECT_EQ(back.back(), 7);
+  EXPECT_EQ(h.change_step(3), 8u);
+  EXPECT_EQ(h.change_value(3), -2);
+}
+
+TEST(Metrics, ARecordWithoutThePlotColumnsGivesTheSameMetricsBitForBit) {
+  // A hop sequence, a tracked square and a drop: the lean record (check, fit, sweep points)
+  // against the full one a run with plots keeps.
+  for (const char* name : {"hops_continuous", "square_d30mm", "drop_ks500_kd10"}) {
+    const Scenario s = load_scenario(
+        std::string(BALEKA_SOURCE_DIR) + "/scenarios/" + name + ".yaml", {"duration_s=3"});
+    SessionOptions full, lean;
+    lean.plot_columns = false;
+    Session a(s, full), b(s, lean);
+    a.run();
+    b.run();
+    EXPECT_FALSE(a.record().i1.empty());
+    EXPECT_TRUE(b.record().i1.empty());
+    EXPECT_EQ(b.record().foot_x.empty(), !s.metrics.tracking) << name;
+    const Metrics ma = a.metrics(), mb = b.metrics();
+    ASSERT_EQ(ma.values.size(), mb.values.size()) << name;
+    ASSERT_GT(ma.values.size(), 5u);
+    for (std::size_t k = 0; k < ma.values.size(); ++k) {
+      EXPECT_EQ(ma.values[k].name, mb.values[k].name);
+      EXPECT_EQ(std::memcmp(&ma.values[k].value, &mb.values[k].value, sizeof(double)), 0)
+          << name << " " << ma.values[k].name;
+    }
+  }
 }

@@ -10,10 +10,6 @@ SerialChannel::SerialChannel(const LinkParams& p, std::uint64_t seed, std::uint8
                              std::uint8_t dir)
     : p_(p), ns_per_byte_(10e9 / p.baud), rng_(seed), link_(link), dir_(dir) {}
 
-std::int64_t SerialChannel::byte_end_ns(std::int64_t t_start_ns, std::size_t k) const {
-  return t_start_ns + std::llround(static_cast<double>(k + 1) * ns_per_byte_);
-}
-
 void SerialChannel::corrupt(WireFrame* f) {
   if (p_.frame_drop_rate > 0) {
     std::uniform_real_distribution<double> u(0.0, 1.0);

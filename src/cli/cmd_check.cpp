@@ -52,6 +52,7 @@ int cmd_check(int argc, char** argv, const std::string&) {
                        [&](std::size_t i) {
                          baleka::SessionOptions o;
                          o.stop = baleka::StopToken(&g_stop);
+                         o.plot_columns = false;  // checks read metrics only
                          baleka::Session ses(scenarios[i], o);
                          ses.run();
                          outcomes[i] = ses.outcome();

@@ -146,6 +146,7 @@ class Problem {
       r.cols.resize(idx.size());
       SessionOptions opt;
       opt.stop = stop_;
+      opt.plot_columns = false;  // a fit reads metrics and trajectory rows, draws nothing
       Session ses(s, opt);
       SinkFn columns([&](const Session&, const StepSample& st, bool row) {
         if (!row || idx.empty()) return true;

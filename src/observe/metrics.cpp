@@ -14,11 +14,19 @@ bool contains(const std::vector<int>& v, int x) {
 }
 }  // namespace
 
-void RunRecord::reserve(std::size_t n) {
-  for (auto* v : {&t, &body_z, &grf_z, &body_floor_fz, &true_r, &foot_x, &foot_z, &r_meas, &r_cmd,
-                  &s_cmd, &f_r, &f_s, &i1, &i2, &i_cmd1, &i_cmd2})
-    v->reserve(n);
-  phase.reserve(n);
+void RunRecord::reserve(std::size_t n, RecordColumns c) {
+  columns = c;
+  for (auto* v : {&t, &body_z, &grf_z, &true_r}) v->reserve(n);
+  if (c.foot)
+    for (auto* v : {&foot_x, &foot_z}) v->reserve(n);
+  if (c.currents)
+    for (auto* v : {&i1, &i2}) v->reserve(n);
+  // Held signals change about once a 5 ms cycle: a 0.2 ms step makes 25 steps a change.
+  const std::size_t changes = n / 16 + 16;
+  phase.reserve(changes);
+  for (auto* v : {&r_meas, &r_cmd, &s_cmd, &f_r, &f_s}) v->reserve(changes);
+  if (c.currents)
+    for (auto* v : {&i_cmd1, &i_cmd2}) v->reserve(changes);
 }
 
 const double* Metrics::find(const std::string& name) const {
@@ -200,8 +208,9 @@ struct MetricContext {
     const auto& t = rec.t;
     const std::size_t n = t.size();
     for (double x : rec.true_r) min_r = std::min(min_r, x);
-    for (double f : rec.f_r) peak_vf = std::max(peak_vf, std::fabs(f));
-    for (double f : rec.body_floor_fz) body_contact = body_contact || f > 5.0;
+    for (std::size_t k = 0; k < rec.f_r.changes(); ++k)
+      peak_vf = std::max(peak_vf, std::fabs(rec.f_r.change_value(k)));
+    body_contact = rec.max_body_floor_fz > 5.0;
     if (opt.hops) find_hops();
     if (opt.tracking) {
       for (std::size_t i = 0; i < n; ++i) {
@@ -243,11 +252,14 @@ struct MetricContext {
   void find_hops() {
     const auto& t = rec.t;
     const std::size_t n = t.size();
-    for (std::size_t i = 1; i < n; ++i) {
-      if (rec.phase[i] == rec.phase[i - 1]) continue;
-      if (contains(opt.launch_phases, rec.phase[i])) launches.push_back(t[i]);
-      if (contains(opt.launch_phases, rec.phase[i - 1])) launch_end.push_back(t[i]);
-      if (contains(opt.flight_phases, rec.phase[i])) flights.push_back(t[i]);
+    // Each change of phase after the first step (consecutive changes differ).
+    for (std::size_t k = 1; k < rec.phase.changes(); ++k) {
+      const std::size_t i = rec.phase.change_step(k);
+      if (i >= n) break;
+      const int now = rec.phase.change_value(k), before = rec.phase.change_value(k - 1);
+      if (contains(opt.launch_phases, now)) launches.push_back(t[i]);
+      if (contains(opt.launch_phases, before)) launch_end.push_back(t[i]);
+      if (contains(opt.flight_phases, now)) flights.push_back(t[i]);
     }
     // Rest height: standing, just before the first launch.
     double rest = rec.body_z[0];

@@ -189,6 +189,10 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   std::filesystem::create_directories(dir);
   FigureRenderer& R = renderer(o.width, o.height);
   const double t0 = r.t.front(), t1 = r.t.back();
+  // The held signals a step at a time, as the figures draw them.
+  const std::vector<double> f_r = r.f_r.per_step(), f_s = r.f_s.per_step(),
+                            r_meas = r.r_meas.per_step(), r_cmd = r.r_cmd.per_step(),
+                            i_cmd1 = r.i_cmd1.per_step(), i_cmd2 = r.i_cmd2.per_step();
   // A measured column from the controller's first decoded cycle on.
   auto after = [&](const std::vector<double>& v) {
     const std::size_t from = std::min(r.first_cycle, v.size());
@@ -226,12 +230,11 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     // spike is marked where it is, with its value, off the scale.
     const std::vector<double> grf = moving_mean(r.t, r.grf_z, 0.005);
     Fig f(o.title + ": foot forces (N)", "time (s)");
-    f.line("virtual f_r", after(r.t), after(r.f_r));
-    f.line("virtual f_s", after(r.t), after(r.f_s));
+    f.line("virtual f_r", after(r.t), after(f_r));
+    f.line("virtual f_s", after(r.t), after(f_s));
     f.line("true vertical GRF, 5 ms mean", r.t, grf);
     const auto raw = std::max_element(r.grf_z.begin(), r.grf_z.end());
-    const double shown =
-        std::max({range_of(r.f_r, true), range_of(r.f_s, true), range_of(grf, true)});
+    const double shown = std::max({range_of(f_r, true), range_of(f_s, true), range_of(grf, true)});
     if (raw != r.grf_z.end() && *raw > 1.5 * shown && shown > 0) {
       const double tp = r.t[static_cast<std::size_t>(raw - r.grf_z.begin())];
       char label[96];
@@ -247,8 +250,8 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     Fig f(o.title + ": motor currents (A)", "time (s)");
     f.line("measured 1", r.t, r.i1);
     f.line("measured 2", r.t, r.i2);
-    f.line("command 1", r.t, r.i_cmd1);
-    f.line("command 2", r.t, r.i_cmd2);
+    f.line("command 1", r.t, i_cmd1);
+    f.line("command 2", r.t, i_cmd2);
     f.same_colour(2, 0);
     f.same_colour(3, 1);
     f.pale(2);
@@ -263,8 +266,8 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
   {
     Fig f(o.title + ": leg radius (m)", "time (s)");
     f.line("true r", r.t, r.true_r);
-    f.line("measured r (firmware)", after(r.t), after(r.r_meas));
-    f.line("set-point r_cmd", after(r.t), after(r.r_cmd));
+    f.line("measured r (firmware)", after(r.t), after(r_meas));
+    f.line("set-point r_cmd", after(r.t), after(r_cmd));
     f.yrange(0.14, 0.46);
     save(f, "radius.png");
   }

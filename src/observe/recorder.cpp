@@ -10,26 +10,43 @@
 
 namespace baleka {
 
-void record_step(RunRecord* rec, const StepSample& s) {
+namespace {
+template <bool kFoot, bool kCurrents>
+void append_step(RunRecord* rec, const StepSample& s) {
   if (s.controller_runs > 0 && rec->first_cycle > rec->t.size()) rec->first_cycle = rec->t.size();
   rec->t.push_back(s.t);
   rec->body_z.push_back(s.truth.body_z);
   rec->grf_z.push_back(s.truth.grf_z);
-  rec->body_floor_fz.push_back(s.truth.body_floor_fz);
-  rec->true_r.push_back(s.true_r);
-  rec->foot_x.push_back(s.truth.foot_x);
-  rec->foot_z.push_back(s.truth.foot_z);
+  if (s.truth.body_floor_fz > rec->max_body_floor_fz)
+    rec->max_body_floor_fz = s.truth.body_floor_fz;
+  rec->true_r.push_back(s.true_r());
+  if constexpr (kFoot) {
+    rec->foot_x.push_back(s.truth.foot_x);
+    rec->foot_z.push_back(s.truth.foot_z);
+  }
   rec->phase.push_back(s.diag.phase);
   rec->r_meas.push_back(s.diag.r);
   rec->r_cmd.push_back(s.diag.r_cmd);
   rec->s_cmd.push_back(s.diag.s_cmd);
   rec->f_r.push_back(s.diag.f_r);
   rec->f_s.push_back(s.diag.f_s);
-  rec->i1.push_back(s.i[0]);
-  rec->i2.push_back(s.i[1]);
-  rec->i_cmd1.push_back(s.i_cmd[0]);
-  rec->i_cmd2.push_back(s.i_cmd[1]);
+  if constexpr (kCurrents) {
+    rec->i1.push_back(s.i[0]);
+    rec->i2.push_back(s.i[1]);
+    rec->i_cmd1.push_back(s.i_cmd[0]);
+    rec->i_cmd2.push_back(s.i_cmd[1]);
+  }
   if (s.truth.loop_error_m > rec->max_loop_error_m) rec->max_loop_error_m = s.truth.loop_error_m;
+}
+}  // namespace
+
+RecordStepFn record_step_fn(RecordColumns c) {
+  if (c.foot) return c.currents ? append_step<true, true> : append_step<true, false>;
+  return c.currents ? append_step<false, true> : append_step<false, false>;
+}
+
+void record_step(RunRecord* rec, const StepSample& s) {
+  record_step_fn(rec->columns)(rec, s);
 }
 
 namespace {

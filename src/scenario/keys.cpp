@@ -276,6 +276,11 @@ std::vector<KeyInfo> declare() {
                       [](S& s) -> double& { return s.run.drive.current_noise_a; }));
   v.push_back(key_flag("drive.ideal", "current = clamped command, no electrical dynamics",
                        [](S& s) -> bool& { return s.run.drive.ideal; }));
+  v.push_back(key_pick<bool>(
+      "drive.integration",
+      "current loop: ticked (each 50 us period) or exact (runs of periods in closed form where "
+      "no limit binds; the same within 1e-12 A)",
+      {{"ticked", false}, {"exact", true}}, [](S& s) -> bool& { return s.run.drive.exact; }));
   // bus
   v.push_back(key_num("bus.baud", "baud", 1200, 1e7, "RS-485 rate of each drive link",
                       [](S& s) -> double& { return s.run.link.baud; }));

@@ -60,7 +60,11 @@ Session::Session(const Scenario& s, SessionOptions o)
       log_period_ns_(std::llround(1e9 / s.log_rate_hz)) {
   Stopwatch w(&wall_s_);
   runner_.set_deferred_control(o_.deferred_control);
-  rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2);
+  RecordColumns cols;
+  cols.currents = o_.plot_columns;
+  cols.foot = o_.plot_columns || bound_.metrics.tracking;
+  rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2, cols);
+  record_ = record_step_fn(cols);
   if (s.state_rate_hz > 0) {
     states_.columns = runner_.plant().qpos_names();
     states_.columns.insert(states_.columns.begin(), "t");
@@ -89,7 +93,7 @@ void Session::log_state() {
 
 // The bookkeeping of one finished physics step, then the sinks.
 void Session::after_step(const StepSample& st, const std::vector<SessionSink*>& sinks, bool* more) {
-  record_step(&rec_, st);
+  record_(&rec_, st);
   // State k at the first step at or after k / rate.
   if (s_.state_rate_hz > 0 &&
       runner_.time_ns() >= std::llround(static_cast<double>(state_k_) * 1e9 / s_.state_rate_hz))

@@ -36,10 +36,12 @@ std::string point_hash(const Sweep& s, std::size_t i) {
 // A panel's signal from a run's record (true_r, body_z, grf_z or r_meas), decimated to at
 // most about 400 samples: "t,value" lines.
 std::string panel_series(const RunRecord& rec, const std::string& name) {
+  const std::vector<double> r_meas =
+      name == "r_meas" ? rec.r_meas.per_step() : std::vector<double>{};
   const std::vector<double>& v = name == "true_r"   ? rec.true_r
                                  : name == "body_z" ? rec.body_z
                                  : name == "grf_z"  ? rec.grf_z
-                                                    : rec.r_meas;
+                                                    : r_meas;
   std::string out;
   const std::size_t step = std::max<std::size_t>(1, rec.t.size() / 400);
   for (std::size_t i = 0; i < rec.t.size(); i += step) {
@@ -70,6 +72,7 @@ PointResult run_point(const Sweep& s, std::size_t i, const std::string& dir, boo
     pr.hash = text_hash(sc.resolved);
     SessionOptions so;
     so.stop = stop;
+    so.plot_columns = false;  // a point's results are metrics and its panel signal
     Session ses(sc, so);
     RunOutcome o;
     if (keep) {

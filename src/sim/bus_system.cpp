@@ -75,6 +75,7 @@ void BusSystem::kill_bridge() {
 
 bool BusSystem::ideal_control(std::int64_t t) {
   if (ideal_pending_) return false;
+  due_ns_ = next_ideal_ns_;
   if (t < next_ideal_ns_) return true;
   next_ideal_ns_ += period_ns_;
   ControlInput& in = ideal_in_;
@@ -93,6 +94,7 @@ bool BusSystem::ideal_control(std::int64_t t) {
   }
   ctl_->step(in, &ideal_out_);
   ideal_apply();
+  due_ns_ = next_ideal_ns_;
   return true;
 }
 
@@ -147,7 +149,10 @@ bool BusSystem::process_until(std::int64_t T) {
     }
     const std::int64_t f = fw_.next_event_ns();
     if (f < best) best = f, kind = 3;
-    if (best > T || kind < 0) return true;
+    if (best > T || kind < 0) {
+      due_ns_ = best;
+      return true;
+    }
     switch (kind) {
       case 0:
         fw_.on_rx_frame(which, rx_[which]->pop(), *rx_[which]);

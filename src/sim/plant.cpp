@@ -416,8 +416,6 @@ GroundTruth Plant::truth() const {
                              (foot[2] - foot2[2]) * (foot[2] - foot2[2]));
   t.foot_penetration_m = std::max(0.0, foot_radius_m() - foot[2]);
   t.foot_world_x = foot[0];
-  const double* R = d_->xmat + 9 * body_lower1_;
-  t.foot_roll_rad = std::atan2(R[2], R[0]);
   t.link_angles = {d_->qpos[q_phi1_] + (q_lash1_ >= 0 ? d_->qpos[q_lash1_] : 0.0),
                    d_->qpos[q_phi2_] + (q_lash2_ >= 0 ? d_->qpos[q_lash2_] : 0.0)};
   for (int i = 0; i < d_->ncon; ++i) {
@@ -443,6 +441,11 @@ GroundTruth Plant::truth() const {
       t.body_floor_fz += sign * fz;
   }
   return t;
+}
+
+double Plant::foot_roll_rad() const {
+  const double* R = d_->xmat + 9 * body_lower1_;
+  return std::atan2(R[2], R[0]);
 }
 
 double Plant::effective_radial_mass_kg() {

@@ -38,6 +38,7 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
   if (cfg.firmware.period_ns % dt_ns_ != 0)
     throw std::invalid_argument("the physics timestep must divide the control period");
   ticks_per_step_ = static_cast<int>(dt_ns_ / h_ns_);
+  angles_.assign(2 * static_cast<std::size_t>(ticks_per_step_), 0.0);
   end_ns_ = to_ns(cfg.duration_s);
   plant_.reset(cfg.init);
   const MotorAngles q = plant_.motor_angles();
@@ -132,16 +133,27 @@ bool Runner::advance() {
     step_t0_ = t_ns_;
     tick_ = 0;
     in_step_ = true;
+    // Each loop period's shaft angle, the step's speed held.
+    for (int j = 0; j < ticks_per_step_; ++j) {
+      const double dt = static_cast<double>(j * h_ns_) * 1e-9;
+      for (std::size_t m = 0; m < 2; ++m)
+        angles_[m * static_cast<std::size_t>(ticks_per_step_) + static_cast<std::size_t>(j)] =
+            kDriveSign[m] * (step_phi_[m] - kPi + step_w_[m] * dt);
+    }
   }
   const std::int64_t t0 = step_t0_;
-  for (; tick_ < ticks_per_step_; ++tick_) {
+  while (tick_ < ticks_per_step_) {
     const std::int64_t tk = t0 + tick_ * h_ns_;
     if (!bus_.process_until(tk)) return false;  // a control request: answer() it first
-    const double dt = static_cast<double>(tk - t0) * 1e-9;
-    for (int m = 0; m < 2; ++m) {
-      const double angle = kDriveSign[m] * (step_phi_[m] - kPi + step_w_[m] * dt);
-      drives_[m].tick(angle, kDriveSign[m] * step_w_[m]);
-    }
+    // The periods before the bus's next event see no command change: one run for the drives.
+    const std::int64_t due = bus_.next_due_ns();
+    int k = 1;
+    while (tick_ + k < ticks_per_step_ && t0 + (tick_ + k) * h_ns_ < due) ++k;
+    for (std::size_t m = 0; m < 2; ++m)
+      drives_[m].tick_many(
+          &angles_[m * static_cast<std::size_t>(ticks_per_step_) + static_cast<std::size_t>(tick_)],
+          k, kDriveSign[m] * step_w_[m]);
+    tick_ += k;
   }
   in_step_ = false;
   finish_step();
@@ -162,9 +174,6 @@ void Runner::finish_step() {
 
   s_.t = time_s();
   s_.truth = plant_.truth();
-  const Polar tp = to_polar({s_.truth.foot_x, s_.truth.foot_z});
-  s_.true_r = tp.r;
-  s_.true_theta = tp.theta;
   s_.control_cycle = (t_ns_ % cfg_.firmware.period_ns) == 0;
   s_.controller_ran = bus_.controller_runs() > last_fw_runs_;
   s_.controller_runs = bus_.controller_runs();

@@ -45,7 +45,10 @@ class SerialChannel {
 
   // Queue a frame; returns its actual start time.
   std::int64_t send(std::int64_t t_ns, const std::uint8_t* bytes, std::size_t n);
-  std::int64_t byte_end_ns(std::int64_t t_start_ns, std::size_t k) const;
+  std::int64_t byte_end_ns(std::int64_t t_start_ns, std::size_t k) const {
+    // Rounded to the nearest ns (the product is positive: truncating x + 0.5 is llround's).
+    return t_start_ns + static_cast<std::int64_t>(static_cast<double>(k + 1) * ns_per_byte_ + 0.5);
+  }
   std::int64_t frame_end_ns(const WireFrame& f) const { return byte_end_ns(f.t_start_ns, f.n - 1); }
   std::int64_t wire_free_ns() const { return wire_free_ns_; }
 

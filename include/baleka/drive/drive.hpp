@@ -9,6 +9,14 @@
 // velocity estimate is the M/T method (counts between time-stamped edges over at least a window),
 // reported in DS1 units, or optionally a plain count difference over a window (a coarser drive).
 //
+// Two integrations of the current loop (drive.integration): `ticked` runs the PI loop and the
+// R-L update once per loop period; `exact` advances a run of periods with no bus event between
+// them in one step. While no limit binds, the loop is linear in (current, integrator) with the
+// reference and back-EMF held, so k periods are the k-th power of a 2x2 matrix, precomputed.
+// Every run is checked first: voltage saturation and the peak clamp by bounds on the run's
+// excursion, foldback and cut-out by their timers; where one could bind, the periods are ticked.
+// The encoder is stepped every period in both. See docs/amc_drive.md#exact-integration.
+//
 // Units: A, V, ohm, H, s, rad; the shaft angle is in the drive's own sense (positive current
 // produces positive torque and counts up) and 0 at the calibration pose.
 #pragma once
@@ -49,6 +57,9 @@ struct DriveParams {
   double current_noise_a = 0.0;
   // ideal: the current equals the clamped command, no electrical dynamics.
   bool ideal = false;
+  // exact (the default): runs of loop periods in closed form where no limit binds (see above);
+  // false: every period ticked.
+  bool exact = true;
 };
 
 class Drive {
@@ -63,7 +74,13 @@ class Drive {
   // One loop period: sample the encoder at the period's start, run the PI loop, integrate
   // the R-L circuit with the shaft speed held. shaft_angle is in the drive's sense.
   void tick(double shaft_angle_rad, double shaft_speed_rad_s);
+  // k loop periods with nothing else in between (no command or bridge change): the encoder
+  // at each period's angle (angles[0..k-1]), the speed held. The same as k calls of tick(),
+  // in closed form where params().exact allows (within rounding).
+  void tick_many(const double* shaft_angles_rad, int k, double shaft_speed_rad_s);
   double loop_period_s() const { return h_; }
+  // The longest run tick_many() does in one closed-form step; longer runs are split.
+  static constexpr int kMaxRun = 64;
 
   // Mean actual current since the last call (A) and the time it covers; resets the mean.
   double take_mean_current();
@@ -72,7 +89,8 @@ class Drive {
 
   // Encoder and feedback registers.
   std::int32_t position_counts() const { return counts_ - zero_offset_; }
-  double velocity_counts_per_s() const { return vel_est_; }
+  // The estimate at the start of the last period (computed when read, from the edges kept).
+  double velocity_counts_per_s() const;
   void zero_position() { zero_offset_ = counts_; }
   // The readings as reported on the bus: the above with the configured noise.
   std::int32_t read_position_counts();
@@ -94,10 +112,30 @@ class Drive {
   double max_abs_current() const { return max_abs_i_; }
 
   const DriveParams& params() const { return p_; }
+  // Loop periods advanced in closed form, and in all (for tests and the benchmarks).
+  std::uint64_t exact_periods() const { return exact_periods_; }
+  std::uint64_t periods() const { return periods_; }
 
  private:
+  void step_encoder(double shaft_angle_rad, double shaft_speed_rad_s);
+  void step_encoder_run(const double* shaft_angles_rad, int n, double shaft_speed_rad_s);
+  double step_limits();  // foldback and cut-out for one period; returns the reference
+  void step_current(double ref, double shaft_speed_rad_s);
+  bool run_exact(int k, double ref, double shaft_speed_rad_s);
+  // The k-period closed form: for d = (i - ref, integrator - v*), d_k = A^k d_0.
+  struct Powers {
+    double a[kMaxRun + 1][4];         // A^j, row-major
+    double mean_sum[kMaxRun + 1][2];  // sum over j < k of the period-mean row m A^j
+    double v_bound[kMaxRun + 1];      // max over j < k of |(-kp, 1) A^j|_1
+    double i_bound[kMaxRun + 1];      // max over 1 <= j <= k of |(1, 0) A^j|_1
+  };
+  void init_powers();
+
   DriveParams p_;
-  double decay_ = 0;  // exp(-h R / L): the winding current's decay over one loop period
+  std::uint64_t exact_periods_ = 0, periods_ = 0;
+  Powers pow_{};
+  double mean_c_ = 0;  // (L / (R h)) (1 - exp(-h R / L))
+  double decay_ = 0;   // exp(-h R / L): the winding current's decay over one loop period
   double h_;
   double kp_v_per_a_, ki_v_per_a_s_;
   double command_a_ = 0, i_ = 0, integ_v_ = 0;
@@ -110,7 +148,7 @@ class Drive {
   std::normal_distribution<double> gauss_{0.0, 1.0};
   double counts_per_rad_;
   std::int64_t counts_ = 0, zero_offset_ = 0;
-  double vel_est_ = 0, t_ = 0;
+  double t_ = 0, t_last_ = 0;  // t_last_: the last period's start
   // M/T estimator: ring of (edge time, count).
   static constexpr int kEdges = 256;
   double edge_t_[kEdges] = {};

@@ -12,18 +12,32 @@
 #include <string>
 #include <vector>
 
+#include "baleka/observe/held_signal.hpp"
+
 namespace baleka {
 
 // Signals recorded each physics step.
+// The record's optional columns: the drive currents (i1, i2, i_cmd1, i_cmd2) only the plots
+// read, the foot position (foot_x, foot_z) only the plots and the tracking metrics. A run that
+// draws no plots and tracks nothing keeps neither (those columns stay empty).
+struct RecordColumns {
+  bool currents = true;
+  bool foot = true;
+};
+
 struct RunRecord {
-  std::vector<double> t, body_z, grf_z, body_floor_fz, true_r, foot_x, foot_z;
-  std::vector<int> phase;
-  std::vector<double> r_meas, r_cmd, s_cmd, f_r, f_s, i1, i2, i_cmd1, i_cmd2;
-  double max_loop_error_m = 0;  // the five-bar's worst closure error over the run
+  // Per physics step: what changes every step (m, N, A).
+  std::vector<double> t, body_z, grf_z, true_r, foot_x, foot_z, i1, i2;
+  // Held between changes: what the controller computes once a cycle, and the drive commands.
+  HeldSignal<int> phase;
+  HeldSignal<double> r_meas, r_cmd, s_cmd, f_r, f_s, i_cmd1, i_cmd2;
+  double max_loop_error_m = 0;   // the five-bar's worst closure error over the run
+  double max_body_floor_fz = 0;  // the largest floor force on the body (not the foot), N
   // The first sample after the controller's first decoded cycle: the measured columns (r_meas,
   // r_cmd, s_cmd, f_r, f_s) hold nothing before it; SIZE_MAX while none has come.
   std::size_t first_cycle = static_cast<std::size_t>(-1);
-  void reserve(std::size_t n);
+  RecordColumns columns{};  // what record_step keeps (set by reserve)
+  void reserve(std::size_t n, RecordColumns c = {});
 };
 
 struct Hop {

@@ -12,8 +12,12 @@
 
 namespace baleka {
 
-// Append one physics step's signals to the record the metrics are computed from.
+// Append one physics step's signals to the record the metrics are computed from: the columns
+// rec->columns names (all of them unless reserve() said otherwise).
 void record_step(RunRecord* rec, const StepSample& s);
+// The same for a fixed choice of columns, chosen once for a run (no test per step).
+using RecordStepFn = void (*)(RunRecord*, const StepSample&);
+RecordStepFn record_step_fn(RecordColumns c);
 
 // trajectory.csv's columns in file order (t, phase, then the numbers), and a step's value in
 // column k (k >= 2, or 0 for t; NaN for phase and for the controller's columns before its

@@ -83,9 +83,12 @@ struct SessionOptions {
                                      // the scenario's own
   bool capture = false;              // keep the bus frames (kept().capture, bus.csv)
   bool keep_rows = false;            // keep every trajectory row in memory (kept().rows)
-  bool deferred_control = false;     // the controller's step is the caller's: use
-                                     // advance_to_control_request(), not run_until()
-  StopToken stop;                    // checked after every step
+  // The record's plot-only columns (the currents; the foot unless the metrics track it):
+  // off where a run draws no plots (check, fit, sweep points).
+  bool plot_columns = true;
+  bool deferred_control = false;  // the controller's step is the caller's: use
+                                  // advance_to_control_request(), not run_until()
+  StopToken stop;                 // checked after every step
   // Called about 100 times a run with the fraction done.
   std::function<void(double done_fraction)> progress;
 };
@@ -177,6 +180,7 @@ class Session {
   Bound bound_;
   Runner runner_;
   RunRecord rec_;
+  RecordStepFn record_ = nullptr;  // the record's columns, chosen once
   StateLog states_;
   std::vector<StepSample> rows_;
   std::int64_t state_k_ = 0;

@@ -31,6 +31,9 @@ class BusSystem {
   // (ideal: run the controller if a control instant is due). Returns false when it stopped
   // before t at a control request (deferred control): answer() it, then call again.
   bool process_until(std::int64_t t_ns);
+  // After process_until(t) returned true: the time of the earliest thing still due (> t), or
+  // INT64_MAX. Nothing changes on the bus before it unless something is sent from outside.
+  std::int64_t next_due_ns() const { return due_ns_; }
   // Deferred control (Firmware::set_deferred_control, and the same for the ideal bus): the
   // controller's step is done outside, between process_until calls.
   void set_deferred_control(bool on);
@@ -80,6 +83,7 @@ class BusSystem {
   std::array<Drive*, 2> drives_{};
   Controller* ctl_ = nullptr;
   std::int64_t period_ns_ = 0, next_ideal_ns_ = 0;
+  std::int64_t due_ns_ = 0;
   std::uint64_t ideal_cycles_ = 0;
   ControlOutput ideal_out_{};
 };

@@ -91,7 +91,6 @@ struct GroundTruth {
   double loop_error_m = 0.0;            // distance between the two lower-link tips
   double foot_penetration_m = 0.0;      // max(0, foot radius - foot centre height)
   double foot_world_x = 0.0;            // foot centre, world x, m
-  double foot_roll_rad = 0.0;           // rotation of the foot's link about world +y
   std::array<double, 2> link_angles{};  // upper-link angles (rotor + backlash play), rad
 };
 
@@ -114,6 +113,7 @@ class Plant {
   MotorAngles motor_angles() const;                // rad
   std::array<double, 2> motor_velocities() const;  // rad/s
   GroundTruth truth() const;
+  double foot_roll_rad() const;  // rotation of the foot's link about world +y, rad
   LegGeometry geometry() const { return geom_; }
   double total_mass_kg() const;
   double foot_radius_m() const;

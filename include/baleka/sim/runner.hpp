@@ -8,6 +8,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -62,17 +63,18 @@ struct RunConfig {
 struct StepSample {
   double t = 0;  // time at the end of the step, s
   GroundTruth truth{};
-  std::array<double, 2> i_cmd{};      // drive commands, A
-  std::array<double, 2> i{};          // mean actual current over the step, A
-  std::array<double, 2> tau{};        // applied joint torques, N m
-  double true_r = 0, true_theta = 0;  // from the true foot position
-  bool control_cycle = false;         // a control period ended with this step
+  std::array<double, 2> i_cmd{};  // drive commands, A
+  std::array<double, 2> i{};      // mean actual current over the step, A
+  std::array<double, 2> tau{};    // applied joint torques, N m
+  bool control_cycle = false;     // a control period ended with this step
   bool controller_ran = false;
   std::uint64_t controller_runs = 0;  // control cycles run so far (0: no feedback decoded yet)
   // Sample-to-actuation latency of a current command that took effect in this step: from the
   // drive sampling the position it reported to the new command being applied (ns); -1: none.
   std::int64_t latency_ns = -1;
   ControlDiagnostics diag{};  // last controller output
+  // Leg length from the true foot position, m (to_polar's r; computed where it is read).
+  double true_r() const { return std::hypot(truth.foot_x, truth.foot_z); }
 };
 
 class Runner {
@@ -140,6 +142,7 @@ class Runner {
   int tick_ = 0;
   std::int64_t step_t0_ = 0;
   std::array<double, 2> step_phi_{}, step_w_{};
+  std::vector<double> angles_;  // the step's shaft angles per loop period, drive 0 then 1
   void finish_step();
 };
 
