@@ -183,7 +183,7 @@ static void BM_ClosedLoopPeriod(benchmark::State& st) {
   TrajectoryWriter traj("/dev/null");
   RunRecord rec;
   RecordColumns cols;
-  cols.currents = cols.foot = logging == 3;
+  cols.currents = cols.foot = cols.foot_z = logging == 3;
   rec.reserve(1 << 22, cols);
   const RecordStepFn record = record_step_fn(cols);
   for (int i = 0; i < 100; ++i) r.step();  // started

@@ -11,7 +11,8 @@ set: {physics.preset: accurate}
 scenarios:
   - {name: jump, file: ../scenarios/jump_table91.yaml, set: {duration_s: 1.4}}
   - {name: force, file: ../scenarios/force_calibration.yaml}
-  - {name: circle, file: ../scenarios/circle_ki200.yaml}
+  # One turn after a second's hold (the rho_thesis window is not read: 11 s, not 18).
+  - {name: circle, file: ../scenarios/circle_ki200.yaml, set: {trajectory.start_s: 1.0, duration_s: 11.0}}
 parameters:
   # The drives' peak limit: the thesis saw the launch saturate at 60 A.
   - {key: drive.peak_current_a, lo: 30, hi: 60, start: 60}
@@ -22,7 +23,7 @@ parameters:
   # Losses the thesis did not measure.
   - {key: model.motor_friction_nm, lo: 0, hi: 1, start: 0}
   - {key: model.knee_friction_nm, lo: 0, hi: 1, start: 0}
-  - {key: model.knee_damping_nm_s, lo: 0, hi: 0.5, start: 0}
+  - {key: model.knee_damping_nm_s, lo: 0, hi: 0.5, start: 0.05}
   # The motors' viscous loss: found negligible.
   - {key: model.motor_damping_nm_s, lo: 0, hi: 0.2, start: 0}
   # Encoder noise: only the tracking records can see it.
@@ -44,11 +45,11 @@ targets:
   - scenario: force
     metrics:
       - {name: force_gradient_n_per_m, value: 185.54, sigma: 3}
-  # Table 9.2 at Ki 200; and the deviation the thesis saw on its best circles (0.01 m), a
-  # measured fact that bounds how much noise and stick-slip the rig could have had.
+  # The deviation the thesis saw on its best circles (0.01 m), a measured fact that bounds how
+  # much noise and stick-slip the rig could have had. Table 9.2's rho is not a target: the
+  # thesis computed it over a log longer than the turn (rho_thesis_*, docs/fidelity.md), a
+  # number time-aligned tracking cannot reach (it made 175 of the fit's chi-squared of 187).
   - scenario: circle
     metrics:
-      - {name: rho_x, value: 0.847, sigma: 0.03}
-      - {name: rho_y, value: 0.632, sigma: 0.03}
       - {name: max_tracking_error_m, value: 0.01, sigma: 0.005}
 optimizer: {method: sbplx, max_evaluations: 300, global_samples: 16, starts: 1, seed: 1}

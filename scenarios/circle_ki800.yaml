@@ -5,14 +5,14 @@ description: >
   final firmware's law (its two-sample "integral", which table 9.2's results came from;
   its k_s = 0.1 on the arc axis).
   Body held in the air.
-duration_s: 11.0
-initial: {r_m: 0.25, hip_height_m: 0.7, body_locked: true}
+duration_s: 18.0  # 4 s before the turn, the turn, 4 s after it (the thesis's log: rho_thesis_*)
+initial: {r_m: 0.364, theta_rad: -0.2783, hip_height_m: 0.7, body_locked: true}  # the table's first point
 controller:
   law: firmware
   table: custom
   phases:
     - {name: track, radial: {ks: 800, kd: 20, ki: 800}, tangential: {ks: 800, kd: 20, ki: 800, scale: 0.1}, r_cmd: 0.25}
-trajectory: {type: circle, center_r_m: 0.35, radius_m: 0.1, period_s: 10.0, start_s: 1.0}
+trajectory: {type: circle, center_r_m: 0.35, radius_m: 0.1, period_s: 10.0, start_s: 4.0}
 metrics: {hops: false, tracking: true}
 expect:
   rho_x: {min: -1, max: 0.9}  # unstable on the firmware law in this frictionless model (docs/fidelity.md)

@@ -191,6 +191,8 @@ TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
   EXPECT_NEAR(*m.find("apex_height_m"), 0.05, 1e-3);
   EXPECT_NEAR(*m.find("hop_period_s"), 0.75, 1e-9);
   EXPECT_NEAR(*m.find("hop_time_shift_pct"), 100.0 * 0.05 / 0.75, 1e-6);
+  // The thesis's reading: the longest period less the shortest, over the mean.
+  EXPECT_NEAR(*m.find("hop_time_shift_range_pct"), 100.0 * 0.1 / 0.75, 1e-6);
   EXPECT_EQ(*m.find("launches"), 3.0);
   // Impulse over the first 20 ms after the first touchdown (at 0.72 s): 20 N x 0.02 s.
   EXPECT_NEAR(*m.find("impact_impulse_n_s"), 0.4, 0.01);
@@ -293,4 +295,81 @@ TEST(Metrics, ARecordWithoutThePlotColumnsGivesTheSameMetricsBitForBit) {
           << name << " " << ma.values[k].name;
     }
   }
+}
+
+namespace {
+// Perfect tracking of the rig's circle (one turn in 10 s from t0 = 4 s): the foot held at the
+// table's first point before it, the circle going on after it; 0.5 ms samples to 18 s.
+struct Circle {
+  std::vector<double> t, x, y;
+  std::vector<TrajectoryPoint> table = circle_trajectory(0.35, 0.1, 10.0, 200, 10.0);
+  Circle() {
+    const std::vector<TrajectoryPoint> on = circle_trajectory(0.35, 0.1, 10.0, 2000, 14.0);
+    for (std::size_t i = 0; i < 36000; ++i) {
+      const double s = i * 0.0005;
+      const std::size_t k = s < 4.0 ? 0 : std::min(on.size() - 1, std::size_t((s - 4.0) * 2000));
+      t.push_back(s);
+      x.push_back(on[k].x);
+      y.push_back(on[k].y);
+    }
+  }
+  std::pair<double, double> rho(double lead_in, double lead_out) const {
+    return *thesis_rho(t, x, y, table, 4.0, 10.0, lead_in, lead_out);
+  }
+};
+}  // namespace
+
+TEST(Metrics, ThesisRhoOnPerfectTrackingReproducesTable92) {
+  const Circle c;
+  // The log exactly one turn: perfect tracking correlates perfectly.
+  const auto one = c.rho(0, 0);
+  EXPECT_NEAR(one.first, 1.0, 1e-6);
+  EXPECT_NEAR(one.second, 1.0, 1e-6);
+  // A log longer than the turn, within the stated range (lead-in 1.25-3.75 s, lead-out
+  // 0.75-4 s), reproduces each row of table 9.2 within 0.05, rho_y below rho_x.
+  const double rows[5][2] = {{0.6716, 0.4463},
+                             {0.63109, 0.48778},
+                             {0.84726, 0.632237},
+                             {0.86448, 0.72518},
+                             {0.82182, 0.72223}};
+  for (const auto& r : rows) {
+    double best = 1e9;
+    for (double li = 1.25; li <= 3.75 + 1e-9; li += 0.125)
+      for (double lo = 0.75; lo <= 4.0 + 1e-9; lo += 0.125) {
+        const auto p = c.rho(li, lo);
+        best = std::min(best, std::max(std::fabs(p.first - r[0]), std::fabs(p.second - r[1])));
+      }
+    EXPECT_LT(best, 0.05) << "table 9.2 row " << r[0] << " / " << r[1];
+  }
+  const auto ki5 = c.rho(3.5, 3.625);
+  EXPECT_NEAR(ki5.first, 0.6716, 0.01);
+  EXPECT_NEAR(ki5.second, 0.4463, 0.01);
+  // A window that leaves the record gives nothing.
+  EXPECT_FALSE(thesis_rho(c.t, c.x, c.y, c.table, 4.0, 10.0, 4.5, 0).has_value());
+}
+
+TEST(Metrics, AReboundCountsOnlyWhereTheFootClearsTheFloor) {
+  // Dropped, landed at 0.2 s, then two contact losses: the foot lifts 1 mm, then 10 mm.
+  Columns r = blank(4000);
+  for (std::size_t i = 0; i < r.t.size(); ++i) {
+    const double t = r.t[i];
+    r.grf_z[i] = t < 0.2 ? 0 : 20;
+    r.body_z[i] = t < 0.2 ? 0.35 + 0.2 - t : 0.35;
+    r.foot_z[i] = -0.33;  // foot centre 0.02 m above the floor: its radius, touching
+    auto lift = [&](double t0, double h) {
+      if (t < t0 || t >= t0 + 0.1) return;
+      r.grf_z[i] = 0;
+      r.body_z[i] = 0.35 + h * std::sin(kPi * (t - t0) / 0.1);
+    };
+    lift(0.5, 0.001);
+    lift(1.2, 0.010);
+  }
+  MetricsOptions o;
+  o.foot_starts_on_floor = false;
+  o.foot_radius_m = 0.02;
+  EXPECT_EQ(*compute_metrics(r.record(), o).find("rebounds"), 1.0);  // 2 mm by default
+  o.rebound_clearance_m = 0;
+  EXPECT_EQ(*compute_metrics(r.record(), o).find("rebounds"), 2.0);
+  o.rebound_clearance_m = 0.02;
+  EXPECT_EQ(*compute_metrics(r.record(), o).find("rebounds"), 0.0);
 }

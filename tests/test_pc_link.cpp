@@ -348,6 +348,35 @@ TEST(FlashedController, TheSquareTableIsTheRigsOwnNotItsMirror) {
   EXPECT_LT(worst, 1e-6);  // the tables are floats
 }
 
+TEST(FlashedController, TheCircleStartsWhereTheRigsTableDoes) {
+  // The rig's circle starts at its leftmost point, (-0.1, -0.35) m, and heads down: the bottom
+  // (r = 0.45 m) a quarter turn on. Where a log starts on the circle decides the thesis's rho.
+  const std::vector<TrajectoryPoint> t = circle_trajectory(0.35, 0.1, 10.0, 200, 10.0);
+  ASSERT_EQ(t.size(), 2000u);
+  EXPECT_NEAR(t[0].x, -0.1, 1e-12);
+  EXPECT_NEAR(t[0].y, -0.35, 1e-12);
+  EXPECT_LT(t[1].y, t[0].y);
+  EXPECT_NEAR(t[500].y, -0.45, 1e-12);
+  EXPECT_NEAR(t[1000].x, 0.1, 1e-12);
+  const char* dir = std::getenv("BALEKA_FIRMWARE_DIR");
+  if (!dir || !*dir) {
+    if (std::getenv("BALEKA_REQUIRE_FIRMWARE"))
+      FAIL() << "BALEKA_REQUIRE_FIRMWARE is set but BALEKA_FIRMWARE_DIR is not";
+    GTEST_SKIP() << "BALEKA_FIRMWARE_DIR is not set: the rig's own circle is not compared";
+  }
+  const std::string c = std::string(dir) + "/Inc/circle/";
+  const std::vector<double> r = c_float_array(c + "rtraj_lookuptable.h");
+  const std::vector<double> th = c_float_array(c + "thetatraj_lookuptable.h");
+  ASSERT_EQ(r.size(), 2000u) << dir;
+  ASSERT_EQ(th.size(), 2000u) << dir;
+  double worst = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    const Polar p = to_polar({t[i].x, t[i].y});
+    worst = std::max({worst, std::fabs(p.r - r[i]), std::fabs(p.theta - th[i])});
+  }
+  EXPECT_LT(worst, 2e-5);  // the table's floats, and its phase rounded to 7 digits
+}
+
 TEST(FlashedController, ForceIsTheFirmwareSpringOnItsGainSet) {
   // With ki = 0: f_r = k_r (ks_r (r - r_cmd) + kd_r r_dot), tau = J^T F, I = +-tau / k_i.
   FlashedController f;

@@ -14,8 +14,9 @@ std::vector<TrajectoryPoint> circle_trajectory(double center_r, double radius, d
   const auto n = static_cast<std::size_t>(std::llround(duration_s * rate_hz));
   std::vector<TrajectoryPoint> out(n);
   for (std::size_t i = 0; i < n; ++i) {
+    // The rig's table (Inc/circle/): from the leftmost point, down through the bottom first.
     const double ph = 2.0 * kPi * static_cast<double>(i) / (rate_hz * period_s);
-    out[i] = {radius * std::sin(ph), -center_r + radius * std::cos(ph)};
+    out[i] = {-radius * std::cos(ph), -center_r - radius * std::sin(ph)};
   }
   return out;
 }

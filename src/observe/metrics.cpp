@@ -17,8 +17,8 @@ bool contains(const std::vector<int>& v, int x) {
 void RunRecord::reserve(std::size_t n, RecordColumns c) {
   columns = c;
   for (auto* v : {&t, &body_z, &grf_z, &true_r}) v->reserve(n);
-  if (c.foot)
-    for (auto* v : {&foot_x, &foot_z}) v->reserve(n);
+  if (c.foot) foot_x.reserve(n);
+  if (c.foot || c.foot_z) foot_z.reserve(n);
   if (c.currents)
     for (auto* v : {&i1, &i2}) v->reserve(n);
   // Held signals change about once a 5 ms cycle: a 0.2 ms step makes 25 steps a change.
@@ -169,6 +169,32 @@ std::optional<double> damping_ratio(const std::vector<double>& t, const std::vec
   return d / std::sqrt((2.0 * kPi * n) * (2.0 * kPi * n) + d * d);
 }
 
+std::optional<std::pair<double, double>> thesis_rho(const std::vector<double>& t,
+                                                    const std::vector<double>& x,
+                                                    const std::vector<double>& y,
+                                                    const std::vector<TrajectoryPoint>& table,
+                                                    double table_start_s, double period_s,
+                                                    double lead_in_s, double lead_out_s) {
+  const std::size_t n = std::min({t.size(), x.size(), y.size()});
+  const double a = table_start_s - lead_in_s, b = table_start_s + period_s + lead_out_s;
+  if (n < 2 || table.size() < 2 || a < t.front() || b > t[n - 1] || !(b > a)) return std::nullopt;
+  std::vector<double> fx, fy, tx, ty;
+  fx.reserve(table.size());
+  fy.reserve(table.size());
+  std::size_t j = 0;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    // The window's N samples at the table's spacing stretched: table point k at a + k (b-a)/N.
+    const double s = a + (b - a) * static_cast<double>(k) / static_cast<double>(table.size());
+    while (j + 2 < n && t[j + 1] < s) ++j;
+    const double w = t[j + 1] > t[j] ? std::clamp((s - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
+    fx.push_back(x[j] + w * (x[j + 1] - x[j]));
+    fy.push_back(y[j] + w * (y[j + 1] - y[j]));
+    tx.push_back(table[k].x);
+    ty.push_back(table[k].y);
+  }
+  return std::make_pair(pearson(fx, tx), pearson(fy, ty));
+}
+
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   const std::size_t n = std::min(a.size(), b.size());
   if (n < 2) return 0;
@@ -214,7 +240,7 @@ struct MetricContext {
     if (opt.hops) find_hops();
     if (opt.tracking) {
       for (std::size_t i = 0; i < n; ++i) {
-        if (t[i] < opt.tracking_start_s || rec.r_cmd[i] <= 0) continue;
+        if (t[i] < opt.tracking_start_s || t[i] > opt.tracking_end_s || rec.r_cmd[i] <= 0) continue;
         const double rc = rec.r_cmd[i];
         const FootXY target = to_xy({rc, rec.s_cmd[i] / rc});
         const double x = target.x, y = target.y;
@@ -247,6 +273,31 @@ struct MetricContext {
     apex = compute_apex();
     periods = compute_periods();
     force_fit = compute_force_fit();
+    if (opt.tracking && !opt.thesis_table.empty() && rec.foot_x.size() == n) thesis_rhos();
+  }
+
+  // rho the thesis's way at the centre of the lead-in and lead-out range, and its band over
+  // a 5 x 5 grid of the range (the windows that fit in the record).
+  std::optional<std::pair<double, double>> rho_thesis, rho_lo, rho_hi;
+  void thesis_rhos() {
+    auto at = [&](double li, double lo) {
+      return thesis_rho(rec.t, rec.foot_x, rec.foot_z, opt.thesis_table, opt.thesis_table_start_s,
+                        opt.thesis_table_period_s, li, lo);
+    };
+    rho_thesis = at(0.5 * (opt.lead_in_min_s + opt.lead_in_max_s),
+                    0.5 * (opt.lead_out_min_s + opt.lead_out_max_s));
+    for (int a = 0; a < 5; ++a)
+      for (int b = 0; b < 5; ++b) {
+        const auto r =
+            at(opt.lead_in_min_s + 0.25 * a * (opt.lead_in_max_s - opt.lead_in_min_s),
+               opt.lead_out_min_s + 0.25 * b * (opt.lead_out_max_s - opt.lead_out_min_s));
+        if (!r) continue;
+        if (!rho_lo) rho_lo = rho_hi = r;
+        rho_lo =
+            std::make_pair(std::min(rho_lo->first, r->first), std::min(rho_lo->second, r->second));
+        rho_hi =
+            std::make_pair(std::max(rho_hi->first, r->first), std::max(rho_hi->second, r->second));
+      }
   }
 
   void find_hops() {
@@ -324,6 +375,16 @@ struct MetricContext {
     for (double x : p) dev = std::max(dev, std::fabs(x - mean));
     return std::make_pair(mean, dev);
   }
+  // The largest launch-to-launch period less the smallest (three hops or more).
+  std::optional<double> period_range() const {
+    if (hop_launches.size() < 3) return std::nullopt;
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t k = 1; k < hop_launches.size(); ++k) {
+      lo = std::min(lo, hop_launches[k] - hop_launches[k - 1]);
+      hi = std::max(hi, hop_launches[k] - hop_launches[k - 1]);
+    }
+    return hi - lo;
+  }
   // Least-squares fit of the plateau forces against the offset from the first set-point.
   std::optional<std::pair<double, double>> compute_force_fit() const {
     if (cal_off.size() < 2) return std::nullopt;
@@ -376,6 +437,14 @@ std::vector<MetricDef> make_registry() {
          const auto& p = c.periods;
          return p ? V(100.0 * p->second / p->first) : std::nullopt;
        }},
+      {"hop_time_shift_range_pct", "%",
+       "the largest launch-to-launch period less the smallest, over their mean (three hops or "
+       "more): the thesis's reading (sec. 9.6: a 0.15 s shift between jumps of 0.7 s, 21 %; "
+       "0.06 s, 8.57 %, without its outlier)",
+       [](C c) -> V {
+         const auto r = c.period_range();
+         return r && c.periods ? V(100.0 * *r / c.periods->first) : std::nullopt;
+       }},
       {"hop_period_s", "s", "mean launch-to-launch period of the hops (three hops or more)",
        [](C c) -> V {
          const auto& p = c.periods;
@@ -425,6 +494,21 @@ std::vector<MetricDef> make_registry() {
        [](C c) { return c.opt.tracking ? V(pearson(c.tx, c.fx)) : std::nullopt; }},
       {"rho_y", "", "Pearson correlation of the foot's y with its target's (tracking)",
        [](C c) { return c.opt.tracking ? V(pearson(c.ty, c.fz)) : std::nullopt; }},
+      {"rho_thesis_x", "",
+       "rho_x as sec. 9.8.3 computed it: the foot's x over the logged window (lead-in, one "
+       "turn, lead-out; the ranges' centres) resampled to the table's length, against the "
+       "table (a circle)",
+       [](C c) { return c.rho_thesis ? V(c.rho_thesis->first) : std::nullopt; }},
+      {"rho_thesis_y", "", "the same for y",
+       [](C c) { return c.rho_thesis ? V(c.rho_thesis->second) : std::nullopt; }},
+      {"rho_thesis_x_lo", "", "the least rho_thesis_x over the lead-in and lead-out ranges",
+       [](C c) { return c.rho_lo ? V(c.rho_lo->first) : std::nullopt; }},
+      {"rho_thesis_x_hi", "", "the largest rho_thesis_x over the lead-in and lead-out ranges",
+       [](C c) { return c.rho_hi ? V(c.rho_hi->first) : std::nullopt; }},
+      {"rho_thesis_y_lo", "", "the least rho_thesis_y over the ranges",
+       [](C c) { return c.rho_lo ? V(c.rho_lo->second) : std::nullopt; }},
+      {"rho_thesis_y_hi", "", "the largest rho_thesis_y over the ranges",
+       [](C c) { return c.rho_hi ? V(c.rho_hi->second) : std::nullopt; }},
       {"max_tracking_error_m", "m", "largest distance of the foot from its target (tracking)",
        [](C c) { return when(c.opt.tracking, c.track_max); }},
       {"rms_tracking_error_m", "m", "RMS distance of the foot from its target (tracking)",
@@ -456,14 +540,26 @@ std::vector<MetricDef> make_registry() {
            if (c.rec.t[i] >= td && c.rec.t[i] < td + 0.2) mr = std::min(mr, c.rec.true_r[i]);
          return when(mr < 1, mr);
        }},
-      {"rebounds", "", "lift-offs of the foot after its first touchdown (drops; debounced)",
+      {"rebounds", "",
+       "lift-offs of the foot after its first touchdown (drops; debounced) in which its "
+       "underside clears the floor by more than metrics.rebound_clearance_m",
        [](C c) -> V {
          if (!c.opt.hops) return std::nullopt;
+         const auto& t = c.rec.t;
+         const bool height = c.rec.foot_z.size() == t.size();
          double n = 0;
          bool landed = false;
-         for (const ContactChange& k : c.contacts) {
-           if (k.on) landed = true;
-           if (!k.on && landed) n += 1;
+         for (std::size_t k = 0; k < c.contacts.size(); ++k) {
+           const ContactChange& e = c.contacts[k];
+           if (e.on) landed = true;
+           if (e.on || !landed) continue;
+           // Its highest clearance until the next touchdown (or the end).
+           const double until = k + 1 < c.contacts.size() ? c.contacts[k + 1].t : t.back();
+           double top = -INFINITY;
+           for (std::size_t i = 0; height && i < t.size(); ++i)
+             if (t[i] >= e.t && t[i] <= until)
+               top = std::max(top, c.rec.body_z[i] + c.rec.foot_z[i] - c.opt.foot_radius_m);
+           if (!height || top > c.opt.rebound_clearance_m) n += 1;
          }
          return n;
        }},

@@ -11,7 +11,7 @@
 namespace baleka {
 
 namespace {
-template <bool kFoot, bool kCurrents>
+template <bool kFoot, bool kFootZ, bool kCurrents>
 void append_step(RunRecord* rec, const StepSample& s) {
   if (s.controller_runs > 0 && rec->first_cycle > rec->t.size()) rec->first_cycle = rec->t.size();
   rec->t.push_back(s.t);
@@ -20,10 +20,8 @@ void append_step(RunRecord* rec, const StepSample& s) {
   if (s.truth.body_floor_fz > rec->max_body_floor_fz)
     rec->max_body_floor_fz = s.truth.body_floor_fz;
   rec->true_r.push_back(s.true_r());
-  if constexpr (kFoot) {
-    rec->foot_x.push_back(s.truth.foot_x);
-    rec->foot_z.push_back(s.truth.foot_z);
-  }
+  if constexpr (kFoot) rec->foot_x.push_back(s.truth.foot_x);
+  if constexpr (kFoot || kFootZ) rec->foot_z.push_back(s.truth.foot_z);
   rec->phase.push_back(s.diag.phase);
   rec->r_meas.push_back(s.diag.r);
   rec->r_cmd.push_back(s.diag.r_cmd);
@@ -41,8 +39,10 @@ void append_step(RunRecord* rec, const StepSample& s) {
 }  // namespace
 
 RecordStepFn record_step_fn(RecordColumns c) {
-  if (c.foot) return c.currents ? append_step<true, true> : append_step<true, false>;
-  return c.currents ? append_step<false, true> : append_step<false, false>;
+  if (c.foot) return c.currents ? append_step<true, true, true> : append_step<true, true, false>;
+  if (c.foot_z)
+    return c.currents ? append_step<false, true, true> : append_step<false, true, false>;
+  return c.currents ? append_step<false, false, true> : append_step<false, false, false>;
 }
 
 void record_step(RunRecord* rec, const StepSample& s) {

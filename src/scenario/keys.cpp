@@ -466,6 +466,23 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_flag("metrics.current_tracking",
                        "drive current against its command at each period's end",
                        [](S& s) -> bool& { return s.current_tracking; }));
+  // The thesis's rho (sec. 9.8.3): the range of its log's lead-in and lead-out, which
+  // reproduces table 9.2 on perfect tracking (docs/fidelity.md).
+  v.push_back(key_num("metrics.thesis_lead_in_min_s", "s", 0, 60,
+                      "rho_thesis: shortest log before the circle starts",
+                      [](S& s) -> double& { return s.metrics.lead_in_min_s; }));
+  v.push_back(key_num("metrics.thesis_lead_in_max_s", "s", 0, 60,
+                      "rho_thesis: longest log before the circle starts",
+                      [](S& s) -> double& { return s.metrics.lead_in_max_s; }));
+  v.push_back(key_num("metrics.thesis_lead_out_min_s", "s", 0, 60,
+                      "rho_thesis: shortest log after its first turn",
+                      [](S& s) -> double& { return s.metrics.lead_out_min_s; }));
+  v.push_back(key_num("metrics.thesis_lead_out_max_s", "s", 0, 60,
+                      "rho_thesis: longest log after its first turn",
+                      [](S& s) -> double& { return s.metrics.lead_out_max_s; }));
+  v.push_back(key_num("metrics.rebound_clearance_m", "m", 0, 1,
+                      "a rebound counts when the foot's underside clears the floor by more",
+                      [](S& s) -> double& { return s.metrics.rebound_clearance_m; }));
   return v;
 }
 

@@ -1006,6 +1006,15 @@ void derive_timeline(const YAML::Node& root, YAML::Node r, const Ctx& ctx,
   phase_indices(phases, sc->launch_phases.names, true, {}, &sc->metrics.launch_phases);
   phase_indices(phases, sc->flight_phases.names, true, {}, &sc->metrics.flight_phases);
   sc->metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
+  if (tj.type == "circle") {
+    // The tracking metrics over the first turn, as the thesis's log; one turn for its rho.
+    sc->metrics.tracking_end_s = tj.start_s + tj.period_s;
+    const double rate = 1e9 / static_cast<double>(rc.firmware.period_ns);
+    sc->metrics.thesis_table =
+        circle_trajectory(tj.center_r_m, tj.radius_m, tj.period_s, rate, tj.period_s);
+    sc->metrics.thesis_table_start_s = tj.start_s;
+    sc->metrics.thesis_table_period_s = tj.period_s;
+  }
   sc->metrics.foot_starts_on_floor = !rc.init.body_locked &&
                                      !std::isnan(rc.init.foot_clearance_m) &&
                                      rc.init.foot_clearance_m < 0.002;

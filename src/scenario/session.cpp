@@ -63,6 +63,7 @@ Session::Session(const Scenario& s, SessionOptions o)
   RecordColumns cols;
   cols.currents = o_.plot_columns;
   cols.foot = o_.plot_columns || bound_.metrics.tracking;
+  cols.foot_z = cols.foot || bound_.metrics.hops;  // a rebound's clearance
   rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2, cols);
   record_ = record_step_fn(cols);
   if (s.state_rate_hz > 0) {
@@ -226,6 +227,7 @@ Metrics Session::metrics() const {
       s_.run.ideal_bus ? c.controller_runs : static_cast<double>(fc.cycles - fc.idle_cycles);
   MetricsOptions mo = bound_.metrics;
   mo.total_mass_kg = runner_.plant().total_mass_kg();
+  mo.foot_radius_m = runner_.plant().foot_radius_m();
   mo.gravity = s_.run.plant.gravity_m_s2;
   return compute_metrics(rec_, mo, c);
 }

@@ -122,7 +122,8 @@ def test_lockstep_session_over_a_pseudo_terminal(cli, source, tmp_path):
         c = pclink.decode_telemetry(raw)
         assert (t.log, t.counts, t.velocity_ds1, t.current_dc1, t.status) == \
                (c.log, c.counts, c.velocity_ds1, c.current_dc1, c.status)
-    assert all(t0 == 5_000_000 * (k + 1) for k, (t0, _) in enumerate(tel))
+    off = [(k, t0) for k, (t0, _) in enumerate(tel) if t0 != 5_000_000 * (k + 1)]
+    assert not off, f"telemetry not at the cycle starts (index, t_start_ns): {off[:5]}"
 
     # ... and trajectory.csv's row at the packet's time holds the same cycle's controller output
     # (a packet leaves at a cycle's start with the previous cycle's values).

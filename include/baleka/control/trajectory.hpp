@@ -14,7 +14,9 @@ struct TrajectoryPoint {
 };
 
 // A circle of `radius` about (0, -center_r), one revolution per `period_s`, sampled at rate_hz,
-// for `duration_s`. The firmware's circle: radius 0.1, centre r = 0.35.
+// for `duration_s`, as the rig's circle table runs: from the leftmost point (-radius,
+// -center_r) down through the bottom, then the right and the top. The firmware's circle:
+// radius 0.1, centre r = 0.35 (2000 points at 200 Hz: 10 s a turn).
 std::vector<TrajectoryPoint> circle_trajectory(double center_r, double radius, double period_s,
                                                double rate_hz, double duration_s);
 // The firmware's square: x in [-half, half], y in [y_low, y_high], side_s per side.

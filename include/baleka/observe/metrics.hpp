@@ -6,12 +6,14 @@
 // docs/scenarios.md all read it.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "baleka/control/trajectory.hpp"
 #include "baleka/observe/held_signal.hpp"
 
 namespace baleka {
@@ -22,7 +24,8 @@ namespace baleka {
 // draws no plots and tracks nothing keeps neither (those columns stay empty).
 struct RecordColumns {
   bool currents = true;
-  bool foot = true;
+  bool foot = true;    // foot_x and foot_z
+  bool foot_z = true;  // foot_z alone (a rebound's clearance); implied by foot
 };
 
 struct RunRecord {
@@ -72,15 +75,36 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b);
 struct MetricsOptions {
   double total_mass_kg = 2.2;
   double gravity = 9.81;
-  std::vector<int> launch_phases;  // phase indices that count as a launch
-  std::vector<int> flight_phases;  // phase indices that count as flight (recovery time)
-  bool oscillation = false;        // spring-damper tests: frequency and damping of true r
-  bool tracking = false;           // trajectory tests: rho_x, rho_y, error
-  bool force_calibration = false;  // GRF against the set-point offset over r_cmd plateaus
-  double tracking_start_s = 0;     // tracking metrics from this time on
+  std::vector<int> launch_phases;    // phase indices that count as a launch
+  std::vector<int> flight_phases;    // phase indices that count as flight (recovery time)
+  bool oscillation = false;          // spring-damper tests: frequency and damping of true r
+  bool tracking = false;             // trajectory tests: rho_x, rho_y, error
+  bool force_calibration = false;    // GRF against the set-point offset over r_cmd plateaus
+  double tracking_start_s = 0;       // tracking metrics from this time on
+  double tracking_end_s = INFINITY;  // and up to this time (a circle: its first turn)
   bool hops = true;
   bool foot_starts_on_floor = true;
+  // The thesis's rho (sec. 9.8.3, rho_thesis_*): one turn of the table, when it starts, and the
+  // range of the log's lead-in before it and lead-out after it (s). Empty table: none.
+  std::vector<TrajectoryPoint> thesis_table;
+  double thesis_table_start_s = 0, thesis_table_period_s = 0;
+  double lead_in_min_s = 1.25, lead_in_max_s = 3.75;
+  double lead_out_min_s = 0.75, lead_out_max_s = 4.0;
+  // A rebound counts when the foot's underside clears the floor by more than this (m).
+  double rebound_clearance_m = 0.002;
+  double foot_radius_m = 0.0;  // the model's, for that clearance
 };
+
+// The thesis's rho (sec. 9.8.3): the foot's x and y over the logged window [table start -
+// lead_in, table start + one turn + lead_out), resampled by linear interpolation to the table's
+// length (its N points at N equal steps of the window), correlated with one turn of the table.
+// nullopt where the window leaves the record.
+std::optional<std::pair<double, double>> thesis_rho(const std::vector<double>& t,
+                                                    const std::vector<double>& x,
+                                                    const std::vector<double>& y,
+                                                    const std::vector<TrajectoryPoint>& table,
+                                                    double table_start_s, double period_s,
+                                                    double lead_in_s, double lead_out_s);
 
 // What the run itself counted (the firmware, the drives, the control loop).
 struct RunCounters {

@@ -83,8 +83,8 @@ struct SessionOptions {
                                      // the scenario's own
   bool capture = false;              // keep the bus frames (kept().capture, bus.csv)
   bool keep_rows = false;            // keep every trajectory row in memory (kept().rows)
-  // The record's plot-only columns (the currents; the foot unless the metrics track it):
-  // off where a run draws no plots (check, fit, sweep points).
+  // The record's plot-only columns (the currents; the foot unless the metrics track it or
+  // count rebounds): off where a run draws no plots (check, fit, sweep points).
   bool plot_columns = true;
   bool deferred_control = false;  // the controller's step is the caller's: use
                                   // advance_to_control_request(), not run_until()
