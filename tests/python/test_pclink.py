@@ -117,13 +117,14 @@ def test_lockstep_session_over_a_pseudo_terminal(cli, source, tmp_path):
            if link_ == "pc" and d == "tx"]
     # 5 ms to 2.995 s; pyserial's open flushes what waited in the terminal (the first packet).
     assert len(tel) == 599 and len(got) >= 598
+    # Every frame at its cycle's start, the one the open flushed included.
+    off = [(k, t0) for k, (t0, _) in enumerate(tel) if t0 != 5_000_000 * (k + 1)]
+    assert not off, f"telemetry not at the cycle starts (index, t_start_ns): {off[:5]}"
     tel = tel[len(tel) - len(got):]
     for t, (t0, raw) in zip(got, tel):
         c = pclink.decode_telemetry(raw)
         assert (t.log, t.counts, t.velocity_ds1, t.current_dc1, t.status) == \
                (c.log, c.counts, c.velocity_ds1, c.current_dc1, c.status)
-    off = [(k, t0) for k, (t0, _) in enumerate(tel) if t0 != 5_000_000 * (k + 1)]
-    assert not off, f"telemetry not at the cycle starts (index, t_start_ns): {off[:5]}"
 
     # ... and trajectory.csv's row at the packet's time holds the same cycle's controller output
     # (a packet leaves at a cycle's start with the previous cycle's values).
