@@ -125,25 +125,24 @@ std::string classes_section(Runner& R) {
   };
   const double land = R.get("jump_table91", "landing_min_leg_radius_m", {kCalibration});
   row("E.1 landing points", "like for like",
-      "table E.1: the body's height against time from the video, frame by frame",
-      "The same quantity at the same times; the calibrated model matches the rest height at "
-      "584 ms.");
-  row("landing minimum r", "set-up contradicted: a sensitivity study",
-      "table 9.1's landing gains; a minimum leg length of 0.24 m",
-      "Table 9.1's landing gains at the touchdown speed the video gives (1.5-2.0 m/s) compress "
-      "the 2.2 kg leg to 0.18-0.20 m (calibrated " +
-          f(land, "%.3f") +
-          " m); 0.24 m needs a touchdown at 0.54 m/s or less. A study over the touchdown speed, "
-          "not a prediction.");
+      "table E.1: \"Launch and compliant landing video frame data\"",
+      "The same quantity (the body's height) at the same times, the landing points held out of "
+      "the fit.");
+  row("landing minimum r", "set-up unstated: a sensitivity study",
+      "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
+      "of approximately 0.24 m\"",
+      "The landing gains are table 9.1's, the speed the leg touched down at is not given: the "
+      "calibrated jump, landing from the video's apex, comes down to " +
+          f(land, "%.3f") + " m. A study over the touchdown speed, not a prediction.");
   const double shift_range = R.get("hops_continuous", "hop_time_shift_range_pct", {kCalibration});
   row("consecutive hops' period and time shift", "set-up unstated: a sensitivity study",
       "sec. 9.6: \"a maximum time phase shift of 0.15 s was seen between jumps, over a total "
       "mean jump duration 0.7 s\"; \"the maximum deviation in time is approximately 0.06 s, or "
       "8.57%\"",
-      "No controller, phase table or wait is named. A 25 cm hop flies at most 0.46 s, so the rig "
-      "stood 0.24 s or more a hop; a 130 N thrust peak on the calibrated spring stores at most "
-      "4.9 J, less than the 5.4 J a 25 cm hop needs: no one phase logic meets all four numbers. "
-      "The thesis's reading of the shift is the range (hop_time_shift_range_pct: " +
+      "No controller, phase table or wait is named. A 25 cm hop flies 0.45 s (2 sqrt(2 h / g)), "
+      "so in a 0.7 s period the rig stood 0.25 s or more a hop, and needs 5.4 J a hop (m g h): "
+      "the period and the height fix a phase logic the thesis does not give. The thesis's "
+      "reading of the shift is the range (hop_time_shift_range_pct: " +
           f(shift_range, "%.1f") + " % calibrated), the table's row the largest deviation.");
   row("rho_x / rho_y (table 9.2)", "defined differently: compared with the thesis's procedure",
       "sec. 9.8.3: \"The circular trajectory was first linearly interpolated so that the "
@@ -154,7 +153,7 @@ std::string classes_section(Runner& R) {
       "time-aligned samples give 1.000 / 0.999. rho_thesis_* in summary.json, their band over "
       "that range.");
   row("drop grid", "set-up unstated: a sensitivity study",
-      "sec. 9.4: drops from \"a maximum of 0.5 m\"",
+      "sec. 9.4: \"The drop tests were performed from a maximum height of 0.5 m\"",
       "The height is a maximum, not a value: from a 0.15-0.2 m foot clearance all three "
       "criteria are met; rebounds count a lift-off only when the foot clears the floor by "
       "metrics.rebound_clearance_m (2 mm).");
