@@ -90,10 +90,10 @@ baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
   src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp
   src/scenario/session.cpp src/scenario/compare.cpp src/scenario/controller_library.cpp
-  DEPS observe LIBS yaml-cpp ${CMAKE_DL_LIBS})
+  src/scenario/posterior.cpp DEPS observe LIBS yaml-cpp ${CMAKE_DL_LIBS})
 
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
-baleka_layer(fit SOURCES src/fit/fit.cpp DEPS scenario LIBS PkgConfig::NLOPT)
+baleka_layer(fit SOURCES src/fit/fit.cpp src/fit/predict.cpp DEPS scenario LIBS PkgConfig::NLOPT)
 
 # The live view: a layer of its own above scenario, linked by the tool alone (GLFW, X11).
 find_package(glfw3 3.3 REQUIRED)
@@ -141,7 +141,7 @@ target_link_libraries(baleka
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
   src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp
-  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp)
+  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp src/cli/cmd_predict.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warnings)
 

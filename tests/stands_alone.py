@@ -16,7 +16,7 @@ Every tracked text file (sources, tests, scripts, documents) is read for citatio
   pages do not have;
 - nothing may point at a folder beside the repository (`../anything`) or at a
   path on a developer's machine (`/work/...`, `/home/...`).
-A document the tool writes (compare.md, in a comparison's output folder) is output, not a
+A document the tool writes (compare.md or predict.md, in an output folder) is output, not a
 citation. One file is exempt from the second and third rules: .ci/run hands test data from beside the
 repository to the tests through environment variables (BALEKA_FIRMWARE_DIR).
 Exit 1 listing every bad citation as file:line: citation: why.
@@ -38,7 +38,7 @@ BESIDE = re.compile(r"(?<![\w.])\.\./(?:\.\./)*shared\b|(?<![\w./-])shared/[\w-]
 NUMBERED = re.compile(r"([\w.-]+\.md),?\s+(?:sec\.|section)\s*\d")
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 # Documents baleka writes into its results: named, never cited.
-WRITTEN = {"compare.md"}
+WRITTEN = {"compare.md", "predict.md"}
 PLACEHOLDER = re.compile(r"<[^>]*>|\{[^}]*\}|\$|(?<![\w-])[A-Z][A-Z_]+(?![\w-])")
 
 

@@ -666,3 +666,36 @@ TEST(Cli, FitKilledOrInterruptedResumesToTheSameResult) {
   EXPECT_NE(out.find("usage: baleka fit FIT.yaml"), std::string::npos);
   fs::remove_all(d);
 }
+
+TEST(Cli, PredictWritesBandsAndRefusesABadCalibration) {
+  const fs::path d = scratch("predict");
+  fs::create_directories(d);
+  std::string out;
+  ASSERT_EQ(run("predict thesis_rig " + kSrc + "/scenarios/drop_ks500_kd10.yaml --samples 3 " +
+                    "--jobs 2 --out " + (d / "p").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("peak_grf_n"), std::string::npos) << out;
+  EXPECT_NE(out.find("every sigma is scaled"), std::string::npos) << out;  // chi2/dof 2.35
+  EXPECT_TRUE(fs::exists(d / "p" / "predict.md"));
+  // Its own earlier result is replaced; a directory of anything else is not.
+  const std::string again =
+      "predict thesis_rig " + kSrc + "/scenarios/drop_ks500_kd10.yaml --samples 2 --out ";
+  EXPECT_EQ(run(again + (d / "p").string(), &out), 0) << out;
+  fs::create_directories(d / "mine");
+  std::ofstream(d / "mine" / "notes.txt") << "mine\n";
+  EXPECT_EQ(run(again + (d / "mine").string(), &out), 2) << out;
+  EXPECT_TRUE(fs::exists(d / "mine" / "notes.txt"));
+  std::ofstream(d / "bad.yaml") << "name: bad\nparameters: {}\n";
+  EXPECT_EQ(
+      run("predict " + (d / "bad.yaml").string() + " " + kSrc + "/scenarios/drop_ks500_kd10.yaml",
+          &out),
+      2);
+  EXPECT_NE(out.find("bad.yaml"), std::string::npos) << out;
+  EXPECT_NE(out.find("parameters"), std::string::npos) << out;
+  EXPECT_EQ(run("predict thesis_rig", &out), 2);  // no scenario
+  EXPECT_EQ(run("predict --help", &out), 0);
+  EXPECT_NE(out.find("90 % band"), std::string::npos);
+  fs::remove_all(d);
+}

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "baleka/fit/fit.hpp"
+#include "baleka/fit/predict.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/scenario.hpp"
@@ -385,4 +386,115 @@ TEST(Fit, AFitThatDoesNotFitSaysSoAndAnUndeterminedParameterIsNamedSo) {
   }
   EXPECT_GE(rows, 5);
   fs::remove_all(d);
+}
+
+// --- predict: the posterior sampled ------------------------------------------------------------
+
+namespace {
+// A posterior of three parameters: two determined and correlated (rho 0.6), chi2/dof 4 (so
+// every sigma doubles), one undetermined with a prior, one undetermined without.
+fs::path posterior_file(const fs::path& d) {
+  put(d / "post.yaml",
+      "name: post\n"
+      "objective: {start: 10, best: 8, per_dof: 4}\n"
+      "values: {drive.kt_nm_per_a: 0.075, model.guide_friction_n: 0.7}\n"
+      "physics: {physics.preset: accurate}\n"
+      "parameters:\n"
+      "  drive.kt_nm_per_a: {value: 0.075, sigma: 0.001, start: 0.08, lo: 0.06, hi: 0.09}\n"
+      "  model.guide_friction_n: {value: 0.7, sigma: 0.1, start: 0.66, lo: 0, hi: 20}\n"
+      "  model.knee_friction_nm: {value: 0.1, sigma: .inf, start: 0, lo: 0, hi: 1,"
+      " prior: {value: 0.5, sigma: 0.05, pull: 0}}\n"
+      "  drive.encoder_noise_counts: {value: 3, sigma: .inf, start: 1, lo: 2, hi: 4}\n"
+      "correlations:\n"
+      "  - [1, 0.6, 0, 0]\n"
+      "  - [0.6, 1, 0, 0]\n"
+      "  - [0, 0, 1, 0]\n"
+      "  - [0, 0, 0, 1]\n");
+  return d / "post.yaml";
+}
+double mean_of(const std::vector<std::vector<double>>& s, std::size_t k) {
+  double m = 0;
+  for (std::size_t i = 1; i < s.size(); ++i) m += s[i][k];
+  return m / static_cast<double>(s.size() - 1);
+}
+double cov_of(const std::vector<std::vector<double>>& s, std::size_t a, std::size_t b) {
+  const double ma = mean_of(s, a), mb = mean_of(s, b);
+  double c = 0;
+  for (std::size_t i = 1; i < s.size(); ++i) c += (s[i][a] - ma) * (s[i][b] - mb);
+  return c / static_cast<double>(s.size() - 2);
+}
+}  // namespace
+
+TEST(Predict, SamplesFollowTheScaledLaplacePosteriorAndThePriors) {
+  const Posterior p = load_posterior(posterior_file(scratch("posterior")).string());
+  ASSERT_EQ(p.params.size(), 4u);
+  EXPECT_DOUBLE_EQ(p.scale(), 2.0);  // sqrt(chi2/dof 4)
+  EXPECT_FALSE(p.params[2].determined());
+  const auto s = draw_samples(p, 20001, 7);
+  ASSERT_EQ(s.size(), 20001u);
+  for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(s[0][k], p.params[k].value);  // the fit's own
+  // The determined pair: means at the values, sigmas doubled, their correlation kept.
+  EXPECT_NEAR(mean_of(s, 0), 0.075, 0.0001);
+  EXPECT_NEAR(std::sqrt(cov_of(s, 0, 0)), 0.002, 0.002 * 0.03);
+  EXPECT_NEAR(std::sqrt(cov_of(s, 1, 1)), 0.2, 0.2 * 0.03);
+  EXPECT_NEAR(cov_of(s, 0, 1) / std::sqrt(cov_of(s, 0, 0) * cov_of(s, 1, 1)), 0.6, 0.03);
+  // Undetermined with a prior: the prior, not the fit's value; without: uniform in its bounds.
+  EXPECT_NEAR(mean_of(s, 2), 0.5, 0.002);
+  EXPECT_NEAR(std::sqrt(cov_of(s, 2, 2)), 0.05, 0.05 * 0.03);
+  EXPECT_NEAR(mean_of(s, 3), 3.0, 0.02);
+  EXPECT_NEAR(std::sqrt(cov_of(s, 3, 3)), 2.0 / std::sqrt(12.0), 0.02);
+  for (const auto& row : s)
+    for (std::size_t k = 0; k < 4; ++k) {
+      EXPECT_GE(row[k], p.params[k].lo);
+      EXPECT_LE(row[k], p.params[k].hi);
+    }
+  EXPECT_EQ(draw_samples(p, 50, 7), draw_samples(p, 50, 7));  // seeded
+  EXPECT_NE(draw_samples(p, 50, 7), draw_samples(p, 50, 8));
+}
+
+TEST(Predict, QuantilesAndABadPosteriorFile) {
+  EXPECT_DOUBLE_EQ(quantile({3, 1, 2, 5, 4}, 0.5), 3);
+  EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4, 5}, 0.05), 1.2);  // linear between order statistics
+  EXPECT_DOUBLE_EQ(quantile({1, 2, 3, 4, 5}, 0.95), 4.8);
+  EXPECT_TRUE(std::isnan(quantile({}, 0.5)));
+  const fs::path d = scratch("posterior_bad");
+  put(d / "bad.yaml",
+      "name: bad\nparameters:\n  drive.kt_nm_per_a: {value: 0.075, lo: 0.06, hi: 0.09}\n");
+  try {
+    load_posterior((d / "bad.yaml").string());
+    FAIL() << "a parameter without its sigma was accepted";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), 3);
+    EXPECT_EQ(e.key(), "parameters.drive.kt_nm_per_a.sigma");
+  }
+}
+
+TEST(Predict, BandsFromTheCommittedCalibrationHoldTheFitsOwnRun) {
+  // Four samples of the committed calibration on a drop: every metric of the fit's own run is
+  // the nominal, the band is ordered, the files are written.
+  const fs::path d = scratch("predict_run");
+  const std::string drop = kScenarios + "/drop_ks500_kd10.yaml";
+  PredictOptions o;
+  o.samples = 4;
+  o.jobs = 2;
+  const Prediction p = predict("thesis_rig", {drop}, o);
+  EXPECT_EQ(p.runs, 4u);
+  EXPECT_EQ(p.failed, 0u);
+  const Scenario nominal = load_scenario(
+      drop, {"model.calibration=" + fs::absolute(calibration_path("thesis_rig")).string()});
+  const RunOutcome own = testing_runs::run_only(nominal);
+  ASSERT_FALSE(p.bands.empty());
+  for (const MetricBand& b : p.bands) {
+    const double* v = own.metrics.find(b.metric);
+    ASSERT_NE(v, nullptr) << b.metric;
+    EXPECT_EQ(b.nominal, *v) << b.metric;
+    EXPECT_LE(b.lo, b.median) << b.metric;
+    EXPECT_LE(b.median, b.hi) << b.metric;
+    EXPECT_EQ(b.n, 4u) << b.metric;
+  }
+  write_prediction(p, (d / "out").string());
+  for (const char* f :
+       {"predict.md", "predictions.csv", "samples.csv", "plots/drop_ks500_kd10.png"})
+    EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  if (!HasFailure()) fs::remove_all(d);
 }

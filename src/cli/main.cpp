@@ -74,6 +74,8 @@ const std::vector<Verb>& verbs() {
       {"sweep", "run a scenario over axes of its keys in parallel (and merge shards)", cmd_sweep},
       {"fit", "calibrate scenario keys to recorded data (a fit file)", cmd_fit},
       {"compare", "set runs' metrics side by side and overlay their trajectories", cmd_compare},
+      {"predict", "a calibration's uncertainty in scenarios' metrics: medians and 90 % bands",
+       cmd_predict},
       {"view", "watch a run live in a window (or replay one), poking it as the lab's GUI did",
        cmd_view},
       {"serve", "the simulated robot on its PC link (a pseudo-terminal or TCP), as a PC drove it",

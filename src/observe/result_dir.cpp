@@ -18,10 +18,11 @@ namespace fs = std::filesystem;
 namespace {
 
 const char* kind_line(ResultKind k) {
-  return k == ResultKind::run     ? "baleka run result"
-         : k == ResultKind::sweep ? "baleka sweep result"
-         : k == ResultKind::fit   ? "baleka fit result"
-                                  : "baleka compare result";
+  return k == ResultKind::run       ? "baleka run result"
+         : k == ResultKind::sweep   ? "baleka sweep result"
+         : k == ResultKind::fit     ? "baleka fit result"
+         : k == ResultKind::predict ? "baleka predict result"
+                                    : "baleka compare result";
 }
 
 // What a run directory from before the marker held: its files' names.
@@ -95,14 +96,19 @@ void check_replaceable(const fs::path& dir, ResultKind kind) {
       else if (files)
         listed.insert(line);
     }
-    if (kind != ResultKind::run && kind != ResultKind::compare) return;
+    if (kind != ResultKind::run && kind != ResultKind::compare && kind != ResultKind::predict)
+      return;
     // A partial result whose marker lists no files (its list could not be written, or it
     // is older than the list): only the names a run writes count as baleka's.
     if (!files) marked = false;
-  } else if (kind == ResultKind::fit || kind == ResultKind::compare) {
+  } else if (kind == ResultKind::fit || kind == ResultKind::compare ||
+             kind == ResultKind::predict) {
     refuse(dir, kind,
            std::string("exists, is not empty and is not a ") +
-               (kind == ResultKind::fit ? "fit" : "comparison") + " result");
+               (kind == ResultKind::fit       ? "fit"
+                : kind == ResultKind::predict ? "prediction"
+                                              : "comparison") +
+               " result");
   } else if (kind == ResultKind::sweep) {
     // A sweep directory from before the marker: points/ and the sweep file beside it.
     if (fs::is_directory(dir / "points") && fs::exists(dir / "sweep.yaml")) return;

@@ -32,7 +32,7 @@ inline constexpr const char* kResultMarker = ".baleka-result";
 
 // The kind of directory a marker stands for: a run's results, a sweep's, a fit's or a
 // comparison's (for all but a run's, the marker alone makes them baleka's).
-enum class ResultKind { run, sweep, fit, compare };
+enum class ResultKind { run, sweep, fit, compare, predict };
 
 // `dir` without trailing slashes; throws OutputRefused for an empty name, ".", "..", or a
 // name with a control character (newline, NUL, ...).

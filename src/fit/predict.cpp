@@ -1,0 +1,259 @@
+// Predict: the fit's posterior sampled and run; each metric's median and 90 % band.
+#include "baleka/fit/predict.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <random>
+
+#include "baleka/base/number_text.hpp"
+#include "baleka/observe/plot.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/calibration.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "baleka/scenario/worker_pool.hpp"
+
+namespace baleka {
+
+std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
+                                              std::uint64_t seed) {
+  const std::size_t m = p.params.size();
+  // The determined parameters' covariance: sigma_i sigma_j rho_ij, the sigmas scaled.
+  std::vector<std::size_t> det;
+  for (std::size_t i = 0; i < m; ++i)
+    if (p.params[i].determined()) det.push_back(i);
+  const auto d = static_cast<Eigen::Index>(det.size());
+  Eigen::MatrixXd cov(d, d);
+  for (Eigen::Index a = 0; a < d; ++a)
+    for (Eigen::Index b = 0; b < d; ++b) {
+      const std::size_t i = det[static_cast<std::size_t>(a)], j = det[static_cast<std::size_t>(b)];
+      cov(a, b) =
+          p.params[i].sigma * p.params[j].sigma * p.scale() * p.scale() * p.correlation[i * m + j];
+    }
+  // A factor L with L L^T = cov; the correlations are rounded to 3 digits in the file, so a
+  // matrix that is not quite positive definite is factored through its eigenvalues.
+  Eigen::MatrixXd L;
+  Eigen::LLT<Eigen::MatrixXd> llt(cov);
+  if (llt.info() == Eigen::Success) {
+    L = llt.matrixL();
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(cov);
+    const Eigen::VectorXd ev = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    L = es.eigenvectors() * ev.asDiagonal();
+  }
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::vector<double>> out;
+  out.reserve(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    std::vector<double> row(m);
+    for (std::size_t i = 0; i < m; ++i) row[i] = p.params[i].value;
+    if (s > 0) {
+      Eigen::VectorXd z(d);
+      for (Eigen::Index a = 0; a < d; ++a) z(a) = gauss(rng);
+      const Eigen::VectorXd x = L * z;
+      for (Eigen::Index a = 0; a < d; ++a) row[det[static_cast<std::size_t>(a)]] += x(a);
+      for (std::size_t i = 0; i < m; ++i) {
+        const PosteriorParam& q = p.params[i];
+        if (q.determined()) continue;
+        row[i] = q.has_prior ? q.prior_value + q.prior_sigma * gauss(rng)
+                             : q.lo + (q.hi - q.lo) * unit(rng);
+      }
+      for (std::size_t i = 0; i < m; ++i)
+        row[i] = std::clamp(row[i], p.params[i].lo, p.params[i].hi);
+    }
+    out.push_back(std::move(row));
+  }
+  return out;
+}
+
+double quantile(std::vector<double> v, double q) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double at = std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1);
+  const auto k = static_cast<std::size_t>(at);
+  if (k + 1 >= v.size()) return v.back();
+  return v[k] + (at - static_cast<double>(k)) * (v[k + 1] - v[k]);
+}
+
+Prediction predict(const std::string& calibration, const std::vector<std::string>& scenarios,
+                   const PredictOptions& o) {
+  Prediction r;
+  r.posterior = load_posterior(calibration);
+  r.calibration = std::filesystem::absolute(r.posterior.file).string();
+  r.scenarios = scenarios;
+  const Posterior& post = r.posterior;
+  if (post.scale() > 1)
+    r.notes.push_back("chi2/dof at the fit's optimum is " + number_text(post.chi2_per_dof) +
+                      ": every sigma is scaled by its square root, " + number_text(post.scale()));
+  for (const PosteriorParam& q : post.params)
+    if (!q.determined())
+      r.notes.push_back(
+          q.key + ": undetermined by the fit, drawn from " +
+          (q.has_prior
+               ? "its prior " + number_text(q.prior_value) + " +- " + number_text(q.prior_sigma)
+               : "its bounds [" + number_text(q.lo) + ", " + number_text(q.hi) + "], uniformly"));
+  const std::size_t n = std::max<std::size_t>(1, o.samples);
+  r.samples = draw_samples(post, n, o.seed);
+  // Each run's --set: the calibration, then the sample's values and its seed (sample 0: the
+  // calibration as it is, the scenario's own seed).
+  auto sets_of = [&](std::size_t s) {
+    std::vector<std::string> sets{"model.calibration=" + r.calibration};
+    if (s == 0) return sets;
+    for (std::size_t i = 0; i < post.params.size(); ++i)
+      sets.push_back(post.params[i].key + "=" + number_text(r.samples[s][i]));
+    sets.push_back("seed=" + std::to_string(o.seed * 1000003ull + s));
+    return sets;
+  };
+  // Every scenario loads at the fit's values before anything runs (a bad file stops here).
+  for (const std::string& f : scenarios) (void)load_scenario(f, sets_of(0));
+  const std::size_t total = n * scenarios.size();
+  std::vector<std::vector<Metric>> got(total);
+  std::vector<char> ok(total, 0);
+  std::atomic<std::size_t> done{0};
+  std::mutex mu;
+  PoolOptions po;
+  po.jobs = o.jobs;
+  po.stop = o.stop;
+  r.runs = run_parallel(
+      total,
+      [&](std::size_t k) {
+        const std::size_t sc = k / n, s = k % n;
+        try {
+          const Scenario scn = load_scenario(scenarios[sc], sets_of(s));
+          SessionOptions so;
+          so.stop = o.stop;
+          so.plot_columns = false;
+          Session ses(scn, so);
+          ses.run();
+          if (ses.outcome().ok()) {
+            got[k] = ses.metrics().values;
+            ok[k] = 1;
+          }
+        } catch (const ScenarioError&) {
+          // a sample outside a key's range: counted as failed
+        }
+        const std::size_t d = ++done;
+        if (o.progress) {
+          std::lock_guard<std::mutex> lock(mu);
+          o.progress(d, total);
+        }
+      },
+      po);
+  for (std::size_t k = 0; k < total; ++k) r.failed += ok[k] ? 0 : 1;
+  r.failed += total - r.runs;
+  for (std::size_t sc = 0; sc < scenarios.size(); ++sc) {
+    const std::string name = std::filesystem::path(scenarios[sc]).stem().string();
+    // The metrics in the nominal run's order; a metric a sample lacks is left out of its band.
+    std::vector<std::string> names;
+    std::map<std::string, std::vector<double>> values;
+    std::map<std::string, double> nominal;
+    for (std::size_t s = 0; s < n; ++s)
+      for (const Metric& m : got[sc * n + s]) {
+        if (!values.count(m.name)) names.push_back(m.name);
+        values[m.name].push_back(m.value);
+        if (s == 0) nominal[m.name] = m.value;
+      }
+    for (const std::string& m : names) {
+      MetricBand b;
+      b.scenario = name;
+      b.metric = m;
+      b.nominal = nominal.count(m) ? nominal[m] : NAN;
+      b.median = quantile(values[m], 0.5);
+      b.lo = quantile(values[m], 0.05);
+      b.hi = quantile(values[m], 0.95);
+      b.n = values[m].size();
+      r.bands.push_back(b);
+    }
+  }
+  return r;
+}
+
+void write_prediction(const Prediction& p, const std::string& dir_s) {
+  namespace fs = std::filesystem;
+  // As a comparison: a new or empty directory, or an earlier prediction's, replaced whole.
+  const fs::path dirp = result_path(dir_s);
+  check_replaceable(dirp, ResultKind::predict);
+  if (fs::exists(dirp)) fs::remove_all(dirp);
+  fs::create_directories(dirp / "plots");
+  write_marker(dirp, ResultKind::predict, false);
+  const std::string dir = dirp.string();
+  std::string csv = "scenario,metric,nominal,median,p05,p95,samples\n";
+  for (const MetricBand& b : p.bands) {
+    csv += b.scenario + "," + b.metric;
+    for (double v : {b.nominal, b.median, b.lo, b.hi}) {
+      csv += ',';
+      if (std::isfinite(v)) append_number(&csv, v);
+    }
+    csv += "," + std::to_string(b.n) + "\n";
+  }
+  write_file((fs::path(dir) / "predictions.csv").string(), csv);
+  std::string sm = "sample";
+  for (const PosteriorParam& q : p.posterior.params) sm += "," + q.key;
+  sm += "\n";
+  for (std::size_t s = 0; s < p.samples.size(); ++s) {
+    sm += std::to_string(s);
+    for (double v : p.samples[s]) {
+      sm += ',';
+      append_number(&sm, v);
+    }
+    sm += "\n";
+  }
+  write_file((fs::path(dir) / "samples.csv").string(), sm);
+  std::string md = "# Predictions of " + p.calibration + "\n\n" + std::to_string(p.samples.size()) +
+                   " parameter sets from the fit's posterior (the first: the fit's values), " +
+                   std::to_string(p.runs) + " runs, " + std::to_string(p.failed) +
+                   " of them did not finish.\n\n";
+  for (const std::string& n : p.notes) md += "- " + n + "\n";
+  md +=
+      "\n| scenario | metric | the fit's values | median | 90 % band | runs |\n"
+      "| --- | --- | --- | --- | --- | --- |\n";
+  auto g = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
+  for (const MetricBand& b : p.bands)
+    md += "| " + b.scenario + " | " + b.metric + " | " + g(b.nominal) + " | " + g(b.median) +
+          " | " + g(b.lo) + " to " + g(b.hi) + " | " + std::to_string(b.n) + " |\n";
+  write_file((fs::path(dir) / "predict.md").string(), md);
+  // A plot per scenario: each metric that varies over the samples as a vertical bar from its
+  // 5 % to its 95 % point, over its value at the fit's values (1: the fit's own), the legend
+  // naming it; the medians joined.
+  std::map<std::string, std::vector<const MetricBand*>> by;
+  std::vector<std::string> order;
+  for (const MetricBand& b : p.bands) {
+    if (!by.count(b.scenario)) order.push_back(b.scenario);
+    if (std::isfinite(b.nominal) && b.nominal != 0 && b.hi > b.lo) by[b.scenario].push_back(&b);
+  }
+  for (const std::string& sc : order) {
+    std::vector<Line> lines;
+    Line med{"median", {}, {}};
+    int k = 0;
+    for (const MetricBand* b : by[sc]) {
+      if (++k > 12) break;
+      const double a = std::fabs(b->nominal);
+      lines.push_back(
+          {std::to_string(k) + ": " + b->metric, {1.0 * k, 1.0 * k}, {b->lo / a, b->hi / a}});
+      med.x.push_back(k);
+      med.y.push_back(b->median / a);
+    }
+    if (k == 0) continue;
+    lines.insert(lines.begin(), med);
+    write_lines_plot((fs::path(dir) / "plots" / (sc + ".png")).string(),
+                     sc + ": 90 % bands over the value at the fit's values",
+                     "metric (the legend's number)", lines);
+  }
+  write_marker(dirp, ResultKind::predict, true);
+}
+
+}  // namespace baleka
