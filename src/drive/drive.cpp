@@ -284,17 +284,15 @@ void Drive::tick_many(const double* shaft_angles_rad, int k, double shaft_speed_
     }
     if (linear) {
       double ref = demand;
+      step_encoder_run(shaft_angles_rad, n, shaft_speed_rad_s);  // the limits do not read it
       if (fold_tau_ == 0 && !(std::fabs(demand) > p_.continuous_current_a) && !p_.cutout_enabled) {
         // Below the continuous rating with no foldback time banked: the limits stay as they
         // are (step_limits would leave tau at 0, the peak limit and no limiting).
-        step_encoder_run(shaft_angles_rad, n, shaft_speed_rad_s);
         limit_a_ = p_.peak_current_a;
         limiting_ = std::fabs(command_a_) > limit_a_;
       } else {
-        for (int j = 0; j < n; ++j) {
-          step_encoder(shaft_angles_rad[j], shaft_speed_rad_s);
+        for (int j = 0; j < n; ++j)
           ref = step_limits();  // the timers, as ticked; the reference stays the demand
-        }
       }
       if (run_exact(n, ref, shaft_speed_rad_s)) {
         shaft_angles_rad += n;

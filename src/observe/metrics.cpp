@@ -556,9 +556,10 @@ std::vector<MetricDef> make_registry() {
            // Its highest clearance until the next touchdown (or the end).
            const double until = k + 1 < c.contacts.size() ? c.contacts[k + 1].t : t.back();
            double top = -INFINITY;
-           for (std::size_t i = 0; height && i < t.size(); ++i)
-             if (t[i] >= e.t && t[i] <= until)
-               top = std::max(top, c.rec.body_z[i] + c.rec.foot_z[i] - c.opt.foot_radius_m);
+           const auto from =
+               static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), e.t) - t.begin());
+           for (std::size_t i = from; height && i < t.size() && t[i] <= until; ++i)
+             top = std::max(top, c.rec.body_z[i] + c.rec.foot_z[i] - c.opt.foot_radius_m);
            if (!height || top > c.opt.rebound_clearance_m) n += 1;
          }
          return n;

@@ -49,15 +49,21 @@ std::vector<std::pair<std::string, std::string>> read_values(const YAML::Node& m
 }
 }  // namespace
 
+YAML::Node schema::load_fit_yaml(const std::string& name_or_path, const std::string& key,
+                                 std::string* file) {
+  *file = calibration_path(name_or_path);
+  if (!std::filesystem::exists(*file))
+    throw ScenarioError(*file, 0, key,
+                        "no calibration '" + name_or_path + "' (looked for " + *file + ")");
+  const YAML::Node root = load_document(read_bounded(*file), *file);
+  if (!root.IsMap()) Ctx{*file, {}}.fail(root, "(top)", "expected a map (a fit.yaml)");
+  return root;
+}
+
 Calibration load_calibration(const std::string& name_or_path) {
   Calibration c;
-  c.file = calibration_path(name_or_path);
-  if (!std::filesystem::exists(c.file))
-    throw ScenarioError(c.file, 0, "model.calibration",
-                        "no calibration '" + name_or_path + "' (looked for " + c.file + ")");
-  const YAML::Node root = schema::load_document(schema::read_bounded(c.file), c.file);
+  const YAML::Node root = schema::load_fit_yaml(name_or_path, "model.calibration", &c.file);
   const schema::Ctx ctx{c.file, {}};
-  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map (a fit.yaml)");
   for (const char* need : {"values", "physics"})
     if (!root[need].IsDefined()) ctx.fail(root, need, "missing (required)");
   c.name = root["name"].IsScalar() ? root["name"].Scalar()

@@ -4,9 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
-#include <filesystem>
 
-#include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "schema.hpp"
 
@@ -35,13 +33,8 @@ double number(const YAML::Node& parent, const char* field, const std::string& ke
 
 Posterior load_posterior(const std::string& name_or_path) {
   Posterior p;
-  p.file = calibration_path(name_or_path);
-  if (!std::filesystem::exists(p.file))
-    throw ScenarioError(p.file, 0, "calibration",
-                        "no calibration '" + name_or_path + "' (looked for " + p.file + ")");
-  const YAML::Node root = schema::load_document(schema::read_bounded(p.file), p.file);
+  const YAML::Node root = schema::load_fit_yaml(name_or_path, "calibration", &p.file);
   const schema::Ctx ctx{p.file, {}};
-  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map (a fit.yaml)");
   const YAML::Node params = root["parameters"];
   if (!params.IsDefined() || !params.IsMap() || params.size() == 0)
     ctx.fail(root, "parameters", "missing: a fit.yaml written by baleka fit has them");

@@ -96,6 +96,10 @@ auto file_errors(const std::string& path, F f) -> decltype(f()) {
 // all (an alias of an alias multiplies: a few hundred bytes could stand for millions).
 constexpr std::size_t kMaxAliasNodes = 10000;
 YAML::Node load_document(const std::string& text, const std::string& path);
+// A calibration (a fit.yaml) by name or path, read: *file is where it was found; a missing
+// file is a ScenarioError for `key`, a document that is not a map one naming its line.
+YAML::Node load_fit_yaml(const std::string& name_or_path, const std::string& key,
+                         std::string* file);
 
 // A name that can name an output directory: one word of letters, digits and `_ - . +`, not
 // `.` or `..` (so `name: ../../x` cannot write outside out/). The error text says so.
