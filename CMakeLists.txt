@@ -50,7 +50,8 @@ set(BALEKA_INSTALL_DATA_DIR "${CMAKE_INSTALL_FULL_DATADIR}/baleka")
 #   bus       CRC-16, AMC frames, serial links (std)                 -> base
 #   drive     the AMC drives and their protocol endpoints          -> bus
 #   firmware  the STM32 firmware's cycle                           -> bus, control
-#   sim       MuJoCo plant, bus system, runner, data paths         -> firmware, drive, ...
+#   sil       a user's firmware built for the host, and its loader  -> base
+#   sim       MuJoCo plant, bus system, runner, data paths         -> sil, firmware, drive, ...
 #   observe   recorder, metrics, result directories, plots, renders -> sim
 #   scenario  key registry, loader, experiments, sweeps            -> observe
 function(baleka_layer layer)
@@ -76,8 +77,12 @@ baleka_layer(control SOURCES src/control/kinematics.cpp src/control/feedback.cpp
 baleka_layer(bus SOURCES src/bus/crc.cpp src/bus/amc_frame.cpp src/bus/serial_link.cpp DEPS base)
 baleka_layer(drive SOURCES src/drive/drive.cpp src/drive/drive_endpoint.cpp DEPS bus base)
 baleka_layer(firmware SOURCES src/firmware/firmware.cpp src/firmware/pc_link.cpp DEPS bus control)
+baleka_layer(sil SOURCES src/sil/firmware_build.cpp src/sil/firmware_image.cpp DEPS base
+  LIBS ${CMAKE_DL_LIBS})
+# The firmware library's C ABI, shared with the runtime compiled into each firmware build.
+target_include_directories(baleka_layer_sil PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sil/include)
 baleka_layer(sim SOURCES src/sim/plant.cpp src/sim/bus_system.cpp src/sim/runner.cpp
-  src/sim/paths.cpp src/sim/version.cpp src/sim/bus_timing.cpp DEPS firmware drive bus control LIBS mujoco::mujoco)
+  src/sim/paths.cpp src/sim/version.cpp src/sim/bus_timing.cpp DEPS sil firmware drive bus control LIBS mujoco::mujoco)
 target_compile_definitions(baleka_layer_sim PRIVATE
   BALEKA_VERSION="${PROJECT_VERSION}"
   BALEKA_SOURCE_DATA_DIR="${BALEKA_SOURCE_DATA_DIR}"
@@ -90,7 +95,7 @@ baleka_layer(scenario SOURCES src/scenario/keys.cpp src/scenario/scenario.cpp
   src/scenario/sweep.cpp src/scenario/sweep_file.cpp src/scenario/sweep_store.cpp
   src/scenario/sweep_plot.cpp src/scenario/calibration.cpp src/scenario/fit_spec.cpp
   src/scenario/session.cpp src/scenario/compare.cpp src/scenario/controller_library.cpp
-  src/scenario/posterior.cpp DEPS observe LIBS yaml-cpp ${CMAKE_DL_LIBS})
+  src/scenario/posterior.cpp src/scenario/sil_layout.cpp DEPS observe LIBS yaml-cpp ${CMAKE_DL_LIBS})
 
 pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt_cxx)
 baleka_layer(fit SOURCES src/fit/fit.cpp src/fit/predict.cpp DEPS scenario LIBS PkgConfig::NLOPT)
@@ -106,7 +111,7 @@ baleka_layer(serve SOURCES src/serve/server.cpp src/serve/port.cpp src/serve/pc_
   DEPS scenario)
 
 set(BALEKA_LAYER_INCLUDES)
-foreach(layer base control bus drive firmware sim observe scenario fit serve)
+foreach(layer base control bus drive firmware sil sim observe scenario fit serve)
   list(APPEND BALEKA_LAYER_INCLUDES $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/layers/${layer}>)
 endforeach()
 
@@ -127,7 +132,7 @@ target_include_directories(baleka_control PUBLIC
 target_link_libraries(baleka_control PUBLIC Eigen3::Eigen)
 
 # --- baleka::baleka: simulator, observers, scenarios ---
-add_library(baleka SHARED $<TARGET_OBJECTS:baleka_layer_sim> $<TARGET_OBJECTS:baleka_layer_observe>
+add_library(baleka SHARED $<TARGET_OBJECTS:baleka_layer_sil> $<TARGET_OBJECTS:baleka_layer_sim> $<TARGET_OBJECTS:baleka_layer_observe>
   $<TARGET_OBJECTS:baleka_layer_scenario> $<TARGET_OBJECTS:baleka_layer_fit>
   $<TARGET_OBJECTS:baleka_layer_serve>)
 add_library(baleka::baleka ALIAS baleka)
@@ -141,7 +146,8 @@ target_link_libraries(baleka
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
   src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp
-  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp src/cli/cmd_predict.cpp)
+  src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp src/cli/cmd_predict.cpp
+  src/cli/cmd_sil.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warnings)
 
@@ -179,7 +185,7 @@ install(TARGETS baleka_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # installed library behind its header.
 install(DIRECTORY include/baleka DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   PATTERN view EXCLUDE)
-install(DIRECTORY models scenarios calibrations DESTINATION ${CMAKE_INSTALL_DATADIR}/baleka)
+install(DIRECTORY models scenarios calibrations sil DESTINATION ${CMAKE_INSTALL_DATADIR}/baleka)
 install(EXPORT balekaTargets NAMESPACE baleka:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/baleka)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/balekaConfig.cmake.in

@@ -78,6 +78,16 @@ def check_line(cli, src, text, helps):
         return None
     if verb == "compare":  # result directories, which a run makes
         return None
+    if verb == "sil":  # its argument is a user's firmware tree, outside the repository
+        return None
+    # A firmware tree given to a scenario: the rig's (BALEKA_FIRMWARE_DIR) when there is one,
+    # else the line is checked no further.
+    for k, v in enumerate(sets):
+        if v.startswith("firmware.source="):
+            tree = os.environ.get("BALEKA_FIRMWARE_DIR")
+            if not tree:
+                return None
+            sets[k] = "firmware.source=" + tree
     files = []
     for p in positional:
         if p.endswith((".yaml", ".yml", ".csv", ".txt")) or "/" in p:

@@ -103,6 +103,7 @@ int cmd_sweep(int argc, char** argv, const std::string& cl);
 int cmd_fit(int argc, char** argv, const std::string& cl);
 int cmd_compare(int argc, char** argv, const std::string& cl);
 int cmd_predict(int argc, char** argv, const std::string& cl);
+int cmd_sil(int argc, char** argv, const std::string& cl);
 int cmd_schema(int argc, char** argv, const std::string& cl);
 int cmd_view(int argc, char** argv, const std::string& cl);
 int cmd_serve(int argc, char** argv, const std::string& cl);

@@ -346,6 +346,31 @@ std::vector<KeyInfo> declare() {
                        "the optional fault mode: two bytes while the receive DMA is not armed "
                        "(the first second, back-to-back packets) kill PC -> robot until reset",
                        [](S& s) -> bool& { return s.run.firmware.pc_receiver.overrun_kills; }));
+  // the firmware: baleka's or the user's own, built for the host
+  v.push_back(key_pick<std::string>(
+      "firmware.backend",
+      "which firmware runs on the bus: `builtin`, baleka's emulation of the final firmware; "
+      "`sil`, the user's own firmware tree built for the host (docs/sil.md), its own kernel, "
+      "tasks and controller, driven by PC-link packets",
+      {{"builtin", "builtin"}, {"sil", "sil"}},
+      [](S& s) -> std::string& { return s.firmware_backend; }));
+  v.push_back(key_text("firmware.source",
+                       "sil: the firmware tree (a directory, relative to the scenario file), "
+                       "built on demand and cached (baleka sil build)",
+                       [](S& s) -> std::string& { return s.firmware_source; }));
+  v.push_back(key_text("firmware.library",
+                       "sil: a firmware library `baleka sil build` wrote (a path, relative to "
+                       "the scenario file); instead of firmware.source",
+                       [](S& s) -> std::string& { return s.firmware_library; }));
+  v.push_back(key_int<int>("firmware.uarts.motor1", 1, 6,
+                           "sil: the STM32 UART of drive 1 (USART3 on the Baleka board)",
+                           [](S& s) -> int& { return s.run.sil.uarts[0]; }));
+  v.push_back(key_int<int>("firmware.uarts.motor2", 1, 6,
+                           "sil: the STM32 UART of drive 2 (USART2 on the Baleka board)",
+                           [](S& s) -> int& { return s.run.sil.uarts[1]; }));
+  v.push_back(key_int<int>("firmware.uarts.pc", 1, 6,
+                           "sil: the STM32 UART of the PC link (UART4 on the Baleka board)",
+                           [](S& s) -> int& { return s.run.sil.uarts[2]; }));
   // controller (its phase table, transitions and params are list-valued: see tree())
   v.push_back(key_text("controller.name", "registered controller name",
                        [](S& s) -> std::string& { return s.controller; }));

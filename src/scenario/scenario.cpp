@@ -20,7 +20,10 @@
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/controller_library.hpp"
 #include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/sil_layout.hpp"
+#include "baleka/sil/firmware_build.hpp"
 #include "baleka/sim/bus_timing.hpp"
+#include "baleka/sim/paths.hpp"
 #include "schema.hpp"
 
 namespace baleka {
@@ -441,6 +444,13 @@ TimedEvent read_event(const YAML::Node& ev, const YAML::Node& src, const std::st
     }
     e.settings = b.indices;
   }
+  if (!rc.sil.library.empty() &&
+      (e.kind == TimedEvent::Kind::set || e.kind == TimedEvent::Kind::trigger_off))
+    ctx.fail(src, p + ".type",
+             std::string("firmware.backend sil: a `") +
+                 (e.kind == TimedEvent::Kind::set ? "set" : "trigger_off") +
+                 "` event has no PC-link packet; the firmware takes its gains from every packet "
+                 "(send op 30 with all eleven as a `pc` event)");
   if (e.kind == TimedEvent::Kind::body_force && !(e.value2 > 0))
     ctx.fail(src, p + ".duration_s", "force: needs a duration > 0 s");
   if (e.kind == TimedEvent::Kind::pc_bytes) {
@@ -787,6 +797,8 @@ void bind_keys(const YAML::Node& root, const YAML::Node& r, const Ctx& ctx, Scen
 
 // Cross-check: the keys that must agree (the initial height and reach, the drive's limits,
 // periods that nest, a bus cycle that fits, the PC link's needs).
+void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* sc);
+
 void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario* sc) {
   RunConfig& rc = sc->run;
 
@@ -876,6 +888,66 @@ void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario*
     ctx.fail(at(root, "pc_link.mode"), "pc_link.mode",
              "the PC link needs the firmware on its bytes (bus.ideal: false)");
   if (sc->pc_link_mode == "flashed") sc->controller = "flashed";
+  derive_firmware_backend(root, ctx, sc);
+}
+
+// firmware.backend sil: the user's firmware library, built from firmware.source on demand (the
+// cache makes a rebuild of the same inputs free), or firmware.library; both relative to the
+// scenario file. The firmware's PC link is its own, so it is on; what only baleka's own
+// firmware has (the ideal bus, a phase table, a controller library) is refused by its key.
+void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* sc) {
+  RunConfig& rc = sc->run;
+  const bool sil = sc->firmware_backend == "sil";
+  if (!sil) {
+    for (const char* k : {"firmware.source", "firmware.library"})
+      if (!(k == std::string("firmware.source") ? sc->firmware_source : sc->firmware_library)
+               .empty())
+        ctx.fail(at(root, k), k, "needs firmware.backend: sil");
+    return;
+  }
+  if (rc.ideal_bus)
+    ctx.fail(at(root, "bus.ideal"), "bus.ideal",
+             "firmware.backend sil: the firmware runs on the bus's bytes (bus.ideal: false)");
+  if (sc->pc_link_mode == "phase_table")
+    ctx.fail(at(root, "pc_link.mode"), "pc_link.mode",
+             "phase_table runs baleka's controller; under firmware.backend sil the firmware's "
+             "own runs (pc_link.mode flashed)");
+  if (!sc->controller_library.empty())
+    ctx.fail(at(root, "controller.library"), "controller.library",
+             "under firmware.backend sil the firmware's own controller runs");
+  if (sc->firmware_source.empty() == sc->firmware_library.empty())
+    ctx.fail(at(root, "firmware"),
+             sc->firmware_source.empty() ? "firmware.source" : "firmware.library",
+             "firmware.backend sil: give firmware.source (a firmware tree) or firmware.library "
+             "(a library from baleka sil build), one of them");
+  const auto resolve = [&](const std::string& given) {
+    fs::path p(given);
+    if (p.is_relative()) p = fs::path(ctx.file).parent_path() / p;
+    return fs::absolute(p).lexically_normal();
+  };
+  if (!sc->firmware_library.empty()) {
+    const fs::path p = resolve(sc->firmware_library);
+    if (!fs::is_regular_file(p))
+      ctx.fail(at(root, "firmware.library"), "firmware.library", "no file " + p.string());
+    rc.sil.library = p.string();
+  } else {
+    const fs::path tree = resolve(sc->firmware_source);
+    if (!fs::is_directory(tree))
+      ctx.fail(at(root, "firmware.source"), "firmware.source", "no directory " + tree.string());
+    sc->firmware_source = tree.string();
+    FirmwareBuildOptions o;
+    o.tree = tree.string();
+    o.runtime_dir = fs::path(find_data_file("sil/src/port.c")).parent_path().parent_path().string();
+    try {
+      o.layout = load_firmware_layout(o.tree);
+      rc.sil.library = build_firmware(o).library;
+    } catch (const std::exception& e) {
+      ctx.fail(at(root, "firmware.source"), "firmware.source", e.what());
+    }
+  }
+  rc.firmware.pc_link = true;
+  if (sc->pc_link_mode == "off") sc->pc_link_mode = "flashed";
+  sc->controller = "flashed";
 }
 
 // Derive, the controller: its phase table and params, the controller they make (its phases

@@ -238,6 +238,10 @@ RunOutcome Session::outcome() const {
   out.sim_time_s = runner_.time_s();
   out.metrics = metrics();
   out.summary_json = summary_json(s_, out.metrics);
+  // A fault of the firmware (sil) is a result: the run goes on, the drives holding what they
+  // had, and the note says what stopped it.
+  if (const std::string f = runner_.firmware_fault(); !f.empty() && out.note.empty())
+    out.note = "the firmware stopped: " + f;
   out.sim_wall_s =
       wall_s_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.wall_time_s = out.sim_wall_s;

@@ -183,13 +183,22 @@ void serve_loop(Session& ses, PcPort& port, LinkInput& link, const ServeOptions&
       last_progress = Clock::now();
       const auto& pc = ses.runner().firmware().pc_receiver().counters();
       char line[200];
-      std::snprintf(line, sizeof line,
-                    "serve: t = %.1f s of %.1f s, %llu telemetry sent, %llu packets accepted, "
-                    "%llu windows rejected",
-                    ses.time_s(), s.run.duration_s,
-                    static_cast<unsigned long long>(counts->written),
-                    static_cast<unsigned long long>(pc.valid),
-                    static_cast<unsigned long long>(pc.no_start + pc.crc_errors));
+      if (ses.runner().firmware_image())  // the rig's firmware: its own receive, not counted
+        std::snprintf(line, sizeof line,
+                      "serve: t = %.1f s of %.1f s, %llu telemetry sent, %llu bytes from the PC "
+                      "to the firmware%s",
+                      ses.time_s(), s.run.duration_s,
+                      static_cast<unsigned long long>(counts->written),
+                      static_cast<unsigned long long>(ses.runner().pc_bytes_sent()),
+                      ses.runner().firmware_fault().empty() ? "" : " (it has stopped)");
+      else
+        std::snprintf(line, sizeof line,
+                      "serve: t = %.1f s of %.1f s, %llu telemetry sent, %llu packets accepted, "
+                      "%llu windows rejected",
+                      ses.time_s(), s.run.duration_s,
+                      static_cast<unsigned long long>(counts->written),
+                      static_cast<unsigned long long>(pc.valid),
+                      static_cast<unsigned long long>(pc.no_start + pc.crc_errors));
       o.report.problem(line);
     }
   }
@@ -205,6 +214,18 @@ std::string serve_summary(const Session& ses, const ServeOptions& o, const Serve
     extra += ", " + std::to_string(link.dropped) +
              " bytes dropped (sent faster than the link's 500000 baud carries)";
   char line[640];
+  if (ses.runner().firmware_image()) {
+    const std::string fault = ses.runner().firmware_fault();
+    std::snprintf(
+        line, sizeof line,
+        "serve: %.3f s of run in %.2f s%s; %llu telemetry packets sent (%llu not taken "
+        "up); from the PC: %llu bytes to the rig's firmware%s%s%s; results in %s",
+        ses.time_s(), wall_s, stopped ? " (stopped)" : "",
+        static_cast<unsigned long long>(c.written), static_cast<unsigned long long>(c.unread),
+        static_cast<unsigned long long>(ses.runner().pc_bytes_sent()), extra.c_str(),
+        fault.empty() ? "" : "; the firmware stopped: ", fault.c_str(), o.out_dir.c_str());
+    return line;
+  }
   std::snprintf(
       line, sizeof line,
       "serve: %.3f s of run in %.2f s%s; %llu telemetry packets sent (%llu not taken up); from "

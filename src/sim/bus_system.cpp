@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <stdexcept>
+
+#include "baleka/sil/firmware_image.hpp"
 
 namespace baleka {
 
@@ -11,7 +14,7 @@ constexpr std::size_t kPcOutputKept = 256;
 
 BusSystem::BusSystem(const LinkParams& link, const EndpointParams& ep, const FirmwareParams& fw,
                      std::array<Drive*, 2> drives, Controller* controller, std::uint64_t seed,
-                     bool capture, bool ideal)
+                     bool capture, bool ideal, const SilBackend& sil)
     : fw_(fw, controller),
       ideal_(ideal),
       drives_(drives),
@@ -28,7 +31,7 @@ BusSystem::BusSystem(const LinkParams& link, const EndpointParams& ep, const Fir
     }
   }
   if (capture) capture_.reserve(1 << 14);
-  if (fw.pc_link) {
+  if (fw.pc_link || !sil.library.empty()) {
     LinkParams pc;
     pc.baud = pclink::kBaud;
     pc_tx_ = std::make_unique<SerialChannel>(pc, seed * 1000003ull + 101, 2, 0);
@@ -40,12 +43,79 @@ BusSystem::BusSystem(const LinkParams& link, const EndpointParams& ep, const Fir
     fw_.attach_pc(pc_tx_.get());
     pc_out_.reserve(kPcOutputKept);
   }
+  if (!sil.library.empty()) {
+    if (ideal) throw std::invalid_argument("firmware.backend sil: the ideal bus has no firmware");
+    sil_cfg_ = sil;
+    sil_ = std::make_unique<FirmwareImage>(sil.library);
+    sil_->set_tx_sink([this](int uart, std::int64_t t, const std::uint8_t* b, std::size_t n,
+                             std::int64_t) { sil_tx(uart, t, b, n); });
+    sil_->boot();
+  }
+}
+
+BusSystem::~BusSystem() = default;
+
+std::string BusSystem::firmware_fault() const {
+  return sil_ ? sil_->fault() : std::string();
+}
+
+// A transmission of the firmware's: onto the link its UART drives. A current command to
+// motor 1 (control byte 0x0E, the only frame the firmware's control law writes) counts as one
+// run of its controller.
+void BusSystem::sil_tx(int uart, std::int64_t t, const std::uint8_t* b, std::size_t n) {
+  for (int m = 0; m < 2; ++m)
+    if (uart == sil_cfg_.uarts[static_cast<std::size_t>(m)]) {
+      if (m == 0 && n >= 3 && b[0] == 0xA5 && b[2] == 0x0E) ++sil_control_writes_;
+      for (std::size_t k = 0; k < n; k += kMaxWireFrameBytes)
+        tx_[m]->send(t, b + k, std::min(kMaxWireFrameBytes, n - k));
+      return;
+    }
+  if (uart == sil_cfg_.uarts[2] && pc_tx_)
+    for (std::size_t k = 0; k < n; k += kMaxWireFrameBytes)
+      pc_tx_->send(t, b + k, std::min(kMaxWireFrameBytes, n - k));
+}
+
+// The frame just queued on a link to the firmware: its bytes, each at the time it has fully
+// arrived (a dropped frame never arrives).
+void BusSystem::sil_rx(int uart, const SerialChannel& ch) {
+  const WireFrame* f = ch.tail();
+  if (!f || f->dropped) return;
+  for (std::size_t k = 0; k < f->n; ++k)
+    sil_->rx(uart, ch.byte_end_ns(f->t_start_ns, k), f->bytes[k]);
+}
+
+void BusSystem::set_foot_switch(bool closed) {
+  const int level = closed ? 0 : 1;
+  if (!sil_ || level == foot_switch_) return;
+  foot_switch_ = level;
+  sil_->set_pin(4, 7, level != 0);
+}
+
+void BusSystem::set_trigger(bool on) {
+  if (!sil_) {
+    fw_.set_trigger(on);
+    return;
+  }
+  if (!on) return;  // the firmware clears TRIGGER itself with the next valid packet
+  pclink::Command c;
+  c.op = pclink::kTriggerOneshot;
+  c.gains = sil_gains_;
+  c.trigger = 1;
+  const auto bytes = pclink::encode(c);
+  pc_send(due_ns_ > 0 ? due_ns_ : 0, bytes.data(), bytes.size());
 }
 
 void BusSystem::pc_send(std::int64_t t, const std::uint8_t* bytes, std::size_t n) {
   if (!pc_rx_) return;
-  for (std::size_t k = 0; k < n; k += pclink::kCommandBytes)
-    pc_rx_->send(t, bytes + k, std::min(pclink::kCommandBytes, n - k));
+  pc_bytes_sent_ += n;
+  for (std::size_t k = 0; k < n; k += pclink::kCommandBytes) {
+    const std::size_t len = std::min(pclink::kCommandBytes, n - k);
+    pc_rx_->send(t, bytes + k, len);
+    if (sil_) {
+      sil_rx(sil_cfg_.uarts[2], *pc_rx_);
+      if (len == pclink::kCommandBytes) sil_gains_ = pclink::decode_command(bytes + k).gains;
+    }
+  }
 }
 
 void BusSystem::take_pc_output(std::vector<WireFrame>* frames) {
@@ -67,6 +137,14 @@ void BusSystem::start() {
 }
 
 void BusSystem::kill_bridge() {
+  if (sil_) {  // what the lab's GUI sent: op 0, the gains as they were
+    pclink::Command c;
+    c.op = pclink::kKillBridge;
+    c.gains = sil_gains_;
+    const auto bytes = pclink::encode(c);
+    pc_send(due_ns_ > 0 ? due_ns_ : 0, bytes.data(), bytes.size());
+    return;
+  }
   if (ideal_)
     for (Drive* d : drives_) d->set_bridge(false);
   else
@@ -147,7 +225,7 @@ bool BusSystem::process_until(std::int64_t T) {
       const std::int64_t b = pc_tx_->next_delivery_ns();
       if (b < best) best = b, kind = 5;
     }
-    const std::int64_t f = fw_.next_event_ns();
+    const std::int64_t f = sil_ ? sil_->next_event_ns() : fw_.next_event_ns();
     if (f < best) best = f, kind = 3;
     if (best > T || kind < 0) {
       due_ns_ = best;
@@ -155,20 +233,34 @@ bool BusSystem::process_until(std::int64_t T) {
     }
     switch (kind) {
       case 0:
-        fw_.on_rx_frame(which, rx_[which]->pop(), *rx_[which]);
+        if (sil_)
+          rx_[which]->pop();  // its bytes went to the firmware as the reply started
+        else
+          fw_.on_rx_frame(which, rx_[which]->pop(), *rx_[which]);
         break;
       case 1:
         eps_[which]->on_frame(tx_[which]->pop(), *tx_[which]);
         break;
-      case 2:
+      case 2: {
+        const std::uint64_t before = rx_[which]->frames_sent();
         eps_[which]->send_reply(rx_[which].get());
+        if (sil_ && rx_[which]->frames_sent() != before)
+          sil_rx(sil_cfg_.uarts[static_cast<std::size_t>(which)], *rx_[which]);
         break;
+      }
       case 3:
+        if (sil_) {
+          sil_->run_until(best);
+          break;
+        }
         fw_.process(best, {tx_[0].get(), tx_[1].get()}, {rx_[0].get(), rx_[1].get()});
         if (fw_.control_pending()) return false;
         break;
       case 4:
-        fw_.on_pc_frame(pc_rx_->pop(), *pc_rx_);
+        if (sil_)
+          pc_rx_->pop();
+        else
+          fw_.on_pc_frame(pc_rx_->pop(), *pc_rx_);
         break;
       case 5:
         if (pc_out_.size() >= kPcOutputKept) {

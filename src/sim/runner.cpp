@@ -30,7 +30,7 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
       drives_{Drive(cfg.drive, cfg.seed * 2654435761ull + 1),
               Drive(cfg.drive, cfg.seed * 2654435761ull + 2)},
       bus_(cfg.link, cfg.endpoint, cfg.firmware, {&drives_[0], &drives_[1]}, controller, cfg.seed,
-           cfg.capture, cfg.ideal_bus) {
+           cfg.capture, cfg.ideal_bus, cfg.sil) {
   dt_ns_ = to_ns(cfg.plant.timestep_s);
   h_ns_ = to_ns(1.0 / cfg.drive.loop_hz);
   if (h_ns_ <= 0 || dt_ns_ % h_ns_ != 0)
@@ -68,10 +68,10 @@ void Runner::apply_events() {
     const TimedEvent& e = cfg_.events[next_event_++];
     switch (e.kind) {
       case TimedEvent::Kind::trigger:
-        bus_.firmware().set_trigger(true);
+        bus_.set_trigger(true);
         break;
       case TimedEvent::Kind::trigger_off:
-        bus_.firmware().set_trigger(false);
+        bus_.set_trigger(false);
         break;
       case TimedEvent::Kind::set:
         // Bound to this controller's settings when the run was set up: a refusal here is a
@@ -174,6 +174,9 @@ void Runner::finish_step() {
 
   s_.t = time_s();
   s_.truth = plant_.truth();
+  // The foot switch (sil: PE7, to the firmware as a GPIO line), closed while the floor
+  // pushes on the foot.
+  if (bus_.firmware_image()) bus_.set_foot_switch(s_.truth.grf_z > kFootContactN);
   s_.control_cycle = (t_ns_ % cfg_.firmware.period_ns) == 0;
   s_.controller_ran = bus_.controller_runs() > last_fw_runs_;
   s_.controller_runs = bus_.controller_runs();

@@ -57,6 +57,8 @@ class SerialChannel {
   WireFrame pop();
   // The head frame in flight, if any (for bytes that have partly arrived).
   const WireFrame* head() const { return count_ ? &fifo_[head_] : nullptr; }
+  // The frame queued last, as the receiver will see it (faults applied), if any in flight.
+  const WireFrame* tail() const { return count_ ? &fifo_[(head_ + count_ - 1) % kCap] : nullptr; }
 
   void set_fault_rates(double ber, double drop) {
     p_.bit_error_rate = ber;

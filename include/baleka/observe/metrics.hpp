@@ -15,6 +15,7 @@
 
 #include "baleka/control/trajectory.hpp"
 #include "baleka/observe/held_signal.hpp"
+#include "baleka/sim/plant.hpp"
 
 namespace baleka {
 
@@ -55,7 +56,8 @@ struct ContactChange {
 // On the floor while f > threshold; a change counts only if the new state lasts `debounce_s`.
 std::vector<ContactChange> contact_changes(const std::vector<double>& t,
                                            const std::vector<double>& f, bool initially_on,
-                                           double threshold = 5.0, double debounce_s = 0.002);
+                                           double threshold = kFootContactN,
+                                           double debounce_s = 0.002);
 // The largest moving mean of x over `window_s` (samples uniformly spaced).
 double windowed_peak(const std::vector<double>& t, const std::vector<double>& x, double window_s);
 // Integral of x over [t0, t0 + span] (trapezoid).

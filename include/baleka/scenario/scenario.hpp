@@ -123,7 +123,11 @@ struct Scenario {
   // pc_link.mode: off, flashed (the final firmware's own controller) or phase_table (the
   // scenario's controller); on (run.firmware.pc_link) for the last two.
   std::string pc_link_mode = "off";
-  MetricsOptions metrics{};  // its phase indices are the scenario's own controller's
+  // firmware.backend: builtin, or sil (the user's firmware; its library in run.sil.library).
+  std::string firmware_backend = "builtin";
+  std::string firmware_source;   // firmware.source: the tree, absolute once loaded ("": none)
+  std::string firmware_library;  // firmware.library: as given ("": none)
+  MetricsOptions metrics{};      // its phase indices are the scenario's own controller's
   // metrics.launch_phases and flight_phases by name: what the running controller's phases
   // are matched by (check_controller, bind_controller).
   struct PhaseNames {

@@ -8,11 +8,17 @@
 //
 // The one control path: in its ideal mode there are no bytes; at each control instant the
 // drives' registers are sampled, the controller runs and its commands apply at once.
+//
+// With a firmware library (SilBackend: firmware.backend sil) the user's own firmware, built
+// for the host, takes the builtin firmware's place on the same links: its UARTs transmit into
+// the channels, and each reply's bytes reach it with their arrival times as soon as the drive
+// starts sending them; the PC's bytes likewise. The controller is the firmware's own.
 #pragma once
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "baleka/bus/serial_link.hpp"
@@ -22,11 +28,20 @@
 
 namespace baleka {
 
+class FirmwareImage;
+
+// firmware.backend sil: the firmware library to run and its UART map.
+struct SilBackend {
+  std::string library;                // empty: the builtin firmware
+  std::array<int, 3> uarts{3, 2, 4};  // the STM32 UART of motor 1, motor 2 and the PC
+};
+
 class BusSystem {
  public:
   BusSystem(const LinkParams& link, const EndpointParams& ep, const FirmwareParams& fw,
             std::array<Drive*, 2> drives, Controller* controller, std::uint64_t seed, bool capture,
-            bool ideal = false);
+            bool ideal = false, const SilBackend& sil = {});
+  ~BusSystem();
   // Deliver frames, send replies and run the firmware for everything due at or before t
   // (ideal: run the controller if a control instant is due). Returns false when it stopped
   // before t at a control request (deferred control): answer() it, then call again.
@@ -37,7 +52,9 @@ class BusSystem {
   // Deferred control (Firmware::set_deferred_control, and the same for the ideal bus): the
   // controller's step is done outside, between process_until calls.
   void set_deferred_control(bool on);
-  bool control_pending() const { return ideal_ ? ideal_pending_ : fw_.control_pending(); }
+  bool control_pending() const {
+    return ideal_ ? ideal_pending_ : (!sil_ && fw_.control_pending());
+  }
   const ControlInput& pending_input() const { return ideal_ ? ideal_in_ : fw_.pending_input(); }
   void answer(const ControlOutput& out);
   // Once the drives are reset: the ideal bus enables their bridges at once (on the real bus
@@ -47,8 +64,19 @@ class BusSystem {
   // The controller's last output and how often it has run (either mode).
   const ControlOutput& last_output() const { return ideal_ ? ideal_out_ : fw_.last_output(); }
   std::uint64_t controller_runs() const {
-    return ideal_ ? ideal_cycles_ : fw_.counters().controller_runs;
+    return ideal_ ? ideal_cycles_ : sil_ ? sil_control_writes_ : fw_.counters().controller_runs;
   }
+  // The trigger: the builtin firmware's flag, or (sil) a PC packet as the lab's GUI sent it.
+  void set_trigger(bool on);
+  // The firmware library running in place of the builtin firmware, if any; what stopped it
+  // (empty while it runs).
+  const FirmwareImage* firmware_image() const { return sil_.get(); }
+  std::string firmware_fault() const;
+  // sil: the foot switch on PE7, an input with its pull-up: closed (pressed) reads 0. Sets
+  // the line only when it changes.
+  void set_foot_switch(bool closed);
+  // Bytes the PC has sent (pc_send), whichever firmware takes them.
+  std::uint64_t pc_bytes_sent() const { return pc_bytes_sent_; }
 
   const Firmware& firmware() const { return fw_; }
   Firmware& firmware() { return fw_; }
@@ -84,6 +112,15 @@ class BusSystem {
   Controller* ctl_ = nullptr;
   std::int64_t period_ns_ = 0, next_ideal_ns_ = 0;
   std::int64_t due_ns_ = 0;
+  // firmware.backend sil.
+  std::unique_ptr<FirmwareImage> sil_;
+  SilBackend sil_cfg_;
+  std::uint64_t sil_control_writes_ = 0;
+  std::uint64_t pc_bytes_sent_ = 0;
+  int foot_switch_ = -1;       // the level last set (-1: none yet)
+  pclink::Gains sil_gains_{};  // the gains the PC sent last (a trigger packet repeats them)
+  void sil_tx(int uart, std::int64_t t, const std::uint8_t* b, std::size_t n);
+  void sil_rx(int uart, const SerialChannel& ch);
   std::uint64_t ideal_cycles_ = 0;
   ControlOutput ideal_out_{};
 };

@@ -81,6 +81,10 @@ struct InitialState {
   bool body_locked = false;                      // hold the body at its initial height
 };
 
+// The floor's push on the foot above which the foot is on the floor, N: the metrics' contact
+// and, with the rig's firmware, its foot switch.
+constexpr double kFootContactN = 5.0;
+
 struct GroundTruth {
   double body_z = 0.0;                  // height of site hip above the floor, m
   double body_vz = 0.0;                 // m/s

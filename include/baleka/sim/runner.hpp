@@ -52,6 +52,7 @@ struct RunConfig {
   EndpointParams endpoint{};
   LinkParams link{};
   FirmwareParams firmware{};
+  SilBackend sil{};  // firmware.backend sil: the user's firmware runs in place of baleka's
   bool ideal_bus = false;
   double duration_s = 2.0;
   std::uint64_t seed = 1;
@@ -107,6 +108,10 @@ class Runner {
   const Drive& drive(int m) const { return drives_[static_cast<std::size_t>(m)]; }
   const DriveEndpoint& endpoint(int m) const { return bus_.endpoint(m); }
   const Firmware& firmware() const { return bus_.firmware(); }
+  // firmware.backend sil: the user's firmware running in place of the builtin (else null).
+  const FirmwareImage* firmware_image() const { return bus_.firmware_image(); }
+  std::string firmware_fault() const { return bus_.firmware_fault(); }
+  std::uint64_t pc_bytes_sent() const { return bus_.pc_bytes_sent(); }
   const SerialChannel& tx(int m) const { return bus_.tx(m); }
   const std::vector<CaptureRecord>& capture() const { return bus_.capture(); }
   // The PC link's telemetry frames delivered since the last take (BusSystem::take_pc_output).

@@ -1,0 +1,421 @@
+// The rig's own firmware in the loop (firmware.backend sil): the build, the peripheral model's
+// register rules and the FreeRTOS port's scheduling, each with a firmware of the tests' own
+// (tests/sil/rules.c, built against the rig tree's HAL headers and kernel), and the rig's
+// firmware itself closing the loop on a PC-link session beside baleka's builtin firmware.
+// They need the rig's firmware tree (BALEKA_FIRMWARE_DIR) and skip without it, saying so;
+// BALEKA_REQUIRE_FIRMWARE=1 makes them fail instead.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "baleka/firmware/pc_link.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/sil/firmware_build.hpp"
+#include "baleka/sil/firmware_image.hpp"
+#include "baleka/sim/paths.hpp"
+#include "baleka/sim/runner.hpp"
+
+namespace fs = std::filesystem;
+using namespace baleka;
+
+namespace {
+
+std::string firmware_tree() {
+  const char* d = std::getenv("BALEKA_FIRMWARE_DIR");
+  return d && *d ? std::string(d) : std::string();
+}
+
+#define NEED_TREE()                                                                      \
+  const std::string tree = firmware_tree();                                              \
+  if (tree.empty()) {                                                                    \
+    if (std::getenv("BALEKA_REQUIRE_FIRMWARE"))                                          \
+      FAIL() << "BALEKA_REQUIRE_FIRMWARE is set but BALEKA_FIRMWARE_DIR is not";         \
+    GTEST_SKIP() << "BALEKA_FIRMWARE_DIR is not set: no firmware tree to build against"; \
+  }
+
+std::string runtime_dir() {
+  return fs::path(find_data_file("sil/src/port.c")).parent_path().parent_path().string();
+}
+
+// One cache for the tests' builds, kept between runs (a changed input is a new key).
+std::string test_cache() {
+  return (fs::temp_directory_path() / "baleka-sil-test-cache").string();
+}
+
+FirmwareBuildOptions options(const std::string& tree, const std::vector<std::string>& sources,
+                             const std::vector<std::string>& extra_defines) {
+  FirmwareBuildOptions o;
+  o.tree = tree;
+  o.layout.sources = sources;
+  for (const auto& d : extra_defines) o.layout.defines.push_back(d);
+  o.runtime_dir = runtime_dir();
+  o.cache_dir = test_cache();
+  return o;
+}
+
+std::string rules_library(const std::string& tree, int c) {
+  return build_firmware(
+             options(tree, {BALEKA_TEST_SIL_DIR "/rules.c"}, {"SIL_CASE=" + std::to_string(c)}))
+      .library;
+}
+
+struct Sent {
+  int uart;
+  std::int64_t t;
+  std::vector<std::uint8_t> bytes;
+};
+
+// A firmware image on the bench: what it sends, and bytes for UART4 at 500000 baud.
+struct Bench {
+  FirmwareImage img;
+  std::vector<Sent> sent;
+  std::string log;
+  explicit Bench(const std::string& lib) : img(lib) {
+    img.set_tx_sink(
+        [this](int u, std::int64_t t, const std::uint8_t* b, std::size_t n, std::int64_t) {
+          sent.push_back({u, t, {b, b + n}});
+        });
+    img.set_log_sink([this](const std::string& l) { log += l + "\n"; });
+  }
+  void send(std::int64_t t0, const std::vector<std::uint8_t>& b) {
+    for (std::size_t k = 0; k < b.size(); ++k)
+      img.rx(4, t0 + static_cast<std::int64_t>(k + 1) * 20'000, b[k]);
+  }
+};
+
+constexpr std::int64_t kMs = 1'000'000;
+
+}  // namespace
+
+TEST(SilRules, AByteWaitingInTheDataRegisterIsTheFirstTheArmedDmaTakes) {
+  NEED_TREE();
+  Bench b(rules_library(tree, 1));
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  b.send(50 * kMs, {0x11});  // before the DMA is armed at 100 ms: it waits in DR
+  ASSERT_TRUE(b.img.run_until(120 * kMs)) << b.img.fault();
+  EXPECT_TRUE(b.sent.empty());
+  b.send(150 * kMs, {0x22, 0x23, 0x24, 0x25, 0x26, 0x27, 0x28});
+  ASSERT_TRUE(b.img.run_until(200 * kMs)) << b.img.fault();
+  ASSERT_EQ(b.sent.size(), 1u);
+  EXPECT_EQ(b.sent[0].bytes,
+            (std::vector<std::uint8_t>{0x11, 0x22, 0x23, 0x24, 0x25, 0x26, 0x27, 0x28}));
+  // The window completes with its 8th byte: 150 ms + 7 frames of 20 us.
+  EXPECT_EQ(b.sent[0].t, 150 * kMs + 7 * 20'000);
+  EXPECT_EQ(b.img.stats().overruns, 0u);
+  EXPECT_EQ(b.img.stats().rx_to_dr, 1u);
+  EXPECT_EQ(b.img.stats().rx_to_dma, 8u);
+}
+
+TEST(SilRules, AnOverrunBeforeArmingInterruptsAsTheDmaIsArmedAndAbortsIt) {
+  NEED_TREE();
+  Bench b(rules_library(tree, 2));
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  b.send(50 * kMs, {0x11, 0x12});  // the second overruns: ORE, but no interrupt (EIE = 0)
+  ASSERT_TRUE(b.img.run_until(99 * kMs));
+  EXPECT_EQ(b.img.stats().overruns, 1u);
+  EXPECT_EQ(b.img.stats().error_irqs, 0u);
+  ASSERT_TRUE(b.img.run_until(120 * kMs)) << b.img.fault();
+  // Arming sets EIE and DMAR: the overrun interrupts at once, the HAL aborts the receive.
+  ASSERT_EQ(b.sent.size(), 1u);
+  EXPECT_EQ(b.sent[0].bytes, (std::vector<std::uint8_t>{0xEE, 0x88}));  // ORE, reported
+  EXPECT_EQ(b.sent[0].t, 102 * kMs);
+  EXPECT_EQ(b.img.stats().error_irqs, 1u);
+  // Nothing more is received: the window of 8 never completes.
+  b.send(150 * kMs, {1, 2, 3, 4, 5, 6, 7, 8});
+  ASSERT_TRUE(b.img.run_until(300 * kMs));
+  EXPECT_EQ(b.sent.size(), 1u);
+}
+
+TEST(SilRules, ArmingAReceiveThatIsArmedReturnsHalBusy) {
+  NEED_TREE();
+  Bench b(rules_library(tree, 3));
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  ASSERT_TRUE(b.img.run_until(120 * kMs)) << b.img.fault();
+  ASSERT_EQ(b.sent.size(), 1u);
+  EXPECT_EQ(b.sent[0].bytes, (std::vector<std::uint8_t>{0xB0, 0x02}));  // HAL_BUSY
+  EXPECT_EQ(b.img.stats().busy_refusals, 1u);
+}
+
+TEST(SilRules, AHandOffBetweenTasksOfOnePriorityWaitsForTheNextTick) {
+  NEED_TREE();
+  Bench b(rules_library(tree, 4));
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  ASSERT_TRUE(b.img.run_until(120 * kMs)) << b.img.fault();
+  ASSERT_EQ(b.sent.size(), 2u);
+  EXPECT_EQ(b.sent[0].bytes[0], 0xA1);
+  EXPECT_EQ(b.sent[1].bytes[0], 0xB1);
+  // A wakes on the tick at 100 ms, gives B's semaphore and spins; B runs when the next
+  // SysTick (5 kHz) round-robins to it.
+  EXPECT_EQ(b.sent[0].t, 100 * kMs);
+  EXPECT_EQ(b.sent[1].t - b.sent[0].t, 200'000);
+  EXPECT_GT(b.img.stats().spin_waits, 0u);
+}
+
+TEST(SilRules, AFromIsrCallFromAnInterruptAboveTheKernelsPriorityStopsTheFirmware) {
+  NEED_TREE();
+  Bench b(rules_library(tree, 5));
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  EXPECT_FALSE(b.img.run_until(150 * kMs));
+  EXPECT_NE(b.img.fault().find("priority 2"), std::string::npos) << b.img.fault();
+  EXPECT_NE(b.log.find("firmware stopped"), std::string::npos);
+  EXPECT_FALSE(b.img.run_until(200 * kMs));  // it stays stopped
+}
+
+TEST(SilRules, AnInputPinIsReadAtTheTimeItChangesByATaskThatBusyReadsIt) {
+  NEED_TREE();
+  Bench b(rules_library(tree, 6));
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  ASSERT_TRUE(b.img.run_until(150 * kMs)) << b.img.fault();
+  EXPECT_TRUE(b.sent.empty());  // pulled up: high, unchanged
+  b.img.set_pin(4, 7, false);   // the foot switch closes
+  ASSERT_TRUE(b.img.run_until(170 * kMs));
+  b.img.set_pin(4, 7, true);
+  ASSERT_TRUE(b.img.run_until(200 * kMs));
+  ASSERT_EQ(b.sent.size(), 2u);
+  EXPECT_EQ(b.sent[0].bytes[0], 0xF0);
+  EXPECT_EQ(b.sent[0].t, 150 * kMs);
+  EXPECT_EQ(b.sent[1].bytes[0], 0xF1);
+  EXPECT_EQ(b.sent[1].t, 170 * kMs);
+  EXPECT_GT(b.img.stats().spin_waits, 100u);  // it slept past its busy reads
+}
+
+TEST(SilBuild, TheSameInputsComeFromTheCache) {
+  NEED_TREE();
+  const auto o = options(tree, {BALEKA_TEST_SIL_DIR "/rules.c"}, {"SIL_CASE=1"});
+  const FirmwareBuild a = build_firmware(o);
+  const FirmwareBuild b = build_firmware(o);
+  EXPECT_TRUE(b.cached);
+  EXPECT_EQ(a.library, b.library);
+  auto other = o;
+  other.layout.defines.back() = "SIL_CASE=3";
+  EXPECT_NE(build_firmware(other).key, a.key);
+}
+
+TEST(SilBuild, ACompileErrorNamesTheFirmwareFileAndLine) {
+  NEED_TREE();
+  const fs::path dir = fs::temp_directory_path() / "baleka-sil-broken";
+  fs::create_directories(dir);
+  std::ofstream(dir / "broken.c") << "#include \"stm32f4xx_hal.h\"\n\nint main(void) {\n"
+                                     "  return undeclared_thing;\n}\n";
+  try {
+    build_firmware(options(tree, {(dir / "broken.c").string()}, {}));
+    FAIL() << "a broken source built";
+  } catch (const FirmwareBuildError& e) {
+    EXPECT_NE(std::string(e.what()).find("broken.c:4"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SilBuild, AHalFunctionWithNoShimIsNamedAtTheLink) {
+  NEED_TREE();
+  const fs::path dir = fs::temp_directory_path() / "baleka-sil-noshim";
+  fs::create_directories(dir);
+  std::ofstream(dir / "noshim.c")
+      << "#include \"stm32f4xx_hal.h\"\nUART_HandleTypeDef h;\nstatic uint8_t b[2];\n"
+         "int main(void) {\n  HAL_UART_Transmit(&h, b, 2, 10);\n  return 0;\n}\n";
+  try {
+    build_firmware(options(tree, {(dir / "noshim.c").string()}, {}));
+    FAIL() << "a firmware calling an unshimmed HAL function linked";
+  } catch (const FirmwareBuildError& e) {
+    EXPECT_NE(std::string(e.what()).find("HAL_UART_Transmit: the firmware calls it, but "
+                                         "baleka's HAL and peripheral model has no shim"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(SilBuild, TwoBuildsAtOnceAgree) {
+  NEED_TREE();
+  const fs::path cache =
+      fs::temp_directory_path() / ("baleka-sil-race-" + std::to_string(::getpid()));
+  fs::remove_all(cache);
+  auto o = options(tree, {BALEKA_TEST_SIL_DIR "/rules.c"}, {"SIL_CASE=4"});
+  o.cache_dir = cache.string();
+  o.jobs = 1;
+  FirmwareBuild a, b;
+  std::string ea, eb;
+  std::thread t1([&] {
+    try {
+      a = build_firmware(o);
+    } catch (const std::exception& e) {
+      ea = e.what();
+    }
+  });
+  std::thread t2([&] {
+    try {
+      b = build_firmware(o);
+    } catch (const std::exception& e) {
+      eb = e.what();
+    }
+  });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(ea, "");
+  EXPECT_EQ(eb, "");
+  EXPECT_EQ(a.library, b.library);
+  EXPECT_TRUE(a.cached != b.cached);  // one built it, the other waited and took it
+  Bench bench(a.library);
+  EXPECT_TRUE(bench.img.boot());
+  fs::remove_all(cache);
+}
+
+namespace {
+
+// A PC-link session on the bench (body held, foot clear): the drives enabled (ops 1, 2), then
+// control started with a spring at r = 0.25 m (op 30), as the lab's GUI did.
+std::string session_yaml(const std::string& backend_block, double first_packet_s = 1.1) {
+  GainSet g;
+  g.r_cmd = 0.25f;
+  g.k_r = 1;
+  g.k_s = 1;
+  g.ks_r = 800;
+  g.kd_r = 20;
+  g.ks_s = 300;
+  g.kd_s = 10;
+  const auto hexof = [](const pclink::CommandBytes& b) {
+    std::string s;
+    char x[4];
+    for (auto v : b) {
+      std::snprintf(x, sizeof x, "%02X", v);
+      s += x;
+    }
+    return s;
+  };
+  pclink::Command we, be, st;
+  we.op = pclink::kWriteEnable;
+  be.op = pclink::kBridgeEnable;
+  st.op = pclink::kStartControl;
+  st.gains = g;
+  st.status = pclink::kStatusStart;
+  we.gains = be.gains = g;
+  std::string y =
+      "name: sil_session\nduration_s: 2.5\n"
+      "initial: {r_m: 0.30, hip_height_m: 0.6, body_locked: true}\n"
+      "pc_link: {mode: flashed}\nmetrics: {hops: false}\n" +
+      backend_block + "events:\n";
+  y += "  - {t_s: " + std::to_string(first_packet_s) +
+       ", type: pc, key: " + hexof(pclink::encode(we)) + "}\n";
+  y += "  - {t_s: 1.2, type: pc, key: " + hexof(pclink::encode(be)) + "}\n";
+  y += "  - {t_s: 1.3, type: pc, key: " + hexof(pclink::encode(st)) + "}\n";
+  return y;
+}
+
+struct SessionResult {
+  double r_end = 0, latency_ms = 0;
+  std::uint64_t writes = 0;
+};
+
+SessionResult run_session(const std::string& yaml, const std::string& name) {
+  const fs::path f = fs::temp_directory_path() / (name + ".yaml");
+  std::ofstream(f) << yaml;
+  const Scenario sc = load_scenario(f.string());
+  auto ctl = make_scenario_controller(sc);
+  Runner r(sc.run, ctl.get());
+  while (!r.done()) r.step();
+  SessionResult out;
+  out.r_end = r.sample().true_r();
+  out.latency_ms = r.mean_latency_ns() * 1e-6;
+  out.writes = r.sample().controller_runs;
+  return out;
+}
+
+}  // namespace
+
+TEST(SilFirmware, TheRigsOwnFirmwareHoldsTheLegOnAPcSessionAsTheBuiltinDoes) {
+  NEED_TREE();
+  const SessionResult sil =
+      run_session(session_yaml("firmware: {backend: sil, source: " + tree + "}\n"), "sil_s");
+  const SessionResult builtin = run_session(session_yaml(""), "builtin_s");
+  // Control from 1.3 s to 2.5 s: 240 cycles, each writing the current once.
+  EXPECT_GT(sil.writes, 230u);
+  EXPECT_LT(sil.writes, 245u);
+  // The same law and gains: the same pose, within a millimetre.
+  EXPECT_NEAR(sil.r_end, builtin.r_end, 1e-3);
+  EXPECT_NEAR(sil.r_end, 0.25, 0.02);
+  // Sample to actuation: the rig's firmware writes 0.4 ms later than baleka's copy, its
+  // tasks handing over on the 200 us tick (2.115 against 1.715 ms).
+  EXPECT_NEAR(sil.latency_ms - builtin.latency_ms, 0.4, 0.05);
+  EXPECT_NEAR(sil.latency_ms, 2.115, 0.05);
+}
+
+TEST(SilFirmware, EventsWithNoPcLinkPathAreRefusedByName) {
+  NEED_TREE();
+  const std::string y = "name: sil_bad\nduration_s: 2\nfirmware: {backend: sil, source: " + tree +
+                        "}\nevents:\n  - {t_s: 1.5, type: trigger_off}\n";
+  const fs::path f = fs::temp_directory_path() / "sil_bad.yaml";
+  std::ofstream(f) << y;
+  try {
+    load_scenario(f.string());
+    FAIL() << "a trigger_off event loaded under firmware.backend sil";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("events.0.type"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("trigger_off"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SilFirmware, TheFirstSecondRunsLongerCyclesThenFiveMilliseconds) {
+  NEED_TREE();
+  auto o = options(tree, {"Src/*.c"}, {});
+  Bench b(build_firmware(o).library);
+  ASSERT_TRUE(b.img.boot()) << b.img.fault();
+  ASSERT_TRUE(b.img.run_until(1300 * kMs)) << b.img.fault();
+  // READ_CURRENT (control byte 0x31) and READ_POSITION (0x3D) to drive 1 (USART3).
+  std::vector<std::int64_t> rc, rp;
+  for (const Sent& s : b.sent)
+    if (s.uart == 3 && s.bytes.size() >= 3) {
+      if (s.bytes[2] == 0x31) rc.push_back(s.t);
+      if (s.bytes[2] == 0x3D) rp.push_back(s.t);
+    }
+  ASSERT_GT(rc.size(), 240u);
+  ASSERT_GE(rp.size() + 1, rc.size());  // the run may end between a cycle's two reads
+  // While RXPC busy-waits in HAL_Delay(1000) beside the busy Controller: 5.2 ms cycles, the
+  // reads 1.6 ms apart; after it: 5 ms and 1.2 ms.
+  EXPECT_EQ(rc[2] - rc[1], 5'200'000);
+  EXPECT_EQ(rp[1] - rc[1], 1'600'000);
+  const std::size_t n = rc.size() - 3;
+  EXPECT_EQ(rc[n + 1] - rc[n], 5'000'000);
+  EXPECT_EQ(rp[n] - rc[n], 1'200'000);
+  EXPECT_EQ(b.img.stats().memcpy_clips, 0u);  // no replies: nothing to parse
+}
+
+TEST(SilFirmware, ItStillControlsAt550usOfDriveLatencyWhereTheBuiltinSkipsEveryCycle) {
+  NEED_TREE();
+  const auto with = [&](double us, bool sil) {
+    const std::string bus = "bus: {latency_us: " + std::to_string(us) + ", check_timing: false}\n";
+    return run_session(
+        session_yaml((sil ? "firmware: {backend: sil, source: " + tree + "}\n" : std::string()) +
+                     bus),
+        sil ? "sil_lat" : "builtin_lat");
+  };
+  // The firmware parses one tick after its transmit tasks wake: a reply may come later than
+  // baleka's copy allows (400 us).
+  EXPECT_GT(with(550, true).writes, 230u);
+  EXPECT_LT(with(600, true).writes, 5u);
+  EXPECT_LT(with(450, false).writes, 5u);
+}
+
+TEST(SilFirmware, APcPacketBeforeTheReceiveIsFirstArmedKillsThePcLink) {
+  NEED_TREE();
+  // At 0.5 s RXPC still waits in HAL_Delay(1000): the packet overruns UART4, and arming the
+  // receive at 1.0002 s aborts it for good. The start at 1.3 s is never heard.
+  const SessionResult r = run_session(
+      session_yaml("firmware: {backend: sil, source: " + tree + "}\n", 0.5), "sil_dead");
+  EXPECT_EQ(r.writes, 0u);
+}
+
+TEST(SilFirmware, TheSameSessionGivesTheSameResultTwiceAndOnTwoThreadsAtOnce) {
+  NEED_TREE();
+  const std::string y = session_yaml("firmware: {backend: sil, source: " + tree + "}\n");
+  const SessionResult a = run_session(y, "sil_det_a");
+  SessionResult b, c;
+  std::thread t1([&] { b = run_session(y, "sil_det_b"); });
+  std::thread t2([&] { c = run_session(y, "sil_det_c"); });
+  t1.join();
+  t2.join();
+  EXPECT_EQ(a.r_end, b.r_end);  // bit for bit: each image has its own RAM
+  EXPECT_EQ(a.r_end, c.r_end);
+  EXPECT_EQ(a.writes, c.writes);
+  EXPECT_EQ(a.latency_ms, c.latency_ms);
+}
