@@ -265,7 +265,8 @@ namespace {
 
 // A PC-link session on the bench (body held, foot clear): the drives enabled (ops 1, 2), then
 // control started with a spring at r = 0.25 m (op 30), as the lab's GUI did.
-std::string session_yaml(const std::string& backend_block, double first_packet_s = 1.1) {
+std::string session_yaml(const std::string& backend_block, double first_packet_s = 1.1,
+                         bool square = false, const std::string& extra_events = "") {
   GainSet g;
   g.r_cmd = 0.25f;
   g.k_r = 1;
@@ -299,11 +300,20 @@ std::string session_yaml(const std::string& backend_block, double first_packet_s
        ", type: pc, key: " + hexof(pclink::encode(we)) + "}\n";
   y += "  - {t_s: 1.2, type: pc, key: " + hexof(pclink::encode(be)) + "}\n";
   y += "  - {t_s: 1.3, type: pc, key: " + hexof(pclink::encode(st)) + "}\n";
-  return y;
+  if (square) {  // op 31 at 1.5 s: the firmware plays its compiled table, the square
+    pclink::Command tr = st;
+    tr.op = pclink::kTriggerOneshot;
+    tr.status = 0;
+    tr.trigger = 1;
+    y += "  - {t_s: 1.5, type: pc, key: " + hexof(pclink::encode(tr)) + "}\n";
+    const std::size_t at = y.find("duration_s: 2.5");
+    y.replace(at, 15, "duration_s: 4.0");
+  }
+  return y + extra_events;
 }
 
 struct SessionResult {
-  double r_end = 0, latency_ms = 0;
+  double r_end = 0, latency_ms = 0, foot_x = 0, foot_z = 0;
   std::uint64_t writes = 0;
 };
 
@@ -316,6 +326,8 @@ SessionResult run_session(const std::string& yaml, const std::string& name) {
   while (!r.done()) r.step();
   SessionResult out;
   out.r_end = r.sample().true_r();
+  out.foot_x = r.sample().truth.foot_x;
+  out.foot_z = r.sample().truth.foot_z;
   out.latency_ms = r.mean_latency_ns() * 1e-6;
   out.writes = r.sample().controller_runs;
   return out;
@@ -418,4 +430,52 @@ TEST(SilFirmware, TheSameSessionGivesTheSameResultTwiceAndOnTwoThreadsAtOnce) {
   EXPECT_EQ(a.r_end, c.r_end);
   EXPECT_EQ(a.writes, c.writes);
   EXPECT_EQ(a.latency_ms, c.latency_ms);
+}
+
+TEST(SilFirmware, Op31PlaysTheRigsSquareAsTheBuiltinDoes) {
+  NEED_TREE();
+  const std::string sil_block = "firmware: {backend: sil, source: " + tree + "}\n";
+  const SessionResult sil = run_session(session_yaml(sil_block, 1.1, true), "sil_sq");
+  const SessionResult builtin = run_session(session_yaml("", 1.1, true), "builtin_sq");
+  // 2.5 s into the square's first side: from (+0.1, -0.25) m towards -x at 0.04 m/s.
+  EXPECT_LT(sil.foot_x, 0.05);
+  EXPECT_GT(sil.foot_x, -0.02);
+  EXPECT_NEAR(sil.foot_x, builtin.foot_x, 0.005);
+  EXPECT_NEAR(sil.foot_z, builtin.foot_z, 0.005);
+}
+
+TEST(SilFirmware, ScenarioEventsReachTheFirmwareAsTheGuisPackets) {
+  NEED_TREE();
+  const std::string sil_block = "firmware: {backend: sil, source: " + tree + "}\n";
+  // `trigger`: op 31 with the gains of the last packet, as the op-31 packet itself.
+  std::string y = session_yaml(sil_block, 1.1, false, "  - {t_s: 1.5, type: trigger}\n");
+  y.replace(y.find("duration_s: 2.5"), 15, "duration_s: 4.0");
+  const SessionResult by_event = run_session(y, "sil_trig");
+  const SessionResult by_packet = run_session(session_yaml(sil_block, 1.1, true), "sil_sq2");
+  EXPECT_EQ(by_event.foot_x, by_packet.foot_x);
+  EXPECT_EQ(by_event.foot_z, by_packet.foot_z);
+  // `kill_bridge`: op 0; every valid packet clears START: control stops at 2.0 s.
+  const SessionResult killed = run_session(
+      session_yaml(sil_block, 1.1, false, "  - {t_s: 2.0, type: kill_bridge}\n"), "sil_kill");
+  EXPECT_GT(killed.writes, 135u);  // 0.7 s of control: 140 cycles
+  EXPECT_LT(killed.writes, 145u);
+}
+
+TEST(SilFirmware, WhatOnlyTheBuiltinFirmwareHasIsRefusedByItsKey) {
+  NEED_TREE();
+  const auto refused = [&](const std::string& block, const std::string& key) {
+    const fs::path f = fs::temp_directory_path() / "sil_refused.yaml";
+    std::ofstream(f) << "name: sil_refused\nduration_s: 2\nfirmware: {backend: sil, source: " +
+                            tree + "}\n" + block;
+    try {
+      load_scenario(f.string());
+      return std::string("loaded");
+    } catch (const ScenarioError& e) {
+      const std::string w = e.what();
+      return w.find(key) != std::string::npos ? std::string() : w;
+    }
+  };
+  EXPECT_EQ(refused("pc_link: {mode: phase_table}\n", "pc_link.mode"), "");
+  EXPECT_EQ(refused("bus: {ideal: true}\n", "bus.ideal"), "");
+  EXPECT_EQ(refused("controller: {library: /bin/true}\n", "controller.library"), "");
 }

@@ -22,13 +22,72 @@ int sil_faulted(void) {
   return faulted;
 }
 
+/* The queue to the host, flushed on the host's stack. */
+enum { kind_tx, kind_gpio, kind_log };
+typedef struct {
+  int kind, a, b, c;
+  int64_t t, byte_ns;
+  uint32_t n;
+  uint8_t bytes[256];
+} Emitted;
+#define EMIT_CAP 256
+static Emitted emitted[EMIT_CAP];
+static unsigned n_emitted;
+static int on_host_stack = 1;
+
+void sil_flush_to_host(void) {
+  if (!on_host_stack) return;
+  for (unsigned i = 0; i < n_emitted; ++i) {
+    const Emitted* e = &emitted[i];
+    if (e->kind == kind_tx && sil_host && sil_host->tx)
+      sil_host->tx(sil_host->user, e->a, e->t, e->bytes, e->n, e->byte_ns);
+    if (e->kind == kind_gpio && sil_host && sil_host->gpio)
+      sil_host->gpio(sil_host->user, e->a, e->b, e->c);
+    if (e->kind == kind_log && sil_host && sil_host->log)
+      sil_host->log(sil_host->user, (const char*)e->bytes);
+  }
+  n_emitted = 0;
+}
+
+/* A slot in the queue; when it is full (a task sending more than 256 things in one run of the
+ * CPU), the oldest are lost and counted. */
+static Emitted* emit_slot(void) {
+  if (n_emitted == EMIT_CAP) sil_flush_to_host();
+  if (n_emitted == EMIT_CAP) {
+    memmove(emitted, emitted + 1, sizeof emitted[0] * (EMIT_CAP - 1));
+    n_emitted--;
+  }
+  return &emitted[n_emitted++];
+}
+
+void sil_emit_tx(int uart, int64_t t, const uint8_t* bytes, uint32_t n, int64_t byte_ns) {
+  for (uint32_t k = 0; k < n; k += (uint32_t)sizeof emitted[0].bytes) {
+    Emitted* e = emit_slot();
+    const uint32_t len = n - k < sizeof e->bytes ? n - k : (uint32_t)sizeof e->bytes;
+    e->kind = kind_tx;
+    e->a = uart;
+    e->t = t + (int64_t)k * byte_ns;
+    e->byte_ns = byte_ns;
+    e->n = len;
+    memcpy(e->bytes, bytes + k, len);
+  }
+}
+
+void sil_emit_gpio(int port, int pin, int level) {
+  Emitted* e = emit_slot();
+  e->kind = kind_gpio;
+  e->a = port;
+  e->b = pin;
+  e->c = level;
+}
+
 void sil_log(const char* fmt, ...) {
-  char line[1024];
+  Emitted* e = emit_slot();
+  e->kind = kind_log;
   va_list ap;
   va_start(ap, fmt);
-  vsnprintf(line, sizeof line, fmt, ap);
+  vsnprintf((char*)e->bytes, sizeof e->bytes, fmt, ap);
   va_end(ap);
-  if (sil_host && sil_host->log) sil_host->log(sil_host->user, line);
 }
 
 void sil_fault(const char* fmt, ...) {
@@ -53,7 +112,10 @@ static int run_until(int64_t t_ns) {
   for (;;) {
     if (cpu_ready) {
       cpu_ready = 0;
+      on_host_stack = 0;
       sil_cpu_resume();
+      on_host_stack = 1;
+      sil_flush_to_host();
       if (faulted) return -1;
     }
     int64_t te = sil_periph_next_event();
@@ -62,6 +124,7 @@ static int run_until(int64_t t_ns) {
     sil_periph_fire_due(sil_now_ns);
     sil_world++;
     sil_take_interrupts();
+    sil_flush_to_host();
     if (faulted) return -1;
     cpu_ready = 1;
   }
@@ -74,6 +137,7 @@ static int booted;
 static int boot(const baleka_sil_host* host) {
   if (booted) {
     sil_fault("boot: the firmware has booted already (a reset loads the library again)");
+    sil_flush_to_host();
     return -1;
   }
   booted = 1;

@@ -100,13 +100,13 @@ void sil_irq_pend(int irqn) {
   X(SysTick_IRQn, SysTick_Handler)                                                                 \
   X(TIM2_IRQn, TIM2_IRQHandler)                                                                    \
   X(TIM3_IRQn, TIM3_IRQHandler)                                                                    \
-  X(TIM4_IRQn, TIM4_IRQHandler) X(TIM5_IRQn, TIM5_IRQHandler)                                      \
-      X(TIM6_DAC_IRQn, TIM6_DAC_IRQHandler) X(TIM7_IRQn, TIM7_IRQHandler)                          \
-          X(USART1_IRQn, USART1_IRQHandler) X(USART2_IRQn, USART2_IRQHandler)                      \
-              X(USART3_IRQn, USART3_IRQHandler) X(UART4_IRQn, UART4_IRQHandler)                    \
-                  X(UART5_IRQn, UART5_IRQHandler) X(USART6_IRQn, USART6_IRQHandler)                \
-                      X(DMA1_Stream0_IRQn, DMA1_Stream0_IRQHandler) X(DMA1_Stream1_IRQn,           \
-                                                                      DMA1_Stream1_IRQHandler)     \
+  X(TIM4_IRQn, TIM4_IRQHandler)                                                                    \
+  X(TIM5_IRQn, TIM5_IRQHandler) X(TIM6_DAC_IRQn, TIM6_DAC_IRQHandler)                              \
+      X(TIM7_IRQn, TIM7_IRQHandler) X(USART1_IRQn, USART1_IRQHandler)                              \
+          X(USART2_IRQn, USART2_IRQHandler) X(USART3_IRQn, USART3_IRQHandler)                      \
+              X(UART4_IRQn, UART4_IRQHandler) X(UART5_IRQn, UART5_IRQHandler)                      \
+                  X(USART6_IRQn, USART6_IRQHandler) X(DMA1_Stream0_IRQn, DMA1_Stream0_IRQHandler)  \
+                      X(DMA1_Stream1_IRQn, DMA1_Stream1_IRQHandler)                                \
                           X(DMA1_Stream2_IRQn, DMA1_Stream2_IRQHandler) X(DMA1_Stream3_IRQn,       \
                                                                           DMA1_Stream3_IRQHandler) \
                               X(DMA1_Stream4_IRQn, DMA1_Stream4_IRQHandler) X(                     \
@@ -275,8 +275,7 @@ void sil_periph_write_pins(GPIO_TypeDef* port, uint16_t pins, int level, int tog
   uint32_t changed = before ^ port->ODR;
   int pi = port_index(port);
   for (int b = 0; b < 16; ++b)
-    if ((changed >> b) & 1u && sil_host && sil_host->gpio)
-      sil_host->gpio(sil_host->user, pi, b, (int)((port->ODR >> b) & 1u));
+    if ((changed >> b) & 1u) sil_emit_gpio(pi, b, (int)((port->ODR >> b) & 1u));
 }
 
 /* --- DMA streams --- */
@@ -511,7 +510,7 @@ void sil_uart_dma_tx_begin(USART_TypeDef* reg, DMA_Stream_TypeDef* s, const uint
   u->tx_end_ns = u->line_free_ns;
   reg->SR &= ~(USART_SR_TC | USART_SR_TXE);
   sil_stats.tx_frames++;
-  if (sil_host && sil_host->tx) sil_host->tx(sil_host->user, i, t0, bytes, n, u->byte_ns);
+  sil_emit_tx(i, t0, bytes, n, u->byte_ns);
 }
 
 /* --- time --- */

@@ -15,6 +15,12 @@ extern const baleka_sil_host* sil_host;
 extern baleka_sil_stats sil_stats;
 extern uint64_t sil_world; /* bumped whenever something a polling loop could see changes */
 int sil_faulted(void);
+/* What the firmware hands the host (a transmission, a pin, a log line) is queued and given
+ * to the host's callbacks once the CPU is back on the host's stack: host code never runs on
+ * a task's stack. */
+void sil_emit_tx(int uart, int64_t t_start_ns, const uint8_t *bytes, uint32_t n, int64_t byte_ns);
+void sil_emit_gpio(int port, int pin, int level);
+void sil_flush_to_host(void);
 void sil_fault(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 void sil_log(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
 

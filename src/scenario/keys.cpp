@@ -312,7 +312,8 @@ std::vector<KeyInfo> declare() {
                        [](S& s) -> bool& { return s.run.firmware.zero_position_at_start; }));
   v.push_back(key_flag("bus.check_timing",
                        "refuse a timing whose steady cycle cannot run (a reply after the parse, "
-                       "dropped reads, overruns); false: run it and see (fault scenarios)",
+                       "dropped reads, overruns); false: run it and see (fault scenarios). "
+                       "Of the builtin firmware's cycle: not applied under firmware.backend sil",
                        [](S& s) -> bool& { return s.check_bus_timing; }));
   v.push_back(key_flag("bus.ideal", "sample and actuate at the control instant, no bytes",
                        [](S& s) -> bool& { return s.run.ideal_bus; }));

@@ -861,7 +861,8 @@ void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario*
                  " ns)");
 
   // The bus's steady-state cycle, run on the real links and firmware: it must be able to run.
-  if (sc->check_bus_timing && !rc.ideal_bus) {
+  // (The check is of baleka's own firmware's cycle: the user's firmware, sil, has its own.)
+  if (sc->check_bus_timing && !rc.ideal_bus && sc->firmware_backend != "sil") {
     const BusTimingReport bt = probe_bus_timing(rc);
     if (!bt.fits) {
       // Blame, among the keys that set this timing, one a --set gave, else one the file gave;

@@ -100,7 +100,7 @@ struct Job {
 
 // Run the jobs, at most `jobs` at a time; the first failure's messages are thrown.
 void run_jobs(const std::vector<Job>& all, int jobs, const FirmwareBuildOptions& o) {
-  std::map<pid_t, const Job*> running;
+  std::map<pid_t, const Job*> running;  // by pid: the oldest is waited for first
   std::size_t next = 0;
   std::string failure;
   while (next < all.size() || !running.empty()) {
@@ -115,16 +115,13 @@ void run_jobs(const std::vector<Job>& all, int jobs, const FirmwareBuildOptions&
       running[pid] = &j;
     }
     if (running.empty()) break;
+    // Its own children only, oldest first (another thread may be building too).
+    const pid_t pid = running.begin()->first;
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
-    if (pid < 0) {
-      if (errno == EINTR) continue;
-      break;
+    while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
-    auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const Job* j = it->second;
-    running.erase(it);
+    const Job* j = running.begin()->second;
+    running.erase(running.begin());
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (!ok && failure.empty()) {
       std::istringstream msgs(read_file(j->err_file));
@@ -278,10 +275,19 @@ FirmwareBuild build_firmware(const FirmwareBuildOptions& o) {
     std::sort(hs.begin(), hs.end());
     for (const auto& p : hs) h.feed_file(p);
   }
-  const fs::path scratch0 = cache / ("tmp-" + std::to_string(::getpid()));
-  fs::create_directories(scratch0, ec);
-  h.feed(compiler_identity(cc, scratch0));
-  fs::remove_all(scratch0, ec);
+  {
+    std::string t = (cache / "cc-XXXXXX").string();
+    if (!::mkdtemp(t.data()))
+      throw FirmwareBuildError(cache.string() + ": cannot write in the cache");
+    const fs::path scratch0(t);
+    try {
+      h.feed(compiler_identity(cc, scratch0));
+    } catch (...) {
+      fs::remove_all(scratch0, ec);
+      throw;
+    }
+    fs::remove_all(scratch0, ec);
+  }
   const std::string key = h.hex();
   const fs::path lib = cache / ("firmware-" + key + ".so");
 

@@ -70,9 +70,28 @@ void BusSystem::sil_tx(int uart, std::int64_t t, const std::uint8_t* b, std::siz
         tx_[m]->send(t, b + k, std::min(kMaxWireFrameBytes, n - k));
       return;
     }
-  if (uart == sil_cfg_.uarts[2] && pc_tx_)
+  if (uart == sil_cfg_.uarts[2] && pc_tx_) {
     for (std::size_t k = 0; k < n; k += kMaxWireFrameBytes)
       pc_tx_->send(t, b + k, std::min(kMaxWireFrameBytes, n - k));
+    // Its telemetry: the diagnostics a run records are what the firmware reports of its last
+    // cycle (the log it fills only while its control law runs), as the lab's GUI saw them.
+    pclink::Telemetry tel;
+    if (n == pclink::kTelemetryBytes && pclink::decode_telemetry(b, &tel)) {
+      const pclink::TelemetrySI si = pclink::to_si(tel);
+      ControlDiagnostics& d = sil_out_.diag;
+      d.phi1 = si.phi[0];
+      d.phi2 = si.phi[1];
+      d.r = si.r;
+      d.s = si.s;
+      d.f_r = si.f_r;
+      d.f_s = si.f_s;
+      d.e_r = si.e_r;
+      d.e_s = si.e_s;
+      d.r_cmd = sil_gains_.r_cmd;
+      d.s_cmd = sil_gains_.s_cmd;
+      sil_out_.current_a = si.i_cmd_a;
+    }
+  }
 }
 
 // The frame just queued on a link to the firmware: its bytes, each at the time it has fully

@@ -62,7 +62,10 @@ class BusSystem {
   void start();
   bool ideal() const { return ideal_; }
   // The controller's last output and how often it has run (either mode).
-  const ControlOutput& last_output() const { return ideal_ ? ideal_out_ : fw_.last_output(); }
+  // (sil: what the firmware's telemetry reports of its last control cycle.)
+  const ControlOutput& last_output() const {
+    return ideal_ ? ideal_out_ : sil_ ? sil_out_ : fw_.last_output();
+  }
   std::uint64_t controller_runs() const {
     return ideal_ ? ideal_cycles_ : sil_ ? sil_control_writes_ : fw_.counters().controller_runs;
   }
@@ -119,6 +122,7 @@ class BusSystem {
   std::uint64_t pc_bytes_sent_ = 0;
   int foot_switch_ = -1;       // the level last set (-1: none yet)
   pclink::Gains sil_gains_{};  // the gains the PC sent last (a trigger packet repeats them)
+  ControlOutput sil_out_{};    // from the firmware's telemetry: its log and feedback
   void sil_tx(int uart, std::int64_t t, const std::uint8_t* b, std::size_t n);
   void sil_rx(int uart, const SerialChannel& ch);
   std::uint64_t ideal_cycles_ = 0;
