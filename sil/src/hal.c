@@ -13,6 +13,12 @@
 
 #include "sil_model.h"
 
+/* A HAL callback or MSP function with nothing to do: weak, so the firmware's own replaces it. */
+#define SIL_WEAK_CALLBACK(name, type)        \
+  __attribute__((weak)) void name(type* h) { \
+    (void)h;                                 \
+  }
+
 /* --- the tick --- */
 __IO uint32_t uwTick;
 
@@ -367,27 +373,13 @@ uint32_t HAL_DMA_GetError(DMA_HandleTypeDef* hdma) {
 }
 
 /* --- UART --- */
-__attribute__((weak)) void HAL_UART_MspInit(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
-__attribute__((weak)) void HAL_UART_MspDeInit(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
-__attribute__((weak)) void HAL_UART_TxCpltCallback(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
-__attribute__((weak)) void HAL_UART_TxHalfCpltCallback(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
-__attribute__((weak)) void HAL_UART_RxCpltCallback(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
-__attribute__((weak)) void HAL_UART_RxHalfCpltCallback(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
-__attribute__((weak)) void HAL_UART_ErrorCallback(UART_HandleTypeDef* huart) {
-  (void)huart;
-}
+SIL_WEAK_CALLBACK(HAL_UART_MspInit, UART_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_UART_MspDeInit, UART_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_UART_TxCpltCallback, UART_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_UART_TxHalfCpltCallback, UART_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_UART_RxCpltCallback, UART_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_UART_RxHalfCpltCallback, UART_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_UART_ErrorCallback, UART_HandleTypeDef)
 
 static void uart_set_config(UART_HandleTypeDef* h) {
   USART_TypeDef* r = h->Instance;
@@ -668,15 +660,9 @@ uint32_t HAL_UART_GetError(UART_HandleTypeDef* huart) {
 }
 
 /* --- TIM: the time base only --- */
-__attribute__((weak)) void HAL_TIM_Base_MspInit(TIM_HandleTypeDef* htim) {
-  (void)htim;
-}
-__attribute__((weak)) void HAL_TIM_Base_MspDeInit(TIM_HandleTypeDef* htim) {
-  (void)htim;
-}
-__attribute__((weak)) void HAL_TIM_PeriodElapsedCallback(TIM_HandleTypeDef* htim) {
-  (void)htim;
-}
+SIL_WEAK_CALLBACK(HAL_TIM_Base_MspInit, TIM_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_TIM_Base_MspDeInit, TIM_HandleTypeDef)
+SIL_WEAK_CALLBACK(HAL_TIM_PeriodElapsedCallback, TIM_HandleTypeDef)
 
 HAL_StatusTypeDef HAL_TIM_Base_Init(TIM_HandleTypeDef* htim) {
   if (htim == NULL) return HAL_ERROR;

@@ -239,7 +239,7 @@ FirmwareBuild build_firmware(const FirmwareBuildOptions& o) {
       throw FirmwareBuildError(p.string() + ": an include directory of the layout is missing");
     includes.push_back(p.string());
   }
-  std::vector<std::string> runtime = glob_files(rt, "src/*.c");
+  std::vector<std::string> runtime = glob_files(rt / "src", "*.c");  // the runtime's C files
   const bool generic_receive =
       read_file(kdir / "queue.c").find("xQueueGenericReceive(") != std::string::npos;
 

@@ -26,20 +26,19 @@ static uint8_t report[4];
 static SemaphoreHandle_t wake;
 static QueueHandle_t never;
 
+static void dma_init(DMA_HandleTypeDef* d, DMA_Stream_TypeDef* stream, uint32_t direction) {
+  d->Instance = stream;
+  d->Init.Channel = DMA_CHANNEL_4;
+  d->Init.Direction = direction;
+  d->Init.MemInc = DMA_MINC_ENABLE;
+  d->Init.Mode = DMA_NORMAL;
+  HAL_DMA_Init(d);
+}
+
 void HAL_UART_MspInit(UART_HandleTypeDef* h) {
-  hdma_rx.Instance = DMA1_Stream2;
-  hdma_rx.Init.Channel = DMA_CHANNEL_4;
-  hdma_rx.Init.Direction = DMA_PERIPH_TO_MEMORY;
-  hdma_rx.Init.MemInc = DMA_MINC_ENABLE;
-  hdma_rx.Init.Mode = DMA_NORMAL;
-  HAL_DMA_Init(&hdma_rx);
+  dma_init(&hdma_rx, DMA1_Stream2, DMA_PERIPH_TO_MEMORY);
   __HAL_LINKDMA(h, hdmarx, hdma_rx);
-  hdma_tx.Instance = DMA1_Stream4;
-  hdma_tx.Init.Channel = DMA_CHANNEL_4;
-  hdma_tx.Init.Direction = DMA_MEMORY_TO_PERIPH;
-  hdma_tx.Init.MemInc = DMA_MINC_ENABLE;
-  hdma_tx.Init.Mode = DMA_NORMAL;
-  HAL_DMA_Init(&hdma_tx);
+  dma_init(&hdma_tx, DMA1_Stream4, DMA_MEMORY_TO_PERIPH);
   __HAL_LINKDMA(h, hdmatx, hdma_tx);
   HAL_NVIC_SetPriority(UART4_IRQn, 5, 0);
   HAL_NVIC_EnableIRQ(UART4_IRQn);
