@@ -482,26 +482,40 @@ static void uart_dma_abort_on_error(DMA_HandleTypeDef* hdma) {
   HAL_UART_ErrorCallback(h);
 }
 
-HAL_StatusTypeDef HAL_UART_Transmit_DMA(UART_HandleTypeDef* huart, uint8_t* pData, uint16_t Size) {
-  if (huart->gState != HAL_UART_STATE_READY) {
+/* A transfer may start: the direction's state ready (else HAL_BUSY), data given (else
+ * HAL_ERROR), the handle not locked (else HAL_BUSY); then the handle is locked. */
+static HAL_StatusTypeDef uart_claim(UART_HandleTypeDef* huart, HAL_UART_StateTypeDef state,
+                                    const uint8_t* data, uint16_t size) {
+  if (state != HAL_UART_STATE_READY) {
     sil_stats.busy_refusals++;
     return HAL_BUSY;
   }
-  if (pData == NULL || Size == 0u) return HAL_ERROR;
+  if (data == NULL || size == 0u) return HAL_ERROR;
   if (huart->Lock == HAL_LOCKED) {
     sil_stats.busy_refusals++;
     return HAL_BUSY;
   }
   huart->Lock = HAL_LOCKED;
+  return HAL_OK;
+}
+
+static void dma_callbacks(DMA_HandleTypeDef* d, void (*cplt)(DMA_HandleTypeDef*),
+                          void (*half)(DMA_HandleTypeDef*)) {
+  d->XferCpltCallback = cplt;
+  d->XferHalfCpltCallback = half;
+  d->XferErrorCallback = uart_dma_error;
+  d->XferAbortCallback = NULL;
+}
+
+HAL_StatusTypeDef HAL_UART_Transmit_DMA(UART_HandleTypeDef* huart, uint8_t* pData, uint16_t Size) {
+  const HAL_StatusTypeDef claim = uart_claim(huart, huart->gState, pData, Size);
+  if (claim != HAL_OK) return claim;
   huart->pTxBuffPtr = pData;
   huart->TxXferSize = Size;
   huart->TxXferCount = Size;
   huart->ErrorCode = HAL_UART_ERROR_NONE;
   huart->gState = HAL_UART_STATE_BUSY_TX;
-  huart->hdmatx->XferCpltCallback = uart_dma_tx_cplt;
-  huart->hdmatx->XferHalfCpltCallback = uart_dma_tx_half;
-  huart->hdmatx->XferErrorCallback = uart_dma_error;
-  huart->hdmatx->XferAbortCallback = NULL;
+  dma_callbacks(huart->hdmatx, uart_dma_tx_cplt, uart_dma_tx_half);
   HAL_StatusTypeDef st = dma_start(huart->hdmatx, pData, Size, 1);
   huart->Instance->SR &= ~USART_SR_TC;
   __HAL_UNLOCK(huart);
@@ -513,24 +527,13 @@ HAL_StatusTypeDef HAL_UART_Transmit_DMA(UART_HandleTypeDef* huart, uint8_t* pDat
 }
 
 HAL_StatusTypeDef HAL_UART_Receive_DMA(UART_HandleTypeDef* huart, uint8_t* pData, uint16_t Size) {
-  if (huart->RxState != HAL_UART_STATE_READY) {
-    sil_stats.busy_refusals++;
-    return HAL_BUSY;
-  }
-  if (pData == NULL || Size == 0u) return HAL_ERROR;
-  if (huart->Lock == HAL_LOCKED) {
-    sil_stats.busy_refusals++;
-    return HAL_BUSY;
-  }
-  huart->Lock = HAL_LOCKED;
+  const HAL_StatusTypeDef claim = uart_claim(huart, huart->RxState, pData, Size);
+  if (claim != HAL_OK) return claim;
   huart->pRxBuffPtr = pData;
   huart->RxXferSize = Size;
   huart->ErrorCode = HAL_UART_ERROR_NONE;
   huart->RxState = HAL_UART_STATE_BUSY_RX;
-  huart->hdmarx->XferCpltCallback = uart_dma_rx_cplt;
-  huart->hdmarx->XferHalfCpltCallback = uart_dma_rx_half;
-  huart->hdmarx->XferErrorCallback = uart_dma_error;
-  huart->hdmarx->XferAbortCallback = NULL;
+  dma_callbacks(huart->hdmarx, uart_dma_rx_cplt, uart_dma_rx_half);
   extern void sil_uart_set_rx_stream(const USART_TypeDef* reg, DMA_Stream_TypeDef* s);
   sil_uart_set_rx_stream(huart->Instance, huart->hdmarx->Instance);
   dma_start(huart->hdmarx, pData, Size, 1);
