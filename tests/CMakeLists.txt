@@ -15,7 +15,8 @@ baleka_test(test_drive)
 baleka_test(test_bus_firmware)
 baleka_test(test_pc_link)
 baleka_test(test_sil)
-target_compile_definitions(test_sil PRIVATE BALEKA_TEST_SIL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sil")
+target_compile_definitions(test_sil PRIVATE BALEKA_TEST_SIL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/sil"
+  BALEKA_CLI="$<TARGET_FILE:baleka_cli>")
 target_compile_definitions(test_pc_link PRIVATE BALEKA_CLI="$<TARGET_FILE:baleka_cli>"
   BALEKA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 baleka_test(test_control)

@@ -5,6 +5,7 @@
 // They need the rig's firmware tree (BALEKA_FIRMWARE_DIR) and skip without it, saying so;
 // BALEKA_REQUIRE_FIRMWARE=1 makes them fail instead.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -478,4 +479,22 @@ TEST(SilFirmware, WhatOnlyTheBuiltinFirmwareHasIsRefusedByItsKey) {
   EXPECT_EQ(refused("pc_link: {mode: phase_table}\n", "pc_link.mode"), "");
   EXPECT_EQ(refused("bus: {ideal: true}\n", "bus.ideal"), "");
   EXPECT_EQ(refused("controller: {library: /bin/true}\n", "controller.library"), "");
+}
+
+TEST(SilFirmware, CheckComparesTheRigsFirmwareWithAnExpectBlock) {
+  NEED_TREE();
+  const fs::path dir = fs::temp_directory_path() / "baleka-sil-check";
+  fs::create_directories(dir);
+  const auto check = [&](const std::string& expect) {
+    const fs::path f = dir / "sil_check.yaml";
+    std::ofstream(f) << session_yaml("firmware: {backend: sil, source: " + tree + "}\n") +
+                            "expect:\n" + expect;
+    const std::string cmd =
+        std::string(BALEKA_CLI) + " check " + f.string() + " > " + (dir / "log").string() + " 2>&1";
+    const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  // The rig's firmware's latency passes; the builtin firmware's would not.
+  EXPECT_EQ(check("  mean_latency_ms: {value: 2.115, tol_pct: 1}\n"), 0);
+  EXPECT_EQ(check("  mean_latency_ms: {value: 1.715, tol_pct: 1}\n"), 1);
 }
