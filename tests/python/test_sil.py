@@ -12,17 +12,21 @@ import baleka
 from baleka import pclink
 from conftest import SOURCE
 
-TREE = os.environ.get("BALEKA_FIRMWARE_DIR", "")
-if not TREE:
-    if os.environ.get("BALEKA_REQUIRE_FIRMWARE"):
-        raise RuntimeError("BALEKA_REQUIRE_FIRMWARE is set but BALEKA_FIRMWARE_DIR is not")
-    pytest.skip("BALEKA_FIRMWARE_DIR is not set: no firmware tree", allow_module_level=True)
-
 SESSION = os.path.join(SOURCE, "examples", "sil_pc_session.yaml")
 
 
-def test_run_and_run_many_on_threads_agree_bit_for_bit():
-    s = baleka.load(SESSION, set={"firmware.source": TREE})
+@pytest.fixture
+def tree():
+    t = os.environ.get("BALEKA_FIRMWARE_DIR", "")
+    if not t:
+        if os.environ.get("BALEKA_REQUIRE_FIRMWARE"):
+            pytest.fail("BALEKA_REQUIRE_FIRMWARE is set but BALEKA_FIRMWARE_DIR is not")
+        pytest.skip("BALEKA_FIRMWARE_DIR is not set: no firmware tree")
+    return t
+
+
+def test_run_and_run_many_on_threads_agree_bit_for_bit(tree):
+    s = baleka.load(SESSION, set={"firmware.source": tree})
     one = baleka.run(s)
     both = baleka.run_many([s, s], jobs=2)
     # The spring at r = 0.25 m, the leg's weight sagging it: the rig's firmware's pose.
@@ -34,11 +38,11 @@ def test_run_and_run_many_on_threads_agree_bit_for_bit():
         assert r.metrics["mean_latency_ms"] == one.metrics["mean_latency_ms"]
 
 
-def test_serve_runs_the_rigs_firmware_for_a_real_client(tmp_path, cli):
+def test_serve_runs_the_rigs_firmware_for_a_real_client(tmp_path, cli, tree):
     scen = tmp_path / "sil_serve.yaml"
     scen.write_text("name: sil_serve\nduration_s: 20\n"
                     "initial: {r_m: 0.30, hip_height_m: 0.6, body_locked: true}\n"
-                    f"firmware: {{backend: sil, source: {TREE}}}\nmetrics: {{hops: false}}\n")
+                    f"firmware: {{backend: sil, source: {tree}}}\nmetrics: {{hops: false}}\n")
     ready = tmp_path / "ready"
     p = subprocess.Popen([cli, "serve", str(scen), "--tcp", "0", "--ready-file", str(ready),
                           "--out", str(tmp_path / "out")],
