@@ -110,7 +110,7 @@ void BusSystem::set_foot_switch(bool closed) {
   sil_->set_pin(4, 7, level != 0);
 }
 
-void BusSystem::set_trigger(bool on) {
+void BusSystem::set_trigger(bool on, std::int64_t t_ns) {
   if (!sil_) {
     fw_.set_trigger(on);
     return;
@@ -121,7 +121,7 @@ void BusSystem::set_trigger(bool on) {
   c.gains = sil_gains_;
   c.trigger = 1;
   const auto bytes = pclink::encode(c);
-  pc_send(due_ns_ > 0 ? due_ns_ : 0, bytes.data(), bytes.size());
+  pc_send(t_ns, bytes.data(), bytes.size());
 }
 
 void BusSystem::pc_send(std::int64_t t, const std::uint8_t* bytes, std::size_t n) {
@@ -155,13 +155,13 @@ void BusSystem::start() {
     for (Drive* d : drives_) d->set_bridge(true);
 }
 
-void BusSystem::kill_bridge() {
+void BusSystem::kill_bridge(std::int64_t t_ns) {
   if (sil_) {  // what the lab's GUI sent: op 0, the gains as they were
     pclink::Command c;
     c.op = pclink::kKillBridge;
     c.gains = sil_gains_;
     const auto bytes = pclink::encode(c);
-    pc_send(due_ns_ > 0 ? due_ns_ : 0, bytes.data(), bytes.size());
+    pc_send(t_ns, bytes.data(), bytes.size());
     return;
   }
   if (ideal_)

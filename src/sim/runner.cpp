@@ -68,10 +68,10 @@ void Runner::apply_events() {
     const TimedEvent& e = cfg_.events[next_event_++];
     switch (e.kind) {
       case TimedEvent::Kind::trigger:
-        bus_.set_trigger(true);
+        bus_.set_trigger(true, t_ns_);
         break;
       case TimedEvent::Kind::trigger_off:
-        bus_.set_trigger(false);
+        bus_.set_trigger(false, t_ns_);
         break;
       case TimedEvent::Kind::set:
         // Bound to this controller's settings when the run was set up: a refusal here is a
@@ -95,7 +95,7 @@ void Runner::apply_events() {
         plant_.set_body_locked(false);
         break;
       case TimedEvent::Kind::kill_bridge:
-        bus_.kill_bridge();
+        bus_.kill_bridge(t_ns_);
         break;
       case TimedEvent::Kind::pc_bytes: {
         std::vector<std::uint8_t> b;

@@ -69,8 +69,9 @@ class BusSystem {
   std::uint64_t controller_runs() const {
     return ideal_ ? ideal_cycles_ : sil_ ? sil_control_writes_ : fw_.counters().controller_runs;
   }
-  // The trigger: the builtin firmware's flag, or (sil) a PC packet as the lab's GUI sent it.
-  void set_trigger(bool on);
+  // The trigger at t: the builtin firmware's flag, or (sil) a PC packet as the lab's GUI
+  // sent it.
+  void set_trigger(bool on, std::int64_t t_ns);
   // The firmware library running in place of the builtin firmware, if any; what stopped it
   // (empty while it runs).
   const FirmwareImage* firmware_image() const { return sil_.get(); }
@@ -87,9 +88,9 @@ class BusSystem {
   const SerialChannel& tx(int m) const { return *tx_[static_cast<std::size_t>(m)]; }
   const std::vector<CaptureRecord>& capture() const { return capture_; }
   void set_fault_rates(double bit_error_rate, double frame_drop_rate);
-  // Both drives' bridges off: KILL_BRIDGE from the firmware at its next cycle (the ideal bus:
-  // at once), as the GUI's kill did.
-  void kill_bridge();
+  // Both drives' bridges off, asked at t: KILL_BRIDGE from the firmware at its next cycle
+  // (the ideal bus: at once; sil: op 0 from the PC at t), as the GUI's kill did.
+  void kill_bridge(std::int64_t t_ns);
   // The PC link (firmware.pc_link): bytes from the PC starting at t (split into frames of at
   // most 69 bytes, sent back to back), and the telemetry frames delivered since the last take.
   void pc_send(std::int64_t t_ns, const std::uint8_t* bytes, std::size_t n);
