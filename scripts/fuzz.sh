@@ -11,7 +11,8 @@ PKGS=(clang libclang-rt-14-dev)
 source scripts/lib/packages.sh
 install_missing "${PKGS[@]}"
 cmake -S . -B build-fuzz -DCMAKE_CXX_COMPILER=clang++ -DBALEKA_FUZZ=ON -DBALEKA_BUILD_TESTS=OFF \
-  -DBALEKA_BUILD_BENCH=OFF -DBALEKA_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo
+  -DBALEKA_BUILD_BENCH=OFF -DBALEKA_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG"  # as scripts/sanitize.sh builds
 # The targets alone, one per fuzz/fuzz_<name>.cpp (they link the library; the tool and the
 # view are not needed).
 TARGETS=()

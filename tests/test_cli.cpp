@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <string>
@@ -697,5 +698,39 @@ TEST(Cli, PredictWritesBandsAndRefusesABadCalibration) {
   EXPECT_EQ(run("predict thesis_rig", &out), 2);  // no scenario
   EXPECT_EQ(run("predict --help", &out), 0);
   EXPECT_NE(out.find("90 % band"), std::string::npos);
+  // The importance sampler: every proposal scored and kept; a wrong sampler or a stray
+  // --proposals is refused; a calibration that names no fit.yaml cannot be weighed.
+  const std::string drop = " " + kSrc + "/scenarios/drop_ks500_kd10.yaml";
+  ASSERT_EQ(run("predict thesis_rig" + drop + " --samples 2 --sampler importance --proposals 4 " +
+                    "--out " + (d / "i").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("effective sample size"), std::string::npos) << out;
+  std::ifstream pr(d / "i" / "proposals.csv");
+  std::string line;
+  int rows = 0;
+  while (std::getline(pr, line)) ++rows;
+  EXPECT_EQ(rows, 5);  // a header and 4 proposals
+  EXPECT_EQ(run("predict thesis_rig" + drop + " --sampler gibbs", &out), 2);
+  EXPECT_NE(out.find("--sampler"), std::string::npos) << out;
+  EXPECT_EQ(run("predict thesis_rig" + drop + " --proposals 4", &out), 2);
+  std::ifstream cal(kSrc + "/calibrations/thesis_rig.yaml");
+  std::string text((std::istreambuf_iterator<char>(cal)), std::istreambuf_iterator<char>());
+  text.replace(text.find("fit_file: "), 10, "fit_file: none/");
+  std::ofstream(d / "nofit.yaml") << text;
+  EXPECT_EQ(run("predict " + (d / "nofit.yaml").string() + drop + " --sampler importance", &out),
+            2);
+  EXPECT_NE(out.find("fit_file"), std::string::npos) << out;
   fs::remove_all(d);
+}
+
+TEST(Cli, FidelityTakesItsDataOptionsOnlyWithWriteData) {
+  std::string out;
+  EXPECT_EQ(run("fidelity --samples 8", &out), 2);
+  EXPECT_NE(out.find("--write-data"), std::string::npos) << out;
+  EXPECT_EQ(run("fidelity --write-data /tmp --samples 1", &out), 2);  // two at least
+  EXPECT_EQ(run("fidelity extra", &out), 2);
+  EXPECT_EQ(run("fidelity --help", &out), 0);
+  EXPECT_NE(out.find("calibrations/thesis_rig.sil.csv"), std::string::npos) << out;
 }

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/fit/fit.hpp"
 #include "baleka/fit/predict.hpp"
 #include "baleka/observe/recorder.hpp"
@@ -450,6 +451,59 @@ TEST(Predict, SamplesFollowTheScaledLaplacePosteriorAndThePriors) {
     }
   EXPECT_EQ(draw_samples(p, 50, 7), draw_samples(p, 50, 7));  // seeded
   EXPECT_NE(draw_samples(p, 50, 7), draw_samples(p, 50, 8));
+}
+
+// The importance sampler against a likelihood known in closed form: a fit whose only
+// non-zero residual is a prior on Kt, N(0.075, 0.003), on a run whose metric does not
+// depend on it. Proposed from that same Gaussian (Kt determined, sigma 0.003), every weight
+// is exp(-chi2 / 2) / q = 1: the effective sample size is the number of proposals. Proposed
+// uniformly over [0.06, 0.09] (Kt undetermined), the resampled sets follow the prior, and the
+// effective sample size is M 2 sigma sqrt(pi) / width.
+TEST(Predict, ImportanceSamplingReweighsProposalsByTheFitsOwnLikelihood) {
+  const fs::path d = scratch("importance");
+  put(d / "tiny.yaml",
+      "name: tiny\nduration_s: 0.01\n"
+      "initial: {r_m: 0.3, hip_height_m: 0.6, body_locked: true}\nmetrics: {hops: false}\n");
+  put(d / "tiny.fit.yaml",
+      "name: tiny\nscenarios: [{name: t, file: tiny.yaml}]\n"
+      "parameters: [{key: drive.kt_nm_per_a, lo: 0.06, hi: 0.09, start: 0.08}]\n"
+      "priors: [{key: drive.kt_nm_per_a, value: 0.075, sigma: 0.003}]\n"
+      "targets: [{scenario: t, metrics: [{name: sim_time_s, value: 0.01, sigma: 1}]}]\n");
+  auto posterior = [&](const std::string& name, const std::string& sigma) {
+    put(d / (name + ".yaml"),
+        "name: " + name +
+            "\nfit_file: tiny.fit.yaml\nobjective: {start: 1, best: 0, per_dof: 1}\n"
+            "physics: {physics.preset: accurate}\n"
+            "values: {drive.kt_nm_per_a: 0.075}\n"
+            "parameters:\n  drive.kt_nm_per_a: {value: 0.075, sigma: " +
+            sigma + ", start: 0.08, lo: 0.06, hi: 0.09}\n");
+    return (d / (name + ".yaml")).string();
+  };
+  const std::string scen = (d / "tiny.yaml").string();
+  PredictOptions o;
+  o.sampler = Sampler::importance;
+  o.jobs = 2;
+  o.samples = 10;
+  o.proposals = 200;
+  const Prediction same = predict(posterior("gauss", "0.003"), {scen}, o);
+  ASSERT_EQ(same.chi2.size(), 200u);
+  EXPECT_NEAR(same.ess, 200.0, 1e-6);
+  for (std::size_t k = 0; k < 200; ++k)  // the fit's objective: the prior's residual
+    EXPECT_NEAR(same.chi2[k], std::pow((same.proposals[k][0] - 0.075) / 0.003, 2), 1e-9);
+  o.samples = 1001;
+  o.proposals = 4000;
+  const Prediction flat = predict(posterior("flat", ".inf"), {scen}, o);
+  const double want = 4000 * 2 * 0.003 * std::sqrt(kPi) / 0.03;  // 1418
+  EXPECT_NEAR(flat.ess, want, 0.1 * want);
+  ASSERT_EQ(flat.samples.size(), 1001u);
+  EXPECT_NEAR(mean_of(flat.samples, 0), 0.075, 0.0003);
+  EXPECT_NEAR(std::sqrt(cov_of(flat.samples, 0, 0)), 0.003, 0.003 * 0.1);
+  // The uniform proposals themselves spread over the whole range: sd 0.03 / sqrt(12).
+  double m = 0, v = 0;
+  for (const auto& r : flat.proposals) m += r[0] / 4000;
+  for (const auto& r : flat.proposals) v += (r[0] - m) * (r[0] - m) / 3999;
+  EXPECT_NEAR(std::sqrt(v), 0.03 / std::sqrt(12.0), 0.001);
+  if (!HasFailure()) fs::remove_all(d);
 }
 
 TEST(Predict, QuantilesAndABadPosteriorFile) {

@@ -12,12 +12,16 @@ namespace {
 
 const char* kPredictUsage =
     "usage: baleka predict CALIBRATION SCENARIO.yaml... [--samples N] [--seed S] [--jobs N]\n"
-    "                      [--out OUT]\n"
+    "                      [--sampler laplace|importance] [--proposals M] [--out OUT]\n"
     "\n"
     "Draws N parameter sets (default 64; the first is the fit's own values) from the\n"
     "calibration's Laplace posterior: its values, sigmas and correlations, every sigma scaled\n"
     "by sqrt(chi2/dof) where that is above 1; a parameter the fit left undetermined is drawn\n"
-    "from its prior, or uniformly within its bounds. Each set runs every scenario, with a seed\n"
+    "from its prior, or uniformly within its bounds. --sampler importance (needs the fit.yaml\n"
+    "the calibration names in fit_file) draws M proposals so (default 4 N, each within its\n"
+    "bounds), runs the fit's own scenarios at each, weighs each by the fit's likelihood over\n"
+    "its proposal density and resamples N - 1 by weight; it reports the effective sample size.\n"
+    "Each set runs every scenario, with a seed\n"
     "of its own for the stochastic knobs, on all cores (--jobs). Prints and writes each\n"
     "metric's value at the fit's values, its median and its 90 % band (5th to 95th\n"
     "percentile). CALIBRATION: a name (calibrations/NAME.yaml) or a fit.yaml. Writes into OUT\n"
@@ -27,22 +31,35 @@ const char* kPredictUsage =
 }  // namespace
 
 int cmd_predict(int argc, char** argv, const std::string&) {
-  Args a =
-      parse_args(argc, argv, {{"samples", true}, {"seed", true}, {"jobs", true}, {"out", true}});
+  Args a = parse_args(argc, argv,
+                      {{"samples", true},
+                       {"seed", true},
+                       {"jobs", true},
+                       {"out", true},
+                       {"sampler", true},
+                       {"proposals", true}});
   if (const int rc = common_checks(a, kPredictUsage, "calibration"); rc >= 0) return rc;
   if (a.positional.size() < 2)
     return usage_error("give a calibration and one or more scenarios", kPredictUsage);
-  long samples = 64, seed = 1, jobs = 0;
+  long samples = 64, seed = 1, jobs = 0, proposals = 0;
   if ((a.has("samples") && !a.integer("samples", 1, 100000, &samples)) ||
       (a.has("seed") && !a.integer("seed", 0, 1000000000, &seed)) ||
-      (a.has("jobs") && !a.integer("jobs", 1, 1024, &jobs)))
+      (a.has("jobs") && !a.integer("jobs", 1, 1024, &jobs)) ||
+      (a.has("proposals") && !a.integer("proposals", 1, 1000000, &proposals)))
     return usage_error(a.error, kPredictUsage);
+  const std::string sampler = a.has("sampler") ? a.value("sampler") : "laplace";
+  if (sampler != "laplace" && sampler != "importance")
+    return usage_error("--sampler: laplace or importance, not '" + sampler + "'", kPredictUsage);
+  if (a.has("proposals") && sampler != "importance")
+    return usage_error("--proposals goes with --sampler importance", kPredictUsage);
   const std::string out = a.has("out") ? a.value("out") : "out/predict";
   return guarded("predict", 3, [&]() -> int {
     baleka::PredictOptions o;
     o.samples = static_cast<std::size_t>(samples);
     o.seed = static_cast<std::uint64_t>(seed);
     o.jobs = static_cast<int>(jobs);
+    o.sampler = sampler == "importance" ? baleka::Sampler::importance : baleka::Sampler::laplace;
+    o.proposals = static_cast<std::size_t>(proposals);
     o.stop = baleka::StopToken(&g_stop);
     Progress bar("predict");
     o.progress = [&](std::size_t d, std::size_t n) {

@@ -50,6 +50,7 @@ struct Runner {
   // The square's errors by region (the run's own samples).
   std::map<std::string, SquareErrors> squares;
   SquareErrors square(Sets sets) {
+    if (sil_mode) return {NAN, NAN, NAN, NAN};
     if (calibrated) sets.insert(sets.begin(), kCalibration);
     std::string key;
     for (const auto& x : sets) key += " " + x;
@@ -75,7 +76,11 @@ struct Runner {
     if (!ses.outcome().ok()) throw std::runtime_error("square_d30mm: " + ses.outcome().error);
     return squares[key] = e;
   }
+  // The "rig's firmware" column: the committed SIL runs (sil_mode), NaN for what they lack.
+  const FidelityData* data = nullptr;
+  bool sil_mode = false;
   double get(const std::string& scenario, const char* metric, const Sets& sets = {}) {
+    if (sil_mode) return sets.empty() && data ? data->sil_value(scenario, metric) : NAN;
     const double* v = run(scenario, sets).find(metric);
     return v ? *v : NAN;
   }
@@ -90,27 +95,6 @@ std::string f(double v, const char* fmt = "%.3g") {
 
 const Sets kFriction = {"model.motor_friction_nm=0.05", "model.motor_damping_nm_s=0.02",
                         "model.knee_friction_nm=0.02"};
-
-// Table E.1 against the jump, aligned as the fit aligns it (its offset found on the nine
-// fitted points alone): RMS over the fitted points and over the three landing points.
-std::pair<double, double> e1_rms(const baleka::FitSpec& fit, const Sets& sets) {
-  baleka::FitTarget all = fit.targets.at(0);
-  all.t.clear();
-  for (auto& c : all.columns) c.v.clear();
-  baleka::read_series(&all, all.series_file, -1e9, 1e9);
-  const auto p = baleka::predict_series(fit, 0, all, sets);
-  if (!p.ok) return {NAN, NAN};
-  double fitted = 0, held = 0;
-  int nf = 0, nh = 0;
-  for (std::size_t i = 0; i < p.t.size(); ++i) {
-    const double e = p.model[i] - p.data[i];
-    if (p.t[i] <= 0.55)
-      fitted += e * e, ++nf;
-    else
-      held += e * e, ++nh;
-  }
-  return {std::sqrt(fitted / nf), std::sqrt(held / nh)};
-}
 
 // Each held-out row's class, with the thesis's words and the numbers that decide it: like for
 // like; defined differently by the thesis (compared with its procedure); or a set-up the
@@ -128,6 +112,12 @@ std::string classes_section(Runner& R) {
       "table E.1: \"Launch and compliant landing video frame data\"",
       "The same quantity (the body's height) at the same times, the landing points held out of "
       "the fit.");
+  row("circle at Ki 500: stability and max deviation", "like for like",
+      "ch. 11: \"During the trajectory tracking tests the maximum deviation from the trajectory "
+      "set-point was 0.01 m\"",
+      "The same circle (table 9.2's, ks 800 / kd 20, Ki 500) and the same quantity: the foot's "
+      "largest distance from its set-point over the turn (max_tracking_error_m); stable where "
+      "rho_x and rho_y exceed 0.95. The fit saw Ki 200's circle only.");
   row("landing minimum r", "set-up unstated: a sensitivity study",
       "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
       "of approximately 0.24 m\"",
@@ -160,7 +150,28 @@ std::string classes_section(Runner& R) {
   return s;
 }
 
-std::string calibration_section(Runner& R) {
+// A held-out row: the eight criteria's score (original) and, for a like-for-like row, the
+// band rule: won where the thesis's value lies inside the calibration's 90 % band and the band
+// is narrower than the row's tolerance.
+struct HeldRow {
+  std::string what, cls, criterion, thesis, ideal, cal, band, sil;
+  bool ok_ideal = false, ok = false;
+  int band_won = -1;  // -1: not a prediction (its class), 0 / 1
+  bool original = true;
+  std::string lacks;
+};
+
+std::string band_cell(const FidelityBand* b, const char* fmt, double scale = 1) {
+  if (!b || !std::isfinite(b->lo)) return "-";
+  return f(b->lo * scale, fmt) + "-" + f(b->hi * scale, fmt);
+}
+
+// The thesis's value v inside the band, and the band narrower than tol.
+bool band_wins(const FidelityBand* b, double v, double tol) {
+  return b && b->lo <= v && v <= b->hi && b->hi - b->lo < tol;
+}
+
+std::string calibration_section(Runner& R, const FidelityData& D) {
   const baleka::FitSpec fit =
       baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
   const baleka::Calibration cal = baleka::load_calibration("thesis_rig");
@@ -176,63 +187,131 @@ std::string calibration_section(Runner& R) {
       "viscous friction 0 +- 0.01 N m s/rad). Its values:\n\n";
   for (const auto& kv : cal.values)
     s += "- `" + kv.first + "`: " + f(std::stod(kv.second), "%.4g") + "\n";
-  // Long enough for the landing points whatever the offset.
-  const auto ideal = e1_rms(fit, {"duration_s=3"}),
-             calibrated = e1_rms(fit, {kCalibration, "duration_s=3"});
-  s += "\nTable E.1's nine fitted points: RMS height error " + f(ideal.first, "%.3f") +
-       " m as the model is, " + f(calibrated.first, "%.3f") + " m calibrated.\n";
+  const E1Landing ideal = e1_landing(fit, {}), calibrated = e1_landing(fit, {kCalibration});
+  s += "\nTable E.1's nine fitted points: RMS height error " + f(ideal.fitted_rms, "%.3f") +
+       " m as the model is, " + f(calibrated.fitted_rms, "%.3f") + " m calibrated.\n";
   s += "\n### Held out: experiments the fit never saw\n\n"
-       "A row is won where the calibrated model is within its criterion; \"ideal\" is the model as "
-       "it\n"
-       "is, without the calibration.\n\n"
-       "| prediction | criterion | thesis | ideal | calibrated | won | what the model lacks |\n"
-       "| --- | --- | --- | --- | --- | --- | --- |\n";
-  int won = 0, won_ideal = 0, rows = 0;
-  auto held = [&](const std::string& what, const std::string& criterion, const std::string& thesis,
-                  const std::string& ideal_v, const std::string& cal_v, bool ok_ideal, bool ok,
-                  const std::string& lacks) {
-    ++rows;
-    won += ok;
-    won_ideal += ok_ideal;
-    s += "| " + what + " | " + criterion + " | " + thesis + " | " + ideal_v + " | " + cal_v +
-         " | " + (ok ? "yes" : "no") + " | " + (ok ? std::string("-") : lacks) + " |\n";
-  };
-  held("E.1 landing points (584, 709, 793 ms)", "RMS < 0.02 m", "0, 0.025, 0.044 m",
-       f(ideal.second, "%.3f"), f(calibrated.second, "%.3f"), ideal.second < 0.02,
-       calibrated.second < 0.02,
-       "The model lands and settles without the rig's slow rise after impact (0.025 and 0.044 m "
-       "over 0.2 s): the rig's leg re-extends more slowly than the stance spring does here.");
+       "\"ideal\" is the model as it is, without the calibration. \"won\" is the criterion: the\n"
+       "calibrated model within it. \"won, band\" is the rule for a like-for-like row: the\n"
+       "thesis's value inside the calibration's 90 % band, and the band narrower than the row's\n"
+       "tolerance; the other classes are not predictions (\"-\"). \"band\": "
+       "`baleka predict thesis_rig --sampler importance`,\n" +
+       std::to_string(D.samples) + " parameter sets resampled from " + std::to_string(D.proposals) +
+       " proposals weighted by the fit's own likelihood (calibrations/thesis_rig.bands.csv):\n"
+       "their effective sample size is " +
+       f(D.ess, "%.1f") +
+       ", so each band rests on about that many independent sets and its ends are rough.\n"
+       "\"rig's firmware\": the model's plant as it is (the \"ideal\" column's) run by the rig's "
+       "own\n"
+       "firmware (" +
+       (D.sil_firmware.empty() ? std::string("no SIL file") : D.sil_firmware) +
+       ", calibrations/thesis_rig.sil.csv).\n\n"
+       "| prediction | class | criterion | thesis | ideal | calibrated | band | rig's firmware | "
+       "won | won, band | what the model lacks |\n"
+       "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  std::vector<HeldRow> rows;
+  const char* kLike = "like for like";
+  const char* kDefined = "defined differently";
+  const char* kStudy = "sensitivity study";
+  {
+    HeldRow h;
+    h.what = "E.1 landing points (584, 709, 793 ms)";
+    h.cls = kLike;
+    h.criterion = "RMS < 0.02 m";
+    h.thesis = "0, 0.025, 0.044 m";
+    h.ideal = f(ideal.held_rms, "%.3f");
+    h.cal = f(calibrated.held_rms, "%.3f");
+    h.ok_ideal = ideal.held_rms < 0.02;
+    h.ok = calibrated.held_rms < 0.02;
+    // Each point's band (relative heights, as the fit takes them) against the thesis's point.
+    h.band_won = calibrated.ok;
+    std::string cells;
+    for (std::size_t i = 0; i < calibrated.held_data.size(); ++i) {
+      const FidelityBand* b = D.band("table_e1", "landing_point_" + std::to_string(i + 1) + "_m");
+      cells += (i ? ", " : "") + band_cell(b, "%.3f");
+      h.band_won = h.band_won && band_wins(b, calibrated.held_data[i], 0.02);
+    }
+    h.band = cells + " m";
+    h.sil = "-";
+    h.lacks =
+        "The model's body rises after the landing faster than the rig's: over the calibration's "
+        "band it stands " +
+        band_cell(D.band("table_e1", "landing_point_2_m"), "%.3f") + " and " +
+        band_cell(D.band("table_e1", "landing_point_3_m"), "%.3f") +
+        " m higher at 709 and 793 ms, the rig 0.025 and 0.044 m: no parameter set the fit "
+        "allows re-extends the leg as slowly as the rig's did. The fit's data end at touchdown, "
+        "so nothing in it sees the energy the rig lost in the landing (a rubber foot's "
+        "damping, model.foot_damping_n_s_per_m, or a compliant link would take it).";
+    rows.push_back(h);
+  }
   auto metric = [&](const std::string& sc, const char* m, const Sets& sets = {}) {
     Sets c = sets;
     c.insert(c.begin(), kCalibration);
     return std::make_pair(R.get(sc, m, sets), R.get(sc, m, c));
   };
   auto within = [](double v, double want, double tol) { return std::fabs(v - want) <= tol; };
+  {
+    // Table 9.2's circles at ks 800 / kd 20 deviated at most 0.01 m; at Ki 500 the model as it
+    // is goes unstable (its rho falls to noise).
+    const auto ex = metric("circle_ki500", "max_tracking_error_m");
+    const auto rx = metric("circle_ki500", "rho_x"), ry = metric("circle_ki500", "rho_y");
+    const FidelityBand* b = D.band("circle_ki500", "max_tracking_error_m");
+    const FidelityBand* bx = D.band("circle_ki500", "rho_x");
+    HeldRow h;
+    h.what = "circle at Ki 500: stable, max deviation (m)";
+    h.cls = kLike;
+    h.original = false;
+    h.criterion = "rho_x, rho_y > 0.95; within 0.005 of 0.01";
+    h.thesis = "stable; 0.01 (ch. 11)";
+    h.ideal = f(rx.first, "%.2f") + " / " + f(ry.first, "%.2f") + "; " + f(ex.first, "%.4f");
+    h.cal = f(rx.second, "%.3f") + " / " + f(ry.second, "%.3f") + "; " + f(ex.second, "%.4f");
+    h.ok_ideal = rx.first > 0.95 && ry.first > 0.95 && within(ex.first, 0.01, 0.005);
+    h.ok = rx.second > 0.95 && ry.second > 0.95 && within(ex.second, 0.01, 0.005);
+    h.band = "rho_x " + band_cell(bx, "%.3f") + "; " + band_cell(b, "%.4f");
+    h.band_won = bx && bx->lo > 0.95 && band_wins(b, 0.01, 0.005);
+    h.sil = "- (no circle table)";
+    h.lacks = "The band is narrower than the tolerance (" + band_cell(b, "%.4f") +
+              " m) but lies just above the thesis's 0.01 m, which the thesis gives to one "
+              "figure: the model's noise and friction, as calibrated at Ki 200, leave a little "
+              "more deviation at Ki 500 than the rig's best circles.";
+    rows.push_back(h);
+  }
   // A metric's row: the model and the calibrated model within tol of want.
-  auto scalar = [&](const std::string& what, const std::string& criterion,
+  auto scalar = [&](const std::string& what, const char* cls, const std::string& criterion,
                     const std::string& thesis, const std::string& sc, const char* m, double want,
                     double tol, const char* fmt, const std::string& lacks) {
     const auto v = metric(sc, m);
-    held(what, criterion, thesis, f(v.first, fmt), f(v.second, fmt), within(v.first, want, tol),
-         within(v.second, want, tol), lacks);
+    HeldRow h;
+    h.what = what;
+    h.cls = cls;
+    h.criterion = criterion;
+    h.thesis = thesis;
+    h.ideal = f(v.first, fmt);
+    h.cal = f(v.second, fmt);
+    h.ok_ideal = within(v.first, want, tol);
+    h.ok = within(v.second, want, tol);
+    h.band = band_cell(D.band(sc, m), fmt);
+    h.sil = "-";
+    h.lacks = lacks;
+    rows.push_back(h);
   };
-  scalar("landing minimum r (m)", "within 10 % of 0.24", "0.24", "jump_table91",
+  scalar("landing minimum r (m)", kStudy, "within 10 % of 0.24", "0.24", "jump_table91",
          "landing_min_leg_radius_m", 0.24, 0.024, "%.3f",
          "Calibrated, the jump lands from the video's apex and the leg comes down to " +
              f(R.get("jump_table91", "landing_min_leg_radius_m", {kCalibration}), "%.3f") +
              " m, nearer the thesis's; the rest is energy the rig lost at impact that the fit's "
              "data cannot see (they end at touchdown): a rubber foot's damping "
              "(model.foot_damping_n_s_per_m) or a compliant link would take it.");
-  scalar("consecutive hops' period (s)", "within 10 % of 0.7", "about 0.7", "hops_continuous",
-         "hop_period_s", 0.7, 0.07, "%.3f",
+  scalar("consecutive hops' period (s)", kStudy, "within 10 % of 0.7", "about 0.7",
+         "hops_continuous", "hop_period_s", 0.7, 0.07, "%.3f",
          "Calibrated, the continuous hops reach " +
              f(R.get("hops_continuous", "apex_height_m", {kCalibration}), "%.3f") +
              " m, not the thesis's 0.25 m: the losses that bring the single jump down to the "
              "video's apex take more from these hops than the rig lost, and shorter hops come "
              "round sooner: one set of losses does not fit the jump and the hops as these "
              "scenarios stand.");
-  scalar("consecutive hops' time shift (%)", "within 5 points of 8.57", "8.57", "hops_continuous",
-         "hop_time_shift_pct", 8.57, 5, "%.1f",
+  scalar("consecutive hops' time shift (%)", kStudy, "within 5 points of 8.57", "8.57",
+         "hops_continuous", "hop_time_shift_pct", 8.57, 5, "%.1f",
          "The largest deviation includes the first hop, launched from rest.");
   // Table 9.2's rho the thesis's way (sec. 9.8.3): the model's value at the centre of the
   // log's lead-in and lead-out range, its band over the range.
@@ -249,38 +328,77 @@ std::string calibration_section(Runner& R) {
       return f(vx, "%.3f") + " / " + f(vy, "%.3f") + " (" + f(lx, "%.2f") + "-" + f(hx, "%.2f") +
              " / " + f(ly, "%.2f") + "-" + f(hy, "%.2f") + ")";
     };
-    held("rho_x / rho_y, Ki " + std::string(ki) + ", the thesis's procedure (its range)",
-         "each within 0.1", f(tx, "%.3f") + " / " + f(ty, "%.3f"),
-         cell(x.first, y.first, xl.first, xh.first, yl.first, yh.first),
-         cell(x.second, y.second, xl.second, xh.second, yl.second, yh.second),
-         within(x.first, tx, 0.1) && within(y.first, ty, 0.1),
-         within(x.second, tx, 0.1) && within(y.second, ty, 0.1),
-         std::string(ki) == "5"
-             ? "The thesis's rho depends on where its log began and ended, which it does not "
-               "say: over the range that reproduces table 9.2 on perfect tracking the model's "
-               "rho spans the band given, the thesis's value inside it; the centre is not the "
-               "rig's window."
-             : "The firmware's two-sample \"integral\" adds 2 Ki of delayed stiffness: at Ki " +
-                   std::string(ki) +
-                   " the model as it is oscillates. Where the calibrated model is stable, the "
-                   "band spans the thesis's value; where not, the rig had more damping at the "
-                   "foot's frequency than the fit found.");
+    HeldRow h;
+    h.what = "rho_x / rho_y, Ki " + std::string(ki) + ", the thesis's procedure (its range)";
+    h.cls = kDefined;
+    h.criterion = "each within 0.1";
+    h.thesis = f(tx, "%.3f") + " / " + f(ty, "%.3f");
+    h.ideal = cell(x.first, y.first, xl.first, xh.first, yl.first, yh.first);
+    h.cal = cell(x.second, y.second, xl.second, xh.second, yl.second, yh.second);
+    h.ok_ideal = within(x.first, tx, 0.1) && within(y.first, ty, 0.1);
+    h.ok = within(x.second, tx, 0.1) && within(y.second, ty, 0.1);
+    h.band = band_cell(D.band(sc, "rho_thesis_x"), "%.2f") + " / " +
+             band_cell(D.band(sc, "rho_thesis_y"), "%.2f");
+    h.sil = "- (no circle table)";
+    h.lacks =
+        std::string(ki) == "5"
+            ? "The thesis's rho depends on where its log began and ended, which it does not "
+              "say: over the range that reproduces table 9.2 on perfect tracking the model's "
+              "rho spans the band given, the thesis's value inside it; the centre is not the "
+              "rig's window."
+            : "The firmware's two-sample \"integral\" adds 2 Ki of delayed stiffness: at Ki " +
+                  std::string(ki) +
+                  " the model as it is oscillates. Where the calibrated model is stable, the "
+                  "band spans the thesis's value; where not, the rig had more damping at the "
+                  "foot's frequency than the fit found.";
+    rows.push_back(h);
   }
   const auto o500 = metric("drop_ks500_kd10", "overshoot_m");
   const auto b800 = metric("drop_ks800_kd0", "rebounds");
   const auto b20 = metric("drop_ks800_kd20", "rebounds");
   auto grid_ok = [](double o, double b0, double b2) { return o < 0.005 && b0 == 2 && b2 == 0; };
-  held(
-      "drop grid: ks 500 kd 10 overshoot / ks 800 kd 0 rebounds / ks 800 kd 20 rebounds",
-      "no overshoot (< 5 mm) / 2 / 0", "none / 2 / none",
-      f(o500.first * 1e3, "%.1f") + " mm / " + f(b800.first, "%.0f") + " / " + f(b20.first, "%.0f"),
-      f(o500.second * 1e3, "%.1f") + " mm / " + f(b800.second, "%.0f") + " / " +
-          f(b20.second, "%.0f"),
-      grid_ok(o500.first, b800.first, b20.first), grid_ok(o500.second, b800.second, b20.second),
-      "From 0.5 m the leg reaches its stop in every drop (fig. 9.8's drops must have arrived "
-      "slower, sec. 5.3.2: about 2 m/s), and the stop's hard impact sets the rebounds.");
-  s += "\nThe calibrated model wins " + std::to_string(won) + " of " + std::to_string(rows) +
-       " held-out rows (the model as it is: " + std::to_string(won_ideal) + ").\n";
+  auto grid = [](double o, double b0, double b2) {
+    return f(o * 1e3, "%.1f") + " mm / " + f(b0, "%.0f") + " / " + f(b2, "%.0f");
+  };
+  {
+    HeldRow h;
+    h.what = "drop grid: ks 500 kd 10 overshoot / ks 800 kd 0 rebounds / ks 800 kd 20 rebounds";
+    h.cls = kStudy;
+    h.criterion = "no overshoot (< 5 mm) / 2 / 0";
+    h.thesis = "none / 2 / none";
+    h.ideal = grid(o500.first, b800.first, b20.first);
+    h.cal = grid(o500.second, b800.second, b20.second);
+    h.ok_ideal = grid_ok(o500.first, b800.first, b20.first);
+    h.ok = grid_ok(o500.second, b800.second, b20.second);
+    const FidelityBand* bo = D.band("drop_ks500_kd10", "overshoot_m");
+    h.band = band_cell(bo, "%.1f", 1e3) + " mm / " +
+             band_cell(D.band("drop_ks800_kd0", "rebounds"), "%.0f") + " / " +
+             band_cell(D.band("drop_ks800_kd20", "rebounds"), "%.0f");
+    h.sil =
+        grid(D.sil_value("drop_ks500_kd10", "overshoot_m"),
+             D.sil_value("drop_ks800_kd0", "rebounds"), D.sil_value("drop_ks800_kd20", "rebounds"));
+    h.lacks =
+        "From 0.5 m the leg reaches its stop in every drop (fig. 9.8's drops must have arrived "
+        "slower, sec. 5.3.2: about 2 m/s), and the stop's hard impact sets the rebounds.";
+    rows.push_back(h);
+  }
+  int won = 0, won_ideal = 0, eight = 0, like = 0, like_won = 0;
+  for (const HeldRow& h : rows) {
+    if (h.original) ++eight, won += h.ok, won_ideal += h.ok_ideal;
+    if (h.band_won >= 0) ++like, like_won += h.band_won;
+    const bool missed = h.band_won >= 0 ? h.band_won == 0 : !h.ok;
+    s += "| " + h.what + " | " + h.cls + " | " + h.criterion + " | " + h.thesis + " | " + h.ideal +
+         " | " + h.cal + " | " + h.band + " | " + h.sil + " | " + (h.ok ? "yes" : "no") + " | " +
+         (h.band_won < 0 ? "-"
+          : h.band_won   ? "yes"
+                         : "no") +
+         " | " + (missed ? h.lacks : std::string("-")) + " |\n";
+  }
+  s += "\nLike for like, " + std::to_string(like_won) + " of " + std::to_string(like) +
+       " rows are won inside a band narrower than their tolerance. The eight criteria as before: "
+       "the calibrated model wins " +
+       std::to_string(won) + " of " + std::to_string(eight) +
+       " (the model as it is: " + std::to_string(won_ideal) + ").\n";
   s += classes_section(R);
   return s;
 }
@@ -292,10 +410,12 @@ std::string calibration_section(Runner& R) {
 struct FidelityTable {
   Runner& R;
   std::string s;
-  void header(const std::string& title) {
-    s += "\n## " + title +
-         "\n\n| quantity | thesis | model | calibrated | flipped | what explains the gap |\n"
-         "| --- | --- | --- | --- | --- | --- |\n";
+  // sil: what the "rig's firmware" column holds for this experiment, or why it has none.
+  void header(const std::string& title, const std::string& sil) {
+    s += "\n## " + title + "\n\nRig's firmware: " + sil +
+         "\n\n| quantity | thesis | model | calibrated | rig's firmware | flipped | what explains "
+         "the gap |\n"
+         "| --- | --- | --- | --- | --- | --- | --- |\n";
   }
   void row(const std::string& exp, const std::string& thesis,
            const std::function<std::string()>& model, const std::string& flipped,
@@ -304,14 +424,35 @@ struct FidelityTable {
     R.calibrated = true;
     const std::string cal = model();
     R.calibrated = false;
-    s += "| " + exp + " | " + thesis + " | " + ideal + " | " + cal + " | " + flipped + " | " + why +
-         " |\n";
+    R.sil_mode = true;
+    const std::string sil = model();
+    R.sil_mode = false;
+    s += "| " + exp + " | " + thesis + " | " + ideal + " | " + cal + " | " + sil + " | " + flipped +
+         " | " + why + " |\n";
   }
 };
 
 // Virtual spring-damper, leg in the air (9.3).
 void spring_damper_section(FidelityTable& t) {
-  t.header("Virtual spring-damper, leg in the air (9.3)");
+  // The builtin released where the firmware's run releases the leg, to tell the release
+  // from the firmware.
+  const Sets at_stop = {"initial.r_m=0.44"};
+  t.header(
+      "Virtual spring-damper, leg in the air (9.3)",
+      "the model's plant as it is (the \"model\" column's), its scenario behind the lab's "
+      "PC session (op 1, op 2, then op 30 with the scenario's gains at 1.3 s), on the "
+      "firmware's own law. Until op 30 the leg hangs on its r = 0.44 m stop, so op 30 "
+      "releases it 0.14 m beyond the set-point, not 0.13 m: the builtin released there too "
+      "gives " +
+          f(t.R.get("spring_damper_ks200", "natural_frequency_rad_s", at_stop), "%.2f") +
+          " rad/s and zeta " + f(t.R.get("spring_damper_ks200", "damping_ratio", at_stop), "%.4f") +
+          " at ks 200 (the firmware: " +
+          f(t.R.data ? t.R.data->sil_value("spring_damper_ks200", "natural_frequency_rad_s") : NAN,
+            "%.2f") +
+          " and " +
+          f(t.R.data ? t.R.data->sil_value("spring_damper_ks200", "damping_ratio") : NAN, "%.4f") +
+          "): the difference between the columns is the release, not the firmware. The "
+          "joint topology: \"-\", the firmware has the radial-arc law only.");
   const char* th[] = {"14.14", "20.00", "24.49"};
   int k = 0;
   for (const char* ks : {"100", "200", "300"}) {
@@ -354,7 +495,9 @@ void spring_damper_section(FidelityTable& t) {
 
 // Force calibration (9.2).
 void force_calibration_section(FidelityTable& t) {
-  t.header("Force calibration (9.2)");
+  t.header("Force calibration (9.2)",
+           "\"-\", not run: its metric fits the force against the set-point's steps, and under "
+           "`sil` the record has no set-point (the firmware's telemetry does not carry it).");
   const double gkt =
       t.R.get("force_calibration", "force_gradient_n_per_m", {"drive.kt_nm_per_a=0.0742"});
   t.row(
@@ -374,7 +517,10 @@ void force_calibration_section(FidelityTable& t) {
 
 // Drop from 0.5 m foot clearance (9.4).
 void drop_section(FidelityTable& t) {
-  t.header("Drop from 0.5 m foot clearance (9.4)");
+  t.header("Drop from 0.5 m foot clearance (9.4)",
+           "the model's plant as it is, the body held while op 30 (1.3 s) settles the leg on the "
+           "scenario's spring with 20 N s/m, then released at 2 s as a second op 30 sends the "
+           "scenario's own gains.");
   for (const char* sc : {"drop_ks500_kd10", "drop_ks632_kd15", "drop_ks800_kd0"}) {
     t.row(
         std::string(sc) + ": min leg radius (m)", "usable, no bottoming reported",
@@ -392,7 +538,9 @@ void drop_section(FidelityTable& t) {
 
 // Jump, table 9.1 (9.5).
 void jump_section(FidelityTable& t) {
-  t.header("Jump, table 9.1 (9.5)");
+  t.header("Jump, table 9.1 (9.5)",
+           "\"-\": the jump's phase logic is commented out in the 2d5d643 firmware's control "
+           "task, which runs one spring-damper set-point or its trajectory table.");
   const std::string j = "jump_table91";
   const Sets ib = {"bus.ideal=true"};
   const Sets khz = {"bus.ideal=true", "controller.rate_hz=1000", "logging.rate_hz=1000"};
@@ -449,7 +597,9 @@ void jump_section(FidelityTable& t) {
 
 // Consecutive jumps (9.6).
 void consecutive_jumps_section(FidelityTable& t) {
-  t.header("Consecutive jumps (9.6)");
+  t.header("Consecutive jumps (9.6)",
+           "\"-\": the hops' phase logic is commented out in the 2d5d643 firmware, as the "
+           "jump's is.");
   const std::string h = "hops_continuous";
   t.row(
       "apex (m)", "0.25", [&] { return f(t.R.get(h, "apex_height_m"), "%.3f"); },
@@ -476,7 +626,9 @@ void consecutive_jumps_section(FidelityTable& t) {
 // Current tracking (9.7).
 void current_tracking_section(FidelityTable& t) {
   const Sets id = {"drive.ideal=true"};
-  t.header("Current tracking (9.7)");
+  t.header("Current tracking (9.7)",
+           "\"-\", not run: the scenario's set-point steps are `set` events, which the `sil` "
+           "backend refuses (each would be an op 30 packet).");
   t.row(
       "current vs command at the period's end (%)", "one-sample delay, no steady-state error",
       [&] { return f(t.R.get("current_tracking", "current_tracking_error_pct"), "%.2f"); },
@@ -487,7 +639,9 @@ void current_tracking_section(FidelityTable& t) {
 
 // Circle tracking, firmware law (9.8, table 9.2).
 void circle_tracking_section(FidelityTable& t) {
-  t.header("Circle tracking, firmware law (9.8, table 9.2)");
+  t.header("Circle tracking, firmware law (9.8, table 9.2)",
+           "\"-\": the 2d5d643 firmware compiles one trajectory table, the square; the circle's "
+           "table is not in its tree.");
   const char* rx[] = {"0.672 / 0.446", "0.631 / 0.488", "0.847 / 0.632", "0.864 / 0.725",
                       "0.822 / 0.722"};
   int k = 0;
@@ -509,7 +663,10 @@ void circle_tracking_section(FidelityTable& t) {
 
 // Square tracking with motor spacing d = 30 mm (9.8.2).
 void square_tracking_section(FidelityTable& t) {
-  t.header("Square tracking with motor spacing d = 30 mm (9.8.2)");
+  t.header("Square tracking with motor spacing d = 30 mm (9.8.2)",
+           "\"-\", not run here: op 31 plays the firmware's square within 5 mm of the builtin "
+           "(ctest -R Op31PlaysTheRigsSquare), but these errors are measured against the "
+           "set-point, which the firmware's telemetry does not carry.");
   const Sets d0 = {"model.motor_spacing_m=0"};
   const SquareErrors q30 = t.R.square({}), q0 = t.R.square(d0);
   t.row(
@@ -537,16 +694,22 @@ void square_tracking_section(FidelityTable& t) {
 }
 
 std::string fidelity_markdown() {
+  const FidelityData D = load_fidelity_data();
   Runner R;
+  R.data = &D;
   std::string s =
       "# Fidelity: the model beside the thesis\n\n"
-      "Generated by `baleka fidelity > docs/fidelity.md` from the committed scenarios; do not\n"
-      "edit by hand. Each gap names what explains it and, where the model has the switch, the\n"
+      "Generated by `baleka fidelity > docs/fidelity.md` from the committed scenarios and two\n"
+      "committed files, the calibration's bands (calibrations/thesis_rig.bands.csv) and the runs\n"
+      "on the rig's own firmware (calibrations/thesis_rig.sil.csv), which\n"
+      "`baleka fidelity --write-data calibrations --firmware TREE` regenerates (about 25 min on\n"
+      "two cores); do not edit by hand. Each gap names what explains it and, where the model has "
+      "the switch, the\n"
       "same scenario run with it flipped (\"flipped\" column). Thesis numbers: shared reference\n"
       "sheet, \"Published results\". Friction on = 0.05 N m Coulomb + 0.02 N m s/rad on the\n"
       "motors, 0.02 N m on the knees. A \"-\" is a metric that does not apply to that run (a\n"
       "frequency, say, where the swing is damped out before two full cycles).\n\n";
-  s += calibration_section(R);
+  s += calibration_section(R, D);
   FidelityTable t{R, ""};
   for (auto section : {spring_damper_section, force_calibration_section, drop_section, jump_section,
                        consecutive_jumps_section, current_tracking_section, circle_tracking_section,

@@ -1,6 +1,61 @@
-// The text of docs/fidelity.md, computed by running the committed scenarios.
+// The text of docs/fidelity.md, computed by running the committed scenarios, and the committed
+// inputs it reads for what takes long or needs the rig's firmware tree: the calibration's
+// bands (calibrations/thesis_rig.bands.csv) and the runs on the rig's own firmware
+// (calibrations/thesis_rig.sil.csv), both written by `baleka fidelity --write-data`.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
+#include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 std::string fidelity_markdown();
+
+// A metric's 90 % band over the calibration's posterior samples (`baleka predict`).
+struct FidelityBand {
+  double nominal = 0, median = 0, lo = 0, hi = 0;  // lo / hi: the 5th / 95th percentile
+};
+
+struct FidelityData {
+  std::map<std::string, FidelityBand> bands;  // "scenario metric"
+  std::map<std::string, double> sil;          // "scenario metric": its value on the firmware
+  std::string sil_firmware;                   // the firmware tree's name ("": no SIL file)
+  std::size_t samples = 0;                    // parameter sets behind the bands
+  std::size_t proposals = 0;                  // the importance proposals they came from
+  double ess = NAN;                           // the proposals' effective sample size
+  const FidelityBand* band(const std::string& scenario, const std::string& metric) const;
+  double sil_value(const std::string& scenario, const std::string& metric) const;  // NaN: none
+};
+
+// The committed files, from the data directory (a file that is missing: left empty).
+FidelityData load_fidelity_data();
+
+// The held-out experiments the bands cover, and the experiments the rig's firmware runs.
+const std::vector<std::string>& fidelity_band_scenarios();
+const std::vector<std::string>& fidelity_sil_scenarios();
+
+// Table E.1 against the jump, aligned as the fit aligns it (its offset found on the fitted
+// points alone): the RMS height error over the fitted points and over the held-out landing
+// points, and the landing points themselves (m, relative as the fit takes them).
+struct E1Landing {
+  bool ok = false;
+  double fitted_rms = NAN, held_rms = NAN;
+  std::vector<double> held_model, held_data;
+};
+namespace baleka {
+struct FitSpec;
+}
+E1Landing e1_landing(const baleka::FitSpec& fit, const std::vector<std::string>& sets);
+
+struct FidelityDataOptions {
+  std::size_t samples = 64;
+  std::size_t proposals = 8192;  // the importance sampler's
+  int jobs = 0;
+  std::string firmware;  // the rig's firmware tree ("": the SIL file is not written)
+  std::function<void(const std::string& what, double fraction)> progress;
+};
+
+// Writes DIR/thesis_rig.bands.csv and (with a firmware tree) DIR/thesis_rig.sil.csv.
+void write_fidelity_data(const std::string& dir, const FidelityDataOptions& o);

@@ -18,6 +18,7 @@
 #include <nlopt.hpp>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
@@ -968,6 +969,19 @@ FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& 
   }
   res.table = fit_table(f, res, m);
   return res;
+}
+
+double fit_chi2(const FitSpec& f, const std::vector<std::string>& keys,
+                const std::vector<double>& values) {
+  std::vector<double> x(f.parameters.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const auto it = std::find(keys.begin(), keys.end(), f.parameters[k].key);
+    if (it == keys.end())
+      throw std::invalid_argument("fit_chi2: no value for " + f.parameters[k].key);
+    x[k] = values[static_cast<std::size_t>(it - keys.begin())];
+  }
+  Problem pb(f);
+  return sum_sq(pb.residuals(x, pb.run_all(x, 1)));
 }
 
 SeriesPrediction predict_series(const FitSpec& f, std::size_t fitted, const FitTarget& all,

@@ -13,17 +13,25 @@
 #include <random>
 
 #include "baleka/base/number_text.hpp"
+#include "baleka/fit/fit.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/calibration.hpp"
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
 
 namespace baleka {
 
-std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
-                                              std::uint64_t seed) {
+namespace {
+
+// n rows from the Laplace posterior (sigmas scaled, correlations kept; an undetermined
+// parameter from its prior or its bounds). Laplace: row 0 the fit's values, every draw clipped
+// into its bounds. Proposals: every row drawn, a draw outside the bounds drawn again, and
+// each row's log-density kept.
+std::vector<std::vector<double>> draw(const Posterior& p, std::size_t n, std::uint64_t seed,
+                                      bool proposals, std::vector<double>* log_q) {
   const std::size_t m = p.params.size();
   // The determined parameters' covariance: sigma_i sigma_j rho_ij, the sigmas scaled.
   std::vector<std::size_t> det;
@@ -53,24 +61,74 @@ std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<std::vector<double>> out;
   out.reserve(n);
+  if (log_q) log_q->clear();
+  auto inside = [&](const std::vector<double>& row) {
+    for (std::size_t i = 0; i < m; ++i)
+      if (row[i] < p.params[i].lo || row[i] > p.params[i].hi) return false;
+    return true;
+  };
   for (std::size_t s = 0; s < n; ++s) {
     std::vector<double> row(m);
-    for (std::size_t i = 0; i < m; ++i) row[i] = p.params[i].value;
-    if (s > 0) {
+    double lq = 0;
+    for (int attempt = 0;; ++attempt) {
+      for (std::size_t i = 0; i < m; ++i) row[i] = p.params[i].value;
+      lq = 0;
+      if (s == 0 && !proposals) break;
       Eigen::VectorXd z(d);
       for (Eigen::Index a = 0; a < d; ++a) z(a) = gauss(rng);
       const Eigen::VectorXd x = L * z;
       for (Eigen::Index a = 0; a < d; ++a) row[det[static_cast<std::size_t>(a)]] += x(a);
+      lq = -0.5 * z.squaredNorm();
       for (std::size_t i = 0; i < m; ++i) {
         const PosteriorParam& q = p.params[i];
         if (q.determined()) continue;
-        row[i] = q.has_prior ? q.prior_value + q.prior_sigma * gauss(rng)
-                             : q.lo + (q.hi - q.lo) * unit(rng);
+        if (q.has_prior) {
+          const double g = gauss(rng);
+          row[i] = q.prior_value + q.prior_sigma * g;
+          lq -= 0.5 * g * g;
+        } else if (proposals && q.log && q.lo > 0) {
+          // Its prior is taken log-uniform too (a scale the fit searched in decades), so the
+          // proposal's density cancels the prior's: nothing to add to lq.
+          row[i] = q.lo * std::pow(q.hi / q.lo, unit(rng));
+        } else {
+          row[i] = q.lo + (q.hi - q.lo) * unit(rng);
+        }
       }
-      for (std::size_t i = 0; i < m; ++i)
-        row[i] = std::clamp(row[i], p.params[i].lo, p.params[i].hi);
+      // A proposal outside the bounds is drawn again (up to 1000 times, then clipped).
+      if (!proposals || inside(row) || attempt == 1000) break;
     }
+    for (std::size_t i = 0; i < m; ++i) row[i] = std::clamp(row[i], p.params[i].lo, p.params[i].hi);
     out.push_back(std::move(row));
+    if (log_q) log_q->push_back(lq);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
+                                              std::uint64_t seed) {
+  return draw(p, n, seed, false, nullptr);
+}
+
+std::vector<std::vector<double>> draw_proposals(const Posterior& p, std::size_t n,
+                                                std::uint64_t seed, std::vector<double>* log_q) {
+  return draw(p, n, seed, true, log_q);
+}
+
+std::vector<std::size_t> resample(const std::vector<double>& w, std::size_t n, std::uint64_t seed) {
+  double total = 0;
+  for (double v : w) total += v;
+  std::vector<std::size_t> out;
+  if (!(total > 0) || w.empty()) return out;
+  std::mt19937_64 rng(seed);
+  const double u0 = std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+  std::size_t k = 0;
+  double edge = w[0] / total;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double u = (u0 + static_cast<double>(i)) / static_cast<double>(n);
+    while (u > edge && k + 1 < w.size()) edge += w[++k] / total;
+    out.push_back(k);
   }
   return out;
 }
@@ -103,20 +161,80 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
                ? "its prior " + number_text(q.prior_value) + " +- " + number_text(q.prior_sigma)
                : "its bounds [" + number_text(q.lo) + ", " + number_text(q.hi) + "], uniformly"));
   const std::size_t n = std::max<std::size_t>(1, o.samples);
-  r.samples = draw_samples(post, n, o.seed);
-  // Each run's --set: the calibration, then the sample's values and its seed (sample 0: the
-  // calibration as it is, the scenario's own seed).
-  auto sets_of = [&](std::size_t s) {
-    std::vector<std::string> sets{"model.calibration=" + r.calibration};
-    if (s == 0) return sets;
-    for (std::size_t i = 0; i < post.params.size(); ++i)
-      sets.push_back(post.params[i].key + "=" + number_text(r.samples[s][i]));
-    sets.push_back("seed=" + std::to_string(o.seed * 1000003ull + s));
-    return sets;
-  };
+  r.seed = o.seed;
+  if (o.sampler == Sampler::laplace) {
+    r.samples = draw_samples(post, n, o.seed);
+  } else {
+    // Importance: the fit's own chi-squared at each proposal, on the pool.
+    if (post.fit_file.empty() || !std::filesystem::exists(post.fit_file))
+      throw ScenarioError(
+          post.file, 0, "fit_file",
+          "the importance sampler needs the fit.yaml the calibration came from" +
+              (post.fit_file.empty() ? std::string() : " (" + post.fit_file + ": no such file)"));
+    const FitSpec spec = load_fit(post.fit_file);
+    Posterior scaled = post;  // the fit's log scales, for the undetermined ones' proposals
+    for (PosteriorParam& q : scaled.params)
+      for (const FitParameter& fp : spec.parameters)
+        if (fp.key == q.key) q.log = fp.log;
+    const std::size_t m = o.proposals ? o.proposals : 4 * n;
+    std::vector<double> log_q;
+    const auto prop = draw_proposals(scaled, m, o.seed, &log_q);
+    std::vector<std::string> keys;
+    for (const PosteriorParam& q : post.params) keys.push_back(q.key);
+    std::vector<double> chi2(m, INFINITY);
+    std::atomic<std::size_t> done{0};
+    std::mutex mu;
+    PoolOptions po;
+    po.jobs = o.jobs;
+    po.stop = o.stop;
+    run_parallel(
+        m,
+        [&](std::size_t k) {
+          chi2[k] = fit_chi2(spec, keys, prop[k]);
+          const std::size_t dn = ++done;
+          if (o.progress) {
+            std::lock_guard<std::mutex> lock(mu);
+            o.progress(dn, m + n * scenarios.size());
+          }
+        },
+        po);
+    if (o.stop.requested()) return r;
+    // log w = -chi2 / 2c - log q, shifted by its largest before exp.
+    const double c = std::max(1.0, post.chi2_per_dof);
+    std::vector<double> lw(m), w(m);
+    double top = -INFINITY;
+    for (std::size_t k = 0; k < m; ++k) {
+      lw[k] = std::isfinite(chi2[k]) ? -chi2[k] / (2 * c) - log_q[k] : -INFINITY;
+      top = std::max(top, lw[k]);
+    }
+    double sw = 0, sw2 = 0;
+    for (std::size_t k = 0; k < m; ++k) {
+      w[k] = std::isfinite(top) ? std::exp(lw[k] - top) : 0.0;
+      sw += w[k], sw2 += w[k] * w[k];
+    }
+    r.ess = sw2 > 0 ? sw * sw / sw2 : 0;
+    r.proposals = prop;
+    r.chi2 = chi2;
+    r.weights = w;
+    for (double& v : r.weights) v = sw > 0 ? v / sw : 0;
+    r.samples = draw_samples(post, 1, o.seed);  // row 0: the fit's values
+    for (std::size_t k : resample(w, n - 1, o.seed + 1)) r.samples.push_back(prop[k]);
+    r.notes.push_back(
+        "importance sampling: " + std::to_string(m) +
+        " proposals from the Laplace posterior weighted by the fit's own "
+        "likelihood (chi2 / " +
+        number_text(c) + "), effective sample size " + number_text(std::round(r.ess * 10) / 10) +
+        "; " + std::to_string(n - 1) +
+        " resampled by weight; an undetermined parameter the fit searched on a log scale "
+        "proposed log-uniformly, its prior taken log-uniform");
+  }
+  auto sets_of = [&](std::size_t s) { return sample_sets(r, s); };
   // Every scenario loads at the fit's values before anything runs (a bad file stops here).
   for (const std::string& f : scenarios) (void)load_scenario(f, sets_of(0));
   const std::size_t total = n * scenarios.size();
+  const std::size_t before = o.sampler == Sampler::importance
+                                 ? (o.proposals ? o.proposals : 4 * n)
+                                 : 0;  // the proposals' progress, counted first
   std::vector<std::vector<Metric>> got(total);
   std::vector<char> ok(total, 0);
   std::atomic<std::size_t> done{0};
@@ -145,7 +263,7 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
         const std::size_t d = ++done;
         if (o.progress) {
           std::lock_guard<std::mutex> lock(mu);
-          o.progress(d, total);
+          o.progress(before + d, before + total);
         }
       },
       po);
@@ -176,6 +294,15 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
     }
   }
   return r;
+}
+
+std::vector<std::string> sample_sets(const Prediction& r, std::size_t s) {
+  std::vector<std::string> sets{"model.calibration=" + r.calibration};
+  if (s == 0) return sets;
+  for (std::size_t i = 0; i < r.posterior.params.size(); ++i)
+    sets.push_back(r.posterior.params[i].key + "=" + number_text(r.samples[s][i]));
+  sets.push_back("seed=" + std::to_string(r.seed * 1000003ull + s));
+  return sets;
 }
 
 void write_prediction(const Prediction& p, const std::string& dir_s) {
@@ -209,6 +336,24 @@ void write_prediction(const Prediction& p, const std::string& dir_s) {
     sm += "\n";
   }
   write_file((fs::path(dir) / "samples.csv").string(), sm);
+  if (!p.proposals.empty()) {
+    std::string pr = "proposal";
+    for (const PosteriorParam& q : p.posterior.params) pr += "," + q.key;
+    pr += ",chi2,weight\n";
+    for (std::size_t k = 0; k < p.proposals.size(); ++k) {
+      pr += std::to_string(k);
+      for (double v : p.proposals[k]) {
+        pr += ',';
+        append_number(&pr, v);
+      }
+      pr += ',';
+      append_number(&pr, p.chi2[k]);
+      pr += ',';
+      append_number(&pr, p.weights[k]);
+      pr += "\n";
+    }
+    write_file((fs::path(dir) / "proposals.csv").string(), pr);
+  }
   std::string md = "# Predictions of " + p.calibration + "\n\n" + std::to_string(p.samples.size()) +
                    " parameter sets from the fit's posterior (the first: the fit's values), " +
                    std::to_string(p.runs) + " runs, " + std::to_string(p.failed) +

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 
 #include "baleka/scenario/scenario.hpp"
 #include "schema.hpp"
@@ -75,6 +76,11 @@ Posterior load_posterior(const std::string& name_or_path) {
                                        : (ctx.fail(c[i], "correlations", "expected numbers"), 0.0);
     }
   }
+  const YAML::Node ff = root["fit_file"];
+  if (ff.IsDefined() && ff.IsScalar() && !ff.as<std::string>().empty())
+    p.fit_file = (std::filesystem::path(p.file).parent_path() / ff.as<std::string>())
+                     .lexically_normal()
+                     .string();
   const YAML::Node obj = root["objective"];
   if (obj.IsDefined() && obj.IsMap() && obj["per_dof"].IsDefined())
     p.chi2_per_dof = number(obj, "per_dof", "objective.per_dof", ctx);

@@ -54,6 +54,13 @@ struct FitResult {
 // Fits `f` and writes DIR/fit.yaml, residuals.csv, plots/*.png, fit_run.json.
 FitResult run_fit(const FitSpec& f, const std::string& dir, const FitOptions& o = {});
 
+// The fit's objective at a parameter set: chi-squared (every residual over its sigma, squared
+// and summed, the priors included), as the fit computes it. values[k] is the value of keys[k];
+// every parameter of f must be among the keys. The base scenarios run one after another on
+// the calling thread (call it from a worker pool). A run that fails counts as the fit counts it.
+double fit_chi2(const FitSpec& f, const std::vector<std::string>& keys,
+                const std::vector<double>& values);
+
 // Held-out rows: the model's values at every row of `all` (the same series' columns, rows the
 // fit never saw among them), aligned as target `fitted` of f aligns (its offset found on the
 // fitted rows alone). The scenario runs with the fit's overrides and `sets` (for example a

@@ -13,12 +13,15 @@ struct PosteriorParam {
   std::string key;
   double value = 0, sigma = 0, lo = 0, hi = 0;  // sigma: +inf or NaN where undetermined
   bool has_prior = false;
+  bool log = false;  // the fit searched it log-scaled (from the fit.yaml): an undetermined
+                     // one is proposed log-uniformly by the importance sampler
   double prior_value = 0, prior_sigma = 0;
   bool determined() const;
 };
 
 struct Posterior {
   std::string file;
+  std::string fit_file;  // the fit.yaml it was fitted from (fit_file:, beside it; "": none)
   std::vector<PosteriorParam> params;
   std::vector<double> correlation;  // params x params, row-major (the determined ones' block)
   double chi2_per_dof = 1;

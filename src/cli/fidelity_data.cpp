@@ -1,0 +1,299 @@
+// The committed inputs of docs/fidelity.md: the calibration's bands over its posterior and
+// the thesis experiments run on the rig's own firmware (`baleka fidelity --write-data`).
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <sstream>
+
+#include "baleka/base/number_text.hpp"
+#include "baleka/control/gain_set.hpp"
+#include "baleka/firmware/pc_link.hpp"
+#include "baleka/fit/fit.hpp"
+#include "baleka/fit/predict.hpp"
+#include "baleka/observe/result_dir.hpp"
+#include "baleka/scenario/fit_spec.hpp"
+#include "baleka/scenario/scenario.hpp"
+#include "baleka/scenario/session.hpp"
+#include "baleka/scenario/worker_pool.hpp"
+#include "baleka/sim/paths.hpp"
+#include "fidelity.hpp"
+
+namespace {
+
+const char* kBandsFile = "calibrations/thesis_rig.bands.csv";
+const char* kSilFile = "calibrations/thesis_rig.sil.csv";
+
+// The rig's PC session (the lab's GUI): the drives enabled (op 1 at 1.1 s, op 2 at 1.2 s, once
+// the firmware's one-second start-up has armed its PC receive), then control with the gains
+// (op 30 at 1.3 s).
+constexpr double kSilControlStart_s = 1.3;
+// A drop: the body is held while the leg settles on damped gains, then released, the
+// scenario's own gains sent at the same moment.
+constexpr double kSilDropRelease_s = 2.0;
+
+std::string hex(const baleka::pclink::CommandBytes& b) {
+  std::string s;
+  char x[4];
+  for (auto v : b) {
+    std::snprintf(x, sizeof x, "%02X", v);
+    s += x;
+  }
+  return s;
+}
+
+// A scenario's first phase as the eleven gains a packet carries.
+baleka::GainSet gains_of(const baleka::Scenario& sc) {
+  const baleka::VmSetpoint& sp = sc.vm.phases.phases[0].sp;
+  baleka::GainSet g;
+  g.r_cmd = static_cast<float>(sp.r_cmd);
+  g.s_cmd = static_cast<float>(sp.s_cmd);
+  g.k_r = static_cast<float>(sp.radial.scale);
+  g.k_s = static_cast<float>(sp.tangential.scale);
+  g.ki_r = static_cast<float>(sp.radial.ki);
+  g.ki_s = static_cast<float>(sp.tangential.ki);
+  g.ks_r = static_cast<float>(sp.radial.ks);
+  g.kd_r = static_cast<float>(sp.radial.kd);
+  g.ks_s = static_cast<float>(sp.tangential.ks);
+  g.kd_s = static_cast<float>(sp.tangential.kd);
+  return g;
+}
+
+std::string packet_event(double t, std::uint8_t op, const baleka::GainSet& g) {
+  baleka::pclink::Command c;
+  c.op = op;
+  c.gains = g;
+  if (op == baleka::pclink::kStartControl) c.status = baleka::pclink::kStatusStart;
+  return "{t_s: " + baleka::number_text(t) + ", type: pc, key: " + hex(baleka::pclink::encode(c)) +
+         "}";
+}
+
+// The --set lines that run a thesis scenario on the rig's firmware: the model's plant as it is
+// (the builtin's "model" column: the two differ only in the firmware), the PC session above,
+// the scenario's run lengthened by the session's start.
+std::vector<std::string> sil_sets(const std::string& file, const std::string& firmware) {
+  const baleka::Scenario sc = baleka::load_scenario(file);
+  const bool drop = sc.run.init.foot_clearance_m > 0.05 && !sc.run.init.body_locked;
+  const baleka::GainSet g = gains_of(sc);
+  baleka::GainSet first = g;
+  if (drop) first.kd_r = 20;  // settle before the release
+  std::string ev = "events=[" + packet_event(1.1, baleka::pclink::kWriteEnable, first) + ", " +
+                   packet_event(1.2, baleka::pclink::kBridgeEnable, first) + ", " +
+                   packet_event(kSilControlStart_s, baleka::pclink::kStartControl, first);
+  const double shift = drop ? kSilDropRelease_s : kSilControlStart_s;
+  if (drop)
+    ev += ", " + packet_event(kSilDropRelease_s, baleka::pclink::kStartControl, g) +
+          ", {t_s: " + baleka::number_text(kSilDropRelease_s) + ", type: release_body}";
+  ev += "]";
+  std::vector<std::string> sets{"firmware.backend=sil", "firmware.source=" + firmware, ev,
+                                "duration_s=" + baleka::number_text(sc.run.duration_s + shift)};
+  if (drop) sets.push_back("initial.body_locked=true");
+  return sets;
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string c;
+  while (std::getline(ss, c, ',')) out.push_back(c);
+  return out;
+}
+
+double num(const std::string& s) {
+  return s.empty() ? NAN : std::stod(s);
+}
+
+}  // namespace
+
+const std::vector<std::string>& fidelity_band_scenarios() {
+  static const std::vector<std::string> v = {"jump_table91",   "hops_continuous", "circle_ki5",
+                                             "circle_ki500",   "circle_ki800",    "drop_ks500_kd10",
+                                             "drop_ks800_kd0", "drop_ks800_kd20"};
+  return v;
+}
+
+const std::vector<std::string>& fidelity_sil_scenarios() {
+  static const std::vector<std::string> v = {
+      "spring_damper_ks100", "spring_damper_ks200", "spring_damper_ks300", "drop_ks500_kd10",
+      "drop_ks632_kd15",     "drop_ks800_kd0",      "drop_ks800_kd20"};
+  return v;
+}
+
+const FidelityBand* FidelityData::band(const std::string& scenario,
+                                       const std::string& metric) const {
+  const auto it = bands.find(scenario + " " + metric);
+  return it == bands.end() ? nullptr : &it->second;
+}
+
+double FidelityData::sil_value(const std::string& scenario, const std::string& metric) const {
+  const auto it = sil.find(scenario + " " + metric);
+  return it == sil.end() ? NAN : it->second;
+}
+
+FidelityData load_fidelity_data() {
+  FidelityData d;
+  const std::string bands = baleka::find_data_file(kBandsFile);
+  std::ifstream b(bands);
+  std::string line;
+  while (std::getline(b, line)) {
+    if (line.rfind("# samples: ", 0) == 0) d.samples = std::stoul(line.substr(11));
+    if (line.rfind("# proposals: ", 0) == 0) d.proposals = std::stoul(line.substr(13));
+    if (line.rfind("# effective sample size: ", 0) == 0) d.ess = std::stod(line.substr(25));
+    if (line.empty() || line[0] == '#' || line.rfind("scenario,", 0) == 0) continue;
+    const auto c = split_csv(line);
+    if (c.size() < 6) throw std::runtime_error(bands + ": a short row: " + line);
+    d.bands[c[0] + " " + c[1]] = {num(c[2]), num(c[3]), num(c[4]), num(c[5])};
+  }
+  std::ifstream s(baleka::find_data_file(kSilFile));
+  while (std::getline(s, line)) {
+    if (line.rfind("# firmware: ", 0) == 0) d.sil_firmware = line.substr(12);
+    if (line.empty() || line[0] == '#' || line.rfind("scenario,", 0) == 0) continue;
+    const auto c = split_csv(line);
+    if (c.size() >= 3) d.sil[c[0] + " " + c[1]] = num(c[2]);
+  }
+  return d;
+}
+
+E1Landing e1_landing(const baleka::FitSpec& fit, const std::vector<std::string>& sets) {
+  baleka::FitTarget all = fit.targets.at(0);
+  const double fitted_until = all.t.back();  // the fit read its rows up to its until_s
+  all.t.clear();
+  for (auto& c : all.columns) c.v.clear();
+  baleka::read_series(&all, all.series_file, -1e9, 1e9);
+  std::vector<std::string> s = sets;
+  s.push_back("duration_s=3");  // long enough for the landing points whatever the offset
+  const auto p = baleka::predict_series(fit, 0, all, s);
+  E1Landing e;
+  if (!p.ok) return e;
+  double fitted = 0, held = 0;
+  int nf = 0;
+  for (std::size_t i = 0; i < p.t.size(); ++i) {
+    const double d = p.model[i] - p.data[i];
+    if (p.t[i] <= fitted_until) {
+      fitted += d * d, ++nf;
+    } else {
+      held += d * d;
+      e.held_model.push_back(p.model[i]);
+      e.held_data.push_back(p.data[i]);
+    }
+  }
+  e.ok = nf > 0 && !e.held_model.empty();
+  if (e.ok) {
+    e.fitted_rms = std::sqrt(fitted / nf);
+    e.held_rms = std::sqrt(held / static_cast<double>(e.held_model.size()));
+  }
+  return e;
+}
+
+void write_fidelity_data(const std::string& dir, const FidelityDataOptions& o) {
+  namespace fs = std::filesystem;
+  fs::create_directories(dir);
+  auto say = [&](const std::string& what, double f) {
+    if (o.progress) o.progress(what, f);
+  };
+  // The bands: `baleka predict thesis_rig` over the held-out experiments.
+  std::vector<std::string> files;
+  for (const std::string& n : fidelity_band_scenarios())
+    files.push_back(baleka::find_data_file("scenarios/" + n + ".yaml"));
+  baleka::PredictOptions po;
+  po.samples = o.samples;
+  po.sampler = baleka::Sampler::importance;
+  po.proposals = o.proposals;
+  po.jobs = o.jobs;
+  po.progress = [&](std::size_t d, std::size_t n) {
+    say("bands", static_cast<double>(d) / static_cast<double>(n));
+  };
+  const baleka::Prediction p = baleka::predict("thesis_rig", files, po);
+  if (p.failed > 0)
+    throw std::runtime_error(std::to_string(p.failed) + " of the prediction's runs did not finish");
+  std::string csv =
+      "# The calibration's 90 % bands over its posterior, for docs/fidelity.md: written by\n"
+      "# `baleka fidelity --write-data calibrations` (baleka predict thesis_rig ... --sampler\n"
+      "# importance with these samples, proposals and seed); table_e1 is the jump against table "
+      "E.1's held-out landing points.\n"
+      "# samples: " +
+      std::to_string(p.samples.size()) + "\n# proposals: " + std::to_string(p.proposals.size()) +
+      "\n# seed: " + std::to_string(p.seed) +
+      "\n# effective sample size: " + baleka::number_text(std::round(p.ess * 10) / 10) + "\n";
+  for (const std::string& n : p.notes) csv += "# " + n + "\n";
+  csv += "scenario,metric,nominal,median,p05,p95\n";
+  auto row = [&](const std::string& sc, const std::string& m, double nom, double med, double lo,
+                 double hi) {
+    csv += sc + "," + m;
+    for (double v : {nom, med, lo, hi})
+      csv += "," + (std::isfinite(v) ? baleka::number_text(v) : "");
+    csv += "\n";
+  };
+  for (const baleka::MetricBand& b : p.bands)
+    row(b.scenario, b.metric, b.nominal, b.median, b.lo, b.hi);
+  // Table E.1's landing points, sample by sample (the fit's alignment, its offset found on the
+  // fitted points alone).
+  const baleka::FitSpec fit =
+      baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
+  std::vector<E1Landing> e(p.samples.size());
+  std::mutex mu;
+  std::size_t done = 0;
+  baleka::PoolOptions pool;
+  pool.jobs = o.jobs;
+  baleka::run_parallel(
+      e.size(),
+      [&](std::size_t s) {
+        e[s] = e1_landing(fit, baleka::sample_sets(p, s));
+        std::lock_guard<std::mutex> l(mu);
+        say("table E.1", static_cast<double>(++done) / static_cast<double>(e.size()));
+      },
+      pool);
+  auto band_of = [&](const std::string& m, const std::function<double(const E1Landing&)>& v) {
+    std::vector<double> x;
+    for (const E1Landing& l : e)
+      if (l.ok) x.push_back(v(l));
+    row("table_e1", m, e[0].ok ? v(e[0]) : NAN, baleka::quantile(x, 0.5), baleka::quantile(x, 0.05),
+        baleka::quantile(x, 0.95));
+  };
+  band_of("landing_rms_m", [](const E1Landing& l) { return l.held_rms; });
+  for (std::size_t i = 0; i < e[0].held_model.size(); ++i)
+    band_of("landing_point_" + std::to_string(i + 1) + "_m",
+            [i](const E1Landing& l) { return i < l.held_model.size() ? l.held_model[i] : NAN; });
+  baleka::write_file((fs::path(dir) / fs::path(kBandsFile).filename()).string(), csv);
+  if (o.firmware.empty()) return;
+  // The rig's firmware: each experiment it can run, on the model's plant as it is.
+  const std::string fw = fs::absolute(o.firmware).lexically_normal().string();
+  const std::vector<std::string>& sil = fidelity_sil_scenarios();
+  std::vector<std::vector<baleka::Metric>> got(sil.size());
+  std::vector<std::string> err(sil.size());
+  done = 0;
+  baleka::run_parallel(
+      sil.size(),
+      [&](std::size_t k) {
+        try {
+          const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
+          const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
+          baleka::Session ses(sc);  // it keeps a reference to sc
+          ses.run();
+          if (ses.outcome().ok())
+            got[k] = ses.metrics().values;
+          else
+            err[k] = ses.outcome().error;
+        } catch (const std::exception& x) {
+          err[k] = x.what();
+        }
+        std::lock_guard<std::mutex> l(mu);
+        say("rig's firmware", static_cast<double>(++done) / static_cast<double>(sil.size()));
+      },
+      pool);
+  std::string s =
+      "# The thesis experiments on the rig's own firmware (firmware.backend: sil), the model's\n"
+      "# plant as it is, for docs/fidelity.md: written by `baleka fidelity --write-data "
+      "calibrations\n"
+      "# --firmware DIR`. Each run is its scenario behind the lab's PC session (op 1, op 2, op 30\n"
+      "# with the scenario's gains at 1.1-1.3 s; a drop released at 2 s).\n"
+      "# firmware: " +
+      fs::path(fw).filename().string() + "\nscenario,metric,value\n";
+  for (std::size_t k = 0; k < sil.size(); ++k) {
+    if (!err[k].empty()) throw std::runtime_error(sil[k] + " on the rig's firmware: " + err[k]);
+    for (const baleka::Metric& m : got[k])
+      s += sil[k] + "," + m.name + "," + baleka::number_text(m.value) + "\n";
+  }
+  baleka::write_file((fs::path(dir) / fs::path(kSilFile).filename()).string(), s);
+}
