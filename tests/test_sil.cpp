@@ -12,6 +12,7 @@
 #include <fstream>
 #include <thread>
 
+#include "baleka/base/number_text.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/sil/firmware_build.hpp"
@@ -278,11 +279,7 @@ std::string session_yaml(const std::string& backend_block, double first_packet_s
   g.kd_s = 10;
   const auto hexof = [](const pclink::CommandBytes& b) {
     std::string s;
-    char x[4];
-    for (auto v : b) {
-      std::snprintf(x, sizeof x, "%02X", v);
-      s += x;
-    }
+    append_hex(&s, b.data(), b.size());
     return s;
   };
   pclink::Command we, be, st;

@@ -24,4 +24,13 @@ std::string number_text(double v, NumberStyle style) {
   return s;
 }
 
+void append_hex(std::string* out, const std::uint8_t* bytes, std::size_t n, char separator) {
+  static const char* digits = "0123456789ABCDEF";
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i && separator) *out += separator;
+    *out += digits[bytes[i] >> 4];
+    *out += digits[bytes[i] & 15];
+  }
+}
+
 }  // namespace baleka

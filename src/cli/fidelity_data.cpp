@@ -35,11 +35,7 @@ constexpr double kSilDropRelease_s = 2.0;
 
 std::string hex(const baleka::pclink::CommandBytes& b) {
   std::string s;
-  char x[4];
-  for (auto v : b) {
-    std::snprintf(x, sizeof x, "%02X", v);
-    s += x;
-  }
+  baleka::append_hex(&s, b.data(), b.size());
   return s;
 }
 

@@ -214,7 +214,6 @@ StateLog read_state_csv(const std::string& path) {
 void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& frames) {
   OutputFile f(path);
   f.write("t_start_ns,t_end_ns,link,dir,bytes\n");
-  static const char* hex = "0123456789ABCDEF";
   std::string line;
   for (const auto& r : frames) {
     line.clear();
@@ -223,10 +222,7 @@ void write_bus_csv(const std::string& path, const std::vector<CaptureRecord>& fr
     line += std::to_string(r.t_end_ns);
     line += r.link == 0 ? ",m1," : r.link == 1 ? ",m2," : ",pc,";
     line += r.dir == 0 ? "tx," : "rx,";
-    for (std::size_t k = 0; k < r.n; ++k) {
-      line += hex[r.bytes[k] >> 4];
-      line += hex[r.bytes[k] & 15];
-    }
+    append_hex(&line, r.bytes.data(), r.n);
     line += '\n';
     f.write(line);
   }

@@ -9,6 +9,7 @@
 #include <thread>
 #include <vector>
 
+#include "baleka/base/number_text.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
@@ -36,14 +37,9 @@ double seconds_since(Clock::time_point t) {
 }
 
 std::string hex_bytes(const std::uint8_t* b, std::size_t n) {
-  static const char* digits = "0123456789ABCDEF";
   std::string s;
   s.reserve(3 * n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i) s += ' ';
-    s += digits[b[i] >> 4];
-    s += digits[b[i] & 15];
-  }
+  append_hex(&s, b, n, ' ');
   return s;
 }
 

@@ -6,6 +6,8 @@
 // -0 is written 0. No allocation beyond the string appended to.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <string>
 
 namespace baleka {
@@ -14,5 +16,9 @@ enum class NumberStyle { shortest, readable };
 
 void append_number(std::string* out, double v, NumberStyle style = NumberStyle::shortest);
 std::string number_text(double v, NumberStyle style = NumberStyle::shortest);
+
+// Bytes as text: two upper-case hex digits a byte, `separator` between bytes ('\0': none), as
+// the bus captures, the PC link's recorded inputs and the `pc` events write them.
+void append_hex(std::string* out, const std::uint8_t* bytes, std::size_t n, char separator = '\0');
 
 }  // namespace baleka
