@@ -69,7 +69,7 @@ function(baleka_layer layer)
   target_link_libraries(baleka_layer_${layer} PUBLIC ${L_LIBS} PRIVATE baleka_warnings)
 endfunction()
 
-baleka_layer(base SOURCES src/base/number_text.cpp)
+baleka_layer(base SOURCES src/base/number_text.cpp src/base/csv_text.cpp)
 baleka_layer(control SOURCES src/control/kinematics.cpp src/control/feedback.cpp
   src/control/virtual_model.cpp src/control/phase_machine.cpp src/control/controller.cpp
   src/control/trajectory.cpp src/control/flashed_controller.cpp src/control/setpoint_fields.cpp
@@ -145,7 +145,7 @@ target_link_libraries(baleka
 
 # --- the command-line tool ---
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
-  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp src/cli/fidelity_data.cpp
+  src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp src/cli/fidelity_data.cpp src/cli/cmd_fidelity.cpp
   src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp src/cli/cmd_predict.cpp
   src/cli/cmd_sil.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)

@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
-#include <sstream>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/base/number_text.hpp"
 #include "baleka/control/gain_set.hpp"
 #include "baleka/firmware/pc_link.hpp"
@@ -88,14 +88,6 @@ std::vector<std::string> sil_sets(const std::string& file, const std::string& fi
   return sets;
 }
 
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string c;
-  while (std::getline(ss, c, ',')) out.push_back(c);
-  return out;
-}
-
 double num(const std::string& s) {
   return s.empty() ? NAN : std::stod(s);
 }
@@ -137,7 +129,7 @@ FidelityData load_fidelity_data() {
     if (line.rfind("# proposals: ", 0) == 0) d.proposals = std::stoul(line.substr(13));
     if (line.rfind("# effective sample size: ", 0) == 0) d.ess = std::stod(line.substr(25));
     if (line.empty() || line[0] == '#' || line.rfind("scenario,", 0) == 0) continue;
-    const auto c = split_csv(line);
+    const auto c = baleka::split_csv(line);
     if (c.size() < 6) throw std::runtime_error(bands + ": a short row: " + line);
     d.bands[c[0] + " " + c[1]] = {num(c[2]), num(c[3]), num(c[4]), num(c[5])};
   }
@@ -145,7 +137,7 @@ FidelityData load_fidelity_data() {
   while (std::getline(s, line)) {
     if (line.rfind("# firmware: ", 0) == 0) d.sil_firmware = line.substr(12);
     if (line.empty() || line[0] == '#' || line.rfind("scenario,", 0) == 0) continue;
-    const auto c = split_csv(line);
+    const auto c = baleka::split_csv(line);
     if (c.size() >= 3) d.sil[c[0] + " " + c[1]] = num(c[2]);
   }
   return d;

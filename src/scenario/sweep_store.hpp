@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/base/csv_text.hpp"  // csv_field, split_csv
 #include "baleka/scenario/sweep.hpp"
 
 namespace baleka {
@@ -21,8 +22,6 @@ std::string slurp(const std::string& path);
 // Throws OutputError when the text cannot be written whole (an old file then stays).
 void write_atomic(const std::string& path, const std::string& text);
 
-std::string csv_field(const std::string& s);
-std::vector<std::string> split_csv(const std::string& line);
 std::string results_header(const Sweep& s);
 std::size_t results_columns(const Sweep& s);
 
