@@ -166,7 +166,8 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
     r.samples = draw_samples(post, n, o.seed);
   } else {
     // Importance: the fit's own chi-squared at each proposal, on the pool.
-    if (post.fit_file.empty() || !std::filesystem::exists(post.fit_file))
+    std::error_code ec;
+    if (post.fit_file.empty() || !std::filesystem::exists(post.fit_file, ec))
       throw ScenarioError(
           post.file, 0, "fit_file",
           "the importance sampler needs the fit.yaml the calibration came from" +

@@ -52,7 +52,8 @@ std::vector<std::pair<std::string, std::string>> read_values(const YAML::Node& m
 YAML::Node schema::load_fit_yaml(const std::string& name_or_path, const std::string& key,
                                  std::string* file) {
   *file = calibration_path(name_or_path);
-  if (!std::filesystem::exists(*file))
+  std::error_code ec;  // a name the system refuses (too long, say) is no calibration either
+  if (!std::filesystem::exists(*file, ec))
     throw ScenarioError(*file, 0, key,
                         "no calibration '" + name_or_path + "' (looked for " + *file + ")");
   const YAML::Node root = load_document(read_bounded(*file), *file);

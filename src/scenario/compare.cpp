@@ -47,7 +47,8 @@ void flatten(const YAML::Node& n, const std::string& path,
 }
 
 YAML::Node read_yaml(const fs::path& p, const std::string& dir) {
-  if (!fs::is_regular_file(p))
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec))
     throw ScenarioError(p.string(), 0, "(file)",
                         "not found: " + dir + " is not a complete run's result directory");
   try {

@@ -391,7 +391,8 @@ FitTarget read_target(const FitDoc& d, std::size_t k, FitSpec* f) {
     }
     t.series_name = n["series"].as<std::string>();
     t.series_file = (d.dir / t.series_name).lexically_normal().string();
-    if (!fs::exists(t.series_file))
+    std::error_code ec;  // a name the system refuses (too long, say) is no file either
+    if (!fs::exists(t.series_file, ec))
       d.ctx.fail(d.src(at["series"]), p + ".series", "no file " + t.series_file);
     read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
     f->input_hash = fnv(f->input_hash, read_bounded(t.series_file));
@@ -423,8 +424,8 @@ void check_window(const FitDoc& d, const FitSpec& f, double dur, std::size_t b) 
             ? " with an offset searched in [" + number_text(lo) + ", " + number_text(hi) + "] s"
         : t.offset_s != 0 ? " with an offset of " + number_text(t.offset_s) + " s"
                           : "";
-    const std::string run = "base scenario '" + t.scenario + "' runs from 0 to " +
-                            number_text(dur) + " s (duration_s)";
+    const std::string run =
+        "base scenario '" + t.scenario + "' runs from 0 to " + number_text(dur) + " s (duration_s)";
     std::string why;
     if (t.event == "start") {
       if (t0 + lo < -eps || t1 + hi > dur + eps)

@@ -928,12 +928,14 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
   };
   if (!sc->firmware_library.empty()) {
     const fs::path p = resolve(sc->firmware_library);
-    if (!fs::is_regular_file(p))
+    std::error_code ec;  // a path the system refuses (too long, say) is no file either
+    if (!fs::is_regular_file(p, ec))
       ctx.fail(at(root, "firmware.library"), "firmware.library", "no file " + p.string());
     rc.sil.library = p.string();
   } else {
     const fs::path tree = resolve(sc->firmware_source);
-    if (!fs::is_directory(tree))
+    std::error_code ec;
+    if (!fs::is_directory(tree, ec))
       ctx.fail(at(root, "firmware.source"), "firmware.source", "no directory " + tree.string());
     sc->firmware_source = tree.string();
     FirmwareBuildOptions o;
@@ -973,7 +975,8 @@ std::unique_ptr<Controller> derive_controller(const YAML::Node& root, const YAML
     fs::path p(sc->controller_library);
     if (p.is_relative()) p = fs::path(ctx.file).parent_path() / p;
     p = fs::absolute(p).lexically_normal();
-    if (!fs::is_regular_file(p))
+    std::error_code ec;
+    if (!fs::is_regular_file(p, ec))
       ctx.fail(at(root, "controller.library"), "controller.library", "no file " + p.string());
     sc->controller_library = p.string();
   }

@@ -5,6 +5,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
@@ -81,13 +82,16 @@ std::string read_bounded(const std::string& path, std::size_t limit, const std::
                          const std::string& what);
 
 // f() with a YAML exception (a shape the schema did not foresee, say a map where a name should
-// be) turned into the file's ScenarioError: a bad file is never a YAML exception.
+// be) or a file-system one (a path it names that the system refuses) turned into the file's
+// ScenarioError: a bad file is never another exception.
 template <class F>
 auto file_errors(const std::string& path, F f) -> decltype(f()) {
   try {
     return f();
   } catch (const YAML::Exception& e) {
     throw ScenarioError(path, e.mark.is_null() ? 0 : e.mark.line + 1, "(yaml)", e.msg);
+  } catch (const std::filesystem::filesystem_error& e) {
+    throw ScenarioError(path, 0, "(file)", e.what());
   }
 }
 

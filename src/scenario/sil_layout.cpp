@@ -39,7 +39,8 @@ FirmwareLayout load_firmware_layout(const std::string& tree, const std::string& 
   std::string path = file;
   if (path.empty()) {
     const fs::path own = fs::path(tree) / kFirmwareLayoutFile;
-    if (!fs::exists(own)) return L;
+    std::error_code ec;
+    if (!fs::exists(own, ec)) return L;
     path = own.string();
   }
   YAML::Node root;
