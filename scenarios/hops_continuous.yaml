@@ -5,7 +5,8 @@ description: >
   re-trigger when r < 0.35. One guard is added to the catch: at least 0.15 s in it. Without
   it the leg's overshoot after the catch dips below 0.35 m in the air and thrusts mid-flight
   (hops_firmware_bak.yaml runs the logic exactly as written). Firmware law (k_s = 0.1).
-  Drives at AMC's defaults.
+  Drives at AMC's defaults. The hop-period metrics count the first seven hops, the seven
+  consecutive jumps sec. 9.6 overlaid from the start.
 duration_s: 5.0
 initial: {r_m: 0.25, foot_clearance_m: 0.0}
 controller:
@@ -24,11 +25,12 @@ controller:
     - {from: thrust, to: catch, when: [{var: r, value: 0.35}]}
     - {from: catch, to: crouch, when: [{var: r, cmp: "<", value: 0.35}, {var: seconds_in_phase, value: 0.15}]}
     - {from: crouch, to: thrust, when: [{var: trigger, value: 1}]}
+metrics: {hops_counted: 7}
 events:
   - {t_s: 0.5, type: trigger}
 expect:
   apex_height_m: {value: 0.25603, tol_pct: 5}
-  hop_period_s: {value: 0.55125, tol_pct: 5}
+  hop_period_s: {value: 0.52583, tol_pct: 5}
   peak_virtual_force_n: {value: 267.58, tol_pct: 5}
 perturbations:
   - name: peak current 30 A

@@ -733,4 +733,48 @@ TEST(Cli, FidelityTakesItsDataOptionsOnlyWithWriteData) {
   EXPECT_EQ(run("fidelity extra", &out), 2);
   EXPECT_EQ(run("fidelity --help", &out), 0);
   EXPECT_NE(out.find("calibrations/thesis_rig.sil.csv"), std::string::npos) << out;
+  EXPECT_EQ(run("fidelity --only variability", &out), 2);
+  EXPECT_EQ(run("fidelity --write-data /tmp --only everything", &out), 2);
+  EXPECT_NE(out.find("bands, variability or sil"), std::string::npos) << out;
+  EXPECT_EQ(run("fidelity --write-data /tmp --only sil", &out), 2);  // needs --firmware
+  EXPECT_NE(out.find("--firmware"), std::string::npos) << out;
+}
+
+TEST(Cli, FidelityHopStudyRepeatsWithoutNoiseAndSpreadsWithIt) {
+  // The hop-to-hop study over two seeds: without encoder noise the model is deterministic, so
+  // both seeds give the same hops; with the fitted noise they differ. The window of the first
+  // seven hops includes the start from the idle stand, whose period differs from the settled
+  // hops': its shift is larger than after the transient.
+  const fs::path dir = scratch("hop_study");
+  std::string out;
+  ASSERT_EQ(run("fidelity --write-data " + dir.string() + " --only variability --seeds 2", &out), 0)
+      << out;
+  EXPECT_FALSE(fs::exists(dir / "thesis_rig.bands.csv"));
+  std::map<std::string, std::vector<double>> row;  // "source,window,metric" -> its four values
+  std::istringstream in(slurp(dir / "thesis_rig.variability.csv"));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("source,", 0) == 0) continue;
+    std::vector<std::string> c;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) c.push_back(x);
+    ASSERT_EQ(c.size(), 7u) << line;
+    row[c[0] + "," + c[1] + "," + c[2]] = {std::stod(c[3]), std::stod(c[4]), std::stod(c[5]),
+                                           std::stod(c[6])};
+  }
+  const std::string quiet = "no encoder noise,first seven,", noisy = "calibrated,first seven,";
+  ASSERT_TRUE(row.count(quiet + "hop_time_shift_range_pct"))
+      << slurp(dir / "thesis_rig.variability.csv");
+  for (const char* m : {"hop_time_shift_pct", "hop_period_s", "apex_height_m"}) {
+    const auto& q = row[quiet + m];
+    EXPECT_EQ(q[2], q[3]) << m;  // the two seeds alike
+  }
+  const auto& n = row[noisy + "hop_time_shift_range_pct"];
+  EXPECT_NE(n[2], n[3]);  // the two seeds differ
+  EXPECT_GT(row[quiet + "hop_time_shift_pct"][1],
+            row["no encoder noise,after the transient,hop_time_shift_pct"][1]);
+  // The stand holds each crouch 0.3 s: its period is longer by about that.
+  EXPECT_NEAR(row["a stand before each thrust,first seven,hop_period_s"][1] -
+                  row[noisy + "hop_period_s"][1],
+              0.3, 0.1);
 }

@@ -136,6 +136,35 @@ fs::path small_fit(const fs::path& d) {
 }
 }  // namespace
 
+TEST(Fit, TheLaunchEventIsTheFirstLaunchedHopNotAFootSettlingAtTheStart) {
+  // A soft rubber foot under the committed calibration's jump: as the foot takes the body's
+  // weight at the start the body bounces a few millimetres, a hop with no launch. The fit's
+  // launch alignment takes the launched hop, so the table E.1 series still aligns: the offset
+  // inside the searched range, the fitted points within 2 cm RMS of the rigid foot's.
+  const FitSpec fit = load_fit(kScenarios + "/../calibrations/thesis_rig.fit.yaml");
+  const std::vector<std::string> cal = {"model.calibration=thesis_rig"};
+  std::vector<std::string> soft = cal;
+  soft.push_back("model.foot_stiffness_n_per_m=5000");
+  soft.push_back("model.foot_damping_n_s_per_m=300");
+  std::vector<std::string> run = soft;
+  run.push_back("physics.preset=accurate");
+  const RunOutcome o =
+      testing_runs::run_only(load_scenario(kScenarios + "/jump_table91.yaml", run));
+  ASSERT_GE(o.metrics.hops.size(), 2u);
+  EXPECT_LT(o.metrics.hops.front().t_launch_s, 0);  // the settling bounce: no launch
+  const SeriesPrediction rigid = predict_series(fit, 0, fit.targets.at(0), cal);
+  const SeriesPrediction p = predict_series(fit, 0, fit.targets.at(0), soft);
+  ASSERT_TRUE(rigid.ok);
+  ASSERT_TRUE(p.ok);
+  EXPECT_GE(p.offset_s, -0.042);
+  EXPECT_LE(p.offset_s, 0.042);
+  ASSERT_EQ(p.model.size(), rigid.model.size());
+  double ss = 0;
+  for (std::size_t i = 0; i < p.model.size(); ++i)
+    ss += (p.model[i] - rigid.model[i]) * (p.model[i] - rigid.model[i]);
+  EXPECT_LT(std::sqrt(ss / static_cast<double>(p.model.size())), 0.02);
+}
+
 TEST(Fit, SameInputsGiveTheSameBytesAndAKilledFitReplays) {
   const fs::path d = scratch("determinism");
   const FitSpec f = load_fit(small_fit(d).string());

@@ -155,13 +155,11 @@ Columns blank(std::size_t n) {
   }
   return r;
 }
-}  // namespace
 
-TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
-  // Three hops launched at 0.5, 1.2 and 2.0 s (periods 0.7 and 0.8 s): launch phase (1) lasts
-  // 10 ms, then flight (2) where r settles to within 5 mm 30 ms after the flight entry.
-  Columns r = blank(6000);
-  const double launches[] = {0.5, 1.2, 2.0};
+// Hops launched at the given times: launch phase (1) for 10 ms, then flight (2) where r
+// settles to within 5 mm 30 ms after the flight entry; each rises to 0.05 m.
+Columns hops_at(const std::vector<double>& launches, std::size_t n) {
+  Columns r = blank(n);
   for (std::size_t i = 0; i < r.t.size(); ++i) {
     const double t = r.t[i];
     r.grf_z[i] = 20;
@@ -181,6 +179,13 @@ TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
       }
     }
   }
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
+  // Three hops launched at 0.5, 1.2 and 2.0 s (periods 0.7 and 0.8 s).
+  Columns r = hops_at({0.5, 1.2, 2.0}, 6000);
   MetricsOptions o;
   o.launch_phases = {1};
   o.flight_phases = {2};
@@ -196,6 +201,32 @@ TEST(Metrics, LaunchDurationRecoveryTimeAndHopTimeShift) {
   EXPECT_EQ(*m.find("launches"), 3.0);
   // Impulse over the first 20 ms after the first touchdown (at 0.72 s): 20 N x 0.02 s.
   EXPECT_NEAR(*m.find("impact_impulse_n_s"), 0.4, 0.01);
+}
+
+TEST(Metrics, HopPeriodsOverTheCountedHopsAfterTheSkippedOnes) {
+  // Six hops, periods 0.9, 0.7, 0.7, 0.6, 0.8 s: a long first one (a start from rest), then
+  // the sequence. Counted over the first three hops, the periods are 0.9 and 0.7; after the
+  // first two, over three, 0.7 and 0.6.
+  const Columns r = hops_at({0.5, 1.4, 2.1, 2.8, 3.4, 4.2}, 10000);
+  MetricsOptions o;
+  o.launch_phases = {1};
+  o.flight_phases = {2};
+  const Metrics all = compute_metrics(r.record(), o);
+  EXPECT_NEAR(*all.find("hop_period_s"), 3.7 / 5, 1e-9);
+  EXPECT_NEAR(*all.find("hop_time_shift_range_pct"), 100.0 * 0.3 / (3.7 / 5), 1e-6);
+  o.hops_counted = 3;
+  const Metrics first = compute_metrics(r.record(), o);
+  EXPECT_NEAR(*first.find("hop_period_s"), 0.8, 1e-9);
+  EXPECT_NEAR(*first.find("hop_time_shift_pct"), 100.0 * 0.1 / 0.8, 1e-6);
+  o.hops_skipped = 2;
+  const Metrics later = compute_metrics(r.record(), o);
+  EXPECT_NEAR(*later.find("hop_period_s"), 0.65, 1e-9);
+  EXPECT_NEAR(*later.find("hop_time_shift_range_pct"), 100.0 * 0.1 / 0.65, 1e-6);
+  // Fewer than three hops left: no period statistics (as with fewer than three hops).
+  o.hops_skipped = 4;
+  EXPECT_EQ(compute_metrics(r.record(), o).find("hop_period_s"), nullptr);
+  // The hops themselves are all still there (apex, launches).
+  EXPECT_EQ(*compute_metrics(r.record(), o).find("launches"), 6.0);
 }
 
 TEST(Metrics, ARecoilHasNoLaunchOfItsOwn) {

@@ -2,6 +2,7 @@
 // with the run that explains it (the same scenario with one switch flipped).
 #include "fidelity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -96,6 +97,19 @@ std::string f(double v, const char* fmt = "%.3g") {
 const Sets kFriction = {"model.motor_friction_nm=0.05", "model.motor_damping_nm_s=0.02",
                         "model.knee_friction_nm=0.02"};
 
+// The calibration's values, then these.
+Sets calibrated_with(Sets sets) {
+  sets.insert(sets.begin(), kCalibration);
+  return sets;
+}
+
+// Losses a landing could have that the fit's data (up to touchdown) cannot see.
+const std::vector<std::pair<std::string, Sets>> kLandingLosses = {
+    {"a soft rubber foot (5 kN/m, 300 N s/m)",
+     {"model.foot_stiffness_n_per_m=5000", "model.foot_damping_n_s_per_m=300"}},
+    {"motor damping 0.05 N m s/rad", {"model.motor_damping_nm_s=0.05"}},
+    {"guide friction 3 N", {"model.guide_friction_n=3"}}};
+
 // Each held-out row's class, with the thesis's words and the numbers that decide it: like for
 // like; defined differently by the thesis (compared with its procedure); or a set-up the
 // thesis leaves out or contradicts (a sensitivity study over the stated assumption).
@@ -147,6 +161,115 @@ std::string classes_section(Runner& R) {
       "The height is a maximum, not a value: from a 0.15-0.2 m foot clearance all three "
       "criteria are met; rebounds count a lift-off only when the foot clears the floor by "
       "metrics.rebound_clearance_m (2 mm).");
+  return s;
+}
+
+// The hop-to-hop study (calibrations/thesis_rig.variability.csv): each candidate source of
+// variation on the calibrated hops over many seeds, and what it finds.
+std::string variability_section(Runner& R, const FidelityData& D) {
+  auto band = [&](const std::string& src, const std::string& win, const std::string& m) {
+    const auto it = D.variability.find(src + " " + win + " " + m);
+    return it == D.variability.end() ? nullptr : &it->second;
+  };
+  auto cell = [&](const std::string& src, const std::string& win, const std::string& m,
+                  const char* fmt) {
+    const FidelityBand* b = band(src, win, m);
+    if (!b) return std::string("-");
+    if (f(b->lo, fmt) == f(b->hi, fmt)) return f(b->median, fmt);  // every seed alike
+    return f(b->median, fmt) + " [" + f(b->lo, fmt) + "-" + f(b->hi, fmt) + "]";
+  };
+  auto med = [&](const std::string& src, const std::string& win, const std::string& m) {
+    const FidelityBand* b = band(src, win, m);
+    return b ? b->median : NAN;
+  };
+  auto inside = [&](const std::string& src, const std::string& win, const std::string& m,
+                    double v) {
+    const FidelityBand* b = band(src, win, m);
+    return std::string(b && b->lo <= v && v <= b->hi ? "inside" : "outside");
+  };
+  const std::vector<VariabilitySource> sources = variability_sources();
+  const std::string first = variability_windows().at(0).name,
+                    later = variability_windows().at(1).name;
+  const char* dev = "hop_time_shift_pct";
+  const char* range = "hop_time_shift_range_pct";
+  std::string s =
+      "\n### Hop-to-hop variability: what varies\n\n"
+      "The rig's seven jumps shifted by 0.06 s in a 0.7 s period (8.57 %) without its outlier, "
+      "0.15 s (21 %) with it\n(sec. 9.6). Each candidate source below runs on the calibrated "
+      "continuous hops (scenarios/hops_continuous.yaml,\n12 s) over " +
+      std::to_string(D.variability_seeds) +
+      " seeds (calibrations/thesis_rig.variability.csv): the median over the seeds, and in\n"
+      "brackets the 5th-95th percentile (one number: every seed alike). \"" +
+      first +
+      "\": the hop-period metrics over the first seven hops,\nas sec. 9.6 overlaid them from the "
+      "start (metrics.hops_counted: 7, the scenario's own); \"" +
+      later + "\": seven\nhops after the sixth (metrics.hops_skipped: 6).\n\n";
+  s += "| source | what it is | " + first + ": largest deviation (%) | " + first +
+       ": range (%) | " + later + ": largest deviation (%) | " + later +
+       ": range (%) | period (s) | apex (m) | peak virtual force (N) |\n"
+       "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const VariabilitySource& v : sources)
+    s += "| " + v.name + " | " + v.what + " | " + cell(v.name, first, dev, "%.1f") + " | " +
+         cell(v.name, first, range, "%.1f") + " | " + cell(v.name, later, dev, "%.1f") + " | " +
+         cell(v.name, later, range, "%.1f") + " | " + cell(v.name, first, "hop_period_s", "%.3f") +
+         " | " + cell(v.name, first, "apex_height_m", "%.2f") + " | " +
+         cell(v.name, first, "peak_virtual_force_n", "%.0f") + " |\n";
+  // The steady spread of the plant's sources (every source but the encoder noise doubled and
+  // the stand, which changes the phase logic).
+  double lo = INFINITY, hi = -INFINITY;
+  Sets noisy = {kCalibration};  // the circle the fit saw, with the encoder noise doubled
+  for (const VariabilitySource& v : sources) {
+    if (v.name == "encoder noise x2") noisy.insert(noisy.end(), v.sets.begin(), v.sets.end());
+    if (v.name != "encoder noise x2" && v.name.rfind("a stand", 0) != 0)
+      lo = std::min(lo, med(v.name, later, dev)), hi = std::max(hi, med(v.name, later, dev));
+  }
+  const double circle = R.get("circle_ki200", "max_tracking_error_m", {kCalibration}),
+               circle_noisy = R.get("circle_ki200", "max_tracking_error_m", noisy);
+  const std::string stand = "a stand before each thrust", quiet = "a stand without encoder noise";
+  s += "\nWhat the study finds:\n\n"
+       "- **Without noise the model repeats itself exactly**, and the shift over the first seven "
+       "hops is the start's: " +
+       f(med("no encoder noise", first, dev), "%.1f") + " % largest deviation, " +
+       f(med("no encoder noise", first, range), "%.1f") + " % range, against " +
+       f(med("no encoder noise", later, dev), "%.1f") +
+       " % once the hops have settled. The first hops, launched from the idle stand rather than "
+       "from a landing, carry a different energy, and the sequence takes a few hops to settle. "
+       "The firmware's 5 ms cycle meets each touchdown at a different phase, but the flight sets "
+       "that phase, so it is the same in every run: only noise makes it differ from run to "
+       "run.\n"
+       "- **Hop to hop, the plant's sources are bounded, not fitted.** After the transient, "
+       "every source at a size the fit allows leaves a median largest deviation of " +
+       f(lo, "%.1f") + "-" + f(hi, "%.1f") +
+       " % (guide friction at its 2-sigma ends, a rubber foot, 0.2 ms of bus timing jitter, the "
+       "fitted encoder noise), below the rig's 8.57 %. Only encoder noise widens it, and twice "
+       "the fitted noise makes the phase logic misfire in most runs (the catch ends on a noisy r "
+       "below 0.35 m and the leg thrusts in the air): " +
+       cell("encoder noise x2", later, dev, "%.1f") + " % after the transient, " +
+       cell("encoder noise x2", first, range, "%.1f") +
+       " % range over the first seven, beyond the rig's 21 % with its outlier. The circle the "
+       "fit saw does not notice (Ki 200's maximum deviation " +
+       f(circle_noisy, "%.4f") + " m against " + f(circle, "%.4f") +
+       " m): the hops themselves bound the encoder noise below about twice the fitted, and "
+       "within it no plant source reaches the rig's shift once the hops have settled.\n"
+       "- **At the rig's period the prediction holds 8.57 %.** Held 0.3 s in the crouch before "
+       "each thrust, the hops come round in " +
+       f(med(stand, first, "hop_period_s"), "%.3f") + " s and the first seven shift by " +
+       cell(stand, first, dev, "%.1f") + " % (largest deviation: 8.57 " +
+       inside(stand, first, dev, 8.57) + " the band) and " + cell(stand, first, range, "%.1f") +
+       " % (range, the thesis's reading: 8.57 " + inside(stand, first, range, 8.57) +
+       "). Without noise the stand's start alone gives " + f(med(quiet, first, dev), "%.1f") +
+       " / " + f(med(quiet, first, range), "%.1f") + " % (" +
+       f(med(quiet, first, range) / 100 * med(quiet, first, "hop_period_s"), "%.3f") +
+       " s between the longest and shortest period, the rig's 0.06 s); the fitted encoder noise "
+       "adds the upper tail, an occasional early or late thrust like the rig's outlier jump 4 "
+       "(21 %, " +
+       inside(stand, first, range, 21) +
+       " the range's band). The stand is phase logic, not a plant parameter: no other scenario "
+       "runs it, so every other row stays where it was. It does not give the thesis's 130 N "
+       "mean peak foot force (its peak virtual force is " +
+       cell(stand, first, "peak_virtual_force_n", "%.0f") +
+       " N), nor does sec. 9.6 name it: the rig's own phase logic for these jumps is not in the "
+       "2d5d643 firmware.\n";
   return s;
 }
 
@@ -233,15 +356,26 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     }
     h.band = cells + " m";
     h.sil = "-";
+    // What the landing's losses could be, each added to the calibrated jump.
+    std::string tried;
+    for (const auto& alt : kLandingLosses) {
+      const E1Landing e = e1_landing(fit, calibrated_with(alt.second));
+      tried += std::string(tried.empty() ? "" : "; ") + alt.first + ": " + f(e.held_rms, "%.3f") +
+               " m, 793 ms at " + f(e.held_model.size() > 2 ? e.held_model[2] : NAN, "%.3f") +
+               " m (fitted points " + f(e.fitted_rms, "%.3f") + " m)";
+    }
     h.lacks =
         "The model's body rises after the landing faster than the rig's: over the calibration's "
         "band it stands " +
         band_cell(D.band("table_e1", "landing_point_2_m"), "%.3f") + " and " +
         band_cell(D.band("table_e1", "landing_point_3_m"), "%.3f") +
         " m higher at 709 and 793 ms, the rig 0.025 and 0.044 m: no parameter set the fit "
-        "allows re-extends the leg as slowly as the rig's did. The fit's data end at touchdown, "
-        "so nothing in it sees the energy the rig lost in the landing (a rubber foot's "
-        "damping, model.foot_damping_n_s_per_m, or a compliant link would take it).";
+        "allows re-extends the leg as slowly as the rig's did, and the fit's data end at "
+        "touchdown. Losses in the landing do not close it, each added to the calibrated jump (its "
+        "landing RMS): " +
+        tried +
+        ". What slowed the rig's re-extension is none of the model's parameters at a size the "
+        "fitted points allow.";
     rows.push_back(h);
   }
   auto metric = [&](const std::string& sc, const char* m, const Sets& sets = {}) {
@@ -270,10 +404,19 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.band = "rho_x " + band_cell(bx, "%.3f") + "; " + band_cell(b, "%.4f");
     h.band_won = bx && bx->lo > 0.95 && band_wins(b, 0.01, 0.005);
     h.sil = "- (no circle table)";
+    const double quiet = R.get("circle_ki500", "max_tracking_error_m",
+                               calibrated_with({"drive.encoder_noise_counts=0"}));
+    const double frictionless =
+        R.get("circle_ki500", "max_tracking_error_m",
+              calibrated_with({"model.motor_friction_nm=0", "model.knee_friction_nm=0"}));
     h.lacks = "The band is narrower than the tolerance (" + band_cell(b, "%.4f") +
               " m) but lies just above the thesis's 0.01 m, which the thesis gives to one "
-              "figure: the model's noise and friction, as calibrated at Ki 200, leave a little "
-              "more deviation at Ki 500 than the rig's best circles.";
+              "figure. The encoder noise has no part in it (without it " +
+              f(quiet, "%.4f") +
+              " m). The joint friction the fit found is what keeps Ki 500 stable (without it " +
+              f(frictionless, "%.3f") +
+              " m), and the deviation left is its price: what damped the rig's Ki 500 with "
+              "less deviation is not in the model.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.
@@ -300,8 +443,12 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
          "Calibrated, the jump lands from the video's apex and the leg comes down to " +
              f(R.get("jump_table91", "landing_min_leg_radius_m", {kCalibration}), "%.3f") +
              " m, nearer the thesis's; the rest is energy the rig lost at impact that the fit's "
-             "data cannot see (they end at touchdown): a rubber foot's damping "
-             "(model.foot_damping_n_s_per_m) or a compliant link would take it.");
+             "data cannot see (they end at touchdown); " +
+             kLandingLosses[0].first + " takes some of it: " +
+             f(R.get("jump_table91", "landing_min_leg_radius_m",
+                     calibrated_with(kLandingLosses[0].second)),
+               "%.3f") +
+             " m.");
   scalar("consecutive hops' period (s)", kStudy, "within 10 % of 0.7", "about 0.7",
          "hops_continuous", "hop_period_s", 0.7, 0.07, "%.3f",
          "Calibrated, the continuous hops reach " +
@@ -312,7 +459,10 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
              "scenarios stand.");
   scalar("consecutive hops' time shift (%)", kStudy, "within 5 points of 8.57", "8.57",
          "hops_continuous", "hop_time_shift_pct", 8.57, 5, "%.1f",
-         "The largest deviation includes the first hop, launched from rest.");
+         "Over the thesis's seven jumps from the start, at the model's phase logic (a 0.36 s "
+         "period): most of it is the start's settling. At the rig's 0.7 s period, a stand "
+         "before each thrust, the prediction's band holds 8.57 % (Hop-to-hop variability, "
+         "below).");
   // Table 9.2's rho the thesis's way (sec. 9.8.3): the model's value at the centre of the
   // log's lead-in and lead-out range, its band over the range.
   const double rho_th[3][2] = {{0.672, 0.446}, {0.864, 0.725}, {0.822, 0.722}};
@@ -400,6 +550,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
        std::to_string(won) + " of " + std::to_string(eight) +
        " (the model as it is: " + std::to_string(won_ideal) + ").\n";
   s += classes_section(R);
+  s += variability_section(R, D);
   return s;
 }
 
@@ -615,8 +766,8 @@ void consecutive_jumps_section(FidelityTable& t) {
       "time shift (%)", "8.57 (21 with the outlier)",
       [&] { return f(t.R.get(h, "hop_time_shift_pct"), "%.1f"); },
       f(t.R.get(h, "hop_time_shift_pct", kFriction), "%.1f") + " friction on",
-      "The largest deviation includes the first hop, launched from rest rather than from a "
-      "landing.");
+      "Over the first seven hops, as sec. 9.6 overlaid them; the largest deviation is the "
+      "first hops', launched from rest rather than from a landing (Hop-to-hop variability).");
   t.row(
       "mean peak foot force (N)", "130 (virtual)",
       [&] { return f(t.R.get(h, "peak_virtual_force_n"), "%.0f") + " (peak)"; }, "-",
@@ -699,10 +850,11 @@ std::string fidelity_markdown() {
   R.data = &D;
   std::string s =
       "# Fidelity: the model beside the thesis\n\n"
-      "Generated by `baleka fidelity > docs/fidelity.md` from the committed scenarios and two\n"
-      "committed files, the calibration's bands (calibrations/thesis_rig.bands.csv) and the runs\n"
-      "on the rig's own firmware (calibrations/thesis_rig.sil.csv), which\n"
-      "`baleka fidelity --write-data calibrations --firmware TREE` regenerates (about 25 min on\n"
+      "Generated by `baleka fidelity > docs/fidelity.md` from the committed scenarios and three\n"
+      "committed files, the calibration's bands (calibrations/thesis_rig.bands.csv), the\n"
+      "hop-to-hop study (calibrations/thesis_rig.variability.csv) and the runs on the rig's own\n"
+      "firmware (calibrations/thesis_rig.sil.csv), which\n"
+      "`baleka fidelity --write-data calibrations --firmware TREE` regenerates (about 27 min on\n"
       "two cores); do not edit by hand. Each gap names what explains it and, where the model has "
       "the switch, the\n"
       "same scenario run with it flipped (\"flipped\" column). Thesis numbers: shared reference\n"

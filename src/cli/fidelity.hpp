@@ -1,7 +1,8 @@
 // The text of docs/fidelity.md, computed by running the committed scenarios, and the committed
 // inputs it reads for what takes long or needs the rig's firmware tree: the calibration's
-// bands (calibrations/thesis_rig.bands.csv) and the runs on the rig's own firmware
-// (calibrations/thesis_rig.sil.csv), both written by `baleka fidelity --write-data`.
+// bands (calibrations/thesis_rig.bands.csv), the hop-to-hop study over many seeds
+// (calibrations/thesis_rig.variability.csv) and the runs on the rig's own firmware
+// (calibrations/thesis_rig.sil.csv), all written by `baleka fidelity --write-data`.
 #pragma once
 
 #include <cmath>
@@ -20,17 +21,39 @@ struct FidelityBand {
 
 struct FidelityData {
   std::map<std::string, FidelityBand> bands;  // "scenario metric"
-  std::map<std::string, double> sil;          // "scenario metric": its value on the firmware
-  std::string sil_firmware;                   // the firmware tree's name ("": no SIL file)
-  std::size_t samples = 0;                    // parameter sets behind the bands
-  std::size_t proposals = 0;                  // the importance proposals they came from
-  double ess = NAN;                           // the proposals' effective sample size
+  // The hop-to-hop study: "source window metric" -> its spread over the seeds (nominal: the
+  // first seed's run), and the seeds behind it.
+  std::map<std::string, FidelityBand> variability;
+  std::size_t variability_seeds = 0;
+  std::map<std::string, double> sil;  // "scenario metric": its value on the firmware
+  std::string sil_firmware;           // the firmware tree's name ("": no SIL file)
+  std::size_t samples = 0;            // parameter sets behind the bands
+  std::size_t proposals = 0;          // the importance proposals they came from
+  double ess = NAN;                   // the proposals' effective sample size
   const FidelityBand* band(const std::string& scenario, const std::string& metric) const;
   double sil_value(const std::string& scenario, const std::string& metric) const;  // NaN: none
 };
 
 // The committed files, from the data directory (a file that is missing: left empty).
 FidelityData load_fidelity_data();
+
+// A candidate source of hop-to-hop variation, run on the calibrated continuous hops over many
+// seeds (the study docs/fidelity.md reports): its name, what it is, its --set lines.
+struct VariabilitySource {
+  std::string name, what;
+  std::vector<std::string> sets;
+};
+// The sources (sizes from the committed calibration where they are its parameters).
+std::vector<VariabilitySource> variability_sources();
+// The study's two windows of hops: the thesis's seven from the start, and seven after the
+// settling transient.
+struct VariabilityWindow {
+  std::string name;
+  std::vector<std::string> sets;
+};
+const std::vector<VariabilityWindow>& variability_windows();
+// The metrics the study keeps.
+const std::vector<std::string>& variability_metrics();
 
 // The held-out experiments the bands cover, and the experiments the rig's firmware runs.
 const std::vector<std::string>& fidelity_band_scenarios();
@@ -52,10 +75,13 @@ E1Landing e1_landing(const baleka::FitSpec& fit, const std::vector<std::string>&
 struct FidelityDataOptions {
   std::size_t samples = 64;
   std::size_t proposals = 8192;  // the importance sampler's
+  std::size_t seeds = 32;        // the hop-to-hop study's, per source and window
   int jobs = 0;
   std::string firmware;  // the rig's firmware tree ("": the SIL file is not written)
+  std::string only;      // "bands", "sil" or "variability": that file alone ("": every one)
   std::function<void(const std::string& what, double fraction)> progress;
 };
 
-// Writes DIR/thesis_rig.bands.csv and (with a firmware tree) DIR/thesis_rig.sil.csv.
-void write_fidelity_data(const std::string& dir, const FidelityDataOptions& o);
+// Writes DIR/thesis_rig.bands.csv, DIR/thesis_rig.variability.csv and (with a firmware tree)
+// DIR/thesis_rig.sil.csv, or the one o.only names; returns the files written.
+std::vector<std::string> write_fidelity_data(const std::string& dir, const FidelityDataOptions& o);

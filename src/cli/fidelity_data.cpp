@@ -1,9 +1,12 @@
-// The committed inputs of docs/fidelity.md: the calibration's bands over its posterior and
-// the thesis experiments run on the rig's own firmware (`baleka fidelity --write-data`).
+// The committed inputs of docs/fidelity.md: the calibration's bands over its posterior, the
+// hop-to-hop study over many seeds, and the thesis experiments run on the rig's own firmware
+// (`baleka fidelity --write-data`).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <mutex>
 
 #include "baleka/base/csv_text.hpp"
@@ -14,6 +17,7 @@
 #include "baleka/fit/predict.hpp"
 #include "baleka/observe/result_dir.hpp"
 #include "baleka/scenario/fit_spec.hpp"
+#include "baleka/scenario/posterior.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/scenario/worker_pool.hpp"
@@ -24,6 +28,9 @@ namespace {
 
 const char* kBandsFile = "calibrations/thesis_rig.bands.csv";
 const char* kSilFile = "calibrations/thesis_rig.sil.csv";
+const char* kVariabilityFile = "calibrations/thesis_rig.variability.csv";
+// The hop-to-hop study's runs: long enough for fourteen hops at the stand's 0.7 s period.
+const char* kVariabilityDuration = "duration_s=12";
 
 // The rig's PC session (the lab's GUI): the drives enabled (op 1 at 1.1 s, op 2 at 1.2 s, once
 // the firmware's one-second start-up has armed its PC receive), then control with the gains
@@ -108,6 +115,75 @@ const std::vector<std::string>& fidelity_sil_scenarios() {
   return v;
 }
 
+// The crouch held 0.3 s before each thrust (hops_continuous.yaml's fourth transition is
+// crouch -> thrust).
+const char* kStand =
+    "controller.transitions.3.when=[{var: trigger, value: 1}, {var: seconds_in_phase, value: "
+    "0.3}]";
+
+std::vector<VariabilitySource> variability_sources() {
+  const baleka::Posterior post = baleka::load_posterior("thesis_rig");
+  auto param = [&](const std::string& key) {
+    for (const baleka::PosteriorParam& q : post.params)
+      if (q.key == key) return q;
+    throw std::runtime_error("the calibration has no " + key);
+  };
+  const baleka::PosteriorParam enc = param("drive.encoder_noise_counts");
+  const baleka::PosteriorParam gf = param("model.guide_friction_n");
+  auto two = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.2f", v);
+    return std::string(b);
+  };
+  using baleka::number_text;
+  return {
+      {"calibrated",
+       "the fit's values: encoder noise " + two(enc.value) +
+           " counts (sigma); the firmware's 5 ms cycle free against each touchdown",
+       {}},
+      {"no encoder noise",
+       "the settling from the start and the cycle's phase alone",
+       {"drive.encoder_noise_counts=0"}},
+      {"encoder noise x2",
+       two(2 * enc.value) + " counts",
+       {"drive.encoder_noise_counts=" + number_text(2 * enc.value)}},
+      {"guide friction -2 sigma",
+       two(gf.value - 2 * gf.sigma) +
+           " N (Coulomb: the carriage sticks until the force exceeds it, then slips)",
+       {"model.guide_friction_n=" + number_text(gf.value - 2 * gf.sigma)}},
+      {"guide friction +2 sigma",
+       two(gf.value + 2 * gf.sigma) + " N",
+       {"model.guide_friction_n=" + number_text(gf.value + 2 * gf.sigma)}},
+      {"a rubber foot",
+       "20 kN/m and 50 N s/m in series with the floor",
+       {"model.foot_stiffness_n_per_m=20000", "model.foot_damping_n_s_per_m=50"}},
+      {"bus timing jitter",
+       "each reply up to 0.2 ms late at random (the cycle's reads and its write move)",
+       {"bus.latency_jitter_us=200"}},
+      {"a stand before each thrust",
+       "the crouch held 0.3 s before the thrust, which gives the rig's 0.7 s period",
+       {kStand}},
+      {"a stand without encoder noise",
+       "the stand's settling from the start alone",
+       {kStand, "drive.encoder_noise_counts=0"}},
+  };
+}
+
+const std::vector<VariabilityWindow>& variability_windows() {
+  static const std::vector<VariabilityWindow> v = {
+      {"first seven", {"metrics.hops_counted=7"}},
+      {"after the transient", {"metrics.hops_skipped=6", "metrics.hops_counted=7"}}};
+  return v;
+}
+
+const std::vector<std::string>& variability_metrics() {
+  static const std::vector<std::string> v = {
+      // the shift both ways, then what else the sources move
+      "hop_time_shift_pct", "hop_time_shift_range_pct", "hop_period_s", "apex_height_m",
+      "peak_virtual_force_n"};
+  return v;
+}
+
 const FidelityBand* FidelityData::band(const std::string& scenario,
                                        const std::string& metric) const {
   const auto it = bands.find(scenario + " " + metric);
@@ -132,6 +208,14 @@ FidelityData load_fidelity_data() {
     const auto c = baleka::split_csv(line);
     if (c.size() < 6) throw std::runtime_error(bands + ": a short row: " + line);
     d.bands[c[0] + " " + c[1]] = {num(c[2]), num(c[3]), num(c[4]), num(c[5])};
+  }
+  std::ifstream v(baleka::find_data_file(kVariabilityFile));
+  while (std::getline(v, line)) {
+    if (line.rfind("# seeds: ", 0) == 0) d.variability_seeds = std::stoul(line.substr(9));
+    if (line.empty() || line[0] == '#' || line.rfind("source,", 0) == 0) continue;
+    const auto c = baleka::split_csv(line);
+    if (c.size() < 7) throw std::runtime_error(kVariabilityFile + (": a short row: " + line));
+    d.variability[c[0] + " " + c[1] + " " + c[2]] = {num(c[3]), num(c[4]), num(c[5]), num(c[6])};
   }
   std::ifstream s(baleka::find_data_file(kSilFile));
   while (std::getline(s, line)) {
@@ -174,13 +258,14 @@ E1Landing e1_landing(const baleka::FitSpec& fit, const std::vector<std::string>&
   return e;
 }
 
-void write_fidelity_data(const std::string& dir, const FidelityDataOptions& o) {
+namespace {
+
+using Say = std::function<void(const std::string&, double)>;
+
+// The bands: `baleka predict thesis_rig` over the held-out experiments, and table E.1's
+// landing points sample by sample.
+std::string write_bands(const std::string& dir, const FidelityDataOptions& o, const Say& say) {
   namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  auto say = [&](const std::string& what, double f) {
-    if (o.progress) o.progress(what, f);
-  };
-  // The bands: `baleka predict thesis_rig` over the held-out experiments.
   std::vector<std::string> files;
   for (const std::string& n : fidelity_band_scenarios())
     files.push_back(baleka::find_data_file("scenarios/" + n + ".yaml"));
@@ -243,14 +328,22 @@ void write_fidelity_data(const std::string& dir, const FidelityDataOptions& o) {
   for (std::size_t i = 0; i < e[0].held_model.size(); ++i)
     band_of("landing_point_" + std::to_string(i + 1) + "_m",
             [i](const E1Landing& l) { return i < l.held_model.size() ? l.held_model[i] : NAN; });
-  baleka::write_file((fs::path(dir) / fs::path(kBandsFile).filename()).string(), csv);
-  if (o.firmware.empty()) return;
-  // The rig's firmware: each experiment it can run, on the model's plant as it is.
+  const std::string out = (fs::path(dir) / fs::path(kBandsFile).filename()).string();
+  baleka::write_file(out, csv);
+  return out;
+}
+
+// The rig's firmware: each experiment it can run, on the model's plant as it is.
+std::string write_sil(const std::string& dir, const FidelityDataOptions& o, const Say& say) {
+  namespace fs = std::filesystem;
   const std::string fw = fs::absolute(o.firmware).lexically_normal().string();
   const std::vector<std::string>& sil = fidelity_sil_scenarios();
   std::vector<std::vector<baleka::Metric>> got(sil.size());
   std::vector<std::string> err(sil.size());
-  done = 0;
+  std::mutex mu;
+  std::size_t done = 0;
+  baleka::PoolOptions pool;
+  pool.jobs = o.jobs;
   baleka::run_parallel(
       sil.size(),
       [&](std::size_t k) {
@@ -283,5 +376,95 @@ void write_fidelity_data(const std::string& dir, const FidelityDataOptions& o) {
     for (const baleka::Metric& m : got[k])
       s += sil[k] + "," + m.name + "," + baleka::number_text(m.value) + "\n";
   }
-  baleka::write_file((fs::path(dir) / fs::path(kSilFile).filename()).string(), s);
+  const std::string out = (fs::path(dir) / fs::path(kSilFile).filename()).string();
+  baleka::write_file(out, s);
+  return out;
+}
+
+// The hop-to-hop study: every source over o.seeds seeds in both windows, on the calibrated
+// continuous hops.
+std::string write_variability(const std::string& dir, const FidelityDataOptions& o,
+                              const Say& say) {
+  namespace fs = std::filesystem;
+  const std::vector<VariabilitySource> src = variability_sources();
+  const std::vector<VariabilityWindow>& win = variability_windows();
+  const std::vector<std::string>& names = variability_metrics();
+  const std::size_t seeds = std::max<std::size_t>(1, o.seeds);
+  const std::size_t total = src.size() * win.size() * seeds;
+  const std::string file = baleka::find_data_file("scenarios/hops_continuous.yaml");
+  // got[run][metric], NaN where the run gave none.
+  std::vector<std::vector<double>> got(total, std::vector<double>(names.size(), NAN));
+  std::vector<std::string> err(total);
+  std::mutex mu;
+  std::size_t done = 0;
+  baleka::PoolOptions pool;
+  pool.jobs = o.jobs;
+  baleka::run_parallel(
+      total,
+      [&](std::size_t k) {
+        const VariabilitySource& so = src[k / (win.size() * seeds)];
+        const VariabilityWindow& w = win[(k / seeds) % win.size()];
+        std::vector<std::string> sets{"model.calibration=thesis_rig", kVariabilityDuration};
+        sets.insert(sets.end(), so.sets.begin(), so.sets.end());
+        sets.insert(sets.end(), w.sets.begin(), w.sets.end());
+        sets.push_back("seed=" + std::to_string(k % seeds + 1));
+        try {
+          const baleka::Scenario sc = baleka::load_scenario(file, sets);
+          baleka::Session ses(sc);  // it keeps a reference to sc
+          ses.run();
+          if (!ses.outcome().ok()) throw std::runtime_error(ses.outcome().error);
+          const baleka::Metrics m = ses.metrics();
+          for (std::size_t j = 0; j < names.size(); ++j)
+            if (const double* v = m.find(names[j])) got[k][j] = *v;
+        } catch (const std::exception& x) {
+          err[k] =
+              so.name + ", " + w.name + ", seed " + std::to_string(k % seeds + 1) + ": " + x.what();
+        }
+        std::lock_guard<std::mutex> l(mu);
+        say("hop-to-hop study", static_cast<double>(++done) / static_cast<double>(total));
+      },
+      pool);
+  std::string csv =
+      "# Hop-to-hop variability, for docs/fidelity.md: the calibrated continuous hops\n"
+      "# (scenarios/hops_continuous.yaml, " +
+      std::string(kVariabilityDuration) +
+      ") with each candidate source, over seeds 1..N, in two windows\n"
+      "# of seven hops; written by `baleka fidelity --write-data calibrations`. first_seed: the\n"
+      "# seed-1 run; median, p05, p95 over the seeds.\n"
+      "# seeds: " +
+      std::to_string(seeds) + "\nsource,window,metric,first_seed,median,p05,p95\n";
+  for (std::size_t a = 0; a < src.size(); ++a)
+    for (std::size_t b = 0; b < win.size(); ++b)
+      for (std::size_t j = 0; j < names.size(); ++j) {
+        std::vector<double> x;
+        for (std::size_t k = 0; k < seeds; ++k) {
+          const std::size_t run = (a * win.size() + b) * seeds + k;
+          if (!err[run].empty()) throw std::runtime_error(err[run]);
+          if (std::isfinite(got[run][j])) x.push_back(got[run][j]);
+        }
+        csv += src[a].name + "," + win[b].name + "," + names[j];
+        const double first = got[(a * win.size() + b) * seeds][j];
+        for (double v : {first, baleka::quantile(x, 0.5), baleka::quantile(x, 0.05),
+                         baleka::quantile(x, 0.95)})
+          csv += "," + (std::isfinite(v) ? baleka::number_text(v) : "");
+        csv += "\n";
+      }
+  const std::string out = (fs::path(dir) / fs::path(kVariabilityFile).filename()).string();
+  baleka::write_file(out, csv);
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> write_fidelity_data(const std::string& dir, const FidelityDataOptions& o) {
+  std::filesystem::create_directories(dir);
+  const Say say = [&](const std::string& what, double f) {
+    if (o.progress) o.progress(what, f);
+  };
+  std::vector<std::string> wrote;
+  if (o.only.empty() || o.only == "bands") wrote.push_back(write_bands(dir, o, say));
+  if (o.only.empty() || o.only == "variability") wrote.push_back(write_variability(dir, o, say));
+  if (!o.firmware.empty() && (o.only.empty() || o.only == "sil"))
+    wrote.push_back(write_sil(dir, o, say));
+  return wrote;
 }

@@ -77,14 +77,17 @@ double interp(const std::vector<double>& t, const std::vector<double>& v, double
   return v[j - 1] + a * (v[j] - v[j - 1]);
 }
 
+// The event's time in the run: its first launched hop's (a bounce as a compliant foot settles
+// at the start has no launch and is not the experiment's hop).
 double event_time(const FitTarget& t, const Metrics& m, bool* ok) {
   *ok = true;
   if (t.event == "start") return 0;
-  if (m.hops.empty() || m.hops.front().t_launch_s < 0) return *ok = false, NAN;
-  const Hop& h = m.hops.front();
-  return t.event == "launch"    ? h.t_launch_s
-         : t.event == "liftoff" ? h.t_liftoff_s
-                                : h.t_touchdown_s;
+  const auto h =
+      std::find_if(m.hops.begin(), m.hops.end(), [](const Hop& x) { return x.t_launch_s >= 0; });
+  if (h == m.hops.end()) return *ok = false, NAN;
+  return t.event == "launch"    ? h->t_launch_s
+         : t.event == "liftoff" ? h->t_liftoff_s
+                                : h->t_touchdown_s;
 }
 
 class Problem {

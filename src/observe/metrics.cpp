@@ -351,6 +351,12 @@ struct MetricContext {
       if (h.apex_height_m >= 0.25 * top && h.t_launch_s >= 0 &&
           (hop_launches.empty() || h.t_launch_s > hop_launches.back()))
         hop_launches.push_back(h.t_launch_s);
+    const std::size_t skip =
+        std::min(hop_launches.size(), static_cast<std::size_t>(opt.hops_skipped));
+    hop_launches.erase(hop_launches.begin(),
+                       hop_launches.begin() + static_cast<std::ptrdiff_t>(skip));
+    if (opt.hops_counted > 0 && hop_launches.size() > static_cast<std::size_t>(opt.hops_counted))
+      hop_launches.resize(static_cast<std::size_t>(opt.hops_counted));
   }
 
   // The analyses several metrics share, done once (end of the constructor).
@@ -432,7 +438,7 @@ std::vector<MetricDef> make_registry() {
        [](C c) { return when(!c.launches.empty(), static_cast<double>(c.launches.size())); }},
       {"hop_time_shift_pct", "%",
        "largest deviation of a launch-to-launch period from their mean, over the mean "
-       "(three hops or more)",
+       "(three hops or more; over metrics.hops_counted after metrics.hops_skipped when set)",
        [](C c) -> V {
          const auto& p = c.periods;
          return p ? V(100.0 * p->second / p->first) : std::nullopt;
@@ -445,7 +451,9 @@ std::vector<MetricDef> make_registry() {
          const auto r = c.period_range();
          return r && c.periods ? V(100.0 * *r / c.periods->first) : std::nullopt;
        }},
-      {"hop_period_s", "s", "mean launch-to-launch period of the hops (three hops or more)",
+      {"hop_period_s", "s",
+       "mean launch-to-launch period of the hops (three hops or more; over "
+       "metrics.hops_counted after metrics.hops_skipped when set)",
        [](C c) -> V {
          const auto& p = c.periods;
          return p ? V(p->first) : std::nullopt;

@@ -60,7 +60,7 @@ std::vector<Field> fit_schema() {
   Field align =
       group("align",
             {choice("event", "start", {"start", "launch", "liftoff", "touchdown"},
-                    "the model's event data time 0 is put at (the first hop's)"),
+                    "the model's event data time 0 is put at (the first launched hop's)"),
              num("offset_s", "0", -100, 100, "s", "data time 0 at the event plus this"), fo},
             "how data time maps to model time");
   Field mcol = str("column", "", "the recording's column");

@@ -506,6 +506,12 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_num("metrics.thesis_lead_out_max_s", "s", 0, 60,
                       "rho_thesis: longest log after its first turn",
                       [](S& s) -> double& { return s.metrics.lead_out_max_s; }));
+  v.push_back(key_int<int>("metrics.hops_counted", 0, 1000,
+                           "the hop-period metrics over this many hops (0: all)",
+                           [](S& s) -> int& { return s.metrics.hops_counted; }));
+  v.push_back(key_int<int>("metrics.hops_skipped", 0, 1000,
+                           "hops left out before them (a settling transient)",
+                           [](S& s) -> int& { return s.metrics.hops_skipped; }));
   v.push_back(key_num("metrics.rebound_clearance_m", "m", 0, 1,
                       "a rebound counts when the foot's underside clears the floor by more",
                       [](S& s) -> double& { return s.metrics.rebound_clearance_m; }));

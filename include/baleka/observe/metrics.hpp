@@ -92,6 +92,9 @@ struct MetricsOptions {
   double thesis_table_start_s = 0, thesis_table_period_s = 0;
   double lead_in_min_s = 1.25, lead_in_max_s = 3.75;
   double lead_out_min_s = 0.75, lead_out_max_s = 4.0;
+  // The hop-period metrics over hops_counted hops (sec. 9.6 overlaid seven; 0: all) after the
+  // first hops_skipped (a settling transient left out).
+  int hops_counted = 0, hops_skipped = 0;
   // A rebound counts when the foot's underside clears the floor by more than this (m).
   double rebound_clearance_m = 0.002;
   double foot_radius_m = 0.0;  // the model's, for that clearance

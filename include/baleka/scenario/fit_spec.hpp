@@ -56,7 +56,8 @@ struct FitTarget {
   std::vector<int> lines;  // each row's line in series_file
   std::vector<FitColumn> columns;
   // Alignment: data time 0 is the model's `event` (start, launch, liftoff, touchdown: the
-  // first hop's) plus offset_s; with fit_offset the offset is searched in [offset_lo, hi].
+  // first launched hop's) plus offset_s; with fit_offset the offset is searched in
+  // [offset_lo, hi].
   std::string event = "start";
   double offset_s = 0;
   bool fit_offset = false;
