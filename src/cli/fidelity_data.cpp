@@ -262,6 +262,23 @@ namespace {
 
 using Say = std::function<void(const std::string&, double)>;
 
+// work(0..n-1) on the worker pool (o.jobs), saying `what` and the fraction done as each ends.
+void on_pool(std::size_t n, const FidelityDataOptions& o, const std::string& what, const Say& say,
+             const std::function<void(std::size_t)>& work) {
+  std::mutex mu;
+  std::size_t done = 0;
+  baleka::PoolOptions pool;
+  pool.jobs = o.jobs;
+  baleka::run_parallel(
+      n,
+      [&](std::size_t k) {
+        work(k);
+        std::lock_guard<std::mutex> l(mu);
+        say(what, static_cast<double>(++done) / static_cast<double>(n));
+      },
+      pool);
+}
+
 // The bands: `baleka predict thesis_rig` over the held-out experiments, and table E.1's
 // landing points sample by sample.
 std::string write_bands(const std::string& dir, const FidelityDataOptions& o, const Say& say) {
@@ -305,18 +322,8 @@ std::string write_bands(const std::string& dir, const FidelityDataOptions& o, co
   const baleka::FitSpec fit =
       baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
   std::vector<E1Landing> e(p.samples.size());
-  std::mutex mu;
-  std::size_t done = 0;
-  baleka::PoolOptions pool;
-  pool.jobs = o.jobs;
-  baleka::run_parallel(
-      e.size(),
-      [&](std::size_t s) {
-        e[s] = e1_landing(fit, baleka::sample_sets(p, s));
-        std::lock_guard<std::mutex> l(mu);
-        say("table E.1", static_cast<double>(++done) / static_cast<double>(e.size()));
-      },
-      pool);
+  on_pool(e.size(), o, "table E.1", say,
+          [&](std::size_t s) { e[s] = e1_landing(fit, baleka::sample_sets(p, s)); });
   auto band_of = [&](const std::string& m, const std::function<double(const E1Landing&)>& v) {
     std::vector<double> x;
     for (const E1Landing& l : e)
@@ -340,29 +347,20 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
   const std::vector<std::string>& sil = fidelity_sil_scenarios();
   std::vector<std::vector<baleka::Metric>> got(sil.size());
   std::vector<std::string> err(sil.size());
-  std::mutex mu;
-  std::size_t done = 0;
-  baleka::PoolOptions pool;
-  pool.jobs = o.jobs;
-  baleka::run_parallel(
-      sil.size(),
-      [&](std::size_t k) {
-        try {
-          const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
-          const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
-          baleka::Session ses(sc);  // it keeps a reference to sc
-          ses.run();
-          if (ses.outcome().ok())
-            got[k] = ses.metrics().values;
-          else
-            err[k] = ses.outcome().error;
-        } catch (const std::exception& x) {
-          err[k] = x.what();
-        }
-        std::lock_guard<std::mutex> l(mu);
-        say("rig's firmware", static_cast<double>(++done) / static_cast<double>(sil.size()));
-      },
-      pool);
+  on_pool(sil.size(), o, "rig's firmware", say, [&](std::size_t k) {
+    try {
+      const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
+      const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
+      baleka::Session ses(sc);  // it keeps a reference to sc
+      ses.run();
+      if (ses.outcome().ok())
+        got[k] = ses.metrics().values;
+      else
+        err[k] = ses.outcome().error;
+    } catch (const std::exception& x) {
+      err[k] = x.what();
+    }
+  });
   std::string s =
       "# The thesis experiments on the rig's own firmware (firmware.backend: sil), the model's\n"
       "# plant as it is, for docs/fidelity.md: written by `baleka fidelity --write-data "
@@ -395,35 +393,26 @@ std::string write_variability(const std::string& dir, const FidelityDataOptions&
   // got[run][metric], NaN where the run gave none.
   std::vector<std::vector<double>> got(total, std::vector<double>(names.size(), NAN));
   std::vector<std::string> err(total);
-  std::mutex mu;
-  std::size_t done = 0;
-  baleka::PoolOptions pool;
-  pool.jobs = o.jobs;
-  baleka::run_parallel(
-      total,
-      [&](std::size_t k) {
-        const VariabilitySource& so = src[k / (win.size() * seeds)];
-        const VariabilityWindow& w = win[(k / seeds) % win.size()];
-        std::vector<std::string> sets{"model.calibration=thesis_rig", kVariabilityDuration};
-        sets.insert(sets.end(), so.sets.begin(), so.sets.end());
-        sets.insert(sets.end(), w.sets.begin(), w.sets.end());
-        sets.push_back("seed=" + std::to_string(k % seeds + 1));
-        try {
-          const baleka::Scenario sc = baleka::load_scenario(file, sets);
-          baleka::Session ses(sc);  // it keeps a reference to sc
-          ses.run();
-          if (!ses.outcome().ok()) throw std::runtime_error(ses.outcome().error);
-          const baleka::Metrics m = ses.metrics();
-          for (std::size_t j = 0; j < names.size(); ++j)
-            if (const double* v = m.find(names[j])) got[k][j] = *v;
-        } catch (const std::exception& x) {
-          err[k] =
-              so.name + ", " + w.name + ", seed " + std::to_string(k % seeds + 1) + ": " + x.what();
-        }
-        std::lock_guard<std::mutex> l(mu);
-        say("hop-to-hop study", static_cast<double>(++done) / static_cast<double>(total));
-      },
-      pool);
+  on_pool(total, o, "hop-to-hop study", say, [&](std::size_t k) {
+    const VariabilitySource& so = src[k / (win.size() * seeds)];
+    const VariabilityWindow& w = win[(k / seeds) % win.size()];
+    std::vector<std::string> sets{"model.calibration=thesis_rig", kVariabilityDuration};
+    sets.insert(sets.end(), so.sets.begin(), so.sets.end());
+    sets.insert(sets.end(), w.sets.begin(), w.sets.end());
+    sets.push_back("seed=" + std::to_string(k % seeds + 1));
+    try {
+      const baleka::Scenario sc = baleka::load_scenario(file, sets);
+      baleka::Session ses(sc);  // it keeps a reference to sc
+      ses.run();
+      if (!ses.outcome().ok()) throw std::runtime_error(ses.outcome().error);
+      const baleka::Metrics m = ses.metrics();
+      for (std::size_t j = 0; j < names.size(); ++j)
+        if (const double* v = m.find(names[j])) got[k][j] = *v;
+    } catch (const std::exception& x) {
+      err[k] =
+          so.name + ", " + w.name + ", seed " + std::to_string(k % seeds + 1) + ": " + x.what();
+    }
+  });
   std::string csv =
       "# Hop-to-hop variability, for docs/fidelity.md: the calibrated continuous hops\n"
       "# (scenarios/hops_continuous.yaml, " +
