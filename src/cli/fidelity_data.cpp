@@ -195,35 +195,66 @@ double FidelityData::sil_value(const std::string& scenario, const std::string& m
   return it == sil.end() ? NAN : it->second;
 }
 
+namespace {
+// A committed data file's rows, split, and its "# name: value" lines (a missing file: none).
+void read_data_file(const char* file, const std::function<void(const std::string&)>& meta,
+                    const std::function<void(const std::vector<std::string>&)>& row) {
+  std::ifstream in(baleka::find_data_file(file));
+  std::string line;
+  bool header = true;  // the first line that is not a comment names the columns
+  while (std::getline(in, line)) {
+    if (line.rfind("# ", 0) == 0) meta(line.substr(2));
+    if (line.empty() || line[0] == '#') continue;
+    if (!header) row(baleka::split_csv(line));
+    header = false;
+  }
+}
+
+// The value of meta line m when it is "name: value".
+bool meta_value(const std::string& m, const std::string& name, std::string* v) {
+  if (m.rfind(name + ": ", 0) != 0) return false;
+  *v = m.substr(name.size() + 2);
+  return true;
+}
+
+void need(const std::vector<std::string>& c, std::size_t n, const char* file) {
+  if (c.size() < n) throw std::runtime_error(std::string(file) + ": a short row");
+}
+}  // namespace
+
 FidelityData load_fidelity_data() {
   FidelityData d;
-  const std::string bands = baleka::find_data_file(kBandsFile);
-  std::ifstream b(bands);
-  std::string line;
-  while (std::getline(b, line)) {
-    if (line.rfind("# samples: ", 0) == 0) d.samples = std::stoul(line.substr(11));
-    if (line.rfind("# proposals: ", 0) == 0) d.proposals = std::stoul(line.substr(13));
-    if (line.rfind("# effective sample size: ", 0) == 0) d.ess = std::stod(line.substr(25));
-    if (line.empty() || line[0] == '#' || line.rfind("scenario,", 0) == 0) continue;
-    const auto c = baleka::split_csv(line);
-    if (c.size() < 6) throw std::runtime_error(bands + ": a short row: " + line);
-    d.bands[c[0] + " " + c[1]] = {num(c[2]), num(c[3]), num(c[4]), num(c[5])};
-  }
-  std::ifstream v(baleka::find_data_file(kVariabilityFile));
-  while (std::getline(v, line)) {
-    if (line.rfind("# seeds: ", 0) == 0) d.variability_seeds = std::stoul(line.substr(9));
-    if (line.empty() || line[0] == '#' || line.rfind("source,", 0) == 0) continue;
-    const auto c = baleka::split_csv(line);
-    if (c.size() < 7) throw std::runtime_error(kVariabilityFile + (": a short row: " + line));
-    d.variability[c[0] + " " + c[1] + " " + c[2]] = {num(c[3]), num(c[4]), num(c[5]), num(c[6])};
-  }
-  std::ifstream s(baleka::find_data_file(kSilFile));
-  while (std::getline(s, line)) {
-    if (line.rfind("# firmware: ", 0) == 0) d.sil_firmware = line.substr(12);
-    if (line.empty() || line[0] == '#' || line.rfind("scenario,", 0) == 0) continue;
-    const auto c = baleka::split_csv(line);
-    if (c.size() >= 3) d.sil[c[0] + " " + c[1]] = num(c[2]);
-  }
+  std::string v;
+  read_data_file(
+      kBandsFile,
+      [&](const std::string& m) {
+        if (meta_value(m, "samples", &v)) d.samples = std::stoul(v);
+        if (meta_value(m, "proposals", &v)) d.proposals = std::stoul(v);
+        if (meta_value(m, "effective sample size", &v)) d.ess = std::stod(v);
+      },
+      [&](const std::vector<std::string>& c) {
+        need(c, 6, kBandsFile);
+        d.bands[c[0] + " " + c[1]] = {num(c[2]), num(c[3]), num(c[4]), num(c[5])};
+      });
+  read_data_file(
+      kVariabilityFile,
+      [&](const std::string& m) {
+        if (meta_value(m, "seeds", &v)) d.variability_seeds = std::stoul(v);
+      },
+      [&](const std::vector<std::string>& c) {
+        need(c, 7, kVariabilityFile);
+        d.variability[c[0] + " " + c[1] + " " + c[2]] = {num(c[3]), num(c[4]), num(c[5]),
+                                                         num(c[6])};
+      });
+  read_data_file(
+      kSilFile,
+      [&](const std::string& m) {
+        if (meta_value(m, "firmware", &v)) d.sil_firmware = v;
+      },
+      [&](const std::vector<std::string>& c) {
+        need(c, 3, kSilFile);
+        d.sil[c[0] + " " + c[1]] = num(c[2]);
+      });
   return d;
 }
 

@@ -325,36 +325,30 @@ void write_prediction(const Prediction& p, const std::string& dir_s) {
     csv += "," + std::to_string(b.n) + "\n";
   }
   write_file((fs::path(dir) / "predictions.csv").string(), csv);
-  std::string sm = "sample";
-  for (const PosteriorParam& q : p.posterior.params) sm += "," + q.key;
-  sm += "\n";
-  for (std::size_t s = 0; s < p.samples.size(); ++s) {
-    sm += std::to_string(s);
-    for (double v : p.samples[s]) {
-      sm += ',';
-      append_number(&sm, v);
-    }
-    sm += "\n";
-  }
-  write_file((fs::path(dir) / "samples.csv").string(), sm);
-  if (!p.proposals.empty()) {
-    std::string pr = "proposal";
-    for (const PosteriorParam& q : p.posterior.params) pr += "," + q.key;
-    pr += ",chi2,weight\n";
-    for (std::size_t k = 0; k < p.proposals.size(); ++k) {
-      pr += std::to_string(k);
-      for (double v : p.proposals[k]) {
-        pr += ',';
-        append_number(&pr, v);
-      }
-      pr += ',';
-      append_number(&pr, p.chi2[k]);
-      pr += ',';
-      append_number(&pr, p.weights[k]);
-      pr += "\n";
-    }
-    write_file((fs::path(dir) / "proposals.csv").string(), pr);
-  }
+  // A parameter set a row: its number, the parameters, then the extra columns' values.
+  auto sets_csv =
+      [&](const std::string& first, const std::vector<std::vector<double>>& rows,
+          const std::vector<std::pair<std::string, const std::vector<double>*>>& extra) {
+        std::string t = first;
+        for (const PosteriorParam& q : p.posterior.params) t += "," + q.key;
+        for (const auto& e : extra) t += "," + e.first;
+        t += "\n";
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+          t += std::to_string(k);
+          std::vector<double> row = rows[k];
+          for (const auto& e : extra) row.push_back((*e.second)[k]);
+          for (double v : row) {
+            t += ',';
+            append_number(&t, v);
+          }
+          t += "\n";
+        }
+        return t;
+      };
+  write_file((fs::path(dir) / "samples.csv").string(), sets_csv("sample", p.samples, {}));
+  if (!p.proposals.empty())
+    write_file((fs::path(dir) / "proposals.csv").string(),
+               sets_csv("proposal", p.proposals, {{"chi2", &p.chi2}, {"weight", &p.weights}}));
   std::string md = "# Predictions of " + p.calibration + "\n\n" + std::to_string(p.samples.size()) +
                    " parameter sets from the fit's posterior (the first: the fit's values), " +
                    std::to_string(p.runs) + " runs, " + std::to_string(p.failed) +
