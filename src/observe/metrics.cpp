@@ -445,7 +445,8 @@ std::vector<MetricDef> make_registry() {
        }},
       {"hop_time_shift_range_pct", "%",
        "the largest launch-to-launch period less the smallest, over their mean (three hops or "
-       "more): the thesis's reading (sec. 9.6: a 0.15 s shift between jumps of 0.7 s, 21 %; "
+       "more; over metrics.hops_counted after metrics.hops_skipped when set): the thesis's "
+       "reading (sec. 9.6: a 0.15 s shift between jumps of 0.7 s, 21 %; "
        "0.06 s, 8.57 %, without its outlier)",
        [](C c) -> V {
          const auto r = c.period_range();
