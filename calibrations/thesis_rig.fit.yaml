@@ -26,6 +26,10 @@ parameters:
   - {key: model.knee_damping_nm_s, lo: 0, hi: 0.5, start: 0.05}
   # The motors' viscous loss: found negligible.
   - {key: model.motor_damping_nm_s, lo: 0, hi: 0.2, start: 0}
+  # The reach, the knees' extended stop: the circle's far side asks for the straight leg's
+  # 0.45 m, which a five-bar cannot reach, and the thesis gives no stop. Only the circle
+  # reaches it.
+  - {key: model.reach_m, lo: 0.43, hi: 0.4499, start: 0.44, scenarios: [circle]}
   # Encoder noise: only the tracking records can see it.
   - {key: drive.encoder_noise_counts, lo: 0.1, hi: 60, start: 1, log: true, scenarios: [circle]}
 priors:

@@ -387,7 +387,7 @@ TEST(Cli, AControllerLibraryRunsAsTheBuiltInControllerAndBadOnesAreNamed) {
 TEST(Cli, ValidateTakesFitFilesAsFits) {
   std::string out;
   EXPECT_EQ(run("validate " + kSrc + "/calibrations/thesis_rig.fit.yaml", &out), 0) << out;
-  EXPECT_NE(out.find("ok (fit thesis_rig, 8 parameters, 3 targets, 9 recorded rows)"),
+  EXPECT_NE(out.find("ok (fit thesis_rig, 9 parameters, 3 targets, 9 recorded rows)"),
             std::string::npos)
       << out;
   // A fit file's own errors, not "set: unknown key" from reading it as a scenario.
@@ -738,6 +738,33 @@ TEST(Cli, FidelityTakesItsDataOptionsOnlyWithWriteData) {
   EXPECT_NE(out.find("bands, variability or sil"), std::string::npos) << out;
   EXPECT_EQ(run("fidelity --write-data /tmp --only sil", &out), 2);  // needs --firmware
   EXPECT_NE(out.find("--firmware"), std::string::npos) << out;
+}
+
+TEST(Cli, FidelityWriteDataInterruptedKeepsTheFileItHad) {
+  // Ctrl-C during the hop study: exit 130, no run is started after it, and the earlier
+  // variability file is left as it was (a file is written only whole).
+  const fs::path dir = scratch("write_data_stopped");
+  fs::create_directories(dir);
+  const fs::path file = dir / "thesis_rig.variability.csv", log = dir / "log";
+  std::ofstream(file) << "# an earlier study\n";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::freopen(log.c_str(), "w", stderr);
+    std::freopen("/dev/null", "w", stdout);
+    execl(BALEKA_CLI, BALEKA_CLI, "fidelity", "--write-data", dir.c_str(), "--only", "variability",
+          "--seeds", "2", "--jobs", "1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Once its first run has ended (the progress line says so).
+  for (int i = 0; i < 6000 && slurp(log).find("study") == std::string::npos; ++i) usleep(10000);
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << slurp(log);
+  EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(log);
+  EXPECT_NE(slurp(log).find("interrupted"), std::string::npos) << slurp(log);
+  EXPECT_EQ(slurp(file), "# an earlier study\n");
+  fs::remove_all(dir);
 }
 
 TEST(Cli, FidelityHopStudyRepeatsWithoutNoiseAndSpreadsWithIt) {

@@ -111,6 +111,41 @@ TEST(Model, FreeFallOnTheGuideIsNinePointFiveOne) {
   EXPECT_NEAR(a, 9.51, 0.05);
 }
 
+TEST(Model, TheReachMovesTheExtendedStopAndTheLegRestsOnIt) {
+  // model.reach_m sets knee1's extended stop where the upright leg is that long, for any motor
+  // spacing; pushed out with the leg in the air, the foot comes to rest against it there.
+  for (double d : {0.0, 0.03}) {
+    for (double reach : {0.43, 0.445}) {
+      PlantParams pp;
+      pp.reach_m = reach;
+      pp.motor_spacing_m = d;
+      Plant p(pp);
+      EXPECT_NEAR(p.stop_radii()[1], reach, 1e-6) << "d " << d;
+      PlantParams same_d;
+      same_d.motor_spacing_m = d;
+      EXPECT_NEAR(p.stop_radii()[0], Plant(same_d).stop_radii()[0], 1e-9);  // the folded one stays
+      // 0.5 N m on both hinges, each way: the extending one ends on the stop.
+      double rest = 0;
+      for (double sgn : {-1.0, 1.0}) {
+        InitialState s;
+        s.r_m = 0.35;
+        s.hip_height_m = 0.7;
+        s.body_locked = true;
+        p.reset(s);
+        run(p, 5000, {0.5 * sgn, 0.5 * sgn});  // 1 s
+        const auto t = p.truth();
+        rest = std::max(rest, std::hypot(t.foot_x, t.foot_z));
+      }
+      EXPECT_NEAR(rest, reach, 0.002) << "d " << d << ", reach " << reach;
+    }
+  }
+  for (double bad : {0.2, 0.46}) {
+    PlantParams pp;
+    pp.reach_m = bad;
+    EXPECT_THROW(Plant{pp}, std::invalid_argument) << bad;
+  }
+}
+
 TEST(Model, PassiveDropKeepsTheLoopClosedAndTheStopsHold) {
   for (double dt : {0.0005, 0.0002}) {
     PlantParams pp;

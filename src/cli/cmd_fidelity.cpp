@@ -64,8 +64,13 @@ int cmd_fidelity(int argc, char** argv, const std::string&) {
         std::fprintf(stderr, "\rfidelity: %s %3.0f %%", what.c_str(), 100 * f);
         if (f >= 1) std::fputc('\n', stderr);
       };
+      o.stop = baleka::StopToken(&g_stop);
       for (const std::string& f : write_fidelity_data(a.value("write-data"), o))
         std::printf("fidelity: wrote %s\n", f.c_str());
+      if (g_stop) {
+        std::fprintf(stderr, "\nfidelity: interrupted: the file under way is not written\n");
+        return 128 + g_stop;
+      }
       if (o.firmware.empty() && only.empty())
         std::printf("fidelity: no --firmware: the SIL file is left as it is\n");
       return 0;

@@ -103,6 +103,13 @@ Sets calibrated_with(Sets sets) {
   return sets;
 }
 
+// The knee's extended stop 5 mm beyond the model's: the circle's far side then within reach.
+constexpr double kReachFurtherM = 0.445;
+// And 5 mm nearer the hip than the model's.
+constexpr double kReachNearM = 0.435;
+// Motor Coulomb friction (N m) with which the calibrated circle holds Ki 500.
+constexpr double kMotorFrictionThatHoldsNm = 0.015;
+
 // Losses a landing could have that the fit's data (up to touchdown) cannot see.
 const std::vector<std::pair<std::string, Sets>> kLandingLosses = {
     {"a soft rubber foot (5 kN/m, 300 N s/m)",
@@ -126,12 +133,27 @@ std::string classes_section(Runner& R) {
       "table E.1: \"Launch and compliant landing video frame data\"",
       "The same quantity (the body's height) at the same times, the landing points held out of "
       "the fit.");
+  // The circle's far side asks for the straight leg: how much of the deviation is the stop's.
+  const double at_stop = R.get("circle_ki200", "max_tracking_error_m", {});
+  const double past_stop =
+      R.get("circle_ki200", "max_tracking_error_m", {"model.reach_m=" + f(kReachFurtherM, "%g")});
+  std::string fitted_reach = "-";
+  for (const auto& kv : baleka::load_calibration("thesis_rig").values)
+    if (kv.first == "model.reach_m") fitted_reach = f(std::stod(kv.second), "%.4f");
   row("circle at Ki 500: stability and max deviation", "like for like",
       "ch. 11: \"During the trajectory tracking tests the maximum deviation from the trajectory "
       "set-point was 0.01 m\"",
       "The same circle (table 9.2's, ks 800 / kd 20, Ki 500) and the same quantity: the foot's "
       "largest distance from its set-point over the turn (max_tracking_error_m); stable where "
-      "rho_x and rho_y exceed 0.95. The fit saw Ki 200's circle only.");
+      "rho_x and rho_y exceed 0.95. The fit saw Ki 200's circle only. Most of the deviation is "
+      "the leg's reach: the circle's far side asks for r = 0.45 m, the straight leg, and the "
+      "knee's stop holds the foot short of it. The model as it is deviates at Ki 200 by " +
+          f(at_stop, "%.4f") + " m with its stop at r = 0.44 m, " + f(past_stop, "%.4f") +
+          " m with the stop 5 mm further out (model.reach_m " + f(kReachFurtherM, "%g") +
+          "), and the thesis gives no stop: the fit takes the reach from Ki 200's 0.01 m (" +
+          fitted_reach +
+          " m, model.reach_m; undetermined beside the encoder noise, one number for two), and "
+          "this row asks whether that reach and the fitted friction carry over to Ki 500.");
   row("landing minimum r", "set-up unstated: a sensitivity study",
       "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
       "of approximately 0.24 m\"",
@@ -214,18 +236,22 @@ std::string variability_section(Runner& R, const FidelityData& D) {
          cell(v.name, later, range, "%.1f") + " | " + cell(v.name, first, "hop_period_s", "%.3f") +
          " | " + cell(v.name, first, "apex_height_m", "%.2f") + " | " +
          cell(v.name, first, "peak_virtual_force_n", "%.0f") + " |\n";
-  // The steady spread of the plant's sources (every source but the encoder noise doubled and
+  // The steady spread of the plant's sources (every source but the encoder noise levels and
   // the stand, which changes the phase logic).
+  const std::string one = "encoder noise 1 count", more = "encoder noise 2.5 counts";
   double lo = INFINITY, hi = -INFINITY;
-  Sets noisy = {kCalibration};  // the circle the fit saw, with the encoder noise doubled
+  Sets noisy = {kCalibration};  // the circle the fit saw, with the more encoder noise
   for (const VariabilitySource& v : sources) {
-    if (v.name == "encoder noise x2") noisy.insert(noisy.end(), v.sets.begin(), v.sets.end());
-    if (v.name != "encoder noise x2" && v.name.rfind("a stand", 0) != 0)
+    if (v.name == more) noisy.insert(noisy.end(), v.sets.begin(), v.sets.end());
+    if (v.name.rfind("encoder noise", 0) != 0 && v.name.rfind("a stand", 0) != 0)
       lo = std::min(lo, med(v.name, later, dev)), hi = std::max(hi, med(v.name, later, dev));
   }
   const double circle = R.get("circle_ki200", "max_tracking_error_m", {kCalibration}),
                circle_noisy = R.get("circle_ki200", "max_tracking_error_m", noisy);
-  const std::string stand = "a stand before each thrust", quiet = "a stand without encoder noise";
+  const FidelityBand* more_later = band(more, later, dev);
+  const bool more_reaches = more_later && more_later->hi >= 8.57;
+  const std::string stand = "a stand before each thrust", quiet = "a stand without encoder noise",
+                    stand_one = "a stand with encoder noise 1 count";
   s += "\nWhat the study finds:\n\n"
        "- **Without noise the model repeats itself exactly**, and the shift over the first seven "
        "hops is the start's: " +
@@ -238,20 +264,19 @@ std::string variability_section(Runner& R, const FidelityData& D) {
        "that phase, so it is the same in every run: only noise makes it differ from run to "
        "run.\n"
        "- **Hop to hop, the plant's sources are bounded, not fitted.** After the transient, "
-       "every source at a size the fit allows leaves a median largest deviation of " +
+       "every plant source at a size the fit allows leaves a median largest deviation of " +
        f(lo, "%.1f") + "-" + f(hi, "%.1f") +
        " % (guide friction at its 2-sigma ends, a rubber foot, 0.2 ms of bus timing jitter, the "
-       "fitted encoder noise), below the rig's 8.57 %. Only encoder noise widens it, and twice "
-       "the fitted noise makes the phase logic misfire in most runs (the catch ends on a noisy r "
-       "below 0.35 m and the leg thrusts in the air): " +
-       cell("encoder noise x2", later, dev, "%.1f") + " % after the transient, " +
-       cell("encoder noise x2", first, range, "%.1f") +
-       " % range over the first seven, beyond the rig's 21 % with its outlier. The circle the "
-       "fit saw does not notice (Ki 200's maximum deviation " +
-       f(circle_noisy, "%.4f") + " m against " + f(circle, "%.4f") +
-       " m): the hops themselves bound the encoder noise below about twice the fitted, and "
-       "within it no plant source reaches the rig's shift once the hops have settled.\n"
-       "- **At the rig's period the prediction holds 8.57 %.** Held 0.3 s in the crouch before "
+       "fitted encoder noise), below the rig's 8.57 %. The encoder noise, which the fit leaves "
+       "undetermined, widens it: " +
+       cell(one, later, dev, "%.1f") + " % at 1 count, " + cell(more, later, dev, "%.1f") +
+       " % at 2.5 counts, " +
+       (more_reaches ? "whose upper runs reach the rig's" : "still below the rig's") +
+       " (the circle the fit saw: Ki 200's maximum deviation " + f(circle_noisy, "%.4f") +
+       " m at 2.5 counts against " + f(circle, "%.4f") +
+       " m). Once the hops have settled, no source at a size the data allow gives the rig's "
+       "shift as its typical value.\n"
+       "- **At the rig's period.** Held 0.3 s in the crouch before "
        "each thrust, the hops come round in " +
        f(med(stand, first, "hop_period_s"), "%.3f") + " s and the first seven shift by " +
        cell(stand, first, dev, "%.1f") + " % (largest deviation: 8.57 " +
@@ -260,11 +285,13 @@ std::string variability_section(Runner& R, const FidelityData& D) {
        "). Without noise the stand's start alone gives " + f(med(quiet, first, dev), "%.1f") +
        " / " + f(med(quiet, first, range), "%.1f") + " % (" +
        f(med(quiet, first, range) / 100 * med(quiet, first, "hop_period_s"), "%.3f") +
-       " s between the longest and shortest period, the rig's 0.06 s); the fitted encoder noise "
-       "adds the upper tail, an occasional early or late thrust like the rig's outlier jump 4 "
-       "(21 %, " +
-       inside(stand, first, range, 21) +
-       " the range's band). The stand is phase logic, not a plant parameter: no other scenario "
+       " s between the longest and shortest period, the rig's 0.06 s); with 1 count of encoder "
+       "noise, " +
+       cell(stand_one, first, dev, "%.1f") + " / " + cell(stand_one, first, range, "%.1f") +
+       " % (8.57 " + inside(stand_one, first, dev, 8.57) + " / " +
+       inside(stand_one, first, range, 8.57) + " the bands; the rig's outlier jump 4, 21 %, " +
+       inside(stand_one, first, range, 21) +
+       " the range's). The stand is phase logic, not a plant parameter: no other scenario "
        "runs it, so every other row stays where it was. It does not give the thesis's 130 N "
        "mean peak foot force (its peak virtual force is " +
        cell(stand, first, "peak_virtual_force_n", "%.0f") +
@@ -404,19 +431,46 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.band = "rho_x " + band_cell(bx, "%.3f") + "; " + band_cell(b, "%.4f");
     h.band_won = bx && bx->lo > 0.95 && band_wins(b, 0.01, 0.005);
     h.sil = "- (no circle table)";
-    const double quiet = R.get("circle_ki500", "max_tracking_error_m",
-                               calibrated_with({"drive.encoder_noise_counts=0"}));
-    const double frictionless =
-        R.get("circle_ki500", "max_tracking_error_m",
-              calibrated_with({"model.motor_friction_nm=0", "model.knee_friction_nm=0"}));
-    h.lacks = "The band is narrower than the tolerance (" + band_cell(b, "%.4f") +
-              " m) but lies just above the thesis's 0.01 m, which the thesis gives to one "
-              "figure. The encoder noise has no part in it (without it " +
-              f(quiet, "%.4f") +
-              " m). The joint friction the fit found is what keeps Ki 500 stable (without it " +
-              f(frictionless, "%.3f") +
-              " m), and the deviation left is its price: what damped the rig's Ki 500 with "
-              "less deviation is not in the model.";
+    // What holds Ki 500: the motors' share of the joint friction.
+    const Sets bare = calibrated_with({"model.motor_friction_nm=0"});
+    const std::string held = f(kMotorFrictionThatHoldsNm, "%g");
+    const Sets holds = calibrated_with({"model.motor_friction_nm=" + held});
+    const bool band_stable = bx && bx->lo > 0.95;
+    const bool holds_value = b && b->lo <= 0.01 && 0.01 <= b->hi;
+    std::string first;
+    if (!band_stable) {
+      first = "Some of the band's parameter sets oscillate (rho_x " + band_cell(bx, "%.3f") + "). ";
+    } else if (holds_value) {
+      // The band's width: the reach, at the ends the fit's 0.01 m +- 0.005 m allows.
+      auto reach = [&](double r) {
+        return R.get(
+            "circle_ki500", "max_tracking_error_m",
+            calibrated_with({"model.motor_friction_nm=" + held, "model.reach_m=" + f(r, "%g")}));
+      };
+      first =
+          "Every set in the band holds Ki 500 and the band holds the thesis's 0.01 m, but it "
+          "is wider than the tolerance: its width is the reach's, which the fit knows only "
+          "as well as Ki 200's 0.01 m (+- 0.005 m) tells it. With the motors holding (below), "
+          "a reach of " +
+          f(kReachNearM, "%g") + " m gives " + f(reach(kReachNearM), "%.4f") + " m, " +
+          f(kReachFurtherM, "%g") + " m " + f(reach(kReachFurtherM), "%.4f") + " m. ";
+    } else {
+      first = "The band lies off the thesis's 0.01 m. ";
+    }
+    h.lacks =
+        first +
+        "What holds Ki 500 is the motors' own Coulomb friction, which the fit's data see only "
+        "together with the knees' (one trades for the other: the fit's warning). With none on "
+        "the motors the calibrated circle oscillates (rho_x " +
+        f(R.get("circle_ki500", "rho_x", bare), "%.3f") + ", max deviation " +
+        f(R.get("circle_ki500", "max_tracking_error_m", bare), "%.3f") + " m); with " + held +
+        " N m on them (the knees' as fitted) it holds, rho_x " +
+        f(R.get("circle_ki500", "rho_x", holds), "%.3f") + " and max deviation " +
+        f(R.get("circle_ki500", "max_tracking_error_m", holds), "%.4f") +
+        " m, inside the "
+        "tolerance. What the model lacks are two measurements of the rig: its reach (the "
+        "knee's stop) and the motors' friction apart from the knees' (the motors uncoupled "
+        "from the links).";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "baleka/scenario/worker_pool.hpp"
+
 std::string fidelity_markdown();
 
 // A metric's 90 % band over the calibration's posterior samples (`baleka predict`).
@@ -80,8 +82,11 @@ struct FidelityDataOptions {
   std::string firmware;  // the rig's firmware tree ("": the SIL file is not written)
   std::string only;      // "bands", "sil" or "variability": that file alone ("": every one)
   std::function<void(const std::string& what, double fraction)> progress;
+  baleka::StopToken stop;  // requested: no further run starts, and the file under way is not
+                           // written
 };
 
 // Writes DIR/thesis_rig.bands.csv, DIR/thesis_rig.variability.csv and (with a firmware tree)
-// DIR/thesis_rig.sil.csv, or the one o.only names; returns the files written.
+// DIR/thesis_rig.sil.csv, or the one o.only names; returns the files written (those before a
+// stop, when o.stop is requested).
 std::vector<std::string> write_fidelity_data(const std::string& dir, const FidelityDataOptions& o);

@@ -144,9 +144,13 @@ std::vector<VariabilitySource> variability_sources() {
       {"no encoder noise",
        "the settling from the start and the cycle's phase alone",
        {"drive.encoder_noise_counts=0"}},
-      {"encoder noise x2",
-       two(2 * enc.value) + " counts",
-       {"drive.encoder_noise_counts=" + number_text(2 * enc.value)}},
+      {"encoder noise 1 count",
+       "the fit leaves the noise undetermined; its likelihood holds it near 2 counts "
+       "(docs/calibration.md)",
+       {"drive.encoder_noise_counts=1"}},
+      {"encoder noise 2.5 counts",
+       "the likelihood's upper side",
+       {"drive.encoder_noise_counts=2.5"}},
       {"guide friction -2 sigma",
        two(gf.value - 2 * gf.sigma) +
            " N (Coulomb: the carriage sticks until the force exceeds it, then slips)",
@@ -166,6 +170,9 @@ std::vector<VariabilitySource> variability_sources() {
       {"a stand without encoder noise",
        "the stand's settling from the start alone",
        {kStand, "drive.encoder_noise_counts=0"}},
+      {"a stand with encoder noise 1 count",
+       "the stand with the noise near the likelihood's",
+       {kStand, "drive.encoder_noise_counts=1"}},
   };
 }
 
@@ -293,13 +300,15 @@ namespace {
 
 using Say = std::function<void(const std::string&, double)>;
 
-// work(0..n-1) on the worker pool (o.jobs), saying `what` and the fraction done as each ends.
-void on_pool(std::size_t n, const FidelityDataOptions& o, const std::string& what, const Say& say,
+// work(0..n-1) on the worker pool (o.jobs), saying `what` and the fraction done as each ends;
+// false when o.stop cut it short.
+bool on_pool(std::size_t n, const FidelityDataOptions& o, const std::string& what, const Say& say,
              const std::function<void(std::size_t)>& work) {
   std::mutex mu;
   std::size_t done = 0;
   baleka::PoolOptions pool;
   pool.jobs = o.jobs;
+  pool.stop = o.stop;
   baleka::run_parallel(
       n,
       [&](std::size_t k) {
@@ -308,6 +317,7 @@ void on_pool(std::size_t n, const FidelityDataOptions& o, const std::string& wha
         say(what, static_cast<double>(++done) / static_cast<double>(n));
       },
       pool);
+  return !o.stop.requested();
 }
 
 // The bands: `baleka predict thesis_rig` over the held-out experiments, and table E.1's
@@ -325,7 +335,9 @@ std::string write_bands(const std::string& dir, const FidelityDataOptions& o, co
   po.progress = [&](std::size_t d, std::size_t n) {
     say("bands", static_cast<double>(d) / static_cast<double>(n));
   };
+  po.stop = o.stop;
   const baleka::Prediction p = baleka::predict("thesis_rig", files, po);
+  if (o.stop.requested()) return "";
   if (p.failed > 0)
     throw std::runtime_error(std::to_string(p.failed) + " of the prediction's runs did not finish");
   std::string csv =
@@ -353,8 +365,9 @@ std::string write_bands(const std::string& dir, const FidelityDataOptions& o, co
   const baleka::FitSpec fit =
       baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
   std::vector<E1Landing> e(p.samples.size());
-  on_pool(e.size(), o, "table E.1", say,
-          [&](std::size_t s) { e[s] = e1_landing(fit, baleka::sample_sets(p, s)); });
+  if (!on_pool(e.size(), o, "table E.1", say,
+               [&](std::size_t s) { e[s] = e1_landing(fit, baleka::sample_sets(p, s)); }))
+    return "";
   auto band_of = [&](const std::string& m, const std::function<double(const E1Landing&)>& v) {
     std::vector<double> x;
     for (const E1Landing& l : e)
@@ -378,20 +391,21 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
   const std::vector<std::string>& sil = fidelity_sil_scenarios();
   std::vector<std::vector<baleka::Metric>> got(sil.size());
   std::vector<std::string> err(sil.size());
-  on_pool(sil.size(), o, "rig's firmware", say, [&](std::size_t k) {
-    try {
-      const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
-      const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
-      baleka::Session ses(sc);  // it keeps a reference to sc
-      ses.run();
-      if (ses.outcome().ok())
-        got[k] = ses.metrics().values;
-      else
-        err[k] = ses.outcome().error;
-    } catch (const std::exception& x) {
-      err[k] = x.what();
-    }
-  });
+  if (!on_pool(sil.size(), o, "rig's firmware", say, [&](std::size_t k) {
+        try {
+          const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
+          const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
+          baleka::Session ses(sc);  // it keeps a reference to sc
+          ses.run();
+          if (ses.outcome().ok())
+            got[k] = ses.metrics().values;
+          else
+            err[k] = ses.outcome().error;
+        } catch (const std::exception& x) {
+          err[k] = x.what();
+        }
+      }))
+    return "";
   std::string s =
       "# The thesis experiments on the rig's own firmware (firmware.backend: sil), the model's\n"
       "# plant as it is, for docs/fidelity.md: written by `baleka fidelity --write-data "
@@ -424,26 +438,27 @@ std::string write_variability(const std::string& dir, const FidelityDataOptions&
   // got[run][metric], NaN where the run gave none.
   std::vector<std::vector<double>> got(total, std::vector<double>(names.size(), NAN));
   std::vector<std::string> err(total);
-  on_pool(total, o, "hop-to-hop study", say, [&](std::size_t k) {
-    const VariabilitySource& so = src[k / (win.size() * seeds)];
-    const VariabilityWindow& w = win[(k / seeds) % win.size()];
-    std::vector<std::string> sets{"model.calibration=thesis_rig", kVariabilityDuration};
-    sets.insert(sets.end(), so.sets.begin(), so.sets.end());
-    sets.insert(sets.end(), w.sets.begin(), w.sets.end());
-    sets.push_back("seed=" + std::to_string(k % seeds + 1));
-    try {
-      const baleka::Scenario sc = baleka::load_scenario(file, sets);
-      baleka::Session ses(sc);  // it keeps a reference to sc
-      ses.run();
-      if (!ses.outcome().ok()) throw std::runtime_error(ses.outcome().error);
-      const baleka::Metrics m = ses.metrics();
-      for (std::size_t j = 0; j < names.size(); ++j)
-        if (const double* v = m.find(names[j])) got[k][j] = *v;
-    } catch (const std::exception& x) {
-      err[k] =
-          so.name + ", " + w.name + ", seed " + std::to_string(k % seeds + 1) + ": " + x.what();
-    }
-  });
+  if (!on_pool(total, o, "hop-to-hop study", say, [&](std::size_t k) {
+        const VariabilitySource& so = src[k / (win.size() * seeds)];
+        const VariabilityWindow& w = win[(k / seeds) % win.size()];
+        std::vector<std::string> sets{"model.calibration=thesis_rig", kVariabilityDuration};
+        sets.insert(sets.end(), so.sets.begin(), so.sets.end());
+        sets.insert(sets.end(), w.sets.begin(), w.sets.end());
+        sets.push_back("seed=" + std::to_string(k % seeds + 1));
+        try {
+          const baleka::Scenario sc = baleka::load_scenario(file, sets);
+          baleka::Session ses(sc);  // it keeps a reference to sc
+          ses.run();
+          if (!ses.outcome().ok()) throw std::runtime_error(ses.outcome().error);
+          const baleka::Metrics m = ses.metrics();
+          for (std::size_t j = 0; j < names.size(); ++j)
+            if (const double* v = m.find(names[j])) got[k][j] = *v;
+        } catch (const std::exception& x) {
+          err[k] =
+              so.name + ", " + w.name + ", seed " + std::to_string(k % seeds + 1) + ": " + x.what();
+        }
+      }))
+    return "";
   std::string csv =
       "# Hop-to-hop variability, for docs/fidelity.md: the calibrated continuous hops\n"
       "# (scenarios/hops_continuous.yaml, " +
@@ -482,9 +497,15 @@ std::vector<std::string> write_fidelity_data(const std::string& dir, const Fidel
     if (o.progress) o.progress(what, f);
   };
   std::vector<std::string> wrote;
-  if (o.only.empty() || o.only == "bands") wrote.push_back(write_bands(dir, o, say));
-  if (o.only.empty() || o.only == "variability") wrote.push_back(write_variability(dir, o, say));
-  if (!o.firmware.empty() && (o.only.empty() || o.only == "sil"))
-    wrote.push_back(write_sil(dir, o, say));
+  // Each part in turn, until one is stopped (it writes nothing: "").
+  auto part = [&](bool wanted, const std::function<std::string()>& write) {
+    if (!wanted || o.stop.requested()) return;
+    const std::string f = write();
+    if (!f.empty()) wrote.push_back(f);
+  };
+  part(o.only.empty() || o.only == "bands", [&] { return write_bands(dir, o, say); });
+  part(o.only.empty() || o.only == "variability", [&] { return write_variability(dir, o, say); });
+  part(!o.firmware.empty() && (o.only.empty() || o.only == "sil"),
+       [&] { return write_sil(dir, o, say); });
   return wrote;
 }

@@ -170,6 +170,10 @@ std::vector<KeyInfo> declare() {
                       [](S& s) -> double& { return s.run.plant.motor_damping_nm_s; }));
   v.push_back(key_num("model.knee_damping_nm_s", "N m s/rad", 0, 5, "viscous friction on each knee",
                       [](S& s) -> double& { return s.run.plant.knee_damping_nm_s; }));
+  v.push_back(key_num("model.reach_m", "m", 0, 0.4499,
+                      "the leg's radius at the knees' extended stop, upright (0: the model's, "
+                      "0.44 m; the circle's and square's far side ask for 0.45)",
+                      [](S& s) -> double& { return s.run.plant.reach_m; }));
   v.push_back(key_num("model.foot_stiffness_n_per_m", "N/m", 0, 2e5,
                       "the foot rubber's stiffness, in series with the floor contact (0: rigid)",
                       [](S& s) -> double& { return s.run.plant.foot_stiffness_n_per_m; }));

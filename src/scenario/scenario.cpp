@@ -802,6 +802,16 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
 void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario* sc) {
   RunConfig& rc = sc->run;
 
+  // The reach first: the probes below build the plant.
+  if (rc.plant.reach_m != 0) {
+    // The plant says what reach it can set the knee's stop to.
+    try {
+      const Plant reach_probe(rc.plant);
+    } catch (const std::invalid_argument& e) {
+      ctx.fail(at(root, "model.reach_m"), "model.reach_m", e.what());
+    }
+  }
+
   // The initial height: a hip height or a foot clearance (0 when neither is given).
   const YAML::Node in = r["initial"];
   const bool has_hip = in["hip_height_m"].IsDefined(),

@@ -225,6 +225,20 @@ Plant::Plant(const PlantParams& p) {
     m_->jnt_solref[mjNREF * j] = std::max(m_->jnt_solref[mjNREF * j], solref);
   m_->opt.gravity[2] = -p.gravity_m_s2;
 
+  // The reach: knee1's extended stop at the knee angle of the upright leg at that radius.
+  if (p.reach_m != 0) {
+    const auto q = exact_inverse(geom_, {0.0, -p.reach_m});
+    const auto k = knee_angles(geom_, q.value);
+    if (!(p.reach_m > 0.3) || !q.ok() || !k.ok()) {
+      std::ostringstream os;
+      os << "the leg's reach must be 0 (the model's stop) or above 0.3 m and short of the "
+            "straight leg's "
+         << geom_.l1 + geom_.l2 << " m";
+      throw std::invalid_argument(os.str());
+    }
+    m_->jnt_range[2 * j_knee1] = k.value.knee1;
+  }
+
   // Motor spacing: each upper link hinges at its own motor axis.
   m_->body_pos[3 * b_upper1 + 0] = -0.5 * p.motor_spacing_m;
   m_->body_pos[3 * b_upper2 + 0] = +0.5 * p.motor_spacing_m;

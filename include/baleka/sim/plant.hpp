@@ -57,6 +57,10 @@ struct PlantParams {
   double knee_friction_nm = 0.0;    // Coulomb friction on the passive knees (off by default)
   double motor_damping_nm_s = 0.0;  // viscous friction on phi1/phi2 (off by default)
   double knee_damping_nm_s = 0.0;   // viscous friction on the passive knees (off by default)
+  // The leg's reach: its radius at the knees' extended stop (knee1's range), the leg upright,
+  // m. 0: the model's own stop; otherwise above 0.3 and short of the straight, singular leg
+  // (l1 + l2).
+  double reach_m = 0.0;
   // The foot's rubber as a spring and damper in series with the floor contact (N/m, N s/m):
   // the foot lands on a 50 g pad on a vertical spring (0: no pad, the contact alone).
   double foot_stiffness_n_per_m = 0.0;
