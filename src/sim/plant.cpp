@@ -159,6 +159,18 @@ Plant::Plant(const PlantParams& p) {
   const bool pad = p.foot_stiffness_n_per_m > 0;
   m_ = copy_of_compiled(path, p.backlash_rad > 0 ? p.backlash_rad : 0.0, pad);
   d_ = mj_makeData(m_);
+  // A bad parameter below throws from the constructor, where the destructor does not run.
+  struct Release {
+    Plant* plant;
+    bool armed = true;
+    ~Release() {
+      if (!armed) return;
+      mj_deleteData(plant->d_);
+      mj_deleteModel(plant->m_);
+      plant->d_ = nullptr;
+      plant->m_ = nullptr;
+    }
+  } release{this};
 
   const int j_slider = id_or_throw(m_, mjOBJ_JOINT, "slider");
   const int j_phi1 = id_or_throw(m_, mjOBJ_JOINT, "phi1");
@@ -282,6 +294,7 @@ Plant::Plant(const PlantParams& p) {
   ed[4] = 0;
   ed[5] = kFootTipLocalZ;
   mj_resetData(m_, d_);
+  release.armed = false;
 }
 
 Plant::~Plant() {
