@@ -238,7 +238,7 @@ std::string variability_section(Runner& R, const FidelityData& D) {
          cell(v.name, first, "peak_virtual_force_n", "%.0f") + " |\n";
   // The steady spread of the plant's sources (every source but the encoder noise levels and
   // the stand, which changes the phase logic).
-  const std::string one = "encoder noise 1 count", more = "encoder noise 2.5 counts";
+  const std::string one = kSourceNoiseOne, more = kSourceNoiseMore;
   double lo = INFINITY, hi = -INFINITY;
   Sets noisy = {kCalibration};  // the circle the fit saw, with the more encoder noise
   for (const VariabilitySource& v : sources) {
@@ -250,14 +250,14 @@ std::string variability_section(Runner& R, const FidelityData& D) {
                circle_noisy = R.get("circle_ki200", "max_tracking_error_m", noisy);
   const FidelityBand* more_later = band(more, later, dev);
   const bool more_reaches = more_later && more_later->hi >= 8.57;
-  const std::string stand = "a stand before each thrust", quiet = "a stand without encoder noise",
-                    stand_one = "a stand with encoder noise 1 count";
+  const std::string stand = kSourceStand, quiet = kSourceStandQuiet,
+                    stand_one = kSourceStandNoiseOne;
   s += "\nWhat the study finds:\n\n"
        "- **Without noise the model repeats itself exactly**, and the shift over the first seven "
        "hops is the start's: " +
-       f(med("no encoder noise", first, dev), "%.1f") + " % largest deviation, " +
-       f(med("no encoder noise", first, range), "%.1f") + " % range, against " +
-       f(med("no encoder noise", later, dev), "%.1f") +
+       f(med(kSourceQuiet, first, dev), "%.1f") + " % largest deviation, " +
+       f(med(kSourceQuiet, first, range), "%.1f") + " % range, against " +
+       f(med(kSourceQuiet, later, dev), "%.1f") +
        " % once the hops have settled. The first hops, launched from the idle stand rather than "
        "from a landing, carry a different energy, and the sequence takes a few hops to settle. "
        "The firmware's 5 ms cycle meets each touchdown at a different phase, but the flight sets "

@@ -45,7 +45,14 @@ struct VariabilitySource {
   std::string name, what;
   std::vector<std::string> sets;
 };
-// The sources (sizes from the committed calibration where they are its parameters).
+// The sources (sizes from the committed calibration where they are its parameters). The names
+// the page's findings look up:
+inline constexpr const char* kSourceQuiet = "no encoder noise";
+inline constexpr const char* kSourceNoiseOne = "encoder noise 1 count";
+inline constexpr const char* kSourceNoiseMore = "encoder noise 2.5 counts";
+inline constexpr const char* kSourceStand = "a stand before each thrust";
+inline constexpr const char* kSourceStandQuiet = "a stand without encoder noise";
+inline constexpr const char* kSourceStandNoiseOne = "a stand with encoder noise 1 count";
 std::vector<VariabilitySource> variability_sources();
 // The study's two windows of hops: the thesis's seven from the start, and seven after the
 // settling transient.
