@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <thread>
 
 #include "baleka/base/number_text.hpp"
@@ -494,4 +495,114 @@ TEST(SilFirmware, CheckComparesTheRigsFirmwareWithAnExpectBlock) {
   // The rig's firmware's latency passes; the builtin firmware's would not.
   EXPECT_EQ(check("  mean_latency_ms: {value: 2.115, tol_pct: 1}\n"), 0);
   EXPECT_EQ(check("  mean_latency_ms: {value: 1.715, tol_pct: 1}\n"), 1);
+}
+
+// The fidelity page's firmware column: the force calibration's set-point steps, sent as op 30
+// packets, load the rig's firmware's 200 N/m radial spring as a spring (the gradient of the
+// floor's force against the set-point's offset needs the steps: one plateau has none), and
+// the current's steps are tracked by the drive's PI loop inside one 5 ms period (under the
+// scenario's 5 %).
+TEST(SilFirmware, TheFidelityRunsSendTheScenariosSetPointStepsAsPackets) {
+  NEED_TREE();
+  const fs::path dir = fs::temp_directory_path() / "baleka-sil-fidelity";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cmd = std::string(BALEKA_CLI) + " fidelity --write-data " + dir.string() +
+                          " --only sil --firmware " + tree + " > " + (dir / "log").string() +
+                          " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
+  std::ifstream in(dir / "thesis_rig.sil.csv");
+  std::map<std::string, double> v;
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t a = line.find(','), b = line.rfind(',');
+    if (line.empty() || line[0] == '#' || a == b) continue;
+    if (line.compare(0, a, "force_calibration") == 0 || line.compare(0, a, "current_tracking") == 0)
+      v[line.substr(0, b)] = std::atof(line.c_str() + b + 1);
+  }
+  ASSERT_EQ(v.count("force_calibration,force_gradient_n_per_m"), 1u);
+  EXPECT_NEAR(v["force_calibration,force_gradient_n_per_m"], 200.0, 2.0);
+  ASSERT_EQ(v.count("current_tracking,current_tracking_error_pct"), 1u);
+  EXPECT_GT(v["current_tracking,current_tracking_error_pct"], 0.0);
+  EXPECT_LT(v["current_tracking,current_tracking_error_pct"], 5.0);
+}
+
+// The circle on the rig's firmware, built with its tree's circle tables
+// (sil/layouts/circle_table.yaml), one turn from op 31: at Ki 5 the largest deviation is the
+// far side's, where the table asks for the straight leg's 0.45 m and the knee's stop holds the
+// foot at 0.44 m (the set-point recorded from the table lines up with the firmware's own, or
+// the 0.063 m/s turn would add its lag), and at Ki 500 the firmware's law oscillates.
+TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the square's
+  NEED_TREE();
+  const fs::path dir = fs::temp_directory_path() / "baleka-sil-circle";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cmd = std::string(BALEKA_CLI) + " fidelity --write-data " + dir.string() +
+                          " --only sil --firmware " + tree + " > " + (dir / "log").string() +
+                          " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
+  std::ifstream in(dir / "thesis_rig.sil.csv");
+  std::map<std::string, double> v;
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t b = line.rfind(',');
+    if (!line.empty() && line[0] != '#' && b != std::string::npos)
+      v[line.substr(0, b)] = std::atof(line.c_str() + b + 1);
+  }
+  ASSERT_EQ(v.count("circle_ki5,max_tracking_error_m"), 1u);
+  EXPECT_NEAR(v["circle_ki5,max_tracking_error_m"], 0.45 - 0.44, 0.001);
+  EXPECT_GT(v["circle_ki5,rho_x"], 0.99);
+  EXPECT_LT(v["circle_ki500,rho_x"], 0.5);
+  EXPECT_GT(v["circle_ki500,max_tracking_error_m"], 0.1);
+  // One turn: the record ends with the table (1.3 s of session, 4 s held, 10 s of turn).
+  EXPECT_NEAR(v["circle_ki5,sim_time_s"], 1.3 + 4 + 10, 1e-9);
+  // The square (the tree's own table) at Ki 500: the same two-sample law oscillates, its
+  // errors by region kept beside the metrics.
+  EXPECT_LT(v["square_d30mm,rho_x"], 0.5);
+  ASSERT_EQ(v.count("square_d30mm,square_top_edge_error_m"), 1u);
+  EXPECT_GT(v["square_d30mm,square_top_edge_error_m"], 0.1);
+}
+
+TEST(SilFirmware, ATableUnderSilNeedsTheOp31ThatPlaysIt) {
+  NEED_TREE();
+  const fs::path f = fs::temp_directory_path() / "sil_table.yaml";
+  const auto load = [&](const std::string& extra) {
+    std::ofstream(f) << session_yaml(
+                            "firmware: {backend: sil, source: " + tree +
+                            "}\ntrajectory: {type: circle, period_s: 10, start_s: 1.5}\n") +
+                            extra;
+    try {
+      load_scenario(f.string());
+      return std::string();
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+  };
+  const std::string none = load("");
+  EXPECT_NE(none.find("trajectory.start_s"), std::string::npos) << none;
+  EXPECT_NE(none.find("op 31"), std::string::npos) << none;
+  EXPECT_EQ(load("  - {t_s: 1.5, type: trigger}\n"), "");
+  EXPECT_NE(load("  - {t_s: 2.5, type: trigger}\n").find("trajectory.start_s"), std::string::npos);
+}
+
+TEST(SilFirmware, ALayoutIsForATreeBuiltUnderSil) {
+  const fs::path f = fs::temp_directory_path() / "sil_layout_key.yaml";
+  const auto err = [&](const std::string& firmware) {
+    std::ofstream(f) << "name: sil_layout_key\nduration_s: 1\nfirmware: " + firmware + "\n";
+    try {
+      load_scenario(f.string());
+      return std::string();
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+  };
+  const std::string builtin = err("{layout: circle.yaml}");
+  EXPECT_NE(builtin.find("firmware.layout"), std::string::npos) << builtin;
+  EXPECT_NE(builtin.find("needs firmware.backend: sil"), std::string::npos) << builtin;
+  const std::string lib = err("{backend: sil, library: /bin/true, layout: circle.yaml}");
+  EXPECT_NE(lib.find("firmware.layout"), std::string::npos) << lib;
+  const std::string tree = firmware_tree();
+  if (tree.empty()) return;
+  const std::string missing = err("{backend: sil, source: " + tree + ", layout: nowhere.yaml}");
+  EXPECT_NE(missing.find("firmware.layout: no file"), std::string::npos) << missing;
 }

@@ -24,9 +24,6 @@ using Sets = std::vector<std::string>;
 
 // Square tracking's largest errors: on the top edge away from its corners, where the table is
 // clipped to the stop, and overall (with its time).
-struct SquareErrors {
-  double top_edge = 0, corners = 0, max = 0, t_max = 0;
-};
 
 // The committed calibration, applied by the "calibrated" column.
 const char* kCalibration = "model.calibration=thesis_rig";
@@ -51,7 +48,11 @@ struct Runner {
   // The square's errors by region (the run's own samples).
   std::map<std::string, SquareErrors> squares;
   SquareErrors square(Sets sets) {
-    if (sil_mode) return {NAN, NAN, NAN, NAN};
+    if (sil_mode) {
+      auto v = [&](const char* m) { return data ? data->sil_value("square_d30mm", m) : NAN; };
+      return {v(SquareErrors::kTopEdge), v(SquareErrors::kCorners), v(SquareErrors::kMax),
+              v(SquareErrors::kTimeOfMax)};
+    }
     if (calibrated) sets.insert(sets.begin(), kCalibration);
     std::string key;
     for (const auto& x : sets) key += " " + x;
@@ -62,15 +63,8 @@ struct Runner {
     SquareErrors e;
     baleka::Session ses(sc);
     baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
-      if (!row || st.controller_runs == 0 || st.t < sc.trajectory.start_s || !(st.diag.r_cmd > 0))
-        return true;
-      const double rc = st.diag.r_cmd;
-      const baleka::FootXY target = baleka::to_xy({rc, st.diag.s_cmd / rc});
-      const double x = target.x, y = target.y;
-      const double err = std::hypot(x - st.truth.foot_x, y - st.truth.foot_z);
-      if (err > e.max) e.max = err, e.t_max = st.t;
-      if (y > -0.255 && std::fabs(x) < 0.08) e.top_edge = std::max(e.top_edge, err);
-      if (rc >= 0.4399) e.corners = std::max(e.corners, err);
+      if (row && st.controller_runs > 0 && st.t >= sc.trajectory.start_s)
+        e.add(st.t, st.truth.foot_x, st.truth.foot_z, st.diag.r_cmd, st.diag.s_cmd);
       return true;
     });
     ses.run({&rows});
@@ -430,7 +424,12 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.ok = rx.second > 0.95 && ry.second > 0.95 && within(ex.second, 0.01, 0.005);
     h.band = "rho_x " + band_cell(bx, "%.3f") + "; " + band_cell(b, "%.4f");
     h.band_won = bx && bx->lo > 0.95 && band_wins(b, 0.01, 0.005);
-    h.sil = "- (no circle table)";
+    {
+      const double sx = D.sil_value("circle_ki500", "rho_x");
+      const double sy = D.sil_value("circle_ki500", "rho_y");
+      const double se = D.sil_value("circle_ki500", "max_tracking_error_m");
+      h.sil = std::isnan(sx) ? "-" : f(sx, "%.3f") + " / " + f(sy, "%.3f") + "; " + f(se, "%.4f");
+    }
     // What holds Ki 500: the motors' share of the joint friction.
     const Sets bare = calibrated_with({"model.motor_friction_nm=0"});
     const std::string held = f(kMotorFrictionThatHoldsNm, "%g");
@@ -543,7 +542,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.ok = within(x.second, tx, 0.1) && within(y.second, ty, 0.1);
     h.band = band_cell(D.band(sc, "rho_thesis_x"), "%.2f") + " / " +
              band_cell(D.band(sc, "rho_thesis_y"), "%.2f");
-    h.sil = "- (no circle table)";
+    h.sil = "- (one turn: the firmware's table ends with it)";
     h.lacks =
         std::string(ki) == "5"
             ? "The thesis's rho depends on where its log began and ended, which it does not "
@@ -701,8 +700,11 @@ void spring_damper_section(FidelityTable& t) {
 // Force calibration (9.2).
 void force_calibration_section(FidelityTable& t) {
   t.header("Force calibration (9.2)",
-           "\"-\", not run: its metric fits the force against the set-point's steps, and under "
-           "`sil` the record has no set-point (the firmware's telemetry does not carry it).");
+           "the model's plant as it is, the scenario behind the lab's PC session (op 30 at "
+           "1.3 s), each of its set-point steps an op 30 packet with the new r_cmd, 1.3 s later "
+           "than the builtin's; the set-point recorded is the one the PC last sent. The firmware's "
+           "radial law and the thesis's compute the same static spring on the same plant: the "
+           "columns agree within 0.1 N/m and 0.05 N.");
   const double gkt =
       t.R.get("force_calibration", "force_gradient_n_per_m", {"drive.kt_nm_per_a=0.0742"});
   t.row(
@@ -832,8 +834,11 @@ void consecutive_jumps_section(FidelityTable& t) {
 void current_tracking_section(FidelityTable& t) {
   const Sets id = {"drive.ideal=true"};
   t.header("Current tracking (9.7)",
-           "\"-\", not run: the scenario's set-point steps are `set` events, which the `sil` "
-           "backend refuses (each would be an op 30 packet).");
+           "the model's plant as it is, the set-point's steps sent as op 30 packets as in the "
+           "force calibration. Until op 30 the leg hangs on its r = 0.44 m stop, and the "
+           "firmware's largest error is as control pulls it off the stop to 0.30 m, where the "
+           "command is a few amperes; the builtin's is just after the step back, where the "
+           "command passes 1 A. At the steps themselves both are within 2 %.");
   t.row(
       "current vs command at the period's end (%)", "one-sample delay, no steady-state error",
       [&] { return f(t.R.get("current_tracking", "current_tracking_error_pct"), "%.2f"); },
@@ -844,9 +849,33 @@ void current_tracking_section(FidelityTable& t) {
 
 // Circle tracking, firmware law (9.8, table 9.2).
 void circle_tracking_section(FidelityTable& t) {
-  t.header("Circle tracking, firmware law (9.8, table 9.2)",
-           "\"-\": the 2d5d643 firmware compiles one trajectory table, the square; the circle's "
-           "table is not in its tree.");
+  // Max deviation on both backends, and the builtin started where the firmware's run starts.
+  auto dev = [&](const char* sc, bool sil) {
+    return f(sil ? (t.R.data ? t.R.data->sil_value(sc, "max_tracking_error_m") : NAN)
+                 : t.R.get(sc, "max_tracking_error_m"),
+             "%.4f");
+  };
+  const Sets from_stop = {"initial.r_m=0.44", "initial.theta_rad=0"};
+  t.header(
+      "Circle tracking, firmware law (9.8, table 9.2)",
+      "the model's plant as it is, the rig's tree built with its circle's tables "
+      "(sil/layouts/circle_table.yaml: Inc/circle before Inc, where main.c finds its table), "
+      "behind the lab's PC session: op 30 holds the table's first point from 1.3 s, op 31 plays "
+      "the table 4 s later. One turn only: main.c counts its table to 4000 points and the "
+      "circle's has 2000, so after the turn it reads past the table's end. The set-point "
+      "recorded is the table at the time since op 31 (the telemetry does not carry it). The "
+      "rig's firmware goes unstable at Ki 500 and 800 as the builtin does: the instability is "
+      "the firmware's law on this plant, not baleka's copy of it. Max deviation (m) at Ki 5 / "
+      "200 / 500: " +
+          dev("circle_ki5", true) + " / " + dev("circle_ki200", true) + " / " +
+          dev("circle_ki500", true) + " on the firmware, " + dev("circle_ki5", false) + " / " +
+          dev("circle_ki200", false) + " / " + dev("circle_ki500", false) +
+          " on the builtin. At Ki 200 the arc axis is lightly damped, and the firmware's run "
+          "starts with the leg on its stop (r = 0.44 m, theta 0), where it hung until op 30: "
+          "the turn begins before that start has died away. The builtin started there too "
+          "deviates " +
+          f(t.R.get("circle_ki200", "max_tracking_error_m", from_stop), "%.4f") +
+          " m: the difference between the columns is the start, not the firmware.");
   const char* rx[] = {"0.672 / 0.446", "0.631 / 0.488", "0.847 / 0.632", "0.864 / 0.725",
                       "0.822 / 0.722"};
   int k = 0;
@@ -868,10 +897,21 @@ void circle_tracking_section(FidelityTable& t) {
 
 // Square tracking with motor spacing d = 30 mm (9.8.2).
 void square_tracking_section(FidelityTable& t) {
+  const double sil_rho =
+      t.R.data ? t.R.data->sil_value("square_d30mm", "rho_x") : static_cast<double>(NAN);
   t.header("Square tracking with motor spacing d = 30 mm (9.8.2)",
-           "\"-\", not run here: op 31 plays the firmware's square within 5 mm of the builtin "
-           "(ctest -R Op31PlaysTheRigsSquare), but these errors are measured against the "
-           "set-point, which the firmware's telemetry does not carry.");
+           "the model's plant as it is, the tree's own table, the square (4000 points, 5 s a "
+           "side; ctest -R Op31PlaysTheRigsSquare), played by op 31 at the scenario's start, "
+           "held at its first point by op 30 before; its times are 1.3 s later than the "
+           "builtin's. The set-point recorded is the table as the firmware plays it, unclipped "
+           "(the builtin clips it to the stop), so \"where the square is clipped\" also holds "
+           "the corners' distance out of reach. The scenario runs the thesis law, whose true "
+           "integral holds Ki 500 on this frictionless plant; the firmware runs its own "
+           "two-sample one, which " +
+               std::string(sil_rho < 0.95 ? "oscillates here (rho_x " + f(sil_rho, "%.2f") +
+                                                "), as on the circle at Ki 500: the column is "
+                                                "that oscillation, not the square's distortion."
+                                          : "holds here too (rho_x " + f(sil_rho, "%.3f") + ")."));
   const Sets d0 = {"model.motor_spacing_m=0"};
   const SquareErrors q30 = t.R.square({}), q0 = t.R.square(d0);
   t.row(

@@ -36,6 +36,20 @@ struct FidelityData {
   double sil_value(const std::string& scenario, const std::string& metric) const;  // NaN: none
 };
 
+// The square's errors by region (square_d30mm), from a run's samples once the table plays:
+// on the top edge (y above -0.255 m, x within 0.08 m of the middle), where the set-point is
+// at the leg's reach (r_cmd >= 0.4399 m), the largest anywhere and when (s). The rig's
+// firmware runs keep them as metrics of these names.
+struct SquareErrors {
+  double top_edge = 0, corners = 0, max = 0, t_max = 0;
+  static constexpr const char* kTopEdge = "square_top_edge_error_m";
+  static constexpr const char* kCorners = "square_reach_error_m";
+  static constexpr const char* kMax = "square_max_error_m";
+  static constexpr const char* kTimeOfMax = "square_max_error_t_s";
+  // One sample: the foot at (x, y), the set-point (r_cmd, s_cmd), at t.
+  void add(double t, double x, double y, double r_cmd, double s_cmd);
+};
+
 // The committed files, from the data directory (a file that is missing: left empty).
 FidelityData load_fidelity_data();
 

@@ -12,6 +12,7 @@
 #include "baleka/base/csv_text.hpp"
 #include "baleka/base/number_text.hpp"
 #include "baleka/control/gain_set.hpp"
+#include "baleka/control/kinematics.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/fit/fit.hpp"
 #include "baleka/fit/predict.hpp"
@@ -68,17 +69,47 @@ std::string packet_event(double t, std::uint8_t op, const baleka::GainSet& g) {
   c.op = op;
   c.gains = g;
   if (op == baleka::pclink::kStartControl) c.status = baleka::pclink::kStatusStart;
+  if (op == baleka::pclink::kTriggerOneshot) c.trigger = 1;
   return "{t_s: " + baleka::number_text(t) + ", type: pc, key: " + hex(baleka::pclink::encode(c)) +
          "}";
 }
 
+// The gain a `set` event of a one-phase scenario changes (controller.phases.<the phase>.KEY),
+// or null: the events a packet can carry.
+float* gain_of(baleka::GainSet& g, const std::string& key) {
+  const std::string pre = "controller.phases.";
+  const std::size_t dot = key.find('.', pre.size());
+  if (key.compare(0, pre.size(), pre) != 0 || dot == std::string::npos) return nullptr;
+  const std::string k = key.substr(dot + 1);
+  if (k == "r_cmd") return &g.r_cmd;
+  if (k == "s_cmd") return &g.s_cmd;
+  if (k == "radial.ks") return &g.ks_r;
+  if (k == "radial.kd") return &g.kd_r;
+  if (k == "radial.ki") return &g.ki_r;
+  if (k == "radial.scale") return &g.k_r;
+  if (k == "tangential.ks") return &g.ks_s;
+  if (k == "tangential.kd") return &g.kd_s;
+  if (k == "tangential.ki") return &g.ki_s;
+  if (k == "tangential.scale") return &g.k_s;
+  return nullptr;
+}
+
 // The --set lines that run a thesis scenario on the rig's firmware: the model's plant as it is
 // (the builtin's "model" column: the two differ only in the firmware), the PC session above,
-// the scenario's run lengthened by the session's start.
+// the scenario's run lengthened by the session's start. Its own `set` events are what the
+// lab's GUI sent for them: an op 30 packet with the gains as they then are, as late as the
+// session's start.
 std::vector<std::string> sil_sets(const std::string& file, const std::string& firmware) {
   const baleka::Scenario sc = baleka::load_scenario(file);
   const bool drop = sc.run.init.foot_clearance_m > 0.05 && !sc.run.init.body_locked;
-  const baleka::GainSet g = gains_of(sc);
+  baleka::GainSet g = gains_of(sc);
+  const bool table = sc.trajectory.type != "none" && !sc.vm.trajectory.empty();
+  if (table) {  // held at the table's first point until op 31 plays it
+    const baleka::TrajectoryPoint& p = sc.vm.trajectory.front();
+    const baleka::Polar q = baleka::to_polar({p.x, p.y});
+    g.r_cmd = static_cast<float>(q.r);
+    g.s_cmd = static_cast<float>(q.r * q.theta);
+  }
   baleka::GainSet first = g;
   if (drop) first.kd_r = 20;  // settle before the release
   std::string ev = "events=[" + packet_event(1.1, baleka::pclink::kWriteEnable, first) + ", " +
@@ -88,12 +119,52 @@ std::vector<std::string> sil_sets(const std::string& file, const std::string& fi
   if (drop)
     ev += ", " + packet_event(kSilDropRelease_s, baleka::pclink::kStartControl, g) +
           ", {t_s: " + baleka::number_text(kSilDropRelease_s) + ", type: release_body}";
+  for (const baleka::TimedEvent& e : sc.run.events) {
+    float* gain = e.kind == baleka::TimedEvent::Kind::set && sc.vm.phases.nphases == 1
+                      ? gain_of(g, e.key)
+                      : nullptr;
+    if (!gain)
+      throw std::runtime_error(file + ": an event at " + baleka::number_text(e.t_s) +
+                               " s the lab's PC session cannot send (only a one-phase "
+                               "scenario's gain or set-point)");
+    *gain = static_cast<float>(e.value);
+    ev += ", " + packet_event(e.t_s + shift, baleka::pclink::kStartControl, g);
+  }
+  double duration = sc.run.duration_s;
+  std::vector<std::string> sets{"firmware.backend=sil", "firmware.source=" + firmware};
+  if (table) {
+    const double start = sc.trajectory.start_s + shift;
+    ev += ", " + packet_event(start, baleka::pclink::kTriggerOneshot, g);
+    sets.push_back("trajectory.start_s=" + baleka::number_text(start));
+    if (sc.trajectory.type == "circle") {
+      // The tree's circle tables; one turn: main.c counts its table to 4000 points, the
+      // circle's has 2000.
+      duration = std::min(duration, sc.trajectory.start_s + sc.trajectory.period_s);
+      sets.push_back(
+          "firmware.layout=" +
+          std::filesystem::absolute(baleka::find_data_file("sil/layouts/circle_table.yaml"))
+              .string());
+    }  // else the square's: the tree's own table (4000 points, its four sides)
+  }
   ev += "]";
-  std::vector<std::string> sets{"firmware.backend=sil", "firmware.source=" + firmware, ev,
-                                "duration_s=" + baleka::number_text(sc.run.duration_s + shift)};
+  sets.push_back(ev);
+  sets.push_back("duration_s=" + baleka::number_text(duration + shift));
   if (drop) sets.push_back("initial.body_locked=true");
   return sets;
 }
+
+}  // namespace
+
+void SquareErrors::add(double t, double x, double y, double r_cmd, double s_cmd) {
+  if (!(r_cmd > 0)) return;
+  const baleka::FootXY target = baleka::to_xy({r_cmd, s_cmd / r_cmd});
+  const double err = std::hypot(target.x - x, target.y - y);
+  if (err > max) max = err, t_max = t;
+  if (target.y > -0.255 && std::fabs(target.x) < 0.08) top_edge = std::max(top_edge, err);
+  if (r_cmd >= 0.4399) corners = std::max(corners, err);
+}
+
+namespace {
 
 double num(const std::string& s) {
   return s.empty() ? NAN : std::stod(s);
@@ -110,8 +181,10 @@ const std::vector<std::string>& fidelity_band_scenarios() {
 
 const std::vector<std::string>& fidelity_sil_scenarios() {
   static const std::vector<std::string> v = {
-      "spring_damper_ks100", "spring_damper_ks200", "spring_damper_ks300", "drop_ks500_kd10",
-      "drop_ks632_kd15",     "drop_ks800_kd0",      "drop_ks800_kd20"};
+      "spring_damper_ks100", "spring_damper_ks200", "spring_damper_ks300", "force_calibration",
+      "drop_ks500_kd10",     "drop_ks632_kd15",     "drop_ks800_kd0",      "drop_ks800_kd20",
+      "current_tracking",    "circle_ki5",          "circle_ki10",         "circle_ki200",
+      "circle_ki500",        "circle_ki800",        "square_d30mm"};
   return v;
 }
 
@@ -394,11 +467,24 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
           const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
           const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
           baleka::Session ses(sc);  // it keeps a reference to sc
-          ses.run();
-          if (ses.outcome().ok())
-            got[k] = ses.metrics().values;
-          else
+          SquareErrors sq;
+          baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
+            if (row && st.controller_runs > 0 && st.t >= sc.trajectory.start_s)
+              sq.add(st.t, st.truth.foot_x, st.truth.foot_z, st.diag.r_cmd, st.diag.s_cmd);
+            return true;
+          });
+          ses.run({&rows});
+          if (!ses.outcome().ok()) {
             err[k] = ses.outcome().error;
+            return;
+          }
+          got[k] = ses.metrics().values;
+          if (sc.trajectory.type == "square")
+            for (const auto& [name, value] : {std::make_pair(SquareErrors::kTopEdge, sq.top_edge),
+                                              std::make_pair(SquareErrors::kCorners, sq.corners),
+                                              std::make_pair(SquareErrors::kMax, sq.max),
+                                              std::make_pair(SquareErrors::kTimeOfMax, sq.t_max)})
+              got[k].push_back({name, value});
         } catch (const std::exception& x) {
           err[k] = x.what();
         }
@@ -409,7 +495,8 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
       "# plant as it is, for docs/fidelity.md: written by `baleka fidelity --write-data "
       "calibrations\n"
       "# --firmware DIR`. Each run is its scenario behind the lab's PC session (op 1, op 2, op 30\n"
-      "# with the scenario's gains at 1.1-1.3 s; a drop released at 2 s).\n"
+      "# with the scenario's gains at 1.1-1.3 s; a drop released at 2 s; each set-point step an\n"
+      "# op 30 packet 1.3 s later than the scenario's).\n"
       "# firmware: " +
       fs::path(fw).filename().string() + "\nscenario,metric,value\n";
   for (std::size_t k = 0; k < sil.size(); ++k) {

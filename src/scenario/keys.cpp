@@ -367,6 +367,11 @@ std::vector<KeyInfo> declare() {
                        "sil: a firmware library `baleka sil build` wrote (a path, relative to "
                        "the scenario file); instead of firmware.source",
                        [](S& s) -> std::string& { return s.firmware_library; }));
+  v.push_back(key_text("firmware.layout",
+                       "sil: the tree's layout for the build (a YAML file, relative to the "
+                       "scenario file, as `baleka sil build --layout` takes; \"\": the tree's "
+                       "own baleka-sil.yaml, else CubeMX's); with firmware.source",
+                       [](S& s) -> std::string& { return s.firmware_layout; }));
   v.push_back(key_int<int>("firmware.uarts.motor1", 1, 6,
                            "sil: the STM32 UART of drive 1 (USART3 on the Baleka board)",
                            [](S& s) -> int& { return s.run.sil.uarts[0]; }));

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -16,6 +17,8 @@
 #include <set>
 #include <sstream>
 
+#include "baleka/base/number_text.hpp"
+#include "baleka/firmware/pc_link.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/controller_library.hpp"
@@ -910,8 +913,10 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
   RunConfig& rc = sc->run;
   const bool sil = sc->firmware_backend == "sil";
   if (!sil) {
-    for (const char* k : {"firmware.source", "firmware.library"})
-      if (!(k == std::string("firmware.source") ? sc->firmware_source : sc->firmware_library)
+    for (const char* k : {"firmware.source", "firmware.library", "firmware.layout"})
+      if (!(k == std::string("firmware.source")    ? sc->firmware_source
+            : k == std::string("firmware.library") ? sc->firmware_library
+                                                   : sc->firmware_layout)
                .empty())
         ctx.fail(at(root, k), k, "needs firmware.backend: sil");
     return;
@@ -936,6 +941,9 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
     if (p.is_relative()) p = fs::path(ctx.file).parent_path() / p;
     return fs::absolute(p).lexically_normal();
   };
+  if (!sc->firmware_layout.empty() && sc->firmware_source.empty())
+    ctx.fail(at(root, "firmware.layout"), "firmware.layout",
+             "the layout is how firmware.source is built: a firmware.library is built already");
   if (!sc->firmware_library.empty()) {
     const fs::path p = resolve(sc->firmware_library);
     std::error_code ec;  // a path the system refuses (too long, say) is no file either
@@ -951,8 +959,19 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
     FirmwareBuildOptions o;
     o.tree = tree.string();
     o.runtime_dir = fs::path(find_data_file("sil/src/port.c")).parent_path().parent_path().string();
+    if (!sc->firmware_layout.empty()) {
+      const fs::path layout = resolve(sc->firmware_layout);
+      if (!fs::is_regular_file(layout, ec))
+        ctx.fail(at(root, "firmware.layout"), "firmware.layout", "no file " + layout.string());
+      sc->firmware_layout = layout.string();
+      try {
+        o.layout = load_firmware_layout(o.tree, sc->firmware_layout);
+      } catch (const std::exception& e) {
+        ctx.fail(at(root, "firmware.layout"), "firmware.layout", e.what());
+      }
+    }
     try {
-      o.layout = load_firmware_layout(o.tree);
+      if (sc->firmware_layout.empty()) o.layout = load_firmware_layout(o.tree);
       rc.sil.library = build_firmware(o).library;
     } catch (const std::exception& e) {
       ctx.fail(at(root, "firmware.source"), "firmware.source", e.what());
@@ -1050,6 +1069,33 @@ void derive_timeline(const YAML::Node& root, YAML::Node r, const Ctx& ctx,
     if (sc->set_events == "drop" && S(ev[i]["type"]) == "set") continue;
     rc.events.push_back(read_event(ev[i], src, where, ctx, *probe, settings, rc, &sc->warnings));
     sc->event_origins.push_back({ctx.from_set(where) ? "--set" : ctx.file, where, ctx.line(src)});
+  }
+  // Under sil the firmware plays its own compiled table from the PC's op 31: the trajectory
+  // block names that table and when op 31 is sent, the record's set-point from then on.
+  if (sc->firmware_backend == "sil" && tj.type != "none") {
+    const double cycle_s = static_cast<double>(rc.firmware.period_ns) * 1e-9;
+    bool sent = false;
+    for (const TimedEvent& e : rc.events) {
+      if (std::fabs(e.t_s - tj.start_s) > cycle_s) continue;
+      sent = sent || e.kind == TimedEvent::Kind::trigger;  // sent as op 31
+      if (e.kind != TimedEvent::Kind::pc_bytes) continue;
+      std::string digits;
+      for (char ch : e.key)
+        if (ch != ' ') digits += ch;
+      std::vector<std::uint8_t> b;
+      for (std::size_t i = 0; i + 1 < digits.size(); i += 2) {
+        unsigned v = 0;
+        if (std::sscanf(digits.c_str() + i, "%2x", &v) != 1) break;
+        b.push_back(static_cast<std::uint8_t>(v));
+      }
+      sent = sent || (b.size() == pclink::kCommandBytes &&
+                      pclink::decode_command(b.data()).op == pclink::kTriggerOneshot);
+    }
+    if (!sent)
+      ctx.fail(at(root, "trajectory.start_s"), "trajectory.start_s",
+               "firmware.backend sil: the firmware plays its compiled table from the PC's op 31: "
+               "send one (a `trigger` or `pc` event) at trajectory.start_s (" +
+                   number_text(tj.start_s) + " s)");
   }
   // The inputs a live session recorded (view, serve), read without the bounds of a
   // hand-written file: a session may send a command every cycle for minutes.

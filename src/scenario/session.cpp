@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 
+#include "baleka/control/kinematics.hpp"
+#include "baleka/control/trajectory.hpp"
 #include "baleka/observe/recorder.hpp"
 
 namespace baleka {
@@ -66,6 +68,11 @@ Session::Session(const Scenario& s, SessionOptions o)
   cols.foot_z = cols.foot || bound_.metrics.hops;  // a rebound's clearance
   rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2, cols);
   record_ = record_step_fn(cols);
+  if (s.firmware_backend == "sil")
+    for (const TrajectoryPoint& p : s.vm.trajectory) {
+      const Polar q = to_polar({p.x, p.y});
+      pc_table_.emplace_back(q.r, q.r * q.theta);
+    }
   if (s.state_rate_hz > 0) {
     states_.columns = runner_.plant().qpos_names();
     states_.columns.insert(states_.columns.begin(), "t");
@@ -93,7 +100,19 @@ void Session::log_state() {
 }
 
 // The bookkeeping of one finished physics step, then the sinks.
-void Session::after_step(const StepSample& st, const std::vector<SessionSink*>& sinks, bool* more) {
+void Session::after_step(const StepSample& step, const std::vector<SessionSink*>& sinks,
+                         bool* more) {
+  const StepSample* at = &step;
+  if (!pc_table_.empty()) {
+    const std::size_t k = std::min<std::size_t>(
+        pc_table_.size() - 1,
+        static_cast<std::size_t>(runner_.time_ns() / s_.run.firmware.period_ns));
+    with_table_ = step;
+    with_table_.diag.r_cmd = pc_table_[k].first;
+    with_table_.diag.s_cmd = pc_table_[k].second;
+    at = &with_table_;
+  }
+  const StepSample& st = *at;
   record_(&rec_, st);
   // State k at the first step at or after k / rate.
   if (s_.state_rate_hz > 0 &&

@@ -127,6 +127,7 @@ struct Scenario {
   std::string firmware_backend = "builtin";
   std::string firmware_source;   // firmware.source: the tree, absolute once loaded ("": none)
   std::string firmware_library;  // firmware.library: as given ("": none)
+  std::string firmware_layout;   // firmware.layout: absolute once loaded ("": the tree's own)
   MetricsOptions metrics{};      // its phase indices are the scenario's own controller's
   // metrics.launch_phases and flight_phases by name: what the running controller's phases
   // are matched by (check_controller, bind_controller).

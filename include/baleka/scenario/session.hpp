@@ -191,6 +191,11 @@ class Session {
   std::uint32_t clipped_ = 0;
   std::vector<EventInput> inputs_;
   RunOutcome outcome_;  // status and error so far
+  // firmware.backend sil with a trajectory: the table the firmware plays from the PC's op 31,
+  // (r, s) per control cycle from t = 0, which the record takes as its set-point (the
+  // firmware's telemetry does not carry it), and the step with it.
+  std::vector<std::pair<double, double>> pc_table_;
+  StepSample with_table_{};
 };
 
 }  // namespace baleka
