@@ -556,6 +556,12 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
   EXPECT_GT(v["circle_ki500,max_tracking_error_m"], 0.1);
   // One turn: the record ends with the table (1.3 s of session, 4 s held, 10 s of turn).
   EXPECT_NEAR(v["circle_ki5,sim_time_s"], 1.3 + 4 + 10, 1e-9);
+  // Started from the stop, as the PC session starts it, the calibrated plant still
+  // oscillates at Ki 500 with the Coulomb friction that holds it from rest; viscous damping
+  // on the motors holds it, within the thesis's 0.01 m +- 0.005.
+  EXPECT_LT(v["circle_ki500 calibrated with motor friction,rho_x"], 0.5);
+  EXPECT_GT(v["circle_ki500 calibrated with motor damping,rho_x"], 0.99);
+  EXPECT_NEAR(v["circle_ki500 calibrated with motor damping,max_tracking_error_m"], 0.01, 0.005);
   // The square (the tree's own table) at Ki 500: the same two-sample law oscillates, its
   // errors by region kept beside the metrics.
   EXPECT_LT(v["square_d30mm,rho_x"], 0.5);

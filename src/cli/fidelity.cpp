@@ -101,8 +101,6 @@ Sets calibrated_with(Sets sets) {
 constexpr double kReachFurtherM = 0.445;
 // And 5 mm nearer the hip than the model's.
 constexpr double kReachNearM = 0.435;
-// Motor Coulomb friction (N m) with which the calibrated circle holds Ki 500.
-constexpr double kMotorFrictionThatHoldsNm = 0.015;
 
 // Losses a landing could have that the fit's data (up to touchdown) cannot see.
 const std::vector<std::pair<std::string, Sets>> kLandingLosses = {
@@ -467,9 +465,20 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         f(R.get("circle_ki500", "rho_x", holds), "%.3f") + " and max deviation " +
         f(R.get("circle_ki500", "max_tracking_error_m", holds), "%.4f") +
         " m, inside the "
-        "tolerance. What the model lacks are two measurements of the rig: its reach (the "
-        "knee's stop) and the motors' friction apart from the knees' (the motors uncoupled "
-        "from the links).";
+        "tolerance. That holds only from rest on the table's first point, where the scenario "
+        "starts the leg: the rig's session starts it hanging on its stop until op 30, and from "
+        "there, on the rig's firmware, the calibrated plant oscillates (rho_x " +
+        f(D.sil_value(kSilKi500Calibrated, "rho_x"), "%.3f") + "), still with " + held +
+        " N m on the motors (rho_x " + f(D.sil_value(kSilKi500Friction, "rho_x"), "%.3f") +
+        "): Coulomb friction only keeps a small oscillation from starting. Viscous damping "
+        "on the motors holds it from either start: with " +
+        f(kMotorDampingThatHoldsNmS, "%g") + " N m s/rad, rho_x " +
+        f(D.sil_value(kSilKi500Damped, "rho_x"), "%.3f") + " and max deviation " +
+        f(D.sil_value(kSilKi500Damped, "max_tracking_error_m"), "%.4f") +
+        " m on the rig's firmware; the fit puts the motors' damping at 0 (its prior 0 +- "
+        "0.01). What the model lacks are measurements of the rig: its reach (the knee's stop), "
+        "the motors' friction and damping apart from the knees' (the motors uncoupled from "
+        "the links), and how its circles started.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.

@@ -188,6 +188,20 @@ const std::vector<std::string>& fidelity_sil_scenarios() {
   return v;
 }
 
+const std::vector<SilVariant>& fidelity_sil_variants() {
+  static const std::vector<SilVariant> v = {
+      {kSilKi500Calibrated, "circle_ki500", {"model.calibration=thesis_rig"}},
+      {kSilKi500Friction,
+       "circle_ki500",
+       {"model.calibration=thesis_rig",
+        "model.motor_friction_nm=" + baleka::number_text(kMotorFrictionThatHoldsNm)}},
+      {kSilKi500Damped,
+       "circle_ki500",
+       {"model.calibration=thesis_rig",
+        "model.motor_damping_nm_s=" + baleka::number_text(kMotorDampingThatHoldsNmS)}}};
+  return v;
+}
+
 // The crouch held 0.3 s before each thrust (hops_continuous.yaml's fourth transition is
 // crouch -> thrust).
 const char* kStand =
@@ -455,17 +469,24 @@ std::string write_bands(const std::string& dir, const FidelityDataOptions& o, co
   return out;
 }
 
-// The rig's firmware: each experiment it can run, on the model's plant as it is.
+// The rig's firmware: each experiment it can run, on the model's plant as it is, and the
+// variants on other plants.
 std::string write_sil(const std::string& dir, const FidelityDataOptions& o, const Say& say) {
   namespace fs = std::filesystem;
   const std::string fw = fs::absolute(o.firmware).lexically_normal().string();
-  const std::vector<std::string>& sil = fidelity_sil_scenarios();
+  std::vector<SilVariant> runs;
+  for (const std::string& sc : fidelity_sil_scenarios()) runs.push_back({sc, sc, {}});
+  for (const SilVariant& v : fidelity_sil_variants()) runs.push_back(v);
+  std::vector<std::string> sil;
+  for (const SilVariant& r : runs) sil.push_back(r.name);
   std::vector<std::vector<baleka::Metric>> got(sil.size());
   std::vector<std::string> err(sil.size());
   if (!on_pool(sil.size(), o, "rig's firmware", say, [&](std::size_t k) {
         try {
-          const std::string f = baleka::find_data_file("scenarios/" + sil[k] + ".yaml");
-          const baleka::Scenario sc = baleka::load_scenario(f, sil_sets(f, fw));
+          const std::string f = baleka::find_data_file("scenarios/" + runs[k].scenario + ".yaml");
+          std::vector<std::string> sets = runs[k].sets;
+          for (const std::string& x : sil_sets(f, fw)) sets.push_back(x);
+          const baleka::Scenario sc = baleka::load_scenario(f, sets);
           baleka::Session ses(sc);  // it keeps a reference to sc
           SquareErrors sq;
           baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
@@ -496,7 +517,8 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
       "calibrations\n"
       "# --firmware DIR`. Each run is its scenario behind the lab's PC session (op 1, op 2, op 30\n"
       "# with the scenario's gains at 1.1-1.3 s; a drop released at 2 s; each set-point step an\n"
-      "# op 30 packet 1.3 s later than the scenario's).\n"
+      "# op 30 packet 1.3 s later than the scenario's; a table played by op 31). A scenario\n"
+      "# named with words after it is a variant on another plant (fidelity.hpp).\n"
       "# firmware: " +
       fs::path(fw).filename().string() + "\nscenario,metric,value\n";
   for (std::size_t k = 0; k < sil.size(); ++k) {
