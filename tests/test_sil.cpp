@@ -612,3 +612,61 @@ TEST(SilFirmware, ALayoutIsForATreeBuiltUnderSil) {
   const std::string missing = err("{backend: sil, source: " + tree + ", layout: nowhere.yaml}");
   EXPECT_NE(missing.find("firmware.layout: no file"), std::string::npos) << missing;
 }
+
+// At Ki 200 on the circle's gains (ks 800, kd 20 on both axes, k_s 0.1) the arc axis is
+// lightly damped: pulled off the leg's stop by op 30, the foot swings sideways and the swing
+// dies away over seconds. On the same PC session the builtin firmware damps it faster than the
+// rig's, until it acts as late in its cycle as the rig's (bus.parse_delay_us 1000: 2.115 ms
+// from sample to actuation): then the swings agree. The delay, not the law, is the difference.
+TEST(SilFirmware, TheArcSwingAtKi200DecaysAsTheRigsOnceTheBuiltinActsAsLate) {
+  NEED_TREE();
+  GainSet g;
+  g.r_cmd = 0.364f;
+  g.s_cmd = static_cast<float>(0.364 * -0.2783);
+  g.k_r = 1;
+  g.k_s = 0.1f;
+  g.ki_r = g.ki_s = 200;
+  g.ks_r = g.ks_s = 800;
+  g.kd_r = g.kd_s = 20;
+  const auto hexof = [](const pclink::Command& c) {
+    std::string s;
+    const pclink::CommandBytes b = pclink::encode(c);
+    append_hex(&s, b.data(), b.size());
+    return s;
+  };
+  pclink::Command we, be, st;
+  we.op = pclink::kWriteEnable;
+  be.op = pclink::kBridgeEnable;
+  st.op = pclink::kStartControl;
+  st.status = pclink::kStatusStart;
+  we.gains = be.gains = st.gains = g;
+  const auto swing = [&](const std::string& block, const std::string& name) {
+    const fs::path f = fs::temp_directory_path() / (name + ".yaml");
+    std::ofstream(f)
+        << "name: " + name +
+               "\nduration_s: 4.8\n"
+               "initial: {r_m: 0.364, theta_rad: -0.2783, hip_height_m: 0.7, "
+               "body_locked: true}\npc_link: {mode: flashed}\nmetrics: {hops: false}\n" +
+               block + "events:\n  - {t_s: 1.1, type: pc, key: " + hexof(we) +
+               "}\n  - {t_s: 1.2, type: pc, key: " + hexof(be) +
+               "}\n  - {t_s: 1.3, type: pc, key: " + hexof(st) + "}\n";
+    const Scenario sc = load_scenario(f.string());
+    auto ctl = make_scenario_controller(sc);
+    Runner r(sc.run, ctl.get());
+    double lo = 1e9, hi = -1e9;
+    while (!r.done()) {
+      r.step();
+      if (r.sample().t >= 4.3) {
+        lo = std::min(lo, r.sample().truth.foot_x);
+        hi = std::max(hi, r.sample().truth.foot_x);
+      }
+    }
+    return hi - lo;  // peak to peak, 3.0-3.5 s after op 30
+  };
+  const double rig = swing("firmware: {backend: sil, source: " + tree + "}\n", "sil_swing");
+  const double builtin = swing("", "builtin_swing");
+  const double as_late = swing("bus: {parse_delay_us: 1000}\n", "builtin_late_swing");
+  EXPECT_GT(rig, 0.01);  // it still swings
+  EXPECT_LT(builtin, 0.8 * rig);
+  EXPECT_NEAR(as_late, rig, 0.1 * rig);
+}

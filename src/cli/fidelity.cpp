@@ -881,10 +881,12 @@ void circle_tracking_section(FidelityTable& t) {
           dev("circle_ki200", false) + " / " + dev("circle_ki500", false) +
           " on the builtin. At Ki 200 the arc axis is lightly damped, and the firmware's run "
           "starts with the leg on its stop (r = 0.44 m, theta 0), where it hung until op 30: "
-          "the turn begins before that start has died away. The builtin started there too "
-          "deviates " +
+          "the turn begins before the swing that start set off has died away. The builtin "
+          "started there too deviates " +
           f(t.R.get("circle_ki200", "max_tracking_error_m", from_stop), "%.4f") +
-          " m: the difference between the columns is the start, not the firmware.");
+          " m. The swing dies away more slowly on the rig's firmware, which acts 0.4 ms later "
+          "in its cycle (2.115 ms from sample to actuation, the builtin's 1.715 ms): the builtin "
+          "made as late swings as the rig's does (ctest -R TheArcSwingAtKi200).");
   const char* rx[] = {"0.672 / 0.446", "0.631 / 0.488", "0.847 / 0.632", "0.864 / 0.725",
                       "0.822 / 0.722"};
   int k = 0;
