@@ -273,6 +273,15 @@ static void BM_LoadScenario(benchmark::State& st) {
 }
 BENCHMARK(BM_LoadScenario)->Unit(benchmark::kMicrosecond);
 
+// Loading a calibrated point, as `baleka fit` and `baleka predict` load each evaluation: the
+// calibration sets the leg's reach, which the load checks on a probe of the plant.
+static void BM_LoadCalibratedScenario(benchmark::State& st) {
+  const std::string f = find_data_file("scenarios/circle_ki500.yaml");
+  const std::vector<std::string> sets = {"model.calibration=thesis_rig"};
+  for (auto _ : st) benchmark::DoNotOptimize(load_scenario(f, sets));
+}
+BENCHMARK(BM_LoadCalibratedScenario)->Unit(benchmark::kMicrosecond);
+
 // The 1,000-point drop sweep (scenarios/sweeps/drop_1000.yaml) with 1 and 2 workers, written
 // to a scratch directory like `baleka sweep`. Counters: the real-time factor per core; the
 // points' overhead over their simulations (loading, the resolved dump, result rows); and

@@ -805,20 +805,21 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
 void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario* sc) {
   RunConfig& rc = sc->run;
 
-  // The reach first: the probes below build the plant.
-  if (rc.plant.reach_m != 0) {
-    // The plant says what reach it can set the knee's stop to.
-    try {
-      const Plant reach_probe(rc.plant);
-    } catch (const std::invalid_argument& e) {
-      ctx.fail(at(root, "model.reach_m"), "model.reach_m", e.what());
-    }
-  }
-
   // The initial height: a hip height or a foot clearance (0 when neither is given).
   const YAML::Node in = r["initial"];
   const bool has_hip = in["hip_height_m"].IsDefined(),
              has_foot = in["foot_clearance_m"].IsDefined();
+  // One probe of the plant for the checks that ask it: the reach it can set the knee's stop
+  // to (a reach it cannot is refused by the key), where the foot is at a hip height.
+  std::optional<Plant> probe;
+  if (rc.plant.reach_m != 0 || has_hip) {
+    try {
+      probe.emplace(rc.plant);
+    } catch (const std::invalid_argument& e) {
+      if (rc.plant.reach_m == 0) throw;
+      ctx.fail(at(root, "model.reach_m"), "model.reach_m", e.what());
+    }
+  }
   if (has_hip && has_foot)
     ctx.fail(at(root, "initial.foot_clearance_m"), "initial",
              "give hip_height_m or foot_clearance_m, not both");
@@ -826,11 +827,10 @@ void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario*
     rc.init.foot_clearance_m = 0.0;
     r["initial"]["foot_clearance_m"] = 0.0;
   }
-  if (has_hip) {
+  if (has_hip && probe) {
     // The foot must not start inside the floor (a hip height of 0 put it 0.3 m under).
-    const Plant probe_plant(rc.plant);
-    const double clearance = rc.init.hip_height_m - probe_plant.hip_height_for_clearance(
-                                                        0.0, rc.init.r_m, rc.init.theta_rad);
+    const double clearance =
+        rc.init.hip_height_m - probe->hip_height_for_clearance(0.0, rc.init.r_m, rc.init.theta_rad);
     if (clearance < -0.01) {
       std::ostringstream os;
       os.precision(3);
