@@ -228,14 +228,13 @@ std::string variability_section(Runner& R, const FidelityData& D) {
          cell(v.name, later, range, "%.1f") + " | " + cell(v.name, first, "hop_period_s", "%.3f") +
          " | " + cell(v.name, first, "apex_height_m", "%.2f") + " | " +
          cell(v.name, first, "peak_virtual_force_n", "%.0f") + " |\n";
-  // The steady spread of the plant's sources (every source but the encoder noise levels and
-  // the stand, which changes the phase logic).
+  // The steady spread of the plant's sources at sizes the fit allows.
   const std::string one = kSourceNoiseOne, more = kSourceNoiseMore;
   double lo = INFINITY, hi = -INFINITY;
   Sets noisy = {kCalibration};  // the circle the fit saw, with the more encoder noise
   for (const VariabilitySource& v : sources) {
     if (v.name == more) noisy.insert(noisy.end(), v.sets.begin(), v.sets.end());
-    if (v.name.rfind("encoder noise", 0) != 0 && v.name.rfind("a stand", 0) != 0)
+    if (v.within_fit)
       lo = std::min(lo, med(v.name, later, dev)), hi = std::max(hi, med(v.name, later, dev));
   }
   const double circle = R.get("circle_ki200", "max_tracking_error_m", {kCalibration}),

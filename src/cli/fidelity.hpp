@@ -58,6 +58,9 @@ FidelityData load_fidelity_data();
 struct VariabilitySource {
   std::string name, what;
   std::vector<std::string> sets;
+  // A source in the plant at a size the fit allows (the study's bounded spread), not an
+  // encoder noise level the fit leaves open nor a change of the phase logic.
+  bool within_fit = false;
 };
 // The sources (sizes from the committed calibration where they are its parameters). The names
 // the page's findings look up:
