@@ -116,10 +116,14 @@ void BusSystem::set_trigger(bool on, std::int64_t t_ns) {
     return;
   }
   if (!on) return;  // the firmware clears TRIGGER itself with the next valid packet
+  send_gui_packet(t_ns, pclink::kTriggerOneshot);
+}
+
+void BusSystem::send_gui_packet(std::int64_t t_ns, std::uint8_t op) {
   pclink::Command c;
-  c.op = pclink::kTriggerOneshot;
+  c.op = op;
   c.gains = sil_gains_;
-  c.trigger = 1;
+  if (op == pclink::kTriggerOneshot) c.trigger = 1;
   const auto bytes = pclink::encode(c);
   pc_send(t_ns, bytes.data(), bytes.size());
 }
@@ -157,11 +161,7 @@ void BusSystem::start() {
 
 void BusSystem::kill_bridge(std::int64_t t_ns) {
   if (sil_) {  // what the lab's GUI sent: op 0, the gains as they were
-    pclink::Command c;
-    c.op = pclink::kKillBridge;
-    c.gains = sil_gains_;
-    const auto bytes = pclink::encode(c);
-    pc_send(t_ns, bytes.data(), bytes.size());
+    send_gui_packet(t_ns, pclink::kKillBridge);
     return;
   }
   if (ideal_)

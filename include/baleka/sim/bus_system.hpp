@@ -126,6 +126,9 @@ class BusSystem {
   ControlOutput sil_out_{};    // from the firmware's telemetry: its log and feedback
   void sil_tx(int uart, std::int64_t t, const std::uint8_t* b, std::size_t n);
   void sil_rx(int uart, const SerialChannel& ch);
+  // What the lab's GUI sent for an event the firmware has no other input for: a packet of op
+  // with the last packet's gains.
+  void send_gui_packet(std::int64_t t_ns, std::uint8_t op);
   std::uint64_t ideal_cycles_ = 0;
   ControlOutput ideal_out_{};
 };
