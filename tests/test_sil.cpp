@@ -554,8 +554,10 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
   EXPECT_GT(v["circle_ki5,rho_x"], 0.99);
   EXPECT_LT(v["circle_ki500,rho_x"], 0.5);
   EXPECT_GT(v["circle_ki500,max_tracking_error_m"], 0.1);
-  // One turn: the record ends with the table (1.3 s of session, 4 s held, 10 s of turn).
-  EXPECT_NEAR(v["circle_ki5,sim_time_s"], 1.3 + 4 + 10, 1e-9);
+  // One turn: the record ends 0.05 s before the table does (1.3 s of session, 4 s held, the
+  // 10 s turn), and nothing read past the table reaches the record.
+  EXPECT_NEAR(v["circle_ki5,sim_time_s"], 1.3 + 4 + 10 - 0.05, 1e-9);
+  EXPECT_LT(v["circle_ki5,peak_virtual_force_n"], 1000.0);
   // Started from the stop, as the PC session starts it, the calibrated plant still
   // oscillates at Ki 500 with the Coulomb friction that holds it from rest; viscous damping
   // on the motors holds it, within the thesis's 0.01 m +- 0.005.

@@ -40,6 +40,8 @@ constexpr double kSilControlStart_s = 1.3;
 // A drop: the body is held while the leg settles on damped gains, then released, the
 // scenario's own gains sent at the same moment.
 constexpr double kSilDropRelease_s = 2.0;
+// How long before its table's last point a circle on the rig's firmware stops (ten cycles).
+constexpr double kSilTableMargin_s = 0.05;
 
 std::string hex(const baleka::pclink::CommandBytes& b) {
   std::string s;
@@ -137,9 +139,12 @@ std::vector<std::string> sil_sets(const std::string& file, const std::string& fi
     ev += ", " + packet_event(start, baleka::pclink::kTriggerOneshot, g);
     sets.push_back("trajectory.start_s=" + baleka::number_text(start));
     if (sc.trajectory.type == "circle") {
-      // The tree's circle tables; one turn: main.c counts its table to 4000 points, the
-      // circle's has 2000.
-      duration = std::min(duration, sc.trajectory.start_s + sc.trajectory.period_s);
+      // The tree's circle tables; one turn, short of its end by kSilTableMargin_s: main.c
+      // counts its table to 4000 points, the circle's has 2000, and from the 2000th cycle
+      // after op 31 it reads past the array (memory whose contents are not the firmware's to
+      // fix: the run would not repeat itself).
+      duration =
+          std::min(duration, sc.trajectory.start_s + sc.trajectory.period_s - kSilTableMargin_s);
       sets.push_back(
           "firmware.layout=" +
           std::filesystem::absolute(baleka::find_data_file("sil/layouts/circle_table.yaml"))
@@ -444,7 +449,7 @@ std::string write_bands(const std::string& dir, const FidelityDataOptions& o, co
   csv += "scenario,metric,nominal,median,p05,p95\n";
   auto row = [&](const std::string& sc, const std::string& m, double nom, double med, double lo,
                  double hi) {
-    csv += sc + "," + m;
+    csv += baleka::csv_field(sc) + "," + baleka::csv_field(m);
     for (double v : {nom, med, lo, hi})
       csv += "," + (std::isfinite(v) ? baleka::number_text(v) : "");
     csv += "\n";
@@ -530,7 +535,8 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
   for (std::size_t k = 0; k < sil.size(); ++k) {
     if (!err[k].empty()) throw std::runtime_error(sil[k] + " on the rig's firmware: " + err[k]);
     for (const baleka::Metric& m : got[k])
-      s += sil[k] + "," + m.name + "," + baleka::number_text(m.value) + "\n";
+      s += baleka::csv_field(sil[k]) + "," + baleka::csv_field(m.name) + "," +
+           baleka::number_text(m.value) + "\n";
   }
   const std::string out = (fs::path(dir) / fs::path(kSilFile).filename()).string();
   baleka::write_file(out, s);
@@ -590,7 +596,8 @@ std::string write_variability(const std::string& dir, const FidelityDataOptions&
           if (!err[run].empty()) throw std::runtime_error(err[run]);
           if (std::isfinite(got[run][j])) x.push_back(got[run][j]);
         }
-        csv += src[a].name + "," + win[b].name + "," + names[j];
+        csv += baleka::csv_field(src[a].name) + "," + baleka::csv_field(win[b].name) + "," +
+               baleka::csv_field(names[j]);
         const double first = got[(a * win.size() + b) * seeds][j];
         for (double v : {first, baleka::quantile(x, 0.5), baleka::quantile(x, 0.05),
                          baleka::quantile(x, 0.95)})
