@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <thread>
 
@@ -564,6 +565,17 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
   EXPECT_LT(v["circle_ki500 calibrated with motor friction,rho_x"], 0.5);
   EXPECT_GT(v["circle_ki500 calibrated with motor damping,rho_x"], 0.99);
   EXPECT_NEAR(v["circle_ki500 calibrated with motor damping,max_tracking_error_m"], 0.01, 0.005);
+  // The committed file is this tree's runs, byte for byte (docs/fidelity.md reads it).
+  const auto text = [](const fs::path& p) {
+    std::ifstream t(p);
+    return std::string(std::istreambuf_iterator<char>(t), {});
+  };
+  const std::string committed = text(find_data_file("calibrations/thesis_rig.sil.csv"));
+  if (committed.find("# firmware: " + fs::path(tree).filename().string() + "\n") !=
+      std::string::npos) {
+    EXPECT_TRUE(committed == text(dir / "thesis_rig.sil.csv"))
+        << "calibrations/thesis_rig.sil.csv is not what this build writes: regenerate it";
+  }
   // The square (the tree's own table) at Ki 500: the same two-sample law oscillates, its
   // errors by region kept beside the metrics.
   EXPECT_LT(v["square_d30mm,rho_x"], 0.5);
