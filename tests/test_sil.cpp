@@ -14,6 +14,7 @@
 #include <map>
 #include <thread>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/base/number_text.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/scenario/scenario.hpp"
@@ -267,8 +268,39 @@ TEST(SilBuild, TwoBuildsAtOnceAgree) {
 
 namespace {
 
+std::string hexof(const pclink::Command& c) {
+  std::string s;
+  const pclink::CommandBytes b = pclink::encode(c);
+  append_hex(&s, b.data(), b.size());
+  return s;
+}
+
+// The lab's GUI's session as `events:` lines: the drives enabled (op 1 at first_packet_s, op 2
+// at 1.2 s), then control started with the gains g (op 30 at 1.3 s); and op 31 at 1.5 s.
+std::string session_events(const GainSet& g, double first_packet_s = 1.1, bool trigger = false) {
+  pclink::Command we, be, st;
+  we.op = pclink::kWriteEnable;
+  be.op = pclink::kBridgeEnable;
+  st.op = pclink::kStartControl;
+  st.status = pclink::kStatusStart;
+  we.gains = be.gains = st.gains = g;
+  std::string y = "events:\n  - {t_s: " + std::to_string(first_packet_s) +
+                  ", type: pc, key: " + hexof(we) + "}\n";
+  y += "  - {t_s: 1.2, type: pc, key: " + hexof(be) + "}\n";
+  y += "  - {t_s: 1.3, type: pc, key: " + hexof(st) + "}\n";
+  if (trigger) {
+    pclink::Command tr = st;
+    tr.op = pclink::kTriggerOneshot;
+    tr.status = 0;
+    tr.trigger = 1;
+    y += "  - {t_s: 1.5, type: pc, key: " + hexof(tr) + "}\n";
+  }
+  return y;
+}
+
 // A PC-link session on the bench (body held, foot clear): the drives enabled (ops 1, 2), then
-// control started with a spring at r = 0.25 m (op 30), as the lab's GUI did.
+// control started with a spring at r = 0.25 m (op 30), as the lab's GUI did; with `square`,
+// op 31 at 1.5 s: the firmware plays its compiled table, the square.
 std::string session_yaml(const std::string& backend_block, double first_packet_s = 1.1,
                          bool square = false, const std::string& extra_events = "") {
   GainSet g;
@@ -279,37 +311,11 @@ std::string session_yaml(const std::string& backend_block, double first_packet_s
   g.kd_r = 20;
   g.ks_s = 300;
   g.kd_s = 10;
-  const auto hexof = [](const pclink::CommandBytes& b) {
-    std::string s;
-    append_hex(&s, b.data(), b.size());
-    return s;
-  };
-  pclink::Command we, be, st;
-  we.op = pclink::kWriteEnable;
-  be.op = pclink::kBridgeEnable;
-  st.op = pclink::kStartControl;
-  st.gains = g;
-  st.status = pclink::kStatusStart;
-  we.gains = be.gains = g;
-  std::string y =
-      "name: sil_session\nduration_s: 2.5\n"
-      "initial: {r_m: 0.30, hip_height_m: 0.6, body_locked: true}\n"
-      "pc_link: {mode: flashed}\nmetrics: {hops: false}\n" +
-      backend_block + "events:\n";
-  y += "  - {t_s: " + std::to_string(first_packet_s) +
-       ", type: pc, key: " + hexof(pclink::encode(we)) + "}\n";
-  y += "  - {t_s: 1.2, type: pc, key: " + hexof(pclink::encode(be)) + "}\n";
-  y += "  - {t_s: 1.3, type: pc, key: " + hexof(pclink::encode(st)) + "}\n";
-  if (square) {  // op 31 at 1.5 s: the firmware plays its compiled table, the square
-    pclink::Command tr = st;
-    tr.op = pclink::kTriggerOneshot;
-    tr.status = 0;
-    tr.trigger = 1;
-    y += "  - {t_s: 1.5, type: pc, key: " + hexof(pclink::encode(tr)) + "}\n";
-    const std::size_t at = y.find("duration_s: 2.5");
-    y.replace(at, 15, "duration_s: 4.0");
-  }
-  return y + extra_events;
+  return "name: sil_session\nduration_s: " + std::string(square ? "4.0" : "2.5") +
+         "\n"
+         "initial: {r_m: 0.30, hip_height_m: 0.6, body_locked: true}\n"
+         "pc_link: {mode: flashed}\nmetrics: {hops: false}\n" +
+         backend_block + session_events(g, first_packet_s, square) + extra_events;
 }
 
 struct SessionResult {
@@ -498,6 +504,47 @@ TEST(SilFirmware, CheckComparesTheRigsFirmwareWithAnExpectBlock) {
   EXPECT_EQ(check("  mean_latency_ms: {value: 1.715, tol_pct: 1}\n"), 1);
 }
 
+namespace {
+
+// `baleka fidelity --write-data DIR --only sil` on the tree: the SIL file's values by
+// "scenario,metric" and its text ("" if the command failed; cmd says what ran).
+struct SilData {
+  std::string cmd, text;
+  std::map<std::string, double> v;
+};
+SilData write_sil_data(const std::string& tree, const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  SilData d;
+  d.cmd = std::string(BALEKA_CLI) + " fidelity --write-data " + dir.string() +
+          " --only sil --firmware " + tree + " > " + (dir / "log").string() + " 2>&1";
+  const int rc = std::system(d.cmd.c_str());
+  if (!WIFEXITED(rc) || WEXITSTATUS(rc) != 0) return d;
+  std::ifstream in(dir / "thesis_rig.sil.csv");
+  for (std::string line; std::getline(in, line);) {
+    d.text += line + "\n";
+    const std::vector<std::string> f = split_csv(line);
+    if (!line.empty() && line[0] != '#' && f.size() == 3)
+      d.v[f[0] + "," + f[1]] = std::atof(f[2].c_str());
+  }
+  return d;
+}
+
+// The error loading `yaml` gives ("": it loads), written to the temporary file `name`.
+std::string load_error(const std::string& name, const std::string& yaml) {
+  const fs::path f = fs::temp_directory_path() / name;
+  std::ofstream(f) << yaml;
+  try {
+    load_scenario(f.string());
+    return std::string();
+  } catch (const ScenarioError& e) {
+    return std::string(e.what());
+  }
+}
+
+}  // namespace
+
 // The fidelity page's firmware column: the force calibration's set-point steps, sent as op 30
 // packets, load the rig's firmware's 200 N/m radial spring as a spring (the gradient of the
 // floor's force against the set-point's offset needs the steps: one plateau has none), and
@@ -505,22 +552,9 @@ TEST(SilFirmware, CheckComparesTheRigsFirmwareWithAnExpectBlock) {
 // scenario's 5 %).
 TEST(SilFirmware, TheFidelityRunsSendTheScenariosSetPointStepsAsPackets) {
   NEED_TREE();
-  const fs::path dir = fs::temp_directory_path() / "baleka-sil-fidelity";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string cmd = std::string(BALEKA_CLI) + " fidelity --write-data " + dir.string() +
-                          " --only sil --firmware " + tree + " > " + (dir / "log").string() +
-                          " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
-  std::ifstream in(dir / "thesis_rig.sil.csv");
-  std::map<std::string, double> v;
-  for (std::string line; std::getline(in, line);) {
-    const std::size_t a = line.find(','), b = line.rfind(',');
-    if (line.empty() || line[0] == '#' || a == b) continue;
-    if (line.compare(0, a, "force_calibration") == 0 || line.compare(0, a, "current_tracking") == 0)
-      v[line.substr(0, b)] = std::atof(line.c_str() + b + 1);
-  }
+  SilData d = write_sil_data(tree, "baleka-sil-fidelity");
+  ASSERT_FALSE(d.text.empty()) << d.cmd;
+  std::map<std::string, double>& v = d.v;
   ASSERT_EQ(v.count("force_calibration,force_gradient_n_per_m"), 1u);
   EXPECT_NEAR(v["force_calibration,force_gradient_n_per_m"], 200.0, 2.0);
   ASSERT_EQ(v.count("current_tracking,current_tracking_error_pct"), 1u);
@@ -535,21 +569,9 @@ TEST(SilFirmware, TheFidelityRunsSendTheScenariosSetPointStepsAsPackets) {
 // the 0.063 m/s turn would add its lag), and at Ki 500 the firmware's law oscillates.
 TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the square's
   NEED_TREE();
-  const fs::path dir = fs::temp_directory_path() / "baleka-sil-circle";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const std::string cmd = std::string(BALEKA_CLI) + " fidelity --write-data " + dir.string() +
-                          " --only sil --firmware " + tree + " > " + (dir / "log").string() +
-                          " 2>&1";
-  const int rc = std::system(cmd.c_str());
-  ASSERT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 0) << cmd;
-  std::ifstream in(dir / "thesis_rig.sil.csv");
-  std::map<std::string, double> v;
-  for (std::string line; std::getline(in, line);) {
-    const std::size_t b = line.rfind(',');
-    if (!line.empty() && line[0] != '#' && b != std::string::npos)
-      v[line.substr(0, b)] = std::atof(line.c_str() + b + 1);
-  }
+  SilData d = write_sil_data(tree, "baleka-sil-circle");
+  ASSERT_FALSE(d.text.empty()) << d.cmd;
+  std::map<std::string, double>& v = d.v;
   ASSERT_EQ(v.count("circle_ki5,max_tracking_error_m"), 1u);
   EXPECT_NEAR(v["circle_ki5,max_tracking_error_m"], 0.45 - 0.44, 0.001);
   EXPECT_GT(v["circle_ki5,rho_x"], 0.99);
@@ -573,7 +595,7 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
   const std::string committed = text(find_data_file("calibrations/thesis_rig.sil.csv"));
   if (committed.find("# firmware: " + fs::path(tree).filename().string() + "\n") !=
       std::string::npos) {
-    EXPECT_TRUE(committed == text(dir / "thesis_rig.sil.csv"))
+    EXPECT_TRUE(committed == d.text)
         << "calibrations/thesis_rig.sil.csv is not what this build writes: regenerate it";
   }
   // The square (the tree's own table) at Ki 500: the same two-sample law oscillates, its
@@ -585,18 +607,11 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
 
 TEST(SilFirmware, ATableUnderSilNeedsTheOp31ThatPlaysIt) {
   NEED_TREE();
-  const fs::path f = fs::temp_directory_path() / "sil_table.yaml";
   const auto load = [&](const std::string& extra) {
-    std::ofstream(f) << session_yaml(
-                            "firmware: {backend: sil, source: " + tree +
-                            "}\ntrajectory: {type: circle, period_s: 10, start_s: 1.5}\n") +
-                            extra;
-    try {
-      load_scenario(f.string());
-      return std::string();
-    } catch (const ScenarioError& e) {
-      return std::string(e.what());
-    }
+    return load_error("sil_table.yaml",
+                      session_yaml("firmware: {backend: sil, source: " + tree +
+                                   "}\ntrajectory: {type: circle, period_s: 10, start_s: 1.5}\n") +
+                          extra);
   };
   const std::string none = load("");
   EXPECT_NE(none.find("trajectory.start_s"), std::string::npos) << none;
@@ -606,15 +621,9 @@ TEST(SilFirmware, ATableUnderSilNeedsTheOp31ThatPlaysIt) {
 }
 
 TEST(SilFirmware, ALayoutIsForATreeBuiltUnderSil) {
-  const fs::path f = fs::temp_directory_path() / "sil_layout_key.yaml";
   const auto err = [&](const std::string& firmware) {
-    std::ofstream(f) << "name: sil_layout_key\nduration_s: 1\nfirmware: " + firmware + "\n";
-    try {
-      load_scenario(f.string());
-      return std::string();
-    } catch (const ScenarioError& e) {
-      return std::string(e.what());
-    }
+    return load_error("sil_layout_key.yaml",
+                      "name: sil_layout_key\nduration_s: 1\nfirmware: " + firmware + "\n");
   };
   const std::string builtin = err("{layout: circle.yaml}");
   EXPECT_NE(builtin.find("firmware.layout"), std::string::npos) << builtin;
@@ -642,18 +651,6 @@ TEST(SilFirmware, TheArcSwingAtKi200DecaysAsTheRigsOnceTheBuiltinActsAsLate) {
   g.ki_r = g.ki_s = 200;
   g.ks_r = g.ks_s = 800;
   g.kd_r = g.kd_s = 20;
-  const auto hexof = [](const pclink::Command& c) {
-    std::string s;
-    const pclink::CommandBytes b = pclink::encode(c);
-    append_hex(&s, b.data(), b.size());
-    return s;
-  };
-  pclink::Command we, be, st;
-  we.op = pclink::kWriteEnable;
-  be.op = pclink::kBridgeEnable;
-  st.op = pclink::kStartControl;
-  st.status = pclink::kStatusStart;
-  we.gains = be.gains = st.gains = g;
   const auto swing = [&](const std::string& block, const std::string& name) {
     const fs::path f = fs::temp_directory_path() / (name + ".yaml");
     std::ofstream(f)
@@ -661,9 +658,7 @@ TEST(SilFirmware, TheArcSwingAtKi200DecaysAsTheRigsOnceTheBuiltinActsAsLate) {
                "\nduration_s: 4.8\n"
                "initial: {r_m: 0.364, theta_rad: -0.2783, hip_height_m: 0.7, "
                "body_locked: true}\npc_link: {mode: flashed}\nmetrics: {hops: false}\n" +
-               block + "events:\n  - {t_s: 1.1, type: pc, key: " + hexof(we) +
-               "}\n  - {t_s: 1.2, type: pc, key: " + hexof(be) +
-               "}\n  - {t_s: 1.3, type: pc, key: " + hexof(st) + "}\n";
+               block + session_events(g);
     const Scenario sc = load_scenario(f.string());
     auto ctl = make_scenario_controller(sc);
     Runner r(sc.run, ctl.get());
