@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/base/number_text.hpp"
 #include "baleka/bus/crc.hpp"
 #include "baleka/control/flashed_controller.hpp"
 #include "baleka/control/vm_controller.hpp"
@@ -708,4 +710,36 @@ TEST(PcLinkPhaseTable, Op31FiresTable91sJumpWithThePcsStanceGains) {
   // A jump as table 9.1's (the scenario's own trigger gives an apex of 0.40 m).
   EXPECT_GT(z_max - z_fire, 0.30);
   EXPECT_EQ(ses.runner().firmware().counters().gain_loads, 2u);
+}
+
+// A `pc` event's bytes as text: what append_hex writes (spaced or not, either case) reads back
+// to the same bytes, a command's 69 still decoding to its op and gains; half a byte, another
+// character or no digits at all are refused.
+TEST(PcBytes, HexTextReadsBackToTheBytesItWasWrittenFrom) {
+  pclink::Command c;
+  c.op = pclink::kStartControl;
+  c.status = pclink::kStatusStart;
+  c.gains.r_cmd = 0.3125f;
+  const pclink::CommandBytes b = pclink::encode(c);
+  std::string spaced, plain;
+  append_hex(&spaced, b.data(), b.size(), ' ');
+  append_hex(&plain, b.data(), b.size());
+  std::string lower = plain;
+  for (char& ch : lower) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  for (const std::string& text :
+       {spaced, plain, lower, " " + plain.substr(0, 1) + " " + plain.substr(1)}) {
+    std::vector<std::uint8_t> got;
+    ASSERT_TRUE(parse_hex(text, &got)) << text;
+    ASSERT_EQ(got.size(), b.size());
+    EXPECT_TRUE(std::equal(got.begin(), got.end(), b.begin()));
+    EXPECT_EQ(pclink::decode_command(got.data()).op, pclink::kStartControl);
+    EXPECT_EQ(pclink::decode_command(got.data()).gains.r_cmd, 0.3125f);
+  }
+  std::vector<std::uint8_t> got{1};
+  EXPECT_FALSE(parse_hex(plain.substr(1), &got));  // an odd count
+  EXPECT_TRUE(got.empty());
+  EXPECT_FALSE(parse_hex("7E5G", &got));
+  EXPECT_FALSE(parse_hex("7E,5B", &got));
+  EXPECT_FALSE(parse_hex("", &got));
+  EXPECT_FALSE(parse_hex("   ", &got));
 }

@@ -33,4 +33,31 @@ void append_hex(std::string* out, const std::uint8_t* bytes, std::size_t n, char
   }
 }
 
+bool parse_hex(const std::string& text, std::vector<std::uint8_t>* out) {
+  out->clear();
+  int high = -1;
+  for (char c : text) {
+    if (c == ' ') continue;
+    const int d = c >= '0' && c <= '9'   ? c - '0'
+                  : c >= 'a' && c <= 'f' ? c - 'a' + 10
+                  : c >= 'A' && c <= 'F' ? c - 'A' + 10
+                                         : -1;
+    if (d < 0) {
+      out->clear();
+      return false;
+    }
+    if (high < 0) {
+      high = d;
+    } else {
+      out->push_back(static_cast<std::uint8_t>(high * 16 + d));
+      high = -1;
+    }
+  }
+  if (high >= 0 || out->empty()) {
+    out->clear();
+    return false;
+  }
+  return true;
+}
+
 }  // namespace baleka

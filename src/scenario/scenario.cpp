@@ -8,7 +8,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -459,12 +458,8 @@ TimedEvent read_event(const YAML::Node& ev, const YAML::Node& src, const std::st
   if (e.kind == TimedEvent::Kind::pc_bytes) {
     if (!rc.firmware.pc_link)
       ctx.fail(src, p + ".type", "pc bytes need the PC link (pc_link.mode flashed or phase_table)");
-    std::string digits;
-    for (char ch : e.key)
-      if (ch != ' ') digits += ch;
-    const bool hex = digits.size() % 2 == 0 && !digits.empty() &&
-                     digits.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
-    if (!hex)
+    std::vector<std::uint8_t> bytes;
+    if (!parse_hex(e.key, &bytes))
       ctx.fail(src, p + ".key", "pc: expected the bytes as hex digit pairs (spaces between)");
   }
   if (e.t_s > rc.duration_s) ctx.fail(src, p + ".t_s", "after the end of the run");
@@ -1079,16 +1074,8 @@ void derive_timeline(const YAML::Node& root, YAML::Node r, const Ctx& ctx,
       if (std::fabs(e.t_s - tj.start_s) > cycle_s) continue;
       sent = sent || e.kind == TimedEvent::Kind::trigger;  // sent as op 31
       if (e.kind != TimedEvent::Kind::pc_bytes) continue;
-      std::string digits;
-      for (char ch : e.key)
-        if (ch != ' ') digits += ch;
       std::vector<std::uint8_t> b;
-      for (std::size_t i = 0; i + 1 < digits.size(); i += 2) {
-        unsigned v = 0;
-        if (std::sscanf(digits.c_str() + i, "%2x", &v) != 1) break;
-        b.push_back(static_cast<std::uint8_t>(v));
-      }
-      sent = sent || (b.size() == pclink::kCommandBytes &&
+      sent = sent || (parse_hex(e.key, &b) && b.size() == pclink::kCommandBytes &&
                       pclink::decode_command(b.data()).op == pclink::kTriggerOneshot);
     }
     if (!sent)

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "baleka/base/conventions.hpp"
+#include "baleka/base/number_text.hpp"
 
 namespace baleka {
 
@@ -15,12 +16,6 @@ std::int64_t to_ns(double s) {
   return std::llround(s * 1e9);
 }
 
-int hex_digit(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
 }  // namespace
 
 Runner::Runner(const RunConfig& cfg, Controller* controller)
@@ -99,13 +94,8 @@ void Runner::apply_events() {
         break;
       case TimedEvent::Kind::pc_bytes: {
         std::vector<std::uint8_t> b;
-        for (std::size_t i = 0; i + 1 < e.key.size(); i += 2) {
-          while (i < e.key.size() && e.key[i] == ' ') ++i;  // bytes may be spaced
-          if (i + 1 >= e.key.size()) break;
-          const int hi = hex_digit(e.key[i]), lo = hex_digit(e.key[i + 1]);
-          if (hi < 0 || lo < 0) throw std::invalid_argument("pc bytes: not hex: '" + e.key + "'");
-          b.push_back(static_cast<std::uint8_t>(hi * 16 + lo));
-        }
+        if (!parse_hex(e.key, &b))
+          throw std::invalid_argument("pc bytes: not hex: '" + e.key + "'");
         bus_.pc_send(t_ns_, b.data(), b.size());
         break;
       }

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace baleka {
 
@@ -20,5 +21,8 @@ std::string number_text(double v, NumberStyle style = NumberStyle::shortest);
 // Bytes as text: two upper-case hex digits a byte, `separator` between bytes ('\0': none), as
 // the bus captures, the PC link's recorded inputs and the `pc` events write them.
 void append_hex(std::string* out, const std::uint8_t* bytes, std::size_t n, char separator = '\0');
+// And read back: hex digit pairs, either case, spaces anywhere ignored. False (out left
+// empty) for no digits, an odd count or any other character.
+bool parse_hex(const std::string& text, std::vector<std::uint8_t>* out);
 
 }  // namespace baleka
