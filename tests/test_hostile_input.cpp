@@ -323,8 +323,14 @@ TEST(RoundThree, ALongSessionsInputsAreKeptAndReplay) {
   ASSERT_EQ(testing_runs::run_to(again, (d / "replay").string()).status, RunStatus::done);
   for (const char* f : {"trajectory.csv", "summary.json", "scenario.resolved.yaml", "inputs.csv"})
     EXPECT_EQ(slurp(d / "live" / f), slurp(d / "replay" / f)) << f;
-  // A bad row names the file and its line.
+  // A spreadsheet's quoting reads as the same row (RFC 4180, as results.csv).
   std::string csv = slurp(d / "live/inputs.csv");
+  const std::string plain = csv;
+  csv.replace(csv.find(",pc,7E"), 4, ",\"pc\",");
+  put(d / "live/inputs.csv", csv);
+  EXPECT_EQ(load_scenario((d / "live/scenario.resolved.yaml").string()).run.events.size(), 6000u);
+  csv = plain;
+  // A bad row names the file and its line.
   csv.replace(csv.find(",pc,7E"), 6, ",pc,ZZ");
   put(d / "live/inputs.csv", csv);
   const std::string e =

@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
@@ -106,16 +107,10 @@ std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> read_
   std::ifstream in(fs::path(dir) / "trajectory.csv");
   std::string line;
   if (!std::getline(in, line)) return cols;
-  std::vector<std::string> header;
-  {
-    std::stringstream ss(line);
-    for (std::string c; std::getline(ss, c, ',');) header.push_back(c);
-  }
+  const std::vector<std::string> header = split_csv(line);
   while (std::getline(in, line)) {
-    std::stringstream ss(line);
-    std::vector<std::string> cells;
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
-    if (cells.empty()) continue;
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = split_csv(line);
     char* end = nullptr;
     const double t = std::strtod(cells[0].c_str(), &end);
     if (end == cells[0].c_str()) continue;

@@ -16,6 +16,7 @@
 #include <set>
 #include <sstream>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/base/number_text.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/observe/recorder.hpp"
@@ -501,10 +502,7 @@ void for_each_input(const std::string& text, const std::string& file,
       continue;
     }
     if (row.empty()) continue;
-    std::vector<std::string> cell;
-    std::stringstream rs(row);
-    for (std::string c; std::getline(rs, c, ',');) cell.push_back(c);
-    if (!row.empty() && row.back() == ',') cell.push_back("");
+    const std::vector<std::string> cell = split_csv(row);
     if (cell.size() != 5)
       throw ScenarioError(file, line, "recorded_inputs",
                           "expected 5 cells (t_s, type, key, value, duration_s), got " +
@@ -592,7 +590,7 @@ std::string inputs_csv(const std::vector<EventInput>& inputs) {
   std::string csv = std::string(kInputsHeader) + "\n";
   for (const EventInput& e : inputs) {
     append_number(&csv, e.t_s);
-    csv += "," + e.type + "," + e.key + ",";
+    csv += "," + csv_field(e.type) + "," + csv_field(e.key) + ",";
     if (e.type == "set" || e.type == "force") append_number(&csv, e.value);
     csv += ",";
     if (e.type == "force") append_number(&csv, e.duration_s);
