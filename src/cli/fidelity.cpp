@@ -49,7 +49,7 @@ struct Runner {
   std::map<std::string, SquareErrors> squares;
   SquareErrors square(Sets sets) {
     if (sil_mode) {
-      auto v = [&](const char* m) { return data ? data->sil_value("square_d30mm", m) : NAN; };
+      auto v = [&](const char* m) { return sil("square_d30mm", m); };
       return {v(SquareErrors::kTopEdge), v(SquareErrors::kCorners), v(SquareErrors::kMax),
               v(SquareErrors::kTimeOfMax)};
     }
@@ -63,8 +63,7 @@ struct Runner {
     SquareErrors e;
     baleka::Session ses(sc);
     baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
-      if (row && st.controller_runs > 0 && st.t >= sc.trajectory.start_s)
-        e.add(st.t, st.truth.foot_x, st.truth.foot_z, st.diag.r_cmd, st.diag.s_cmd);
+      e.add(sc.trajectory.start_s, st, row);
       return true;
     });
     ses.run({&rows});
@@ -74,8 +73,11 @@ struct Runner {
   // The "rig's firmware" column: the committed SIL runs (sil_mode), NaN for what they lack.
   const FidelityData* data = nullptr;
   bool sil_mode = false;
+  double sil(const std::string& scenario, const char* metric) const {
+    return data ? data->sil_value(scenario, metric) : NAN;
+  }
   double get(const std::string& scenario, const char* metric, const Sets& sets = {}) {
-    if (sil_mode) return sets.empty() && data ? data->sil_value(scenario, metric) : NAN;
+    if (sil_mode) return sets.empty() ? sil(scenario, metric) : NAN;
     const double* v = run(scenario, sets).find(metric);
     return v ? *v : NAN;
   }
@@ -649,22 +651,20 @@ void spring_damper_section(FidelityTable& t) {
   // The builtin released where the firmware's run releases the leg, to tell the release
   // from the firmware.
   const Sets at_stop = {"initial.r_m=0.44"};
-  t.header(
-      "Virtual spring-damper, leg in the air (9.3)",
-      "the model's plant as it is (the \"model\" column's), its scenario behind the lab's "
-      "PC session (op 1, op 2, then op 30 with the scenario's gains at 1.3 s), on the "
-      "firmware's own law. Until op 30 the leg hangs on its r = 0.44 m stop, so op 30 "
-      "releases it 0.14 m beyond the set-point, not 0.13 m: the builtin released there too "
-      "gives " +
-          f(t.R.get("spring_damper_ks200", "natural_frequency_rad_s", at_stop), "%.2f") +
-          " rad/s and zeta " + f(t.R.get("spring_damper_ks200", "damping_ratio", at_stop), "%.4f") +
-          " at ks 200 (the firmware: " +
-          f(t.R.data ? t.R.data->sil_value("spring_damper_ks200", "natural_frequency_rad_s") : NAN,
-            "%.2f") +
-          " and " +
-          f(t.R.data ? t.R.data->sil_value("spring_damper_ks200", "damping_ratio") : NAN, "%.4f") +
-          "): the difference between the columns is the release, not the firmware. The "
-          "joint topology: \"-\", the firmware has the radial-arc law only.");
+  t.header("Virtual spring-damper, leg in the air (9.3)",
+           "the model's plant as it is (the \"model\" column's), its scenario behind the lab's "
+           "PC session (op 1, op 2, then op 30 with the scenario's gains at 1.3 s), on the "
+           "firmware's own law. Until op 30 the leg hangs on its r = 0.44 m stop, so op 30 "
+           "releases it 0.14 m beyond the set-point, not 0.13 m: the builtin released there too "
+           "gives " +
+               f(t.R.get("spring_damper_ks200", "natural_frequency_rad_s", at_stop), "%.2f") +
+               " rad/s and zeta " +
+               f(t.R.get("spring_damper_ks200", "damping_ratio", at_stop), "%.4f") +
+               " at ks 200 (the firmware: " +
+               f(t.R.sil("spring_damper_ks200", "natural_frequency_rad_s"), "%.2f") + " and " +
+               f(t.R.sil("spring_damper_ks200", "damping_ratio"), "%.4f") +
+               "): the difference between the columns is the release, not the firmware. The "
+               "joint topology: \"-\", the firmware has the radial-arc law only.");
   const char* th[] = {"14.14", "20.00", "24.49"};
   int k = 0;
   for (const char* ks : {"100", "200", "300"}) {
@@ -859,8 +859,7 @@ void current_tracking_section(FidelityTable& t) {
 void circle_tracking_section(FidelityTable& t) {
   // Max deviation on both backends, and the builtin started where the firmware's run starts.
   auto dev = [&](const char* sc, bool sil) {
-    return f(sil ? (t.R.data ? t.R.data->sil_value(sc, "max_tracking_error_m") : NAN)
-                 : t.R.get(sc, "max_tracking_error_m"),
+    return f(sil ? t.R.sil(sc, "max_tracking_error_m") : t.R.get(sc, "max_tracking_error_m"),
              "%.4f");
   };
   const Sets from_stop = {"initial.r_m=0.44", "initial.theta_rad=0"};
@@ -908,8 +907,7 @@ void circle_tracking_section(FidelityTable& t) {
 
 // Square tracking with motor spacing d = 30 mm (9.8.2).
 void square_tracking_section(FidelityTable& t) {
-  const double sil_rho =
-      t.R.data ? t.R.data->sil_value("square_d30mm", "rho_x") : static_cast<double>(NAN);
+  const double sil_rho = t.R.sil("square_d30mm", "rho_x");
   t.header("Square tracking with motor spacing d = 30 mm (9.8.2)",
            "the model's plant as it is, the tree's own table, the square (4000 points, 5 s a "
            "side; ctest -R Op31PlaysTheRigsSquare), played by op 31 at the scenario's start, "

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "baleka/scenario/worker_pool.hpp"
+#include "baleka/sim/runner.hpp"
 
 std::string fidelity_markdown();
 
@@ -46,8 +47,9 @@ struct SquareErrors {
   static constexpr const char* kCorners = "square_reach_error_m";
   static constexpr const char* kMax = "square_max_error_m";
   static constexpr const char* kTimeOfMax = "square_max_error_t_s";
-  // One sample: the foot at (x, y), the set-point (r_cmd, s_cmd), at t.
-  void add(double t, double x, double y, double r_cmd, double s_cmd);
+  // One logged step of a run whose table starts at start_s (rows of the log only, once the
+  // controller runs and the table plays).
+  void add(double start_s, const baleka::StepSample& st, bool row);
 };
 
 // The committed files, from the data directory (a file that is missing: left empty).

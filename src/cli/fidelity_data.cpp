@@ -13,6 +13,7 @@
 #include "baleka/base/number_text.hpp"
 #include "baleka/control/gain_set.hpp"
 #include "baleka/control/kinematics.hpp"
+#include "baleka/control/setpoint_fields.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/fit/fit.hpp"
 #include "baleka/fit/predict.hpp"
@@ -49,23 +50,6 @@ std::string hex(const baleka::pclink::CommandBytes& b) {
   return s;
 }
 
-// A scenario's first phase as the eleven gains a packet carries.
-baleka::GainSet gains_of(const baleka::Scenario& sc) {
-  const baleka::VmSetpoint& sp = sc.vm.phases.phases[0].sp;
-  baleka::GainSet g;
-  g.r_cmd = static_cast<float>(sp.r_cmd);
-  g.s_cmd = static_cast<float>(sp.s_cmd);
-  g.k_r = static_cast<float>(sp.radial.scale);
-  g.k_s = static_cast<float>(sp.tangential.scale);
-  g.ki_r = static_cast<float>(sp.radial.ki);
-  g.ki_s = static_cast<float>(sp.tangential.ki);
-  g.ks_r = static_cast<float>(sp.radial.ks);
-  g.kd_r = static_cast<float>(sp.radial.kd);
-  g.ks_s = static_cast<float>(sp.tangential.ks);
-  g.kd_s = static_cast<float>(sp.tangential.kd);
-  return g;
-}
-
 std::string packet_event(double t, std::uint8_t op, const baleka::GainSet& g) {
   baleka::pclink::Command c;
   c.op = op;
@@ -76,23 +60,14 @@ std::string packet_event(double t, std::uint8_t op, const baleka::GainSet& g) {
          "}";
 }
 
-// The gain a `set` event of a one-phase scenario changes (controller.phases.<the phase>.KEY),
+// The field a `set` event of a one-phase scenario changes (controller.phases.<the phase>.NAME),
 // or null: the events a packet can carry.
-float* gain_of(baleka::GainSet& g, const std::string& key) {
+double* field_of(baleka::VmSetpoint& sp, const std::string& key) {
   const std::string pre = "controller.phases.";
   const std::size_t dot = key.find('.', pre.size());
   if (key.compare(0, pre.size(), pre) != 0 || dot == std::string::npos) return nullptr;
-  const std::string k = key.substr(dot + 1);
-  if (k == "r_cmd") return &g.r_cmd;
-  if (k == "s_cmd") return &g.s_cmd;
-  if (k == "radial.ks") return &g.ks_r;
-  if (k == "radial.kd") return &g.kd_r;
-  if (k == "radial.ki") return &g.ki_r;
-  if (k == "radial.scale") return &g.k_r;
-  if (k == "tangential.ks") return &g.ks_s;
-  if (k == "tangential.kd") return &g.kd_s;
-  if (k == "tangential.ki") return &g.ki_s;
-  if (k == "tangential.scale") return &g.k_s;
+  for (const baleka::SetpointField& f : baleka::setpoint_fields())
+    if (key.compare(dot + 1, std::string::npos, f.name) == 0) return f.of(&sp);
   return nullptr;
 }
 
@@ -104,14 +79,15 @@ float* gain_of(baleka::GainSet& g, const std::string& key) {
 std::vector<std::string> sil_sets(const std::string& file, const std::string& firmware) {
   const baleka::Scenario sc = baleka::load_scenario(file);
   const bool drop = sc.run.init.foot_clearance_m > 0.05 && !sc.run.init.body_locked;
-  baleka::GainSet g = gains_of(sc);
+  baleka::VmSetpoint sp = sc.vm.phases.phases[0].sp;  // the scenario's first phase
   const bool table = sc.trajectory.type != "none" && !sc.vm.trajectory.empty();
   if (table) {  // held at the table's first point until op 31 plays it
     const baleka::TrajectoryPoint& p = sc.vm.trajectory.front();
     const baleka::Polar q = baleka::to_polar({p.x, p.y});
-    g.r_cmd = static_cast<float>(q.r);
-    g.s_cmd = static_cast<float>(q.r * q.theta);
+    sp.r_cmd = q.r;
+    sp.s_cmd = q.r * q.theta;
   }
+  baleka::GainSet g = baleka::gains_of(sp);
   baleka::GainSet first = g;
   if (drop) first.kd_r = 20;  // settle before the release
   std::string ev = "events=[" + packet_event(1.1, baleka::pclink::kWriteEnable, first) + ", " +
@@ -122,14 +98,15 @@ std::vector<std::string> sil_sets(const std::string& file, const std::string& fi
     ev += ", " + packet_event(kSilDropRelease_s, baleka::pclink::kStartControl, g) +
           ", {t_s: " + baleka::number_text(kSilDropRelease_s) + ", type: release_body}";
   for (const baleka::TimedEvent& e : sc.run.events) {
-    float* gain = e.kind == baleka::TimedEvent::Kind::set && sc.vm.phases.nphases == 1
-                      ? gain_of(g, e.key)
-                      : nullptr;
-    if (!gain)
+    double* field = e.kind == baleka::TimedEvent::Kind::set && sc.vm.phases.nphases == 1
+                        ? field_of(sp, e.key)
+                        : nullptr;
+    if (!field)
       throw std::runtime_error(file + ": an event at " + baleka::number_text(e.t_s) +
                                " s the lab's PC session cannot send (only a one-phase "
                                "scenario's gain or set-point)");
-    *gain = static_cast<float>(e.value);
+    *field = e.value;
+    g = baleka::gains_of(sp);
     ev += ", " + packet_event(e.t_s + shift, baleka::pclink::kStartControl, g);
   }
   double duration = sc.run.duration_s;
@@ -160,11 +137,12 @@ std::vector<std::string> sil_sets(const std::string& file, const std::string& fi
 
 }  // namespace
 
-void SquareErrors::add(double t, double x, double y, double r_cmd, double s_cmd) {
-  if (!(r_cmd > 0)) return;
-  const baleka::FootXY target = baleka::to_xy({r_cmd, s_cmd / r_cmd});
-  const double err = std::hypot(target.x - x, target.y - y);
-  if (err > max) max = err, t_max = t;
+void SquareErrors::add(double start_s, const baleka::StepSample& st, bool row) {
+  const double r_cmd = st.diag.r_cmd;
+  if (!row || st.controller_runs == 0 || st.t < start_s || !(r_cmd > 0)) return;
+  const baleka::FootXY target = baleka::to_xy({r_cmd, st.diag.s_cmd / r_cmd});
+  const double err = std::hypot(target.x - st.truth.foot_x, target.y - st.truth.foot_z);
+  if (err > max) max = err, t_max = st.t;
   if (target.y > -0.255 && std::fabs(target.x) < 0.08) top_edge = std::max(top_edge, err);
   if (r_cmd >= 0.4399) corners = std::max(corners, err);
 }
@@ -488,11 +466,9 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
   std::vector<SilVariant> runs;
   for (const std::string& sc : fidelity_sil_scenarios()) runs.push_back({sc, sc, {}});
   for (const SilVariant& v : fidelity_sil_variants()) runs.push_back(v);
-  std::vector<std::string> sil;
-  for (const SilVariant& r : runs) sil.push_back(r.name);
-  std::vector<std::vector<baleka::Metric>> got(sil.size());
-  std::vector<std::string> err(sil.size());
-  if (!on_pool(sil.size(), o, "rig's firmware", say, [&](std::size_t k) {
+  std::vector<std::vector<baleka::Metric>> got(runs.size());
+  std::vector<std::string> err(runs.size());
+  if (!on_pool(runs.size(), o, "rig's firmware", say, [&](std::size_t k) {
         try {
           const std::string f = baleka::find_data_file("scenarios/" + runs[k].scenario + ".yaml");
           std::vector<std::string> sets = runs[k].sets;
@@ -501,8 +477,7 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
           baleka::Session ses(sc);  // it keeps a reference to sc
           SquareErrors sq;
           baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
-            if (row && st.controller_runs > 0 && st.t >= sc.trajectory.start_s)
-              sq.add(st.t, st.truth.foot_x, st.truth.foot_z, st.diag.r_cmd, st.diag.s_cmd);
+            sq.add(sc.trajectory.start_s, st, row);
             return true;
           });
           ses.run({&rows});
@@ -532,10 +507,11 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
       "# named with words after it is a variant on another plant (fidelity.hpp).\n"
       "# firmware: " +
       fs::path(fw).filename().string() + "\nscenario,metric,value\n";
-  for (std::size_t k = 0; k < sil.size(); ++k) {
-    if (!err[k].empty()) throw std::runtime_error(sil[k] + " on the rig's firmware: " + err[k]);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    if (!err[k].empty())
+      throw std::runtime_error(runs[k].name + " on the rig's firmware: " + err[k]);
     for (const baleka::Metric& m : got[k])
-      s += baleka::csv_field(sil[k]) + "," + baleka::csv_field(m.name) + "," +
+      s += baleka::csv_field(runs[k].name) + "," + baleka::csv_field(m.name) + "," +
            baleka::number_text(m.value) + "\n";
   }
   const std::string out = (fs::path(dir) / fs::path(kSilFile).filename()).string();

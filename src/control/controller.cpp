@@ -109,11 +109,7 @@ bool VirtualModelController::set(int index, double v) {
 }
 
 bool VirtualModelController::load_gains(const GainSet& g) {
-  VmSetpoint& sp = pm_.mutable_phase(pm_.phase()).sp;
-  sp.r_cmd = g.r_cmd;
-  sp.s_cmd = g.s_cmd;
-  sp.radial = {g.ks_r, g.kd_r, g.ki_r, g.k_r};
-  sp.tangential = {g.ks_s, g.kd_s, g.ki_s, g.k_s};
+  pm_.mutable_phase(pm_.phase()).sp = setpoint_of(g);
   vm_.set_torque_constant(g.k_i);
   return true;
 }

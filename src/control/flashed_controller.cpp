@@ -49,11 +49,7 @@ bool FlashedController::load_gains(const GainSet& g) {
 void FlashedController::step(const ControlInput& in, ControlOutput* out) {
   const JointFeedback j = in.decoded();
   const VmState x{j.phi[0], j.phi[1], j.dphi[0], j.dphi[1]};
-  VmSetpoint sp;
-  sp.radial = {g_.ks_r, g_.kd_r, g_.ki_r, g_.k_r};
-  sp.tangential = {g_.ks_s, g_.kd_s, g_.ki_s, g_.k_s};
-  sp.r_cmd = g_.r_cmd;
-  sp.s_cmd = g_.s_cmd;
+  VmSetpoint sp = setpoint_of(g_);
   out->kill_bridge = false;
   out->clear_trigger = false;
   if (in.trigger) {

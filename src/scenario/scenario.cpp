@@ -906,12 +906,10 @@ void derive_firmware_backend(const YAML::Node& root, const Ctx& ctx, Scenario* s
   RunConfig& rc = sc->run;
   const bool sil = sc->firmware_backend == "sil";
   if (!sil) {
-    for (const char* k : {"firmware.source", "firmware.library", "firmware.layout"})
-      if (!(k == std::string("firmware.source")    ? sc->firmware_source
-            : k == std::string("firmware.library") ? sc->firmware_library
-                                                   : sc->firmware_layout)
-               .empty())
-        ctx.fail(at(root, k), k, "needs firmware.backend: sil");
+    for (const auto& [k, v] : {std::make_pair("firmware.source", &sc->firmware_source),
+                               std::make_pair("firmware.library", &sc->firmware_library),
+                               std::make_pair("firmware.layout", &sc->firmware_layout)})
+      if (!v->empty()) ctx.fail(at(root, k), k, "needs firmware.backend: sil");
     return;
   }
   if (rc.ideal_bus)
