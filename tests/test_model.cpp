@@ -92,23 +92,28 @@ TEST(Model, FootSiteMatchesForwardMapAcrossTheWorkspace) {
 TEST(Model, FreeFallOnTheGuideIsNinePointFiveOne) {
   // The leg is held stiff (a joint PD, as the controller would), so the whole 2.2 kg falls
   // together; a limp leg would swing against the body as the guide's friction brakes it.
-  Plant p;
-  InitialState s;
-  s.hip_height_m = 1.5;
-  s.r_m = 0.3;
-  p.reset(s);
-  const MotorAngles q0 = p.motor_angles();
-  const int n = static_cast<int>(0.3 / p.timestep_s());
-  double v1 = 0;
-  for (int i = 0; i < n; ++i) {
-    const auto q = p.motor_angles();
-    const auto w = p.motor_velocities();
-    p.step({-40 * (q.phi1 - q0.phi1) - 0.5 * w[0], -40 * (q.phi2 - q0.phi2) - 0.5 * w[1]});
-    if (i == n / 3) v1 = p.truth().body_vz;
+  // In the air the floor pushes nothing: the guide's load friction adds nothing.
+  for (double load_friction : {0.0, 0.3}) {
+    PlantParams pp;
+    pp.guide_load_friction = load_friction;
+    Plant p(pp);
+    InitialState s;
+    s.hip_height_m = 1.5;
+    s.r_m = 0.3;
+    p.reset(s);
+    const MotorAngles q0 = p.motor_angles();
+    const int n = static_cast<int>(0.3 / p.timestep_s());
+    double v1 = 0;
+    for (int i = 0; i < n; ++i) {
+      const auto q = p.motor_angles();
+      const auto w = p.motor_velocities();
+      p.step({-40 * (q.phi1 - q0.phi1) - 0.5 * w[0], -40 * (q.phi2 - q0.phi2) - 0.5 * w[1]});
+      if (i == n / 3) v1 = p.truth().body_vz;
+    }
+    const double a = -(p.truth().body_vz - v1) / (p.timestep_s() * (n - 1 - n / 3));
+    std::printf("free fall, load friction %.1f: %.4f m/s^2\n", load_friction, a);
+    EXPECT_NEAR(a, 9.51, 0.05);
   }
-  const double a = -(p.truth().body_vz - v1) / (p.timestep_s() * (n - 1 - n / 3));
-  std::printf("free fall: %.4f m/s^2\n", a);
-  EXPECT_NEAR(a, 9.51, 0.05);
 }
 
 TEST(Model, TheReachMovesTheExtendedStopAndTheLegRestsOnIt) {
@@ -422,5 +427,72 @@ TEST(Model, FootDampingDissipatesItsViscousIntegral) {
       ASSERT_GT(dissipated, 0.01);
       EXPECT_NEAR(lost, dissipated, 0.1 * dissipated);
     }
+  }
+}
+
+namespace {
+struct GuideImpulses {
+  double measured_friction_ns = 0;  // what the momentum balance leaves for the guide, N s
+  double expected_friction_ns = 0;  // base + c x the floor's push, integrated, N s
+  double floor_push_ns = 0;         // the floor's push on the foot, integrated, N s
+  double min_grf_n = 1e9, min_body_vz = 1e9;
+};
+
+// The leg standing on the floor pushes the body up the guide with constant torques: the
+// robot's vertical momentum changes by the floor's push less its weight and the guide's
+// friction, so the impulse the balance leaves is the friction's.
+GuideImpulses guide_impulses(double load_friction) {
+  PlantParams pp;
+  pp.guide_load_friction = load_friction;
+  Plant p(pp);
+  InitialState s;
+  s.r_m = 0.22;
+  s.foot_clearance_m = 0.0;
+  p.reset(s);
+  const MotorAngles a0 = p.motor_angles();
+  for (int i = 0; i < 1000; ++i) {  // stand, held by a joint PD
+    const MotorAngles a = p.motor_angles();
+    const auto w = p.motor_velocities();
+    p.step({-200 * (a.phi1 - a0.phi1) - 2 * w[0], -200 * (a.phi2 - a0.phi2) - 2 * w[1]});
+  }
+  const mjModel* m = p.model();
+  mjData* d = p.data();
+  const int root = m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, "slider")];
+  auto momentum = [&] {
+    mj_subtreeVel(m, d);
+    return m->body_subtreemass[root] * d->subtree_linvel[3 * root + 2];
+  };
+  const double weight = p.total_mass_kg() * 9.81, dt = p.timestep_s();
+  GuideImpulses g;
+  // Let the torques' onset pass before the balance starts.
+  for (int i = 0; i < 50; ++i) p.step({2.5, 2.5});
+  double push = p.truth().grf_z;  // the push the next step's friction is taken from
+  const double p0 = momentum();
+  for (int i = 0; i < 250; ++i) {  // 50 ms
+    g.expected_friction_ns += (pp.guide_friction_n + load_friction * push) * dt;
+    p.step({2.5, 2.5});
+    const GroundTruth t = p.truth();
+    g.floor_push_ns += t.grf_z * dt;
+    g.min_grf_n = std::min(g.min_grf_n, t.grf_z);
+    g.min_body_vz = std::min(g.min_body_vz, t.body_vz);
+    push = t.grf_z;
+  }
+  g.measured_friction_ns = g.floor_push_ns - weight * 250 * dt - (momentum() - p0);
+  return g;
+}
+}  // namespace
+
+TEST(Model, TheGuidesLoadFrictionTakesItsShareOfTheFloorsPush) {
+  for (double c : {0.0, 0.2}) {
+    const GuideImpulses g = guide_impulses(c);
+    std::printf(
+        "load friction %.1f: floor %.4f N s, guide friction %.4f N s (expected %.4f), "
+        "min grf %.1f N, min body vz %.3f m/s\n",
+        c, g.floor_push_ns, g.measured_friction_ns, g.expected_friction_ns, g.min_grf_n,
+        g.min_body_vz);
+    ASSERT_GT(g.min_grf_n, 20.0);   // the foot stays on the floor, pushing
+    ASSERT_GT(g.min_body_vz, 0.0);  // and the body slides up the guide throughout
+    EXPECT_NEAR(g.measured_friction_ns, g.expected_friction_ns,
+                0.03 * g.expected_friction_ns + 1e-3);
   }
 }

@@ -109,7 +109,9 @@ const std::vector<std::pair<std::string, Sets>> kLandingLosses = {
     {"a soft rubber foot (5 kN/m, 300 N s/m)",
      {"model.foot_stiffness_n_per_m=5000", "model.foot_damping_n_s_per_m=300"}},
     {"motor damping 0.05 N m s/rad", {"model.motor_damping_nm_s=0.05"}},
-    {"guide friction 3 N", {"model.guide_friction_n=3"}}};
+    {"guide friction 3 N", {"model.guide_friction_n=3"}},
+    // The carriage twisted on its rail, at the size a refit with it gives (docs/calibration.md).
+    {"the carriage's twist 0.15 N/N", {"model.guide_load_friction=0.15"}}};
 
 // Each held-out row's class, with the thesis's words and the numbers that decide it: like for
 // like; defined differently by the thesis (compared with its procedure); or a set-up the
@@ -462,9 +464,8 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         "the motors the calibrated circle oscillates (rho_x " +
         f(R.get("circle_ki500", "rho_x", bare), "%.3f") + ", max deviation " +
         f(R.get("circle_ki500", "max_tracking_error_m", bare), "%.3f") + " m); with " + held +
-        " N m on them (the knees' as fitted) it holds, rho_x " +
-        f(R.get("circle_ki500", "rho_x", holds), "%.3f") + " and max deviation " +
-        f(R.get("circle_ki500", "max_tracking_error_m", holds), "%.4f") +
+        " N m on them it holds, rho_x " + f(R.get("circle_ki500", "rho_x", holds), "%.3f") +
+        " and max deviation " + f(R.get("circle_ki500", "max_tracking_error_m", holds), "%.4f") +
         " m, inside the "
         "tolerance. That holds only from rest on the table's first point, where the scenario "
         "starts the leg: the rig's session starts it hanging on its stop until op 30, and from "

@@ -160,6 +160,10 @@ std::vector<KeyInfo> declare() {
                       [](S& s) -> double& { return s.run.plant.leg_mass_scale; }));
   v.push_back(key_num("model.guide_friction_n", "N", 0, 50, "Coulomb friction of the linear guide",
                       [](S& s) -> double& { return s.run.plant.guide_friction_n; }));
+  v.push_back(key_num("model.guide_load_friction", "N/N", 0, 1,
+                      "the guide's friction added per N of the floor's push on the foot (the "
+                      "carriage twisted by the mass forward of the leg's plane)",
+                      [](S& s) -> double& { return s.run.plant.guide_load_friction; }));
   v.push_back(key_num("model.motor_friction_nm", "N m", 0, 5,
                       "Coulomb friction on each motor hinge",
                       [](S& s) -> double& { return s.run.plant.motor_friction_nm; }));

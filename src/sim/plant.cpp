@@ -157,20 +157,11 @@ Plant::Plant(const PlantParams& p) {
   if (!(p.foot_stiffness_n_per_m >= 0) || !(p.foot_damping_n_s_per_m >= 0))
     throw std::invalid_argument("the foot's stiffness and damping must not be negative");
   const bool pad = p.foot_stiffness_n_per_m > 0;
-  m_ = copy_of_compiled(path, p.backlash_rad > 0 ? p.backlash_rad : 0.0, pad);
-  d_ = mj_makeData(m_);
-  // A bad parameter below throws from the constructor, where the destructor does not run.
-  struct Release {
-    Plant* plant;
-    bool armed = true;
-    ~Release() {
-      if (!armed) return;
-      mj_deleteData(plant->d_);
-      mj_deleteModel(plant->m_);
-      plant->d_ = nullptr;
-      plant->m_ = nullptr;
-    }
-  } release{this};
+  model_.reset(copy_of_compiled(path, p.backlash_rad > 0 ? p.backlash_rad : 0.0, pad));
+  m_ = model_.get();
+  data_.reset(mj_makeData(m_));
+  d_ = data_.get();
+  if (!d_) throw std::runtime_error("MuJoCo could not allocate the model's data");
 
   const int j_slider = id_or_throw(m_, mjOBJ_JOINT, "slider");
   const int j_phi1 = id_or_throw(m_, mjOBJ_JOINT, "phi1");
@@ -265,6 +256,8 @@ Plant::Plant(const PlantParams& p) {
 
   // Frictions and rotor inertia.
   m_->dof_frictionloss[v_slider_] = p.guide_friction_n;
+  guide_friction_n_ = p.guide_friction_n;
+  guide_load_friction_ = p.guide_load_friction;
   for (int v = 0; v < m_->nv; ++v) m_->dof_solref[mjNREF * v] = solref;
   for (int v : {v_phi1_, v_phi2_}) {
     m_->dof_frictionloss[v] = p.motor_friction_nm;
@@ -294,12 +287,15 @@ Plant::Plant(const PlantParams& p) {
   ed[4] = 0;
   ed[5] = kFootTipLocalZ;
   mj_resetData(m_, d_);
-  release.armed = false;
 }
 
-Plant::~Plant() {
-  if (d_) mj_deleteData(d_);
-  if (m_) mj_deleteModel(m_);
+Plant::~Plant() = default;
+
+void Plant::FreeModel::operator()(mjModel* m) const {
+  mj_deleteModel(m);
+}
+void Plant::FreeData::operator()(mjData* d) const {
+  mj_deleteData(d);
 }
 
 double Plant::foot_pad_deflection_m() const {
@@ -378,6 +374,10 @@ void Plant::step(const std::array<double, 2>& tau) {
   d_->ctrl[0] = tau[0];
   d_->ctrl[1] = tau[1];
   step_start_s_ = d_->time;
+  // The carriage's friction from the floor's push as it stood after the last step.
+  if (guide_load_friction_ > 0)
+    m_->dof_frictionloss[v_slider_] =
+        guide_friction_n_ + guide_load_friction_ * std::max(0.0, foot_floor_force_n());
   mj_step(m_, d_);
   check_warnings();
 }
@@ -429,22 +429,8 @@ double Plant::total_mass_kg() const {
   return s;
 }
 
-GroundTruth Plant::truth() const {
-  GroundTruth t;
-  const double* hip = d_->site_xpos + 3 * site_hip_;
-  const double* foot = d_->site_xpos + 3 * site_foot_;
-  const double* foot2 = d_->site_xpos + 3 * site_foot2_;
-  t.body_z = hip[2];
-  t.body_vz = d_->qvel[v_slider_];
-  t.foot_x = foot[0] - hip[0];
-  t.foot_z = foot[2] - hip[2];
-  t.loop_error_m = std::sqrt((foot[0] - foot2[0]) * (foot[0] - foot2[0]) +
-                             (foot[1] - foot2[1]) * (foot[1] - foot2[1]) +
-                             (foot[2] - foot2[2]) * (foot[2] - foot2[2]));
-  t.foot_penetration_m = std::max(0.0, foot_radius_m() - foot[2]);
-  t.foot_world_x = foot[0];
-  t.link_angles = {d_->qpos[q_phi1_] + (q_lash1_ >= 0 ? d_->qpos[q_lash1_] : 0.0),
-                   d_->qpos[q_phi2_] + (q_lash2_ >= 0 ? d_->qpos[q_lash2_] : 0.0)};
+void Plant::floor_forces(double& foot_n, double& body_n) const {
+  foot_n = body_n = 0;
   for (int i = 0; i < d_->ncon; ++i) {
     const mjContact& c = d_->contact[i];
     int other;
@@ -463,10 +449,35 @@ GroundTruth Plant::truth() const {
     // World force on geom2 = f0 n + f1 t1 + f2 t2 (frame rows n, t1, t2).
     const double fz = f[0] * c.frame[2] + f[1] * c.frame[5] + f[2] * c.frame[8];
     if (other == geom_foot_)
-      t.grf_z += sign * fz;
+      foot_n += sign * fz;
     else if (m_->geom_bodyid[other] == body_body_)
-      t.body_floor_fz += sign * fz;
+      body_n += sign * fz;
   }
+}
+
+double Plant::foot_floor_force_n() const {
+  double foot = 0, body = 0;
+  floor_forces(foot, body);
+  return foot;
+}
+
+GroundTruth Plant::truth() const {
+  GroundTruth t;
+  const double* hip = d_->site_xpos + 3 * site_hip_;
+  const double* foot = d_->site_xpos + 3 * site_foot_;
+  const double* foot2 = d_->site_xpos + 3 * site_foot2_;
+  t.body_z = hip[2];
+  t.body_vz = d_->qvel[v_slider_];
+  t.foot_x = foot[0] - hip[0];
+  t.foot_z = foot[2] - hip[2];
+  t.loop_error_m = std::sqrt((foot[0] - foot2[0]) * (foot[0] - foot2[0]) +
+                             (foot[1] - foot2[1]) * (foot[1] - foot2[1]) +
+                             (foot[2] - foot2[2]) * (foot[2] - foot2[2]));
+  t.foot_penetration_m = std::max(0.0, foot_radius_m() - foot[2]);
+  t.foot_world_x = foot[0];
+  t.link_angles = {d_->qpos[q_phi1_] + (q_lash1_ >= 0 ? d_->qpos[q_lash1_] : 0.0),
+                   d_->qpos[q_phi2_] + (q_lash2_ >= 0 ? d_->qpos[q_lash2_] : 0.0)};
+  floor_forces(t.grf_z, t.body_floor_fz);
   return t;
 }
 

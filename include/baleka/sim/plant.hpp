@@ -53,6 +53,10 @@ struct PlantParams {
   double body_mass_kg = 1.73447;    // the body's mass, kg (2.2 kg in all); < 0: the model's
   double leg_mass_scale = 1.0;      // multiplies every leg part's mass and inertia
   double guide_friction_n = 0.66;   // Coulomb friction of the linear guide
+  // The guide's friction that the floor's push adds (N per N of the floor's vertical force on
+  // the foot): the foot pushes in the leg's plane, the mass sits forward of it, and the couple
+  // twists the carriage on its rail. Zero in the air; 0: the guide's friction is constant.
+  double guide_load_friction = 0.0;
   double motor_friction_nm = 0.0;   // Coulomb friction on phi1/phi2 (off by default)
   double knee_friction_nm = 0.0;    // Coulomb friction on the passive knees (off by default)
   double motor_damping_nm_s = 0.0;  // viscous friction on phi1/phi2 (off by default)
@@ -148,6 +152,19 @@ class Plant {
 
  private:
   void check_warnings();
+  // The floor's (or the pad's) vertical push on the foot and on the body, N.
+  void floor_forces(double& foot_n, double& body_n) const;
+  double foot_floor_force_n() const;
+  // MuJoCo's model and data, owned (freed, data first, also when the constructor throws) and
+  // aliased by m_ and d_.
+  struct FreeModel {
+    void operator()(mjModel_* m) const;
+  };
+  struct FreeData {
+    void operator()(mjData_* d) const;
+  };
+  std::unique_ptr<mjModel_, FreeModel> model_;
+  std::unique_ptr<mjData_, FreeData> data_;
   mjModel_* m_ = nullptr;
   mjData_* d_ = nullptr;
   LegGeometry geom_;
@@ -160,6 +177,7 @@ class Plant {
   int geom_pad_ = -1, q_pad_ = -1, body_pad_ = -1;  // present only with a foot stiffness
   std::array<int, 8> warn_seen_{};
   double step_start_s_ = 0;
+  double guide_friction_n_ = 0, guide_load_friction_ = 0;
 };
 
 // The model file found from the working directory, the source tree or the install prefix.
