@@ -29,6 +29,13 @@ Extremes run(Plant& p, int n, std::array<double, 2> tau) {
   }
   return e;
 }
+
+// One step with each motor held at its angle in `pose` by a joint PD (k N m/rad, b N m s/rad).
+void step_holding(Plant& p, const MotorAngles& pose, double k, double b) {
+  const MotorAngles a = p.motor_angles();
+  const auto w = p.motor_velocities();
+  p.step({-k * (a.phi1 - pose.phi1) - b * w[0], -k * (a.phi2 - pose.phi2) - b * w[1]});
+}
 }  // namespace
 
 TEST(Model, TotalMassIsTwoPointTwoKilograms) {
@@ -105,9 +112,7 @@ TEST(Model, FreeFallOnTheGuideIsNinePointFiveOne) {
     const int n = static_cast<int>(0.3 / p.timestep_s());
     double v1 = 0;
     for (int i = 0; i < n; ++i) {
-      const auto q = p.motor_angles();
-      const auto w = p.motor_velocities();
-      p.step({-40 * (q.phi1 - q0.phi1) - 0.5 * w[0], -40 * (q.phi2 - q0.phi2) - 0.5 * w[1]});
+      step_holding(p, q0, 40, 0.5);
       if (i == n / 3) v1 = p.truth().body_vz;
     }
     const double a = -(p.truth().body_vz - v1) / (p.timestep_s() * (n - 1 - n / 3));
@@ -361,11 +366,7 @@ TEST(Model, FootStiffnessCarriesTheWeightWithItsStaticDeflection) {
     s.foot_clearance_m = 0.0;
     p.reset(s);
     const MotorAngles a0 = p.motor_angles();
-    for (int i = 0; i < 10000; ++i) {
-      const MotorAngles a = p.motor_angles();
-      const auto w = p.motor_velocities();
-      p.step({-200 * (a.phi1 - a0.phi1) - 2 * w[0], -200 * (a.phi2 - a0.phi2) - 2 * w[1]});
-    }
+    for (int i = 0; i < 10000; ++i) step_holding(p, a0, 200, 2);
     const double weight = p.total_mass_kg() * 9.81;
     std::printf("foot %.0f N/m: deflection %.3f mm (M g / k %.3f mm), grf %.2f N\n", k,
                 1e3 * p.foot_pad_deflection_m(), 1e3 * weight / k, p.truth().grf_z);
@@ -450,11 +451,7 @@ GuideImpulses guide_impulses(double load_friction) {
   s.foot_clearance_m = 0.0;
   p.reset(s);
   const MotorAngles a0 = p.motor_angles();
-  for (int i = 0; i < 1000; ++i) {  // stand, held by a joint PD
-    const MotorAngles a = p.motor_angles();
-    const auto w = p.motor_velocities();
-    p.step({-200 * (a.phi1 - a0.phi1) - 2 * w[0], -200 * (a.phi2 - a0.phi2) - 2 * w[1]});
-  }
+  for (int i = 0; i < 1000; ++i) step_holding(p, a0, 200, 2);  // stand
   const mjModel* m = p.model();
   mjData* d = p.data();
   const int root = m->jnt_bodyid[mj_name2id(m, mjOBJ_JOINT, "slider")];
