@@ -209,10 +209,8 @@ BENCHMARK(BM_ClosedLoopPeriod)
     ->ArgNames({"logging", "dt_us", "exact"})
     ->Unit(benchmark::kMicrosecond);
 
-static void BM_BareMujocoPeriod(benchmark::State& st) {
-  // The same model and timestep, 5 ms of mj_step with the torques of a standing leg.
-  PlantParams pp;
-  pp.timestep_s = static_cast<double>(st.range(0)) * 1e-6;
+// 5 ms of mj_step with the torques of a standing leg, the foot on the floor.
+static void bare_mujoco_period(benchmark::State& st, const PlantParams& pp) {
   Plant p(pp);
   InitialState s;
   s.foot_clearance_m = 0.0;
@@ -223,7 +221,23 @@ static void BM_BareMujocoPeriod(benchmark::State& st) {
   for (auto _ : st)
     for (int i = 0; i < steps; ++i) p.step({0.3, -0.3});
 }
+
+static void BM_BareMujocoPeriod(benchmark::State& st) {
+  // The same model and timestep as the closed loop's.
+  PlantParams pp;
+  pp.timestep_s = static_cast<double>(st.range(0)) * 1e-6;
+  bare_mujoco_period(st, pp);
+}
 BENCHMARK(BM_BareMujocoPeriod)->Arg(200)->Arg(500)->ArgName("dt_us")->Unit(benchmark::kMicrosecond);
+
+static void BM_BareMujocoPeriodLoadFriction(benchmark::State& st) {
+  // At 0.2 ms, the guide's friction taken from the floor's push before every step
+  // (model.guide_load_friction): the contact forces summed once more a step.
+  PlantParams pp;
+  pp.guide_load_friction = 0.15;
+  bare_mujoco_period(st, pp);
+}
+BENCHMARK(BM_BareMujocoPeriodLoadFriction)->Unit(benchmark::kMicrosecond);
 
 static void BM_RenderFrame640x480(benchmark::State& st) {
   // Update scene + render + read back, no shadows or multisampling (the default).
