@@ -4,7 +4,9 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -394,4 +396,87 @@ TEST(RoundThree, OptionsAreWholeNumbersAndATimingFaultNamesItsSet) {
   EXPECT_EQ(cli("validate " + kScenarios + "/jump_table91.yaml --set bus.latency_us=4000", &out),
             2);
   EXPECT_NE(out.find("--set: bus.latency_us: "), std::string::npos) << out;
+}
+
+// Round four: a researcher's own recordings, as spreadsheets and loggers write them.
+namespace {
+FitTarget read_body_z(const fs::path& file) {
+  FitTarget t;
+  FitColumn c;
+  c.name = "body_z";
+  c.sigma = 0.01;
+  t.columns.push_back(c);
+  read_series(&t, file.string(), -1e9, 1e9);
+  return t;
+}
+}  // namespace
+
+// 1. Table E.1 as a spreadsheet exports it (a UTF-8 byte-order mark, quoted names, quoted
+// numbers, spaces after the commas, CRLF or old Mac CR line ends) was refused: "the header has
+// no time column 't'", the mark or the quotes being part of the name. Each reads as the plain
+// file does, value for value and line for line.
+TEST(RoundFour, ASpreadsheetsExportOfASeriesReadsAsThePlainFile) {
+  const fs::path d = scratch("export");
+  const std::string plain = "t,body_z\n0,0\n0.084,0.05\n0.125,,\n0.167,0.112\n";
+  put(d / "plain.csv", plain);
+  const FitTarget want = read_body_z(d / "plain.csv");
+  ASSERT_EQ(want.t.size(), 4u);
+  const std::vector<std::pair<std::string, std::string>> exports = {
+      {"bom_crlf.csv", "\xEF\xBB\xBFt,body_z\r\n0,0\r\n0.084,0.05\r\n0.125,,\r\n0.167,0.112\r\n"},
+      {"quoted.csv", "\"t\",\"body_z\"\n\"0\",\"0\"\n0.084,\"0.05\"\n0.125,\"\",\n0.167,0.112\n"},
+      {"spaces.csv", "t, body_z\n0, 0\n0.084 , 0.05\n0.125, ,\n0.167,\t0.112\n"},
+      {"mac.csv", "t,body_z\r0,0\r0.084,0.05\r0.125,,\r0.167,0.112\r"}};
+  for (const auto& e : exports) {
+    put(d / e.first, e.second);
+    FitTarget got;
+    ASSERT_NO_THROW(got = read_body_z(d / e.first)) << e.first;
+    EXPECT_EQ(got.t, want.t) << e.first;
+    EXPECT_EQ(got.lines, want.lines) << e.first;
+    ASSERT_EQ(got.columns[0].v.size(), 4u) << e.first;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const double a = got.columns[0].v[i], b = want.columns[0].v[i];
+      EXPECT_TRUE(a == b || (std::isnan(a) && std::isnan(b))) << e.first << " row " << i;
+    }
+  }
+  fs::remove_all(d);
+}
+
+// 2. A file separated by semicolons (a spreadsheet in a locale with decimal commas) or tabs
+// was refused as "no time column 't'"; the error now says what the header is and why.
+TEST(RoundFour, ASeriesNotSeparatedByCommasSaysWhatItsHeaderIs) {
+  const fs::path d = scratch("separator");
+  put(d / "semi.csv", "t;body_z\n0;0\n0,084;0,05\n");
+  put(d / "tab.csv", "t\tbody_z\n0\t0\n");
+  put(d / "other.csv", "t,z\n0,0\n");
+  EXPECT_NE(message([&] { read_body_z(d / "semi.csv"); })
+                .find("semi.csv:1: t: the header has no time column 't' (the header is one "
+                      "column, 't;body_z': the cells must be separated by commas, not by ';')"),
+            std::string::npos);
+  EXPECT_NE(message([&] { read_body_z(d / "tab.csv"); }).find("not by tabs"), std::string::npos);
+  EXPECT_NE(message([&] {
+              read_body_z(d / "other.csv");
+            }).find("other.csv:1: body_z: the header has no such column (it names 't', 'z')"),
+            std::string::npos);
+  fs::remove_all(d);
+}
+
+// 3. A series over 1 MiB (a minute of a 1 kHz logger in a few columns is 2-3 MiB) was refused
+// as "not a scenario (a scenario file is a few kilobytes)"; it is read, and the bound that
+// stays (64 MiB) names what the file is.
+TEST(RoundFour, ARecordingOverAMebibyteIsRead) {
+  const fs::path d = scratch("long");
+  std::string text = "t,body_z,r,theta,i1,i2\n";
+  for (int i = 0; i < 60000; ++i) {
+    char row[96];
+    std::snprintf(row, sizeof row, "%.3f,%.6f,0.300000,0.000000,1.250000,-1.250000\n", i * 1e-3,
+                  0.05 * std::sin(i * 1e-3));
+    text += row;
+  }
+  ASSERT_GT(text.size(), std::size_t{2} << 20);
+  put(d / "long.csv", text);
+  const FitTarget t = read_body_z(d / "long.csv");
+  ASSERT_EQ(t.t.size(), 60000u);
+  EXPECT_DOUBLE_EQ(t.t.back(), 59.999);
+  EXPECT_NEAR(t.columns[0].v.back(), 0.05 * std::sin(59.999), 1e-6);
+  fs::remove_all(d);
 }

@@ -17,9 +17,9 @@
 #include <mutex>
 #include <nlopt.hpp>
 #include <random>
-#include <sstream>
 #include <stdexcept>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
@@ -305,9 +305,9 @@ class Cache {
         const std::size_t cut = line.rfind(",#");
         if (cut == std::string::npos || line.substr(cut + 2) != checksum(line.substr(0, cut)))
           break;  // a line cut short: it and the rest are run again
-        std::stringstream ss(line.substr(0, cut));
         std::vector<double> v;
-        for (std::string c; std::getline(ss, c, ',');) v.push_back(std::strtod(c.c_str(), nullptr));
+        for (const std::string& c : split_csv(line.substr(0, cut)))
+          v.push_back(std::strtod(c.c_str(), nullptr));
         if (v.size() != n + m + n + 1) break;
         v.resize(n + m);
         map_[std::vector<double>(v.begin(), v.begin() + static_cast<long>(n))] =

@@ -5,8 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
+
+#include "baleka/base/csv_text.hpp"
 
 namespace baleka {
 
@@ -181,10 +182,9 @@ StateLog read_state_csv(const std::string& path) {
   int no = 0;
   while (std::getline(in, line)) {
     ++no;
-    std::stringstream ss(line);
-    std::string cell;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
     std::size_t k = 0;
-    while (std::getline(ss, cell, ',')) {
+    for (const std::string& cell : split_csv(line)) {
       if (no == 1) {
         log.columns.push_back(cell);
         continue;

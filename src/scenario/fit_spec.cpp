@@ -8,8 +8,8 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <sstream>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/keys.hpp"
@@ -123,43 +123,91 @@ std::vector<std::string> map_sets(const YAML::Node& m) {
   return out;
 }
 
+// A recorded series is read whole; far above a scenario's 1 MiB (a minute of 1 kHz samples
+// in a few columns is a few MiB), still short of a machine's memory.
+constexpr std::size_t kMaxSeriesBytes = std::size_t{64} << 20;
+
+// The series file's text as a spreadsheet exports it: a UTF-8 byte-order mark dropped.
+std::string series_text(const std::string& path) {
+  std::string s = read_bounded(path, kMaxSeriesBytes, "(file)",
+                               "longer than a recorded series baleka reads (cut it to the rows "
+                               "the fit needs)");
+  if (s.rfind("\xEF\xBB\xBF", 0) == 0) s.erase(0, 3);
+  return s;
+}
+
+// The next line of text from *at on, its end ("\n", "\r\n" or a lone "\r") consumed.
+bool next_line(const std::string& text, std::size_t* at, std::string* line) {
+  if (*at >= text.size()) return false;
+  const std::size_t end = std::min(text.find_first_of("\r\n", *at), text.size());
+  *line = text.substr(*at, end - *at);
+  *at = end +
+        (end < text.size() && text[end] == '\r' && end + 1 < text.size() && text[end + 1] == '\n'
+             ? 2
+             : 1);
+  return true;
+}
+
+// A row's cells, RFC 4180 quotes undone and the spaces and tabs around each cut.
+std::vector<std::string> row_cells(const std::string& line) {
+  std::vector<std::string> cells = split_csv(line);
+  for (std::string& c : cells) {
+    const std::size_t a = c.find_first_not_of(" \t");
+    c = a == std::string::npos ? "" : c.substr(a, c.find_last_not_of(" \t") - a + 1);
+  }
+  return cells;
+}
+
+// What a header that lacks a column names, for the error: its columns, and the separator
+// when the whole header is one cell holding a ';' or a tab.
+std::string header_hint(const std::vector<std::string>& header) {
+  std::string names;
+  for (const std::string& h : header) names += (names.empty() ? "'" : ", '") + h + "'";
+  if (header.size() == 1 && header[0].find_first_of(";\t") != std::string::npos)
+    return " (the header is one column, " + names +
+           ": the cells must be separated by commas, not by " +
+           (header[0].find(';') != std::string::npos ? "';'" : "tabs") + ")";
+  return " (it names " + names + ")";
+}
+
 }  // namespace
 
 // A CSV of numbers with a header naming its columns; `t` and the columns asked for are read.
 void read_series(FitTarget* t, const std::string& path, double from, double until) {
-  const std::string text = read_bounded(path);
-  std::stringstream ss(text);
+  const std::string text = series_text(path);
+  std::size_t at = 0;
   std::string line;
   int ln = 0;
   std::vector<std::string> header;
   std::vector<int> want;  // header index of each FitColumn
   int tcol = -1;
-  while (std::getline(ss, line)) {
+  while (next_line(text, &at, &line)) {
     ++ln;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> cells;
-    std::stringstream ls(line);
-    for (std::string c; std::getline(ls, c, ',');) cells.push_back(c);
+    std::vector<std::string> cells = row_cells(line);
     if (header.empty()) {
       header = cells;
       for (std::size_t i = 0; i < header.size(); ++i) {
         for (std::size_t j = 0; j < i; ++j)
-          if (header[j] == header[i])
+          if (!header[i].empty() && header[j] == header[i])
             throw ScenarioError(path, ln, header[i], "the header names this column twice");
         if (header[i] == t->time_column) tcol = static_cast<int>(i);
       }
       if (tcol < 0)
-        throw ScenarioError(path, ln, t->time_column,
-                            "the header has no time column '" + t->time_column + "'");
+        throw ScenarioError(
+            path, ln, t->time_column,
+            "the header has no time column '" + t->time_column + "'" + header_hint(header));
       for (const FitColumn& c : t->columns) {
         const std::string src = c.source.empty() ? c.name : c.source;
         const auto it = std::find(header.begin(), header.end(), src);
-        if (it == header.end()) throw ScenarioError(path, ln, src, "the header has no such column");
+        if (it == header.end())
+          throw ScenarioError(path, ln, src, "the header has no such column" + header_hint(header));
         want.push_back(static_cast<int>(it - header.begin()));
       }
       continue;
     }
+    // Empty cells past the header's (a ragged export's trailing commas) hold nothing.
+    while (cells.size() > header.size() && cells.back().empty()) cells.pop_back();
     if (cells.size() > header.size())
       throw ScenarioError(path, ln, "(row)",
                           std::to_string(cells.size()) + " cells, the header names " +
@@ -395,7 +443,7 @@ FitTarget read_target(const FitDoc& d, std::size_t k, FitSpec* f) {
     if (!fs::exists(t.series_file, ec))
       d.ctx.fail(d.src(at["series"]), p + ".series", "no file " + t.series_file);
     read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
-    f->input_hash = fnv(f->input_hash, read_bounded(t.series_file));
+    f->input_hash = fnv(f->input_hash, series_text(t.series_file));
     for (const FitColumn& c : t.columns)
       if (t.relative && std::isnan(reference_value(t, c)))
         throw ScenarioError(

@@ -99,7 +99,9 @@ bool is_fit_file(const std::string& path);
 const std::vector<std::string>& fit_methods();
 // Reads t's columns (names, sources, scales and sigmas given) from a CSV, rows with
 // from_s <= t <= until_s (s, after time_scale). At least one row; times increasing; a header
-// naming a column twice, or a row with more cells than the header, is an error.
+// naming a column twice, or a row with more non-empty cells than the header, is an error.
+// Read as spreadsheets export it: RFC 4180 quotes, spaces around cells, a UTF-8 byte-order
+// mark, LF, CRLF or CR line ends; up to 64 MiB.
 void read_series(FitTarget* t, const std::string& path, double from_s, double until_s);
 
 // A column's reference: its value at data time 0 for a `relative` target (interpolated, or
