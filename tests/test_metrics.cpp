@@ -15,6 +15,32 @@ using namespace baleka;
 
 namespace {}
 
+// A pendulum with Coulomb friction (the free swing): each half cycle a cosine about +-D, D the
+// friction torque over the stiffness, the side opposing the motion; its peaks fall 4 D a cycle
+// until one lies within D of rest, where it stays.
+TEST(Metrics, PeakDecayOfACoulombDampedSwingIsFourTimesItsDeadBand) {
+  const double w = 5.4, D = 0.006;
+  std::vector<double> t, x;
+  double a = 0.3, s0 = 0;  // the half cycle's start: its extreme a (signed)
+  for (double s = 0; s < 8; s += 0.001) {
+    if (w * (s - s0) >= kPi && std::fabs(a) > 3 * D) {  // the next half cycle (or stuck)
+      a = -(a - 2 * D * (a > 0 ? 1 : -1));
+      s0 += kPi / w;
+    }
+    const double c = a > 0 ? D : -D;  // moving towards -a: friction pushes back
+    t.push_back(s);
+    x.push_back(w * (s - s0) < kPi ? c + (a - c) * std::cos(w * (s - s0)) : c - (a - c));
+  }
+  EXPECT_NEAR(*peak_decay(t, x), 4 * D, 1e-4);
+  EXPECT_NEAR(*natural_frequency(t, x), w, 0.01 * w);
+  // A lossless swing does not decay; one that stops at once has no second peak.
+  std::vector<double> cosine;
+  for (double s : t) cosine.push_back(0.3 * std::cos(w * s));
+  EXPECT_NEAR(*peak_decay(t, cosine), 0, 1e-6);
+  std::vector<double> still(t.size(), 0.1);
+  EXPECT_FALSE(peak_decay(t, still).has_value());
+}
+
 TEST(Metrics, NaturalFrequencyAndDampingOfADampedSine) {
   const double w0 = 20.0, zeta = 0.2, wd = w0 * std::sqrt(1 - zeta * zeta);
   std::vector<double> t, x;

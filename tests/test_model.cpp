@@ -493,3 +493,107 @@ TEST(Model, TheGuidesLoadFrictionTakesItsShareOfTheFloorsPush) {
                 0.03 * g.expected_friction_ns + 1e-3);
   }
 }
+
+namespace {
+// The leg at its extended stop as one rigid pendulum about the hip, from the model's own
+// masses, centres and inertias at theta = 0: K = g sum m d (N m/rad, d the centre's depth below
+// the hip) and I = sum (I_yy + m rho^2) + both rotors' armature (kg m^2).
+struct Pendulum {
+  double K = 0, I = 0;
+};
+Pendulum rigid_leg(Plant& p) {
+  InitialState s;
+  s.r_m = 0.44;
+  s.hip_height_m = 0.8;
+  s.body_locked = true;
+  p.reset(s);
+  const mjModel* m = p.model();
+  mjData* d = p.data();
+  mj_forward(m, d);
+  const int body = mj_name2id(m, mjOBJ_BODY, "body");
+  const double xh = d->xpos[3 * body], zh = d->xpos[3 * body + 2];
+  Pendulum out;
+  for (const char* name : {"upper1", "lower1", "upper2", "lower2"}) {
+    const int b = mj_name2id(m, mjOBJ_BODY, name);
+    const double* R = d->ximat + 9 * b;  // the inertial frame's axes in world coordinates
+    double iyy = 0;
+    for (int k = 0; k < 3; ++k) iyy += R[3 + k] * R[3 + k] * m->body_inertia[3 * b + k];
+    const double dx = d->xipos[3 * b] - xh, dz = d->xipos[3 * b + 2] - zh;
+    out.I += iyy + m->body_mass[b] * (dx * dx + dz * dz);
+    out.K += 9.81 * m->body_mass[b] * -dz;
+  }
+  for (const char* j : {"phi1", "phi2"})
+    out.I += m->dof_armature[m->jnt_dofadr[mj_name2id(m, mjOBJ_JOINT, j)]];
+  return out;
+}
+// Let go at theta0 with no torque: the true leg angle's zero up-crossings' times and its peaks.
+struct Swing {
+  std::vector<double> ups, peaks;
+  double max_knee_turn = 0, min_r = 1;
+};
+Swing let_go(Plant& p, double theta0, double seconds) {
+  InitialState s;
+  s.r_m = 0.44;
+  s.theta_rad = theta0;
+  s.hip_height_m = 0.8;
+  s.body_locked = true;
+  p.reset(s);
+  const int knee = p.model()->jnt_qposadr[mj_name2id(p.model(), mjOBJ_JOINT, "knee1")];
+  const double knee0 = p.data()->qpos[knee];
+  Swing w;
+  double prev = theta0, prev2 = theta0;
+  const int n = static_cast<int>(seconds / p.model()->opt.timestep);
+  for (int i = 0; i < n; ++i) {
+    p.step({0, 0});
+    const auto t = p.truth();
+    const double th = std::atan2(t.foot_x, -t.foot_z);
+    if (prev < 0 && th >= 0) w.ups.push_back(p.data()->time);
+    if (prev > prev2 && prev >= th && prev > 0) w.peaks.push_back(prev);
+    w.max_knee_turn = std::max(w.max_knee_turn, std::fabs(p.data()->qpos[knee] - knee0));
+    w.min_r = std::min(w.min_r, std::hypot(t.foot_x, t.foot_z));
+    prev2 = prev;
+    prev = th;
+  }
+  return w;
+}
+}  // namespace
+
+// The free swing (scenarios/free_swing.yaml) is the measurement that tells the motors' loss
+// from the knees'. Let go on its stop, the leg swings about the hip as one rigid body: at the
+// compound pendulum's sqrt(K / I) (times 1 - theta0^2 / 16 for its amplitude), its knees
+// still; Coulomb friction T on each motor hinge takes a linear 4 (2 T) / K off every
+// cycle's peak, and the knees' friction takes nothing.
+TEST(Model, TheFreeSwingIsTheRigidLegsPendulumAndItsDecayTheMotorsFriction) {
+  Plant ideal;
+  const Pendulum pd = rigid_leg(ideal);
+  const double theta0 = 0.2, w_expected = std::sqrt(pd.K / pd.I) * (1 - theta0 * theta0 / 16);
+  std::printf("rigid leg: K %.4f N m/rad, I %.5f kg m^2, omega %.4f rad/s\n", pd.K, pd.I,
+              w_expected);
+  const Swing free = let_go(ideal, theta0, 4.0);
+  ASSERT_GE(free.ups.size(), 3u);
+  const double w = 2 * M_PI * (free.ups.size() - 1) / (free.ups.back() - free.ups.front());
+  EXPECT_NEAR(w, w_expected, 0.002 * w_expected);
+  EXPECT_LT(free.max_knee_turn, 1e-3);  // rad: the knees stay on their stop
+  EXPECT_NEAR(free.min_r, 0.44, 5e-4);
+  ASSERT_GE(free.peaks.size(), 3u);
+  EXPECT_NEAR(free.peaks[2], free.peaks[0], 1e-4);  // no loss, no decay
+
+  for (double tf : {0.003, 0.006}) {
+    PlantParams pp;
+    pp.motor_friction_nm = tf;
+    Plant coulomb(pp);
+    const Swing c = let_go(coulomb, theta0, 4.0);
+    ASSERT_GE(c.peaks.size(), 3u) << tf;
+    const double per_cycle = (c.peaks[0] - c.peaks[2]) / 2;
+    EXPECT_NEAR(per_cycle, 4 * (2 * tf) / pd.K, 0.05 * 4 * (2 * tf) / pd.K) << tf;
+    // The knees' friction, 20 times the motors', moves the swing by less than a count of the
+    // encoder (2 pi / 2000 rad).
+    pp.knee_friction_nm = 20 * tf;
+    pp.knee_damping_nm_s = 0.3;
+    Plant knees(pp);
+    const Swing k = let_go(knees, theta0, 4.0);
+    ASSERT_EQ(k.peaks.size(), c.peaks.size()) << tf;
+    for (std::size_t i = 0; i < k.peaks.size(); ++i)
+      EXPECT_NEAR(k.peaks[i], c.peaks[i], 2 * M_PI / 2000) << tf << " peak " << i;
+  }
+}

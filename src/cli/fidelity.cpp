@@ -478,9 +478,11 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         f(D.sil_value(kSilKi500Damped, "rho_x"), "%.3f") + " and max deviation " +
         f(D.sil_value(kSilKi500Damped, "max_tracking_error_m"), "%.4f") +
         " m on the rig's firmware; the fit puts the motors' damping at 0 (its prior 0 +- "
-        "0.01). What the model lacks are measurements of the rig: its reach (the knee's stop), "
-        "the motors' friction and damping apart from the knees' (the motors uncoupled from "
-        "the links), and how its circles started.";
+        "0.01). What the model lacks are measurements of the rig: its reach (the knee's stop) "
+        "and the motors' friction and damping apart from the knees', which the free swing "
+        "gives (scenarios/free_swing.yaml, docs/calibration.md: let go on its stop with the "
+        "drives at 0 A, the leg swings as one rigid pendulum, its r the reach, its decay the "
+        "motors' loss alone), and how its circles started.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.

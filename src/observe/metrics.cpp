@@ -169,6 +169,32 @@ std::optional<double> damping_ratio(const std::vector<double>& t, const std::vec
   return d / std::sqrt((2.0 * kPi * n) * (2.0 * kPi * n) + d * d);
 }
 
+namespace {
+// x's peaks after t0 above the mean of the record's last fifth, one per excursion above it, up
+// to `max` of them.
+std::vector<double> peaks_above_rest(const std::vector<double>& t, const std::vector<double>& x,
+                                     double t0, std::size_t max) {
+  std::vector<double> peaks;
+  if (t.size() < 4) return peaks;
+  const double m = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
+  for (std::size_t i = 1; i + 1 < x.size() && peaks.size() < max; ++i) {
+    if (t[i] < t0) continue;
+    if (x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > m) {
+      peaks.push_back(x[i]);
+      while (i + 1 < x.size() && x[i] > m) ++i;
+    }
+  }
+  return peaks;
+}
+}  // namespace
+
+std::optional<double> peak_decay(const std::vector<double>& t, const std::vector<double>& x,
+                                 double t0, int n) {
+  const std::vector<double> p = peaks_above_rest(t, x, t0, static_cast<std::size_t>(n) + 1);
+  if (p.size() < 2) return std::nullopt;
+  return (p.front() - p.back()) / static_cast<double>(p.size() - 1);
+}
+
 std::optional<std::pair<double, double>> thesis_rho(const std::vector<double>& t,
                                                     const std::vector<double>& x,
                                                     const std::vector<double>& y,
@@ -412,6 +438,12 @@ struct MetricContext {
 namespace {
 
 using V = std::optional<double>;
+// The true leg angle (rad, anticlockwise from straight down) from the foot's true position.
+std::vector<double> true_theta(const RunRecord& rec) {
+  std::vector<double> th(rec.foot_x.size());
+  for (std::size_t i = 0; i < th.size(); ++i) th[i] = std::atan2(rec.foot_x[i], -rec.foot_z[i]);
+  return th;
+}
 // For values that are cheap and safe to compute whether or not they apply.
 V when(bool c, double v) {
   return c ? V(v) : std::nullopt;
@@ -499,6 +531,14 @@ std::vector<MetricDef> make_registry() {
        [](C c) { return c.opt.oscillation ? oscillation_amplitude(c.rec.t, c.rec.true_r) : V(); }},
       {"damping_ratio", "", "logarithmic decrement of the true r over its first two peaks",
        [](C c) { return c.opt.oscillation ? damping_ratio(c.rec.t, c.rec.true_r) : V(); }},
+      {"swing_frequency_rad_s", "rad/s",
+       "the free swing's frequency: the true leg angle's up-crossings over its first two full "
+       "cycles",
+       [](C c) { return c.opt.swing ? natural_frequency(c.rec.t, true_theta(c.rec)) : V(); }},
+      {"swing_decay_rad_per_cycle", "rad",
+       "the free swing's mean drop in peak true leg angle per cycle over its first three cycles "
+       "(Coulomb friction's linear decay, 4 T / K for a friction torque T about the hip)",
+       [](C c) { return c.opt.swing ? peak_decay(c.rec.t, true_theta(c.rec)) : V(); }},
       {"rho_x", "", "Pearson correlation of the foot's x with its target's (tracking)",
        [](C c) { return c.opt.tracking ? V(pearson(c.tx, c.fx)) : std::nullopt; }},
       {"rho_y", "", "Pearson correlation of the foot's y with its target's (tracking)",

@@ -497,6 +497,9 @@ std::vector<KeyInfo> declare() {
                        [](S& s) -> bool& { return s.metrics.hops; }));
   v.push_back(key_flag("metrics.oscillation", "natural frequency and damping of the true r",
                        [](S& s) -> bool& { return s.metrics.oscillation; }));
+  v.push_back(key_flag("metrics.swing",
+                       "the free swing's frequency and decay (the true leg angle about the hip)",
+                       [](S& s) -> bool& { return s.metrics.swing; }));
   v.push_back(key_flag("metrics.tracking", "rho_x, rho_y and tracking error",
                        [](S& s) -> bool& { return s.metrics.tracking; }));
   v.push_back(key_flag("metrics.force_calibration",

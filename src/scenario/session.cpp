@@ -64,7 +64,7 @@ Session::Session(const Scenario& s, SessionOptions o)
   runner_.set_deferred_control(o_.deferred_control);
   RecordColumns cols;
   cols.currents = o_.plot_columns;
-  cols.foot = o_.plot_columns || bound_.metrics.tracking;
+  cols.foot = o_.plot_columns || bound_.metrics.tracking || bound_.metrics.swing;
   cols.foot_z = cols.foot || bound_.metrics.hops;  // a rebound's clearance
   rec_.reserve(static_cast<std::size_t>(s.run.duration_s / s.run.plant.timestep_s) + 2, cols);
   record_ = record_step_fn(cols);

@@ -72,6 +72,12 @@ std::optional<double> oscillation_amplitude(const std::vector<double>& t,
 // Damping ratio by logarithmic decrement (thesis eq. 5.11) over the first `n` peaks after t0.
 std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
                                     double t0 = 0.0, int n = 2);
+// The mean drop of x's peaks per cycle over its first `n` cycles after t0 (peaks above the mean
+// of the record's last fifth, one an excursion): Coulomb friction's linear decay (4 T / K per
+// cycle for a friction torque T on a stiffness K); over fewer cycles where the swing dies
+// sooner, nullopt below two peaks.
+std::optional<double> peak_decay(const std::vector<double>& t, const std::vector<double>& x,
+                                 double t0 = 0.0, int n = 3);
 double pearson(const std::vector<double>& a, const std::vector<double>& b);
 
 struct MetricsOptions {
@@ -80,6 +86,7 @@ struct MetricsOptions {
   std::vector<int> launch_phases;    // phase indices that count as a launch
   std::vector<int> flight_phases;    // phase indices that count as flight (recovery time)
   bool oscillation = false;          // spring-damper tests: frequency and damping of true r
+  bool swing = false;                // the free swing: frequency and decay of the true theta
   bool tracking = false;             // trajectory tests: rho_x, rho_y, error
   bool force_calibration = false;    // GRF against the set-point offset over r_cmd plateaus
   double tracking_start_s = 0;       // tracking metrics from this time on
