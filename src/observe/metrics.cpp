@@ -149,34 +149,15 @@ std::optional<double> oscillation_amplitude(const std::vector<double>& t,
   return hi >= lo ? std::optional<double>(0.5 * (hi - lo)) : std::nullopt;
 }
 
-std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
-                                    double t0, int n) {
-  if (t.size() < 4) return std::nullopt;
-  // Equilibrium: the mean of the last fifth of the record.
-  const double m = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
-  std::vector<double> peaks;
-  for (std::size_t i = 1; i + 1 < x.size() && static_cast<int>(peaks.size()) <= n; ++i) {
-    if (t[i] < t0) continue;
-    if (x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > m) {
-      peaks.push_back(x[i] - m);
-      while (i + 1 < x.size() && x[i] > m) ++i;  // one peak per excursion above m
-    }
-  }
-  if (static_cast<int>(peaks.size()) <= n || peaks[0] <= 0 ||
-      peaks[static_cast<std::size_t>(n)] <= 0)
-    return std::nullopt;
-  const double d = std::log(peaks[0] / peaks[static_cast<std::size_t>(n)]);
-  return d / std::sqrt((2.0 * kPi * n) * (2.0 * kPi * n) + d * d);
-}
-
 namespace {
-// x's peaks after t0 above the mean of the record's last fifth, one per excursion above it, up
-// to `max` of them.
+// x's peaks after t0 above the mean of the record's last fifth (*rest), one per excursion above
+// it, up to `max` of them.
 std::vector<double> peaks_above_rest(const std::vector<double>& t, const std::vector<double>& x,
-                                     double t0, std::size_t max) {
+                                     double t0, std::size_t max, double* rest = nullptr) {
   std::vector<double> peaks;
   if (t.size() < 4) return peaks;
   const double m = mean_between(t, x, t0 + 0.8 * (t.back() - t0), t.back() + 1);
+  if (rest) *rest = m;
   for (std::size_t i = 1; i + 1 < x.size() && peaks.size() < max; ++i) {
     if (t[i] < t0) continue;
     if (x[i] > x[i - 1] && x[i] >= x[i + 1] && x[i] > m) {
@@ -187,6 +168,18 @@ std::vector<double> peaks_above_rest(const std::vector<double>& t, const std::ve
   return peaks;
 }
 }  // namespace
+
+std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
+                                    double t0, int n) {
+  double m = 0;
+  std::vector<double> peaks = peaks_above_rest(t, x, t0, static_cast<std::size_t>(n) + 1, &m);
+  for (double& p : peaks) p -= m;
+  if (static_cast<int>(peaks.size()) <= n || peaks[0] <= 0 ||
+      peaks[static_cast<std::size_t>(n)] <= 0)
+    return std::nullopt;
+  const double d = std::log(peaks[0] / peaks[static_cast<std::size_t>(n)]);
+  return d / std::sqrt((2.0 * kPi * n) * (2.0 * kPi * n) + d * d);
+}
 
 std::optional<double> peak_decay(const std::vector<double>& t, const std::vector<double>& x,
                                  double t0, int n) {
@@ -252,6 +245,8 @@ struct MetricContext {
   // Tracking (tracking on): target and foot positions.
   std::vector<double> tx, ty, fx, fz;
   double track_max = 0, track_sq = 0;
+  // The free swing (on): the true leg angle (rad, anticlockwise from straight down), each step.
+  std::vector<double> swing_theta;
   // Force calibration (on): set-point offsets and plateau mean forces.
   std::vector<double> cal_off, cal_f;
 
@@ -279,6 +274,9 @@ struct MetricContext {
         track_sq += e * e;
       }
     }
+    if (opt.swing)
+      for (std::size_t i = 0; i < rec.foot_x.size(); ++i)
+        swing_theta.push_back(std::atan2(rec.foot_x[i], -rec.foot_z[i]));
     if (opt.force_calibration) {
       // Plateaus of constant r_cmd: the mean GRF over each plateau's last 30 %.
       std::size_t a = 0;
@@ -438,12 +436,6 @@ struct MetricContext {
 namespace {
 
 using V = std::optional<double>;
-// The true leg angle (rad, anticlockwise from straight down) from the foot's true position.
-std::vector<double> true_theta(const RunRecord& rec) {
-  std::vector<double> th(rec.foot_x.size());
-  for (std::size_t i = 0; i < th.size(); ++i) th[i] = std::atan2(rec.foot_x[i], -rec.foot_z[i]);
-  return th;
-}
 // For values that are cheap and safe to compute whether or not they apply.
 V when(bool c, double v) {
   return c ? V(v) : std::nullopt;
@@ -534,11 +526,11 @@ std::vector<MetricDef> make_registry() {
       {"swing_frequency_rad_s", "rad/s",
        "the free swing's frequency: the true leg angle's up-crossings over its first two full "
        "cycles",
-       [](C c) { return c.opt.swing ? natural_frequency(c.rec.t, true_theta(c.rec)) : V(); }},
+       [](C c) { return c.opt.swing ? natural_frequency(c.rec.t, c.swing_theta) : V(); }},
       {"swing_decay_rad_per_cycle", "rad",
        "the free swing's mean drop in peak true leg angle per cycle over its first three cycles "
        "(Coulomb friction's linear decay, 4 T / K for a friction torque T about the hip)",
-       [](C c) { return c.opt.swing ? peak_decay(c.rec.t, true_theta(c.rec)) : V(); }},
+       [](C c) { return c.opt.swing ? peak_decay(c.rec.t, c.swing_theta) : V(); }},
       {"rho_x", "", "Pearson correlation of the foot's x with its target's (tracking)",
        [](C c) { return c.opt.tracking ? V(pearson(c.tx, c.fx)) : std::nullopt; }},
       {"rho_y", "", "Pearson correlation of the foot's y with its target's (tracking)",
