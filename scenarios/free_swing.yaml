@@ -7,7 +7,7 @@ description: >
   leg's m g l over its inertia, its knees never turn and its decay is the motor hinges' loss
   alone (Coulomb friction: a linear 4 T / K a cycle).
 duration_s: 6
-initial: {r_m: 0.44, theta_rad: 0.2, hip_height_m: 0.8, body_locked: true}
+initial: {on_stop: true, theta_rad: 0.2, hip_height_m: 0.8, body_locked: true}
 controller:
   law: thesis
   table: custom

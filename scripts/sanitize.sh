@@ -12,8 +12,8 @@ cmake --build build-asan -j"$(nproc)"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 export LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0
-# Left out here (they run in scripts/test.sh): the slow and view labels, and three tests that
+# Left out here (they run in scripts/test.sh): the slow and view labels, and four tests that
 # run every committed scenario or a whole fit again, code the rest of the suite already runs
 # under the sanitizers, at four times the time.
 ctest --test-dir build-asan --output-on-failure -j"$(nproc)" -LE "slow|view" \
-  -E "^(output_checksums|MetricRegistry\.EveryMetricIsProducedInSummaryAndBoundableByExpect|Fit\.RecoversThreeParametersFromARecordingOfTheModel)$"
+  -E "^(output_checksums|MetricRegistry\.EveryMetricIsProducedInSummaryAndBoundableByExpect|Fit\.RecoversThreeParametersFromARecordingOfTheModel|Fit\.TheFreeSwingRecoversTheMotorsFrictionAndDampingAndTheReach)$"

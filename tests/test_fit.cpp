@@ -104,6 +104,50 @@ TEST(Fit, RecoversThreeParametersFromARecordingOfTheModel) {
   if (!HasFailure()) fs::remove_all(d);
 }
 
+// The free swing on the rig's own signals (the motor angles as the firmware decoded them,
+// whole encoder counts with the calibration's noise on them) recovers what the thesis's
+// records cannot tell apart: the motors' Coulomb friction from their viscous damping, both
+// from the knees' (0.116 N m on them, as calibrated, fitted by nobody), and the reach.
+// docs/calibration.md's fit file with a shorter swing; a first pass over the box and three
+// local searches: one local search from the start stops in a local minimum.
+TEST(Fit, TheFreeSwingRecoversTheMotorsFrictionAndDampingAndTheReach) {
+  const double want[] = {0.008, 0.010, 0.442};
+  const fs::path d = scratch("free_swing");
+  const std::string swing = fs::absolute(kScenarios + "/free_swing.yaml").string();
+  const std::vector<std::string> base = {"model.calibration=thesis_rig", "initial.theta_rad=0.5",
+                                         "duration_s=4"};
+  std::vector<std::string> truth = base;
+  for (const char* k :
+       {"model.motor_friction_nm=0.008", "model.motor_damping_nm_s=0.010", "model.reach_m=0.442"})
+    truth.push_back(k);
+  ASSERT_EQ(testing_runs::run_to(load_scenario(swing, truth), (d / "rig").string()).status,
+            RunStatus::done);
+  put(d / "swing.fit.yaml",
+      "name: swing\n"
+      "scenarios:\n"
+      "  - {name: swing, file: " +
+          swing +
+          ", set: {model.calibration: thesis_rig, initial.theta_rad: 0.5, duration_s: 4}}\n"
+          "parameters:\n"
+          "  - {key: model.motor_friction_nm, lo: 0, hi: 0.1, start: 0.005}\n"
+          "  - {key: model.motor_damping_nm_s, lo: 0, hi: 0.05, start: 0}\n"
+          "  - {key: model.reach_m, lo: 0.43, hi: 0.4499, start: 0.44}\n"
+          "targets:\n"
+          "  - {scenario: swing, series: rig/trajectory.csv, columns: {phi1: 0.002, phi2: 0.002},\n"
+          "     from_s: 0.05, until_s: 3.9, align: {event: start, fit_offset_s: [-0.05, 0.05]}}\n"
+          "optimizer: {method: sbplx, max_evaluations: 150, global_samples: 16, starts: 3}\n");
+  FitOptions o;
+  o.jobs = 2;
+  const FitResult r = run_fit(load_fit((d / "swing.fit.yaml").string()), (d / "fit").string(), o);
+  ASSERT_EQ(r.status, RunStatus::done) << r.error;
+  std::printf("%s", r.table.c_str());
+  const double tol[] = {0.0005, 0.0005, 0.0002};  // N m, N m s/rad, m
+  for (std::size_t k = 0; k < 3; ++k)
+    EXPECT_NEAR(r.parameters[k].value, want[k], tol[k]) << r.parameters[k].key;
+  EXPECT_LT(r.chi2_per_dof, 1);  // whole counts of the same model: it follows them
+  if (!HasFailure()) fs::remove_all(d);
+}
+
 namespace {
 // A small fit (the jump's peak current from a recording at 45 A), for determinism and replay.
 // It starts at 52 A: above about 50 A this 1.2 s jump never reaches the clamp, the objective

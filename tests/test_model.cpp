@@ -597,3 +597,24 @@ TEST(Model, TheFreeSwingIsTheRigidLegsPendulumAndItsDecayTheMotorsFriction) {
       EXPECT_NEAR(k.peaks[i], c.peaks[i], 2 * M_PI / 2000) << tf << " peak " << i;
   }
 }
+
+// initial.on_stop: the leg starts on its extended stop wherever model.reach_m puts it (the
+// free swing's start: a leg let go inside its stop would fall onto it, its knees turning), and
+// rests there: no fall, no bounce.
+TEST(Model, OnTheStopStartsTheLegAtTheReach) {
+  for (double reach : {0.435, 0.4499}) {
+    PlantParams pp;
+    pp.reach_m = reach;
+    Plant p(pp);
+    InitialState s;
+    s.on_stop = true;
+    s.r_m = 0.3;  // not read
+    s.theta_rad = 0.1;
+    s.hip_height_m = 0.8;
+    s.body_locked = true;
+    p.reset(s);
+    const Extremes e = run(p, 500, {0, 0});  // 0.1 s, swinging
+    EXPECT_NEAR(e.min_r, reach, 1e-4) << reach;
+    EXPECT_NEAR(e.max_r, reach, 1e-4) << reach;
+  }
+}

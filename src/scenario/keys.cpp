@@ -240,6 +240,10 @@ std::vector<KeyInfo> declare() {
   v.push_back(foot);
   v.push_back(key_flag("initial.body_locked", "hold the body at its initial height",
                        [](S& s) -> bool& { return s.run.init.body_locked; }));
+  v.push_back(key_flag("initial.on_stop",
+                       "start the leg on the knees' extended stop (r the reach, model.reach_m; "
+                       "initial.r_m is not read)",
+                       [](S& s) -> bool& { return s.run.init.on_stop; }));
   // drive
   v.push_back(key_num("drive.loop_hz", "Hz", 1000, 200000,
                       "current-loop rate (its period divides the timestep)",

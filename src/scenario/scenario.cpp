@@ -805,7 +805,7 @@ void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario*
   // One probe of the plant for the checks that ask it: the reach it can set the knee's stop
   // to (a reach it cannot is refused by the key), where the foot is at a hip height.
   std::optional<Plant> probe;
-  if (rc.plant.reach_m != 0 || has_hip) {
+  if (rc.plant.reach_m != 0 || has_hip || rc.init.on_stop) {
     try {
       probe.emplace(rc.plant);
     } catch (const std::invalid_argument& e) {
@@ -820,14 +820,16 @@ void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario*
     rc.init.foot_clearance_m = 0.0;
     r["initial"]["foot_clearance_m"] = 0.0;
   }
+  // The leg's initial radius: on the stop, the stop's (the probe's, which has the reach).
+  const double r0 = rc.init.on_stop && probe ? probe->stop_radii()[1] : rc.init.r_m;
   if (has_hip && probe) {
     // The foot must not start inside the floor (a hip height of 0 put it 0.3 m under).
     const double clearance =
-        rc.init.hip_height_m - probe->hip_height_for_clearance(0.0, rc.init.r_m, rc.init.theta_rad);
+        rc.init.hip_height_m - probe->hip_height_for_clearance(0.0, r0, rc.init.theta_rad);
     if (clearance < -0.01) {
       std::ostringstream os;
       os.precision(3);
-      os << "the foot would start " << -clearance << " m under the floor (leg r " << rc.init.r_m
+      os << "the foot would start " << -clearance << " m under the floor (leg r " << r0
          << " m); the hip must be at least " << rc.init.hip_height_m - clearance - 0.01 << " m";
       ctx.fail(at(root, "initial.hip_height_m"), "initial.hip_height_m", os.str());
     }
@@ -835,7 +837,7 @@ void cross_check(const YAML::Node& root, YAML::Node r, const Ctx& ctx, Scenario*
   {
     LegGeometry g;
     g.d = rc.plant.motor_spacing_m;
-    if (!exact_inverse(g, to_xy({rc.init.r_m, rc.init.theta_rad})).ok())
+    if (!exact_inverse(g, to_xy({r0, rc.init.theta_rad})).ok())
       ctx.fail(at(root, "model.motor_spacing_m"), "model.motor_spacing_m",
                "the leg cannot reach the initial (r, theta) with this motor spacing");
   }

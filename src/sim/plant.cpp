@@ -331,11 +331,12 @@ double Plant::hip_height_for_clearance(double clearance_m, double r_m, double th
 }
 
 void Plant::reset(const InitialState& init) {
-  const FootXY foot = to_xy({init.r_m, init.theta_rad});
+  const double r0 = init.on_stop ? stop_radii()[1] : init.r_m;
+  const FootXY foot = to_xy({r0, init.theta_rad});
   const auto q = exact_inverse(geom_, foot);
   if (!q.ok()) {
     std::ostringstream os;
-    os << "initial leg state r=" << init.r_m << " m, theta=" << init.theta_rad << " rad is "
+    os << "initial leg state r=" << r0 << " m, theta=" << init.theta_rad << " rad is "
        << to_string(q.status) << " with motor spacing d=" << geom_.d << " m";
     throw std::invalid_argument(os.str());
   }
@@ -344,7 +345,7 @@ void Plant::reset(const InitialState& init) {
   if (std::isnan(hip)) {
     if (std::isnan(init.foot_clearance_m))
       throw std::invalid_argument("initial state needs a hip height or a foot clearance");
-    hip = hip_height_for_clearance(init.foot_clearance_m, init.r_m, init.theta_rad);
+    hip = hip_height_for_clearance(init.foot_clearance_m, r0, init.theta_rad);
   }
   mj_resetData(m_, d_);
   d_->qpos[q_slider_] = hip;

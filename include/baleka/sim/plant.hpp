@@ -87,6 +87,9 @@ struct InitialState {
       std::numeric_limits<double>::quiet_NaN();  // hip = clearance +
                                                  // foot depth below the hip + foot radius
   bool body_locked = false;                      // hold the body at its initial height
+  // Start on the knees' extended stop: the leg's radius is the stop's upright one (the
+  // reach), and r_m is not read.
+  bool on_stop = false;
 };
 
 // The floor's push on the foot above which the foot is on the floor, N: the metrics' contact
