@@ -183,7 +183,15 @@ std::optional<double> damping_ratio(const std::vector<double>& t, const std::vec
 
 std::optional<double> peak_decay(const std::vector<double>& t, const std::vector<double>& x,
                                  double t0, int n) {
-  const std::vector<double> p = peaks_above_rest(t, x, t0, static_cast<std::size_t>(n) + 1);
+  double rest = 0;
+  std::vector<double> p = peaks_above_rest(t, x, t0, static_cast<std::size_t>(n) + 1, &rest);
+  // A record that starts at its extreme (a swing let go there) has that for its first peak.
+  const std::size_t i0 =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), t0) - t.begin());
+  if (i0 + 1 < x.size() && x[i0] > x[i0 + 1] && x[i0] > rest) {
+    p.insert(p.begin(), x[i0]);
+    if (p.size() > static_cast<std::size_t>(n) + 1) p.pop_back();
+  }
   if (p.size() < 2) return std::nullopt;
   return (p.front() - p.back()) / static_cast<double>(p.size() - 1);
 }

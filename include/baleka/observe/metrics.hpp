@@ -73,9 +73,9 @@ std::optional<double> oscillation_amplitude(const std::vector<double>& t,
 std::optional<double> damping_ratio(const std::vector<double>& t, const std::vector<double>& x,
                                     double t0 = 0.0, int n = 2);
 // The mean drop of x's peaks per cycle over its first `n` cycles after t0 (peaks above the mean
-// of the record's last fifth, one an excursion): Coulomb friction's linear decay (4 T / K per
-// cycle for a friction torque T on a stiffness K); over fewer cycles where the swing dies
-// sooner, nullopt below two peaks.
+// of the record's last fifth, one an excursion; the first sample is one where x falls from
+// it): Coulomb friction's linear decay (4 T / K per cycle for a friction torque T on a
+// stiffness K); over fewer cycles where the swing dies sooner, nullopt below two peaks.
 std::optional<double> peak_decay(const std::vector<double>& t, const std::vector<double>& x,
                                  double t0 = 0.0, int n = 3);
 double pearson(const std::vector<double>& a, const std::vector<double>& b);
