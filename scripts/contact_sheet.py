@@ -5,8 +5,9 @@
 
 OUT_DIR holds the results of `baleka run scenarios/*.yaml scenarios/faults/*.yaml` (one folder
 per scenario); each scenario gives the plot that says most about it: the foot's path for a
-tracking run, every hop for a hopping one, the currents for a current-tracking one, the leg
-radius for a spring-damper or force run, else the height. Each --sweep DIR adds its plot.png
+tracking run, every hop for a hopping one, the leg's angle for the free swing, the currents
+for a current-tracking one, the leg radius for a spring-damper or force run, else the
+height. Each --sweep DIR adds its plot.png
 and panels.png. Thumbnails are box-filtered to half size, four to a row, and the sheet is
 written as an 8-bit RGB PNG. The standard library only: zlib reads and writes the PNGs
 (8-bit RGB, non-interlaced, as baleka writes them).
@@ -90,7 +91,7 @@ def write_png(path, w, h, rows):
 def pick(folder):
     plots = os.path.join(folder, "plots")
     name = os.path.basename(folder)
-    order = ["path.png", "hops.png"]
+    order = ["path.png", "hops.png", "swing.png"]
     if "current" in name:
         order.append("currents.png")
     if "spring" in name or "force" in name:

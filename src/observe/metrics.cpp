@@ -149,6 +149,12 @@ std::optional<double> oscillation_amplitude(const std::vector<double>& t,
   return hi >= lo ? std::optional<double>(0.5 * (hi - lo)) : std::nullopt;
 }
 
+std::vector<double> true_leg_angle(const RunRecord& rec) {
+  std::vector<double> th(std::min(rec.foot_x.size(), rec.foot_z.size()));
+  for (std::size_t i = 0; i < th.size(); ++i) th[i] = std::atan2(rec.foot_x[i], -rec.foot_z[i]);
+  return th;
+}
+
 namespace {
 // x's peaks after t0 above the mean of the record's last fifth (*rest), one per excursion above
 // it, up to `max` of them.
@@ -282,9 +288,7 @@ struct MetricContext {
         track_sq += e * e;
       }
     }
-    if (opt.swing)
-      for (std::size_t i = 0; i < rec.foot_x.size(); ++i)
-        swing_theta.push_back(std::atan2(rec.foot_x[i], -rec.foot_z[i]));
+    if (opt.swing) swing_theta = true_leg_angle(rec);
     if (opt.force_calibration) {
       // Plateaus of constant r_cmd: the mean GRF over each plateau's last 30 %.
       std::size_t a = 0;

@@ -49,8 +49,12 @@ struct Fig {
   }
   void axis(int k, double lo, double hi) {
     const Axis a = round_axis(lo, hi);
-    f->range[k][0] = static_cast<float>(a.lo);
-    f->range[k][1] = static_cast<float>(a.hi);
+    // MuJoCo places the ticks in float arithmetic, which leaves the zero tick a few 1e-9 off
+    // and, below zero, prints it as -0: the axis moved up by 1e-4 of a step (under a pixel)
+    // makes it a positive few 1e-6, printed 0.
+    const double up = a.lo < 0 && a.hi > 0 ? 1e-4 * a.step : 0;
+    f->range[k][0] = static_cast<float>(a.lo + up);
+    f->range[k][1] = static_cast<float>(a.hi + up);
     f->gridsize[k] = a.ticks;
     // As many decimals as the step has: round ticks print round (and a zero as 0, not as
     // the 1e-9 the figure's float arithmetic leaves).
@@ -288,6 +292,12 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
       if (k > 12) break;
     }
     save(f, "hops.png");
+  }
+  if (o.swing && r.foot_x.size() == r.t.size()) {
+    Fig f(o.title + ": the leg's angle about the hip, anticlockwise from straight down (rad)",
+          "time (s)");
+    f.line("true angle", r.t, true_leg_angle(r));
+    save(f, "swing.png");
   }
   if (o.tracking) {
     std::vector<double> tx, ty, fx, fz;

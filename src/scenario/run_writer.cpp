@@ -58,6 +58,7 @@ void write_run_plots(const Scenario& s, const std::string& dir, const RunRecord&
     po.video_h = e1.columns.front().v;
   }
   po.tracking = s.metrics.tracking;
+  po.swing = s.metrics.swing;
   write_plots(dir, rec, m, po);
 }
 

@@ -48,6 +48,10 @@ struct Hop {
   double t_launch_s = -1, t_liftoff_s = 0, t_touchdown_s = 0, apex_height_m = 0, peak_grf_n = 0;
 };
 
+// The leg's true angle about the hip each step (rad, anticlockwise from straight down), from
+// the record's foot position (empty without it).
+std::vector<double> true_leg_angle(const RunRecord& rec);
+
 // --- building blocks, tested on synthetic signals ---
 struct ContactChange {
   double t;

@@ -28,6 +28,7 @@ struct PlotOptions {
   // from the launch and height above rest (m); empty: none.
   std::vector<double> video_t, video_h;
   bool tracking = false;  // the x-y path over its target
+  bool swing = false;     // the free swing: the leg's true angle about the hip
   int width = 1000, height = 500;
 };
 
