@@ -217,3 +217,17 @@ TEST(Plot, MeasuredColumnsStartAtTheFirstDecodedCycle) {
   record_step(&none, s);
   EXPECT_GT(none.first_cycle, none.t.size());  // none has come
 }
+
+// The free swing draws its leg angle (swing.png); a run without metrics.swing does not.
+TEST(Plot, TheFreeSwingDrawsTheLegsAngle) {
+  const fs::path dir = fs::temp_directory_path() / ("baleka_swingplot_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const Scenario sc = load_scenario(
+      std::string(BALEKA_TEST_DATA_DIR) + "/../../scenarios/free_swing.yaml", {"duration_s=1"});
+  ASSERT_EQ(testing_runs::run_to(sc, (dir / "swing").string()).status, RunStatus::done);
+  EXPECT_EQ(png_size(slurp(dir / "swing" / "plots" / "swing.png")), std::make_pair(1000, 500));
+  const Scenario other = load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml");
+  ASSERT_EQ(testing_runs::run_to(other, (dir / "tiny").string()).status, RunStatus::done);
+  EXPECT_FALSE(fs::exists(dir / "tiny" / "plots" / "swing.png"));
+  fs::remove_all(dir);
+}
