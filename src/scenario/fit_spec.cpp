@@ -173,7 +173,7 @@ std::string header_hint(const std::vector<std::string>& header) {
 }  // namespace
 
 // A CSV of numbers with a header naming its columns; `t` and the columns asked for are read.
-void read_series(FitTarget* t, const std::string& path, double from, double until) {
+std::string read_series(FitTarget* t, const std::string& path, double from, double until) {
   const std::string text = series_text(path);
   std::size_t at = 0;
   std::string line;
@@ -238,6 +238,7 @@ void read_series(FitTarget* t, const std::string& path, double from, double unti
   }
   if (header.empty()) throw ScenarioError(path, 1, "(file)", "no header line");
   if (t->t.empty()) throw ScenarioError(path, ln, t->time_column, "no rows in the time range");
+  return text;
 }
 
 const std::vector<std::string>& fit_methods() {
@@ -442,8 +443,8 @@ FitTarget read_target(const FitDoc& d, std::size_t k, FitSpec* f) {
     std::error_code ec;  // a name the system refuses (too long, say) is no file either
     if (!fs::exists(t.series_file, ec))
       d.ctx.fail(d.src(at["series"]), p + ".series", "no file " + t.series_file);
-    read_series(&t, t.series_file, n["from_s"].as<double>(), n["until_s"].as<double>());
-    f->input_hash = fnv(f->input_hash, series_text(t.series_file));
+    f->input_hash = fnv(f->input_hash, read_series(&t, t.series_file, n["from_s"].as<double>(),
+                                                   n["until_s"].as<double>()));
     for (const FitColumn& c : t.columns)
       if (t.relative && std::isnan(reference_value(t, c)))
         throw ScenarioError(

@@ -101,8 +101,9 @@ const std::vector<std::string>& fit_methods();
 // from_s <= t <= until_s (s, after time_scale). At least one row; times increasing; a header
 // naming a column twice, or a row with more non-empty cells than the header, is an error.
 // Read as spreadsheets export it: RFC 4180 quotes, spaces around cells, a UTF-8 byte-order
-// mark, LF, CRLF or CR line ends; up to 64 MiB.
-void read_series(FitTarget* t, const std::string& path, double from_s, double until_s);
+// mark, LF, CRLF or CR line ends; up to 64 MiB. Returns the text it read (the mark dropped),
+// which the fit's input hash covers.
+std::string read_series(FitTarget* t, const std::string& path, double from_s, double until_s);
 
 // A column's reference: its value at data time 0 for a `relative` target (interpolated, or
 // the nearest row's within one row's spacing), 0 otherwise; NaN where the data have none.
