@@ -147,7 +147,7 @@ target_link_libraries(baleka
 add_executable(baleka_cli src/cli/main.cpp src/cli/args.cpp src/cli/cmd_run.cpp src/cli/cmd_check.cpp
   src/cli/cmd_validate.cpp src/cli/cmd_sweep.cpp src/cli/cmd_fit.cpp src/cli/fidelity.cpp src/cli/fidelity_data.cpp src/cli/cmd_fidelity.cpp
   src/cli/cmd_view.cpp src/cli/cmd_serve.cpp src/cli/cmd_compare.cpp src/cli/cmd_predict.cpp
-  src/cli/cmd_sil.cpp)
+  src/cli/cmd_sil.cpp src/cli/cmd_log.cpp)
 set_target_properties(baleka_cli PROPERTIES OUTPUT_NAME baleka)
 target_link_libraries(baleka_cli PRIVATE baleka baleka_layer_view baleka_warnings)
 

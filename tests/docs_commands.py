@@ -80,6 +80,8 @@ def check_line(cli, src, text, helps):
         return None
     if verb == "sil":  # its argument is a user's firmware tree, outside the repository
         return None
+    if verb == "log":  # its argument is the robot's serial port, outside the repository
+        return None
     # A firmware tree given to a scenario: the rig's (BALEKA_FIRMWARE_DIR) when there is one,
     # else the line is checked no further.
     for k, v in enumerate(sets):

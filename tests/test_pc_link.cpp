@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "baleka/base/number_text.hpp"
 #include "baleka/bus/crc.hpp"
 #include "baleka/control/flashed_controller.hpp"
+#include "baleka/control/kinematics.hpp"
 #include "baleka/control/vm_controller.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/scenario/scenario.hpp"
@@ -623,6 +625,16 @@ struct Served {
     close(fd[1]);
     out = fdopen(fd[0], "r");
   }
+  // The link it printed first ("... PC link on PATH ..."), or "" (with the line it printed
+  // instead, if any, on stderr).
+  std::string port() {
+    char line[512] = {};
+    if (!out || !std::fgets(line, sizeof(line), out)) return "";
+    const std::string l = line;
+    const auto at = l.find(" on ");
+    if (at == std::string::npos) return std::fputs(line, stderr), "";
+    return l.substr(at + 4, l.find(' ', at + 4) - at - 4);
+  }
   // Its exit status once it ends by itself (or -1).
   int wait() {
     int st = 0;
@@ -646,13 +658,8 @@ TEST(PcClient, DrivesBalekaServeOverAPseudoTerminal) {
   std::filesystem::remove_all(out);
   Served srv({BALEKA_CLI, "serve", std::string(BALEKA_SOURCE_DIR) + "/examples/pc_link_bench.yaml",
               "--lockstep", "--quiet", "--set", "duration_s=1.6", "--out", out});
-  ASSERT_NE(srv.out, nullptr);
-  char line[512] = {};
-  ASSERT_NE(std::fgets(line, sizeof(line), srv.out), nullptr);
-  const std::string l = line;
-  const auto at = l.find(" on ");
-  ASSERT_NE(at, std::string::npos) << l;
-  const std::string path = l.substr(at + 4, l.find(' ', at + 4) - at - 4);
+  const std::string path = srv.port();
+  ASSERT_FALSE(path.empty());
   std::vector<pl::TelemetrySI> got;
   {
     PcClient c(path);
@@ -678,6 +685,152 @@ TEST(PcClient, DrivesBalekaServeOverAPseudoTerminal) {
   const auto fk = forward({}, {got.back().phi[0], got.back().phi[1]});
   EXPECT_NEAR(fk.value.r, got.back().r, 0.002);
   std::filesystem::remove_all(out);
+}
+
+// --- `baleka log`: the PC's record of a measurement, fitted ----------------------------------
+
+namespace {
+// A `baleka log` file: its header's names and its rows of numbers ('#' lines skipped).
+struct LogFile {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+  int col(const std::string& n) const {
+    const auto it = std::find(names.begin(), names.end(), n);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  }
+};
+LogFile read_log(const std::string& path) {
+  LogFile f;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (f.names.empty()) {
+      f.names = cells;
+      continue;
+    }
+    std::vector<double> v;
+    for (const std::string& c : cells) v.push_back(std::strtod(c.c_str(), nullptr));
+    f.rows.push_back(v);
+  }
+  return f;
+}
+}  // namespace
+
+// The free swing on the simulated robot, as it would be measured on the rig: `baleka serve`
+// is the robot (its drives never enabled, so its motors free; 0.01 N m of Coulomb friction on
+// each), `baleka log` the PC's record of its telemetry, and `baleka fit` of that record
+// against scenarios/free_swing.yaml gets the friction back. Between, the log is checked
+// against the physics: Coulomb friction T on each of the two motor hinges takes the same
+// 2 (2 T) / K off every half swing (a viscous loss would take a share), and time 0 is where
+// a motor first turned the --from-motion counts.
+TEST(PcLog, TheLoggedFreeSwingOfTheServedRobotFitsBackItsMotorsFriction) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "baleka_test_pc_log";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string swing = std::string(BALEKA_SOURCE_DIR) + "/scenarios/free_swing.yaml";
+  const double friction = 0.01;
+  const std::string log = (dir / "swing_log.csv").string();
+  {
+    Served srv({BALEKA_CLI, "serve", swing, "--lockstep", "--quiet", "--set", "duration_s=3",
+                "--set", "model.motor_friction_nm=" + number_text(friction), "--out",
+                (dir / "served").string()});
+    const std::string path = srv.port();
+    ASSERT_FALSE(path.empty());
+    const std::string cmd = std::string(BALEKA_CLI) + " log " + path +
+                            " --seconds 2.5 --from-motion 3 --out " + log + " > " +
+                            (dir / "log.txt").string() + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  }
+  // Its closing lines: the leg's r where it was held, on its stop, is the reach: the served
+  // leg's true hip-to-foot distance at its start.
+  {
+    std::ifstream said(dir / "log.txt");
+    const std::string text((std::istreambuf_iterator<char>(said)),
+                           std::istreambuf_iterator<char>());
+    const auto at = text.find("before it moved, r = ");
+    ASSERT_NE(at, std::string::npos) << text;
+    const LogFile served = read_log((dir / "served" / "trajectory.csv").string());
+    const int fx = served.col("foot_x"), fz = served.col("foot_z");
+    ASSERT_TRUE(fx >= 0 && fz >= 0 && !served.rows.empty());
+    const double reach = std::hypot(served.rows[0][static_cast<std::size_t>(fx)],
+                                    served.rows[0][static_cast<std::size_t>(fz)]);
+    EXPECT_NEAR(std::strtod(text.c_str() + at + 21, nullptr), reach, 5e-4) << text;
+  }
+  const LogFile f = read_log(log);
+  const int t = f.col("t"), p1 = f.col("phi1"), p2 = f.col("phi2"), valid = f.col("valid");
+  ASSERT_GE(t, 0);
+  ASSERT_GE(p1, 0);
+  ASSERT_GE(p2, 0);
+  ASSERT_GE(valid, 0);
+  ASSERT_GT(f.rows.size(), 500u);
+  // Time 0: the first packet in which a motor is 3 counts from where it was let go.
+  const double count = 2 * M_PI / 2000;
+  std::size_t zero = 0;
+  while (zero < f.rows.size() && f.rows[zero][static_cast<std::size_t>(t)] < 0) ++zero;
+  ASSERT_GT(zero, 0u);
+  ASSERT_LT(zero, f.rows.size());
+  EXPECT_EQ(f.rows[zero][static_cast<std::size_t>(t)], 0);
+  const auto moved = [&](std::size_t k) {
+    return std::max(std::fabs(f.rows[k][static_cast<std::size_t>(p1)] -
+                              f.rows[0][static_cast<std::size_t>(p1)]),
+                    std::fabs(f.rows[k][static_cast<std::size_t>(p2)] -
+                              f.rows[0][static_cast<std::size_t>(p2)])) /
+           count;
+  };
+  EXPECT_GE(moved(zero), 2.5);
+  EXPECT_LT(moved(zero - 1), 2.5);
+  EXPECT_NEAR(f.rows.back()[static_cast<std::size_t>(t)], 2.5, 0.006);
+  // The leg's angle, (phi1 - phi2) / 2 on the coaxial kinematics: its extremes.
+  std::vector<double> theta, ext;
+  for (const auto& r : f.rows) {
+    EXPECT_EQ(r[static_cast<std::size_t>(valid)], 1);
+    theta.push_back(forward({}, {r[static_cast<std::size_t>(p1)], r[static_cast<std::size_t>(p2)]})
+                        .value.theta);
+  }
+  ext.push_back(theta.front());
+  // A turn of the swing: the angle's steps change sign (a peak may span equal counts).
+  int way = 0;
+  for (std::size_t k = zero + 1; k < theta.size(); ++k) {
+    const double step = theta[k] - theta[k - 1];
+    if (step == 0) continue;
+    const int now = step > 0 ? 1 : -1;
+    if (way != 0 && now != way && std::fabs(theta[k - 1]) > 0.02) ext.push_back(theta[k - 1]);
+    way = now;
+  }
+  ASSERT_GE(ext.size(), 3u);
+  const double d0 = std::fabs(ext[0]) - std::fabs(ext[1]),
+               d1 = std::fabs(ext[1]) - std::fabs(ext[2]);
+  std::printf("extremes %.4f %.4f %.4f rad: %.4f and %.4f off a half swing\n", ext[0], ext[1],
+              ext[2], d0, d1);
+  EXPECT_GT(d0, 0.02);
+  EXPECT_NEAR(d1, d0, 0.1 * d0);  // Coulomb: linear
+  // The fit of the log, as docs/calibration.md gives it for the rig's.
+  const std::string fit = (dir / "swing.fit.yaml").string();
+  {
+    std::ofstream o(fit);
+    o << "name: logged_swing\n"
+      << "scenarios:\n  - {name: swing, file: " << swing << ", set: {duration_s: 2.6}}\n"
+      << "parameters:\n  - {key: model.motor_friction_nm, lo: 0, hi: 0.05, start: 0.003}\n"
+      << "targets:\n  - {scenario: swing, series: " << log
+      << ", columns: {phi1: 0.002, phi2: 0.002}, from_s: 0, until_s: 2.4,\n"
+      << "     align: {event: start, fit_offset_s: [0, 0.1]}}\n";
+  }
+  const std::string cmd = std::string(BALEKA_CLI) + " fit " + fit + " --jobs 1 --out " +
+                          (dir / "fit").string() + " > " + (dir / "fit.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  // fit.yaml's values block: "  KEY: VALUE" lines.
+  double got = NAN;
+  std::ifstream y(dir / "fit" / "fit.yaml");
+  for (std::string line; std::getline(y, line);)
+    if (line.rfind("  model.motor_friction_nm: ", 0) == 0 && std::isnan(got))
+      got = std::strtod(line.c_str() + line.find(": ") + 2, nullptr);
+  std::printf("motor friction: served %.4f N m, fitted from the log %.5f N m\n", friction, got);
+  EXPECT_NEAR(got, friction, 0.05 * friction);
+  fs::remove_all(dir);
 }
 
 // --- the second mode: the scenario's phase table from the PC ---------------------------------

@@ -107,6 +107,7 @@ int cmd_sil(int argc, char** argv, const std::string& cl);
 int cmd_schema(int argc, char** argv, const std::string& cl);
 int cmd_view(int argc, char** argv, const std::string& cl);
 int cmd_serve(int argc, char** argv, const std::string& cl);
+int cmd_log(int argc, char** argv, const std::string& cl);
 int cmd_fidelity(int argc, char** argv, const std::string& cl);
 
 }  // namespace cli

@@ -79,6 +79,7 @@ const std::vector<Verb>& verbs() {
        cmd_view},
       {"serve", "the simulated robot on its PC link (a pseudo-terminal or TCP), as a PC drove it",
        cmd_serve},
+      {"log", "log the robot's telemetry from its PC link as a recording a fit reads", cmd_log},
       {"sil", "build a firmware tree for the host, to run the rig's own code in the loop", cmd_sil},
       {"schema", "print every scenario key and metric (the text of docs/scenarios.md)", cmd_schema},
       {"fidelity", "run the thesis scenarios and print the model beside the thesis", cmd_fidelity},

@@ -99,8 +99,10 @@ bool PcClient::read(pclink::Telemetry* t, double timeout_s) {
     if (r <= 0) continue;
     const ssize_t k = ::read(fd_, in_, sizeof(in_));
     // The other end is gone (a closed terminal reads EIO, a closed socket 0 bytes).
-    if ((k < 0 && errno == EIO) || (k == 0 && (p.revents & (POLLHUP | POLLERR | POLLIN))))
+    if ((k < 0 && errno == EIO) || (k == 0 && (p.revents & (POLLHUP | POLLERR | POLLIN)))) {
+      closed_ = true;
       return false;
+    }
     if (k < 0 && errno != EINTR && errno != EAGAIN) throw sys_error("PC link read");
     in_pos_ = 0;
     in_len_ = k > 0 ? static_cast<std::size_t>(k) : 0;

@@ -21,10 +21,12 @@ class PcClient {
 
   void send(const pclink::Command& c);
   void send_raw(const std::uint8_t* bytes, std::size_t n);
-  // The next telemetry packet, or false after timeout_s without one.
+  // The next telemetry packet, or false after timeout_s without one, or at once when the
+  // other end has gone (closed() then says so).
   bool read(pclink::Telemetry* t, double timeout_s = 1.0);
   bool read(pclink::TelemetrySI* t, double timeout_s = 1.0);
   const pclink::TelemetryParser::Counters& counters() const { return parser_.counters(); }
+  bool closed() const { return closed_; }
 
   // A command with the given opcode and gain set (the firmware reloads all eleven floats from
   // every packet: send the ones meant).
@@ -32,6 +34,7 @@ class PcClient {
 
  private:
   int fd_ = -1;
+  bool closed_ = false;  // the other end hung up
   pclink::TelemetryParser parser_;
   std::uint8_t in_[4096];  // bytes read, not yet parsed from in_pos_ to in_len_
   std::size_t in_pos_ = 0, in_len_ = 0;
