@@ -108,7 +108,7 @@ baleka_layer(view SOURCES src/view/viewer.cpp src/view/window.cpp DEPS scenario
 
 # The PC link's server and client: above scenario, in the library (POSIX terminals and sockets).
 baleka_layer(serve SOURCES src/serve/server.cpp src/serve/port.cpp src/serve/pc_client.cpp
-  DEPS scenario)
+  src/serve/telemetry_log.cpp DEPS scenario)
 
 set(BALEKA_LAYER_INCLUDES)
 foreach(layer base control bus drive firmware sil sim observe scenario fit serve)

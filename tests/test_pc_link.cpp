@@ -27,6 +27,7 @@
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/serve/pc_client.hpp"
+#include "baleka/serve/telemetry_log.hpp"
 #include "baleka/sim/runner.hpp"
 
 using namespace baleka;
@@ -718,6 +719,53 @@ LogFile read_log(const std::string& path) {
   return f;
 }
 }  // namespace
+
+// The log's clock: 5 ms a packet; with --from-motion, time 0 at the first packet in which a
+// motor has turned the counts asked (rows before it at negative times), and, if none ever
+// does, the times from the first packet. The leg where the first packet held it is the
+// coaxial kinematics of its angles; an existing file is refused and kept.
+TEST(PcLog, TimeZeroIsTheFirstPacketAMotorHasTurnedTheCountsIn) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "baleka_test_pc_log_clock";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const auto packet = [](std::int32_t c1, std::int32_t c2) {
+    pl::Telemetry t;
+    t.motor[0].counts = c1;
+    t.motor[1].counts = c2;
+    t.status = 0x3F;
+    return t;
+  };
+  // The file's times, each as a whole number of 5 ms packets.
+  const auto times = [](const std::string& path) {
+    std::vector<long> t;
+    for (const auto& r : read_log(path).rows) t.push_back(std::lround(r[0] / 0.005));
+    return t;
+  };
+  const std::string moved = (dir / "moved.csv").string();
+  {
+    TelemetryLog log(moved, "test", 3);
+    for (std::int32_t c : {100, 100, 101, 102, 97, 95})  // motor 2 is 3 counts off at the 5th
+      log.add(packet(-50, c));
+    EXPECT_TRUE(log.moved());
+    EXPECT_NEAR(log.last_time_s(), 0.005, 1e-12);
+    const auto fk = forward({}, {to_si(packet(-50, 100)).phi[0], to_si(packet(-50, 100)).phi[1]});
+    EXPECT_NEAR(log.held().r, fk.value.r, 1e-12);
+    EXPECT_NEAR(log.held().theta, fk.value.theta, 1e-12);
+  }
+  EXPECT_EQ(times(moved), (std::vector<long>{-4, -3, -2, -1, 0, 1}));
+  const std::string still = (dir / "still.csv").string();
+  {
+    TelemetryLog log(still, "test", 3);
+    for (std::int32_t c : {100, 101, 102, 101}) log.add(packet(-50, c));
+    EXPECT_FALSE(log.moved());
+    EXPECT_TRUE(std::isnan(log.last_time_s()));
+  }
+  EXPECT_EQ(times(still), (std::vector<long>{0, 1, 2, 3}));
+  EXPECT_THROW(TelemetryLog(moved, "test"), std::runtime_error);
+  EXPECT_EQ(times(moved).size(), 6u);
+  fs::remove_all(dir);
+}
 
 // The free swing on the simulated robot, as it would be measured on the rig: `baleka serve`
 // is the robot (its drives never enabled, so its motors free; 0.01 N m of Coulomb friction on

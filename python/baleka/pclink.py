@@ -21,12 +21,12 @@ import time as _time
 
 from ._core import pclink as _p
 from ._core.pclink import (BAUD, COMMAND_BYTES, GAIN_DEFAULTS, OPS, TELEMETRY_BYTES, Telemetry,
-                           TelemetryParser, crc16_ccitt_false, decode_command, decode_telemetry,
-                           encode_command, encode_telemetry)
+                           TelemetryLog, TelemetryParser, crc16_ccitt_false, decode_command,
+                           decode_telemetry, encode_command, encode_telemetry)
 
-__all__ = ["Link", "Telemetry", "TelemetryParser", "encode_command", "decode_command",
-           "encode_telemetry", "decode_telemetry", "crc16_ccitt_false", "OPS", "GAIN_DEFAULTS",
-           "BAUD", "COMMAND_BYTES", "TELEMETRY_BYTES"]
+__all__ = ["Link", "Telemetry", "TelemetryLog", "TelemetryParser", "encode_command",
+           "decode_command", "encode_telemetry", "decode_telemetry", "crc16_ccitt_false", "OPS",
+           "GAIN_DEFAULTS", "BAUD", "COMMAND_BYTES", "TELEMETRY_BYTES"]
 
 
 class _Tcp:
@@ -53,10 +53,12 @@ class Link:
     """A PC's end of the link: a serial device (pyserial) or "tcp:HOST:PORT".
 
     `gains` is the gain set every packet carries (GAIN_DEFAULTS until changed); keyword
-    arguments of the command methods update it first.
+    arguments of the command methods update it first. `log`: a file (which must not exist)
+    that every packet read is written to, as `baleka log` writes it, with `from_motion` as its
+    --from-motion; closed with the link.
     """
 
-    def __init__(self, port, timeout=2.0, gains=None):
+    def __init__(self, port, timeout=2.0, gains=None, log=None, from_motion=0):
         if port.startswith("tcp:"):
             host, _, p = port[4:].rpartition(":")
             self._io = _Tcp(host, int(p), timeout)
@@ -69,6 +71,12 @@ class Link:
         self._parser = TelemetryParser()
         self._ready = []
         self._last_send = None
+        # Every packet read, written to `log` (a TelemetryLog: the file `baleka log` writes).
+        try:
+            self.log = TelemetryLog(log, port, from_motion) if log else None
+        except Exception:
+            self._io.close()
+            raise
 
     def __enter__(self):
         return self
@@ -77,7 +85,11 @@ class Link:
         self.close()
 
     def close(self):
-        self._io.close()
+        try:
+            if self.log:
+                self.log.close()
+        finally:
+            self._io.close()
 
     # -- commands --------------------------------------------------------------------------
     def send(self, op, status=0, trigger=0, m1c=0, m2c=0, m1p=0, m2p=0, **gains):
@@ -133,7 +145,10 @@ class Link:
             chunk = self._io.read(TELEMETRY_BYTES)
             if chunk:
                 self._ready.extend(self._parser.feed(chunk))
-        return self._ready.pop(0)
+        t = self._ready.pop(0)
+        if self.log:
+            self.log.add(t)
+        return t
 
     @property
     def parser(self):

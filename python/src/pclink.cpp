@@ -6,6 +6,7 @@
 
 #include "baleka/bus/crc.hpp"
 #include "baleka/firmware/pc_link.hpp"
+#include "baleka/serve/telemetry_log.hpp"
 #include "bindings.hpp"
 
 namespace baleka_py {
@@ -241,6 +242,30 @@ void bind_pclink(py::module_& parent) {
                              [](const pl::TelemetryParser& p) { return p.counters().crc_errors; })
       .def_property_readonly(
           "bytes_skipped", [](const pl::TelemetryParser& p) { return p.counters().bytes_skipped; });
+
+  // The one log format (baleka/serve/telemetry_log.hpp), as `baleka log` writes it.
+  py::class_<TelemetryLog>(m, "TelemetryLog",
+                           "The robot's telemetry written as a recording a fit reads: a CSV row "
+                           "a packet in trajectory.csv's column names (t at 5 ms a packet, phi1, "
+                           "phi2, ...; docs/pc_link.md). The file must not exist.")
+      .def(py::init<const std::string&, const std::string&, int>(), py::arg("path"),
+           py::arg("source") = "python", py::arg("from_motion") = 0,
+           "from_motion: time 0 at the first packet in which a motor has turned that many "
+           "encoder counts (earlier rows at negative times).")
+      .def(
+          "add", [](TelemetryLog& l, const PyTelemetry& t) { l.add(t.raw); }, py::arg("packet"),
+          "Write (or, before the motion, hold) one packet's row.")
+      .def("close", &TelemetryLog::close, "Write what is held and close the file.")
+      .def("__enter__", [](TelemetryLog& l) -> TelemetryLog& { return l; })
+      .def("__exit__", [](TelemetryLog& l, py::args) { l.close(); })
+      .def_property_readonly("packets", &TelemetryLog::packets)
+      .def_property_readonly("last_time_s", &TelemetryLog::last_time_s,
+                             "s; nan while time 0 waits for the motion")
+      .def_property_readonly("moved", &TelemetryLog::moved)
+      .def_property_readonly(
+          "held", [](const TelemetryLog& l) { return std::make_pair(l.held().r, l.held().theta); },
+          "(r m, theta rad) where the first packet had the leg")
+      .def_property_readonly("path", &TelemetryLog::path);
 }
 
 }  // namespace baleka_py

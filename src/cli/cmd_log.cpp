@@ -4,13 +4,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <string>
 
-#include "baleka/base/number_text.hpp"
-#include "baleka/control/kinematics.hpp"
 #include "baleka/firmware/pc_link.hpp"
 #include "baleka/serve/pc_client.hpp"
+#include "baleka/serve/telemetry_log.hpp"
 #include "cli.hpp"
 
 namespace cli {
@@ -33,7 +31,8 @@ const char* kLogUsage =
     "  valid           1 when both drives' three replies were valid since the previous packet\n"
     "It sends nothing: the drives stay as they are (a robot just powered has its bridges off and\n"
     "its motors free, as the free swing wants; docs/calibration.md). A program that drives the\n"
-    "robot owns its port; log from it instead (pclink.Link in Python).\n"
+    "robot owns its port, and writes this same file from there (Python: pclink.Link(port,\n"
+    "log=FILE); C++: baleka::TelemetryLog).\n"
     "--seconds S: stop after S s of telemetry (default 10; at most 600). It also stops when\n"
     "the link closes or stays quiet for 2 s, and on Ctrl-C (exit 130; SIGTERM 143), keeping\n"
     "every row read.\n"
@@ -45,13 +44,7 @@ const char* kLogUsage =
     "FILE is never replaced: an existing one is an error (exit 2). Exit 2 also when PORT\n"
     "cannot be opened or sends no telemetry at all.\n";
 
-constexpr double kPeriodS = 0.005;  // the firmware's telemetry period: one packet a cycle
-constexpr double kQuietS = 2.0;     // no packet for this long: the link is taken as ended
-
-void put(std::string* row, double v) {
-  row->push_back(',');
-  baleka::append_number(row, v);
-}
+constexpr double kQuietS = 2.0;  // no packet for this long: the link is taken as ended
 
 }  // namespace
 
@@ -73,37 +66,11 @@ int cmd_log(int argc, char** argv, const std::string&) {
     return usage_error(a.error, kLogUsage);
   const std::string port = a.positional.front();
   const std::string out = a.has("out") ? a.value("out") : "log.csv";
-  if (std::filesystem::exists(out)) {
-    std::fprintf(stderr,
-                 "baleka log: %s: exists; baleka does not replace it (give another --out, or "
-                 "move it away)\n",
-                 out.c_str());
-    return 2;
-  }
   return guarded("log", 2, [&]() -> int {
     baleka::PcClient link(port);
-    std::ofstream f(out, std::ios::binary);
-    if (!f) throw std::runtime_error(out + ": cannot be written");
-    f << "# baleka log " << port << ": the robot's telemetry, one row a 5 ms packet\n"
-      << "t,phi1,phi2,dphi1,dphi2,i1,i2,i_cmd1,i_cmd2,f_r,f_s,r,s,valid\n";
-    // Rows wait here until time 0 is known (at once, without --from-motion).
-    std::vector<std::string> rows;
-    std::size_t n = 0;
-    long zero = motion > 0 ? -1 : 0;  // the packet at time 0
-    long first[2] = {0, 0};
+    baleka::TelemetryLog log(out, port, static_cast<int>(motion));
+    const double period = baleka::TelemetryLog::kPeriodS;
     double quiet = 0;
-    bool unmoved = false;  // --from-motion, and no motor turned that far
-    baleka::Polar held;    // the leg where the first packet has it (a swing: on its stop)
-    const auto flush = [&] {
-      for (std::size_t k = 0; k < rows.size(); ++k) {
-        const long index = static_cast<long>(n - rows.size() + k);
-        std::string line;
-        baleka::append_number(&line, static_cast<double>(index - zero) * kPeriodS);
-        f << line << rows[k] << '\n';
-      }
-      rows.clear();
-      f.flush();
-    };
     while (!g_stop) {
       baleka::pclink::Telemetry raw;
       if (!link.read(&raw, 0.2)) {
@@ -113,38 +80,15 @@ int cmd_log(int argc, char** argv, const std::string&) {
         continue;
       }
       quiet = 0;
-      const baleka::pclink::TelemetrySI t = baleka::pclink::to_si(raw);
-      if (n == 0) {
-        first[0] = raw.motor[0].counts, first[1] = raw.motor[1].counts;
-        held = baleka::forward({}, {t.phi[0], t.phi[1]}).value;
-      }
-      std::string row;
-      for (int m = 0; m < 2; ++m) put(&row, t.phi[static_cast<std::size_t>(m)]);
-      for (int m = 0; m < 2; ++m) put(&row, t.dphi[static_cast<std::size_t>(m)]);
-      for (int m = 0; m < 2; ++m) put(&row, t.current_a[static_cast<std::size_t>(m)]);
-      for (int m = 0; m < 2; ++m) put(&row, t.i_cmd_a[static_cast<std::size_t>(m)]);
-      for (double v : {t.f_r, t.f_s, t.r, t.s}) put(&row, v);
-      put(&row, t.motor_valid(0) && t.motor_valid(1) ? 1 : 0);
-      rows.push_back(row);
-      ++n;
-      if (zero < 0) {
-        for (int m = 0; m < 2; ++m)
-          if (std::labs(static_cast<long>(raw.motor[static_cast<std::size_t>(m)].counts) -
-                        first[m]) >= motion)
-            zero = static_cast<long>(n) - 1;
-        if (zero < 0) {
-          if (static_cast<double>(n) * kPeriodS < seconds) continue;
-          // Still held when the time is up: the rows from the first packet on.
-          unmoved = true, zero = 0;
-        }
-      }
-      flush();
-      if (static_cast<double>(static_cast<long>(n) - zero) * kPeriodS >= seconds) break;
+      log.add(raw);
+      const double last = log.last_time_s();
+      // S s after time 0; or, still held, S s after the first packet.
+      if (std::isnan(last) ? static_cast<double>(log.packets()) * period >= seconds
+                           : last + period >= seconds - 1e-9)
+        break;
     }
-    if (zero < 0) unmoved = true, zero = 0;
-    flush();
-    f.close();
-    if (!f) throw std::runtime_error(out + ": the log could not be written in full");
+    log.close();
+    const std::size_t n = log.packets();
     if (n == 0) {
       std::filesystem::remove(out);
       if (g_stop) return 128 + g_stop;
@@ -156,20 +100,20 @@ int cmd_log(int argc, char** argv, const std::string&) {
                      port.c_str(), kQuietS);
       return 2;
     }
-    if (unmoved)
+    if (motion > 0 && !log.moved())
       std::fprintf(stderr,
                    "baleka log: no motor turned %ld counts: the times run from the first "
                    "packet\n",
                    motion);
     // Where the leg was held: on its stop, a swing's r is the reach (model.reach_m).
-    if (motion > 0 && !unmoved)
+    if (log.moved())
       std::printf(
           "log: before it moved, r = %.4f m and theta = %.4f rad (the motor angles' "
           "coaxial kinematics)\n",
-          held.r, held.theta);
+          log.held().r, log.held().theta);
     const auto& k = link.counters();
     std::printf("log: %zu packets (%.3f s) -> %s; %llu rejected by their CRC%s\n", n,
-                static_cast<double>(n) * kPeriodS, out.c_str(),
+                static_cast<double>(n) * period, out.c_str(),
                 static_cast<unsigned long long>(k.crc_errors),
                 k.crc_errors ? " (each a 5 ms gap the times do not show)" : "");
     return g_stop ? 128 + g_stop : 0;

@@ -9,6 +9,7 @@ import json
 import os
 import re
 import signal
+import socket
 import struct
 import subprocess
 import time
@@ -41,8 +42,8 @@ def _no_server_left():
             p.wait()
 
 
-def serve(cli, source, out, *args):
-    p = subprocess.Popen([cli, "serve", os.path.join(source, BENCH), "--out", str(out), *args],
+def serve(cli, source, out, *args, scenario=BENCH):
+    p = subprocess.Popen([cli, "serve", os.path.join(source, scenario), "--out", str(out), *args],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     _servers.append(p)
     line = p.stdout.readline()
@@ -165,6 +166,47 @@ def test_lockstep_session_over_a_pseudo_terminal(cli, source, tmp_path):
     assert r.returncode == 0, r.stderr
     for name in ("trajectory.csv", "bus.csv", "summary.json"):
         assert (replay / name).read_bytes() == (out / name).read_bytes(), name
+
+
+def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
+    """pclink.Link(log=...) and `baleka log` write one format: the same served free swing gives
+    the same rows from time 0 on (pyserial's open may flush a first packet, so the rows before
+    it may start one later), and an existing file is refused before any packet is read."""
+    rows = {}
+    for how in ("cli", "python"):
+        p, path = serve(cli, source, tmp_path / how, "--lockstep", "--quiet", "--set",
+                        "duration_s=1.5", scenario="scenarios/free_swing.yaml")
+        f = tmp_path / f"{how}.csv"
+        if how == "cli":
+            r = subprocess.run([cli, "log", path, "--seconds", "1", "--from-motion", "3",
+                                "--out", str(f)], capture_output=True, text=True, timeout=60)
+            assert r.returncode == 0, r.stderr
+            assert "before it moved, r = 0.4400 m" in r.stdout, r.stdout
+        else:
+            with pclink.Link(path, timeout=5, log=str(f), from_motion=3) as link:
+                while not link.log.moved or link.log.last_time_s + 0.005 < 1.0 - 1e-9:
+                    assert link.read() is not None
+                assert round(link.log.held[0], 4) == 0.44
+        p.send_signal(signal.SIGINT)
+        p.communicate(timeout=30)
+        text = f.read_text().splitlines()
+        assert text[1] == "t,phi1,phi2,dphi1,dphi2,i1,i2,i_cmd1,i_cmd2,f_r,f_s,r,s,valid"
+        rows[how] = text[2:]
+    before = {k: [r for r in v if r.startswith("-")] for k, v in rows.items()}
+    after = {k: [r for r in v if not r.startswith("-")] for k, v in rows.items()}
+    assert after["cli"] == after["python"]
+    assert len(after["cli"]) == 200 and after["cli"][0].startswith("0,")
+    assert before["python"] == before["cli"][len(before["cli"]) - len(before["python"]):]
+    assert before["python"]
+    # An existing file: refused, the link closed, nothing written.
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(1)
+    kept = (tmp_path / "cli.csv").read_text()
+    with pytest.raises(RuntimeError, match="exists"):
+        pclink.Link(f"tcp:127.0.0.1:{listener.getsockname()[1]}", log=str(tmp_path / "cli.csv"))
+    listener.close()
+    assert (tmp_path / "cli.csv").read_text() == kept
 
 
 def test_tcp_and_ctrl_c_write_the_results(cli, source, tmp_path):

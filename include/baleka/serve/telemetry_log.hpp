@@ -1,0 +1,62 @@
+// TelemetryLog: a PC's record of the robot's telemetry (pc_link.hpp) as a recording a fit
+// reads: a CSV row a packet in trajectory.csv's column names - t (s, 5 ms a packet: the
+// telemetry carries no time), phi1, phi2 (rad, as the firmware decodes them), dphi1, dphi2
+// (rad/s), i1, i2, i_cmd1, i_cmd2 (A), f_r, f_s (N), r, s (m; the controller's log, 0 until
+// control starts) and valid (1: both drives' replies good since the previous packet).
+// `baleka log` and Python's pclink.Link(log=...) write it.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "baleka/control/kinematics.hpp"
+#include "baleka/firmware/pc_link.hpp"
+
+namespace baleka {
+
+class TelemetryLog {
+ public:
+  static constexpr double kPeriodS = 0.005;  // one telemetry packet a 5 ms control cycle
+
+  // Creates `path` (refused, std::runtime_error, if it exists: a log is never replaced).
+  // `source` names the link in the file's first line. With motion_counts > 0, time 0 is the
+  // first packet in which a motor has turned that many encoder counts from where the first
+  // packet had it (a swing's release); the rows before it are held and then written at
+  // negative times.
+  TelemetryLog(const std::string& path, const std::string& source, int motion_counts = 0);
+  ~TelemetryLog();
+  TelemetryLog(const TelemetryLog&) = delete;
+  TelemetryLog& operator=(const TelemetryLog&) = delete;
+
+  void add(const pclink::Telemetry& packet);
+  // Writes what is held (times from the first packet when no motor turned far enough) and
+  // closes the file; std::runtime_error if it could not be written in full. Idempotent.
+  void close();
+
+  std::size_t packets() const { return n_; }
+  // Time of the last packet, s (NaN while time 0 is not yet known).
+  double last_time_s() const;
+  // Time 0 was set by a motor's motion (false without motion_counts, or before it).
+  bool moved() const { return moved_; }
+  // The leg where the first packet had it, by the coaxial kinematics of its motor angles.
+  const Polar& held() const { return held_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  void flush();
+  std::string path_;
+  std::ofstream f_;
+  int motion_ = 0;
+  std::size_t n_ = 0;
+  long zero_ = -1;  // the packet at time 0; -1 until known
+  std::int32_t first_[2] = {0, 0};
+  Polar held_;
+  std::vector<std::string> rows_;  // rows waiting for time 0 (their values, not their time)
+  bool moved_ = false;
+  bool closed_ = false;
+};
+
+}  // namespace baleka
