@@ -757,11 +757,29 @@ TEST(PcLog, TimeZeroIsTheFirstPacketAMotorHasTurnedTheCountsIn) {
   const std::string still = (dir / "still.csv").string();
   {
     TelemetryLog log(still, "test", 3);
-    for (std::int32_t c : {100, 101, 102, 101}) log.add(packet(-50, c));
+    for (std::int32_t c : {100, 101, 102}) log.add(packet(-50, c));
+    pl::Telemetry stale = packet(-50, 101);
+    stale.status = 0x3F & ~(1 << 4);  // motor 2's position reply lost
+    log.add(stale);
     EXPECT_FALSE(log.moved());
     EXPECT_TRUE(std::isnan(log.last_time_s()));
   }
   EXPECT_EQ(times(still), (std::vector<long>{0, 1, 2, 3}));
+  // The stale reading is no data: an empty phi2 cell, and the row not valid.
+  {
+    std::ifstream in(still);
+    std::string line, last;
+    while (std::getline(in, line)) last = line;
+    std::vector<std::string> cells;
+    std::stringstream ss(last);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    const LogFile f = read_log(still);
+    ASSERT_EQ(cells.size(), f.names.size());
+    EXPECT_EQ(cells[static_cast<std::size_t>(f.col("phi2"))], "");
+    EXPECT_NE(cells[static_cast<std::size_t>(f.col("phi1"))], "");
+    EXPECT_NE(cells[static_cast<std::size_t>(f.col("dphi2"))], "");
+    EXPECT_EQ(cells[static_cast<std::size_t>(f.col("valid"))], "0");
+  }
   EXPECT_THROW(TelemetryLog(moved, "test"), std::runtime_error);
   EXPECT_EQ(times(moved).size(), 6u);
   fs::remove_all(dir);

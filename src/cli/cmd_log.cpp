@@ -1,5 +1,6 @@
 // `baleka log`: the robot's telemetry from its PC link, written as a recording `baleka fit`
 // reads (the PC's side of a measurement on the rig, such as the free swing).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +30,7 @@ const char* kLogUsage =
     "  f_r, f_s        N, the virtual forces; r, s in m: the controller's log, 0 until control\n"
     "                  starts\n"
     "  valid           1 when both drives' three replies were valid since the previous packet\n"
+    "                  (a reading whose reply was not is an empty cell: no data to a fit)\n"
     "It sends nothing: the drives stay as they are (a robot just powered has its bridges off and\n"
     "its motors free, as the free swing wants; docs/calibration.md). A program that drives the\n"
     "robot owns its port, and writes this same file from there (Python: pclink.Link(port,\n"
@@ -71,6 +73,7 @@ int cmd_log(int argc, char** argv, const std::string&) {
     baleka::TelemetryLog log(out, port, static_cast<int>(motion));
     const double period = baleka::TelemetryLog::kPeriodS;
     double quiet = 0;
+    Progress bar("log");
     while (!g_stop) {
       baleka::pclink::Telemetry raw;
       if (!link.read(&raw, 0.2)) {
@@ -82,11 +85,13 @@ int cmd_log(int argc, char** argv, const std::string&) {
       quiet = 0;
       log.add(raw);
       const double last = log.last_time_s();
+      if (!std::isnan(last)) bar(std::min(1.0, (last + period) / seconds));
       // S s after time 0; or, still held, S s after the first packet.
       if (std::isnan(last) ? static_cast<double>(log.packets()) * period >= seconds
                            : last + period >= seconds - 1e-9)
         break;
     }
+    bar.done();
     log.close();
     const std::size_t n = log.packets();
     if (n == 0) {

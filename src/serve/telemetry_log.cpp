@@ -44,10 +44,19 @@ void TelemetryLog::add(const pclink::Telemetry& raw) {
     first_[0] = raw.motor[0].counts, first_[1] = raw.motor[1].counts;
     held_ = forward({}, {t.phi[0], t.phi[1]}).value;
   }
+  // A drive's reading whose reply was not valid since the previous packet is stale: an
+  // empty cell (no data, which a fit skips). Status bits 0-2 motor 1's current, position and
+  // velocity, 3-5 motor 2's.
+  const auto reading = [&](std::string* row, int m, int bit, double v) {
+    if ((raw.status >> (3 * m + bit)) & 1)
+      put(row, v);
+    else
+      row->push_back(',');
+  };
   std::string row;
-  for (int m = 0; m < 2; ++m) put(&row, t.phi[static_cast<std::size_t>(m)]);
-  for (int m = 0; m < 2; ++m) put(&row, t.dphi[static_cast<std::size_t>(m)]);
-  for (int m = 0; m < 2; ++m) put(&row, t.current_a[static_cast<std::size_t>(m)]);
+  for (int m = 0; m < 2; ++m) reading(&row, m, 1, t.phi[static_cast<std::size_t>(m)]);
+  for (int m = 0; m < 2; ++m) reading(&row, m, 2, t.dphi[static_cast<std::size_t>(m)]);
+  for (int m = 0; m < 2; ++m) reading(&row, m, 0, t.current_a[static_cast<std::size_t>(m)]);
   for (int m = 0; m < 2; ++m) put(&row, t.i_cmd_a[static_cast<std::size_t>(m)]);
   for (double v : {t.f_r, t.f_s, t.r, t.s}) put(&row, v);
   put(&row, t.motor_valid(0) && t.motor_valid(1) ? 1 : 0);

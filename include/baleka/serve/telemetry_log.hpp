@@ -2,7 +2,8 @@
 // reads: a CSV row a packet in trajectory.csv's column names - t (s, 5 ms a packet: the
 // telemetry carries no time), phi1, phi2 (rad, as the firmware decodes them), dphi1, dphi2
 // (rad/s), i1, i2, i_cmd1, i_cmd2 (A), f_r, f_s (N), r, s (m; the controller's log, 0 until
-// control starts) and valid (1: both drives' replies good since the previous packet).
+// control starts) and valid (1: both drives' replies good since the previous packet). A
+// drive's reading whose reply was not valid is an empty cell: stale, so no data to a fit.
 // `baleka log` and Python's pclink.Link(log=...) write it.
 #pragma once
 
