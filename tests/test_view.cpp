@@ -33,11 +33,17 @@ int sh(const std::string& cmd, std::string* out = nullptr) {
   return testing_process::run(cmd, out);
 }
 
-// The tool under a virtual display of the window's size.
+// A command under a virtual display of the window's size. Without -noreset the server resets
+// when its last client leaves and signals xvfb-run, which then may break off its own clean-up
+// and exit 5 (seen with several displays at once), whatever the command's exit code was.
+std::string xvfb(const std::string& cmd) {
+  return "xvfb-run -a -s '-screen 0 " + std::to_string(kW) + "x" + std::to_string(kH) +
+         "x24 -noreset' " + cmd;
+}
+
+// The tool under that display.
 int view(const std::string& args, std::string* out) {
-  return sh("xvfb-run -a -s '-screen 0 " + std::to_string(kW) + "x" + std::to_string(kH) + "x24' " +
-                BALEKA_CLI + " view " + args,
-            out);
+  return sh(xvfb(std::string(BALEKA_CLI) + " view " + args), out);
 }
 
 struct Image {
@@ -295,11 +301,7 @@ TEST(View, TheMouseOrbitsTheCameraAndAKeyResumesTheRun) {
       << "xdotool mouseup 1\n"
       << "sleep 0.5\nxdotool key --window $w space\nwait $!\n";
   std::string out;
-  ASSERT_EQ(sh("timeout 120 xvfb-run -a -s '-screen 0 " + std::to_string(kW) + "x" +
-                   std::to_string(kH) + "x24' sh " + (d / "drive.sh").string(),
-               &out),
-            0)
-      << out;
+  ASSERT_EQ(sh("timeout 120 " + xvfb("sh " + (d / "drive.sh").string()), &out), 0) << out;
   ASSERT_TRUE(fs::exists(d / "b.png")) << "the space bar did not resume the run\n" << out;
   const Image a(d / "a.png"), b(d / "b.png");
   // Before the drag the window shows the default camera's view of the run's state; after it,

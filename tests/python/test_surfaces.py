@@ -52,7 +52,10 @@ def script_line(t, action, args):
 def view(cli, *args):
     if not shutil.which("xvfb-run"):
         pytest.skip("xvfb-run is not installed")
-    return subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x720x24", cli, "view", *args],
+    # -noreset: a server that resets as its last client leaves signals xvfb-run, which may
+    # then break off its clean-up and exit 5 whatever the view's exit code was.
+    return subprocess.run(["xvfb-run", "-a", "-s", "-screen 0 1280x720x24 -noreset", cli, "view",
+                           *args],
                           capture_output=True, text=True, timeout=300)
 
 
