@@ -694,7 +694,8 @@ namespace {
 // A `baleka log` file: its header's names and its rows of numbers ('#' lines skipped).
 struct LogFile {
   std::vector<std::string> names;
-  std::vector<std::vector<double>> rows;
+  std::vector<std::vector<double>> rows;       // an empty cell read as 0
+  std::vector<std::vector<std::string>> text;  // the cells as written
   int col(const std::string& n) const {
     const auto it = std::find(names.begin(), names.end(), n);
     return it == names.end() ? -1 : static_cast<int>(it - names.begin());
@@ -715,6 +716,7 @@ LogFile read_log(const std::string& path) {
     std::vector<double> v;
     for (const std::string& c : cells) v.push_back(std::strtod(c.c_str(), nullptr));
     f.rows.push_back(v);
+    f.text.push_back(cells);
   }
   return f;
 }
@@ -767,13 +769,9 @@ TEST(PcLog, TimeZeroIsTheFirstPacketAMotorHasTurnedTheCountsIn) {
   EXPECT_EQ(times(still), (std::vector<long>{0, 1, 2, 3}));
   // The stale reading is no data: an empty phi2 cell, and the row not valid.
   {
-    std::ifstream in(still);
-    std::string line, last;
-    while (std::getline(in, line)) last = line;
-    std::vector<std::string> cells;
-    std::stringstream ss(last);
-    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
     const LogFile f = read_log(still);
+    ASSERT_FALSE(f.text.empty());
+    const std::vector<std::string>& cells = f.text.back();
     ASSERT_EQ(cells.size(), f.names.size());
     EXPECT_EQ(cells[static_cast<std::size_t>(f.col("phi2"))], "");
     EXPECT_NE(cells[static_cast<std::size_t>(f.col("phi1"))], "");

@@ -18,8 +18,6 @@
 
 namespace baleka {
 
-namespace {}  // namespace
-
 PcClient::PcClient(const std::string& where) {
   if (where.rfind("tcp:", 0) == 0) {
     const std::string rest = where.substr(4);
