@@ -722,6 +722,62 @@ LogFile read_log(const std::string& path) {
 }
 }  // namespace
 
+// The firmware sends a packet every 5 ms and nothing else, so the bytes skipped between two
+// good packets are the packets lost between them: a flipped bit loses one (59 bytes), a byte
+// dropped or doubled by the link still one (58 or 60), two corrupted in a row two. Each
+// packet carries a false start (7E 5B in its counts), so the resync's false starts are in
+// the count too; the bytes before the first packet are where the stream was joined.
+TEST(PcLinkPackets, TheBytesSkippedBetweenGoodPacketsCountThePacketsLost) {
+  const auto packet = [](std::int32_t k) {
+    pl::Telemetry t;
+    t.status = 0x3F;
+    t.motor[0].counts = k;
+    t.motor[1].counts = 0x00005B7E;  // little-endian 7E 5B 00 00
+    return pl::encode(t);
+  };
+  std::vector<std::uint8_t> s(23, 0x5B);  // joined mid-packet
+  const std::vector<std::int32_t> flipped = {5, 12, 13}, dropped = {9}, doubled = {16};
+  for (std::int32_t k = 0; k < 20; ++k) {
+    auto b = packet(k);
+    if (std::count(flipped.begin(), flipped.end(), k)) b[30] ^= 0x10;
+    std::vector<std::uint8_t> bytes(b.begin(), b.end());
+    if (std::count(dropped.begin(), dropped.end(), k)) bytes.erase(bytes.begin() + 20);
+    if (std::count(doubled.begin(), doubled.end(), k)) bytes.insert(bytes.begin() + 20, b[20]);
+    s.insert(s.end(), bytes.begin(), bytes.end());
+  }
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "baleka_test_pc_log_gaps";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string path = (dir / "gaps.csv").string();
+  pl::TelemetryParser p;
+  std::vector<std::int32_t> got;
+  std::vector<std::uint64_t> gaps;
+  {
+    TelemetryLog log(path, "test");
+    // Byte by byte, as a slow link would deliver them.
+    for (std::uint8_t b : s)
+      p.feed(&b, 1, [&](const pl::Telemetry& t) {
+        got.push_back(t.motor[0].counts);
+        gaps.push_back(p.last_gap());
+        log.add(t, p.last_gap());
+      });
+    EXPECT_EQ(log.lost(), 5u);
+    EXPECT_NEAR(log.span_s(), 20 * 0.005, 1e-12);
+  }
+  EXPECT_EQ(got, (std::vector<std::int32_t>{0, 1, 2, 3, 4, 6, 7, 8, 10, 11, 14, 15, 17, 18, 19}));
+  EXPECT_EQ(gaps, (std::vector<std::uint64_t>{0, 0, 0, 0, 0, 1, 0, 0, 1, 0, 2, 0, 1, 0, 0}));
+  EXPECT_EQ(p.counters().packets_lost, 5u);
+  EXPECT_GE(p.counters().crc_errors, 3u);
+  // The log's times are the packets' own: each row's t is its counts (the packet's index)
+  // times 5 ms, the lost ones' slots kept.
+  const LogFile f = read_log(path);
+  ASSERT_EQ(f.rows.size(), got.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    EXPECT_NEAR(f.rows[i][0], got[i] * 0.005, 1e-12) << "row " << i;
+  fs::remove_all(dir);
+}
+
 // The log's clock: 5 ms a packet; with --from-motion, time 0 at the first packet in which a
 // motor has turned the counts asked (rows before it at negative times), and, if none ever
 // does, the times from the first packet. The leg where the first packet held it is the

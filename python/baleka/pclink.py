@@ -152,5 +152,5 @@ class Link:
 
     @property
     def parser(self):
-        """The stream parser's counts: packets, crc_errors, bytes_skipped."""
+        """The stream parser's counts: packets, crc_errors, bytes_skipped, packets_lost."""
         return self._parser

@@ -58,6 +58,7 @@ std::string bytes_of(const py::bytes& b) {
 struct PyTelemetry {
   pl::Telemetry raw;
   pl::TelemetrySI si;
+  std::uint64_t lost_before = 0;  // packets lost on the link just before it (parser's gap)
 };
 
 py::object telemetry_or_none(const std::string& b) {
@@ -191,6 +192,9 @@ void bind_pclink(py::module_& parent) {
           "the controller's eight log floats, in slot order")
       .def_property_readonly("status", [](const PyTelemetry& t) { return t.raw.status; })
       .def_property_readonly(
+          "lost_before", [](const PyTelemetry& t) { return t.lost_before; },
+          "packets lost on the link just before this one (a parser's count; 0 otherwise)")
+      .def_property_readonly(
           "phi", [](const PyTelemetry& t) { return t.si.phi; }, "rad")
       .def_property_readonly(
           "phi_dot", [](const PyTelemetry& t) { return t.si.dphi; }, "rad/s")
@@ -230,7 +234,7 @@ void bind_pclink(py::module_& parent) {
             py::list out;
             p.feed(reinterpret_cast<const std::uint8_t*>(s.data()), s.size(),
                    [&](const pl::Telemetry& t) {
-                     PyTelemetry pt{t, pl::to_si(t)};
+                     PyTelemetry pt{t, pl::to_si(t), p.last_gap()};
                      out.append(py::cast(pt));
                    });
             return out;
@@ -241,7 +245,10 @@ void bind_pclink(py::module_& parent) {
       .def_property_readonly("crc_errors",
                              [](const pl::TelemetryParser& p) { return p.counters().crc_errors; })
       .def_property_readonly(
-          "bytes_skipped", [](const pl::TelemetryParser& p) { return p.counters().bytes_skipped; });
+          "bytes_skipped", [](const pl::TelemetryParser& p) { return p.counters().bytes_skipped; })
+      .def_property_readonly(
+          "packets_lost", [](const pl::TelemetryParser& p) { return p.counters().packets_lost; },
+          "packets lost between good ones (the bytes skipped between them, in whole packets)");
 
   // The one log format (baleka/serve/telemetry_log.hpp), as `baleka log` writes it.
   py::class_<TelemetryLog>(m, "TelemetryLog",
@@ -253,12 +260,15 @@ void bind_pclink(py::module_& parent) {
            "from_motion: time 0 at the first packet in which a motor has turned that many "
            "encoder counts (earlier rows at negative times).")
       .def(
-          "add", [](TelemetryLog& l, const PyTelemetry& t) { l.add(t.raw); }, py::arg("packet"),
-          "Write (or, before the motion, hold) one packet's row.")
+          "add", [](TelemetryLog& l, const PyTelemetry& t) { l.add(t.raw, t.lost_before); },
+          py::arg("packet"),
+          "Write (or, before the motion, hold) one packet's row; the packets its parser lost "
+          "just before it keep their 5 ms in t.")
       .def("close", &TelemetryLog::close, "Write what is held and close the file.")
       .def("__enter__", [](TelemetryLog& l) -> TelemetryLog& { return l; })
       .def("__exit__", [](TelemetryLog& l, py::args) { l.close(); })
       .def_property_readonly("packets", &TelemetryLog::packets)
+      .def_property_readonly("lost", &TelemetryLog::lost, "packets lost between the rows")
       .def_property_readonly("last_time_s", &TelemetryLog::last_time_s,
                              "s; nan while time 0 waits for the motion")
       .def_property_readonly("moved", &TelemetryLog::moved)

@@ -22,7 +22,8 @@ const char* kLogUsage =
     "Logs the robot's telemetry from its PC link (the robot's serial port, `baleka serve`'s\n"
     "pseudo-terminal, or tcp:HOST:PORT; docs/pc_link.md) to FILE (default log.csv), a\n"
     "recording in trajectory.csv's column names that a fit file's target reads as it is:\n"
-    "  t               s, 5 ms a packet (the telemetry carries no time of its own)\n"
+    "  t               s, 5 ms a packet (the telemetry carries no time of its own; a packet\n"
+    "                  lost on the link, by its CRC, has no row and keeps its 5 ms)\n"
     "  phi1, phi2      rad, the motor angles as the firmware decodes them (pi: leg straight down)\n"
     "  dphi1, dphi2    rad/s, the drives' velocity readings\n"
     "  i1, i2          A, the drives' measured currents\n"
@@ -83,12 +84,11 @@ int cmd_log(int argc, char** argv, const std::string&) {
         continue;
       }
       quiet = 0;
-      log.add(raw);
+      log.add(raw, link.last_gap());
       const double last = log.last_time_s();
       if (!std::isnan(last)) bar(std::min(1.0, (last + period) / seconds));
       // S s after time 0; or, still held, S s after the first packet.
-      if (std::isnan(last) ? static_cast<double>(log.packets()) * period >= seconds
-                           : last + period >= seconds - 1e-9)
+      if (std::isnan(last) ? log.span_s() >= seconds - 1e-9 : last + period >= seconds - 1e-9)
         break;
     }
     bar.done();
@@ -116,11 +116,9 @@ int cmd_log(int argc, char** argv, const std::string&) {
           "log: before it moved, r = %.4f m and theta = %.4f rad (the motor angles' "
           "coaxial kinematics)\n",
           log.held().r, log.held().theta);
-    const auto& k = link.counters();
-    std::printf("log: %zu packets (%.3f s) -> %s; %llu rejected by their CRC%s\n", n,
-                static_cast<double>(n) * period, out.c_str(),
-                static_cast<unsigned long long>(k.crc_errors),
-                k.crc_errors ? " (each a 5 ms gap the times do not show)" : "");
+    std::printf("log: %zu packets (%.3f s) -> %s; %llu lost on the link%s\n", n, log.span_s(),
+                out.c_str(), static_cast<unsigned long long>(log.lost()),
+                log.lost() ? " (no rows; their 5 ms slots kept in t)" : "");
     return g_stop ? 128 + g_stop : 0;
   });
 }

@@ -185,18 +185,23 @@ bool TelemetryParser::push(std::uint8_t b, Telemetry* out) {
       ++drop;
     if (drop) {
       c_.bytes_skipped += drop;
+      skipped_since_ += drop;
       std::memmove(buf_.data(), buf_.data() + drop, n_ - drop);
       n_ -= drop;
     }
     if (n_ < kTelemetryBytes) return false;
     if (decode_telemetry(buf_.data(), out)) {
+      gap_ = c_.packets == 0 ? 0 : (skipped_since_ + kTelemetryBytes / 2) / kTelemetryBytes;
+      c_.packets_lost += gap_;
       ++c_.packets;
+      skipped_since_ = 0;
       n_ = 0;
       return true;
     }
     // A START pattern whose packet fails: skip its first byte and look again.
     ++c_.crc_errors;
     ++c_.bytes_skipped;
+    ++skipped_since_;
     std::memmove(buf_.data(), buf_.data() + 1, n_ - 1);
     --n_;
   }

@@ -37,8 +37,12 @@ TelemetryLog::~TelemetryLog() {
   }
 }
 
-void TelemetryLog::add(const pclink::Telemetry& raw) {
+void TelemetryLog::add(const pclink::Telemetry& raw, std::uint64_t lost_before) {
   if (closed_) throw std::logic_error(path_ + ": the log is closed");
+  if (n_ > 0) {  // a gap before the first row is where the link was joined, not a loss
+    lost_ += lost_before;
+    slot_ += static_cast<long>(lost_before);
+  }
   const pclink::TelemetrySI t = pclink::to_si(raw);
   if (n_ == 0) {
     first_[0] = raw.motor[0].counts, first_[1] = raw.motor[1].counts;
@@ -60,27 +64,27 @@ void TelemetryLog::add(const pclink::Telemetry& raw) {
   for (int m = 0; m < 2; ++m) put(&row, t.i_cmd_a[static_cast<std::size_t>(m)]);
   for (double v : {t.f_r, t.f_s, t.r, t.s}) put(&row, v);
   put(&row, t.motor_valid(0) && t.motor_valid(1) ? 1 : 0);
-  rows_.push_back(row);
+  rows_.emplace_back(slot_, std::move(row));
   ++n_;
+  ++slot_;
   if (zero_ < 0)
     for (int m = 0; m < 2; ++m)
       if (std::labs(static_cast<long>(raw.motor[static_cast<std::size_t>(m)].counts) - first_[m]) >=
           motion_)
-        zero_ = static_cast<long>(n_) - 1, moved_ = true;
+        zero_ = slot_ - 1, moved_ = true;
   if (zero_ >= 0) flush();
 }
 
 double TelemetryLog::last_time_s() const {
   if (zero_ < 0 || n_ == 0) return NAN;
-  return static_cast<double>(static_cast<long>(n_) - 1 - zero_) * kPeriodS;
+  return static_cast<double>(slot_ - 1 - zero_) * kPeriodS;
 }
 
 void TelemetryLog::flush() {
-  for (std::size_t k = 0; k < rows_.size(); ++k) {
-    const long index = static_cast<long>(n_ - rows_.size() + k);
+  for (const auto& [slot, values] : rows_) {
     std::string line;
-    append_number(&line, static_cast<double>(index - zero_) * kPeriodS);
-    f_ << line << rows_[k] << '\n';
+    append_number(&line, static_cast<double>(slot - zero_) * kPeriodS);
+    f_ << line << values << '\n';
   }
   rows_.clear();
   f_.flush();

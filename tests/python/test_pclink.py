@@ -209,6 +209,81 @@ def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
     assert (tmp_path / "cli.csv").read_text() == kept
 
 
+def _relay(upstream, corrupt, drop):
+    """A TCP relay from `upstream` (tcp:HOST:PORT) that flips a bit in the bytes numbered in
+    `corrupt` and leaves out those in `drop`: a noisy link. Returns its own tcp:... address."""
+    import threading
+    host, _, port = upstream[4:].rpartition(":")
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(1)
+
+    def run():
+        client, _ = listener.accept()
+        listener.close()
+        with socket.create_connection((host, int(port))) as robot, client:
+            n = 0
+            while True:
+                chunk = robot.recv(4096)
+                if not chunk:
+                    return
+                out = bytearray()
+                for b in chunk:
+                    if n in corrupt:
+                        b ^= 0x10
+                    if n not in drop:
+                        out.append(b)
+                    n += 1
+                try:
+                    client.sendall(bytes(out))
+                except OSError:
+                    return
+
+    threading.Thread(target=run, daemon=True).start()
+    return f"tcp:127.0.0.1:{listener.getsockname()[1]}"
+
+
+def test_a_log_through_a_noisy_link_keeps_the_lost_packets_time(cli, source, tmp_path):
+    """Packets lost on the link (three with a flipped bit, two of them back to back, and one
+    short of a byte) have no rows in `baleka log`'s file, and every other row is the clean
+    link's row of the same served swing, at the same time: the lost packets' 5 ms stay in t.
+    pclink.Link(log=...) through the same noisy link writes the same rows."""
+    size = pclink.TELEMETRY_BYTES
+    lost_at = [150, 151, 230, 300]  # packets 0.75-1.5 s into the stream
+    corrupt = {k * size + 30 for k in lost_at[:3]}
+    drop = {lost_at[3] * size + 10}
+    rows, stdout = {}, {}
+    for how in ("clean", "noisy", "python"):
+        p, where = serve(cli, source, tmp_path / how, "--tcp", "0", "--lockstep", "--quiet",
+                         "--set", "duration_s=2.5", scenario="scenarios/free_swing.yaml")
+        port = where if how == "clean" else _relay(where, corrupt, drop)
+        f = tmp_path / f"{how}.csv"
+        if how == "python":
+            with pclink.Link(port, timeout=5, log=str(f), from_motion=3) as link:
+                while not link.log.moved or link.log.last_time_s + 0.005 < 2.0 - 1e-9:
+                    assert link.read() is not None
+                assert link.log.lost == 4 and link.parser.packets_lost == 4
+        else:
+            r = subprocess.run([cli, "log", port, "--seconds", "2", "--from-motion", "3",
+                                "--out", str(f)], capture_output=True, text=True, timeout=60)
+            assert r.returncode == 0, r.stderr
+            stdout[how] = r.stdout
+        p.send_signal(signal.SIGINT)
+        p.communicate(timeout=30)
+        rows[how] = f.read_text().splitlines()[2:]
+    assert "0 lost on the link" in stdout["clean"], stdout["clean"]
+    assert "4 lost on the link" in stdout["noisy"], stdout["noisy"]
+    assert rows["python"] == rows["noisy"]
+    clean = set(rows["clean"])
+    assert all(row in clean for row in rows["noisy"])
+    missing = [row for row in rows["clean"] if row not in set(rows["noisy"])]
+    assert len(missing) == 4
+    # Consecutive slots for the two in a row; the clean rows' last time is the noisy one's.
+    t = [round(float(row.split(",")[0]) / 0.005) for row in missing]
+    assert t[1] == t[0] + 1 and t[3] - t[0] == lost_at[3] - lost_at[0], t
+    assert rows["noisy"][-1] == rows["clean"][-1]
+
+
 def test_tcp_and_ctrl_c_write_the_results(cli, source, tmp_path):
     out = tmp_path / "tcp"
     ready = tmp_path / "ready"

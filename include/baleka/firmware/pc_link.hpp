@@ -158,13 +158,18 @@ class PcReceiver {
 };
 
 // A PC's reader of the telemetry stream: finds 59-byte packets (7E 5B, good CRC) in bytes
-// as they come, skipping garbage byte by byte.
+// as they come, skipping garbage byte by byte. The firmware sends nothing but a packet every
+// 5 ms, so the bytes skipped between two good packets are the packets lost between them (a
+// corrupted packet is 59 bytes; one with a byte dropped or doubled by the link still rounds
+// to one): last_gap() is that count before the latest good packet, so a log's clock can
+// keep their 5 ms slots.
 class TelemetryParser {
  public:
   struct Counters {
     std::uint64_t packets = 0;
     std::uint64_t crc_errors = 0;     // a START pattern whose packet failed its CRC
     std::uint64_t bytes_skipped = 0;  // bytes outside any good packet
+    std::uint64_t packets_lost = 0;   // the sum of the gaps (bytes before the first packet: none)
   };
   // Feed bytes; calls on_packet(const Telemetry&) for each good packet.
   template <class F>
@@ -175,11 +180,17 @@ class TelemetryParser {
     }
   }
   const Counters& counters() const { return c_; }
+  // Packets lost just before the latest good packet: the bytes skipped since the one before
+  // it, in whole packets (rounded). 0 for the first packet, whose earlier bytes are where
+  // the stream was joined.
+  std::uint64_t last_gap() const { return gap_; }
 
  private:
   bool push(std::uint8_t b, Telemetry* out);
   std::array<std::uint8_t, kTelemetryBytes> buf_{};
   std::size_t n_ = 0;
+  std::uint64_t skipped_since_ = 0;  // bytes skipped since the latest good packet
+  std::uint64_t gap_ = 0;
   Counters c_;
 };
 

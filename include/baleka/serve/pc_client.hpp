@@ -26,6 +26,8 @@ class PcClient {
   bool read(pclink::Telemetry* t, double timeout_s = 1.0);
   bool read(pclink::TelemetrySI* t, double timeout_s = 1.0);
   const pclink::TelemetryParser::Counters& counters() const { return parser_.counters(); }
+  // Packets lost just before the one read last (TelemetryParser::last_gap).
+  std::uint64_t last_gap() const { return parser_.last_gap(); }
   bool closed() const { return closed_; }
 
   // A command with the given opcode and gain set (the firmware reloads all eleven floats from

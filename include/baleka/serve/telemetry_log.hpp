@@ -3,7 +3,8 @@
 // telemetry carries no time), phi1, phi2 (rad, as the firmware decodes them), dphi1, dphi2
 // (rad/s), i1, i2, i_cmd1, i_cmd2 (A), f_r, f_s (N), r, s (m; the controller's log, 0 until
 // control starts) and valid (1: both drives' replies good since the previous packet). A
-// drive's reading whose reply was not valid is an empty cell: stale, so no data to a fit.
+// drive's reading whose reply was not valid is an empty cell: stale, so no data to a fit. A
+// packet lost on the link (TelemetryParser::last_gap) has no row, and keeps its 5 ms in t.
 // `baleka log` and Python's pclink.Link(log=...) write it.
 #pragma once
 
@@ -11,6 +12,7 @@
 #include <cstdint>
 #include <fstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "baleka/control/kinematics.hpp"
@@ -32,12 +34,16 @@ class TelemetryLog {
   TelemetryLog(const TelemetryLog&) = delete;
   TelemetryLog& operator=(const TelemetryLog&) = delete;
 
-  void add(const pclink::Telemetry& packet);
+  // One packet; `lost_before` packets were lost on the link just before it (their slots
+  // count in the times, and their motion in --from-motion's time 0 is this packet's).
+  void add(const pclink::Telemetry& packet, std::uint64_t lost_before = 0);
   // Writes what is held (times from the first packet when no motor turned far enough) and
   // closes the file; std::runtime_error if it could not be written in full. Idempotent.
   void close();
 
-  std::size_t packets() const { return n_; }
+  std::size_t packets() const { return n_; }    // rows
+  std::uint64_t lost() const { return lost_; }  // packets lost between them
+  double span_s() const { return static_cast<double>(slot_) * kPeriodS; }  // rows and gaps
   // Time of the last packet, s (NaN while time 0 is not yet known).
   double last_time_s() const;
   // Time 0 was set by a motor's motion (false without motion_counts, or before it).
@@ -52,10 +58,13 @@ class TelemetryLog {
   std::ofstream f_;
   int motion_ = 0;
   std::size_t n_ = 0;
-  long zero_ = -1;  // the packet at time 0; -1 until known
+  std::uint64_t lost_ = 0;
+  long slot_ = 0;   // 5 ms slots so far: rows and lost packets
+  long zero_ = -1;  // the slot at time 0; -1 until known
   std::int32_t first_[2] = {0, 0};
   Polar held_;
-  std::vector<std::string> rows_;  // rows waiting for time 0 (their values, not their time)
+  // Rows waiting for time 0: their slots and their values (not their time).
+  std::vector<std::pair<long, std::string>> rows_;
   bool moved_ = false;
   bool closed_ = false;
 };
