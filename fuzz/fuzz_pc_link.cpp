@@ -53,6 +53,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::uint64_t got = 0;
   tp.feed(data, size, [&](const pl::Telemetry&) { ++got; });
   if (got != tp.counters().packets || got * pl::kTelemetryBytes > size) std::abort();
+  // The packets lost are the bytes skipped between good packets, rounded to whole packets.
+  const auto& tc = tp.counters();
+  if (tc.packets_lost * pl::kTelemetryBytes >
+      tc.bytes_skipped + tc.packets * (pl::kTelemetryBytes / 2))
+    std::abort();
   if (size >= pl::kTelemetryBytes) {
     pl::Telemetry tel;
     (void)pl::decode_telemetry(data, &tel);
