@@ -87,6 +87,10 @@ class PtyPort : public PcPort {
     return read_since_write_ ||
            std::chrono::steady_clock::now() - written_at_ > std::chrono::milliseconds(50);
   }
+  bool has_reader() override {
+    if (take_reads()) read_since_write_ = true;
+    return ever_read_;
+  }
   void wait(int timeout_us) override {
     pollfd p[2] = {{master_, POLLIN, 0}, {notify_, POLLIN, 0}};
     const timespec ts{timeout_us / 1000000, (timeout_us % 1000000) * 1000L};
@@ -100,11 +104,13 @@ class PtyPort : public PcPort {
     bool any = false;
     alignas(inotify_event) char buf[4096];
     while (read(notify_, buf, sizeof(buf)) > 0) any = true;
+    ever_read_ = ever_read_ || any;
     return any;
   }
   int master_ = -1, slave_ = -1, notify_ = -1;
   std::string path_;
   bool read_since_write_ = true;
+  bool ever_read_ = false;
   std::chrono::steady_clock::time_point written_at_{};
 };
 
@@ -156,6 +162,7 @@ class TcpPort : public PcPort {
     int n = 0;
     return ioctl(client_, SIOCOUTQ, &n) == 0 && n == 0;
   }
+  bool has_reader() override { return accept_client(); }
   void wait(int timeout_us) override { poll_in(client_ >= 0 ? client_ : listen_, timeout_us); }
   void wait_input(int timeout_us) override { wait(timeout_us); }
 

@@ -268,8 +268,9 @@ RunOutcome serve_run(const Scenario& s, const ServeOptions& o) {
     error = e.what();
   }
   // The last packets are the client's too: give it a moment to take them before the link
-  // closes (a closed terminal's unread bytes are gone).
-  for (const auto t_end = Clock::now(); !port->drained() && seconds_since(t_end) < 2.0;)
+  // closes (a closed terminal's unread bytes are gone). With no client, nobody waits.
+  for (const auto t_end = Clock::now();
+       port->has_reader() && !port->drained() && seconds_since(t_end) < 2.0;)
     port->wait(1000);
   const bool stopped = !ses.done() && !crashed && !ses.failed();
   // A session stopped early records its length, so `baleka run` of it reruns this session.

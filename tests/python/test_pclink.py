@@ -322,6 +322,20 @@ def test_real_time_paces_the_telemetry_to_the_wall_clock(cli, source, tmp_path):
     assert 120 <= n <= 205, n
 
 
+def test_a_serve_no_client_read_ends_with_its_run(cli, source, tmp_path):
+    """`serve` gives a client up to 2 s after the run to take its last packets; with none
+    (no TCP client, a terminal nobody read) it ends with the run: 1 s of run at ten times
+    real time is 0.1 s, and its wall time (set-up included) stays well short of the 2 s."""
+    for how in ("--pty", "--tcp"):
+        args = [how] + (["0"] if how == "--tcp" else [])
+        p, _ = serve(cli, source, tmp_path / how[2:], *args, "--speed", "10", "--set",
+                     "duration_s=1", scenario="scenarios/free_swing.yaml")
+        stdout, stderr = p.communicate(timeout=60)
+        assert p.returncode == 0, stderr
+        m = re.search(r"1\.000 s of run in ([0-9.]+) s", stdout)
+        assert m and float(m.group(1)) < 1.5, stdout
+
+
 def test_lockstep_survives_a_client_that_flushes_instead_of_reading(cli, source, tmp_path):
     # pyserial flushes the terminal on open: a packet waiting there was never read.
     p, path = serve(cli, source, tmp_path / "flush", "--lockstep", "--quiet",
