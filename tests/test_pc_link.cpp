@@ -720,6 +720,13 @@ LogFile read_log(const std::string& path) {
   }
   return f;
 }
+// An empty directory of the test's own in the system's temporary one.
+std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() / name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
 }  // namespace
 
 // The firmware sends a packet every 5 ms and nothing else, so the bytes skipped between two
@@ -746,9 +753,7 @@ TEST(PcLinkPackets, TheBytesSkippedBetweenGoodPacketsCountThePacketsLost) {
     s.insert(s.end(), bytes.begin(), bytes.end());
   }
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "baleka_test_pc_log_gaps";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("baleka_test_pc_log_gaps");
   const std::string path = (dir / "gaps.csv").string();
   pl::TelemetryParser p;
   std::vector<std::int32_t> got;
@@ -784,9 +789,7 @@ TEST(PcLinkPackets, TheBytesSkippedBetweenGoodPacketsCountThePacketsLost) {
 // coaxial kinematics of its angles; an existing file is refused and kept.
 TEST(PcLog, TimeZeroIsTheFirstPacketAMotorHasTurnedTheCountsIn) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "baleka_test_pc_log_clock";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("baleka_test_pc_log_clock");
   const auto packet = [](std::int32_t c1, std::int32_t c2) {
     pl::Telemetry t;
     t.motor[0].counts = c1;
@@ -848,9 +851,7 @@ TEST(PcLog, TimeZeroIsTheFirstPacketAMotorHasTurnedTheCountsIn) {
 // a motor first turned the --from-motion counts.
 TEST(PcLog, TheLoggedFreeSwingOfTheServedRobotFitsBackItsMotorsFriction) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "baleka_test_pc_log";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const fs::path dir = fresh_dir("baleka_test_pc_log");
   const std::string swing = std::string(BALEKA_SOURCE_DIR) + "/scenarios/free_swing.yaml";
   const double friction = 0.01;
   const std::string log = (dir / "swing_log.csv").string();
