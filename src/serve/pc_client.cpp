@@ -54,6 +54,9 @@ PcClient::PcClient(const std::string& where) {
     tio.c_cc[VMIN] = 0;
     tio.c_cc[VTIME] = 0;
     tcsetattr(fd_, TCSANOW, &tio);
+    // What waited in the port before it was opened is stale, and a queue that filled while
+    // nobody read lost whole packets no reader can count: reading starts with the live bytes.
+    tcflush(fd_, TCIFLUSH);
   }
 }
 

@@ -170,8 +170,9 @@ def test_lockstep_session_over_a_pseudo_terminal(cli, source, tmp_path):
 
 def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
     """pclink.Link(log=...) and `baleka log` write one format: the same served free swing gives
-    the same rows from time 0 on (pyserial's open may flush a first packet, so the rows before
-    it may start one later), and an existing file is refused before any packet is read."""
+    the same rows from time 0 on (each drops on open what waited in the terminal, which may
+    be a first packet, so one's rows before time 0 may start one later than the other's), and
+    an existing file is refused before any packet is read."""
     rows = {}
     for how in ("cli", "python"):
         p, path = serve(cli, source, tmp_path / how, "--lockstep", "--quiet", "--set",
@@ -196,8 +197,8 @@ def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
     after = {k: [r for r in v if not r.startswith("-")] for k, v in rows.items()}
     assert after["cli"] == after["python"]
     assert len(after["cli"]) == 200 and after["cli"][0].startswith("0,")
-    assert before["python"] == before["cli"][len(before["cli"]) - len(before["python"]):]
-    assert before["python"]
+    short, full = sorted(before.values(), key=len)
+    assert short and short == full[len(full) - len(short):] and len(full) - len(short) <= 1
     # An existing file: refused, the link closed, nothing written.
     listener = socket.socket()
     listener.bind(("127.0.0.1", 0))
@@ -207,6 +208,13 @@ def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
         pclink.Link(f"tcp:127.0.0.1:{listener.getsockname()[1]}", log=str(tmp_path / "cli.csv"))
     listener.close()
     assert (tmp_path / "cli.csv").read_text() == kept
+
+
+def read_csv_rows(path):
+    """A `baleka log` file as {column: list of str} (its '#' line skipped)."""
+    lines = [ln for ln in open(path) if not ln.startswith("#")]
+    rows = [ln.rstrip("\n").split(",") for ln in lines]
+    return {name: [r[k] for r in rows[1:]] for k, name in enumerate(rows[0])}
 
 
 def _relay(upstream, corrupt, drop):
@@ -320,6 +328,35 @@ def test_real_time_paces_the_telemetry_to_the_wall_clock(cli, source, tmp_path):
     assert p.returncode == 0
     # 200 packets per second of wall time (loosely: the machine may be busy).
     assert 120 <= n <= 205, n
+
+
+def test_a_log_that_joins_a_running_robot_starts_with_its_live_packets(cli, source, tmp_path):
+    """A log opened on a robot already sending starts with what the robot sends then: the
+    bytes that waited in the port (here serve's terminal, full after 2 s nobody read, its
+    later packets lost whole) are dropped on open, so every row is the served swing at one
+    offset: the leg angle from the log's motor angles is the run's own within an encoder
+    count, and no packet is lost."""
+    import math
+    from baleka import kinematics
+    p, path = serve(cli, source, tmp_path / "rt", "--pty", "--quiet", "--set", "duration_s=6",
+                    scenario="scenarios/free_swing.yaml")
+    time.sleep(2.0)
+    f = tmp_path / "late.csv"
+    # Longer than the terminal holds (about 1.6 s of packets), so the log reaches past it.
+    r = subprocess.run([cli, "log", path, "--seconds", "2.5", "--out", str(f)],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "0 lost on the link" in r.stdout, r.stdout
+    p.communicate(timeout=60)
+    assert p.returncode == 0
+    log = read_csv_rows(f)
+    run = read_csv(tmp_path / "rt" / "trajectory.csv")
+    truth = [math.atan2(float(x), -float(z)) for x, z in zip(run["foot_x"], run["foot_z"])]
+    seen = [kinematics.forward(float(a), float(b))[1] for a, b in zip(log["phi1"], log["phi2"])]
+    assert max(seen) - min(seen) > 0.1  # the leg swings through the log
+    best = min(max(abs(a - b) for a, b in zip(seen, truth[k:]))
+               for k in range(len(truth) - len(seen)))
+    assert best < 2 * math.pi / 2000, best
 
 
 def test_a_serve_no_client_read_ends_with_its_run(cli, source, tmp_path):
