@@ -30,9 +30,10 @@ def scenario_path(name):
 
 
 def read_csv(path):
-    """A CSV as {column: list of str} in file order."""
+    """A CSV as {column: list of str} in file order ('#' comment lines skipped, as the first
+    line of a `baleka log` file)."""
     with open(path, newline="") as f:
-        rows = list(csv.reader(f))
+        rows = list(csv.reader(ln for ln in f if not ln.startswith("#")))
     return {name: [r[k] for r in rows[1:]] for k, name in enumerate(rows[0])}
 
 

@@ -6,18 +6,20 @@ commanded r_cmd, bad packets must be counted without harm, and `baleka run` of t
 session must reproduce it byte for byte.
 """
 import json
+import math
 import os
 import re
 import signal
 import socket
 import struct
 import subprocess
+import threading
 import time
 
 import pytest
 import serial
 
-from baleka import pclink
+from baleka import kinematics, pclink
 from conftest import as_float, read_csv
 
 BENCH = "examples/pc_link_bench.yaml"
@@ -210,17 +212,9 @@ def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
     assert (tmp_path / "cli.csv").read_text() == kept
 
 
-def read_csv_rows(path):
-    """A `baleka log` file as {column: list of str} (its '#' line skipped)."""
-    lines = [ln for ln in open(path) if not ln.startswith("#")]
-    rows = [ln.rstrip("\n").split(",") for ln in lines]
-    return {name: [r[k] for r in rows[1:]] for k, name in enumerate(rows[0])}
-
-
 def _relay(upstream, corrupt, drop):
     """A TCP relay from `upstream` (tcp:HOST:PORT) that flips a bit in the bytes numbered in
     `corrupt` and leaves out those in `drop`: a noisy link. Returns its own tcp:... address."""
-    import threading
     host, _, port = upstream[4:].rpartition(":")
     listener = socket.socket()
     listener.bind(("127.0.0.1", 0))
@@ -336,8 +330,6 @@ def test_a_log_that_joins_a_running_robot_starts_with_its_live_packets(cli, sour
     later packets lost whole) are dropped on open, so every row is the served swing at one
     offset: the leg angle from the log's motor angles is the run's own within an encoder
     count, and no packet is lost."""
-    import math
-    from baleka import kinematics
     p, path = serve(cli, source, tmp_path / "rt", "--pty", "--quiet", "--set", "duration_s=6",
                     scenario="scenarios/free_swing.yaml")
     time.sleep(2.0)
@@ -349,7 +341,7 @@ def test_a_log_that_joins_a_running_robot_starts_with_its_live_packets(cli, sour
     assert "0 lost on the link" in r.stdout, r.stdout
     p.communicate(timeout=60)
     assert p.returncode == 0
-    log = read_csv_rows(f)
+    log = read_csv(f)
     run = read_csv(tmp_path / "rt" / "trajectory.csv")
     truth = [math.atan2(float(x), -float(z)) for x, z in zip(run["foot_x"], run["foot_z"])]
     seen = [kinematics.forward(float(a), float(b))[1] for a, b in zip(log["phi1"], log["phi2"])]
