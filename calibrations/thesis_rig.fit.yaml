@@ -26,6 +26,9 @@ parameters:
   - {key: model.knee_damping_nm_s, lo: 0, hi: 0.5, start: 0.05}
   # The motors' viscous loss: found negligible.
   - {key: model.motor_damping_nm_s, lo: 0, hi: 0.2, start: 0}
+  # The drives' velocity over the true one (the firmware decodes DS1 with KI KS = 20 kHz): its
+  # prior below.
+  - {key: drive.velocity_gain, lo: 0.5, hi: 3, start: 1}
   # The reach, the knees' extended stop: the circle's far side asks for the straight leg's
   # 0.45 m, which a five-bar cannot reach, and the thesis gives no stop. Only the circle
   # reaches it.
@@ -37,6 +40,14 @@ priors:
   - {key: drive.kt_nm_per_a, value: 0.08, sigma: 0.004}
   - {key: model.guide_friction_n, value: 0.66, sigma: 0.2}
   - {key: model.motor_damping_nm_s, value: 0, sigma: 0.01}
+  # Sec. 9.5: "during jump testing the leg reached a maximum radial velocity of exactly -3 m/s",
+  # as the drives reported it; the model's jump reads -2.0 m/s at a gain of 1.
+  # `baleka sweep scenarios/sweeps/velocity_gain.yaml`: the reading against the gain is a line
+  # of about -2.2 m/s per unit, scattered by up to 0.2 m/s (where the 5 ms samples fall on
+  # the peak), through -3 m/s at 1.42. Its sigma: the reading's 10 % (which jump it was is not
+  # said: the video's falls from 0.29 m, the text's 0.4 m would land 1.2 times faster) and
+  # the scatter, over the slope.
+  - {key: drive.velocity_gain, value: 1.42, sigma: 0.17}
 targets:
   # Heights come in 6.25 mm steps and the flight points fit free fall to 7-9 mm: 1 cm.
   - scenario: jump

@@ -56,6 +56,7 @@ class JointPdController : public baleka::Controller {
     out->diag.phi2 = phi[1];
     out->diag.r = fk.value.r;
     out->diag.theta = fk.value.theta;
+    out->diag.r_dot = baleka::radial_rate({}, {phi[0], phi[1]}, j.dphi[0], j.dphi[1]);
     out->diag.r_cmd = baleka::forward({}, {target_[0], target_[1]}).value.r;
   }
 

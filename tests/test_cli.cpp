@@ -387,7 +387,7 @@ TEST(Cli, AControllerLibraryRunsAsTheBuiltInControllerAndBadOnesAreNamed) {
 TEST(Cli, ValidateTakesFitFilesAsFits) {
   std::string out;
   EXPECT_EQ(run("validate " + kSrc + "/calibrations/thesis_rig.fit.yaml", &out), 0) << out;
-  EXPECT_NE(out.find("ok (fit thesis_rig, 9 parameters, 3 targets, 9 recorded rows)"),
+  EXPECT_NE(out.find("ok (fit thesis_rig, 10 parameters, 3 targets, 9 recorded rows)"),
             std::string::npos)
       << out;
   // A fit file's own errors, not "set: unknown key" from reading it as a scenario.

@@ -137,6 +137,41 @@ TEST(ClosedLoop, SampledDelayedLoopRemovesDampingAsPredicted) {
   }
 }
 
+TEST(ClosedLoop, TheDrivesVelocityGainScalesTheVirtualDamperAndTheMeasuredRate) {
+  // A drive whose reported velocity is g times the true one (a DS1 unit the firmware decodes
+  // with the wrong KI KS) gives the firmware g times the leg's rate: the damper acts as g kd,
+  // zeta = g kd / (2 sqrt(k m)) - omega tau_eff / 2, and the measured radial rate's extreme is
+  // g times the true one.
+  const double m = effective_mass();
+  const double ks = 200, kd = 4, T = 0.005;
+  const double r_rest = rest_radius(ks);
+  for (double g : {1.0, 1.5, 2.0}) {
+    VirtualModelController ctl(hold(ks, kd, 0.30));
+    RunConfig c = air(r_rest + 0.02, 1.5);
+    c.drive.velocity_gain = g;
+    Runner r(c, &ctl);
+    const RunRecord all = run(r);
+    const RunRecord rec = after(all, 0.005);
+    const double w0 = std::sqrt(ks / m);
+    const double tau = r.mean_latency_ns() * 1e-9 + 0.5 * T;
+    const double predicted = g * kd / (2 * std::sqrt(ks * m)) - 0.5 * w0 * tau;
+    const auto z = damping_ratio(rec.t, rec.true_r, 0.0, 1);
+    ASSERT_TRUE(z.has_value());
+    // The true rate's most negative value, from the true radius at the physics rate.
+    double true_min = 0;
+    for (std::size_t i = 1; i < all.t.size(); ++i)
+      true_min =
+          std::min(true_min, (all.true_r[i] - all.true_r[i - 1]) / (all.t[i] - all.t[i - 1]));
+    std::printf(
+        "gain %.1f: zeta predicted %.3f, measured %.3f; rate measured %.4f m/s, true %.4f\n", g,
+        predicted, *z, all.min_r_dot_meas, true_min);
+    EXPECT_NEAR(*z, predicted, 0.03);
+    // Sampled every 5 ms, the firmware's extreme falls within cos(omega T / 2) of the peak.
+    EXPECT_LT(all.min_r_dot_meas, g * true_min * std::cos(w0 * T / 2) * 0.98);
+    EXPECT_GT(all.min_r_dot_meas, g * true_min * 1.02);
+  }
+}
+
 TEST(ClosedLoop, ReleasedFromThirteenCentimetresAsInTheThesis) {
   const double m = effective_mass();
   VirtualModelController ctl(hold(300, 5, 0.30));

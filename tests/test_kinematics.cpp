@@ -2,6 +2,7 @@
 // differences (thesis eqs. 4.1-4.4).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "baleka/base/conventions.hpp"
@@ -69,6 +70,28 @@ TEST(Kinematics, JacobianMatchesCentralDifferences) {
       }
     }
   }
+}
+
+TEST(Kinematics, TheRadialRateIsTheRadiusDerivativeAlongAMotion) {
+  // The motors turning at (w1, w2) for a moment: r's central difference along that motion.
+  LegGeometry g;
+  const double h = 1e-6;
+  int checked = 0;
+  for (double p1 = 0.5; p1 < 3.3; p1 += 0.3) {
+    for (double p2 = 0.5; p2 < 3.3; p2 += 0.3) {
+      const MotorAngles q{p1, p2};
+      if (!jacobian(g, q).ok() || !forward(g, q).ok()) continue;
+      for (const auto& w : {std::array<double, 2>{3.0, 3.0}, std::array<double, 2>{-2.0, 5.0}}) {
+        const auto ra = forward(g, {p1 + w[0] * h, p2 + w[1] * h}).value.r;
+        const auto rb = forward(g, {p1 - w[0] * h, p2 - w[1] * h}).value.r;
+        EXPECT_NEAR(radial_rate(g, q, w[0], w[1]), (ra - rb) / (2 * h), 1e-6);
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 50);
+  // Where no leg is (an undecodable angle), no rate rather than NaN.
+  EXPECT_EQ(radial_rate(g, {NAN, NAN}, 1.0, 1.0), 0.0);
 }
 
 TEST(Kinematics, ExactMapWithZeroSpacingEqualsCoaxialMap) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "baleka/base/csv_text.hpp"
 #include "baleka/base/number_text.hpp"
 #include "baleka/firmware/pc_link.hpp"
+#include "baleka/observe/recorder.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/sil/firmware_build.hpp"
 #include "baleka/sil/firmware_image.hpp"
@@ -320,6 +322,7 @@ std::string session_yaml(const std::string& backend_block, double first_packet_s
 
 struct SessionResult {
   double r_end = 0, latency_ms = 0, foot_x = 0, foot_z = 0;
+  double min_r_dot = 0;  // the firmware's most negative radial rate, m/s
   std::uint64_t writes = 0;
 };
 
@@ -329,8 +332,10 @@ SessionResult run_session(const std::string& yaml, const std::string& name) {
   const Scenario sc = load_scenario(f.string());
   auto ctl = make_scenario_controller(sc);
   Runner r(sc.run, ctl.get());
-  while (!r.done()) r.step();
+  RunRecord rec;
+  while (!r.done()) record_step(&rec, r.step());
   SessionResult out;
+  out.min_r_dot = rec.min_r_dot_meas;
   out.r_end = r.sample().true_r();
   out.foot_x = r.sample().truth.foot_x;
   out.foot_z = r.sample().truth.foot_z;
@@ -352,6 +357,10 @@ TEST(SilFirmware, TheRigsOwnFirmwareHoldsTheLegOnAPcSessionAsTheBuiltinDoes) {
   // The same law and gains: the same pose, within a millimetre.
   EXPECT_NEAR(sil.r_end, builtin.r_end, 1e-3);
   EXPECT_NEAR(sil.r_end, 0.25, 0.02);
+  // The step from 0.30 to 0.25 m, as each firmware measured it (the rig's through its PC
+  // telemetry's rates and the Jacobian): the same rate within 5 %.
+  EXPECT_LT(builtin.min_r_dot, -0.1);
+  EXPECT_NEAR(sil.min_r_dot, builtin.min_r_dot, 0.05 * std::fabs(builtin.min_r_dot));
   // Sample to actuation: the rig's firmware writes 0.4 ms later than baleka's copy, its
   // tasks handing over on the 200 us tick (2.115 against 1.715 ms).
   EXPECT_NEAR(sil.latency_ms - builtin.latency_ms, 0.4, 0.05);
@@ -581,10 +590,11 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
   // 10 s turn), and nothing read past the table reaches the record.
   EXPECT_NEAR(v["circle_ki5,sim_time_s"], 1.3 + 4 + 10 - 0.05, 1e-9);
   EXPECT_LT(v["circle_ki5,peak_virtual_force_n"], 1000.0);
-  // Started from the stop, as the PC session starts it, the calibrated plant still
-  // oscillates at Ki 500 with the Coulomb friction that holds it from rest; viscous damping
-  // on the motors holds it, within the thesis's 0.01 m +- 0.005.
-  EXPECT_LT(v["circle_ki500 calibrated with motor friction,rho_x"], 0.5);
+  // Started from the stop, as the PC session starts it: the calibrated plant holds Ki 500 on
+  // the drives' velocity gain (its damper kd 20 acting as 29) and oscillates at a gain of 1;
+  // viscous damping on the motors as well holds it within the thesis's 0.01 m +- 0.005.
+  EXPECT_GT(v["circle_ki500 calibrated,rho_x"], 0.99);
+  EXPECT_LT(v["circle_ki500 calibrated at velocity gain 1,rho_x"], 0.5);
   EXPECT_GT(v["circle_ki500 calibrated with motor damping,rho_x"], 0.99);
   EXPECT_NEAR(v["circle_ki500 calibrated with motor damping,max_tracking_error_m"], 0.01, 0.005);
   // The committed file is this tree's runs, byte for byte (docs/fidelity.md reads it).

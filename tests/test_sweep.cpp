@@ -6,10 +6,13 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/sweep.hpp"
 #include "support/files.hpp"
@@ -143,7 +146,58 @@ TEST(Sweep, CommittedExamplesLoad) {
     EXPECT_GT(s.points(), 1u) << e.path();
     ++n;
   }
-  EXPECT_GE(n, 4);  // drop_grid, drop_1000, ki_tracking, launch_vs_peak
+  EXPECT_GE(n, 5);  // drop_grid, drop_1000, ki_tracking, launch_vs_peak, velocity_gain
+}
+
+TEST(Sweep, TheVelocityGainsPriorIsWhereTheJumpReadsTheThesissRate) {
+  // The calibration's prior on drive.velocity_gain (calibrations/thesis_rig.fit.yaml): the
+  // sweep's reading against the gain is a line; it crosses the thesis's -3 m/s at the prior's
+  // value, and the prior's sigma is 10 % of the reading and the line's scatter over its slope.
+  // A model, calibration or firmware change that moves the reading fails here.
+  const fs::path root = fs::path(BALEKA_TEST_DATA_DIR).parent_path().parent_path();
+  const Sweep s = load_sweep((root / "scenarios/sweeps/velocity_gain.yaml").string());
+  const fs::path d = scratch("velocity_gain");
+  SweepOptions o;
+  o.jobs = 2;
+  run_sweep(s, d.string(), o);
+  std::istringstream in(slurp(d / "results.csv"));
+  std::string line;
+  std::getline(in, line);  // index,drive.velocity_gain,min_measured_r_dot_m_per_s,status,error
+  std::vector<double> g, v;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string idx, x, y;
+    std::getline(row, idx, ',');
+    std::getline(row, x, ',');
+    std::getline(row, y, ',');
+    g.push_back(std::stod(x));
+    v.push_back(std::stod(y));
+  }
+  ASSERT_EQ(g.size(), s.points());
+  const double n = static_cast<double>(g.size());
+  double mg = 0, mv = 0;
+  for (std::size_t i = 0; i < g.size(); ++i) mg += g[i] / n, mv += v[i] / n;
+  double sgg = 0, sgv = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    sgg += (g[i] - mg) * (g[i] - mg), sgv += (g[i] - mg) * (v[i] - mv);
+  const double slope = sgv / sgg, at0 = mv - slope * mg;
+  double ss = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    ss += (v[i] - at0 - slope * g[i]) * (v[i] - at0 - slope * g[i]);
+  const double scatter = std::sqrt(ss / n);
+  const double crossing = (-3.0 - at0) / slope;
+  const double sigma = std::hypot(0.3, scatter) / std::fabs(slope);
+  std::printf("slope %.3f m/s per unit, scatter %.3f m/s, -3 m/s at %.3f +- %.3f\n", slope, scatter,
+              crossing, sigma);
+  double prior = NAN, prior_sigma = NAN;
+  for (const FitPrior& p : load_fit((root / "calibrations/thesis_rig.fit.yaml").string()).priors)
+    if (p.key == "drive.velocity_gain") prior = p.value, prior_sigma = p.sigma;
+  // The scatter is where the 5 ms samples fall, which every change of the calibration moves:
+  // the sweep on a calibration refitted with its own prior moved the crossing by 0.02 and the
+  // sigma by 0.015. Within a third and a fifth of the prior's sigma.
+  EXPECT_NEAR(crossing, prior, prior_sigma / 3);
+  EXPECT_NEAR(sigma, prior_sigma, prior_sigma / 5);
+  fs::remove_all(d);
 }
 
 TEST(Sweep, ShortOrForeignPointFilesAreRunAgainAndMergeRefusesThem) {

@@ -117,8 +117,7 @@ class EnvCore {
     session_->controller().step(*req_, &scenario_out_);
     const baleka::JointFeedback j = req_->decoded();
     const auto fk = baleka::forward({}, {j.phi[0], j.phi[1]});
-    const auto jac = baleka::jacobian({}, {j.phi[0], j.phi[1]});
-    const double r_dot = jac.ok() ? jac.value(0, 0) * j.dphi[0] + jac.value(0, 1) * j.dphi[1] : 0;
+    const double r_dot = baleka::radial_rate({}, {j.phi[0], j.phi[1]}, j.dphi[0], j.dphi[1]);
     obs_ = {j.phi[0],       j.phi[1],
             j.dphi[0],      j.dphi[1],
             j.current_a[0], j.current_a[1],

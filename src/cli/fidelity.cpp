@@ -316,6 +316,13 @@ bool band_wins(const FidelityBand* b, double v, double tol) {
   return b && b->lo <= v && v <= b->hi && b->hi - b->lo < tol;
 }
 
+// A prior of the fit file as "value +- sigma".
+std::string prior_text(const baleka::FitSpec& fit, const std::string& key) {
+  for (const baleka::FitPrior& p : fit.priors)
+    if (p.key == key) return f(p.value, "%g") + " +- " + f(p.sigma, "%g");
+  return "-";
+}
+
 std::string calibration_section(Runner& R, const FidelityData& D) {
   const baleka::FitSpec fit =
       baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
@@ -329,7 +336,10 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       "deviation of the thesis's best circles (at Ki 200; table 9.2's rho is not a target: see\n"
       "the classes below), and priors (peak current\n"
       "60 +- 3 A, Kt 0.08 +- 0.004 N m/A, guide friction 0.66 +- 0.2 N from the free fall, motor\n"
-      "viscous friction 0 +- 0.01 N m s/rad). Its values:\n\n";
+      "viscous friction 0 +- 0.01 N m s/rad, the drives' velocity gain " +
+      prior_text(fit, "drive.velocity_gain") +
+      " from the\n"
+      "jump's -3 m/s the drives reported, docs/calibration.md). Its values:\n\n";
   for (const auto& kv : cal.values)
     s += "- `" + kv.first + "`: " + f(std::stod(kv.second), "%.4g") + "\n";
   const E1Landing ideal = e1_landing(fit, {}), calibrated = e1_landing(fit, {kCalibration});
@@ -386,18 +396,20 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
                " m, 793 ms at " + f(e.held_model.size() > 2 ? e.held_model[2] : NAN, "%.3f") +
                " m (fitted points " + f(e.fitted_rms, "%.3f") + " m)";
     }
+    const E1Landing gain_one = e1_landing(fit, calibrated_with({"drive.velocity_gain=1"}));
     h.lacks =
-        "The model's body rises after the landing faster than the rig's: over the calibration's "
-        "band it stands " +
+        "The model's body still rises after the landing faster than the rig's: over the "
+        "calibration's band it stands " +
         band_cell(D.band("table_e1", "landing_point_2_m"), "%.3f") + " and " +
         band_cell(D.band("table_e1", "landing_point_3_m"), "%.3f") +
-        " m higher at 709 and 793 ms, the rig 0.025 and 0.044 m: no parameter set the fit "
-        "allows re-extends the leg as slowly as the rig's did, and the fit's data end at "
-        "touchdown. Losses in the landing do not close it, each added to the calibrated jump (its "
-        "landing RMS): " +
-        tried +
-        ". What slowed the rig's re-extension is none of the model's parameters at a size the "
-        "fitted points allow.";
+        " m high at 709 and 793 ms, the rig 0.025 and 0.044 m, and the fit's data end at "
+        "touchdown. The drives' velocity gain slows it (the landing's kd acts as the gain times "
+        "15): at a gain of 1 the calibrated landing RMS is " +
+        f(gain_one.held_rms, "%.3f") + " m, 793 ms at " +
+        f(gain_one.held_model.size() > 2 ? gain_one.held_model[2] : NAN, "%.3f") +
+        " m. Losses in the landing, each added to the calibrated jump (its landing RMS): " + tried +
+        ". What slowed the rig's re-extension further is none of the model's parameters at a "
+        "size the fitted points allow.";
     rows.push_back(h);
   }
   auto metric = [&](const std::string& sc, const char* m, const Sets& sets = {}) {
@@ -431,10 +443,9 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       const double se = D.sil_value("circle_ki500", "max_tracking_error_m");
       h.sil = std::isnan(sx) ? "-" : f(sx, "%.3f") + " / " + f(sy, "%.3f") + "; " + f(se, "%.4f");
     }
-    // What holds Ki 500: the motors' share of the joint friction.
+    // What holds Ki 500: the motors' share of the joint friction and the drives' velocity gain.
     const Sets bare = calibrated_with({"model.motor_friction_nm=0"});
-    const std::string held = f(kMotorFrictionThatHoldsNm, "%g");
-    const Sets holds = calibrated_with({"model.motor_friction_nm=" + held});
+    const Sets gain_one = calibrated_with({"drive.velocity_gain=1"});
     const bool band_stable = bx && bx->lo > 0.95;
     const bool holds_value = b && b->lo <= 0.01 && 0.01 <= b->hi;
     std::string first;
@@ -443,46 +454,45 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     } else if (holds_value) {
       // The band's width: the reach, at the ends the fit's 0.01 m +- 0.005 m allows.
       auto reach = [&](double r) {
-        return R.get(
-            "circle_ki500", "max_tracking_error_m",
-            calibrated_with({"model.motor_friction_nm=" + held, "model.reach_m=" + f(r, "%g")}));
+        return R.get("circle_ki500", "max_tracking_error_m",
+                     calibrated_with({"model.reach_m=" + f(r, "%g")}));
       };
       first =
           "Every set in the band holds Ki 500 and the band holds the thesis's 0.01 m, but it "
           "is wider than the tolerance: its width is the reach's, which the fit knows only "
-          "as well as Ki 200's 0.01 m (+- 0.005 m) tells it. With the motors holding (below), "
-          "a reach of " +
+          "as well as Ki 200's 0.01 m (+- 0.005 m) tells it: a reach of " +
           f(kReachNearM, "%g") + " m gives " + f(reach(kReachNearM), "%.4f") + " m, " +
           f(kReachFurtherM, "%g") + " m " + f(reach(kReachFurtherM), "%.4f") + " m. ";
     } else {
       first = "The band lies off the thesis's 0.01 m. ";
     }
+    auto run_cell = [&](const Sets& sets) {
+      return "rho_x " + f(R.get("circle_ki500", "rho_x", sets), "%.3f") + ", max deviation " +
+             f(R.get("circle_ki500", "max_tracking_error_m", sets), "%.4f") + " m";
+    };
+    auto sil_cell = [&](const char* name) {
+      return "rho_x " + f(D.sil_value(name, "rho_x"), "%.3f") + ", max deviation " +
+             f(D.sil_value(name, "max_tracking_error_m"), "%.4f") + " m";
+    };
     h.lacks =
         first +
-        "What holds Ki 500 is the motors' own Coulomb friction, which the fit's data see only "
-        "together with the knees' (one trades for the other: the fit's warning). With none on "
-        "the motors the calibrated circle oscillates (rho_x " +
-        f(R.get("circle_ki500", "rho_x", bare), "%.3f") + ", max deviation " +
-        f(R.get("circle_ki500", "max_tracking_error_m", bare), "%.3f") + " m); with " + held +
-        " N m on them it holds, rho_x " + f(R.get("circle_ki500", "rho_x", holds), "%.3f") +
-        " and max deviation " + f(R.get("circle_ki500", "max_tracking_error_m", holds), "%.4f") +
-        " m, inside the "
-        "tolerance. That holds only from rest on the table's first point, where the scenario "
-        "starts the leg: the rig's session starts it hanging on its stop until op 30, and from "
-        "there, on the rig's firmware, the calibrated plant oscillates (rho_x " +
-        f(D.sil_value(kSilKi500Calibrated, "rho_x"), "%.3f") + "), still with " + held +
-        " N m on the motors (rho_x " + f(D.sil_value(kSilKi500Friction, "rho_x"), "%.3f") +
-        "): Coulomb friction only keeps a small oscillation from starting. Viscous damping "
-        "on the motors holds it from either start: with " +
-        f(kMotorDampingThatHoldsNmS, "%g") + " N m s/rad, rho_x " +
-        f(D.sil_value(kSilKi500Damped, "rho_x"), "%.3f") + " and max deviation " +
-        f(D.sil_value(kSilKi500Damped, "max_tracking_error_m"), "%.4f") +
-        " m on the rig's firmware; the fit puts the motors' damping at 0 (its prior 0 +- "
-        "0.01). What the model lacks are measurements of the rig: its reach (the knee's stop) "
-        "and the motors' friction and damping apart from the knees', which the free swing "
-        "gives (scenarios/free_swing.yaml, docs/calibration.md: let go on its stop with the "
-        "drives at 0 A, the leg swings as one rigid pendulum, its r the reach, its decay the "
-        "motors' loss alone), and how its circles started.";
+        "What holds Ki 500 in the calibrated model is the motors' own Coulomb friction, which "
+        "the fit's data see only together with the knees' (one trades for the other: the fit's "
+        "warning), and the drives' velocity gain (the damper's kd 20 acts as the gain times 20), "
+        "which the fit takes from the thesis's one reading of a rate. With no friction on the "
+        "motors: " +
+        run_cell(bare) + "; at a gain of 1: " + run_cell(gain_one) +
+        ". From the leg's stop, where the rig's PC session starts it, on the rig's own firmware: "
+        "calibrated, " +
+        sil_cell(kSilKi500Calibrated) + "; at a gain of 1, " + sil_cell(kSilKi500GainOne) +
+        "; calibrated with " + f(kMotorDampingThatHoldsNmS, "%g") +
+        " N m s/rad of viscous damping on the motors, " + sil_cell(kSilKi500Damped) +
+        ". What the model lacks are measurements of the rig: the drives' KI x KS as DriveWare "
+        "set them, which is the velocity gain; the motors' friction and damping apart from the "
+        "knees' and the reach, which the free swing gives (scenarios/free_swing.yaml, "
+        "docs/calibration.md: let go on its stop with the drives at 0 A, the leg swings as one "
+        "rigid pendulum, its r the reach, its decay the motors' loss alone); and how its "
+        "circles started.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.

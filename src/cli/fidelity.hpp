@@ -86,20 +86,18 @@ const std::vector<std::string>& variability_metrics();
 // The held-out experiments the bands cover, and the experiments the rig's firmware runs.
 const std::vector<std::string>& fidelity_band_scenarios();
 const std::vector<std::string>& fidelity_sil_scenarios();
-// Motor Coulomb friction (N m) with which the calibrated circle holds Ki 500 started at rest
-// on the table's first point (the builtin's scenario), and motor viscous damping (N m s/rad)
-// with which it holds started from the leg's stop (the rig's firmware's PC session).
-inline constexpr double kMotorFrictionThatHoldsNm = 0.015;
+// Motor viscous damping (N m s/rad) that held Ki 500 from the leg's stop (the rig's firmware's
+// PC session) on a calibration without the drives' velocity gain.
 inline constexpr double kMotorDampingThatHoldsNmS = 0.04;
 // Runs on the rig's firmware on another plant than the model's as it is, each under its own
-// name in the SIL file: Ki 500's circle on the calibrated plant, with the friction above on
-// the motors, and with the damping above.
+// name in the SIL file: Ki 500's circle on the calibrated plant, at a velocity gain of 1, and
+// with the damping above.
 struct SilVariant {
   std::string name, scenario;
   std::vector<std::string> sets;
 };
 inline constexpr const char* kSilKi500Calibrated = "circle_ki500 calibrated";
-inline constexpr const char* kSilKi500Friction = "circle_ki500 calibrated with motor friction";
+inline constexpr const char* kSilKi500GainOne = "circle_ki500 calibrated at velocity gain 1";
 inline constexpr const char* kSilKi500Damped = "circle_ki500 calibrated with motor damping";
 const std::vector<SilVariant>& fidelity_sil_variants();
 

@@ -174,10 +174,7 @@ const std::vector<std::string>& fidelity_sil_scenarios() {
 const std::vector<SilVariant>& fidelity_sil_variants() {
   static const std::vector<SilVariant> v = {
       {kSilKi500Calibrated, "circle_ki500", {"model.calibration=thesis_rig"}},
-      {kSilKi500Friction,
-       "circle_ki500",
-       {"model.calibration=thesis_rig",
-        "model.motor_friction_nm=" + baleka::number_text(kMotorFrictionThatHoldsNm)}},
+      {kSilKi500GainOne, "circle_ki500", {"model.calibration=thesis_rig", "drive.velocity_gain=1"}},
       {kSilKi500Damped,
        "circle_ki500",
        {"model.calibration=thesis_rig",

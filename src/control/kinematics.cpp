@@ -112,6 +112,11 @@ KinResult<Eigen::Matrix2d> jacobian(const LegGeometry& g, const MotorAngles& q) 
   return out;
 }
 
+double radial_rate(const LegGeometry& g, const MotorAngles& q, double dphi1, double dphi2) {
+  const auto J = jacobian(g, q);
+  return J.ok() ? J.value(0, 0) * dphi1 + J.value(0, 1) * dphi2 : 0.0;
+}
+
 KinResult<Eigen::Matrix2d> jacobian_inverse(const LegGeometry& g, const MotorAngles& q) {
   KinResult<Eigen::Matrix2d> out;
   const auto a = dr_dphi(g, q);

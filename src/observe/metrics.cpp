@@ -583,6 +583,10 @@ std::vector<MetricDef> make_registry() {
       {"sim_time_s", "s", "simulated time reached", [](C c) -> V { return c.rec.t.back(); }},
       {"max_loop_error_m", "m", "largest distance between the five-bar's two lower-link tips",
        [](C c) -> V { return c.rec.max_loop_error_m; }},
+      {"min_measured_r_dot_m_per_s", "m/s",
+       "the most negative radial velocity the firmware measured (the drives' reported "
+       "velocities through its Jacobian; a controller's log of it) over the run",
+       [](C c) { return when(c.rec.first_cycle < c.rec.t.size(), c.rec.min_r_dot_meas); }},
       {"landing_min_leg_radius_m", "m",
        "smallest true leg radius within 0.2 s of the first hop's touchdown",
        [](C c) -> V {

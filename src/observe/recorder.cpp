@@ -25,6 +25,7 @@ void append_step(RunRecord* rec, const StepSample& s) {
   if constexpr (kFoot || kFootZ) rec->foot_z.push_back(s.truth.foot_z);
   rec->phase.push_back(s.diag.phase);
   rec->r_meas.push_back(s.diag.r);
+  if (s.diag.r_dot < rec->min_r_dot_meas) rec->min_r_dot_meas = s.diag.r_dot;
   rec->r_cmd.push_back(s.diag.r_cmd);
   rec->s_cmd.push_back(s.diag.s_cmd);
   rec->f_r.push_back(s.diag.f_r);

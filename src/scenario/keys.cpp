@@ -280,6 +280,11 @@ std::vector<KeyInfo> declare() {
   v.push_back(key_num("drive.velocity_window_s", "s", 0, 0.025,
                       "> 0: plain count difference instead (coarser)",
                       [](S& s) -> double& { return s.run.drive.velocity_window_s; }));
+  v.push_back(key_num("drive.velocity_gain", "", 0.1, 10,
+                      "the reported velocity over the true one: the DS1 unit is counts/s 2^17 / "
+                      "(KI KS), which the firmware decodes with KI KS = 20000 Hz (a drive at "
+                      "10 kHz reads 2)",
+                      [](S& s) -> double& { return s.run.drive.velocity_gain; }));
   v.push_back(key_num("drive.encoder_noise_counts", "counts", 0, 100,
                       "Gaussian noise on each reported position (sigma; 2000 counts a turn)",
                       [](S& s) -> double& { return s.run.drive.encoder_noise_counts; }));

@@ -4,6 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "baleka/control/kinematics.hpp"
 #include "baleka/sil/firmware_image.hpp"
 
 namespace baleka {
@@ -83,6 +84,9 @@ void BusSystem::sil_tx(int uart, std::int64_t t, const std::uint8_t* b, std::siz
       d.phi2 = si.phi[1];
       d.r = si.r;
       d.s = si.s;
+      // Its radial velocity as the PC computes it: the drives' rates through the Jacobian.
+      d.r_dot =
+          radial_rate(LegGeometry{}, MotorAngles{si.phi[0], si.phi[1]}, si.dphi[0], si.dphi[1]);
       d.f_r = si.f_r;
       d.f_s = si.f_s;
       d.e_r = si.e_r;

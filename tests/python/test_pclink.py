@@ -212,6 +212,34 @@ def test_link_logs_the_rows_baleka_log_writes(cli, source, tmp_path):
     assert (tmp_path / "cli.csv").read_text() == kept
 
 
+def test_a_log_of_a_swing_reads_the_drives_velocity_gain(cli, source, tmp_path):
+    """docs/calibration.md's check on the rig: the change of phi from packet to packet, per 5 ms,
+    against the drives' reported rates (a line through zero; the counts are the noisy side) has
+    the slope 1 / drive.velocity_gain. A swing served at gains 1 and 2, logged by `baleka log`."""
+    for gain in (1.0, 2.0):
+        p, path = serve(cli, source, tmp_path / f"g{gain}", "--lockstep", "--quiet",
+                        "--set", "duration_s=3.5", "--set", "initial.theta_rad=0.5",
+                        "--set", "model.motor_friction_nm=0.002",
+                        "--set", f"drive.velocity_gain={gain}", scenario="scenarios/free_swing.yaml")
+        f = tmp_path / f"g{gain}.csv"
+        r = subprocess.run([cli, "log", path, "--seconds", "3", "--out", str(f)],
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stderr
+        p.send_signal(signal.SIGINT)
+        p.communicate(timeout=30)
+        log = read_csv(f)
+        t = [as_float(x) for x in log["t"]]
+        for m in ("1", "2"):
+            phi = [as_float(x) for x in log["phi" + m]]
+            rate = [as_float(x) for x in log["dphi" + m]]
+            vv = dv = 0.0
+            for k in range(len(t) - 1):
+                d = (phi[k + 1] - phi[k]) / (t[k + 1] - t[k])
+                v = 0.5 * (rate[k] + rate[k + 1])
+                vv, dv = vv + v * v, dv + v * d
+            assert vv / dv == pytest.approx(gain, rel=0.01), (gain, m)
+
+
 def _relay(upstream, corrupt, drop):
     """A TCP relay from `upstream` (tcp:HOST:PORT) that flips a bit in the bytes numbered in
     `corrupt` and leaves out those in `drop`: a noisy link. Returns its own tcp:... address."""

@@ -59,6 +59,9 @@ KinResult<Polar> forward(const LegGeometry& g, const MotorAngles& q);
 KinResult<MotorAngles> inverse(const LegGeometry& g, const Polar& p);
 // Eq. 4.3: J = d(r, theta)/d(phi1, phi2), coaxial.
 KinResult<Eigen::Matrix2d> jacobian(const LegGeometry& g, const MotorAngles& q);
+// dr/dt for motor rates dphi1, dphi2 (rad/s): J's first row times them, m/s; 0 where the leg
+// cannot reach q.
+double radial_rate(const LegGeometry& g, const MotorAngles& q, double dphi1, double dphi2);
 // J^-1 = d(phi1, phi2)/d(r, theta) (eq. 4.4 evaluated at the same configuration).
 KinResult<Eigen::Matrix2d> jacobian_inverse(const LegGeometry& g, const MotorAngles& q);
 // d(r, s)/d(phi1, phi2) with s = r theta (the arc-length rows the firmware uses).

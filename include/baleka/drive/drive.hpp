@@ -51,6 +51,9 @@ struct DriveParams {
   double velocity_mt_window_s = 0.002;  // M/T: edges at least this far apart
   double velocity_timeout_s = 0.02;     // no edge for this long: speed 0
   double velocity_window_s = 0.0;       // > 0: plain count difference instead (coarser)
+  // The reported velocity over the true one: the DS1 unit is counts/s 2^17 / (KI KS), and the
+  // firmware decodes it with KI KS = 20000 Hz; a drive whose KI KS is 10 kHz reads 2.
+  double velocity_gain = 1.0;
   // Noise on the readings the drive reports (not on the loop's own feedback): Gaussian, one
   // draw per reading, sigma in encoder counts (rounded to whole counts) and in amps. Seeded.
   double encoder_noise_counts = 0.0;
@@ -89,7 +92,8 @@ class Drive {
 
   // Encoder and feedback registers.
   std::int32_t position_counts() const { return counts_ - zero_offset_; }
-  // The estimate at the start of the last period (computed when read, from the edges kept).
+  // The estimate at the start of the last period (computed when read, from the edges kept),
+  // as reported: times velocity_gain.
   double velocity_counts_per_s() const;
   void zero_position() { zero_offset_ = counts_; }
   // The readings as reported on the bus: the above with the configured noise.
@@ -117,6 +121,7 @@ class Drive {
   std::uint64_t periods() const { return periods_; }
 
  private:
+  double true_velocity_estimate() const;
   void step_encoder(double shaft_angle_rad, double shaft_speed_rad_s);
   void step_encoder_run(const double* shaft_angles_rad, int n, double shaft_speed_rad_s);
   double step_limits();  // foldback and cut-out for one period; returns the reference

@@ -37,6 +37,7 @@ struct RunRecord {
   HeldSignal<double> r_meas, r_cmd, s_cmd, f_r, f_s, i_cmd1, i_cmd2;
   double max_loop_error_m = 0;   // the five-bar's worst closure error over the run
   double max_body_floor_fz = 0;  // the largest floor force on the body (not the foot), N
+  double min_r_dot_meas = 0;     // the most negative radial velocity the firmware measured, m/s
   // The first sample after the controller's first decoded cycle: the measured columns (r_meas,
   // r_cmd, s_cmd, f_r, f_s) hold nothing before it; SIZE_MAX while none has come.
   std::size_t first_cycle = static_cast<std::size_t>(-1);
