@@ -148,7 +148,8 @@ std::string classes_section(Runner& R) {
           " m with the stop 5 mm further out (model.reach_m " + f(kReachFurtherM, "%g") +
           "), and the thesis gives no stop: the fit takes the reach from Ki 200's 0.01 m (" +
           fitted_reach +
-          " m, model.reach_m; undetermined beside the encoder noise, one number for two), and "
+          " m, model.reach_m; traded against the encoder noise, one number for two: the fit "
+          "cannot tell them apart), and "
           "this row asks whether that reach and the fitted friction carry over to Ki 500.");
   row("landing minimum r", "set-up unstated: a sensitivity study",
       "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
@@ -476,11 +477,11 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     };
     h.lacks =
         first +
-        "What holds Ki 500 in the calibrated model is the motors' own Coulomb friction, which "
+        "Two things of the calibration hold Ki 500: the motors' own Coulomb friction, which "
         "the fit's data see only together with the knees' (one trades for the other: the fit's "
         "warning), and the drives' velocity gain (the damper's kd 20 acts as the gain times 20), "
-        "which the fit takes from the thesis's one reading of a rate. With no friction on the "
-        "motors: " +
+        "which the fit takes from the thesis's one reading of a rate. From rest on the table's "
+        "first point, where the scenario starts the leg, with no friction on the motors: " +
         run_cell(bare) + "; at a gain of 1: " + run_cell(gain_one) +
         ". From the leg's stop, where the rig's PC session starts it, on the rig's own firmware: "
         "calibrated, " +
