@@ -12,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "baleka/base/csv_text.hpp"
 #include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/sweep.hpp"
@@ -165,13 +166,9 @@ TEST(Sweep, TheVelocityGainsPriorIsWhereTheJumpReadsTheThesissRate) {
   std::getline(in, line);  // index,drive.velocity_gain,min_measured_r_dot_m_per_s,status,error
   std::vector<double> g, v;
   while (std::getline(in, line)) {
-    std::istringstream row(line);
-    std::string idx, x, y;
-    std::getline(row, idx, ',');
-    std::getline(row, x, ',');
-    std::getline(row, y, ',');
-    g.push_back(std::stod(x));
-    v.push_back(std::stod(y));
+    const std::vector<std::string> cells = split_csv(line);
+    g.push_back(std::stod(cells.at(1)));
+    v.push_back(std::stod(cells.at(2)));
   }
   ASSERT_EQ(g.size(), s.points());
   const double n = static_cast<double>(g.size());

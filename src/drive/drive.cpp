@@ -130,10 +130,10 @@ void Drive::step_encoder_run(const double* shaft_angles_rad, int n, double shaft
 }
 
 double Drive::velocity_counts_per_s() const {
-  return p_.velocity_gain * true_velocity_estimate();
+  return p_.velocity_gain * unscaled_velocity_estimate();
 }
 
-double Drive::true_velocity_estimate() const {
+double Drive::unscaled_velocity_estimate() const {
   if (p_.velocity_window_s > 0) {
     // The count difference over the window, once the window has filled.
     if (ring_fill_ <= ring_len_) return 0.0;

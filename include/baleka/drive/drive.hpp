@@ -121,7 +121,7 @@ class Drive {
   std::uint64_t periods() const { return periods_; }
 
  private:
-  double true_velocity_estimate() const;
+  double unscaled_velocity_estimate() const;
   void step_encoder(double shaft_angle_rad, double shaft_speed_rad_s);
   void step_encoder_run(const double* shaft_angles_rad, int n, double shaft_speed_rad_s);
   double step_limits();  // foldback and cut-out for one period; returns the reference
