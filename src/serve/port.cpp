@@ -12,6 +12,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -47,8 +48,9 @@ class PtyPort : public PcPort {
     cfsetospeed(&tio, B500000);
     if (tcsetattr(slave_, TCSANOW, &tio) != 0) throw sys_error("tcsetattr " + path_);
     // Each read of the terminal by a client is an access event: how lock-step knows it read.
+    // Its opens and closes say whether a client holds it (the server's own open came first).
     notify_ = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
-    if (notify_ < 0 || inotify_add_watch(notify_, name, IN_ACCESS) < 0)
+    if (notify_ < 0 || inotify_add_watch(notify_, name, IN_ACCESS | IN_OPEN | IN_CLOSE) < 0)
       throw sys_error("inotify " + path_);
   }
   ~PtyPort() override {
@@ -89,7 +91,7 @@ class PtyPort : public PcPort {
   }
   bool has_reader() override {
     if (take_reads()) read_since_write_ = true;
-    return ever_read_;
+    return ever_read_ && clients_ > 0;
   }
   void wait(int timeout_us) override {
     pollfd p[2] = {{master_, POLLIN, 0}, {notify_, POLLIN, 0}};
@@ -99,11 +101,20 @@ class PtyPort : public PcPort {
   void wait_input(int timeout_us) override { poll_in(master_, timeout_us); }
 
  private:
-  // Whether a client read the terminal since the last call.
+  // Whether a client read the terminal since the last call; counts its opens and closes.
   bool take_reads() {
     bool any = false;
     alignas(inotify_event) char buf[4096];
-    while (read(notify_, buf, sizeof(buf)) > 0) any = true;
+    for (ssize_t k; (k = read(notify_, buf, sizeof(buf))) > 0;)
+      for (ssize_t at = 0; at + static_cast<ssize_t>(sizeof(inotify_event)) <= k;) {
+        inotify_event e;
+        std::memcpy(&e, buf + at, sizeof e);
+        if (e.mask & IN_ACCESS) any = true;
+        if (e.mask & IN_OPEN) ++clients_;
+        if ((e.mask & IN_CLOSE) && clients_ > 0) --clients_;
+        if (e.mask & IN_Q_OVERFLOW) clients_ = std::max(clients_, 1);  // a close may be lost
+        at += static_cast<ssize_t>(sizeof(inotify_event) + e.len);
+      }
     ever_read_ = ever_read_ || any;
     return any;
   }
@@ -111,6 +122,7 @@ class PtyPort : public PcPort {
   std::string path_;
   bool read_since_write_ = true;
   bool ever_read_ = false;
+  int clients_ = 0;  // clients holding the terminal open
   std::chrono::steady_clock::time_point written_at_{};
 };
 

@@ -28,8 +28,8 @@ class PcPort {
   virtual bool write_all(const std::uint8_t* b, std::size_t n) = 0;
   // Everything written has been read by the client (lock-step's condition).
   virtual bool drained() = 0;
-  // A client that reads is there: connected (TCP), or has read the terminal since it opened
-  // (a terminal cannot tell when a client closes it).
+  // A client that reads is there: connected (TCP), or holding the terminal open and has read
+  // it since the server opened it.
   virtual bool has_reader() = 0;
   // Waits up to timeout_us for bytes from the client (or a client), or for it to read.
   virtual void wait(int timeout_us) = 0;

@@ -381,12 +381,16 @@ def test_a_log_that_joins_a_running_robot_starts_with_its_live_packets(cli, sour
 
 def test_a_serve_no_client_read_ends_with_its_run(cli, source, tmp_path):
     """`serve` gives a client up to 2 s after the run to take its last packets; with none
-    (no TCP client, a terminal nobody read) it ends with the run: 1 s of run at ten times
-    real time is 0.1 s, and its wall time (set-up included) stays well short of the 2 s."""
-    for how in ("--pty", "--tcp"):
-        args = [how] + (["0"] if how == "--tcp" else [])
-        p, _ = serve(cli, source, tmp_path / how[2:], *args, "--speed", "10", "--set",
-                     "duration_s=1", scenario="scenarios/free_swing.yaml")
+    (no TCP client, a terminal nobody read, a terminal a client read and closed) it ends with
+    the run: 1 s of run at ten times real time is 0.1 s, and its wall time (set-up included)
+    stays well short of the 2 s."""
+    for how in ("--pty", "--tcp", "--pty closed"):
+        args = [how.split()[0]] + (["0"] if how == "--tcp" else [])
+        p, path = serve(cli, source, tmp_path / how[2:].replace(" ", "_"), *args, "--speed", "10",
+                        "--set", "duration_s=1", scenario="scenarios/free_swing.yaml")
+        if how == "--pty closed":
+            with serial.Serial(path, timeout=2) as port:
+                assert port.read(1)  # a client that read, then went away before the end
         stdout, stderr = p.communicate(timeout=60)
         assert p.returncode == 0, stderr
         m = re.search(r"1\.000 s of run in ([0-9.]+) s", stdout)
