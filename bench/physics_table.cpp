@@ -62,7 +62,8 @@ double tolerance_of(const std::string& metric) {
 }
 
 bool exempt(const std::string& scenario) {
-  return scenario == "circle_ki500" || scenario == "circle_ki800";
+  return scenario == "circle_ki500" || scenario == "circle_ki800" ||
+         scenario.rfind("square_ki500", 0) == 0;
 }
 
 struct Result {
@@ -412,8 +413,9 @@ int main(int argc, char** argv) {
         "at landing), natural frequency, force gradient and hop period within 1 %; windowed "
         "peak forces (ground, virtual) within 5 %. The loop-closure error is the largest "
         "distance between the five-bar's two lower-link tips over a run (aim: under 1 mm). "
-        "circle_ki500 and circle_ki800 are unstable (Ki >= 500, as in the thesis) and are "
-        "not judged. A sequence of hops (two launches or more) is judged by its first hop's "
+        "circle_ki500, circle_ki800 and the square_ki500 squares are unstable (Ki >= 500, "
+        "as in the thesis) and are not judged. A sequence of hops (two launches or more) is judged "
+        "by its first hop's "
         "apex (`first_hop_apex_m`): each later hop starts where the last one left off, and a "
         "touchdown that moves by one control cycle changes the rest, so the sequence's own "
         "apex, period and peaks differ between 0.1 ms and 0.05 ms by more than the tolerances "

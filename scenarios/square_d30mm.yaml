@@ -2,8 +2,10 @@ name: square_d30mm
 description: >
   Square tracking (thesis 9.8.2): the firmware's square (x -0.1..0.1 m, y -0.45..-0.25 m,
   5 s a side) on a leg whose motors are 30 mm apart, while the controller assumes them
-  coaxial: the simplified kinematics distort the path, most at the corners (thesis: about
-  0.01 m). The corners at r = 0.461 m are out of reach and clipped. ks 800 / kd 20, Ki 500 on
+  coaxial: the simplified kinematics distort the path, by about 0.01 m on the near edge (the
+  thesis's 0.01 m is on the far edge, r 0.45-0.461 m, where it is the knees' stop:
+  docs/fidelity.md), and the far edge is out of reach, clipped to r = 0.45 m. ks 800 / kd 20,
+  Ki 500 on
   the thesis law (the firmware's two-sample "integral" at Ki 500 goes unstable in this
   frictionless model; see docs/fidelity.md); body held in the air.
 duration_s: 21.0

@@ -209,6 +209,37 @@ TEST(Fit, TheLaunchEventIsTheFirstLaunchedHopNotAFootSettlingAtTheStart) {
   EXPECT_LT(std::sqrt(ss / static_cast<double>(p.model.size())), 0.02);
 }
 
+TEST(Calibration, Ki500sSquareHoldsFromTheTableButTheStopSetsItsArcAxisSwinging) {
+  // Sec. 9.8.2's square at Ki 500 on the firmware's law: the calibrated plant holds it from
+  // rest on the table's first point, as the model as it is does not. From the leg hanging on
+  // its stop the step to the first corner sets the arc axis swinging, and the swing lasts:
+  // the arc axis's two-sample "integral" keeps it (without it the square holds), friction does
+  // not (without the joints' Coulomb friction it still swings).
+  const auto rho = [](const char* sc, std::vector<std::string> sets) {
+    sets.insert(sets.begin(), "model.calibration=thesis_rig");
+    const RunOutcome o =
+        testing_runs::run_only(load_scenario(kScenarios + "/" + sc + ".yaml", sets));
+    EXPECT_TRUE(o.ok()) << o.error;
+    const double* x = o.metrics.find("rho_x");
+    const double* y = o.metrics.find("rho_y");
+    return std::make_pair(x ? *x : NAN, y ? *y : NAN);
+  };
+  for (const char* sc : {"square_ki500", "square_ki500_kd10"}) {
+    const auto held = rho(sc, {});
+    EXPECT_GT(held.first, 0.99) << sc;
+    EXPECT_GT(held.second, 0.99) << sc;
+  }
+  const std::vector<std::string> hanging = {"initial.on_stop=true", "initial.theta_rad=0"};
+  EXPECT_LT(rho("square_ki500", hanging).first, 0.95);
+  std::vector<std::string> no_arc_integral = hanging;
+  no_arc_integral.push_back("controller.phases.0.tangential.ki=0");
+  EXPECT_GT(rho("square_ki500", no_arc_integral).first, 0.99);
+  std::vector<std::string> frictionless = hanging;
+  frictionless.push_back("model.motor_friction_nm=0");
+  frictionless.push_back("model.knee_friction_nm=0");
+  EXPECT_LT(rho("square_ki500", frictionless).first, 0.95);
+}
+
 TEST(Fit, SameInputsGiveTheSameBytesAndAKilledFitReplays) {
   const fs::path d = scratch("determinism");
   const FitSpec f = load_fit(small_fit(d).string());

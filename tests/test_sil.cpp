@@ -611,8 +611,13 @@ TEST(SilFirmware, TheRigsCircleTableRunsOneTurnAndKi500Oscillates) {  // and the
   // The square (the tree's own table) at Ki 500: the same two-sample law oscillates, its
   // errors by region kept beside the metrics.
   EXPECT_LT(v["square_d30mm,rho_x"], 0.5);
-  ASSERT_EQ(v.count("square_d30mm,square_top_edge_error_m"), 1u);
-  EXPECT_GT(v["square_d30mm,square_top_edge_error_m"], 0.1);
+  ASSERT_EQ(v.count("square_d30mm,square_near_edge_error_m"), 1u);
+  EXPECT_GT(v["square_d30mm,square_near_edge_error_m"], 0.1);
+  // The thesis's own squares at Ki 500 (sec. 9.8.2), from the leg's stop as the PC session
+  // starts them: even the calibrated plant swings on them, where its circle holds (the step
+  // from the stop to the square's first corner is the longer; docs/fidelity.md).
+  EXPECT_LT(v["square_ki500 calibrated,rho_x"], 0.5);
+  EXPECT_LT(v["square_ki500_kd10 calibrated,rho_x"], 0.5);
 }
 
 TEST(SilFirmware, ATableUnderSilNeedsTheOp31ThatPlaysIt) {

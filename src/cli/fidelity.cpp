@@ -8,6 +8,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "baleka/control/kinematics.hpp"
@@ -17,6 +18,7 @@
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/sim/paths.hpp"
+#include "baleka/sim/plant.hpp"
 
 namespace {
 
@@ -50,7 +52,7 @@ struct Runner {
   SquareErrors square(Sets sets) {
     if (sil_mode) {
       auto v = [&](const char* m) { return sil("square_d30mm", m); };
-      return {v(SquareErrors::kTopEdge), v(SquareErrors::kCorners), v(SquareErrors::kMax),
+      return {v(SquareErrors::kNearEdge), v(SquareErrors::kOutOfReach), v(SquareErrors::kMax),
               v(SquareErrors::kTimeOfMax)};
     }
     if (calibrated) sets.insert(sets.begin(), kCalibration);
@@ -103,6 +105,11 @@ Sets calibrated_with(Sets sets) {
 constexpr double kReachFurtherM = 0.445;
 // And 5 mm nearer the hip than the model's.
 constexpr double kReachNearM = 0.435;
+// The model's own reach (the knees' extended stop in its MJCF, model.reach_m 0).
+double model_reach_m() {
+  static const double r = baleka::Plant(baleka::PlantParams{}).stop_radii()[1];
+  return r;
+}
 
 // Losses a landing could have that the fit's data (up to touchdown) cannot see.
 const std::vector<std::pair<std::string, Sets>> kLandingLosses = {
@@ -112,6 +119,9 @@ const std::vector<std::pair<std::string, Sets>> kLandingLosses = {
     {"guide friction 3 N", {"model.guide_friction_n=3"}},
     // The carriage twisted on its rail, at the size a refit with it gives (docs/calibration.md).
     {"the carriage's twist 0.15 N/N", {"model.guide_load_friction=0.15"}}};
+
+// The class of a held-out row that compares the same quantity under the same set-up.
+constexpr const char* kLike = "like for like";
 
 // Each held-out row's class, with the thesis's words and the numbers that decide it: like for
 // like; defined differently by the thesis (compared with its procedure); or a set-up the
@@ -125,8 +135,7 @@ std::string classes_section(Runner& R) {
     s += std::string("| ") + what + " | " + cls + " | " + quote + " | " + why + " |\n";
   };
   const double land = R.get("jump_table91", "landing_min_leg_radius_m", {kCalibration});
-  row("E.1 landing points", "like for like",
-      "table E.1: \"Launch and compliant landing video frame data\"",
+  row("E.1 landing points", kLike, "table E.1: \"Launch and compliant landing video frame data\"",
       "The same quantity (the body's height) at the same times, the landing points held out of "
       "the fit.");
   // The circle's far side asks for the straight leg: how much of the deviation is the stop's.
@@ -136,7 +145,7 @@ std::string classes_section(Runner& R) {
   std::string fitted_reach = "-";
   for (const auto& kv : baleka::load_calibration("thesis_rig").values)
     if (kv.first == "model.reach_m") fitted_reach = f(std::stod(kv.second), "%.4f");
-  row("circle at Ki 500: stability and max deviation", "like for like",
+  row("circle at Ki 500: stability and max deviation", kLike,
       "ch. 11: \"During the trajectory tracking tests the maximum deviation from the trajectory "
       "set-point was 0.01 m\"",
       "The same circle (table 9.2's, ks 800 / kd 20, Ki 500) and the same quantity: the foot's "
@@ -151,6 +160,18 @@ std::string classes_section(Runner& R) {
           " m, model.reach_m; traded against the encoder noise, one number for two: the fit "
           "cannot tell them apart), and "
           "this row asks whether that reach and the fitted friction carry over to Ki 500.");
+  row("square at Ki 500, kd 20 and kd 10: stability", kLike,
+      "sec. 9.8.2: \"damping constants of Kd = 10 and 20 N/m were used along with an integral "
+      "gain of Ki = 500\"; sec. 9.8: \"In all cases the same spring, K_s, damper, K_d, and "
+      "integral, K_i constants were used for both the torsional and linear virtual model "
+      "spring-dampers\", with \"a scaling factor of 0.1\" on the torsional ones",
+      "The firmware's square table (4000 points, x -0.1..0.1 m, y -0.45..-0.25 m, 5 s a "
+      "side: the 2d5d643 tree's own), the circle's law and gains at Ki 500 with kd 20 and with "
+      "kd 10, and the thesis reports both tracked, the distortion \"insignificant\": stable "
+      "where rho_x and rho_y exceed 0.95. The fit saw neither square; at kd 10 the damping that "
+      "holds Ki 500 is half the circle's. Its 0.01 m is the knees' stop on the far edge (Square "
+      "tracking, below), a second reading of the reach that the circle's row already takes, so "
+      "the row is its stability alone.");
   row("landing minimum r", "set-up unstated: a sensitivity study",
       "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
       "of approximately 0.24 m\"",
@@ -305,7 +326,20 @@ struct HeldRow {
   int band_won = -1;  // -1: not a prediction (its class), 0 / 1
   bool original = true;
   std::string lacks;
+  bool note_always = false;  // lacks says something won rows need too (a caveat)
 };
+
+// A like-for-like row beyond the eight criteria.
+HeldRow new_like_row(const std::string& what, const std::string& criterion,
+                     const std::string& thesis) {
+  HeldRow h;
+  h.what = what;
+  h.cls = kLike;
+  h.original = false;
+  h.criterion = criterion;
+  h.thesis = thesis;
+  return h;
+}
 
 std::string band_cell(const FidelityBand* b, const char* fmt, double scale = 1) {
   if (!b || !std::isfinite(b->lo)) return "-";
@@ -350,7 +384,8 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
        "\"ideal\" is the model as it is, without the calibration. \"won\" is the criterion: the\n"
        "calibrated model within it. \"won, band\" is the rule for a like-for-like row: the\n"
        "thesis's value inside the calibration's 90 % band, and the band narrower than the row's\n"
-       "tolerance; the other classes are not predictions (\"-\"). \"band\": "
+       "tolerance (a stability criterion: the band's lower end above it); the other classes are "
+       "not\npredictions (\"-\"). \"band\": "
        "`baleka predict thesis_rig --sampler importance`,\n" +
        std::to_string(D.samples) + " parameter sets resampled from " + std::to_string(D.proposals) +
        " proposals weighted by the fit's own likelihood (calibrations/thesis_rig.bands.csv):\n"
@@ -366,7 +401,6 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
        "won | won, band | what the model lacks |\n"
        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   std::vector<HeldRow> rows;
-  const char* kLike = "like for like";
   const char* kDefined = "defined differently";
   const char* kStudy = "sensitivity study";
   {
@@ -426,12 +460,8 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     const auto rx = metric("circle_ki500", "rho_x"), ry = metric("circle_ki500", "rho_y");
     const FidelityBand* b = D.band("circle_ki500", "max_tracking_error_m");
     const FidelityBand* bx = D.band("circle_ki500", "rho_x");
-    HeldRow h;
-    h.what = "circle at Ki 500: stable, max deviation (m)";
-    h.cls = kLike;
-    h.original = false;
-    h.criterion = "rho_x, rho_y > 0.95; within 0.005 of 0.01";
-    h.thesis = "stable; 0.01 (ch. 11)";
+    HeldRow h = new_like_row("circle at Ki 500: stable, max deviation (m)",
+                             "rho_x, rho_y > 0.95; within 0.005 of 0.01", "stable; 0.01 (ch. 11)");
     h.ideal = f(rx.first, "%.2f") + " / " + f(ry.first, "%.2f") + "; " + f(ex.first, "%.4f");
     h.cal = f(rx.second, "%.3f") + " / " + f(ry.second, "%.3f") + "; " + f(ex.second, "%.4f");
     h.ok_ideal = rx.first > 0.95 && ry.first > 0.95 && within(ex.first, 0.01, 0.005);
@@ -494,6 +524,64 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         "docs/calibration.md: let go on its stop with the drives at 0 A, the leg swings as one "
         "rigid pendulum, its r the reach, its decay the motors' loss alone); and how its "
         "circles started.";
+    rows.push_back(h);
+  }
+  {
+    // Sec. 9.8.2's squares, ks 800 with kd 20 and 10 at Ki 500: the same law and gains as the
+    // circle at Ki 500, and at kd 10 half its damping; the fit saw neither.
+    HeldRow h = new_like_row("square at Ki 500, kd 20 / kd 10: stable", "rho_x, rho_y > 0.95, both",
+                             "stable (sec. 9.8.2)");
+    h.ok_ideal = h.ok = true;
+    bool band_ok = true;
+    std::string unstable;
+    for (const char* sc : {"square_ki500", "square_ki500_kd10"}) {
+      const auto rx = metric(sc, "rho_x"), ry = metric(sc, "rho_y");
+      const FidelityBand* bx = D.band(sc, "rho_x");
+      const FidelityBand* by = D.band(sc, "rho_y");
+      const std::string sep = h.ideal.empty() ? "" : "; ";
+      h.ideal += sep + f(rx.first, "%.2f") + " / " + f(ry.first, "%.2f");
+      h.cal += sep + f(rx.second, "%.3f") + " / " + f(ry.second, "%.3f");
+      h.band += sep + band_cell(bx, "%.3f") + " / " + band_cell(by, "%.3f");
+      const double sx = D.sil_value(sc, "rho_x"), sy = D.sil_value(sc, "rho_y");
+      h.sil += sep + (std::isnan(sx) ? "-" : f(sx, "%.3f") + " / " + f(sy, "%.3f"));
+      h.ok_ideal = h.ok_ideal && rx.first > 0.95 && ry.first > 0.95;
+      h.ok = h.ok && rx.second > 0.95 && ry.second > 0.95;
+      const bool stable = bx && by && bx->lo > 0.95 && by->lo > 0.95;
+      band_ok = band_ok && stable;
+      if (!stable) unstable += std::string(unstable.empty() ? "" : " and ") + sc;
+    }
+    h.band_won = band_ok;
+    // The start: the scenarios' rest on the table's first point, against the leg hanging on
+    // its stop, as the rig's PC session starts it.
+    const Sets hanging = calibrated_with({"initial.on_stop=true", "initial.theta_rad=0"});
+    auto cell = [&](const char* sc, const Sets& sets) {
+      return f(R.get(sc, "rho_x", sets), "%.3f") + " / " + f(R.get(sc, "rho_y", sets), "%.3f");
+    };
+    auto sil_cell = [&](const char* name) {
+      return f(D.sil_value(name, "rho_x"), "%.3f") + " / " + f(D.sil_value(name, "rho_y"), "%.3f");
+    };
+    h.note_always = true;
+    h.lacks =
+        (band_ok ? std::string("Every set in the band holds both squares from rest on the "
+                               "table's first point, where the scenarios start the leg. ")
+                 : "Some of the band's parameter sets oscillate on " + unstable + ". ") +
+        "Whether the square holds depends on the start, which the thesis does not give. From "
+        "the leg hanging on its stop, as the rig's PC session starts it, the calibrated builtin "
+        "gives rho " +
+        cell("square_ki500", hanging) + " at kd 20 and " + cell("square_ki500_kd10", hanging) +
+        " at kd 10, and the rig's own firmware on the calibrated plant " +
+        sil_cell(kSilSquareCalibrated) + " and " + sil_cell(kSilSquareKd10Calibrated) +
+        ": the step from the stop to the table's first corner sets the arc axis swinging "
+        "slowly, seconds a cycle, and the swing does not die away. "
+        "It is the arc axis's two-sample \"integral\" (without it, " +
+        cell("square_ki500", calibrated_with({"initial.on_stop=true", "initial.theta_rad=0",
+                                              "controller.phases.0.tangential.ki=0"})) +
+        "), not friction (without the joints' Coulomb friction, " +
+        cell("square_ki500",
+             calibrated_with({"initial.on_stop=true", "initial.theta_rad=0",
+                              "model.motor_friction_nm=0", "model.knee_friction_nm=0"})) +
+        "). What the model lacks is how the rig's squares started: from its stop they would "
+        "not have held on this model.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.
@@ -613,7 +701,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
   for (const HeldRow& h : rows) {
     if (h.original) ++eight, won += h.ok, won_ideal += h.ok_ideal;
     if (h.band_won >= 0) ++like, like_won += h.band_won;
-    const bool missed = h.band_won >= 0 ? h.band_won == 0 : !h.ok;
+    const bool missed = (h.band_won >= 0 ? h.band_won == 0 : !h.ok) || h.note_always;
     s += "| " + h.what + " | " + h.cls + " | " + h.criterion + " | " + h.thesis + " | " + h.ideal +
          " | " + h.cal + " | " + h.band + " | " + h.sil + " | " + (h.ok ? "yes" : "no") + " | " +
          (h.band_won < 0 ? "-"
@@ -919,37 +1007,55 @@ void circle_tracking_section(FidelityTable& t) {
   }
 }
 
-// Square tracking with motor spacing d = 30 mm (9.8.2).
+// Square tracking (9.8.2): the distortion with motor spacing d = 30 mm, and the thesis's Ki
+// 500 squares on the firmware's law.
 void square_tracking_section(FidelityTable& t) {
   const double sil_rho = t.R.sil("square_d30mm", "rho_x");
-  t.header("Square tracking with motor spacing d = 30 mm (9.8.2)",
+  t.header("Square tracking (9.8.2)",
            "the model's plant as it is, the tree's own table, the square (4000 points, 5 s a "
            "side; ctest -R Op31PlaysTheRigsSquare), played by op 31 at the scenario's start, "
            "held at its first point by op 30 before; its times are 1.3 s later than the "
            "builtin's. The set-point recorded is the table as the firmware plays it, unclipped "
-           "(the builtin clips it to the stop), so \"where the square is clipped\" also holds "
-           "the corners' distance out of reach. The scenario runs the thesis law, whose true "
-           "integral holds Ki 500 on this frictionless plant; the firmware runs its own "
-           "two-sample one, which " +
+           "(the builtin clips it to r = 0.45 m), so \"beyond the reach\" also holds the "
+           "corners' distance out of it. The first three rows are square_d30mm, motors 30 mm "
+           "apart on the thesis law, whose true integral holds Ki 500 on this frictionless "
+           "plant; the firmware runs its own two-sample one, which " +
                std::string(sil_rho < 0.95 ? "oscillates here (rho_x " + f(sil_rho, "%.2f") +
                                                 "), as on the circle at Ki 500: the column is "
                                                 "that oscillation, not the square's distortion."
-                                          : "holds here too (rho_x " + f(sil_rho, "%.3f") + ")."));
+                                          : "holds here too (rho_x " + f(sil_rho, "%.3f") + ").") +
+               " The last two are the thesis's own Ki 500 squares on the firmware's law and the "
+               "model's coaxial motors (square_ki500, square_ki500_kd10).");
   const Sets d0 = {"model.motor_spacing_m=0"};
   const SquareErrors q30 = t.R.square({}), q0 = t.R.square(d0);
   t.row(
-      "max error on the top edge, corners excepted (m)",
-      "distortion about 0.01, most visible on the top edge",
-      [&] { return f(t.R.square({}).top_edge, "%.4f"); }, f(q0.top_edge, "%.4f") + " with d = 0",
-      "The top edge (y = -0.25 m, x within 0.08 m of the middle) is within reach everywhere: " +
-          f(q30.top_edge - q0.top_edge, "%.4f") +
-          " m of its error is the coaxial kinematics' distortion (d = 30 mm against d = 0), the "
-          "thesis's about 0.01 m; the rest is the tracking itself.");
+      "max error on the near edge, corners excepted (m)", "- (its distortion: the far edge)",
+      [&] { return f(t.R.square({}).near_edge, "%.4f"); }, f(q0.near_edge, "%.4f") + " with d = 0",
+      "The near edge (y = -0.25 m, r 0.25-0.26 m, x within 0.08 m of the middle) is within "
+      "reach everywhere, and there the coaxial kinematics' distortion shows: " +
+          f(q30.near_edge - q0.near_edge, "%.4f") +
+          " m of its error at d = 30 mm against d = 0; the rest is the tracking itself. The "
+          "thesis saw its distortion on the other edge (next row).");
+  // The foot held on the knees' stop follows the arc r = reach under the far edge's straight
+  // line: its gap at the middle, and the arc's sag over the edge's half width.
+  const double reach = model_reach_m(), half = 0.1;
   t.row(
-      "max error where the square is clipped (m)", "corners at r = 0.461 m, out of reach",
-      [&] { return f(t.R.square({}).corners, "%.4f"); }, f(q0.corners, "%.4f") + " with d = 0",
-      "Where the table asks for more than the r = 0.44 m stop, the set-point is clipped there "
-      "and the foot, held against the stop, lags it: saturation, not distortion.");
+      "max error where the table asks beyond the reach: the far edge (r 0.45-0.461 m) and the "
+      "corners beside it (m)",
+      "sec. 9.8.2: the distortion \"can be most clearly seen along the top edge of the square, "
+      "at a maximum radius of 0.45 m\"; sec. 9.8.4: \"insignificant at 0.01 m at maximum\"",
+      [&] { return f(t.R.square({}).out_of_reach, "%.4f"); },
+      f(q0.out_of_reach, "%.4f") + " with d = 0",
+      "The thesis's edge is the far one, r = 0.45 m at its middle, 0.461 m at its corners, "
+      "beyond the knees' r = " +
+          f(reach, "%.2f") + " m stop: the foot, held against the stop, runs along the arc r = " +
+          f(reach, "%.2f") + " m under the straight edge, " + f(0.45 - reach, "%.3f") +
+          " m short of it at the middle, and the arc sags " +
+          f(reach - std::sqrt(reach * reach - half * half), "%.4f") +
+          " m over the edge's +- 0.1 m: the thesis's 0.01 m \"warping\" at \"an extended "
+          "radial set-point\" is the stop's, which the coaxial model gives on its own (d = 0, "
+          "flipped), and motors 30 mm apart add their distortion to it (the builtin clips its "
+          "set-point to r = 0.45 m there; the rig's firmware plays the table unclipped).");
   t.row(
       "max tracking error (m)", "-",
       [&] {
@@ -959,6 +1065,30 @@ void square_tracking_section(FidelityTable& t) {
       f(q0.max, "%.4f") + " with d = 0 (t = " + f(q0.t_max, "%.1f") + " s)",
       "Set as the foot leaves the r = 0.44 m stop after the bottom corners, the Ki 500 integral "
       "wound up against it: the largest error is the saturation's, not the distortion's.");
+  for (const auto& [sc, kd, variant] :
+       {std::make_tuple("square_ki500", "20", kSilSquareCalibrated),
+        std::make_tuple("square_ki500_kd10", "10", kSilSquareKd10Calibrated)}) {
+    const std::string name = sc;
+    auto rho = [&](double x, double y) { return f(x, "%.3f") + " / " + f(y, "%.3f"); };
+    t.row(
+        "rho_x / rho_y at Ki 500, ks 800 / kd " + std::string(kd) + ", the firmware's law",
+        "stable (sec. 9.8.2: \"damping constants of Kd = 10 and 20 N/m were used along with an "
+        "integral gain of Ki = 500\")",
+        [&] { return rho(t.R.get(name, "rho_x"), t.R.get(name, "rho_y")); },
+        rho(t.R.get(name, "rho_x",
+                    {"controller.phases.0.radial.ki=0", "controller.phases.0.tangential.ki=0"}),
+            t.R.get(name, "rho_y",
+                    {"controller.phases.0.radial.ki=0", "controller.phases.0.tangential.ki=0"})) +
+            " at Ki 0",
+        "As on the circle: the model as it is oscillates at Ki 500, the calibrated plant holds "
+        "it from rest on the table's first point. From the leg's stop the step to the first "
+        "corner sets its arc axis swinging (the held-out row above): the rig's own firmware on "
+        "the calibrated plant, its own table from the stop, rho " +
+            rho(t.R.sil(variant, "rho_x"), t.R.sil(variant, "rho_y")) + ", max error " +
+            f(t.R.sil(variant, "max_tracking_error_m"), "%.4f") +
+            " m against the table "
+            "unclipped.");
+  }
 }
 
 std::string fidelity_markdown() {
@@ -971,7 +1101,7 @@ std::string fidelity_markdown() {
       "committed files, the calibration's bands (calibrations/thesis_rig.bands.csv), the\n"
       "hop-to-hop study (calibrations/thesis_rig.variability.csv) and the runs on the rig's own\n"
       "firmware (calibrations/thesis_rig.sil.csv), which\n"
-      "`baleka fidelity --write-data calibrations --firmware TREE` regenerates (about 27 min on\n"
+      "`baleka fidelity --write-data calibrations --firmware TREE` regenerates (about 29 min on\n"
       "two cores); do not edit by hand. Each gap names what explains it and, where the model has "
       "the switch, the\n"
       "same scenario run with it flipped (\"flipped\" column). Thesis numbers: shared reference\n"

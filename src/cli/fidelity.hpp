@@ -38,13 +38,14 @@ struct FidelityData {
 };
 
 // The square's errors by region (square_d30mm), from a run's samples once the table plays:
-// on the top edge (y above -0.255 m, x within 0.08 m of the middle), where the set-point is
-// at the leg's reach (r_cmd >= 0.4399 m), the largest anywhere and when (s). The rig's
+// on the near edge (y above -0.255 m, x within 0.08 m of the middle, r 0.25-0.26 m), where
+// the set-point is at or beyond the leg's reach (r_cmd >= 0.4399 m: the far edge, at r
+// 0.45-0.461 m, and the sides' ends beside it), the largest anywhere and when (s). The rig's
 // firmware runs keep them as metrics of these names.
 struct SquareErrors {
-  double top_edge = 0, corners = 0, max = 0, t_max = 0;
-  static constexpr const char* kTopEdge = "square_top_edge_error_m";
-  static constexpr const char* kCorners = "square_reach_error_m";
+  double near_edge = 0, out_of_reach = 0, max = 0, t_max = 0;
+  static constexpr const char* kNearEdge = "square_near_edge_error_m";
+  static constexpr const char* kOutOfReach = "square_reach_error_m";
   static constexpr const char* kMax = "square_max_error_m";
   static constexpr const char* kTimeOfMax = "square_max_error_t_s";
   // One logged step of a run whose table starts at start_s (rows of the log only, once the
@@ -91,7 +92,7 @@ const std::vector<std::string>& fidelity_sil_scenarios();
 inline constexpr double kMotorDampingThatHoldsNmS = 0.04;
 // Runs on the rig's firmware on another plant than the model's as it is, each under its own
 // name in the SIL file: Ki 500's circle on the calibrated plant, at a velocity gain of 1, and
-// with the damping above.
+// with the damping above; Ki 500's squares (kd 20 and 10) on the calibrated plant.
 struct SilVariant {
   std::string name, scenario;
   std::vector<std::string> sets;
@@ -99,6 +100,8 @@ struct SilVariant {
 inline constexpr const char* kSilKi500Calibrated = "circle_ki500 calibrated";
 inline constexpr const char* kSilKi500GainOne = "circle_ki500 calibrated at velocity gain 1";
 inline constexpr const char* kSilKi500Damped = "circle_ki500 calibrated with motor damping";
+inline constexpr const char* kSilSquareCalibrated = "square_ki500 calibrated";
+inline constexpr const char* kSilSquareKd10Calibrated = "square_ki500_kd10 calibrated";
 const std::vector<SilVariant>& fidelity_sil_variants();
 
 // Table E.1 against the jump, aligned as the fit aligns it (its offset found on the fitted

@@ -143,8 +143,8 @@ void SquareErrors::add(double start_s, const baleka::StepSample& st, bool row) {
   const baleka::FootXY target = baleka::to_xy({r_cmd, st.diag.s_cmd / r_cmd});
   const double err = std::hypot(target.x - st.truth.foot_x, target.y - st.truth.foot_z);
   if (err > max) max = err, t_max = st.t;
-  if (target.y > -0.255 && std::fabs(target.x) < 0.08) top_edge = std::max(top_edge, err);
-  if (r_cmd >= 0.4399) corners = std::max(corners, err);
+  if (target.y > -0.255 && std::fabs(target.x) < 0.08) near_edge = std::max(near_edge, err);
+  if (r_cmd >= 0.4399) out_of_reach = std::max(out_of_reach, err);
 }
 
 namespace {
@@ -156,9 +156,9 @@ double num(const std::string& s) {
 }  // namespace
 
 const std::vector<std::string>& fidelity_band_scenarios() {
-  static const std::vector<std::string> v = {"jump_table91",   "hops_continuous", "circle_ki5",
-                                             "circle_ki500",   "circle_ki800",    "drop_ks500_kd10",
-                                             "drop_ks800_kd0", "drop_ks800_kd20"};
+  static const std::vector<std::string> v = {
+      "jump_table91", "hops_continuous",   "circle_ki5",      "circle_ki500",   "circle_ki800",
+      "square_ki500", "square_ki500_kd10", "drop_ks500_kd10", "drop_ks800_kd0", "drop_ks800_kd20"};
   return v;
 }
 
@@ -167,7 +167,8 @@ const std::vector<std::string>& fidelity_sil_scenarios() {
       "spring_damper_ks100", "spring_damper_ks200", "spring_damper_ks300", "force_calibration",
       "drop_ks500_kd10",     "drop_ks632_kd15",     "drop_ks800_kd0",      "drop_ks800_kd20",
       "current_tracking",    "circle_ki5",          "circle_ki10",         "circle_ki200",
-      "circle_ki500",        "circle_ki800",        "square_d30mm"};
+      "circle_ki500",        "circle_ki800",        "square_d30mm",        "square_ki500",
+      "square_ki500_kd10"};
   return v;
 }
 
@@ -178,7 +179,9 @@ const std::vector<SilVariant>& fidelity_sil_variants() {
       {kSilKi500Damped,
        "circle_ki500",
        {"model.calibration=thesis_rig",
-        "model.motor_damping_nm_s=" + baleka::number_text(kMotorDampingThatHoldsNmS)}}};
+        "model.motor_damping_nm_s=" + baleka::number_text(kMotorDampingThatHoldsNmS)}},
+      {kSilSquareCalibrated, "square_ki500", {"model.calibration=thesis_rig"}},
+      {kSilSquareKd10Calibrated, "square_ki500_kd10", {"model.calibration=thesis_rig"}}};
   return v;
 }
 
@@ -484,10 +487,11 @@ std::string write_sil(const std::string& dir, const FidelityDataOptions& o, cons
           }
           got[k] = ses.metrics().values;
           if (sc.trajectory.type == "square")
-            for (const auto& [name, value] : {std::make_pair(SquareErrors::kTopEdge, sq.top_edge),
-                                              std::make_pair(SquareErrors::kCorners, sq.corners),
-                                              std::make_pair(SquareErrors::kMax, sq.max),
-                                              std::make_pair(SquareErrors::kTimeOfMax, sq.t_max)})
+            for (const auto& [name, value] :
+                 {std::make_pair(SquareErrors::kNearEdge, sq.near_edge),
+                  std::make_pair(SquareErrors::kOutOfReach, sq.out_of_reach),
+                  std::make_pair(SquareErrors::kMax, sq.max),
+                  std::make_pair(SquareErrors::kTimeOfMax, sq.t_max)})
               got[k].push_back({name, value});
         } catch (const std::exception& x) {
           err[k] = x.what();
