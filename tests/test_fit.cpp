@@ -212,9 +212,11 @@ TEST(Fit, TheLaunchEventIsTheFirstLaunchedHopNotAFootSettlingAtTheStart) {
 TEST(Calibration, Ki500sSquareHoldsFromTheTableButTheStopSetsItsArcAxisSwinging) {
   // Sec. 9.8.2's square at Ki 500 on the firmware's law: the calibrated plant holds it from
   // rest on the table's first point, as the model as it is does not. From the leg hanging on
-  // its stop the step to the first corner sets the arc axis swinging, and the swing lasts:
-  // the arc axis's two-sample "integral" keeps it (without it the square holds), friction does
-  // not (without the joints' Coulomb friction it still swings).
+  // its stop the step to the first corner sets the arc axis swinging, and the swing lasts
+  // while the leg is short.
+  // The arc axis's two-sample "integral" drives it (without it the square holds from the
+  // stop); the motors' Coulomb friction is what holds the small swings from rest (without it
+  // the square swings from the table's first point too), and it cannot hold the large one.
   const auto rho = [](const char* sc, std::vector<std::string> sets) {
     sets.insert(sets.begin(), "model.calibration=thesis_rig");
     const RunOutcome o =
@@ -234,10 +236,7 @@ TEST(Calibration, Ki500sSquareHoldsFromTheTableButTheStopSetsItsArcAxisSwinging)
   std::vector<std::string> no_arc_integral = hanging;
   no_arc_integral.push_back("controller.phases.0.tangential.ki=0");
   EXPECT_GT(rho("square_ki500", no_arc_integral).first, 0.99);
-  std::vector<std::string> frictionless = hanging;
-  frictionless.push_back("model.motor_friction_nm=0");
-  frictionless.push_back("model.knee_friction_nm=0");
-  EXPECT_LT(rho("square_ki500", frictionless).first, 0.95);
+  EXPECT_LT(rho("square_ki500", {"model.motor_friction_nm=0"}).first, 0.95);
 }
 
 TEST(Fit, SameInputsGiveTheSameBytesAndAKilledFitReplays) {

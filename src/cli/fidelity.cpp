@@ -72,6 +72,37 @@ struct Runner {
     if (!ses.outcome().ok()) throw std::runtime_error("square_d30mm: " + ses.outcome().error);
     return squares[key] = e;
   }
+  // The leg's angle theta swinging about its set-point from t_from to t_to (s): the period
+  // (s) from the upward crossings of the error's mean, and half its range (rad); NaN without
+  // two crossings.
+  struct Swing {
+    double period_s = NAN, amplitude_rad = NAN;
+  };
+  Swing swing(const std::string& scenario, const Sets& sets, double t_from, double t_to) {
+    const baleka::Scenario sc =
+        baleka::load_scenario(baleka::find_data_file("scenarios/" + scenario + ".yaml"), sets);
+    std::vector<std::pair<double, double>> th;
+    baleka::Session ses(sc);
+    baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
+      if (row && st.controller_runs > 0 && st.t >= t_from && st.t <= t_to && st.diag.r_cmd > 0)
+        th.emplace_back(st.t, st.diag.theta - st.diag.s_cmd / st.diag.r_cmd);
+      return true;
+    });
+    ses.run({&rows});
+    if (!ses.outcome().ok()) throw std::runtime_error(scenario + ": " + ses.outcome().error);
+    Swing w;
+    if (th.empty()) return w;
+    double mean = 0, lo = INFINITY, hi = -INFINITY;
+    for (const auto& p : th)
+      mean += p.second, lo = std::min(lo, p.second), hi = std::max(hi, p.second);
+    mean /= static_cast<double>(th.size());
+    std::vector<double> up;
+    for (std::size_t i = 1; i < th.size(); ++i)
+      if (th[i - 1].second < mean && th[i].second >= mean) up.push_back(th[i].first);
+    if (up.size() >= 2) w.period_s = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
+    w.amplitude_rad = (hi - lo) / 2;
+    return w;
+  }
   // The "rig's firmware" column: the committed SIL runs (sil_mode), NaN for what they lack.
   const FidelityData* data = nullptr;
   bool sil_mode = false;
@@ -561,6 +592,18 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       return f(D.sil_value(name, "rho_x"), "%.3f") + " / " + f(D.sil_value(name, "rho_y"), "%.3f");
     };
     h.note_always = true;
+    // Along the near edge, where the leg is short, and over the run's last side.
+    const baleka::Scenario sq =
+        baleka::load_scenario(baleka::find_data_file("scenarios/square_ki500.yaml"));
+    const double t0 = sq.trajectory.start_s, side = sq.trajectory.side_s;
+    const Runner::Swing near = R.swing("square_ki500", hanging, t0, t0 + side);
+    const Runner::Swing last = R.swing("square_ki500", hanging, t0 + 3 * side, t0 + 4 * side);
+    // A longer hold on the first corner before the table plays: its last second.
+    const double hold = 6;
+    Sets held = hanging;
+    held.push_back("trajectory.start_s=" + f(hold, "%g"));
+    held.push_back("duration_s=" + f(hold + 4 * side, "%g"));
+    const Runner::Swing holding = R.swing("square_ki500", held, hold - 1, hold);
     h.lacks =
         (band_ok ? std::string("Every set in the band holds both squares from rest on the "
                                "table's first point, where the scenarios start the leg. ")
@@ -571,17 +614,29 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         cell("square_ki500", hanging) + " at kd 20 and " + cell("square_ki500_kd10", hanging) +
         " at kd 10, and the rig's own firmware on the calibrated plant " +
         sil_cell(kSilSquareCalibrated) + " and " + sil_cell(kSilSquareKd10Calibrated) +
-        ": the step from the stop to the table's first corner sets the arc axis swinging "
-        "slowly, seconds a cycle, and the swing does not die away. "
-        "It is the arc axis's two-sample \"integral\" (without it, " +
+        ": the step from the stop to the table's first corner sets the arc axis swinging, at " +
+        f(1 / near.period_s, "%.1f") + " Hz and +- " + f(near.amplitude_rad, "%.2f") +
+        " rad about its set-point along the near edge, where the leg is short, and a longer hold "
+        "on the first corner does not calm it (held there " +
+        f(hold, "%g") + " s: +- " + f(holding.amplitude_rad, "%.2f") +
+        " rad in its last second); it dies away only as the leg reaches toward its stop on the "
+        "far side (+- " +
+        f(last.amplitude_rad, "%.3f") +
+        " rad along the last side). The swing is the arc "
+        "axis's two-sample \"integral\" (without it the square holds from the stop: " +
         cell("square_ki500", calibrated_with({"initial.on_stop=true", "initial.theta_rad=0",
                                               "controller.phases.0.tangential.ki=0"})) +
-        "), not friction (without the joints' Coulomb friction, " +
-        cell("square_ki500",
-             calibrated_with({"initial.on_stop=true", "initial.theta_rad=0",
-                              "model.motor_friction_nm=0", "model.knee_friction_nm=0"})) +
-        "). What the model lacks is how the rig's squares started: from its stop they would "
-        "not have held on this model.";
+        "): its stiffness 2 Ki, a sample late, takes damping away at any size of swing. What "
+        "holds the square from rest is the motors' Coulomb friction (without it the square "
+        "swings from the table's first point too: " +
+        cell("square_ki500", calibrated_with({"model.motor_friction_nm=0"})) +
+        "), and a Coulomb torque T damps a swing of amplitude A at omega as a damper of "
+        "4 T / (pi omega A) would: a small swing dies away, a large one does not. The short leg "
+        "is the worse place for it: its arc axis, lighter, swings faster, where that damping "
+        "is less, and the firmware's arc damper acts on r times the arc's rate (its bug, "
+        "docs/rig_firmware.md), least where r is least. What the "
+        "model lacks is how the rig's squares started: from its stop they would not have held "
+        "on this model.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.
