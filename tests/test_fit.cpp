@@ -649,9 +649,35 @@ TEST(Predict, BandsFromTheCommittedCalibrationHoldTheFitsOwnRun) {
     EXPECT_LE(b.median, b.hi) << b.metric;
     EXPECT_EQ(b.n, 4u) << b.metric;
   }
+  // Each run's metrics are kept: their quantiles are the bands, sample 0's the nominal, and
+  // a sample run again from its own --set lines gives its row.
+  ASSERT_EQ(p.run_metrics.size(), 4u);
+  for (const MetricBand& b : p.bands) {
+    std::vector<double> x;
+    for (const auto& run : p.run_metrics)
+      for (const Metric& m : run)
+        if (m.name == b.metric) x.push_back(m.value);
+    EXPECT_EQ(quantile(x, 0.5), b.median) << b.metric;
+    EXPECT_EQ(quantile(x, 0.05), b.lo) << b.metric;
+    EXPECT_EQ(quantile(x, 0.95), b.hi) << b.metric;
+  }
+  const RunOutcome again = testing_runs::run_only(load_scenario(drop, sample_sets(p, 2)));
+  for (const Metric& m : p.run_metrics[2]) {
+    const double* v = again.metrics.find(m.name);
+    ASSERT_NE(v, nullptr) << m.name;
+    EXPECT_EQ(*v, m.value) << m.name;
+  }
   write_prediction(p, (d / "out").string());
-  for (const char* f :
-       {"predict.md", "predictions.csv", "samples.csv", "plots/drop_ks500_kd10.png"})
+  for (const char* f : {"predict.md", "predictions.csv", "samples.csv", "sample_metrics.csv",
+                        "plots/drop_ks500_kd10.png"})
     EXPECT_TRUE(fs::exists(d / "out" / f)) << f;
+  // sample_metrics.csv: a row a run and metric, in the runs' order.
+  std::istringstream rows(slurp(d / "out" / "sample_metrics.csv"));
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "scenario,sample,metric,value");
+  std::size_t n = 0;
+  while (std::getline(rows, line)) ++n;
+  EXPECT_EQ(n, 4 * p.run_metrics[0].size());
   if (!HasFailure()) fs::remove_all(d);
 }

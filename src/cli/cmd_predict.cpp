@@ -25,7 +25,8 @@ const char* kPredictUsage =
     "of its own for the stochastic knobs, on all cores (--jobs). Prints and writes each\n"
     "metric's value at the fit's values, its median and its 90 % band (5th to 95th\n"
     "percentile). CALIBRATION: a name (calibrations/NAME.yaml) or a fit.yaml. Writes into OUT\n"
-    "(default out/predict/): predict.md, predictions.csv, samples.csv, plots/SCENARIO.png.\n"
+    "(default out/predict/): predict.md, predictions.csv, samples.csv, sample_metrics.csv\n"
+    "(each run's metrics by its sample's number), plots/SCENARIO.png.\n"
     "Exit 2 for a bad calibration or scenario.\n";
 
 }  // namespace

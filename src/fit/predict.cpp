@@ -294,6 +294,7 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
       r.bands.push_back(b);
     }
   }
+  r.run_metrics = std::move(got);
   return r;
 }
 
@@ -346,6 +347,17 @@ void write_prediction(const Prediction& p, const std::string& dir_s) {
         return t;
       };
   write_file((fs::path(dir) / "samples.csv").string(), sets_csv("sample", p.samples, {}));
+  // Each run's metrics, to set beside its sample's parameters (which of them moves a band).
+  std::string runs = "scenario,sample,metric,value\n";
+  const std::size_t per = p.samples.size();  // runs per scenario
+  for (std::size_t k = 0; k < p.run_metrics.size() && per > 0; ++k)
+    for (const Metric& m : p.run_metrics[k]) {
+      runs += fs::path(p.scenarios[k / per]).stem().string() + "," + std::to_string(k % per) + "," +
+              m.name + ",";
+      if (std::isfinite(m.value)) append_number(&runs, m.value);
+      runs += "\n";
+    }
+  write_file((fs::path(dir) / "sample_metrics.csv").string(), runs);
   if (!p.proposals.empty())
     write_file((fs::path(dir) / "proposals.csv").string(),
                sets_csv("proposal", p.proposals, {{"chi2", &p.chi2}, {"weight", &p.weights}}));

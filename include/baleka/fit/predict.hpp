@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "baleka/observe/metrics.hpp"
 #include "baleka/scenario/posterior.hpp"
 #include "baleka/scenario/stop_token.hpp"
 
@@ -67,9 +68,11 @@ struct Prediction {
   std::vector<std::string> scenarios;        // the files
   std::vector<std::vector<double>> samples;  // draw_samples' rows
   std::vector<MetricBand> bands;             // scenario by scenario, in summary.json's order
-  std::size_t runs = 0, failed = 0;          // runs made, and those that did not finish
-  std::vector<std::string> notes;            // what the sampling assumed (scaling, priors)
-  std::uint64_t seed = 1;                    // PredictOptions::seed
+  // Each run's metrics, [scenario * samples.size() + sample] (empty: it did not finish).
+  std::vector<std::vector<Metric>> run_metrics;
+  std::size_t runs = 0, failed = 0;  // runs made, and those that did not finish
+  std::vector<std::string> notes;    // what the sampling assumed (scaling, priors)
+  std::uint64_t seed = 1;            // PredictOptions::seed
   double ess = NAN;  // importance: the weights' effective sample size (sum w)^2 / sum w^2
   // importance: every proposal, its chi-squared and its normalized weight
   std::vector<std::vector<double>> proposals;
@@ -85,6 +88,7 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
                    const PredictOptions& o);
 
 // OUT/predictions.csv (a row per scenario and metric), OUT/samples.csv (a row per sample),
+// OUT/sample_metrics.csv (each run's metrics: scenario, sample, metric, value),
 // OUT/proposals.csv (importance: a row per proposal, its chi2 and weight),
 // OUT/predict.md (the notes and the table) and OUT/plots/<scenario>.png (each metric's band
 // over its value at the fit's values). Throws OutputError if a file cannot be written.
