@@ -72,36 +72,42 @@ struct Runner {
     if (!ses.outcome().ok()) throw std::runtime_error("square_d30mm: " + ses.outcome().error);
     return squares[key] = e;
   }
-  // The leg's angle theta swinging about its set-point from t_from to t_to (s): the period
-  // (s) from the upward crossings of the error's mean, and half its range (rad); NaN without
-  // two crossings.
+  // The leg's angle theta swinging about its set-point over each window [from, to] (s) of one
+  // run: the period (s) from the upward crossings of the error's mean, and half its range
+  // (rad); NaN without two crossings.
   struct Swing {
     double period_s = NAN, amplitude_rad = NAN;
   };
-  Swing swing(const std::string& scenario, const Sets& sets, double t_from, double t_to) {
+  std::vector<Swing> swings(const std::string& scenario, const Sets& sets,
+                            const std::vector<std::pair<double, double>>& windows) {
     const baleka::Scenario sc =
         baleka::load_scenario(baleka::find_data_file("scenarios/" + scenario + ".yaml"), sets);
-    std::vector<std::pair<double, double>> th;
+    std::vector<std::vector<std::pair<double, double>>> th(windows.size());
     baleka::Session ses(sc);
     baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
-      if (row && st.controller_runs > 0 && st.t >= t_from && st.t <= t_to && st.diag.r_cmd > 0)
-        th.emplace_back(st.t, st.diag.theta - st.diag.s_cmd / st.diag.r_cmd);
+      if (!row || st.controller_runs == 0 || !(st.diag.r_cmd > 0)) return true;
+      for (std::size_t w = 0; w < windows.size(); ++w)
+        if (st.t >= windows[w].first && st.t <= windows[w].second)
+          th[w].emplace_back(st.t, st.diag.theta - st.diag.s_cmd / st.diag.r_cmd);
       return true;
     });
     ses.run({&rows});
     if (!ses.outcome().ok()) throw std::runtime_error(scenario + ": " + ses.outcome().error);
-    Swing w;
-    if (th.empty()) return w;
-    double mean = 0, lo = INFINITY, hi = -INFINITY;
-    for (const auto& p : th)
-      mean += p.second, lo = std::min(lo, p.second), hi = std::max(hi, p.second);
-    mean /= static_cast<double>(th.size());
-    std::vector<double> up;
-    for (std::size_t i = 1; i < th.size(); ++i)
-      if (th[i - 1].second < mean && th[i].second >= mean) up.push_back(th[i].first);
-    if (up.size() >= 2) w.period_s = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
-    w.amplitude_rad = (hi - lo) / 2;
-    return w;
+    std::vector<Swing> out(windows.size());
+    for (std::size_t k = 0; k < th.size(); ++k) {
+      if (th[k].empty()) continue;
+      double mean = 0, lo = INFINITY, hi = -INFINITY;
+      for (const auto& p : th[k])
+        mean += p.second, lo = std::min(lo, p.second), hi = std::max(hi, p.second);
+      mean /= static_cast<double>(th[k].size());
+      std::vector<double> up;
+      for (std::size_t i = 1; i < th[k].size(); ++i)
+        if (th[k][i - 1].second < mean && th[k][i].second >= mean) up.push_back(th[k][i].first);
+      if (up.size() >= 2)
+        out[k].period_s = (up.back() - up.front()) / static_cast<double>(up.size() - 1);
+      out[k].amplitude_rad = (hi - lo) / 2;
+    }
+    return out;
   }
   // The "rig's firmware" column: the committed SIL runs (sil_mode), NaN for what they lack.
   const FidelityData* data = nullptr;
@@ -585,6 +591,10 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     // The start: the scenarios' rest on the table's first point, against the leg hanging on
     // its stop, as the rig's PC session starts it.
     const Sets hanging = calibrated_with({"initial.on_stop=true", "initial.theta_rad=0"});
+    auto with = [](Sets sets, const std::string& x) {
+      sets.push_back(x);
+      return sets;
+    };
     auto cell = [&](const char* sc, const Sets& sets) {
       return f(R.get(sc, "rho_x", sets), "%.3f") + " / " + f(R.get(sc, "rho_y", sets), "%.3f");
     };
@@ -596,14 +606,14 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     const baleka::Scenario sq =
         baleka::load_scenario(baleka::find_data_file("scenarios/square_ki500.yaml"));
     const double t0 = sq.trajectory.start_s, side = sq.trajectory.side_s;
-    const Runner::Swing near = R.swing("square_ki500", hanging, t0, t0 + side);
-    const Runner::Swing last = R.swing("square_ki500", hanging, t0 + 3 * side, t0 + 4 * side);
+    const auto edges =
+        R.swings("square_ki500", hanging, {{t0, t0 + side}, {t0 + 3 * side, t0 + 4 * side}});
+    const Runner::Swing near = edges[0], last = edges[1];
     // A longer hold on the first corner before the table plays: its last second.
     const double hold = 6;
-    Sets held = hanging;
-    held.push_back("trajectory.start_s=" + f(hold, "%g"));
-    held.push_back("duration_s=" + f(hold + 4 * side, "%g"));
-    const Runner::Swing holding = R.swing("square_ki500", held, hold - 1, hold);
+    const Sets held = with(with(hanging, "trajectory.start_s=" + f(hold, "%g")),
+                           "duration_s=" + f(hold + 4 * side, "%g"));
+    const Runner::Swing holding = R.swings("square_ki500", held, {{hold - 1, hold}})[0];
     h.lacks =
         (band_ok ? std::string("Every set in the band holds both squares from rest on the "
                                "table's first point, where the scenarios start the leg. ")
@@ -624,8 +634,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         f(last.amplitude_rad, "%.3f") +
         " rad along the last side). The swing is the arc "
         "axis's two-sample \"integral\" (without it the square holds from the stop: " +
-        cell("square_ki500", calibrated_with({"initial.on_stop=true", "initial.theta_rad=0",
-                                              "controller.phases.0.tangential.ki=0"})) +
+        cell("square_ki500", with(hanging, "controller.phases.0.tangential.ki=0")) +
         "): its stiffness 2 Ki, a sample late, takes damping away at any size of swing. What "
         "holds the square from rest is the motors' Coulomb friction (without it the square "
         "swings from the table's first point too: " +
