@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <new>
@@ -15,8 +16,10 @@
 #include "baleka/bus/amc_frame.hpp"
 #include "baleka/bus/crc.hpp"
 #include "baleka/control/kinematics.hpp"
+#include "baleka/control/trajectory.hpp"
 #include "baleka/control/vm_controller.hpp"
 #include "baleka/firmware/firmware.hpp"
+#include "baleka/observe/metrics.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/scenario/scenario.hpp"
@@ -276,6 +279,21 @@ static void BM_Scenario(benchmark::State& st, std::string path) {
   }
   st.counters["real_time_factor"] = wall > 0 ? sim / wall : 0;
 }
+
+// The path metric over a 21 s square's record (42000 steps at 0.5 ms: the foot riding the
+// stop's arc under the far edge), against the square's four corners and the circle's 720
+// chords: what max_path_deviation_m adds to a run's metrics.
+static void BM_MaxPathDeviation(benchmark::State& st) {
+  const auto table = square_trajectory(0.1, -0.45, -0.25, 5.0, 2000, 21.0);
+  std::vector<double> x, y;
+  for (const auto& p : table) {
+    x.push_back(p.x);
+    y.push_back(std::max(p.y, -std::sqrt(0.44 * 0.44 - p.x * p.x)));
+  }
+  const auto figure = st.range(0) ? circle_figure(0.35, 0.1) : square_figure(0.1, -0.45, -0.25);
+  for (auto _ : st) benchmark::DoNotOptimize(max_distance_to_path(figure, x, y, 0, x.size()));
+}
+BENCHMARK(BM_MaxPathDeviation)->Arg(0)->Arg(1)->ArgName("circle")->Unit(benchmark::kMicrosecond);
 
 // Loading a sweep point: read, validate, resolve and dump the drop scenario with two --set
 // overrides (and its bus timing probed), as each sweep point is loaded.

@@ -239,6 +239,24 @@ TEST(Calibration, Ki500sSquareHoldsFromTheTableButTheStopSetsItsArcAxisSwinging)
   EXPECT_LT(rho("square_ki500", {"model.motor_friction_nm=0"}).first, 0.95);
 }
 
+TEST(Calibration, TheSquaresDistortionIsTheStopsArcAtTheFarCorners) {
+  // Sec. 9.8.2: the square's distortion is largest "at the corners" of its far edge (y =
+  // -0.45 m). Where the knees' stop at r = R holds the foot short of that edge, the foot rides
+  // the arc r = R, whose distance from the edge at x is 0.45 - sqrt(R^2 - x^2): largest
+  // towards the corners, where the foot leaves the stop for the side.
+  for (const double reach : {0.435, 0.44}) {
+    const RunOutcome o = testing_runs::run_only(
+        load_scenario(kScenarios + "/square_ki500.yaml",
+                      {"model.calibration=thesis_rig", "model.reach_m=" + std::to_string(reach)}));
+    ASSERT_TRUE(o.ok()) << o.error;
+    const double d = *o.metrics.find("max_path_deviation_m");
+    const double x = *o.metrics.find("max_path_deviation_x_m");
+    EXPECT_GT(std::fabs(x), 0.07) << reach;
+    EXPECT_LT(std::fabs(x), 0.1) << reach;
+    EXPECT_NEAR(d, 0.45 - std::sqrt(reach * reach - x * x), 0.0005) << reach;
+  }
+}
+
 TEST(Fit, SameInputsGiveTheSameBytesAndAKilledFitReplays) {
   const fs::path d = scratch("determinism");
   const FitSpec f = load_fit(small_fit(d).string());

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -403,6 +404,64 @@ TEST(Metrics, ThesisRhoOnPerfectTrackingReproducesTable92) {
   EXPECT_NEAR(ki5.second, 0.4463, 0.01);
   // A window that leaves the record gives nothing.
   EXPECT_FALSE(thesis_rho(c.t, c.x, c.y, c.table, 4.0, 10.0, 4.5, 0).has_value());
+}
+
+// The figure's distance: to the square's nearest edge or corner, and to the circle, |d - R|.
+TEST(Metrics, DistanceToPathIsTheFiguresOwn) {
+  const auto sq = square_figure(0.1, -0.45, -0.25);
+  EXPECT_NEAR(distance_to_path(sq, 0.0, -0.30), 0.05, 1e-12);  // inside, the near edge's
+  EXPECT_NEAR(distance_to_path(sq, 0.0, -0.44), 0.01, 1e-12);  // inside, the far edge's
+  EXPECT_NEAR(distance_to_path(sq, 0.13, -0.49), 0.05, 1e-9);  // beyond a corner: 3-4-5
+  EXPECT_NEAR(distance_to_path(sq, 0.1, -0.33), 0.0, 1e-12);   // on a side
+  // The figure closes on itself: its last side, back to the first corner, counts.
+  EXPECT_NEAR(distance_to_path(sq, -0.103, -0.35), 0.003, 1e-12);
+  // It is the figure the tables draw: every point of either table lies on it.
+  for (const auto& p : square_trajectory(0.1, -0.45, -0.25, 5.0, 200, 20.0))
+    EXPECT_NEAR(distance_to_path(sq, p.x, p.y), 0, 1e-12);
+  const auto c = circle_figure(0.35, 0.1);
+  for (const auto& p : circle_trajectory(0.35, 0.1, 10.0, 200, 10.0))
+    EXPECT_LT(distance_to_path(c, p.x, p.y), 1e-6);
+  for (double a = 0.1; a < 6.3; a += 0.7)
+    for (double d : {0.0, 0.05, 0.098, 0.12}) {
+      const double x = d * std::sin(a), y = -0.35 - d * std::cos(a);
+      // 720 chords sag by at most 0.1 (1 - cos(pi / 720)), 9.5e-7 m.
+      EXPECT_NEAR(distance_to_path(c, x, y), std::fabs(d - 0.1), 1e-6) << a << " " << d;
+    }
+  EXPECT_TRUE(std::isinf(distance_to_path({}, 0, 0)));
+}
+
+// The largest distance is the brute force's, at its index, though most points are skipped.
+TEST(Metrics, MaxDistanceToPathIsExact) {
+  const auto table = square_trajectory(0.1, -0.45, -0.25, 5.0, 200, 20.0);
+  const auto sq = square_figure(0.1, -0.45, -0.25);
+  std::vector<double> x, y;
+  std::uint32_t seed = 12345;
+  auto noise = [&] {
+    seed = seed * 1664525u + 1013904223u;
+    return (static_cast<double>(seed >> 8) / 16777216.0 - 0.5) * 0.004;
+  };
+  for (std::size_t i = 0; i < 8000; ++i) {
+    const auto& p = table[i / 2];
+    // A sag of up to 0.012 m along the far edge, largest at one place.
+    const double sag = p.y < -0.449 ? 0.012 * std::exp(-std::pow((p.x - 0.06) / 0.02, 2)) : 0;
+    x.push_back(p.x + noise());
+    y.push_back(p.y + sag + noise());
+  }
+  for (std::size_t from : {std::size_t(0), std::size_t(3000)}) {
+    double want = -1;
+    std::size_t at = 0;
+    for (std::size_t i = from; i < x.size(); ++i) {
+      const double d = distance_to_path(sq, x[i], y[i]);
+      if (d > want) want = d, at = i;
+    }
+    const auto got = max_distance_to_path(sq, x, y, from, x.size());
+    EXPECT_EQ(got.first, want);
+    EXPECT_EQ(got.second, at);
+    EXPECT_NEAR(x[at], 0.06, 0.01);
+    EXPECT_GT(want, 0.011);
+  }
+  EXPECT_EQ(max_distance_to_path(sq, x, y, 5, 5).second, 5u);  // none: the index is `to`
+  EXPECT_EQ(max_distance_to_path({}, x, y, 0, 3).second, 3u);
 }
 
 TEST(Metrics, AReboundCountsOnlyWhereTheFootClearsTheFloor) {

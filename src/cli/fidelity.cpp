@@ -15,6 +15,8 @@
 #include "baleka/fit/fit.hpp"
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/fit_spec.hpp"
+#include "baleka/scenario/keys.hpp"
+#include "baleka/scenario/posterior.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
 #include "baleka/sim/paths.hpp"
@@ -138,6 +140,13 @@ Sets calibrated_with(Sets sets) {
   return sets;
 }
 
+// One value of the committed calibration (NaN where it has none).
+double calibrated_value(const std::string& key) {
+  for (const auto& kv : baleka::load_calibration("thesis_rig").values)
+    if (kv.first == key) return std::stod(kv.second);
+  return NAN;
+}
+
 // The knee's extended stop 5 mm beyond the model's: the circle's far side then within reach.
 constexpr double kReachFurtherM = 0.445;
 // And 5 mm nearer the hip than the model's.
@@ -179,9 +188,8 @@ std::string classes_section(Runner& R) {
   const double at_stop = R.get("circle_ki200", "max_tracking_error_m", {});
   const double past_stop =
       R.get("circle_ki200", "max_tracking_error_m", {"model.reach_m=" + f(kReachFurtherM, "%g")});
-  std::string fitted_reach = "-";
-  for (const auto& kv : baleka::load_calibration("thesis_rig").values)
-    if (kv.first == "model.reach_m") fitted_reach = f(std::stod(kv.second), "%.4f");
+  const double reach = calibrated_value("model.reach_m");
+  const std::string fitted_reach = std::isnan(reach) ? "-" : f(reach, "%.4f");
   row("circle at Ki 500: stability and max deviation", kLike,
       "ch. 11: \"During the trajectory tracking tests the maximum deviation from the trajectory "
       "set-point was 0.01 m\"",
@@ -206,9 +214,16 @@ std::string classes_section(Runner& R) {
       "side: the 2d5d643 tree's own), the circle's law and gains at Ki 500 with kd 20 and with "
       "kd 10, and the thesis reports both tracked, the distortion \"insignificant\": stable "
       "where rho_x and rho_y exceed 0.95. The fit saw neither square; at kd 10 the damping that "
-      "holds Ki 500 is half the circle's. Its 0.01 m is the knees' stop on the far edge (Square "
-      "tracking, below), a second reading of the reach that the circle's row already takes, so "
-      "the row is its stability alone.");
+      "holds Ki 500 is half the circle's. Its distortion is the next row.");
+  row("square at Ki 500: distortion", kLike,
+      "sec. 9.8.2: \"The linear distortion can be most clearly seen along the top edge of the "
+      "square, at a maximum radius of 0.45 m. This distortion proved to be insignificant at an "
+      "error of 0.01 m at its maximum at the corners\"",
+      "The same squares and the same quantity: the figure the foot drew against the square's, "
+      "its largest distance from it (max_path_deviation_m; the thesis's fig. 9.21 lays the "
+      "feedback over the trajectory) and where that is (max_path_deviation_x_m). The top edge "
+      "at r = 0.45 m is the far one (y = -0.45 m), its corners at r = 0.461 m, beyond the "
+      "straight leg. The fit saw neither square.");
   row("landing minimum r", "set-up unstated: a sensitivity study",
       "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
       "of approximately 0.24 m\"",
@@ -646,6 +661,65 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         "docs/rig_firmware.md), least where r is least. What the "
         "model lacks is how the rig's squares started: from its stop they would not have held "
         "on this model.";
+    rows.push_back(h);
+  }
+  {
+    // Sec. 9.8.2's distortion: the same squares, the figure the foot drew against the table's
+    // (max_path_deviation_m), largest "at the corners".
+    HeldRow h = new_like_row(
+        "square at Ki 500, kd 20 / kd 10: distortion, the foot's largest distance from the "
+        "square, and its x (m)",
+        "within 0.005 of 0.01, by a corner (|x| > 0.05 m)", "0.01, at the corners (sec. 9.8.2)");
+    h.ok_ideal = h.ok = true;
+    bool band_ok = true;
+    auto by_corner = [&](double d, double x) {
+      return within(d, 0.01, 0.005) && std::fabs(x) > 0.05;
+    };
+    for (const char* sc : {"square_ki500", "square_ki500_kd10"}) {
+      const auto d = metric(sc, "max_path_deviation_m"), x = metric(sc, "max_path_deviation_x_m");
+      const FidelityBand* b = D.band(sc, "max_path_deviation_m");
+      const std::string sep = h.ideal.empty() ? "" : "; ";
+      h.ideal += sep + f(d.first, "%.4f") + " at " + f(x.first, "%.3f");
+      h.cal += sep + f(d.second, "%.4f") + " at " + f(x.second, "%.3f");
+      h.band += sep + band_cell(b, "%.4f");
+      const double sd = D.sil_value(sc, "max_path_deviation_m");
+      const double sx = D.sil_value(sc, "max_path_deviation_x_m");
+      h.sil += sep + (std::isnan(sd) ? "-" : f(sd, "%.4f") + " at " + f(sx, "%.3f"));
+      h.ok_ideal = h.ok_ideal && by_corner(d.first, x.first);
+      h.ok = h.ok && by_corner(d.second, x.second);
+      band_ok = band_ok && band_wins(b, 0.01, 0.005);
+    }
+    h.band_won = band_ok;
+    // The foot on the stop's arc r = R: its distance from the far edge at the corner's x.
+    auto arc_gap = [](double r, double x) { return 0.45 - std::sqrt(r * r - x * x); };
+    baleka::PosteriorParam reach;
+    for (const baleka::PosteriorParam& q : baleka::load_posterior("thesis_rig").params)
+      if (q.key == "model.reach_m") reach = q;
+    const double straight = baleka::find_key("model.reach_m")->hi;
+    const Sets at_straight = calibrated_with({"model.reach_m=" + f(straight, "%g")});
+    const double cal_x = metric("square_ki500", "max_path_deviation_x_m").second;
+    h.lacks =
+        "The distortion is the knees' stop: where it holds the foot short of the far edge (y = "
+        "-0.45 m) the foot rides the arc r = R, 0.45 - sqrt(R^2 - x^2) from the edge, which "
+        "grows towards the corners, where the foot leaves the stop for the side (ctest -R "
+        "TheSquaresDistortion): at the fitted reach, " +
+        f(reach.value, "%.4f") + " m, " + f(arc_gap(reach.value, cal_x), "%.4f") +
+        " m at x = " + f(cal_x, "%.3f") +
+        " m. The fit takes the reach from Ki 200's circle alone, and loosely (+- " +
+        f(reach.sigma, "%.4f") +
+        " m): its 0.01 m +- 0.005 m allows the straight leg too, where Ki 200 deviates " +
+        f(R.get("circle_ki200", "max_tracking_error_m", at_straight), "%.4f") +
+        " m. The square's words fit a leg that reaches nearly the straight leg's 0.45 m: with "
+        "the stop at model.reach_m " +
+        f(straight, "%g") + " the calibrated square deviates " +
+        f(R.get("square_ki500", "max_path_deviation_m", at_straight), "%.4f") +
+        " m at x = " + f(R.get("square_ki500", "max_path_deviation_x_m", at_straight), "%.3f") +
+        " m (kd 20), the middle of its far edge within reach and its corners, at r = 0.461 m, "
+        "not; ch. 11's 0.01 m is \"the maximum deviation\" over all the tracking tests, which "
+        "the square's corners may give alone. A refit with this row's 0.01 m as a target too "
+        "moves the reach out and the motors' friction, which no data of the thesis determine, "
+        "with it (tried, not adopted: docs/calibration.md). What the model lacks is the reach "
+        "measured: the leg's r on its stop, which the free swing's log gives.";
     rows.push_back(h);
   }
   // A metric's row: the model and the calibrated model within tol of want.
@@ -1107,7 +1181,7 @@ void square_tracking_section(FidelityTable& t) {
       "max error where the table asks beyond the reach: the far edge (r 0.45-0.461 m) and the "
       "corners beside it (m)",
       "sec. 9.8.2: the distortion \"can be most clearly seen along the top edge of the square, "
-      "at a maximum radius of 0.45 m\"; sec. 9.8.4: \"insignificant at 0.01 m at maximum\"",
+      "at a maximum radius of 0.45 m\", \"0.01 m at its maximum at the corners\"",
       [&] { return f(t.R.square({}).out_of_reach, "%.4f"); },
       f(q0.out_of_reach, "%.4f") + " with d = 0",
       "The thesis's edge is the far one, r = 0.45 m at its middle, 0.461 m at its corners, "
@@ -1116,10 +1190,12 @@ void square_tracking_section(FidelityTable& t) {
           f(reach, "%.2f") + " m under the straight edge, " + f(0.45 - reach, "%.3f") +
           " m short of it at the middle, and the arc sags " +
           f(reach - std::sqrt(reach * reach - half * half), "%.4f") +
-          " m over the edge's +- 0.1 m: the thesis's 0.01 m \"warping\" at \"an extended "
-          "radial set-point\" is the stop's, which the coaxial model gives on its own (d = 0, "
+          " m over the edge's +- 0.1 m: the thesis's \"warping\" at \"an extended radial "
+          "set-point\" is the stop's, which the coaxial model gives on its own (d = 0, "
           "flipped), and motors 30 mm apart add their distortion to it (the builtin clips its "
-          "set-point to r = 0.45 m there; the rig's firmware plays the table unclipped).");
+          "set-point to r = 0.45 m there; the rig's firmware plays the table unclipped). Its "
+          "0.01 m at the corners, against the square itself, is a held-out row above: it asks "
+          "for a reach nearer the straight leg.");
   t.row(
       "max tracking error (m)", "-",
       [&] {

@@ -25,7 +25,7 @@ std::vector<TrajectoryPoint> square_trajectory(double half, double y_low, double
                                                double side_s, double rate_hz, double duration_s) {
   const auto n = static_cast<std::size_t>(std::llround(duration_s * rate_hz));
   std::vector<TrajectoryPoint> out(n);
-  const TrajectoryPoint c[4] = {{-half, y_high}, {half, y_high}, {half, y_low}, {-half, y_low}};
+  const std::vector<TrajectoryPoint> c = square_figure(half, y_low, y_high);
   for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) / rate_hz;
     const double u = std::fmod(t / side_s, 4.0);
@@ -36,6 +36,19 @@ std::vector<TrajectoryPoint> square_trajectory(double half, double y_low, double
     out[i] = {a.x + f * (b.x - a.x), a.y + f * (b.y - a.y)};
   }
   return out;
+}
+
+std::vector<TrajectoryPoint> circle_figure(double center_r, double radius, int n) {
+  std::vector<TrajectoryPoint> out(static_cast<std::size_t>(std::max(n, 3)));
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    const double ph = 2.0 * kPi * static_cast<double>(i) / static_cast<double>(out.size());
+    out[i] = {-radius * std::cos(ph), -center_r - radius * std::sin(ph)};
+  }
+  return out;
+}
+
+std::vector<TrajectoryPoint> square_figure(double half, double y_low, double y_high) {
+  return {{-half, y_high}, {half, y_high}, {half, y_low}, {-half, y_low}};
 }
 
 Polar clip_to_workspace(const TrajectoryPoint& p, double r_min, double r_max, bool* clipped) {

@@ -228,6 +228,51 @@ std::optional<std::pair<double, double>> thesis_rho(const std::vector<double>& t
   return std::make_pair(pearson(fx, tx), pearson(fy, ty));
 }
 
+TrajectoryPoint nearest_on_path(const std::vector<TrajectoryPoint>& path, double x, double y) {
+  const std::size_t n = path.size();
+  TrajectoryPoint best{x, y};
+  double best2 = INFINITY;
+  for (std::size_t k = 0; k < n; ++k) {
+    const TrajectoryPoint& a = path[k];
+    const TrajectoryPoint& b = path[(k + 1) % n];
+    const double dx = b.x - a.x, dy = b.y - a.y, len2 = dx * dx + dy * dy;
+    const double u = len2 > 0 ? std::clamp(((x - a.x) * dx + (y - a.y) * dy) / len2, 0.0, 1.0) : 0;
+    const double px = a.x + u * dx, py = a.y + u * dy;
+    const double d2 = (x - px) * (x - px) + (y - py) * (y - py);
+    if (d2 < best2) best2 = d2, best = {px, py};
+  }
+  return best;
+}
+
+double distance_to_path(const std::vector<TrajectoryPoint>& path, double x, double y) {
+  if (path.empty()) return INFINITY;
+  const TrajectoryPoint p = nearest_on_path(path, x, y);
+  return std::hypot(x - p.x, y - p.y);
+}
+
+std::pair<double, std::size_t> max_distance_to_path(const std::vector<TrajectoryPoint>& path,
+                                                    const std::vector<double>& x,
+                                                    const std::vector<double>& y, std::size_t from,
+                                                    std::size_t to) {
+  to = std::min({to, x.size(), y.size()});
+  double top = -INFINITY;
+  std::size_t at = to;
+  if (from >= to || path.empty()) return {top, at};
+  auto measure = [&](std::size_t i) {
+    const double d = distance_to_path(path, x[i], y[i]);
+    if (d > top) top = d, at = i;
+    return d;
+  };
+  // A coarse pass first, so that the bound below spares most of the rest.
+  const std::size_t stride = std::max<std::size_t>(1, (to - from) / 64);
+  for (std::size_t i = from; i < to; i += stride) measure(i);
+  std::size_t j = from;
+  double dj = distance_to_path(path, x[j], y[j]);
+  for (std::size_t i = from + 1; i < to; ++i)
+    if (dj + std::hypot(x[i] - x[j], y[i] - y[j]) > top) dj = measure(i), j = i;
+  return {top, at};
+}
+
 double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   const std::size_t n = std::min(a.size(), b.size());
   if (n < 2) return 0;
@@ -259,6 +304,8 @@ struct MetricContext {
   // Tracking (tracking on): target and foot positions.
   std::vector<double> tx, ty, fx, fz;
   double track_max = 0, track_sq = 0;
+  // The foot's largest distance from the trajectory's figure, and its index in fx/fz.
+  std::pair<double, std::size_t> path_max{-INFINITY, 0};
   // The free swing (on): the true leg angle (rad, anticlockwise from straight down), each step.
   std::vector<double> swing_theta;
   // Force calibration (on): set-point offsets and plateau mean forces.
@@ -310,6 +357,8 @@ struct MetricContext {
     periods = compute_periods();
     force_fit = compute_force_fit();
     if (opt.tracking && !opt.thesis_table.empty() && rec.foot_x.size() == n) thesis_rhos();
+    if (opt.tracking && !opt.figure.empty())
+      path_max = max_distance_to_path(opt.figure, fx, fz, 0, fx.size());
   }
 
   // rho the thesis's way at the centre of the lead-in and lead-out range, and its band over
@@ -562,6 +611,16 @@ std::vector<MetricDef> make_registry() {
        [](C c) { return c.rho_lo ? V(c.rho_lo->second) : std::nullopt; }},
       {"rho_thesis_y_hi", "", "the largest rho_thesis_y over the ranges",
        [](C c) { return c.rho_hi ? V(c.rho_hi->second) : std::nullopt; }},
+      {"max_path_deviation_m", "m",
+       "largest distance of the foot from the figure its table draws (the circle or the square, "
+       "unclipped, as the thesis's plots lay the feedback over it) over the tracking window: "
+       "the figure's distortion, whatever the timing (tracking)",
+       [](C c) { return when(c.path_max.second < c.fx.size(), c.path_max.first); }},
+      {"max_path_deviation_x_m", "m", "the foot's x where that deviation is largest (tracking)",
+       [](C c) -> V {
+         if (c.path_max.second >= c.fx.size()) return std::nullopt;
+         return c.fx[c.path_max.second];
+       }},
       {"max_tracking_error_m", "m", "largest distance of the foot from its target (tracking)",
        [](C c) { return when(c.opt.tracking, c.track_max); }},
       {"rms_tracking_error_m", "m", "RMS distance of the foot from its target (tracking)",

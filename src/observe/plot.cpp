@@ -300,7 +300,7 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
     save(f, "swing.png");
   }
   if (o.tracking) {
-    std::vector<double> tx, ty, fx, fz;
+    std::vector<double> tx, ty, fx, fz, wx, wz;  // w: the tracking window's foot
     for (std::size_t i = 0; i < r.t.size(); ++i) {
       if (r.r_cmd[i] <= 0) continue;
       const FootXY target = to_xy({r.r_cmd[i], r.s_cmd[i] / r.r_cmd[i]});
@@ -308,13 +308,33 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
       ty.push_back(target.y);
       fx.push_back(r.foot_x[i]);
       fz.push_back(r.foot_z[i]);
+      if (r.t[i] >= o.tracking_start_s && r.t[i] <= o.tracking_end_s)
+        wx.push_back(r.foot_x[i]), wz.push_back(r.foot_z[i]);
     }
     Fig f(o.title + ": foot path, y (m) against x (m), relative to the hip", "x (m)");
-    f.line("target", tx, ty);
+    f.line(o.figure.empty() ? "target" : "set-point (as played)", tx, ty);
     f.line("foot (true)", fx, fz);
-    const double lo = std::min(range_of(ty, false), range_of(fz, false)) - 0.02;
-    const double hi = std::max(range_of(ty, true), range_of(fz, true)) + 0.02;
-    f.yrange(lo, hi);
+    double lo = std::min(range_of(ty, false), range_of(fz, false));
+    double hi = std::max(range_of(ty, true), range_of(fz, true));
+    if (!o.figure.empty()) {
+      std::vector<double> px, py;
+      for (const TrajectoryPoint& p : o.figure) px.push_back(p.x), py.push_back(p.y);
+      px.push_back(o.figure.front().x), py.push_back(o.figure.front().y);  // closed
+      f.line("the figure (the table unclipped)", px, py);
+      lo = std::min(lo, range_of(py, false));
+      hi = std::max(hi, range_of(py, true));
+      // The foot's largest distance from the figure: a cross on the foot, a line to the figure.
+      const auto [d, k] = max_distance_to_path(o.figure, wx, wz, 0, wx.size());
+      if (k < wx.size()) {
+        const TrajectoryPoint q = nearest_on_path(o.figure, wx[k], wz[k]);
+        const double x = wx[k], y = wz[k], a = 0.01 * (hi - lo + 0.04);
+        char name[96];
+        std::snprintf(name, sizeof name, "largest distortion, %.4f m", d);
+        f.line(name, {x - a, x + a, x, x - a, x + a, x, q.x},
+               {y - a, y + a, y, y + a, y - a, y, q.y});
+      }
+    }
+    f.yrange(lo - 0.02, hi + 0.02);
     save(f, "path.png");
   }
   return out;

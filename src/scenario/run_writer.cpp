@@ -58,6 +58,9 @@ void write_run_plots(const Scenario& s, const std::string& dir, const RunRecord&
     po.video_h = e1.columns.front().v;
   }
   po.tracking = s.metrics.tracking;
+  po.figure = s.metrics.figure;
+  po.tracking_start_s = s.metrics.tracking_start_s;
+  po.tracking_end_s = s.metrics.tracking_end_s;
   po.swing = s.metrics.swing;
   write_plots(dir, rec, m, po);
 }

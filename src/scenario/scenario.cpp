@@ -1123,6 +1123,9 @@ void derive_timeline(const YAML::Node& root, YAML::Node r, const Ctx& ctx,
   phase_indices(phases, sc->launch_phases.names, true, {}, &sc->metrics.launch_phases);
   phase_indices(phases, sc->flight_phases.names, true, {}, &sc->metrics.flight_phases);
   sc->metrics.tracking_start_s = tj.type != "none" ? tj.start_s : 0.0;
+  if (tj.type == "circle") sc->metrics.figure = circle_figure(tj.center_r_m, tj.radius_m);
+  if (tj.type == "square")
+    sc->metrics.figure = square_figure(tj.half_width_m, tj.y_low_m, tj.y_high_m);
   if (tj.type == "circle") {
     // The tracking metrics over the first turn, as the thesis's log; one turn for its rho.
     sc->metrics.tracking_end_s = tj.start_s + tj.period_s;

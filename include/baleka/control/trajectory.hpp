@@ -23,6 +23,12 @@ std::vector<TrajectoryPoint> circle_trajectory(double center_r, double radius, d
 std::vector<TrajectoryPoint> square_trajectory(double half_width, double y_low, double y_high,
                                                double side_s, double rate_hz, double duration_s);
 
+// The figures those tables draw, as closed polylines (m), in the order the tables play them:
+// the circle as n chords (they sag by radius (1 - cos(pi / n)): 1e-6 m for the thesis's at
+// 720), the square as its four corners.
+std::vector<TrajectoryPoint> circle_figure(double center_r, double radius, int n = 720);
+std::vector<TrajectoryPoint> square_figure(double half_width, double y_low, double y_high);
+
 // Polar set-point of a Cartesian point clipped to r in [r_min, r_max]; *clipped tells.
 Polar clip_to_workspace(const TrajectoryPoint& p, double r_min, double r_max, bool* clipped);
 

@@ -11,6 +11,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "baleka/control/trajectory.hpp"
@@ -98,6 +99,9 @@ struct MetricsOptions {
   double tracking_end_s = INFINITY;  // and up to this time (a circle: its first turn)
   bool hops = true;
   bool foot_starts_on_floor = true;
+  // The figure the trajectory's table draws, unclipped (m; circle_figure, square_figure): the
+  // figure max_path_deviation_* measure the foot against. Empty: none.
+  std::vector<TrajectoryPoint> figure;
   // The thesis's rho (sec. 9.8.3, rho_thesis_*): one turn of the table, when it starts, and the
   // range of the log's lead-in before it and lead-out after it (s). Empty table: none.
   std::vector<TrajectoryPoint> thesis_table;
@@ -122,6 +126,19 @@ std::optional<std::pair<double, double>> thesis_rho(const std::vector<double>& t
                                                     const std::vector<TrajectoryPoint>& table,
                                                     double table_start_s, double period_s,
                                                     double lead_in_s, double lead_out_s);
+
+// The point of the closed figure `path` (its points joined in order, the last to the first)
+// nearest to (x, y), m; (x, y) itself for an empty path. Its distance (m; infinity for an
+// empty path).
+TrajectoryPoint nearest_on_path(const std::vector<TrajectoryPoint>& path, double x, double y);
+double distance_to_path(const std::vector<TrajectoryPoint>& path, double x, double y);
+// The largest distance of the points (x[i], y[i]), i in [from, to), from that figure, and its
+// index (to where there are none). Exact: it skips a point only where the distance's
+// 1-Lipschitz bound from one already measured cannot beat the largest found.
+std::pair<double, std::size_t> max_distance_to_path(const std::vector<TrajectoryPoint>& path,
+                                                    const std::vector<double>& x,
+                                                    const std::vector<double>& y, std::size_t from,
+                                                    std::size_t to);
 
 // What the run itself counted (the firmware, the drives, the control loop).
 struct RunCounters {

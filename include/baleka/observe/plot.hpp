@@ -28,7 +28,11 @@ struct PlotOptions {
   // from the launch and height above rest (m); empty: none.
   std::vector<double> video_t, video_h;
   bool tracking = false;  // the x-y path over its target
-  bool swing = false;     // the free swing: the leg's true angle about the hip
+  // The figure the trajectory's table draws (m) and the tracking window (s): drawn under the
+  // path, with the foot's largest distance from it (max_path_deviation_m). Empty: none.
+  std::vector<TrajectoryPoint> figure;
+  double tracking_start_s = 0, tracking_end_s = INFINITY;
+  bool swing = false;  // the free swing: the leg's true angle about the hip
   int width = 1000, height = 500;
 };
 
