@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "baleka/observe/plot.hpp"
+#include "baleka/observe/png_writer.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/render.hpp"
 #include "baleka/scenario/session.hpp"
@@ -229,5 +230,44 @@ TEST(Plot, TheFreeSwingDrawsTheLegsAngle) {
   const Scenario other = load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/tiny.yaml");
   ASSERT_EQ(testing_runs::run_to(other, (dir / "tiny").string()).status, RunStatus::done);
   EXPECT_FALSE(fs::exists(dir / "tiny" / "plots" / "swing.png"));
+  fs::remove_all(dir);
+}
+
+// A tracking run draws its table's figure and marks the foot's largest distance from it: on
+// the calibrated square at Ki 500 that is by the far edge's right-hand corner (x 0.082 m),
+// so the mark's colour (the fourth line's, purple) lies in the lower right of the axes.
+TEST(Plot, ThePathMarksTheLargestDistortionWhereTheMetricPutsIt) {
+  const fs::path dir = fs::temp_directory_path() / ("baleka_pathplot_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const Scenario sc =
+      load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/../../scenarios/square_ki500.yaml",
+                    {"model.calibration=thesis_rig"});
+  const RunOutcome o = testing_runs::run_to(sc, (dir / "sq").string());
+  ASSERT_EQ(o.status, RunStatus::done);
+  ASSERT_GT(*o.metrics.find("max_path_deviation_x_m"), 0.05);
+  int w = 0, h = 0;
+  const std::vector<unsigned char> img =
+      read_png((dir / "sq" / "plots" / "path.png").string(), &w, &h);
+  auto purple = [&](int x, int y) {
+    const unsigned char* p = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+    return std::abs(p[0] - 153) < 25 && std::abs(p[1] - 51) < 25 && std::abs(p[2] - 153) < 25;
+  };
+  // The legend's swatch: the widest purple run in a row; the mark: purple left of it.
+  int swatch = w, n = 0, xsum = 0, ysum = 0;
+  for (int y = 0; y < h; ++y) {
+    int run = 0;
+    for (int x = 0; x < w; ++x) {
+      run = purple(x, y) ? run + 1 : 0;
+      if (run >= 15) swatch = std::min(swatch, x - run + 1);
+    }
+  }
+  ASSERT_LT(swatch, w) << "no legend swatch for the distortion";
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < swatch - 4; ++x)
+      if (purple(x, y)) ++n, xsum += x, ysum += y;
+  ASSERT_GT(n, 10) << "no mark on the axes";
+  // The axes span about x -0.15..0.15 over the image's left three quarters, y -0.5..-0.2.
+  EXPECT_GT(xsum / n, swatch / 2) << "the mark is not on the right-hand side";
+  EXPECT_GT(ysum / n, h / 2) << "the mark is not by the far (lower) edge";
   fs::remove_all(dir);
 }
