@@ -140,11 +140,15 @@ Sets calibrated_with(Sets sets) {
   return sets;
 }
 
-// One value of the committed calibration (NaN where it has none).
-double calibrated_value(const std::string& key) {
-  for (const auto& kv : baleka::load_calibration("thesis_rig").values)
-    if (kv.first == key) return std::stod(kv.second);
-  return NAN;
+// One parameter of the committed calibration's posterior: its value and sigma (value NaN
+// where the fit has none).
+baleka::PosteriorParam fitted_param(const std::string& key) {
+  for (const baleka::PosteriorParam& q : baleka::load_posterior("thesis_rig").params)
+    if (q.key == key) return q;
+  baleka::PosteriorParam none;
+  none.key = key;
+  none.value = NAN;
+  return none;
 }
 
 // The knee's extended stop 5 mm beyond the model's: the circle's far side then within reach.
@@ -188,7 +192,7 @@ std::string classes_section(Runner& R) {
   const double at_stop = R.get("circle_ki200", "max_tracking_error_m", {});
   const double past_stop =
       R.get("circle_ki200", "max_tracking_error_m", {"model.reach_m=" + f(kReachFurtherM, "%g")});
-  const double reach = calibrated_value("model.reach_m");
+  const double reach = fitted_param("model.reach_m").value;
   const std::string fitted_reach = std::isnan(reach) ? "-" : f(reach, "%.4f");
   row("circle at Ki 500: stability and max deviation", kLike,
       "ch. 11: \"During the trajectory tracking tests the maximum deviation from the trajectory "
@@ -692,9 +696,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.band_won = band_ok;
     // The foot on the stop's arc r = R: its distance from the far edge at the corner's x.
     auto arc_gap = [](double r, double x) { return 0.45 - std::sqrt(r * r - x * x); };
-    baleka::PosteriorParam reach;
-    for (const baleka::PosteriorParam& q : baleka::load_posterior("thesis_rig").params)
-      if (q.key == "model.reach_m") reach = q;
+    const baleka::PosteriorParam reach = fitted_param("model.reach_m");
     const double straight = baleka::find_key("model.reach_m")->hi;
     const Sets at_straight = calibrated_with({"model.reach_m=" + f(straight, "%g")});
     const double cal_x = metric("square_ki500", "max_path_deviation_x_m").second;
