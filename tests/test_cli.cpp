@@ -304,6 +304,23 @@ TEST(Cli, CompareSetsRunsSideBySideLabelledByWhatSeparatesThem) {
   EXPECT_NE(out.find((d / "mine/summary.json").string() + ": (file): not found"), std::string::npos)
       << out;
   EXPECT_EQ(run("compare " + (d / "soft").string(), &out), 2) << out;
+  // A result damaged by hand is bad input, named by its file and line: these were exit 4
+  // ("could not be written") with yaml-cpp's words and no file.
+  const std::pair<const char*, const char*> damaged[] = {
+      {"summary.json", ""},
+      {"summary.json", "[1, 2]\n"},
+      {"summary.json", "metrics: {? [1, 2] : 3}\n"},
+      {"scenario.resolved.yaml", "name: x\n? [1, 2]\n: 3\n"},
+  };
+  for (const auto& [file, text] : damaged) {
+    fs::remove_all(d / "bad");
+    fs::copy(d / "soft", d / "bad", fs::copy_options::recursive);
+    std::ofstream(d / "bad" / file) << text;
+    EXPECT_EQ(run("compare " + (d / "soft").string() + " " + (d / "bad").string(), &out), 2)
+        << file << " " << text << ": " << out;
+    EXPECT_EQ(out.rfind((d / "bad" / file).string() + ":", 0), 0u) << out;
+    EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  }
   fs::remove_all(d);
 }
 

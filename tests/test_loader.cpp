@@ -8,8 +8,11 @@
 #include <fstream>
 #include <string>
 
+#include "baleka/scenario/calibration.hpp"
+#include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
+#include "baleka/scenario/sweep.hpp"
 #include "support/run.hpp"
 
 namespace fs = std::filesystem;
@@ -95,6 +98,50 @@ TEST(Loader, YamlShapesThatWereSilentlyWrong) {
   EXPECT_NE(error_of("name: a\nx: " + std::string(5000, '[') + std::string(5000, ']') + "\n")
                 .find("nested deeper than the YAML reader goes"),
             std::string::npos);
+}
+
+TEST(Loader, EveryKindOfFileIsOneDocumentOfKeysNamedByItsOwnLine) {
+  // A fit file, a sweep file or a calibration that was empty once said "--set: (top): expected
+  // a map", naming neither the file nor a line; one with a second document had it ignored.
+  using Loader = void (*)(const std::string&);
+  const std::pair<const char*, Loader> kinds[] = {
+      {"a scenario", [](const std::string& p) { load_scenario(p); }},
+      {"a fit file", [](const std::string& p) { load_fit(p); }},
+      {"a sweep file", [](const std::string& p) { load_sweep(p); }},
+      {"a calibration", [](const std::string& p) { load_calibration(p); }},
+  };
+  const std::pair<std::string, std::string> cases[] = {
+      {"", ":1: (file): the file is empty"},
+      {"# only a comment\n\n", ":1: (file): the file is empty"},
+      {"%YAML 1.2\n---\n", ":1: (file): the file is empty"},
+      {"name: a\n---\nname: b\n", ":2: (yaml): a second YAML document: "},
+      {"# a list\n- a\n- b\n", ":2: (top): expected a map of keys ("},
+  };
+  for (const auto& [kind, load] : kinds)
+    for (const auto& [text, expect] : cases) {
+      const fs::path p = write("kinds.yaml", text);
+      try {
+        load(p.string());
+        ADD_FAILURE() << kind << " loaded: " << text;
+      } catch (const ScenarioError& e) {
+        EXPECT_EQ(std::string(e.what()).rfind(p.string() + expect, 0), 0u)
+            << kind << ": " << e.what();
+        if (expect.find("(file)") == std::string::npos) {  // a shape's message names the kind
+          EXPECT_NE(std::string(e.what()).find(kind), std::string::npos) << e.what();
+        }
+      }
+      fs::remove(p);
+    }
+  // A directory opens as a stream that reads nothing: it was "the file is empty".
+  const fs::path dir = fs::temp_directory_path();
+  for (const auto& [kind, load] : kinds) {
+    try {
+      load(dir.string());
+      ADD_FAILURE() << kind << " loaded a directory";
+    } catch (const ScenarioError& e) {
+      EXPECT_EQ(std::string(e.what()), dir.string() + ": (file): a directory, not a file") << kind;
+    }
+  }
 }
 
 TEST(Loader, SetValuesAndIndicesAreChecked) {

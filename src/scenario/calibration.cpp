@@ -56,9 +56,7 @@ YAML::Node schema::load_fit_yaml(const std::string& name_or_path, const std::str
   if (!std::filesystem::exists(*file, ec))
     throw ScenarioError(*file, 0, key,
                         "no calibration '" + name_or_path + "' (looked for " + *file + ")");
-  const YAML::Node root = load_document(read_bounded(*file), *file);
-  if (!root.IsMap()) Ctx{*file, {}}.fail(root, "(top)", "expected a map (a fit.yaml)");
-  return root;
+  return load_map_document(read_bounded(*file), *file, "a calibration, baleka fit's result");
 }
 
 Calibration load_calibration(const std::string& name_or_path) {

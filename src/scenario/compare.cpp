@@ -24,7 +24,7 @@ namespace baleka {
 
 namespace fs = std::filesystem;
 using schema::as_number;
-using schema::load_document;
+using schema::load_map_document;
 using schema::read_bounded;
 
 namespace {
@@ -47,31 +47,47 @@ void flatten(const YAML::Node& n, const std::string& path,
   }
 }
 
-YAML::Node read_yaml(const fs::path& p, const std::string& dir) {
+YAML::Node read_yaml(const fs::path& p, const std::string& dir, const std::string& what) {
   std::error_code ec;
   if (!fs::is_regular_file(p, ec))
     throw ScenarioError(p.string(), 0, "(file)",
                         "not found: " + dir + " is not a complete run's result directory");
   try {
-    return load_document(read_bounded(p.string()), p.string());
+    return load_map_document(read_bounded(p.string()), p.string(), "a run's " + what);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(p.string(), e.mark.line + 1, "(file)", e.msg);
+  }
+}
+
+// f() over a file's document, a YAML error in it (a key that is not a scalar, say) named by
+// the file and its line.
+template <class F>
+void within(const fs::path& p, F f) {
+  try {
+    f();
+  } catch (const YAML::Exception& e) {
+    throw ScenarioError(p.string(), e.mark.is_null() ? 0 : e.mark.line + 1, "(file)",
+                        "not what baleka writes: " + e.msg);
   }
 }
 
 ComparedRun read_run(const std::string& dir) {
   ComparedRun r;
   r.dir = dir;
-  const YAML::Node sum = read_yaml(fs::path(dir) / "summary.json", dir);
-  const YAML::Node m = sum["metrics"];
-  if (!m.IsMap())
-    throw ScenarioError((fs::path(dir) / "summary.json").string(), 1, "metrics", "no metrics");
-  for (auto it = m.begin(); it != m.end(); ++it) {
-    double v = NAN;
-    if (!it->second.IsNull() && !as_number(it->second, &v)) continue;
-    r.metrics.emplace_back(it->first.as<std::string>(), v);
-  }
-  flatten(read_yaml(fs::path(dir) / "scenario.resolved.yaml", dir), "", &r.keys);
+  const fs::path summary = fs::path(dir) / "summary.json";
+  const YAML::Node sum = read_yaml(summary, dir, "summary");
+  within(summary, [&] {
+    const YAML::Node m = sum["metrics"];
+    if (!m.IsMap()) throw ScenarioError(summary.string(), 1, "metrics", "no metrics");
+    for (auto it = m.begin(); it != m.end(); ++it) {
+      double v = NAN;
+      if (!it->second.IsNull() && !as_number(it->second, &v)) continue;
+      r.metrics.emplace_back(it->first.as<std::string>(), v);
+    }
+  });
+  const fs::path resolved = fs::path(dir) / "scenario.resolved.yaml";
+  const YAML::Node doc = read_yaml(resolved, dir, "resolved scenario");
+  within(resolved, [&] { flatten(doc, "", &r.keys); });
   return r;
 }
 

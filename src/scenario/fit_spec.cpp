@@ -525,9 +525,8 @@ FitSpec load_fit_impl(const std::string& path) {
   FitSpec f;
   f.file = path;
   const std::string text = read_bounded(path);
-  const YAML::Node root = load_document(text, path);
+  const YAML::Node root = load_map_document(text, path, "a fit file");
   const Ctx ctx{path, {}};
-  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
   static const std::vector<Field> schema = fit_schema();
   const YAML::Node r = resolve_map(root, schema, "", ctx);
   const FitDoc d{root, r, ctx, fs::path(path).parent_path()};

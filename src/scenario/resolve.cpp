@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -23,6 +24,9 @@ std::string read_bounded(const std::string& path) {
 
 std::string read_bounded(const std::string& path, std::size_t limit, const std::string& key,
                          const std::string& what) {
+  std::error_code ec;  // a directory opens, and reads as nothing: an empty file, it said
+  if (std::filesystem::is_directory(path, ec))
+    throw ScenarioError(path, 0, key, "a directory, not a file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ScenarioError(path, 0, key, "cannot open the file");
   // In 64 KiB pieces up to one byte past the limit (a few-kB file costs a few kB).
@@ -131,6 +135,75 @@ YAML::Node load_document(const std::string& text, const std::string& path) {
                             ? "nested deeper than the YAML reader goes (brackets or indents)"
                             : "not valid YAML: " + e.msg);
   }
+}
+
+namespace {
+// The document structure of a file's text, by its lines: whether any line holds more than a
+// comment, whether the first document has content (more than markers and directives), and the line
+// (1-based) where a second YAML document starts, or 0 (a "---" line once the first document has
+// content, or content after a "..." line). Found here rather than by YAML::LoadAll, which in
+// yaml-cpp 0.7 loops for ever, filling memory, on some invalid inputs (a lone ",":
+// jbeder/yaml-cpp#1040, fixed after 0.7).
+struct DocumentLines {
+  bool any_text = false, content = false;
+  int second_document = 0;
+};
+
+DocumentLines document_lines(const std::string& text) {
+  DocumentLines d;
+  bool& content = d.content;
+  bool ended = false;
+  std::istringstream in(text);
+  int n = 0;
+  for (std::string line; std::getline(in, line);) {
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    auto marker = [&](const char* m) {
+      return line.compare(0, 3, m) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t');
+    };
+    const std::size_t first = line.find_first_not_of(" \t");
+    const bool blank = first == std::string::npos || line[first] == '#';
+    if (!blank) d.any_text = true;
+    if (marker("---")) {
+      if (content || ended) {
+        d.second_document = n;
+        return d;
+      }
+      const std::size_t rest = line.find_first_not_of(" \t", 3);
+      if (rest != std::string::npos && line[rest] != '#') content = true;
+    } else if (marker("...")) {
+      ended = true;
+    } else if (!blank && !(line[0] == '%' && !content)) {
+      if (ended) {
+        d.second_document = n;
+        return d;
+      }
+      content = true;
+    }
+  }
+  return d;
+}
+}  // namespace
+
+YAML::Node load_map_document(const std::string& text, const std::string& path,
+                             const std::string& what) {
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw ScenarioError(path, 1, "(file)", "the file is empty");
+  const DocumentLines doc = document_lines(text);
+  if (doc.second_document)
+    throw ScenarioError(path, doc.second_document, "(yaml)",
+                        "a second YAML document: " + what + " is one document (remove the '---')");
+  const YAML::Node root = load_document(text, path);
+  // Nothing but comments, directives or a marker is an empty file; anything else yaml-cpp
+  // could not read.
+  if (!root.IsDefined() || root.IsNull())
+    throw doc.content
+        ? ScenarioError(path, 1, "(yaml)", "not valid YAML: no document could be read")
+        : ScenarioError(path, 1, "(file)", "the file is empty");
+  if (!root.IsMap())
+    throw ScenarioError(path, root.Mark().is_null() ? 1 : root.Mark().line + 1, "(top)",
+                        "expected a map of keys (" + what + "), not YAML of another shape");
+  return root;
 }
 
 namespace {

@@ -533,50 +533,6 @@ ScenarioError::ScenarioError(const std::string& file, int line, const std::strin
       msg_(msg) {}
 
 namespace {
-// The document structure of a scenario's text, by its lines: whether any line holds more
-// than a comment, and the line (1-based) where a second YAML document starts, or 0 (a "---"
-// line once the first document has content, or content after a "..." line). Found here
-// rather than by YAML::LoadAll, which in yaml-cpp 0.7 loops for ever, filling memory, on some
-// invalid inputs (a lone ",": jbeder/yaml-cpp#1040, fixed after 0.7).
-struct DocumentLines {
-  bool any_text = false;
-  int second_document = 0;
-};
-
-DocumentLines document_lines(const std::string& text) {
-  DocumentLines d;
-  bool content = false, ended = false;
-  std::istringstream in(text);
-  int n = 0;
-  for (std::string line; std::getline(in, line);) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    auto marker = [&](const char* m) {
-      return line.compare(0, 3, m) == 0 && (line.size() == 3 || line[3] == ' ' || line[3] == '\t');
-    };
-    const std::size_t first = line.find_first_not_of(" \t");
-    const bool blank = first == std::string::npos || line[first] == '#';
-    if (!blank) d.any_text = true;
-    if (marker("---")) {
-      if (content || ended) {
-        d.second_document = n;
-        return d;
-      }
-      const std::size_t rest = line.find_first_not_of(" \t", 3);
-      if (rest != std::string::npos && line[rest] != '#') content = true;
-    } else if (marker("...")) {
-      ended = true;
-    } else if (!blank && !(line[0] == '%' && !content)) {
-      if (ended) {
-        d.second_document = n;
-        return d;
-      }
-      content = true;
-    }
-  }
-  return d;
-}
-
 Scenario load_scenario_impl(const std::string& path, const std::vector<std::string>& sets,
                             const std::string* given_text = nullptr,
                             const std::string* given_inputs = nullptr);
@@ -706,25 +662,9 @@ void bind_controller(const Scenario& s, const Controller& c, RunConfig* run,
 namespace {
 // Parse: the text read as one YAML document of keys, within its limits.
 YAML::Node parse_document(const std::string& path, const std::string* given_text, const Ctx& ctx) {
-  YAML::Node root;
-  {
-    const std::string text = given_text ? *given_text : read_bounded(path);
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos)
-      throw ScenarioError(path, 1, "(file)", "the file is empty");
-    const DocumentLines doc = document_lines(text);
-    if (doc.second_document)
-      throw ScenarioError(path, doc.second_document, "(yaml)",
-                          "a second YAML document: a scenario is one document (remove the '---')");
-    root.reset(load_document(text, path));
-    // Nothing but comments is an empty file; anything else yaml-cpp could not read.
-    if (!root.IsDefined() || root.IsNull())
-      throw doc.any_text
-          ? ScenarioError(path, 1, "(yaml)", "not valid YAML: no document could be read")
-          : ScenarioError(path, 1, "(file)", "the file is empty");
-    if (!root.IsMap())
-      throw ScenarioError(path, 1, "(top)", "expected a map of keys, not YAML of another shape");
-    check_document(root, ctx, "");
-  }
+  const YAML::Node root =
+      load_map_document(given_text ? *given_text : read_bounded(path), path, "a scenario");
+  check_document(root, ctx, "");
   return root;
 }
 

@@ -100,6 +100,12 @@ auto file_errors(const std::string& path, F f) -> decltype(f()) {
 // all (an alias of an alias multiplies: a few hundred bytes could stand for millions).
 constexpr std::size_t kMaxAliasNodes = 10000;
 YAML::Node load_document(const std::string& text, const std::string& path);
+// A file's text as one YAML document that is a map of keys (load_document's limits), else a
+// ScenarioError naming the file and line: empty (or nothing but comments and markers), a
+// second document, not YAML, or YAML of another shape. `what` names the file's kind in the
+// messages ("a scenario", "a fit file").
+YAML::Node load_map_document(const std::string& text, const std::string& path,
+                             const std::string& what);
 // A calibration (a fit.yaml) by name or path, read: *file is where it was found; a missing
 // file is a ScenarioError for `key`, a document that is not a map one naming its line.
 YAML::Node load_fit_yaml(const std::string& name_or_path, const std::string& key,

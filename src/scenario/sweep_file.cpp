@@ -122,9 +122,8 @@ namespace {
 Sweep load_sweep_impl(const std::string& path) {
   Sweep s;
   s.file = path;
-  const YAML::Node root = load_document(read_bounded(path), path);
+  const YAML::Node root = load_map_document(read_bounded(path), path, "a sweep file");
   const Ctx ctx{path, {}};
-  if (!root.IsMap()) ctx.fail(root, "(top)", "expected a map");
   static const std::vector<Field> schema = sweep_schema();
   const YAML::Node r = resolve_map(root, schema, "", ctx);
   auto src = [&](const YAML::Node& n) { return n.IsDefined() ? n : root; };
