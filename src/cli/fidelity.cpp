@@ -41,13 +41,28 @@ struct Runner {
     for (const auto& s : sets) key += " " + s;
     auto it = cache.find(key);
     if (it != cache.end()) return it->second;
-    const baleka::Scenario s =
+    return cache[key] = run_once(scenario, sets).metrics;
+  }
+  // One run of scenarios/<scenario>.yaml with `sets` (as given: no calibration added), each
+  // step given to on_step(scenario as loaded, sample, whether it is a row) if there is one; a
+  // failed run throws.
+  using OnStep = std::function<void(const baleka::Scenario&, const baleka::StepSample&, bool)>;
+  static baleka::RunOutcome run_once(const std::string& scenario, const Sets& sets,
+                                     const OnStep& on_step = nullptr) {
+    const baleka::Scenario sc =
         baleka::load_scenario(baleka::find_data_file("scenarios/" + scenario + ".yaml"), sets);
-    baleka::Session ses(s);
-    ses.run();
+    baleka::Session ses(sc);
+    baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
+      on_step(sc, st, row);
+      return true;
+    });
+    if (on_step)
+      ses.run({&rows});
+    else
+      ses.run();
     const baleka::RunOutcome r = ses.outcome();
     if (!r.ok()) throw std::runtime_error(scenario + ": " + r.error);
-    return cache[key] = r.metrics;
+    return r;
   }
   // The square's errors by region (the run's own samples).
   std::map<std::string, SquareErrors> squares;
@@ -62,16 +77,11 @@ struct Runner {
     for (const auto& x : sets) key += " " + x;
     auto it = squares.find(key);
     if (it != squares.end()) return it->second;
-    const baleka::Scenario sc =
-        baleka::load_scenario(baleka::find_data_file("scenarios/square_d30mm.yaml"), sets);
     SquareErrors e;
-    baleka::Session ses(sc);
-    baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
-      e.add(sc.trajectory.start_s, st, row);
-      return true;
-    });
-    ses.run({&rows});
-    if (!ses.outcome().ok()) throw std::runtime_error("square_d30mm: " + ses.outcome().error);
+    run_once("square_d30mm", sets,
+             [&](const baleka::Scenario& sc, const baleka::StepSample& st, bool row) {
+               e.add(sc.trajectory.start_s, st, row);
+             });
     return squares[key] = e;
   }
   // The leg's angle theta swinging about its set-point over each window [from, to] (s) of one
@@ -82,19 +92,13 @@ struct Runner {
   };
   std::vector<Swing> swings(const std::string& scenario, const Sets& sets,
                             const std::vector<std::pair<double, double>>& windows) {
-    const baleka::Scenario sc =
-        baleka::load_scenario(baleka::find_data_file("scenarios/" + scenario + ".yaml"), sets);
     std::vector<std::vector<std::pair<double, double>>> th(windows.size());
-    baleka::Session ses(sc);
-    baleka::SinkFn rows([&](const baleka::Session&, const baleka::StepSample& st, bool row) {
-      if (!row || st.controller_runs == 0 || !(st.diag.r_cmd > 0)) return true;
+    run_once(scenario, sets, [&](const baleka::Scenario&, const baleka::StepSample& st, bool row) {
+      if (!row || st.controller_runs == 0 || !(st.diag.r_cmd > 0)) return;
       for (std::size_t w = 0; w < windows.size(); ++w)
         if (st.t >= windows[w].first && st.t <= windows[w].second)
           th[w].emplace_back(st.t, st.diag.theta - st.diag.s_cmd / st.diag.r_cmd);
-      return true;
     });
-    ses.run({&rows});
-    if (!ses.outcome().ok()) throw std::runtime_error(scenario + ": " + ses.outcome().error);
     std::vector<Swing> out(windows.size());
     for (std::size_t k = 0; k < th.size(); ++k) {
       if (th[k].empty()) continue;
