@@ -50,6 +50,12 @@ TEST(Cli, HelpAndVersion) {
   EXPECT_EQ(run("frobnicate", &out), 2);
   EXPECT_EQ(run("run", &out), 2);
   EXPECT_EQ(run("run --nope x.yaml", &out), 2);
+  // An empty value (a shell variable that was not set) is refused, not read as the default:
+  // `--out ""` wrote to out/<name>/.
+  for (const std::string empty : {"--out ''", "--out=", "--set ''"}) {
+    EXPECT_EQ(run("run " + kData + "/tiny.yaml " + empty, &out), 2) << empty;
+    EXPECT_NE(out.find("needs a value, not an empty one"), std::string::npos) << empty << out;
+  }
 }
 
 TEST(Cli, MalformedScenariosNameTheLineAndKeepEarlierResults) {

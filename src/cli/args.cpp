@@ -81,13 +81,18 @@ Args parse_args(int argc, char** argv, const std::vector<Option>& options) {
       a.values[name];
       continue;
     }
+    std::string v;
     if (eq != std::string::npos) {
-      a.values[name].push_back(s.substr(eq + 1));
+      v = s.substr(eq + 1);
     } else if (i + 1 < argc) {
-      a.values[name].push_back(argv[++i]);
-    } else if (a.error.empty()) {
-      a.error = "--" + name + " needs a value";
+      v = argv[++i];
+    } else {
+      if (a.error.empty()) a.error = "--" + name + " needs a value";
+      continue;
     }
+    // An empty value (`--out "$DIR"` with DIR unset) is no value: it was read as the default.
+    if (v.empty() && a.error.empty()) a.error = "--" + name + " needs a value, not an empty one";
+    a.values[name].push_back(v);
   }
   return a;
 }
