@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "baleka/base/conventions.hpp"
 #include "baleka/control/vm_controller.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/recorder.hpp"
@@ -169,6 +170,26 @@ TEST(ClosedLoop, TheDrivesVelocityGainScalesTheVirtualDamperAndTheMeasuredRate) 
     // Sampled every 5 ms, the firmware's extreme falls within cos(omega T / 2) of the peak.
     EXPECT_LT(all.min_r_dot_meas, g * true_min * std::cos(w0 * T / 2) * 0.98);
     EXPECT_GT(all.min_r_dot_meas, g * true_min * 1.02);
+  }
+}
+
+TEST(ClosedLoop, AMismatchedMotorTwoGivesItsRatioOfTorquePerAmp) {
+  // drive.motor2_kt_ratio k: motor 2's torque constant is k times motor 1's, which the firmware
+  // does not know: each step, motor 2's torque over its current is k times motor 1's.
+  for (const double k : {0.8, 1.25}) {
+    VirtualModelController ctl(hold(300, 10, 0.30));
+    RunConfig c = air(0.28, 0.3);
+    c.motor2_kt_ratio = k;
+    Runner r(c, &ctl);
+    int checked = 0;
+    while (!r.done()) {
+      const StepSample& s = r.step();
+      if (std::fabs(s.i[0]) < 0.5 || std::fabs(s.i[1]) < 0.5) continue;
+      EXPECT_NEAR(kDriveSign[0] * s.tau[0] / s.i[0], c.drive.kt_nm_per_a, 1e-12);
+      EXPECT_NEAR(kDriveSign[1] * s.tau[1] / s.i[1], k * c.drive.kt_nm_per_a, 1e-12);
+      ++checked;
+    }
+    EXPECT_GT(checked, 100) << k;
   }
 }
 

@@ -2,6 +2,7 @@
 // giving the same fit.yaml bytes (and after a kill, by replay), bad fit files named by line,
 // and calibrations applied with their precedence.
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -16,6 +17,7 @@
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
+#include "baleka/sim/plant.hpp"
 #include "support/files.hpp"
 #include "support/run.hpp"
 
@@ -254,6 +256,122 @@ TEST(Calibration, TheSquaresDistortionIsTheStopsArcAtTheFarCorners) {
     EXPECT_GT(std::fabs(x), 0.07) << reach;
     EXPECT_LT(std::fabs(x), 0.1) << reach;
     EXPECT_NEAR(d, 0.45 - std::sqrt(reach * reach - x * x), 0.0005) << reach;
+  }
+}
+
+namespace {
+// The leg's potential energy (J) at (r, theta), body held: MuJoCo's body masses at their
+// centres of mass.
+double potential(double r, double theta, double leg_mass_scale) {
+  PlantParams pp;
+  pp.leg_mass_scale = leg_mass_scale;
+  Plant p(pp);
+  InitialState s;
+  s.hip_height_m = 0.7;
+  s.r_m = r;
+  s.theta_rad = theta;
+  s.body_locked = true;
+  p.reset(s);
+  const mjModel* m = p.model();
+  const mjData* d = p.data();
+  double u = 0;
+  for (int i = 1; i < m->nbody; ++i) u += m->body_mass[i] * d->xipos[3 * i + 2];
+  return -m->opt.gravity[2] * u;
+}
+// Its gradient, dU/dr and dU/dtheta (N, N m), by central differences.
+std::pair<double, double> potential_gradient(double r, double theta, double leg_mass_scale = 1) {
+  const double h = 1e-4;
+  return {
+      (potential(r + h, theta, leg_mass_scale) - potential(r - h, theta, leg_mass_scale)) / (2 * h),
+      (potential(r, theta + h, leg_mass_scale) - potential(r, theta - h, leg_mass_scale)) /
+          (2 * h)};
+}
+// Where the leg's weight holds the foot against the firmware's springs at set-point (r, theta):
+// its x offset (m). The firmware's coordinates are r and the arc s = r theta, its forces
+// k_r (r - r_cmd) and k_s (s - s_cmd): each balances gravity's generalised force in (r, s),
+// -dU/dr at fixed s and -dU/ds at fixed r.
+double static_x_offset(double r, double theta, double k_r, double k_s) {
+  const auto [du_dr, du_dth] = potential_gradient(r, theta);
+  const double q_s = -du_dth / r, q_r = -du_dr + theta / r * du_dth;
+  const double dr = q_r / k_r, ds = q_s / k_s, dth = (ds - theta * dr) / r;
+  return dr * std::sin(theta) + r * std::cos(theta) * dth;
+}
+}  // namespace
+
+TEST(Calibration, TheCirclesNearSideIsTheLegsWeightOverItsStiffness) {
+  // Sec. 9.8.1: "near the minimum radius of 0.25 m ... the leg radius is greater than the
+  // set-point due to the forces that need to be overcome to raise the leg". On the firmware's
+  // law the radial force is ks (r - r_cmd) + kd r_dot - Ki E, E = e_k + e_(k-1): held, a
+  // stiffness ks + 2 Ki. Against the leg's weight along r, W_r = -dU/dr, the leg stands
+  // W_r / (ks + 2 Ki) longer than asked (the model as it is: no friction).
+  for (const double scale : {1.0, 2.0}) {
+    const double w = -potential_gradient(0.25, 0, scale).first;  // W_r, outward
+    for (const int ki : {5, 200}) {
+      const RunOutcome o = testing_runs::run_only(
+          load_scenario(kScenarios + "/circle_ki" + std::to_string(ki) + ".yaml",
+                        {"model.leg_mass_scale=" + std::to_string(scale)}));
+      ASSERT_TRUE(o.ok()) << o.error;
+      const double e = *o.metrics.find("near_radius_error_m");
+      std::printf("leg mass x%.0f, Ki %d: W_r %.3f N, offset %.4f m, (ks + 2 Ki) offset %.3f N\n",
+                  scale, ki, w, e, (800 + 2 * ki) * e);
+      EXPECT_NEAR((800 + 2 * ki) * e, w, 0.05 * w) << scale << " " << ki;
+    }
+  }
+}
+
+TEST(Calibration, TheSidesAreHeldInByTheLegsWeightAlongTheArc) {
+  // Sec. 9.8.2 saw "along the right edge a relatively consistent offset of 0.01 m" and put it
+  // down to an asymmetry of the rig's. The model's two sides are one design mirrored: each is
+  // held in by the leg's weight against the firmware's springs, k_r = ks + 2 Ki on r and a
+  // tenth of it on the arc (static_x_offset), and they differ only by the direction the foot
+  // travels them (its dampers), by less than a tenth of the rig's 0.01 m. The model as it is,
+  // without friction, at Ki 5 and 200 (at 500 it oscillates).
+  for (const int ki : {5, 200}) {
+    const double k = 800 + 2 * ki;
+    const std::vector<std::string> gains = {
+        "controller.phases.0.radial.ki=" + std::to_string(ki),
+        "controller.phases.0.tangential.ki=" + std::to_string(ki)};
+    // The circle's right-most point, and the square's right edge (its corners excepted).
+    const double circle = static_x_offset(std::hypot(0.1, 0.35), std::atan2(0.1, 0.35), k, 0.1 * k);
+    double square = 0;
+    int n = 0;
+    for (double y = -0.27; y >= -0.43; y -= 0.01, ++n)
+      square += static_x_offset(std::hypot(0.1, y), std::atan2(0.1, -y), k, 0.1 * k);
+    square /= n;
+    for (const auto& [file, predicted] : {std::make_pair("circle_ki" + std::to_string(ki), circle),
+                                          std::make_pair(std::string("square_ki500"), square)}) {
+      const RunOutcome o = testing_runs::run_only(
+          load_scenario(kScenarios + "/" + file + ".yaml",
+                        file == "square_ki500" ? gains : std::vector<std::string>{}));
+      ASSERT_TRUE(o.ok()) << o.error;
+      const double right = *o.metrics.find("right_edge_offset_m");
+      const double left = *o.metrics.find("left_edge_offset_m");
+      std::printf("%s at Ki %d: right %.4f m, left %.4f m, the weight's static offset %.4f m\n",
+                  file.c_str(), ki, right, left, predicted);
+      EXPECT_LT(predicted, -0.003) << file;  // inward, by millimetres
+      EXPECT_NEAR((right + left) / 2, predicted, 0.1 * std::fabs(predicted)) << file << " " << ki;
+      EXPECT_LT(std::fabs(right - left), 0.001) << file << " " << ki;
+    }
+  }
+  // The thesis's first suspect, a mismatch between the motors (drive.motor2_kt_ratio): the
+  // springs hold position against a torque error, so a 20 % weaker or stronger motor 2 moves
+  // either edge by a millimetre or less, a tenth of the rig's 0.01 m.
+  std::vector<std::string> held = {"model.calibration=thesis_rig"};
+  const RunOutcome matched =
+      testing_runs::run_only(load_scenario(kScenarios + "/square_ki500.yaml", held));
+  ASSERT_TRUE(matched.ok()) << matched.error;
+  for (const char* k : {"0.8", "1.25"}) {
+    std::vector<std::string> sets = held;
+    sets.push_back(std::string("drive.motor2_kt_ratio=") + k);
+    const RunOutcome o =
+        testing_runs::run_only(load_scenario(kScenarios + "/square_ki500.yaml", sets));
+    ASSERT_TRUE(o.ok()) << o.error;
+    for (const char* m : {"right_edge_offset_m", "left_edge_offset_m"}) {
+      const double moved = *o.metrics.find(m) - *matched.metrics.find(m);
+      std::printf("motor 2 at %s of motor 1: %s moves %.4f m\n", k, m, moved);
+      EXPECT_GT(std::fabs(moved), 0.0002) << k << " " << m;  // it does move them
+      EXPECT_LT(std::fabs(moved), 0.0012) << k << " " << m;
+    }
   }
 }
 

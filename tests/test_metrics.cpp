@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "baleka/base/conventions.hpp"
+#include "baleka/control/kinematics.hpp"
+#include "baleka/control/trajectory.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/scenario/scenario.hpp"
 #include "baleka/scenario/session.hpp"
@@ -428,6 +430,47 @@ TEST(Metrics, DistanceToPathIsTheFiguresOwn) {
       EXPECT_NEAR(distance_to_path(c, x, y), std::fabs(d - 0.1), 1e-6) << a << " " << d;
     }
   EXPECT_TRUE(std::isinf(distance_to_path({}, 0, 0)));
+}
+
+// The figure's near side and side edges on a square played exactly, the foot displaced by a
+// known field: the means, their signs (positive: longer, outside) and the corners left out.
+TEST(Metrics, TheNearSideAndTheSideEdgesReadTheFootsDisplacement) {
+  const auto table = square_trajectory(0.1, -0.45, -0.25, 5.0, 200, 20.0);
+  auto run = [&](auto displace) {
+    Columns c = blank(table.size());
+    for (std::size_t i = 0; i < table.size(); ++i) {
+      const Polar p = to_polar({table[i].x, table[i].y});
+      c.r_cmd[i] = p.r;
+      c.s_cmd[i] = p.r * p.theta;
+      const FootXY foot = displace(to_xy(p));
+      c.foot_x[i] = foot.x;
+      c.foot_z[i] = foot.y;
+    }
+    MetricsOptions o;
+    o.hops = false;
+    o.tracking = true;
+    return compute_metrics(c.record(), o);
+  };
+  // 2 mm longer everywhere: the near side reads it whole, and each side edge outward alike.
+  const Metrics longer = run([](FootXY f) {
+    const double r = std::hypot(f.x, f.y);
+    return FootXY{f.x * (r + 0.002) / r, f.y * (r + 0.002) / r};
+  });
+  EXPECT_NEAR(*longer.find("near_radius_error_m"), 0.002, 1e-12);
+  EXPECT_GT(*longer.find("right_edge_offset_m"), 0.0004);  // 2 mm sin(theta), theta 13-20 deg
+  EXPECT_NEAR(*longer.find("right_edge_offset_m"), *longer.find("left_edge_offset_m"), 1e-9);
+  // 3 mm to the right: out of the figure on its right edge, into it on its left; 5 cm more
+  // within 2 cm of the top and bottom edges (the corners), which the edges leave out.
+  const Metrics right = run([](FootXY f) {
+    const bool corner = f.y > -0.25 - 0.019 || f.y < -0.45 + 0.019;
+    return FootXY{f.x + 0.003 + (corner ? 0.05 : 0), f.y};
+  });
+  EXPECT_NEAR(*right.find("right_edge_offset_m"), 0.003, 1e-12);
+  EXPECT_NEAR(*right.find("left_edge_offset_m"), -0.003, 1e-12);
+  // Exactly on the figure: nothing.
+  const Metrics exact = run([](FootXY f) { return f; });
+  for (const char* m : {"near_radius_error_m", "right_edge_offset_m", "left_edge_offset_m"})
+    EXPECT_NEAR(*exact.find(m), 0, 1e-12) << m;
 }
 
 // The largest distance is the brute force's, at its index, though most points are skipped.

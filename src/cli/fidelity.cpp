@@ -232,6 +232,23 @@ std::string classes_section(Runner& R) {
       "feedback over the trajectory) and where that is (max_path_deviation_x_m). The top edge "
       "at r = 0.45 m is the far one (y = -0.45 m), its corners at r = 0.461 m, beyond the "
       "straight leg. The fit saw neither square.");
+  row("circle: the leg longer than asked near the minimum radius", kLike,
+      "sec. 9.8.1: \"The effect of gravitational forces can be seen by the offset that exists "
+      "between the feedback and the trajectory near the minimum radius of 0.25 m. At this point "
+      "the leg radius is greater than the set-point due to the forces that need to be overcome "
+      "to raise the leg\"",
+      "The same quantity on the same circles: the foot's radius less the set-point's where the "
+      "set-point is nearest the hip (near_radius_error_m), on the held-out "
+      "circles at Ki 5 and Ki 500 (sec. 9.8.1's figure names no Ki). A sign: the thesis gives "
+      "no size.");
+  row("square: the right edge's offset", kLike,
+      "sec. 9.8.2: \"Asymmetry in motor movement was also discovered in the experiment. Along "
+      "the right edge a relatively consistent offset of 0.01 m exists\"",
+      "The same square (ks 800 / kd 20, Ki 500) and the same quantity: the foot's x outside the "
+      "set-point's along each side edge, its corners excepted (right_edge_offset_m, "
+      "left_edge_offset_m). The thesis gives the size, not the direction, and its figure's axes "
+      "are not in its text: right is taken as the table's +x (the model's two sides differ by "
+      "under 1 mm, so the verdict does not turn on it). The fit saw neither square.");
   row("landing minimum r", "set-up unstated: a sensitivity study",
       "sec. 9.5: \"During the landing phase the radial length of the leg decreased to a minimum "
       "of approximately 0.24 m\"",
@@ -387,6 +404,7 @@ struct HeldRow {
   bool original = true;
   std::string lacks;
   bool note_always = false;  // lacks says something won rows need too (a caveat)
+  bool sign_only = false;    // the thesis gives a sign, not a size: the weakest kind of row
 };
 
 // A like-for-like row beyond the eight criteria.
@@ -403,12 +421,22 @@ HeldRow new_like_row(const std::string& what, const std::string& criterion,
 
 std::string band_cell(const FidelityBand* b, const char* fmt, double scale = 1) {
   if (!b || !std::isfinite(b->lo)) return "-";
-  return f(b->lo * scale, fmt) + "-" + f(b->hi * scale, fmt);
+  // "0.1-0.2", but "-0.3 to -0.2": a dash beside a minus sign reads as neither.
+  const bool negative = b->lo * scale < 0 || b->hi * scale < 0;
+  return f(b->lo * scale, fmt) + (negative ? " to " : "-") + f(b->hi * scale, fmt);
 }
 
 // The thesis's value v inside the band, and the band narrower than tol.
 bool band_wins(const FidelityBand* b, double v, double tol) {
   return b && b->lo <= v && v <= b->hi && b->hi - b->lo < tol;
+}
+// The same for a size v the thesis gives without a direction: the band's sizes, where it lies
+// on one side of 0.
+bool band_wins_size(const FidelityBand* b, double v, double tol) {
+  if (!b || (b->lo < 0 && b->hi > 0)) return false;
+  const FidelityBand size{0, 0, std::min(std::fabs(b->lo), std::fabs(b->hi)),
+                          std::max(std::fabs(b->lo), std::fabs(b->hi))};
+  return band_wins(&size, v, tol);
 }
 
 // A prior of the fit file as "value +- sigma".
@@ -728,6 +756,102 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         "measured: the leg's r on its stop, which the free swing's log gives.";
     rows.push_back(h);
   }
+  {
+    // Sec. 9.8.1: near the minimum radius "the leg radius is greater than the set-point due to
+    // the forces that need to be overcome to raise the leg": a sign, on the held-out circles.
+    HeldRow h = new_like_row(
+        "circle at Ki 5 / Ki 500: the leg longer than asked near the minimum radius (m)",
+        "positive at both, the circle stable (rho_x > 0.95); the band's lower end above 0",
+        "longer, no size (sec. 9.8.1)");
+    h.sign_only = h.note_always = true;
+    h.ok_ideal = h.ok = true;
+    bool band_ok = true;
+    std::string sizes;
+    for (const int ki : {5, 500}) {
+      const std::string sc = "circle_ki" + std::to_string(ki);
+      const auto e = metric(sc, "near_radius_error_m"), rx = metric(sc, "rho_x");
+      const FidelityBand* b = D.band(sc, "near_radius_error_m");
+      const FidelityBand* bx = D.band(sc, "rho_x");
+      const std::string sep = h.ideal.empty() ? "" : "; ";
+      auto cell = [&](double v, double rho) {
+        return f(v, "%.4f") + (rho > 0.95 ? "" : " (unstable)");
+      };
+      h.ideal += sep + cell(e.first, rx.first);
+      h.cal += sep + cell(e.second, rx.second);
+      h.band += sep + band_cell(b, "%.4f");
+      const double se = D.sil_value(sc, "near_radius_error_m");
+      const double sx = D.sil_value(sc, "rho_x");
+      h.sil += sep + (std::isnan(se) ? "-" : cell(se, sx));
+      h.ok_ideal = h.ok_ideal && e.first > 0 && rx.first > 0.95;
+      h.ok = h.ok && e.second > 0 && rx.second > 0.95;
+      band_ok = band_ok && b && b->lo > 0 && bx && bx->lo > 0.95;
+      sizes += (sizes.empty() ? "" : " and ") + f(e.second * 1000, "%.1f") + " mm at Ki " +
+               std::to_string(ki);
+    }
+    h.band_won = band_ok;
+    h.lacks =
+        "A sign, the weakest kind of row: the thesis gives no size. The model has the cause the "
+        "thesis names: the leg's weight along r against the firmware's radial spring, whose "
+        "two-sample \"integral\" adds 2 Ki to its stiffness, so the offset is W_r / (ks + 2 Ki) "
+        "(ctest -R TheCirclesNearSide: within 5 % of W_r = -dU/dr from the model's masses, and "
+        "twice it with the leg twice as heavy; the model as it is, without friction, is that "
+        "alone). Calibrated, " +
+        sizes +
+        ", the joints' friction adding to it. A size read off the rig's fig. 9.20 would test the "
+        "leg's mass and the integral's "
+        "stiffness; the thesis prints none.";
+    rows.push_back(h);
+  }
+  {
+    // Sec. 9.8.2: "Along the right edge a relatively consistent offset of 0.01 m exists", put
+    // down to an "asymmetry in motor movement".
+    const char* sc = "square_ki500";
+    HeldRow h = new_like_row(
+        "square at Ki 500, kd 20: the right edge's offset / the left's (m, positive outside)",
+        "the right edge's within 0.005 of 0.01 in size (the thesis gives no direction)",
+        "0.01 on the right edge (sec. 9.8.2)");
+    const auto r = metric(sc, "right_edge_offset_m"), l = metric(sc, "left_edge_offset_m");
+    const auto rx = metric(sc, "rho_x");
+    auto cell = [&](double right, double left, double rho) {
+      return f(right, "%.4f") + " / " + f(left, "%.4f") + (rho > 0.95 ? "" : " (unstable)");
+    };
+    h.ideal = cell(r.first, l.first, rx.first);
+    h.cal = cell(r.second, l.second, rx.second);
+    const FidelityBand* br = D.band(sc, "right_edge_offset_m");
+    h.band = band_cell(br, "%.4f") + " / " + band_cell(D.band(sc, "left_edge_offset_m"), "%.4f");
+    const double sr = D.sil_value(sc, "right_edge_offset_m");
+    h.sil = std::isnan(sr)
+                ? "-"
+                : cell(sr, D.sil_value(sc, "left_edge_offset_m"), D.sil_value(sc, "rho_x"));
+    h.ok_ideal = within(std::fabs(r.first), 0.01, 0.005);
+    h.ok = within(std::fabs(r.second), 0.01, 0.005);
+    h.band_won = band_wins_size(br, 0.01, 0.005);
+    const Sets weak = calibrated_with({"drive.motor2_kt_ratio=0.8"});
+    const Sets strong = calibrated_with({"drive.motor2_kt_ratio=1.25"});
+    h.lacks =
+        "The model's two sides are one design mirrored: the leg's weight along the arc holds "
+        "each in, against the firmware's arc spring, a tenth of the radial one (sec. 9.8's "
+        "\"scaling factor of 0.1\"), and the two differ only by the direction the foot travels "
+        "them, its dampers' share (ctest -R TheSidesAreHeldIn: their mean within 10 % of the "
+        "weight's static offset, their difference under 1 mm). Calibrated, " +
+        f(-r.second * 1000, "%.1f") + " mm in on the right and " + f(-l.second * 1000, "%.1f") +
+        " mm on the left. The rig's 0.01 m on one side is the asymmetry the thesis puts down to "
+        "\"motor driving current loop tuning errors, or mechanical differences between leg "
+        "linkages\", and did not measure. A mismatch of the motors' strength does not give it: "
+        "with "
+        "motor 2's torque constant 20 % below motor 1's (drive.motor2_kt_ratio 0.8) the "
+        "calibrated square's edges read " +
+        f(R.get(sc, "right_edge_offset_m", weak), "%.4f") + " / " +
+        f(R.get(sc, "left_edge_offset_m", weak), "%.4f") + " m, 25 % above it " +
+        f(R.get(sc, "right_edge_offset_m", strong), "%.4f") + " / " +
+        f(R.get(sc, "left_edge_offset_m", strong), "%.4f") +
+        " m: the springs, ks + 2 Ki, hold the position against a torque error. What could give a "
+        "centimetre on one side is what moves the position itself, as a linkage of another length "
+        "or an encoder's zero would; the model has neither. What the model lacks is that "
+        "difference measured: the two linkages, and the two motors' angles at one pose, each "
+        "against the other.";
+    rows.push_back(h);
+  }
   // A metric's row: the model and the calibrated model within tol of want.
   auto scalar = [&](const std::string& what, const char* cls, const std::string& criterion,
                     const std::string& thesis, const std::string& sc, const char* m, double want,
@@ -841,10 +965,10 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         "slower, sec. 5.3.2: about 2 m/s), and the stop's hard impact sets the rebounds.";
     rows.push_back(h);
   }
-  int won = 0, won_ideal = 0, eight = 0, like = 0, like_won = 0;
+  int won = 0, won_ideal = 0, eight = 0, like = 0, like_won = 0, signs_won = 0;
   for (const HeldRow& h : rows) {
     if (h.original) ++eight, won += h.ok, won_ideal += h.ok_ideal;
-    if (h.band_won >= 0) ++like, like_won += h.band_won;
+    if (h.band_won >= 0) ++like, like_won += h.band_won, signs_won += h.sign_only && h.band_won;
     const bool missed = (h.band_won >= 0 ? h.band_won == 0 : !h.ok) || h.note_always;
     s += "| " + h.what + " | " + h.cls + " | " + h.criterion + " | " + h.thesis + " | " + h.ideal +
          " | " + h.cal + " | " + h.band + " | " + h.sil + " | " + (h.ok ? "yes" : "no") + " | " +
@@ -854,7 +978,13 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
          " | " + (missed ? h.lacks : std::string("-")) + " |\n";
   }
   s += "\nLike for like, " + std::to_string(like_won) + " of " + std::to_string(like) +
-       " rows are won inside a band narrower than their tolerance. The eight criteria as before: "
+       " rows are won inside a band narrower than their tolerance" +
+       (signs_won ? " (" + std::to_string(signs_won) +
+                        " of them a sign, which the thesis gives "
+                        "without a size: of the rows with a size, " +
+                        std::to_string(like_won - signs_won) + ")"
+                  : std::string()) +
+       ". The eight criteria as before: "
        "the calibrated model wins " +
        std::to_string(won) + " of " + std::to_string(eight) +
        " (the model as it is: " + std::to_string(won_ideal) + ").\n";

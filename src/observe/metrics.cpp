@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "baleka/base/conventions.hpp"
 #include "baleka/control/kinematics.hpp"
@@ -289,6 +290,11 @@ double pearson(const std::vector<double>& a, const std::vector<double>& b) {
   return saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0;
 }
 
+// The figure's near side: the set-point within this of its least radius (m). Its side edges:
+// the set-point's x within kEdgeBand_m of its largest (least), its y more than
+// kCornerMargin_m from its extremes (the corners excepted).
+constexpr double kNearRadiusBand_m = 0.01, kEdgeBand_m = 0.001, kCornerMargin_m = 0.02;
+
 // Everything the metrics are computed from, with the shared analyses done once.
 struct MetricContext {
   const RunRecord& rec;
@@ -306,6 +312,9 @@ struct MetricContext {
   double track_max = 0, track_sq = 0;
   // The foot's largest distance from the trajectory's figure, and its index in fx/fz.
   std::pair<double, std::size_t> path_max{-INFINITY, 0};
+  // Where the figure's set-point is nearest the hip, and on its right and left sides: the mean
+  // of the foot's radius less the set-point's, and of the foot's x outside the set-point's.
+  std::optional<double> near_r_err, edge_right, edge_left;
   // The free swing (on): the true leg angle (rad, anticlockwise from straight down), each step.
   std::vector<double> swing_theta;
   // Force calibration (on): set-point offsets and plateau mean forces.
@@ -359,6 +368,29 @@ struct MetricContext {
     if (opt.tracking && !opt.thesis_table.empty() && rec.foot_x.size() == n) thesis_rhos();
     if (opt.tracking && !opt.figure.empty())
       path_max = max_distance_to_path(opt.figure, fx, fz, 0, fx.size());
+    if (!tx.empty()) side_errors();
+  }
+  void side_errors() {
+    double r_lo = INFINITY, x_lo = INFINITY, x_hi = -INFINITY, y_lo = INFINITY, y_hi = -INFINITY;
+    for (std::size_t i = 0; i < tx.size(); ++i) {
+      r_lo = std::min(r_lo, std::hypot(tx[i], ty[i]));
+      x_lo = std::min(x_lo, tx[i]), x_hi = std::max(x_hi, tx[i]);
+      y_lo = std::min(y_lo, ty[i]), y_hi = std::max(y_hi, ty[i]);
+    }
+    double near = 0, right = 0, left = 0;
+    std::size_t n_near = 0, n_right = 0, n_left = 0;
+    for (std::size_t i = 0; i < tx.size(); ++i) {
+      const double rs = std::hypot(tx[i], ty[i]);
+      if (rs <= r_lo + kNearRadiusBand_m) near += std::hypot(fx[i], fz[i]) - rs, ++n_near;
+      if (ty[i] < y_lo + kCornerMargin_m || ty[i] > y_hi - kCornerMargin_m) continue;
+      if (tx[i] >= x_hi - kEdgeBand_m) right += fx[i] - tx[i], ++n_right;
+      if (tx[i] <= x_lo + kEdgeBand_m) left += tx[i] - fx[i], ++n_left;
+    }
+    auto mean = [](double sum, std::size_t n) {
+      return n ? std::optional<double>(sum / static_cast<double>(n)) : std::nullopt;
+    };
+    near_r_err = mean(near, n_near), edge_right = mean(right, n_right),
+    edge_left = mean(left, n_left);
   }
 
   // rho the thesis's way at the centre of the lead-in and lead-out range, and its band over
@@ -502,6 +534,13 @@ V when(bool c, double v) {
   return c ? V(v) : std::nullopt;
 }
 
+// A length in the definitions' words: "0.01 m".
+std::string metres(double m) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g m", m);
+  return b;
+}
+
 // The registry, in the order summary.json lists the metrics.
 std::vector<MetricDef> make_registry() {
   using C = const MetricContext&;
@@ -621,6 +660,23 @@ std::vector<MetricDef> make_registry() {
          if (c.path_max.second >= c.fx.size()) return std::nullopt;
          return c.fx[c.path_max.second];
        }},
+      {"near_radius_error_m", "m",
+       "mean of the foot's radius less its set-point's where the set-point lies within " +
+           metres(kNearRadiusBand_m) +
+           " of its least radius over the tracking window (the figure's side nearest the hip; "
+           "positive: the leg longer than asked) (tracking)",
+       [](C c) { return c.near_r_err; }},
+      {"right_edge_offset_m", "m",
+       "mean of the foot's x less its set-point's where the set-point's x lies within " +
+           metres(kEdgeBand_m) + " of its largest, its y more than " + metres(kCornerMargin_m) +
+           " from its extremes (the square's right edge, corners excepted; positive: outside "
+           "the figure) (tracking)",
+       [](C c) { return c.edge_right; }},
+      {"left_edge_offset_m", "m",
+       "the same on the left: the set-point's x within " + metres(kEdgeBand_m) +
+           " of its least, the set-point's x less the foot's (positive: outside the figure) "
+           "(tracking)",
+       [](C c) { return c.edge_left; }},
       {"max_tracking_error_m", "m", "largest distance of the foot from its target (tracking)",
        [](C c) { return when(c.opt.tracking, c.track_max); }},
       {"rms_tracking_error_m", "m", "RMS distance of the foot from its target (tracking)",

@@ -253,6 +253,10 @@ std::vector<KeyInfo> declare() {
       "the motors' torque constant (= Ke); the controller assumes 0.08",
       [](const S& s) { return s.run.drive.kt_nm_per_a; },
       [](S& s, double x) { s.run.drive.kt_nm_per_a = s.run.drive.ke_v_s_per_rad = x; }));
+  v.push_back(key_num("drive.motor2_kt_ratio", "", 0.5, 2,
+                      "motor 2's torque constant (= Ke) over motor 1's: a mismatched pair "
+                      "(1: matched; the controller assumes them equal)",
+                      [](S& s) -> double& { return s.run.motor2_kt_ratio; }));
   v.push_back(key_num("drive.kp", "V/A", 0, 100, "DriveWare current-loop Kp",
                       [](S& s) -> double& { return s.run.drive.kp; }));
   v.push_back(key_num("drive.ki", "V/(A ms)", 0, 100, "DriveWare current-loop Ki",

@@ -16,6 +16,14 @@ std::int64_t to_ns(double s) {
   return std::llround(s * 1e9);
 }
 
+// Drive 2's parameters: its motor's torque constant (and back-EMF) scaled.
+DriveParams second_drive(const RunConfig& cfg) {
+  DriveParams p = cfg.drive;
+  p.kt_nm_per_a *= cfg.motor2_kt_ratio;
+  p.ke_v_s_per_rad *= cfg.motor2_kt_ratio;
+  return p;
+}
+
 }  // namespace
 
 Runner::Runner(const RunConfig& cfg, Controller* controller)
@@ -23,7 +31,7 @@ Runner::Runner(const RunConfig& cfg, Controller* controller)
       ctl_(controller),
       plant_(cfg.plant),
       drives_{Drive(cfg.drive, cfg.seed * 2654435761ull + 1),
-              Drive(cfg.drive, cfg.seed * 2654435761ull + 2)},
+              Drive(second_drive(cfg), cfg.seed * 2654435761ull + 2)},
       bus_(cfg.link, cfg.endpoint, cfg.firmware, {&drives_[0], &drives_[1]}, controller, cfg.seed,
            cfg.capture, cfg.ideal_bus, cfg.sil) {
   dt_ns_ = to_ns(cfg.plant.timestep_s);

@@ -48,7 +48,10 @@ struct TimedEvent {
 struct RunConfig {
   PlantParams plant{};
   InitialState init{};
-  DriveParams drive{};
+  DriveParams drive{};  // both drives' (the motors' Kt: drive; motor 2's is scaled below)
+  // Motor 2's torque constant (= Ke) over motor 1's: a mismatched pair of motors or drives
+  // (1: matched). The firmware assumes them equal.
+  double motor2_kt_ratio = 1.0;
   EndpointParams endpoint{};
   LinkParams link{};
   FirmwareParams firmware{};
