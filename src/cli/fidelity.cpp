@@ -798,8 +798,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         "alone). Calibrated, " +
         sizes +
         ", the joints' friction adding to it. A size read off the rig's fig. 9.20 would test the "
-        "leg's mass and the integral's "
-        "stiffness; the thesis prints none.";
+        "leg's mass and the integral's stiffness; the thesis prints none.";
     rows.push_back(h);
   }
   {
@@ -838,8 +837,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
         " mm on the left. The rig's 0.01 m on one side is the asymmetry the thesis puts down to "
         "\"motor driving current loop tuning errors, or mechanical differences between leg "
         "linkages\", and did not measure. A mismatch of the motors' strength does not give it: "
-        "with "
-        "motor 2's torque constant 20 % below motor 1's (drive.motor2_kt_ratio 0.8) the "
+        "with motor 2's torque constant 20 % below motor 1's (drive.motor2_kt_ratio 0.8) the "
         "calibrated square's edges read " +
         f(R.get(sc, "right_edge_offset_m", weak), "%.4f") + " / " +
         f(R.get(sc, "left_edge_offset_m", weak), "%.4f") + " m, 25 % above it " +
