@@ -31,6 +31,12 @@ using Sets = std::vector<std::string>;
 
 // The committed calibration, applied by the "calibrated" column.
 const char* kCalibration = "model.calibration=thesis_rig";
+// A tracking run holds (is stable) where its rho exceeds this.
+constexpr double kStableRho = 0.95;
+// " (unstable)" after a tracking row's cell whose run does not hold.
+std::string unstable_mark(double rho) {
+  return rho > kStableRho ? "" : " (unstable)";
+}
 
 struct Runner {
   std::map<std::string, baleka::Metrics> cache;
@@ -203,9 +209,11 @@ std::string classes_section(Runner& R) {
       "set-point was 0.01 m\"",
       "The same circle (table 9.2's, ks 800 / kd 20, Ki 500) and the same quantity: the foot's "
       "largest distance from its set-point over the turn (max_tracking_error_m); stable where "
-      "rho_x and rho_y exceed 0.95. The fit saw Ki 200's circle only. Most of the deviation is "
-      "the leg's reach: the circle's far side asks for r = 0.45 m, the straight leg, and the "
-      "knee's stop holds the foot short of it. The model as it is deviates at Ki 200 by " +
+      "rho_x and rho_y exceed " +
+          f(kStableRho, "%g") +
+          ". The fit saw Ki 200's circle only. Most of the deviation is "
+          "the leg's reach: the circle's far side asks for r = 0.45 m, the straight leg, and the "
+          "knee's stop holds the foot short of it. The model as it is deviates at Ki 200 by " +
           f(at_stop, "%.4f") + " m with its stop at r = 0.44 m, " + f(past_stop, "%.4f") +
           " m with the stop 5 mm further out (model.reach_m " + f(kReachFurtherM, "%g") +
           "), and the thesis gives no stop: the fit takes the reach from Ki 200's 0.01 m (" +
@@ -221,8 +229,10 @@ std::string classes_section(Runner& R) {
       "The firmware's square table (4000 points, x -0.1..0.1 m, y -0.45..-0.25 m, 5 s a "
       "side: the 2d5d643 tree's own), the circle's law and gains at Ki 500 with kd 20 and with "
       "kd 10, and the thesis reports both tracked, the distortion \"insignificant\": stable "
-      "where rho_x and rho_y exceed 0.95. The fit saw neither square; at kd 10 the damping that "
-      "holds Ki 500 is half the circle's. Its distortion is the next row.");
+      "where rho_x and rho_y exceed " +
+          f(kStableRho, "%g") +
+          ". The fit saw neither square; at kd 10 the damping that "
+          "holds Ki 500 is half the circle's. Its distortion is the next row.");
   row("square at Ki 500: distortion", kLike,
       "sec. 9.8.2: \"The linear distortion can be most clearly seen along the top edge of the "
       "square, at a maximum radius of 0.45 m. This distortion proved to be insignificant at an "
@@ -549,13 +559,14 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     const FidelityBand* b = D.band("circle_ki500", "max_tracking_error_m");
     const FidelityBand* bx = D.band("circle_ki500", "rho_x");
     HeldRow h = new_like_row("circle at Ki 500: stable, max deviation (m)",
-                             "rho_x, rho_y > 0.95; within 0.005 of 0.01", "stable; 0.01 (ch. 11)");
+                             "rho_x, rho_y > " + f(kStableRho, "%g") + "; within 0.005 of 0.01",
+                             "stable; 0.01 (ch. 11)");
     h.ideal = f(rx.first, "%.2f") + " / " + f(ry.first, "%.2f") + "; " + f(ex.first, "%.4f");
     h.cal = f(rx.second, "%.3f") + " / " + f(ry.second, "%.3f") + "; " + f(ex.second, "%.4f");
-    h.ok_ideal = rx.first > 0.95 && ry.first > 0.95 && within(ex.first, 0.01, 0.005);
-    h.ok = rx.second > 0.95 && ry.second > 0.95 && within(ex.second, 0.01, 0.005);
+    h.ok_ideal = rx.first > kStableRho && ry.first > kStableRho && within(ex.first, 0.01, 0.005);
+    h.ok = rx.second > kStableRho && ry.second > kStableRho && within(ex.second, 0.01, 0.005);
     h.band = "rho_x " + band_cell(bx, "%.3f") + "; " + band_cell(b, "%.4f");
-    h.band_won = bx && bx->lo > 0.95 && band_wins(b, 0.01, 0.005);
+    h.band_won = bx && bx->lo > kStableRho && band_wins(b, 0.01, 0.005);
     {
       const double sx = D.sil_value("circle_ki500", "rho_x");
       const double sy = D.sil_value("circle_ki500", "rho_y");
@@ -565,7 +576,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     // What holds Ki 500: the motors' share of the joint friction and the drives' velocity gain.
     const Sets bare = calibrated_with({"model.motor_friction_nm=0"});
     const Sets gain_one = calibrated_with({"drive.velocity_gain=1"});
-    const bool band_stable = bx && bx->lo > 0.95;
+    const bool band_stable = bx && bx->lo > kStableRho;
     const bool holds_value = b && b->lo <= 0.01 && 0.01 <= b->hi;
     std::string first;
     if (!band_stable) {
@@ -617,8 +628,9 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
   {
     // Sec. 9.8.2's squares, ks 800 with kd 20 and 10 at Ki 500: the same law and gains as the
     // circle at Ki 500, and at kd 10 half its damping; the fit saw neither.
-    HeldRow h = new_like_row("square at Ki 500, kd 20 / kd 10: stable", "rho_x, rho_y > 0.95, both",
-                             "stable (sec. 9.8.2)");
+    HeldRow h =
+        new_like_row("square at Ki 500, kd 20 / kd 10: stable",
+                     "rho_x, rho_y > " + f(kStableRho, "%g") + ", both", "stable (sec. 9.8.2)");
     h.ok_ideal = h.ok = true;
     bool band_ok = true;
     std::string unstable;
@@ -632,9 +644,9 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       h.band += sep + band_cell(bx, "%.3f") + " / " + band_cell(by, "%.3f");
       const double sx = D.sil_value(sc, "rho_x"), sy = D.sil_value(sc, "rho_y");
       h.sil += sep + (std::isnan(sx) ? "-" : f(sx, "%.3f") + " / " + f(sy, "%.3f"));
-      h.ok_ideal = h.ok_ideal && rx.first > 0.95 && ry.first > 0.95;
-      h.ok = h.ok && rx.second > 0.95 && ry.second > 0.95;
-      const bool stable = bx && by && bx->lo > 0.95 && by->lo > 0.95;
+      h.ok_ideal = h.ok_ideal && rx.first > kStableRho && ry.first > kStableRho;
+      h.ok = h.ok && rx.second > kStableRho && ry.second > kStableRho;
+      const bool stable = bx && by && bx->lo > kStableRho && by->lo > kStableRho;
       band_ok = band_ok && stable;
       if (!stable) unstable += std::string(unstable.empty() ? "" : " and ") + sc;
     }
@@ -761,7 +773,8 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     // the forces that need to be overcome to raise the leg": a sign, on the held-out circles.
     HeldRow h = new_like_row(
         "circle at Ki 5 / Ki 500: the leg longer than asked near the minimum radius (m)",
-        "positive at both, the circle stable (rho_x > 0.95); the band's lower end above 0",
+        "positive at both, the circle stable (rho_x > " + f(kStableRho, "%g") +
+            "); the band's lower end above 0",
         "longer, no size (sec. 9.8.1)");
     h.sign_only = h.note_always = true;
     h.ok_ideal = h.ok = true;
@@ -773,18 +786,16 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       const FidelityBand* b = D.band(sc, "near_radius_error_m");
       const FidelityBand* bx = D.band(sc, "rho_x");
       const std::string sep = h.ideal.empty() ? "" : "; ";
-      auto cell = [&](double v, double rho) {
-        return f(v, "%.4f") + (rho > 0.95 ? "" : " (unstable)");
-      };
+      auto cell = [&](double v, double rho) { return f(v, "%.4f") + unstable_mark(rho); };
       h.ideal += sep + cell(e.first, rx.first);
       h.cal += sep + cell(e.second, rx.second);
       h.band += sep + band_cell(b, "%.4f");
       const double se = D.sil_value(sc, "near_radius_error_m");
       const double sx = D.sil_value(sc, "rho_x");
       h.sil += sep + (std::isnan(se) ? "-" : cell(se, sx));
-      h.ok_ideal = h.ok_ideal && e.first > 0 && rx.first > 0.95;
-      h.ok = h.ok && e.second > 0 && rx.second > 0.95;
-      band_ok = band_ok && b && b->lo > 0 && bx && bx->lo > 0.95;
+      h.ok_ideal = h.ok_ideal && e.first > 0 && rx.first > kStableRho;
+      h.ok = h.ok && e.second > 0 && rx.second > kStableRho;
+      band_ok = band_ok && b && b->lo > 0 && bx && bx->lo > kStableRho;
       sizes += (sizes.empty() ? "" : " and ") + f(e.second * 1000, "%.1f") + " mm at Ki " +
                std::to_string(ki);
     }
@@ -812,7 +823,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     const auto r = metric(sc, "right_edge_offset_m"), l = metric(sc, "left_edge_offset_m");
     const auto rx = metric(sc, "rho_x");
     auto cell = [&](double right, double left, double rho) {
-      return f(right, "%.4f") + " / " + f(left, "%.4f") + (rho > 0.95 ? "" : " (unstable)");
+      return f(right, "%.4f") + " / " + f(left, "%.4f") + unstable_mark(rho);
     };
     h.ideal = cell(r.first, l.first, rx.first);
     h.cal = cell(r.second, l.second, rx.second);
@@ -1283,21 +1294,22 @@ void circle_tracking_section(FidelityTable& t) {
 // 500 squares on the firmware's law.
 void square_tracking_section(FidelityTable& t) {
   const double sil_rho = t.R.sil("square_d30mm", "rho_x");
-  t.header("Square tracking (9.8.2)",
-           "the model's plant as it is, the tree's own table, the square (4000 points, 5 s a "
-           "side; ctest -R Op31PlaysTheRigsSquare), played by op 31 at the scenario's start, "
-           "held at its first point by op 30 before; its times are 1.3 s later than the "
-           "builtin's. The set-point recorded is the table as the firmware plays it, unclipped "
-           "(the builtin clips it to r = 0.45 m), so \"beyond the reach\" also holds the "
-           "corners' distance out of it. The first three rows are square_d30mm, motors 30 mm "
-           "apart on the thesis law, whose true integral holds Ki 500 on this frictionless "
-           "plant; the firmware runs its own two-sample one, which " +
-               std::string(sil_rho < 0.95 ? "oscillates here (rho_x " + f(sil_rho, "%.2f") +
-                                                "), as on the circle at Ki 500: the column is "
-                                                "that oscillation, not the square's distortion."
-                                          : "holds here too (rho_x " + f(sil_rho, "%.3f") + ").") +
-               " The last two are the thesis's own Ki 500 squares on the firmware's law and the "
-               "model's coaxial motors (square_ki500, square_ki500_kd10).");
+  t.header(
+      "Square tracking (9.8.2)",
+      "the model's plant as it is, the tree's own table, the square (4000 points, 5 s a "
+      "side; ctest -R Op31PlaysTheRigsSquare), played by op 31 at the scenario's start, "
+      "held at its first point by op 30 before; its times are 1.3 s later than the "
+      "builtin's. The set-point recorded is the table as the firmware plays it, unclipped "
+      "(the builtin clips it to r = 0.45 m), so \"beyond the reach\" also holds the "
+      "corners' distance out of it. The first three rows are square_d30mm, motors 30 mm "
+      "apart on the thesis law, whose true integral holds Ki 500 on this frictionless "
+      "plant; the firmware runs its own two-sample one, which " +
+          std::string(sil_rho < kStableRho ? "oscillates here (rho_x " + f(sil_rho, "%.2f") +
+                                                 "), as on the circle at Ki 500: the column is "
+                                                 "that oscillation, not the square's distortion."
+                                           : "holds here too (rho_x " + f(sil_rho, "%.3f") + ").") +
+          " The last two are the thesis's own Ki 500 squares on the firmware's law and the "
+          "model's coaxial motors (square_ki500, square_ki500_kd10).");
   const Sets d0 = {"model.motor_spacing_m=0"};
   const SquareErrors q30 = t.R.square({}), q0 = t.R.square(d0);
   t.row(
