@@ -271,3 +271,65 @@ TEST(Plot, ThePathMarksTheLargestDistortionWhereTheMetricPutsIt) {
   EXPECT_GT(ysum / n, h / 2) << "the mark is not by the far (lower) edge";
   fs::remove_all(dir);
 }
+
+// The path's two axes are one quantity, metres across and up, drawn at one scale: the
+// circle of table 9.2 (0.1 m radius, within the leg's reach, so played unclipped) spans as
+// many pixels up as across, and a grid step is as long both ways. At the figures' old fixed
+// 1000 x 500 it drew an ellipse 460 px wide and 265 px tall.
+TEST(Plot, ThePathIsDrawnAtOneScaleSoTheCircleIsRound) {
+  const fs::path dir = fs::temp_directory_path() / ("baleka_pathscale_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const Scenario sc =
+      load_scenario(std::string(BALEKA_TEST_DATA_DIR) + "/../../scenarios/circle_ki200.yaml");
+  ASSERT_EQ(testing_runs::run_to(sc, (dir / "c").string()).status, RunStatus::done);
+  int w = 0, h = 0;
+  const std::vector<unsigned char> img =
+      read_png((dir / "c" / "plots" / "path.png").string(), &w, &h);
+  ASSERT_EQ(w, 1000);
+  auto is = [&](int x, int y, int r, int g, int b) {
+    const unsigned char* p = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+    return std::abs(p[0] - r) < 25 && std::abs(p[1] - g) < 25 && std::abs(p[2] - b) < 25;
+  };
+  auto blue = [&](int x, int y) { return is(x, y, 31, 89, 191); };  // the set-point's colour
+  // The legend's swatch: the rightmost run of 15 blue pixels in a row (the circle's top and
+  // bottom have runs too, further left); the circle: blue left of it.
+  int swatch = -1;
+  for (int y = 0; y < h; ++y) {
+    int run = 0;
+    for (int x = 0; x < w; ++x) {
+      run = blue(x, y) ? run + 1 : 0;
+      if (run >= 15) swatch = std::max(swatch, x - run + 1);
+    }
+  }
+  ASSERT_GT(swatch, w / 2) << "no legend swatch for the set-point";
+  int x0 = w, x1 = -1, y0 = h, y1 = -1;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < swatch - 4; ++x)
+      if (blue(x, y))
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+  ASSERT_GT(x1 - x0, 200) << "no circle drawn";
+  // Round to a pixel and a half either way (the line is 2 px wide, its ends antialiased).
+  EXPECT_NEAR(x1 - x0, y1 - y0, 3)
+      << "the circle is " << x1 - x0 << " px wide, " << y1 - y0 << " px tall";
+  // The grid: its lines (grey, blended with the pane to about 219) cross a row and a column
+  // near the circle's centre; the shortest gap between two is one step, as long both ways.
+  auto grey = [&](int x, int y) {
+    const unsigned char* p = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+    return std::abs(p[0] - p[1]) < 4 && std::abs(p[1] - p[2]) < 4 && p[0] >= 200 && p[0] <= 235;
+  };
+  auto step = [&](bool across) {
+    std::vector<int> at;
+    const int c = across ? (y0 + y1) / 2 + 20 : (x0 + x1) / 2 + 20;
+    for (int i = 0; i < (across ? swatch - 4 : h); ++i)
+      if (across ? grey(i, c) : grey(c, i))
+        if (at.empty() || i > at.back() + 2) at.push_back(i);
+    int least = w;
+    for (std::size_t k = 1; k < at.size(); ++k) least = std::min(least, at[k] - at[k - 1]);
+    return at.size() >= 3 ? least : -1;
+  };
+  const int sx = step(true), sy = step(false);
+  ASSERT_GT(sx, 20) << "no grid across";
+  ASSERT_GT(sy, 20) << "no grid up";
+  EXPECT_NEAR(sx, sy, 2) << "a grid step is " << sx << " px across, " << sy << " up";
+  fs::remove_all(dir);
+}

@@ -47,8 +47,8 @@ struct Fig {
       axis(1, f->range[1][0], f->range[1][1]);
     }
   }
-  void axis(int k, double lo, double hi) {
-    const Axis a = round_axis(lo, hi);
+  void axis(int k, double lo, double hi) { set_axis(k, round_axis(lo, hi)); }
+  void set_axis(int k, const Axis& a) {
     // MuJoCo places the ticks in float arithmetic, which leaves the zero tick a few 1e-9 off
     // and, below zero, prints it as -0: the axis moved up by 1e-4 of a step (under a pixel)
     // makes it a positive few 1e-6, printed 0.
@@ -182,6 +182,46 @@ std::vector<double> moving_mean(const std::vector<double>& t, const std::vector<
 double range_of(const std::vector<double>& v, bool hi) {
   if (v.empty()) return 0;
   return hi ? *std::max_element(v.begin(), v.end()) : *std::min_element(v.begin(), v.end());
+}
+
+// A figure whose two axes are one quantity (the foot's path, metres across and up) at one
+// scale, so that a circle draws round: one round step for both axes, and the image's height
+// chosen so that the axes hold as many pixels a step up as across. MuJoCo reports where it
+// drew the axes (xaxispixel, yaxispixel); the rows outside them (title, labels) stay as they
+// are, and the y labels' width moves the axes only when the y range changes, so a few draws
+// settle it. Where that height would leave [half the renderer's height, all of it], the
+// shorter way is widened by whole steps. `pad` (data units) is kept round the data.
+void write_to_one_scale(FigureRenderer& R, Fig& f, const std::string& path, double pad) {
+  f.f->flg_extend = 0;
+  const double x0 = f.xlo - pad, x1 = f.xhi + pad, y0 = f.ylo - pad, y1 = f.yhi + pad;
+  const double step = round_axis(0, std::max(x1 - x0, y1 - y0), 8).step;
+  long ix0 = std::lround(std::floor(x0 / step + 1e-9)),
+       ix1 = std::lround(std::ceil(x1 / step - 1e-9));
+  long iy0 = std::lround(std::floor(y0 / step + 1e-9)),
+       iy1 = std::lround(std::ceil(y1 / step - 1e-9));
+  auto widen = [](long* lo, long* hi, long by) { *lo -= by / 2, *hi += by - by / 2; };
+  const int max_h = R.height(), min_h = max_h / 2;
+  int h = max_h;
+  for (int pass = 0; pass < 6; ++pass) {
+    const long nx = std::max(1L, ix1 - ix0), ny = std::max(1L, iy1 - iy0);
+    f.set_axis(0, Axis{ix0 * step, ix1 * step, step, static_cast<int>(nx) + 1});
+    f.set_axis(1, Axis{iy0 * step, iy1 * step, step, static_cast<int>(ny) + 1});
+    R.draw(f.f.get(), h);
+    const int pw = f.f->xaxispixel[1] - f.f->xaxispixel[0] + 1;
+    const int margin = h - (f.f->yaxispixel[1] - f.f->yaxispixel[0] + 1);
+    const double want = static_cast<double>(pw) * ny / nx;  // the axes' height at one scale
+    if (want + margin > max_h) {
+      widen(&ix0, &ix1, std::lround(std::ceil(pw * ny / static_cast<double>(max_h - margin))) - nx);
+    } else if (want + margin < min_h) {
+      widen(&iy0, &iy1,
+            std::lround(std::ceil(nx * (min_h - margin) / static_cast<double>(pw))) - ny);
+    } else {
+      const int next = margin + static_cast<int>(std::lround(want));
+      if (next == h) break;
+      h = next;
+    }
+  }
+  R.write(f.f.get(), path, h);
 }
 
 }  // namespace
@@ -334,8 +374,9 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
                {y - a, y + a, y, y + a, y - a, y, q.y});
       }
     }
-    f.yrange(lo - 0.02, hi + 0.02);
-    save(f, "path.png");
+    const std::string p = dir + "/path.png";
+    write_to_one_scale(renderer(o.width, o.width * 4 / 5), f, p, 0.02);
+    out.push_back(p);
   }
   return out;
 }

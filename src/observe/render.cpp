@@ -141,6 +141,7 @@ struct FigureRenderer::Impl {
   mjModel* m = nullptr;
   mjrContext con;
   mjrRect vp{0, 0, 0, 0};
+  int drawn_h = 0;  // rows of the last figure, from the bottom of the buffer
   std::vector<unsigned char> rgb;
 };
 
@@ -173,7 +174,14 @@ FigureRenderer::~FigureRenderer() {
   mj_deleteModel(p_->m);
 }
 
-void FigureRenderer::draw(mjvFigure_* fig) {
+int FigureRenderer::width() const {
+  return p_->vp.width;
+}
+int FigureRenderer::height() const {
+  return p_->vp.height;
+}
+
+void FigureRenderer::draw(mjvFigure_* fig, int height) {
   ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
@@ -191,15 +199,16 @@ void FigureRenderer::draw(mjvFigure_* fig) {
       widest = std::max(widest, w);
     }
   const int W = p_->vp.width, H = p_->vp.height;
+  const int h = height > 0 ? std::min(height, H) : H;
   const int side = named.empty() ? 0 : std::min(W * 2 / 5, widest + 44);
   const int keep = fig->flg_legend;
   fig->flg_legend = 0;
-  mjr_figure(mjrRect{0, 0, W - side, H}, fig, &p_->con);
+  mjr_figure(mjrRect{0, 0, W - side, h}, fig, &p_->con);
   fig->flg_legend = keep;
   const int line_h = p_->con.charHeight + 6;
   for (std::size_t k = 0; k < named.size(); ++k) {
     const int l = named[k];
-    const int y = H - 40 - static_cast<int>(k + 1) * line_h;
+    const int y = h - 40 - static_cast<int>(k + 1) * line_h;
     if (y < 10) break;
     const float* c = fig->linergb[l];
     mjr_rectangle(mjrRect{W - side + 4, y + line_h / 2 - 2, 22, 4}, c[0], c[1], c[2], 1);
@@ -207,12 +216,13 @@ void FigureRenderer::draw(mjvFigure_* fig) {
     mjr_text(mjFONT_NORMAL, fig->linename[l], &p_->con, static_cast<float>(W - side + 32) / W,
              static_cast<float>(y + 3) / H, 0.1f, 0.1f, 0.1f);
   }
-  mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
+  p_->drawn_h = h;
+  mjr_readPixels(p_->rgb.data(), nullptr, mjrRect{0, 0, W, h}, &p_->con);
 }
 
-void FigureRenderer::write(mjvFigure_* fig, const std::string& path) {
-  draw(fig);
-  write_png(path, p_->rgb.data(), p_->vp.width, p_->vp.height, true);
+void FigureRenderer::write(mjvFigure_* fig, const std::string& path, int height) {
+  draw(fig, height);
+  write_png(path, p_->rgb.data(), p_->vp.width, p_->drawn_h, true);
 }
 
 namespace {
@@ -318,15 +328,17 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
     txt(buf, W - right + 64, y);
   }
   if (!zlabel.empty()) txt(zlabel, std::max(0, W - 5 - width(zlabel)), bottom + gh + 10);
+  p_->drawn_h = H;
   mjr_readPixels(p_->rgb.data(), nullptr, p_->vp, &p_->con);
   write_png(path, p_->rgb.data(), W, H, true);
 }
 
 void FigureRenderer::last_pixels(std::vector<unsigned char>* out) const {
   const std::size_t row = static_cast<std::size_t>(3) * p_->vp.width;
-  out->resize(p_->rgb.size());
-  for (int y = 0; y < p_->vp.height; ++y)
-    std::memcpy(out->data() + row * y, p_->rgb.data() + row * (p_->vp.height - 1 - y), row);
+  const int h = p_->drawn_h;
+  out->resize(row * h);
+  for (int y = 0; y < h; ++y)
+    std::memcpy(out->data() + row * y, p_->rgb.data() + row * (h - 1 - y), row);
 }
 
 std::string make_video(const std::filesystem::path& dir, double fps) {

@@ -71,10 +71,13 @@ class FigureRenderer {
   ~FigureRenderer();
   FigureRenderer(const FigureRenderer&) = delete;
   FigureRenderer& operator=(const FigureRenderer&) = delete;
-  // Draw the figure over the whole image (pixels: last_pixels), or draw and write it as PNG
-  // (throws OutputError if it cannot be written).
-  void draw(mjvFigure_* fig);
-  void write(mjvFigure_* fig, const std::string& path);
+  // Draw the figure over the whole image, or over its bottom `height` rows (pixels:
+  // last_pixels, that many rows), or draw and write it as PNG (throws OutputError if it
+  // cannot be written). MuJoCo leaves the axes' pixel extent in fig->xaxispixel/yaxispixel.
+  void draw(mjvFigure_* fig, int height = 0);
+  void write(mjvFigure_* fig, const std::string& path, int height = 0);
+  int width() const;
+  int height() const;
   // A heat map with labels, drawn with MuJoCo's rectangles and fonts.
   void write_heat_map(const std::string& path, const std::string& title, const std::string& xlabel,
                       const std::string& ylabel, const std::vector<std::string>& xs,
