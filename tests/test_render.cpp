@@ -333,3 +333,47 @@ TEST(Plot, ThePathIsDrawnAtOneScaleSoTheCircleIsRound) {
   EXPECT_NEAR(sx, sy, 2) << "a grid step is " << sx << " px across, " << sy << " up";
   fs::remove_all(dir);
 }
+
+// The prediction chart sets each band where its numbers put it on the one axis of change
+// from the fit's value: a band of -50..+50 % spans the axis (which widens to 50 % to hold
+// it), one of 0..+10 % starts at the fit's value and is a tenth as long, and a fit's value
+// of 0, which has no %, has no bar.
+TEST(Plot, TheBandChartDrawsEachBandWhereItsPercentagesPutIt) {
+  const fs::path dir = fs::temp_directory_path() / ("baleka_bands_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  const std::string png = (dir / "bands.png").string();
+  write_band_chart(png, "bands",
+                   {{"wide", 1, 1, 0.5, 1.5}, {"narrow", 2, 2.1, 2, 2.2}, {"zero", 0, 0.1, -1, 1}});
+  int w = 0, h = 0;
+  const std::vector<unsigned char> img = read_png(png, &w, &h);
+  auto blue = [&](int x, int y) {
+    const unsigned char* p = &img[(static_cast<std::size_t>(y) * w + x) * 3];
+    return std::abs(p[0] - 31) < 25 && std::abs(p[1] - 89) < 25 && std::abs(p[2] - 191) < 25;
+  };
+  // The bars, top to bottom: each a band of rows holding blue, and its x extent.
+  struct Bar {
+    int x0 = 1 << 30, x1 = -1;
+  };
+  std::vector<Bar> bars;
+  bool in = false;
+  for (int y = 0; y < h; ++y) {
+    Bar b;
+    for (int x = 0; x < w; ++x)
+      if (blue(x, y)) b.x0 = std::min(b.x0, x), b.x1 = std::max(b.x1, x);
+    if (b.x1 < 0) {
+      in = false;
+      continue;
+    }
+    if (!in) bars.push_back(b);
+    in = true;
+    bars.back().x0 = std::min(bars.back().x0, b.x0),
+    bars.back().x1 = std::max(bars.back().x1, b.x1);
+  }
+  ASSERT_EQ(bars.size(), 2u) << "a bar for each band with a %, none for the fit's value of 0";
+  const double span = bars[0].x1 - bars[0].x0, centre = 0.5 * (bars[0].x0 + bars[0].x1);
+  // The axis takes the middle third of the image or more: the wide band fills it.
+  ASSERT_GT(span, 0.33 * w) << "the -50..+50 % band does not span the axis";
+  EXPECT_NEAR(bars[1].x0, centre, 3) << "the 0..+10 % band does not start at the fit's value";
+  EXPECT_NEAR((bars[1].x1 - bars[1].x0) / span, 0.1, 0.01);
+  fs::remove_all(dir);
+}

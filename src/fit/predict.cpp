@@ -378,32 +378,29 @@ void write_prediction(const Prediction& p, const std::string& dir_s) {
     md += "| " + b.scenario + " | " + b.metric + " | " + g(b.nominal) + " | " + g(b.median) +
           " | " + g(b.lo) + " to " + g(b.hi) + " | " + std::to_string(b.n) + " |\n";
   write_file((fs::path(dir) / "predict.md").string(), md);
-  // A plot per scenario: each metric that varies over the samples as a vertical bar from its
-  // 5 % to its 95 % point, over its value at the fit's values (1: the fit's own), the legend
-  // naming it; the medians joined.
-  std::map<std::string, std::vector<const MetricBand*>> by;
+  // A plot per scenario: a row per metric that varies over the samples, its band and median
+  // against its value at the fit's values; those that do not vary are counted.
+  std::map<std::string, std::vector<BandRow>> by;
+  std::map<std::string, int> flat;
   std::vector<std::string> order;
   for (const MetricBand& b : p.bands) {
-    if (!by.count(b.scenario)) order.push_back(b.scenario);
-    if (std::isfinite(b.nominal) && b.nominal != 0 && b.hi > b.lo) by[b.scenario].push_back(&b);
+    if (!by.count(b.scenario) && !flat.count(b.scenario)) order.push_back(b.scenario);
+    if (b.hi > b.lo)
+      by[b.scenario].push_back({b.metric, b.nominal, b.median, b.lo, b.hi});
+    else
+      ++flat[b.scenario];
   }
   for (const std::string& sc : order) {
-    std::vector<Line> lines;
-    Line med{"median", {}, {}};
-    int k = 0;
-    for (const MetricBand* b : by[sc]) {
-      if (++k > 12) break;
-      const double a = std::fabs(b->nominal);
-      lines.push_back(
-          {std::to_string(k) + ": " + b->metric, {1.0 * k, 1.0 * k}, {b->lo / a, b->hi / a}});
-      med.x.push_back(k);
-      med.y.push_back(b->median / a);
-    }
-    if (k == 0) continue;
-    lines.insert(lines.begin(), med);
-    write_lines_plot((fs::path(dir) / "plots" / (sc + ".png")).string(),
-                     sc + ": 90 % bands over the value at the fit's values",
-                     "metric (the legend's number)", lines);
+    if (by[sc].empty()) continue;
+    const int n = flat.count(sc) ? flat[sc] : 0;
+    write_band_chart(
+        (fs::path(dir) / "plots" / (sc + ".png")).string(),
+        sc + ": each metric's 90 % band over " + std::to_string(p.samples.size()) +
+            " parameter sets",
+        by[sc],
+        "bar: the 90 % band; orange mark: the median; dark line: the fit's value" +
+            (n ? "; " + std::to_string(n) + " metrics that do not vary are in predict.md"
+               : std::string()));
   }
   write_marker(dirp, ResultKind::predict, true);
 }

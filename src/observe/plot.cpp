@@ -413,6 +413,11 @@ void write_heat_map(const std::string& path, const std::string& title, const std
   R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value, zlabel, limits);
 }
 
+void write_band_chart(const std::string& path, const std::string& title,
+                      const std::vector<BandRow>& rows, const std::string& note) {
+  renderer(1150, 1000).write_band_chart(path, title, note, rows);
+}
+
 void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,
                       const std::vector<Panel>& panels, int cols, int pw, int ph,
                       const Limits& limits) {

@@ -62,6 +62,18 @@ void write_heat_map(const std::string& path, const std::string& title, const std
                     const std::vector<std::string>& ys, const std::vector<double>& value,
                     const std::string& zlabel = "", const Limits& limits = {});
 
+// A forest plot of predictions, a row per metric: its 90 % band as a bar and its median as
+// a mark, on one axis of the change from the fit's value (% of it; the axis widens to hold
+// the bands up to +-200 %, a band beyond it is cut with an arrow), the row's numbers beside
+// it. A fit's value of 0 has no %: that row has its numbers only. Rows past what the image
+// holds are counted under it.
+struct BandRow {
+  std::string label;
+  double nominal = 0, median = 0, lo = 0, hi = 0;  // the fit's value, median, 5 % and 95 %
+};
+void write_band_chart(const std::string& path, const std::string& title,
+                      const std::vector<BandRow>& rows, const std::string& note = "");
+
 // One panel per (label, t, x) series, for grids such as fig. 9.8's drops, on one shared y scale.
 struct Panel {
   std::string label;

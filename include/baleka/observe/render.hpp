@@ -17,6 +17,8 @@ struct mjvFigure_;
 
 namespace baleka {
 
+struct BandRow;  // plot.hpp
+
 struct FrameOptions {
   int width = 640, height = 480;
   std::string camera = "side";  // a model camera name, or "free"
@@ -84,6 +86,10 @@ class FigureRenderer {
                       const std::vector<std::string>& ys, const std::vector<double>& value,
                       const std::string& zlabel,
                       const std::vector<std::pair<std::string, double>>& limits);
+  // A forest plot of predictions (write_band_chart in plot.hpp says what it shows), drawn
+  // in the bottom rows of the buffer that its rows need.
+  void write_band_chart(const std::string& path, const std::string& title, const std::string& note,
+                        const std::vector<BandRow>& rows);
   // The last figure's pixels, RGB, rows top first.
   void last_pixels(std::vector<unsigned char>* out) const;
 
