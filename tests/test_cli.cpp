@@ -278,18 +278,20 @@ TEST(Cli, CompareSetsRunsSideBySideLabelledByWhatSeparatesThem) {
           &out),
       0)
       << out;
+  // The stiff run is checked against a bound the soft one lacks, which separates them too.
   ASSERT_EQ(run("run " + kData + "/tiny.yaml --out " + (d / "stiff").string() + " --set " + stiff +
-                    "=1200",
+                    "=1200 --set expect.min_leg_radius_m.min=0.1",
                 &out),
             0)
       << out;
   const std::string both = (d / "soft").string() + " " + (d / "stiff").string();
   ASSERT_EQ(run("compare " + both + " --out " + (d / "c").string(), &out), 0) << out;
-  // Each run is labelled by the one key that separates them, in its resolved form.
-  EXPECT_NE(out.find("run 1: " + (d / "soft").string() + ": controller.phases.0.radial.ks=300"),
-            std::string::npos)
+  // Each run is labelled by the one key of its physics that separates them (not by its
+  // expect: block's bound), shortened to its last two parts: the whole key is listed below.
+  EXPECT_NE(out.find("run 1: " + (d / "soft").string() + ": radial.ks=300\n"), std::string::npos)
       << out;
-  EXPECT_NE(out.find("controller.phases.0.radial.ks=1200"), std::string::npos) << out;
+  EXPECT_NE(out.find("run 2: " + (d / "stiff").string() + ": radial.ks=1200\n"), std::string::npos)
+      << out;
   // A stiffer leg squats less: the difference has the sign physics gives it.
   const std::size_t row = out.find("| min_leg_radius_m | m |");
   ASSERT_NE(row, std::string::npos) << out;
@@ -298,6 +300,7 @@ TEST(Cli, CompareSetsRunsSideBySideLabelledByWhatSeparatesThem) {
   EXPECT_NE(out.find("| sim_time_s | s | 0.4 | 0.4 (same) |"), std::string::npos) << out;
   const std::string md = slurp(d / "c/compare.md");
   EXPECT_NE(md.find("- `controller.phases.0.radial.ks`: 300 1200"), std::string::npos) << md;
+  EXPECT_NE(md.find("- `expect.min_leg_radius_m.min`: 0.15 0.1"), std::string::npos) << md;
   EXPECT_NE(md.find("![body_z](plots/body_z.png)"), std::string::npos) << md;
   EXPECT_EQ(slurp(d / "c/plots/body_z.png").substr(1, 3), "PNG");
   // Again into its own directory; not into a user's; not from a directory that is no result.

@@ -138,6 +138,15 @@ void FrameRenderer::write(const std::string& path) const {
   write_png(path, top_down_.data(), p_->vp.width, p_->vp.height, false);
 }
 
+namespace {
+// A string's width in pixels in the context's normal font.
+int text_width(const mjrContext& con, const std::string& t) {
+  int w = 0;
+  for (char c : t) w += con.charWidth[static_cast<unsigned char>(c) & 0x7f];
+  return w;
+}
+}  // namespace
+
 struct FigureRenderer::Impl {
   mjModel* m = nullptr;
   mjrContext con;
@@ -194,10 +203,7 @@ void FigureRenderer::draw(mjvFigure_* fig, int height) {
     for (int l = 0; l < mjMAXLINE; ++l) {
       if (fig->linepnt[l] <= 0 || fig->linename[l][0] == '\0') continue;
       named.push_back(l);
-      int w = 0;
-      for (const char* c = fig->linename[l]; *c; ++c)
-        w += p_->con.charWidth[static_cast<unsigned char>(*c) & 0x7f];
-      widest = std::max(widest, w);
+      widest = std::max(widest, text_width(p_->con, fig->linename[l]));
     }
   const int W = p_->vp.width, H = p_->vp.height;
   const int h = height > 0 ? std::min(height, H) : H;
@@ -213,8 +219,14 @@ void FigureRenderer::draw(mjvFigure_* fig, int height) {
     if (y < 10) break;
     const float* c = fig->linergb[l];
     mjr_rectangle(mjrRect{W - side + 4, y + line_h / 2 - 2, 22, 4}, c[0], c[1], c[2], 1);
+    // A name longer than the strip (at most two fifths of the image) is cut, with "...".
+    std::string name = fig->linename[l];
+    if (text_width(p_->con, name) > side - 36) {
+      while (!name.empty() && text_width(p_->con, name + "...") > side - 36) name.pop_back();
+      name += "...";
+    }
     mjr_rectangle(p_->vp, 1, 1, 1, 0);  // mjr_text draws in the last viewport set
-    mjr_text(mjFONT_NORMAL, fig->linename[l], &p_->con, static_cast<float>(W - side + 32) / W,
+    mjr_text(mjFONT_NORMAL, name.c_str(), &p_->con, static_cast<float>(W - side + 32) / W,
              static_cast<float>(y + 3) / H, 0.1f, 0.1f, 0.1f);
   }
   p_->drawn_h = h;
@@ -289,11 +301,7 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   const int xstep = std::max(1, (nx * (static_cast<int>(widest) * 8 + 8) + gw - 1) / gw);
   const int ystep = std::max(1, (ny * 18 + gh - 1) / gh);
   // x labels centred under their cells.
-  auto width = [&](const std::string& t) {
-    int w = 0;
-    for (char c : t) w += p_->con.charWidth[static_cast<unsigned char>(c) & 0x7f];
-    return w;
-  };
+  auto width = [&](const std::string& t) { return text_width(p_->con, t); };
   for (int i = 0; i < nx; i += xstep) {
     const std::string& x = xs[static_cast<std::size_t>(i)];
     txt(x, left + i * gw / nx + gw / nx / 2 - width(x) / 2, bottom - 22);
@@ -343,11 +351,7 @@ void FigureRenderer::write_band_chart(const std::string& path, const std::string
   const int shown = std::min(static_cast<int>(rows.size()), (Hmax - top - bottom) / row_h);
   const int H = top + bottom + shown * row_h;
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
-  auto width = [&](const std::string& t) {
-    int w = 0;
-    for (char c : t) w += p_->con.charWidth[static_cast<unsigned char>(c) & 0x7f];
-    return w;
-  };
+  auto width = [&](const std::string& t) { return text_width(p_->con, t); };
   // mjr_text draws in the last viewport set; an invisible full-size rectangle restores it.
   auto txt = [&](const std::string& t, int x, int y, float grey = 0.05f) {
     mjr_rectangle(p_->vp, 1, 1, 1, 0);

@@ -162,18 +162,41 @@ Comparison compare_runs(const std::vector<std::string>& dirs) {
       }
     }
   }
-  // Labels: the separating keys (the first three), else the folder's name; unique.
+  // Labels: the separating keys (the first three), else the folder's name; unique. The
+  // name and the expect: block's bounds say what a run is called and checked against, not
+  // what it is, so they label only when nothing else separates the runs. Each key is
+  // shortened to its last two parts (radial.ki), or as many more as tell it from the others.
+  std::vector<std::string> labelling;
+  for (const std::string& k : c.differing)
+    if (k != "name" && k.rfind("expect.", 0) != 0) labelling.push_back(k);
+  if (labelling.empty())
+    for (const std::string& k : c.differing)
+      if (k != "name") labelling.push_back(k);
+  auto tail = [](const std::string& k, int parts) {
+    std::size_t at = k.size();
+    for (int n = 0; n < parts && at != std::string::npos && at > 0; ++n) at = k.rfind('.', at - 1);
+    return at == std::string::npos ? k : k.substr(at + 1);
+  };
+  auto short_key = [&](const std::string& k) {
+    for (int parts = 2;; ++parts) {
+      const std::string t = tail(k, parts);
+      if (t == k || std::none_of(labelling.begin(), labelling.end(), [&](const std::string& o) {
+            return o != k && tail(o, parts) == t;
+          }))
+        return t;
+    }
+  };
   for (ComparedRun& r : c.runs) {
     std::string l;
     std::size_t shown = 0;
-    for (const std::string& k : c.differing) {
-      if (k == "name" && c.differing.size() > 1) continue;
+    for (const std::string& k : labelling) {
       if (shown == 3) {
         l += " ...";
         break;
       }
       const auto it = r.keys.find(k);
-      l += (l.empty() ? "" : " ") + k + "=" + (it == r.keys.end() ? "(none)" : it->second);
+      l += (l.empty() ? "" : " ") + short_key(k) + "=" +
+           (it == r.keys.end() ? "(none)" : it->second);
       ++shown;
     }
     r.label = l.empty() ? fs::path(r.dir).lexically_normal().filename().string() : l;
