@@ -642,10 +642,12 @@ class Fitting {
       }
       if (std::isinf(pr.sigma))
         res.warnings.push_back(pr.key + ": the data do not constrain it");
-      else if (pr.sigma > 0.5 * (f.parameters[k].hi - f.parameters[k].lo))
-        res.warnings.push_back(pr.key + ": barely constrained (sigma " + number_text(pr.sigma) +
-                               " over a range of " +
-                               number_text(f.parameters[k].hi - f.parameters[k].lo) + ")");
+      else if (pr.sigma > 0.5 * (f.parameters[k].hi - f.parameters[k].lo)) {
+        char b[96];  // to the table's three digits (fit.yaml holds the sigma whole)
+        std::snprintf(b, sizeof b, ": barely constrained (sigma %.3g over a range of %.3g)",
+                      pr.sigma, f.parameters[k].hi - f.parameters[k].lo);
+        res.warnings.push_back(pr.key + b);
+      }
     }
     for (std::size_t k = 0; k < n; ++k)
       for (std::size_t j = k + 1; j < n; ++j)
