@@ -53,8 +53,8 @@ targets:
   - {scenario: circle, chi2_start: 0.0480855497148669, chi2_best: 8.210608073901276e-07, max_tracking_error_m: 0.009995469379713025}
 warnings:
   - "the data do not determine a combination of drive.encoder_noise_counts"
-  - "model.motor_friction_nm: barely constrained (sigma 1.4025218891771645 over a range of 1)"
-  - "model.knee_friction_nm: barely constrained (sigma 1.5262237020619127 over a range of 1)"
+  - "model.motor_friction_nm: barely constrained (sigma 1.4 over a range of 1)"
+  - "model.knee_friction_nm: barely constrained (sigma 1.53 over a range of 1)"
   - "drive.encoder_noise_counts: the data do not constrain it"
   - "model.motor_friction_nm and model.knee_friction_nm: correlation -0.995, the data can hardly tell them apart"
   - "model.reach_m and drive.encoder_noise_counts: correlation 1, the data can hardly tell them apart"

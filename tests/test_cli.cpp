@@ -353,7 +353,7 @@ TEST(Cli, ARunWithoutOutKeepsTheEarlierResultUnderItsTime) {
   EXPECT_NE(slurp(d / "out/tiny/summary.json"), first);
   // compare reads the two as a baseline and a change.
   EXPECT_EQ(testing_process::run(cd + "compare " + kept + " out/tiny", &out), 0) << out;
-  EXPECT_NE(out.find("controller.phases.0.radial.ks=1000"), std::string::npos) << out;
+  EXPECT_NE(out.find("run 2: out/tiny: radial.ks=1000\n"), std::string::npos) << out;
   fs::remove_all(d);
 }
 

@@ -192,6 +192,12 @@ double range_of(const std::vector<double>& v, bool hi) {
 // settle it. Where that height would leave [half the renderer's height, all of it], the
 // shorter way is widened by whole steps. `pad` (data units) is kept round the data.
 void write_to_one_scale(FigureRenderer& R, Fig& f, const std::string& path, double pad) {
+  if (!(f.xhi >= f.xlo && f.yhi >= f.ylo && std::isfinite(f.xhi - f.xlo) &&
+        std::isfinite(f.yhi - f.ylo))) {  // nothing to scale: the axes as any figure's
+    f.finish();
+    R.write(f.f.get(), path, R.height() * 5 / 8);
+    return;
+  }
   f.f->flg_extend = 0;
   const double x0 = f.xlo - pad, x1 = f.xhi + pad, y0 = f.ylo - pad, y1 = f.yhi + pad;
   const double step = round_axis(0, std::max(x1 - x0, y1 - y0), 8).step;
