@@ -253,7 +253,8 @@ struct Plots {
       }
     // Each panel's axes from what it shows (MuJoCo's own extension only ever grows from
     // [0, 1]), on round ticks, few of them: each label is text, which software OpenGL draws
-    // slowly.
+    // slowly. A quarter of the time span is left empty on the right, where MuJoCo puts the
+    // legend: over the newest data it hid them.
     for (mjvFigure& f : fig) {
       double xlo = 1e300, xhi = -1e300, ylo = 1e300, yhi = -1e300;
       for (int l = 0; l < 4; ++l)
@@ -266,7 +267,7 @@ struct Plots {
       if (xhi < xlo) continue;
       f.flg_extend = 0;
       f.range[0][0] = static_cast<float>(xlo);
-      f.range[0][1] = static_cast<float>(std::max(xhi, xlo + 1e-3));
+      f.range[0][1] = static_cast<float>(xhi + 0.25 * std::max(xhi - xlo, 1e-3));
       const baleka::Axis y = baleka::round_axis(ylo, yhi, 3);
       f.range[1][0] = static_cast<float>(y.lo);
       f.range[1][1] = static_cast<float>(y.hi);
@@ -615,18 +616,22 @@ class LiveView {
       faults += fmt("%g CRC errors", static_cast<double>(r.firmware().counters().crc_errors));
     std::vector<WindowText> text(1);
     text[0].x = text[0].y = 10;
-    text[0].lines = {
-        "time      " + fmt("%.3f s", ses.time_s()) +
-            (paused_      ? "  (paused_)"
-             : ses.done() ? "  (end)"
-                          : ""),
-        "speed_     " + speed_text(speed_) + fmt("  (%.2fx real time)", rtf),
-        std::string("phase     ") + (pname ? pname : "-"),
-        "r / r_cmd " + fmt("%.3f / %.3f m", last ? last->diag.r : 0, last ? last->diag.r_cmd : 0),
-        "i1 / i2   " + fmt("%+.1f / %+.1f A of %g A", last ? last->i[0] : 0, last ? last->i[1] : 0,
-                           s_.run.drive.peak_current_a),
-        "faults    " + (faults.empty() ? std::string("none") : faults),
-        "inputs    " + std::to_string(live_.inputs())};
+    // A label in a column of ten characters, then its value.
+    auto row = [](std::string label, const std::string& value) {
+      label.resize(std::max<std::size_t>(label.size(), 10), ' ');
+      return label + value;
+    };
+    text[0].lines = {row("time", fmt("%.3f s", ses.time_s()) + (paused_      ? "  (paused)"
+                                                                : ses.done() ? "  (end)"
+                                                                             : "")),
+                     row("speed", speed_text(speed_) + fmt("  (%.2fx real time)", rtf)),
+                     row("phase", pname ? pname : "-"),
+                     row("r / r_cmd", fmt("%.3f / %.3f m", last ? last->diag.r : 0,
+                                          last ? last->diag.r_cmd : 0)),
+                     row("i1 / i2", fmt("%+.1f / %+.1f A of %g A", last ? last->i[0] : 0,
+                                        last ? last->i[1] : 0, s_.run.drive.peak_current_a)),
+                     row("faults", faults.empty() ? std::string("none") : faults),
+                     row("inputs", std::to_string(live_.inputs()))};
     if (show_help_) {
       WindowText h;
       h.x = 10;
