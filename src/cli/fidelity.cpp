@@ -515,7 +515,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.band_won = calibrated.ok;
     std::string cells;
     for (std::size_t i = 0; i < calibrated.held_data.size(); ++i) {
-      const FidelityBand* b = D.band("table_e1", "landing_point_" + std::to_string(i + 1) + "_m");
+      const FidelityBand* b = D.band("table_e1", E1Landing::point_metric(i));
       cells += (i ? ", " : "") + band_cell(b, "%.3f");
       h.band_won = h.band_won && band_wins(b, calibrated.held_data[i], 0.02);
     }
@@ -533,8 +533,8 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.lacks =
         "The model's body still rises after the landing faster than the rig's: over the "
         "calibration's band it stands " +
-        band_cell(D.band("table_e1", "landing_point_2_m"), "%.3f") + " and " +
-        band_cell(D.band("table_e1", "landing_point_3_m"), "%.3f") +
+        band_cell(D.band("table_e1", E1Landing::point_metric(1)), "%.3f") + " and " +
+        band_cell(D.band("table_e1", E1Landing::point_metric(2)), "%.3f") +
         " m high at 709 and 793 ms, the rig 0.025 and 0.044 m, and the fit's data end at "
         "touchdown. The drives' velocity gain slows it (the landing's kd acts as the gain times "
         "15): at a gain of 1 the calibrated landing RMS is " +

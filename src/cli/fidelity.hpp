@@ -111,6 +111,10 @@ struct E1Landing {
   bool ok = false;
   double fitted_rms = NAN, held_rms = NAN;
   std::vector<double> held_model, held_data;
+  // The bands file's name for held-out point i (from 0): landing_point_<i + 1>_m.
+  static std::string point_metric(std::size_t i) {
+    return "landing_point_" + std::to_string(i + 1) + "_m";
+  }
 };
 namespace baleka {
 struct FitSpec;

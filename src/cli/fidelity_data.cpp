@@ -451,7 +451,7 @@ std::string write_bands(const std::string& dir, const FidelityDataOptions& o, co
   };
   band_of("landing_rms_m", [](const E1Landing& l) { return l.held_rms; });
   for (std::size_t i = 0; i < e[0].held_model.size(); ++i)
-    band_of("landing_point_" + std::to_string(i + 1) + "_m",
+    band_of(E1Landing::point_metric(i),
             [i](const E1Landing& l) { return i < l.held_model.size() ? l.held_model[i] : NAN; });
   const std::string out = (fs::path(dir) / fs::path(kBandsFile).filename()).string();
   baleka::write_file(out, csv);
