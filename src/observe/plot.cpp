@@ -419,9 +419,40 @@ void write_heat_map(const std::string& path, const std::string& title, const std
   R.write_heat_map(path, title, xlabel, ylabel, xs, ys, value, zlabel, limits);
 }
 
+void write_forest(const std::string& path, const Forest& f) {
+  renderer(1150, 1000).write_forest(path, f);
+}
+
 void write_band_chart(const std::string& path, const std::string& title,
                       const std::vector<BandRow>& rows, const std::string& note) {
-  renderer(1150, 1000).write_band_chart(path, title, note, rows);
+  Forest f;
+  f.title = title;
+  f.note = note.empty() ? "bar: the 90 % band; orange mark: the median; dark line: the fit's value"
+                        : note;
+  f.axis = "change from the fit's value (% of it)";
+  f.suffix = " %";
+  f.columns = {"fit's value", "median", "90 % band"};
+  f.left_out = "more metrics: see predict.md";
+  auto g = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.4g", v);
+    return std::string(b);
+  };
+  for (const BandRow& b : rows) {
+    ForestRow r;
+    r.label = b.label;
+    r.numbers = {g(b.nominal), g(b.median), g(b.lo) + " to " + g(b.hi)};
+    if (std::isfinite(b.nominal) && b.nominal != 0) {
+      auto rel = [&](double v) { return 100 * (v - b.nominal) / std::fabs(b.nominal); };
+      r.lo = rel(b.lo), r.hi = rel(b.hi);
+      r.marks.push_back({rel(b.median), {kColors[1][0], kColors[1][1], kColors[1][2]}});
+    } else {
+      r.lo = r.hi = NAN;
+      r.empty = "(the fit's value is 0: no %)";
+    }
+    f.rows.push_back(r);
+  }
+  write_forest(path, f);
 }
 
 void write_panel_grid(const std::string& path, const std::string& title, const std::string& ylabel,

@@ -342,13 +342,12 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   write_png(path, p_->rgb.data(), W, H, true);
 }
 
-void FigureRenderer::write_band_chart(const std::string& path, const std::string& title,
-                                      const std::string& note, const std::vector<BandRow>& rows) {
+void FigureRenderer::write_forest(const std::string& path, const Forest& f) {
   ensure_gl();
   mjr_setBuffer(mjFB_OFFSCREEN, &p_->con);
   const int W = p_->vp.width, Hmax = p_->vp.height;
   const int row_h = 22, top = 84, bottom = 76;
-  const int shown = std::min(static_cast<int>(rows.size()), (Hmax - top - bottom) / row_h);
+  const int shown = std::min(static_cast<int>(f.rows.size()), (Hmax - top - bottom) / row_h);
   const int H = top + bottom + shown * row_h;
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
   auto width = [&](const std::string& t) { return text_width(p_->con, t); };
@@ -358,79 +357,76 @@ void FigureRenderer::write_band_chart(const std::string& path, const std::string
     mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W,
              static_cast<float>(y) / Hmax, grey, grey, grey);
   };
-  auto g = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return std::string(b);
-  };
-  // Columns: the metric's name right-aligned against the chart, the chart, the numbers.
-  const int chart_l = 300, chart_r = std::max(chart_l + 200, W - 430);
-  const int col_fit = chart_r + 24, col_med = col_fit + 110, col_band = col_med + 110;
-  // The axis: the least of 1, 2, 5 ... 200 % that holds every band, each end at it.
-  auto rel = [](double v, double nominal) { return 100 * (v - nominal) / std::fabs(nominal); };
-  auto has_axis = [](const BandRow& b) { return std::isfinite(b.nominal) && b.nominal != 0; };
+  // Columns: the label right-aligned against the chart, the chart, the numbers (110 px a
+  // column, the last taking what is left).
+  const int ncol = static_cast<int>(f.columns.size());
+  const int chart_l = 300,
+            chart_r = std::max(chart_l + 200, W - 24 - 110 * std::max(0, ncol - 1) - 210);
+  auto col_x = [&](int c) { return chart_r + 24 + 110 * c; };
+  // The axis: the least half-width that holds every bar and mark.
   double ext = 0;
   for (int i = 0; i < shown; ++i) {
-    const BandRow& b = rows[static_cast<std::size_t>(i)];
-    if (!has_axis(b)) continue;
-    for (double v : {b.lo, b.hi, b.median})
-      if (std::isfinite(v)) ext = std::max(ext, std::fabs(rel(v, b.nominal)));
+    const ForestRow& r = f.rows[static_cast<std::size_t>(i)];
+    if (std::isfinite(r.lo) && std::isfinite(r.hi))
+      ext = std::max({ext, std::fabs(r.lo), std::fabs(r.hi)});
+    for (const ForestMark& m : r.marks)
+      if (std::isfinite(m.at)) ext = std::max(ext, std::fabs(m.at));
   }
-  double A = 200;
-  for (double a : {1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0, 200.0})
+  ext = std::max(ext, f.window);
+  double A = f.half_widths.empty() ? std::max(ext, 1e-12) : f.half_widths.back();
+  for (double a : f.half_widths)
     if (ext <= a) {
       A = a;
       break;
     }
-  auto px = [&](double r) {
-    const double c = std::clamp(r, -A, A);
+  auto px = [&](double v) {
+    const double c = std::clamp(v, -A, A);
     return chart_l + static_cast<int>(std::lround((c + A) / (2 * A) * (chart_r - chart_l)));
   };
   const int y_bottom = bottom, y_top = bottom + shown * row_h;
-  // Rows shaded in turn, the grid and the fit's value (0 %) over them.
+  // Rows shaded in turn, the window, the grid and 0 over them.
   for (int i = 0; i < shown; ++i)
     if (i % 2 == 0)
       mjr_rectangle(mjrRect{0, y_top - (i + 1) * row_h, W, row_h}, 0.95f, 0.95f, 0.95f, 1);
+  if (f.window > 0)
+    mjr_rectangle(mjrRect{px(-f.window), y_bottom, px(f.window) - px(-f.window), y_top - y_bottom},
+                  0.80f, 0.92f, 0.80f, 1);
   for (int k = -2; k <= 2; ++k) {
     const int x = px(A * k / 2);
     const float c = k == 0 ? 0.35f : 0.78f;
     mjr_rectangle(mjrRect{x, y_bottom, k == 0 ? 2 : 1, y_top - y_bottom}, c, c, c, 1);
-    char b[32];
-    std::snprintf(b, sizeof b, k > 0 ? "+%g %%" : "%g %%", A * k / 2);
+    char b[48];
+    std::snprintf(b, sizeof b, k > 0 ? "+%g%s" : "%g%s", A * k / 2, f.suffix.c_str());
     txt(b, x - width(b) / 2, y_bottom - 20);
   }
-  const std::string axis = "change from the fit's value (% of it)";
-  txt(axis, (chart_l + chart_r - width(axis)) / 2, y_bottom - 42);
+  txt(f.axis, (chart_l + chart_r - width(f.axis)) / 2, y_bottom - 42);
   for (int i = 0; i < shown; ++i) {
-    const BandRow& b = rows[static_cast<std::size_t>(i)];
+    const ForestRow& r = f.rows[static_cast<std::size_t>(i)];
     const int y0 = y_top - (i + 1) * row_h, yc = y0 + row_h / 2;
-    txt(b.label, chart_l - 16 - width(b.label), yc - 6);
-    txt(g(b.nominal), col_fit, yc - 6);
-    txt(g(b.median), col_med, yc - 6);
-    txt(g(b.lo) + " to " + g(b.hi), col_band, yc - 6);
-    if (!has_axis(b)) {
-      txt("(the fit's value is 0: no %)", chart_l + 8, yc - 6, 0.45f);
-      continue;
+    txt(r.label, chart_l - 16 - width(r.label), yc - 6);
+    for (std::size_t c = 0; c < r.numbers.size(); ++c)
+      txt(r.numbers[c], col_x(static_cast<int>(c)), yc - 6);
+    if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) {
+      txt(r.empty, chart_l + 8, yc - 6, 0.45f);
+    } else {
+      const int x0 = px(r.lo), x1 = px(r.hi);
+      mjr_rectangle(mjrRect{x0, yc - 4, std::max(2, x1 - x0), 8}, 0.12f, 0.35f, 0.75f, 1);
     }
-    const double lo = rel(b.lo, b.nominal), hi = rel(b.hi, b.nominal);
-    const int x0 = px(lo), x1 = px(hi);
-    mjr_rectangle(mjrRect{x0, yc - 4, std::max(2, x1 - x0), 8}, 0.12f, 0.35f, 0.75f, 1);
-    if (lo < -A) txt("<", chart_l - 2 - width("<"), yc - 6, 0.6f);
-    if (hi > A) txt(">", chart_r + 4, yc - 6, 0.6f);
-    const double m = rel(b.median, b.nominal);
-    if (std::isfinite(m) && m >= -A && m <= A)
-      mjr_rectangle(mjrRect{px(m) - 2, yc - 7, 5, 14}, 0.85f, 0.33f, 0.10f, 1);
+    bool left = r.lo<-A, right = r.hi> A;
+    for (const ForestMark& m : r.marks) {
+      if (!std::isfinite(m.at)) continue;
+      left = left || m.at < -A, right = right || m.at > A;
+      if (m.at >= -A && m.at <= A)
+        mjr_rectangle(mjrRect{px(m.at) - 2, yc - 7, 5, 14}, m.rgb[0], m.rgb[1], m.rgb[2], 1);
+    }
+    if (left) txt("<", chart_l - 2 - width("<"), yc - 6, 0.6f);
+    if (right) txt(">", chart_r + 4, yc - 6, 0.6f);
   }
-  // Headings, title and what the marks are.
-  txt("fit's value", col_fit, y_top + 8);
-  txt("median", col_med, y_top + 8);
-  txt("90 % band", col_band, y_top + 8);
-  txt(title, 10, H - 26);
-  txt(note.empty() ? "bar: the 90 % band; orange mark: the median; line: the fit's value" : note,
-      10, H - 48, 0.35f);
-  if (shown < static_cast<int>(rows.size()))
-    txt("and " + std::to_string(rows.size() - static_cast<std::size_t>(shown)) +
-            " more metrics: see predict.md",
+  for (int c = 0; c < ncol; ++c) txt(f.columns[static_cast<std::size_t>(c)], col_x(c), y_top + 8);
+  txt(f.title, 10, H - 26);
+  txt(f.note, 10, H - 48, 0.35f);
+  if (shown < static_cast<int>(f.rows.size()))
+    txt("and " + std::to_string(f.rows.size() - static_cast<std::size_t>(shown)) + " " + f.left_out,
         10, 8, 0.35f);
   p_->drawn_h = H;
   mjr_readPixels(p_->rgb.data(), nullptr, mjrRect{0, 0, W, H}, &p_->con);

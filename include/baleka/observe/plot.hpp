@@ -62,11 +62,36 @@ void write_heat_map(const std::string& path, const std::string& title, const std
                     const std::vector<std::string>& ys, const std::vector<double>& value,
                     const std::string& zlabel = "", const Limits& limits = {});
 
-// A forest plot of predictions, a row per metric: its 90 % band as a bar and its median as
-// a mark, on one axis of the change from the fit's value (% of it; the axis widens to hold
-// the bands up to +-200 %, a band beyond it is cut with an arrow), the row's numbers beside
-// it. A fit's value of 0 has no %: that row has its numbers only. Rows past what the image
-// holds are counted under it.
+// A forest plot: a row per quantity on one shared axis, symmetric about 0 (the least of
+// `half_widths` that holds every bar and mark; a bar past it is cut with an arrow), each row
+// a bar from lo to hi, marks on it, and its numbers in columns beside it; a row without a
+// bar (lo or hi not finite) shows `empty` in its place. `window` > 0 shades -window..+window
+// (a target's tolerance). Rows past what the image holds are counted under it.
+struct ForestMark {
+  double at = 0;
+  float rgb[3] = {0, 0, 0};
+};
+struct ForestRow {
+  std::string label;
+  double lo = 0, hi = 0;
+  std::vector<ForestMark> marks;
+  std::vector<std::string> numbers;  // one a column
+  std::string empty;
+};
+struct Forest {
+  std::string title, note;           // the note: what the bar, the marks and the window are
+  std::string axis, suffix;          // the axis's name, and what its tick values end with (" %")
+  std::vector<std::string> columns;  // the numbers' headings
+  std::vector<double> half_widths = {1, 2, 5, 10, 20, 50, 100, 200};
+  double window = 0;
+  std::vector<ForestRow> rows;
+  std::string left_out = "more rows, left out";  // after the count of rows past the image
+};
+void write_forest(const std::string& path, const Forest& f);
+
+// Predictions as a forest plot, a row per metric: its 90 % band as a bar and its median as a
+// mark on one axis of the change from the fit's value (% of it; up to +-200 %), its three
+// numbers beside it. A fit's value of 0 has no %: that row has its numbers only.
 struct BandRow {
   std::string label;
   double nominal = 0, median = 0, lo = 0, hi = 0;  // the fit's value, median, 5 % and 95 %

@@ -17,7 +17,7 @@ struct mjvFigure_;
 
 namespace baleka {
 
-struct BandRow;  // plot.hpp
+struct Forest;  // plot.hpp
 
 struct FrameOptions {
   int width = 640, height = 480;
@@ -86,10 +86,9 @@ class FigureRenderer {
                       const std::vector<std::string>& ys, const std::vector<double>& value,
                       const std::string& zlabel,
                       const std::vector<std::pair<std::string, double>>& limits);
-  // A forest plot of predictions (write_band_chart in plot.hpp says what it shows), drawn
-  // in the bottom rows of the buffer that its rows need.
-  void write_band_chart(const std::string& path, const std::string& title, const std::string& note,
-                        const std::vector<BandRow>& rows);
+  // A forest plot (write_forest in plot.hpp says what it shows), drawn in the bottom rows
+  // of the buffer that its rows need.
+  void write_forest(const std::string& path, const Forest& f);
   // The last figure's pixels, RGB, rows top first.
   void last_pixels(std::vector<unsigned char>* out) const;
 
