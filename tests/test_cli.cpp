@@ -764,6 +764,12 @@ TEST(Cli, FidelityTakesItsDataOptionsOnlyWithWriteData) {
   EXPECT_NE(out.find("bands, variability or sil"), std::string::npos) << out;
   EXPECT_EQ(run("fidelity --write-data /tmp --only sil", &out), 2);  // needs --firmware
   EXPECT_NE(out.find("--firmware"), std::string::npos) << out;
+  EXPECT_EQ(run("fidelity --write-data /tmp --chart /tmp/f.png", &out), 2);  // the page's alone
+  EXPECT_NE(out.find("--chart goes without --write-data"), std::string::npos) << out;
+  // A chart that cannot be written is exit 4, as any result that cannot, and no page.
+  EXPECT_EQ(run("fidelity --chart /nonexistent/fidelity.png", &out), 4) << out;
+  EXPECT_NE(out.find("cannot write /nonexistent/fidelity.png"), std::string::npos) << out;
+  EXPECT_EQ(out.find("# Fidelity"), std::string::npos) << out;
 }
 
 TEST(Cli, FidelityWriteDataInterruptedKeepsTheFileItHad) {

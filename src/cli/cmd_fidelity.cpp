@@ -10,7 +10,7 @@ namespace cli {
 
 int cmd_fidelity(int argc, char** argv, const std::string&) {
   const char* usage =
-      "usage: baleka fidelity\n"
+      "usage: baleka fidelity [--chart FILE.png]\n"
       "       baleka fidelity --write-data DIR [--only bands|variability|sil] [--firmware TREE]\n"
       "                       [--samples N] [--proposals M] [--seeds K] [--jobs N]\n"
       "\n"
@@ -19,13 +19,16 @@ int cmd_fidelity(int argc, char** argv, const std::string&) {
       "calibration's 90 % bands, baleka predict over the held-out experiments),\n"
       "calibrations/thesis_rig.variability.csv (the hop-to-hop study: the calibrated hops with\n"
       "each candidate source of variation, over many seeds) and calibrations/thesis_rig.sil.csv\n"
-      "(the experiments on the rig's own firmware).\n"
+      "(the experiments on the rig's own firmware). --chart also draws the like-for-like rows\n"
+      "with a size as FILE.png (docs/fidelity.png): each band and model column as its distance\n"
+      "from the thesis's value, in the row's tolerance.\n"
       "--write-data DIR writes them into DIR (calibrations to regenerate them), or --only the one\n"
       "named: the bands from N posterior samples (default 64) resampled from M importance\n"
       "proposals (default 8192; see baleka predict --sampler importance), the study over K seeds\n"
       "(default 32), on every core or --jobs, and, given the rig's firmware TREE, the SIL runs.\n";
   Args a = parse_args(argc, argv,
                       {{"write-data", true},
+                       {"chart", true},
                        {"firmware", true},
                        {"samples", true},
                        {"proposals", true},
@@ -46,12 +49,15 @@ int cmd_fidelity(int argc, char** argv, const std::string&) {
     return usage_error(
         "--only, --firmware, --samples, --proposals, --seeds and --jobs go with --write-data",
         usage);
+  if (a.has("write-data") && a.has("chart"))
+    return usage_error("--chart goes without --write-data", usage);
   const std::string only = a.has("only") ? a.value("only") : "";
   if (!only.empty() && only != "bands" && only != "variability" && only != "sil")
     return usage_error("--only takes bands, variability or sil, not '" + only + "'", usage);
   if (only == "sil" && !a.has("firmware"))
     return usage_error("--only sil needs the rig's firmware tree (--firmware TREE)", usage);
-  try {
+  // Bad data files are exit 2, a chart or a data file that cannot be written exit 4.
+  return guarded("fidelity", 2, [&] {
     if (a.has("write-data")) {
       FidelityDataOptions o;
       o.samples = static_cast<std::size_t>(samples);
@@ -75,12 +81,9 @@ int cmd_fidelity(int argc, char** argv, const std::string&) {
         std::printf("fidelity: no --firmware: the SIL file is left as it is\n");
       return 0;
     }
-    std::fputs(fidelity_markdown().c_str(), stdout);
+    std::fputs(fidelity_markdown(a.has("chart") ? a.value("chart") : "").c_str(), stdout);
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "baleka: fidelity: %s\n", e.what());
-    return 2;
-  }
+  });
 }
 
 }  // namespace cli

@@ -13,6 +13,7 @@
 
 #include "baleka/control/kinematics.hpp"
 #include "baleka/fit/fit.hpp"
+#include "baleka/observe/plot.hpp"
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/keys.hpp"
@@ -407,8 +408,27 @@ std::string variability_section(Runner& R, const FidelityData& D) {
 // A held-out row: the eight criteria's score (original) and, for a like-for-like row, the
 // band rule: won where the thesis's value lies inside the calibration's 90 % band and the band
 // is narrower than the row's tolerance.
+// One quantity with a size that a like-for-like row compares, for the page's chart: the
+// thesis's value and the row's tolerance, the calibration's band, the calibrated model, the
+// model as it is and the rig's firmware (NaN: none), and whether the band wins it.
+struct ChartItem {
+  std::string label;
+  double thesis = 0, tol = 0;
+  double lo = NAN, hi = NAN;  // the band
+  double cal = NAN, ideal = NAN, sil = NAN;
+  bool won = false;
+};
+ChartItem chart_item(const std::string& label, double thesis, double tol, const FidelityBand* b,
+                     double cal, double ideal, double sil, bool won) {
+  ChartItem c{label, thesis, tol};
+  if (b) c.lo = b->lo, c.hi = b->hi;
+  c.cal = cal, c.ideal = ideal, c.sil = sil, c.won = won;
+  return c;
+}
+
 struct HeldRow {
   std::string what, cls, criterion, thesis, ideal, cal, band, sil;
+  std::vector<ChartItem> chart;
   bool ok_ideal = false, ok = false;
   int band_won = -1;  // -1: not a prediction (its class), 0 / 1
   bool original = true;
@@ -456,7 +476,7 @@ std::string prior_text(const baleka::FitSpec& fit, const std::string& key) {
   return "-";
 }
 
-std::string calibration_section(Runner& R, const FidelityData& D) {
+std::string calibration_section(Runner& R, const FidelityData& D, std::vector<ChartItem>* chart) {
   const baleka::FitSpec fit =
       baleka::load_fit(baleka::find_data_file("calibrations/thesis_rig.fit.yaml"));
   const baleka::Calibration cal = baleka::load_calibration("thesis_rig");
@@ -517,7 +537,12 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     for (std::size_t i = 0; i < calibrated.held_data.size(); ++i) {
       const FidelityBand* b = D.band("table_e1", E1Landing::point_metric(i));
       cells += (i ? ", " : "") + band_cell(b, "%.3f");
-      h.band_won = h.band_won && band_wins(b, calibrated.held_data[i], 0.02);
+      const bool won = band_wins(b, calibrated.held_data[i], 0.02);
+      h.band_won = h.band_won && won;
+      auto at = [i](const E1Landing& e) { return i < e.held_model.size() ? e.held_model[i] : NAN; };
+      h.chart.push_back(chart_item("E.1 at " + f(1000 * calibrated.held_t[i], "%.0f") + " ms (m)",
+                                   calibrated.held_data[i], 0.02, b, at(calibrated), at(ideal), NAN,
+                                   won));
     }
     h.band = cells + " m";
     h.sil = "-";
@@ -572,6 +597,8 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       const double sy = D.sil_value("circle_ki500", "rho_y");
       const double se = D.sil_value("circle_ki500", "max_tracking_error_m");
       h.sil = std::isnan(sx) ? "-" : f(sx, "%.3f") + " / " + f(sy, "%.3f") + "; " + f(se, "%.4f");
+      h.chart.push_back(chart_item("circle Ki 500: max deviation (m)", 0.01, 0.005, b, ex.second,
+                                   ex.first, se, band_wins(b, 0.01, 0.005)));
     }
     // What holds Ki 500: the motors' share of the joint friction and the drives' velocity gain.
     const Sets bare = calibrated_with({"model.motor_friction_nm=0"});
@@ -736,6 +763,10 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
       h.ok_ideal = h.ok_ideal && by_corner(d.first, x.first);
       h.ok = h.ok && by_corner(d.second, x.second);
       band_ok = band_ok && band_wins(b, 0.01, 0.005);
+      h.chart.push_back(chart_item(
+          std::string("square Ki 500 ") + (std::string(sc) == "square_ki500" ? "kd 20" : "kd 10") +
+              ": distortion (m)",
+          0.01, 0.005, b, d.second, d.first, sd, band_wins(b, 0.01, 0.005)));
     }
     h.band_won = band_ok;
     // The foot on the stop's arc r = R: its distance from the far edge at the corner's x.
@@ -836,6 +867,19 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
     h.ok_ideal = within(std::fabs(r.first), 0.01, 0.005);
     h.ok = within(std::fabs(r.second), 0.01, 0.005);
     h.band_won = band_wins_size(br, 0.01, 0.005);
+    {
+      // In sizes: the thesis gives none of the offset's direction.
+      FidelityBand size{};
+      const FidelityBand* bs = nullptr;
+      if (br && !(br->lo < 0 && br->hi > 0)) {
+        size.lo = std::min(std::fabs(br->lo), std::fabs(br->hi));
+        size.hi = std::max(std::fabs(br->lo), std::fabs(br->hi));
+        bs = &size;
+      }
+      h.chart.push_back(chart_item("square Ki 500: right edge, size (m)", 0.01, 0.005, bs,
+                                   std::fabs(r.second), std::fabs(r.first), std::fabs(sr),
+                                   h.band_won));
+    }
     const Sets weak = calibrated_with({"drive.motor2_kt_ratio=0.8"});
     const Sets strong = calibrated_with({"drive.motor2_kt_ratio=1.25"});
     h.lacks =
@@ -976,6 +1020,7 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
   }
   int won = 0, won_ideal = 0, eight = 0, like = 0, like_won = 0, signs_won = 0;
   for (const HeldRow& h : rows) {
+    chart->insert(chart->end(), h.chart.begin(), h.chart.end());
     if (h.original) ++eight, won += h.ok, won_ideal += h.ok_ideal;
     if (h.band_won >= 0) ++like, like_won += h.band_won, signs_won += h.sign_only && h.band_won;
     const bool missed = (h.band_won >= 0 ? h.band_won == 0 : !h.ok) || h.note_always;
@@ -997,9 +1042,56 @@ std::string calibration_section(Runner& R, const FidelityData& D) {
        "the calibrated model wins " +
        std::to_string(won) + " of " + std::to_string(eight) +
        " (the model as it is: " + std::to_string(won_ideal) + ").\n";
+  s += "\n![The like-for-like rows with a size: the calibration's bands against the thesis's "
+       "values, in tolerances](fidelity.png)\n\n"
+       "The like-for-like rows with a size, drawn by `baleka fidelity --chart docs/fidelity.png`: "
+       "each\nquantity's distance from the thesis's value in units of the row's tolerance, the "
+       "green strip\nthe tolerance either side; a row is won where its band holds 0 and is "
+       "narrower than one\ntolerance.\n";
   s += classes_section(R);
   s += variability_section(R, D);
   return s;
+}
+
+// The like-for-like rows with a size as a forest plot: each quantity's band and the model's
+// columns as their distance from the thesis's value, in the row's tolerance.
+void write_chart(const std::string& path, const std::vector<ChartItem>& items) {
+  baleka::Forest fo;
+  fo.title = "The model beside the thesis: the like-for-like rows with a size";
+  fo.note =
+      "bar: the calibration's 90 % band; orange: calibrated; grey: the model as it is; purple: "
+      "the rig's firmware; green: the thesis +- the row's tolerance";
+  fo.axis = "distance from the thesis's value, in the row's tolerance";
+  fo.half_widths = {2, 5, 10};
+  fo.window = 1;
+  fo.columns = {"thesis", "90 % band", "calibrated", "as it is", "rig's firmware", "won"};
+  auto unit = [](const ChartItem& c, double v) { return (v - c.thesis) / c.tol; };
+  auto mark = [&](const ChartItem& c, double v, float r, float g, float b) {
+    baleka::ForestMark m;
+    m.at = std::isfinite(v) ? unit(c, v) : NAN;
+    m.rgb[0] = r, m.rgb[1] = g, m.rgb[2] = b;
+    return m;
+  };
+  for (const ChartItem& c : items) {
+    baleka::ForestRow r;
+    r.label = c.label;
+    r.lo = std::isfinite(c.lo) ? unit(c, c.lo) : NAN;
+    r.hi = std::isfinite(c.hi) ? unit(c, c.hi) : NAN;
+    r.empty = "(no band)";
+    // Drawn in turn, the last on top: the firmware, the model as it is, the calibrated model.
+    r.marks = {mark(c, c.sil, 0.60f, 0.20f, 0.60f), mark(c, c.ideal, 0.45f, 0.45f, 0.45f),
+               mark(c, c.cal, 0.85f, 0.33f, 0.10f)};
+    const FidelityBand b{0, 0, c.lo, c.hi};
+    auto value = [](double v) { return std::isfinite(v) ? f(v, "%.4f") : std::string("-"); };
+    r.numbers = {f(c.thesis, "%.3g") + " +- " + f(c.tol, "%g"),
+                 band_cell(&b, "%.4f"),
+                 value(c.cal),
+                 value(c.ideal),
+                 value(c.sil),
+                 c.won ? "yes" : "no"};
+    fo.rows.push_back(r);
+  }
+  baleka::write_forest(path, fo);
 }
 
 }  // namespace
@@ -1377,14 +1469,15 @@ void square_tracking_section(FidelityTable& t) {
   }
 }
 
-std::string fidelity_markdown() {
+std::string fidelity_markdown(const std::string& chart_path) {
   const FidelityData D = load_fidelity_data();
   Runner R;
   R.data = &D;
   std::string s =
       "# Fidelity: the model beside the thesis\n\n"
-      "Generated by `baleka fidelity > docs/fidelity.md` from the committed scenarios and three\n"
-      "committed files, the calibration's bands (calibrations/thesis_rig.bands.csv), the\n"
+      "Generated by `baleka fidelity --chart docs/fidelity.png > docs/fidelity.md` from the\n"
+      "committed scenarios and three committed files, the calibration's bands\n"
+      "(calibrations/thesis_rig.bands.csv), the\n"
       "hop-to-hop study (calibrations/thesis_rig.variability.csv) and the runs on the rig's own\n"
       "firmware (calibrations/thesis_rig.sil.csv), which\n"
       "`baleka fidelity --write-data calibrations --firmware TREE` regenerates (about 29 min on\n"
@@ -1394,7 +1487,9 @@ std::string fidelity_markdown() {
       "sheet, \"Published results\". Friction on = 0.05 N m Coulomb + 0.02 N m s/rad on the\n"
       "motors, 0.02 N m on the knees. A \"-\" is a metric that does not apply to that run (a\n"
       "frequency, say, where the swing is damped out before two full cycles).\n\n";
-  s += calibration_section(R, D);
+  std::vector<ChartItem> chart;
+  s += calibration_section(R, D, &chart);
+  if (!chart_path.empty()) write_chart(chart_path, chart);
   FidelityTable t{R, ""};
   for (auto section : {spring_damper_section, force_calibration_section, drop_section, jump_section,
                        consecutive_jumps_section, current_tracking_section, circle_tracking_section,

@@ -15,7 +15,8 @@
 #include "baleka/scenario/worker_pool.hpp"
 #include "baleka/sim/runner.hpp"
 
-std::string fidelity_markdown();
+// chart_path: also draw the like-for-like rows with a size there (docs/fidelity.png).
+std::string fidelity_markdown(const std::string& chart_path = "");
 
 // A metric's 90 % band over the calibration's posterior samples (`baleka predict`).
 struct FidelityBand {
@@ -110,7 +111,7 @@ const std::vector<SilVariant>& fidelity_sil_variants();
 struct E1Landing {
   bool ok = false;
   double fitted_rms = NAN, held_rms = NAN;
-  std::vector<double> held_model, held_data;
+  std::vector<double> held_model, held_data, held_t;  // held_t: the recording's times (s)
   // The bands file's name for held-out point i (from 0): landing_point_<i + 1>_m.
   static std::string point_metric(std::size_t i) {
     return "landing_point_" + std::to_string(i + 1) + "_m";

@@ -360,6 +360,7 @@ E1Landing e1_landing(const baleka::FitSpec& fit, const std::vector<std::string>&
       held += d * d;
       e.held_model.push_back(p.model[i]);
       e.held_data.push_back(p.data[i]);
+      e.held_t.push_back(p.t[i]);
     }
   }
   e.ok = nf > 0 && !e.held_model.empty();

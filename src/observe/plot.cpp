@@ -420,7 +420,7 @@ void write_heat_map(const std::string& path, const std::string& title, const std
 }
 
 void write_forest(const std::string& path, const Forest& f) {
-  renderer(1150, 1000).write_forest(path, f);
+  renderer(1300, 1000).write_forest(path, f);
 }
 
 void write_band_chart(const std::string& path, const std::string& title,

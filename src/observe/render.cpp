@@ -357,12 +357,31 @@ void FigureRenderer::write_forest(const std::string& path, const Forest& f) {
     mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W,
              static_cast<float>(y) / Hmax, grey, grey, grey);
   };
-  // Columns: the label right-aligned against the chart, the chart, the numbers (110 px a
-  // column, the last taking what is left).
+  // Columns: the label right-aligned against the chart, the chart, the numbers, each column
+  // as wide as its widest text and 20 px apart (the chart takes the rest, 200 px or more).
   const int ncol = static_cast<int>(f.columns.size());
-  const int chart_l = 300,
-            chart_r = std::max(chart_l + 200, W - 24 - 110 * std::max(0, ncol - 1) - 210);
-  auto col_x = [&](int c) { return chart_r + 24 + 110 * c; };
+  std::vector<int> col_w(static_cast<std::size_t>(ncol), 0);
+  for (int c = 0; c < ncol; ++c) {
+    int& w = col_w[static_cast<std::size_t>(c)];
+    w = width(f.columns[static_cast<std::size_t>(c)]);
+    for (const ForestRow& r : f.rows)
+      if (static_cast<std::size_t>(c) < r.numbers.size())
+        w = std::max(w, width(r.numbers[static_cast<std::size_t>(c)]));
+  }
+  int numbers_w = 0;
+  for (int w : col_w) numbers_w += w + 20;
+  const int chart_l = 300, chart_r = std::max(chart_l + 200, W - 14 - numbers_w);
+  auto col_x = [&](int c) {
+    int x = chart_r + 24;
+    for (int k = 0; k < c; ++k) x += col_w[static_cast<std::size_t>(k)] + 20;
+    return x;
+  };
+  // A label wider than its column (the chart's left less a margin) is cut, with "...".
+  auto fit_label = [&](std::string l) {
+    if (width(l) <= chart_l - 26) return l;
+    while (!l.empty() && width(l + "...") > chart_l - 26) l.pop_back();
+    return l + "...";
+  };
   // The axis: the least half-width that holds every bar and mark.
   double ext = 0;
   for (int i = 0; i < shown; ++i) {
@@ -403,7 +422,8 @@ void FigureRenderer::write_forest(const std::string& path, const Forest& f) {
   for (int i = 0; i < shown; ++i) {
     const ForestRow& r = f.rows[static_cast<std::size_t>(i)];
     const int y0 = y_top - (i + 1) * row_h, yc = y0 + row_h / 2;
-    txt(r.label, chart_l - 16 - width(r.label), yc - 6);
+    const std::string label = fit_label(r.label);
+    txt(label, chart_l - 16 - width(label), yc - 6);
     for (std::size_t c = 0; c < r.numbers.size(); ++c)
       txt(r.numbers[c], col_x(static_cast<int>(c)), yc - 6);
     if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) {
