@@ -337,6 +337,10 @@ std::vector<std::string> write_plots(const std::string& dir, const RunRecord& r,
       if (tt.size() > 2) f.line("hop " + std::to_string(k++), tt, zz);
       if (k > 12) break;
     }
+    // In order, dark to light (the scale's yellow end, pale on the pane, left out): a drift
+    // from hop to hop reads as one, and no two hops share a colour.
+    for (int l = 0; l < f.lines; ++l)
+      viridis(f.lines > 1 ? 0.85 * l / (f.lines - 1) : 0, f.f->linergb[l]);
     save(f, "hops.png");
   }
   if (o.swing && r.foot_x.size() == r.t.size()) {

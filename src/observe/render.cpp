@@ -238,7 +238,6 @@ void FigureRenderer::write(mjvFigure_* fig, const std::string& path, int height)
   write_png(path, p_->rgb.data(), p_->vp.width, p_->drawn_h, true);
 }
 
-namespace {
 void viridis(double t, float* rgb) {
   static const float c[5][3] = {{0.267f, 0.005f, 0.329f},
                                 {0.229f, 0.322f, 0.546f},
@@ -250,7 +249,6 @@ void viridis(double t, float* rgb) {
   const float f = static_cast<float>(t - k);
   for (int i = 0; i < 3; ++i) rgb[i] = c[k][i] + f * (c[k + 1][i] - c[k][i]);
 }
-}  // namespace
 
 void FigureRenderer::write_heat_map(const std::string& path, const std::string& title,
                                     const std::string& xlabel, const std::string& ylabel,

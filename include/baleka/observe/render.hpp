@@ -19,6 +19,10 @@ namespace baleka {
 
 struct Forest;  // plot.hpp
 
+// The colour scale of heat maps and of lines in an order (viridis): t from 0 (dark purple)
+// through blue and green to 1 (yellow), clamped; rgb: three floats 0..1.
+void viridis(double t, float* rgb);
+
 struct FrameOptions {
   int width = 640, height = 480;
   std::string camera = "side";  // a model camera name, or "free"
