@@ -1,13 +1,19 @@
 // The scenario loader against hostile input: every case named by file, line and key, and
 // any input accepted or refused at once (a size cap, list limits checked before any key is
-// read, loading linear in the file's length).
+// read, loading linear in the file's length), and the number text resolved scenarios are
+// written in.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "baleka/base/number_text.hpp"
 #include "baleka/scenario/calibration.hpp"
 #include "baleka/scenario/fit_spec.hpp"
 #include "baleka/scenario/scenario.hpp"
@@ -184,4 +190,26 @@ TEST(Loader, TheFootNeverStartsInsideTheFloor) {
   // Pressed in, the floor pushes back at once; no more than the leg's spring can give.
   ASSERT_NE(o.metrics.find("peak_grf_n"), nullptr);
   EXPECT_LT(*o.metrics.find("peak_grf_n"), 500.0);
+}
+
+// The one way a number is written: either spelling reads back to the very double it came
+// from (over values spread across 600 decades, subnormals included), the readable one in
+// plain notation where people expect it, and a rounded value to the digits asked for.
+TEST(NumberText, BothSpellingsReadBackExactlyAndRoundedTextRounds) {
+  std::uint64_t s = 0x9E3779B97F4A7C15ull;
+  for (int i = 0; i < 20000; ++i) {
+    s ^= s << 13, s ^= s >> 7, s ^= s << 17;  // xorshift64
+    double v;
+    std::memcpy(&v, &s, sizeof v);
+    if (!std::isfinite(v)) continue;
+    for (NumberStyle st : {NumberStyle::shortest, NumberStyle::readable})
+      ASSERT_EQ(std::strtod(number_text(v, st).c_str(), nullptr), v) << number_text(v, st);
+  }
+  EXPECT_EQ(number_text(0.0002, NumberStyle::readable), "0.0002");
+  EXPECT_EQ(number_text(-0.0), "0");
+  EXPECT_EQ(number_text(std::nan("")), "nan");
+  EXPECT_EQ(rounded_text(1.44999, 2), "1.4");
+  EXPECT_EQ(rounded_text(2.665e6, 3), "2.66e+06");  // exact, a tie: to the even digit
+  EXPECT_EQ(rounded_text(-0.0, 3), "0");
+  EXPECT_EQ(std::strtod(rounded_text(M_PI, 4).c_str(), nullptr), 3.142);
 }

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 
 namespace baleka {
 
@@ -16,6 +17,13 @@ void append_number(std::string* out, double v, NumberStyle style) {
                      ? std::to_chars(buf, buf + sizeof buf, v)
                      : std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general);
   out->append(buf, r.ptr);
+}
+
+std::string rounded_text(double v, int digits) {
+  if (v == 0) v = 0;  // no "-0"
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
 }
 
 std::string number_text(double v, NumberStyle style) {

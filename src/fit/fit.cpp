@@ -20,6 +20,7 @@
 #include <stdexcept>
 
 #include "baleka/base/csv_text.hpp"
+#include "baleka/base/number_text.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
 #include "baleka/observe/result_dir.hpp"
@@ -643,10 +644,10 @@ class Fitting {
       if (std::isinf(pr.sigma))
         res.warnings.push_back(pr.key + ": the data do not constrain it");
       else if (pr.sigma > 0.5 * (f.parameters[k].hi - f.parameters[k].lo)) {
-        char b[96];  // to the table's three digits (fit.yaml holds the sigma whole)
-        std::snprintf(b, sizeof b, ": barely constrained (sigma %.3g over a range of %.3g)",
-                      pr.sigma, f.parameters[k].hi - f.parameters[k].lo);
-        res.warnings.push_back(pr.key + b);
+        // To the table's three digits (fit.yaml holds the sigma whole).
+        res.warnings.push_back(pr.key + ": barely constrained (sigma " + rounded_text(pr.sigma, 3) +
+                               " over a range of " +
+                               rounded_text(f.parameters[k].hi - f.parameters[k].lo, 3) + ")");
       }
     }
     for (std::size_t k = 0; k < n; ++k)

@@ -151,8 +151,9 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
   r.scenarios = scenarios;
   const Posterior& post = r.posterior;
   if (post.scale() > 1)
-    r.notes.push_back("chi2/dof at the fit's optimum is " + number_text(post.chi2_per_dof) +
-                      ": every sigma is scaled by its square root, " + number_text(post.scale()));
+    r.notes.push_back("chi2/dof at the fit's optimum is " + rounded_text(post.chi2_per_dof, 3) +
+                      ": every sigma is scaled by its square root, " +
+                      rounded_text(post.scale(), 3));
   for (const PosteriorParam& q : post.params)
     if (!q.determined())
       r.notes.push_back(
@@ -224,8 +225,8 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
         "importance sampling: " + std::to_string(m) +
         " proposals from the Laplace posterior weighted by the fit's own "
         "likelihood (chi2 / " +
-        number_text(c) + "), effective sample size " + number_text(std::round(r.ess * 10) / 10) +
-        "; " + std::to_string(n - 1) +
+        rounded_text(c, 3) + "), effective sample size " +
+        number_text(std::round(r.ess * 10) / 10) + "; " + std::to_string(n - 1) +
         " resampled by weight; an undetermined parameter the fit searched on a log scale "
         "proposed log-uniformly, its prior taken log-uniform");
   }
@@ -369,11 +370,7 @@ void write_prediction(const Prediction& p, const std::string& dir_s) {
   md +=
       "\n| scenario | metric | the fit's values | median | 90 % band | runs |\n"
       "| --- | --- | --- | --- | --- | --- |\n";
-  auto g = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return std::string(b);
-  };
+  auto g = [](double v) { return rounded_text(v, 4); };
   for (const MetricBand& b : p.bands)
     md += "| " + b.scenario + " | " + b.metric + " | " + g(b.nominal) + " | " + g(b.median) +
           " | " + g(b.lo) + " to " + g(b.hi) + " | " + std::to_string(b.n) + " |\n";

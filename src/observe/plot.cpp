@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 
+#include "baleka/base/number_text.hpp"
 #include "baleka/control/kinematics.hpp"
 #include "baleka/observe/png_writer.hpp"
 #include "baleka/observe/render.hpp"
@@ -437,11 +438,7 @@ void write_band_chart(const std::string& path, const std::string& title,
   f.suffix = " %";
   f.columns = {"fit's value", "median", "90 % band"};
   f.left_out = "more metrics: see predict.md";
-  auto g = [](double v) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.4g", v);
-    return std::string(b);
-  };
+  auto g = [](double v) { return baleka::rounded_text(v, 4); };
   for (const BandRow& b : rows) {
     ForestRow r;
     r.label = b.label;

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "baleka/base/csv_text.hpp"
+#include "baleka/base/number_text.hpp"
 #include "baleka/observe/metrics.hpp"
 #include "baleka/observe/plot.hpp"
 #include "baleka/observe/recorder.hpp"
@@ -93,9 +94,7 @@ ComparedRun read_run(const std::string& dir) {
 
 std::string num(double v) {
   if (std::isnan(v)) return "-";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
+  return rounded_text(v, 4);
 }
 
 // "+0.012 (+3.1 %)" of b against a.

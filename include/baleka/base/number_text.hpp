@@ -17,6 +17,9 @@ enum class NumberStyle { shortest, readable };
 
 void append_number(std::string* out, double v, NumberStyle style = NumberStyle::shortest);
 std::string number_text(double v, NumberStyle style = NumberStyle::shortest);
+// A computed value to `digits` significant digits, as printf's %g writes it (0.0002, 1.4,
+// 2.68e+06; -0 as 0): what a table, a note or a warning shows, not what reads back exactly.
+std::string rounded_text(double v, int digits);
 
 // Bytes as text: two upper-case hex digits a byte, `separator` between bytes ('\0': none), as
 // the bus captures, the PC link's recorded inputs and the `pc` events write them.
