@@ -405,9 +405,6 @@ std::string variability_section(Runner& R, const FidelityData& D) {
   return s;
 }
 
-// A held-out row: the eight criteria's score (original) and, for a like-for-like row, the
-// band rule: won where the thesis's value lies inside the calibration's 90 % band and the band
-// is narrower than the row's tolerance.
 // One quantity with a size that a like-for-like row compares, for the page's chart: the
 // thesis's value and the row's tolerance, the calibration's band, the calibrated model, the
 // model as it is and the rig's firmware (NaN: none), and whether the band wins it.
@@ -426,6 +423,9 @@ ChartItem chart_item(const std::string& label, double thesis, double tol, const 
   return c;
 }
 
+// A held-out row: the eight criteria's score (original) and, for a like-for-like row, the
+// band rule: won where the thesis's value lies inside the calibration's 90 % band and the band
+// is narrower than the row's tolerance.
 struct HeldRow {
   std::string what, cls, criterion, thesis, ideal, cal, band, sil;
   std::vector<ChartItem> chart;

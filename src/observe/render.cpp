@@ -145,6 +145,12 @@ int text_width(const mjrContext& con, const std::string& t) {
   for (char c : t) w += con.charWidth[static_cast<unsigned char>(c) & 0x7f];
   return w;
 }
+// The string itself if it is at most `w` pixels wide, else cut to fit with "...".
+std::string cut_to_width(const mjrContext& con, std::string t, int w) {
+  if (text_width(con, t) <= w) return t;
+  while (!t.empty() && text_width(con, t + "...") > w) t.pop_back();
+  return t + "...";
+}
 }  // namespace
 
 struct FigureRenderer::Impl {
@@ -220,11 +226,7 @@ void FigureRenderer::draw(mjvFigure_* fig, int height) {
     const float* c = fig->linergb[l];
     mjr_rectangle(mjrRect{W - side + 4, y + line_h / 2 - 2, 22, 4}, c[0], c[1], c[2], 1);
     // A name longer than the strip (at most two fifths of the image) is cut, with "...".
-    std::string name = fig->linename[l];
-    if (text_width(p_->con, name) > side - 36) {
-      while (!name.empty() && text_width(p_->con, name + "...") > side - 36) name.pop_back();
-      name += "...";
-    }
+    const std::string name = cut_to_width(p_->con, fig->linename[l], side - 36);
     mjr_rectangle(p_->vp, 1, 1, 1, 0);  // mjr_text draws in the last viewport set
     mjr_text(mjFONT_NORMAL, name.c_str(), &p_->con, static_cast<float>(W - side + 32) / W,
              static_cast<float>(y + 3) / H, 0.1f, 0.1f, 0.1f);
@@ -375,11 +377,7 @@ void FigureRenderer::write_forest(const std::string& path, const Forest& f) {
     return x;
   };
   // A label wider than its column (the chart's left less a margin) is cut, with "...".
-  auto fit_label = [&](std::string l) {
-    if (width(l) <= chart_l - 26) return l;
-    while (!l.empty() && width(l + "...") > chart_l - 26) l.pop_back();
-    return l + "...";
-  };
+  auto fit_label = [&](const std::string& l) { return cut_to_width(p_->con, l, chart_l - 26); };
   // The axis: the least half-width that holds every bar and mark.
   double ext = 0;
   for (int i = 0; i < shown; ++i) {
@@ -430,7 +428,8 @@ void FigureRenderer::write_forest(const std::string& path, const Forest& f) {
       const int x0 = px(r.lo), x1 = px(r.hi);
       mjr_rectangle(mjrRect{x0, yc - 4, std::max(2, x1 - x0), 8}, 0.12f, 0.35f, 0.75f, 1);
     }
-    bool left = r.lo<-A, right = r.hi> A;
+    bool left = r.lo < -A;
+    bool right = r.hi > A;
     for (const ForestMark& m : r.marks) {
       if (!std::isfinite(m.at)) continue;
       left = left || m.at < -A, right = right || m.at > A;
