@@ -287,10 +287,13 @@ TEST(Cli, CompareSetsRunsSideBySideLabelledByWhatSeparatesThem) {
   const std::string both = (d / "soft").string() + " " + (d / "stiff").string();
   ASSERT_EQ(run("compare " + both + " --out " + (d / "c").string(), &out), 0) << out;
   // Each run is labelled by the one key of its physics that separates them (not by its
-  // expect: block's bound), shortened to its last two parts: the whole key is listed below.
-  EXPECT_NE(out.find("run 1: " + (d / "soft").string() + ": radial.ks=300\n"), std::string::npos)
+  // expect: block's bound), shortened to its phase and its last two parts: the whole key is
+  // listed below.
+  EXPECT_NE(out.find("run 1: " + (d / "soft").string() + ": phases.0.radial.ks=300\n"),
+            std::string::npos)
       << out;
-  EXPECT_NE(out.find("run 2: " + (d / "stiff").string() + ": radial.ks=1200\n"), std::string::npos)
+  EXPECT_NE(out.find("run 2: " + (d / "stiff").string() + ": phases.0.radial.ks=1200\n"),
+            std::string::npos)
       << out;
   // A stiffer leg squats less: the difference has the sign physics gives it.
   const std::size_t row = out.find("| min_leg_radius_m | m |");
@@ -353,7 +356,7 @@ TEST(Cli, ARunWithoutOutKeepsTheEarlierResultUnderItsTime) {
   EXPECT_NE(slurp(d / "out/tiny/summary.json"), first);
   // compare reads the two as a baseline and a change.
   EXPECT_EQ(testing_process::run(cd + "compare " + kept + " out/tiny", &out), 0) << out;
-  EXPECT_NE(out.find("run 2: out/tiny: radial.ks=1000\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("run 2: out/tiny: phases.0.radial.ks=1000\n"), std::string::npos) << out;
   fs::remove_all(d);
 }
 

@@ -164,7 +164,8 @@ Comparison compare_runs(const std::vector<std::string>& dirs) {
   // Labels: the separating keys (the first three), else the folder's name; unique. The
   // name and the expect: block's bounds say what a run is called and checked against, not
   // what it is, so they label only when nothing else separates the runs. Each key is
-  // shortened to its last two parts (radial.ki), or as many more as tell it from the others.
+  // shortened to its last two parts (drive.ki), or as many more as tell it from the
+  // others, and never past a list's index and its name (phases.1.radial.ks: which phase).
   std::vector<std::string> labelling;
   for (const std::string& k : c.differing)
     if (k != "name" && k.rfind("expect.", 0) != 0) labelling.push_back(k);
@@ -177,7 +178,17 @@ Comparison compare_runs(const std::vector<std::string>& dirs) {
     return at == std::string::npos ? k : k.substr(at + 1);
   };
   auto short_key = [&](const std::string& k) {
-    for (int parts = 2;; ++parts) {
+    // From the last index's list on: 4 parts of controller.phases.1.radial.ks.
+    std::vector<std::string> part;
+    std::stringstream in(k);
+    for (std::string p; std::getline(in, p, '.');) part.push_back(p);
+    int least = 2;
+    for (std::size_t i = part.size(); i-- > 1;)
+      if (!part[i].empty() && part[i].find_first_not_of("0123456789") == std::string::npos) {
+        least = std::max(least, static_cast<int>(part.size() - i + 1));
+        break;
+      }
+    for (int parts = least;; ++parts) {
       const std::string t = tail(k, parts);
       if (t == k || std::none_of(labelling.begin(), labelling.end(), [&](const std::string& o) {
             return o != k && tail(o, parts) == t;
