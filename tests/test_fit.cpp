@@ -5,6 +5,7 @@
 #include <mujoco/mujoco.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -626,6 +627,38 @@ TEST(Fit, AFitThatDoesNotFitSaysSoAndAnUndeterminedParameterIsNamedSo) {
   }
   EXPECT_GE(rows, 5);
   fs::remove_all(d);
+}
+
+// The Laplace covariance against J^T J's inverse worked by hand. Parameters a and b share
+// residual 0 (columns (1, 0, 0) and (1, 1, 0)): the 2 x 2 inverse of [[1, 1], [1, 2]] is
+// [[2, -1], [-1, 1]], so sigma_a = sqrt 2 and sigma_b = 1 in normalized units, correlated
+// -1/sqrt 2. Parameter e moves residual 2 as c does, at 1e-4 of it: the data see only c +
+// 1e-4 e, so e is undetermined and c, which carries that residual, is not; e's correlations
+// are 0 (the pseudo-inverse alone would put e at correlation 1 with c). Two parameters
+// whose effects cancel (g = -f) are undetermined together, one unseen direction of both.
+TEST(Fit, TheLaplaceCovarianceIsTheInverseAndAnUndeterminedParameterCorrelatesWithNothing) {
+  const std::vector<std::vector<double>> J = {
+      {1, 1, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0}, {0, 0, 1, 1e-4, 0, 0}, {0, 0, 0, 0, 1, -1}};
+  const std::vector<double> unit = {2, 3, 0.5, 1, 1, 1};  // units per normalized unit
+  const LaplaceCovariance c = laplace_covariance(J, unit);
+  ASSERT_EQ(c.sigma.size(), 6u);
+  EXPECT_NEAR(c.sigma[0], 2 * std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(c.sigma[1], 3 * 1.0, 1e-9);
+  EXPECT_NEAR(c.correlation[0][1], -1 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(c.correlation[1][0], -1 / std::sqrt(2.0), 1e-9);
+  EXPECT_NEAR(c.sigma[2], 0.5, 1e-6);  // residual 2 alone: 1 / (1 + 1e-8) in normalized units
+  for (std::size_t k : {3u, 4u, 5u}) EXPECT_TRUE(std::isinf(c.sigma[k])) << k;
+  for (std::size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(c.correlation[k][k], 1) << k;
+    for (std::size_t u : {3u, 4u, 5u})
+      if (u != k) {
+        EXPECT_EQ(c.correlation[k][u], 0) << k << " " << u;
+      }
+  }
+  EXPECT_EQ(c.correlation[0][2], 0);  // a and c share no residual
+  ASSERT_EQ(c.unseen.size(), 2u);
+  EXPECT_EQ(c.unseen[0], (std::vector<std::size_t>{3}));
+  EXPECT_EQ(c.unseen[1], (std::vector<std::size_t>{4, 5}));
 }
 
 // --- predict: the posterior sampled ------------------------------------------------------------

@@ -598,49 +598,30 @@ class Fitting {
     if (o.stop.requested()) throw Interrupted{};
     res.evaluations += static_cast<int>(pts.size());
     // On the normalized parameters, so that what "undetermined" means does not depend on the
-    // keys' units; the covariance is scaled back to them below.
-    Eigen::MatrixXd J(static_cast<long>(m), static_cast<long>(n));
-    Eigen::VectorXd dxdu(static_cast<long>(n));
+    // keys' units; the covariance is scaled back to them.
+    std::vector<std::vector<double>> J(m, std::vector<double>(n));
+    std::vector<double> dxdu(n);
     for (std::size_t k = 0; k < n; ++k) {
-      for (std::size_t i = 0; i < m; ++i)
-        J(static_cast<long>(i), static_cast<long>(k)) = (rs[2 * k + 1][i] - rs[2 * k][i]) / hu[k];
-      dxdu(static_cast<long>(k)) = dx[k] / hu[k];
+      for (std::size_t i = 0; i < m; ++i) J[i][k] = (rs[2 * k + 1][i] - rs[2 * k][i]) / hu[k];
+      dxdu[k] = dx[k] / hu[k];
     }
-    const Eigen::MatrixXd H = J.transpose() * J;
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
-    const Eigen::VectorXd ev = es.eigenvalues();
-    const double emax = ev.maxCoeff();
-    Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(static_cast<long>(n), static_cast<long>(n));
-    for (long i = 0; i < ev.size(); ++i)
-      if (ev(i) > 1e-12 * emax)
-        cov += es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose() / ev(i);
-    std::vector<bool> undetermined(n, false);
-    for (long i = 0; i < ev.size(); ++i) {
-      if (ev(i) > 1e-8 * emax) continue;
-      // A direction the data do not see: name the parameters that move along it.
+    const LaplaceCovariance lc = laplace_covariance(J, dxdu);
+    // A direction the data do not see: named where it moves several parameters together (a
+    // parameter alone is named below).
+    for (const std::vector<std::size_t>& dir : lc.unseen) {
+      if (dir.size() < 2) continue;
       std::string who;
-      for (std::size_t k = 0; k < n; ++k)
-        if (std::fabs(es.eigenvectors()(static_cast<long>(k), i)) > 0.1) {
-          who += (who.empty() ? "" : ", ") + f.parameters[k].key;
-          undetermined[k] = true;
-        }
+      for (std::size_t k : dir) who += (who.empty() ? "" : ", ") + f.parameters[k].key;
       res.warnings.push_back("the data do not determine a combination of " + who);
     }
-    cov = dxdu.asDiagonal() * cov * dxdu.asDiagonal();
-    res.correlation.assign(n, std::vector<double>(n, 0));
+    res.correlation = lc.correlation;
     for (std::size_t k = 0; k < n; ++k) {
       FitParameterResult pr;
       pr.key = f.parameters[k].key;
       pr.start = f.parameters[k].start;
       pr.value = best_x[k];
-      const double var = cov(static_cast<long>(k), static_cast<long>(k));
-      pr.sigma = var > 0 && !undetermined[k] ? std::sqrt(var) : INFINITY;
+      pr.sigma = lc.sigma[k];
       res.parameters.push_back(pr);
-      for (std::size_t j = 0; j < n; ++j) {
-        const double d = std::sqrt(cov(static_cast<long>(k), static_cast<long>(k)) *
-                                   cov(static_cast<long>(j), static_cast<long>(j)));
-        res.correlation[k][j] = d > 0 ? cov(static_cast<long>(k), static_cast<long>(j)) / d : 0;
-      }
       if (std::isinf(pr.sigma))
         res.warnings.push_back(pr.key + ": the data do not constrain it");
       else if (pr.sigma > 0.5 * (f.parameters[k].hi - f.parameters[k].lo)) {
@@ -921,6 +902,65 @@ FitResult interrupted(FitResult res, const FitOptions& o, const std::string& whe
 }
 
 }  // namespace
+
+LaplaceCovariance laplace_covariance(const std::vector<std::vector<double>>& j,
+                                     const std::vector<double>& unit_per_u) {
+  const long m = static_cast<long>(j.size()), n = static_cast<long>(unit_per_u.size());
+  Eigen::MatrixXd J(m, n);
+  for (long i = 0; i < m; ++i)
+    for (long k = 0; k < n; ++k)
+      J(i, k) = j[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+  const Eigen::MatrixXd H = J.transpose() * J;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
+  const Eigen::VectorXd ev = es.eigenvalues();
+  const double emax = n ? ev.maxCoeff() : 0;
+  Eigen::MatrixXd cov = Eigen::MatrixXd::Zero(n, n);
+  for (long i = 0; i < n; ++i)
+    if (ev(i) > 1e-12 * emax)
+      cov += es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose() / ev(i);
+  // The projection onto the unseen directions (any basis of them gives the same one): a
+  // parameter is undetermined where its own share of it is over 0.01 (a component of 0.1 of
+  // a single direction), and two undetermined ones move together where they share 0.01.
+  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  for (long i = 0; i < n; ++i)
+    if (ev(i) <= 1e-8 * emax) P += es.eigenvectors().col(i) * es.eigenvectors().col(i).transpose();
+  LaplaceCovariance c;
+  std::vector<bool> undetermined(static_cast<std::size_t>(n), false);
+  for (long k = 0; k < n; ++k) undetermined[static_cast<std::size_t>(k)] = P(k, k) > 0.01;
+  std::vector<bool> placed(static_cast<std::size_t>(n), false);
+  for (long k = 0; k < n; ++k) {
+    if (!undetermined[static_cast<std::size_t>(k)] || placed[static_cast<std::size_t>(k)]) continue;
+    std::vector<std::size_t> dir = {static_cast<std::size_t>(k)};
+    placed[static_cast<std::size_t>(k)] = true;
+    for (std::size_t a = 0; a < dir.size(); ++a)
+      for (long l = 0; l < n; ++l) {
+        const std::size_t ul = static_cast<std::size_t>(l);
+        if (undetermined[ul] && !placed[ul] && std::fabs(P(static_cast<long>(dir[a]), l)) > 0.01)
+          dir.push_back(ul), placed[ul] = true;
+      }
+    std::sort(dir.begin(), dir.end());
+    c.unseen.push_back(dir);
+  }
+  Eigen::VectorXd d(n);
+  for (long k = 0; k < n; ++k) d(k) = unit_per_u[static_cast<std::size_t>(k)];
+  cov = d.asDiagonal() * cov * d.asDiagonal();
+  c.sigma.assign(static_cast<std::size_t>(n), INFINITY);
+  c.correlation.assign(static_cast<std::size_t>(n),
+                       std::vector<double>(static_cast<std::size_t>(n), 0));
+  for (long k = 0; k < n; ++k) {
+    const std::size_t uk = static_cast<std::size_t>(k);
+    if (!undetermined[uk] && cov(k, k) > 0) c.sigma[uk] = std::sqrt(cov(k, k));
+    for (long l = 0; l < n; ++l) {
+      const std::size_t ul = static_cast<std::size_t>(l);
+      const double s = std::sqrt(cov(k, k) * cov(l, l));
+      if (k == l)
+        c.correlation[uk][ul] = s > 0 || undetermined[uk] ? 1 : 0;
+      else if (!undetermined[uk] && !undetermined[ul] && s > 0)
+        c.correlation[uk][ul] = cov(k, l) / s;
+    }
+  }
+  return c;
+}
 
 FitResult run_fit(const FitSpec& f, const std::string& dir_s, const FitOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();

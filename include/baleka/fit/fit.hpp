@@ -51,6 +51,23 @@ struct FitResult {
   double wall_s = 0;
 };
 
+// The Laplace (Gauss-Newton) covariance at a least-squares optimum, from the residuals'
+// Jacobian `j` (j[i][k]: residual i's derivative by parameter k, both over their sigmas, the
+// parameters normalized to [0, 1]) and each parameter's unit per normalized unit
+// (`unit_per_u`). The directions of J^T J the data do not see (eigenvalues under 1e-8 of the
+// largest) leave each parameter that moves along them (0.1 of a direction) undetermined:
+// sigma infinite and every correlation with it 0, for the data say nothing of it. The others'
+// sigmas (in their units) and correlations come from the pseudo-inverse.
+struct LaplaceCovariance {
+  std::vector<double> sigma;
+  std::vector<std::vector<double>> correlation;
+  // The undetermined parameters in groups that move together (ascending, a group alone when
+  // nothing moves with it).
+  std::vector<std::vector<std::size_t>> unseen;
+};
+LaplaceCovariance laplace_covariance(const std::vector<std::vector<double>>& j,
+                                     const std::vector<double>& unit_per_u);
+
 // Fits `f` and writes DIR/fit.yaml, residuals.csv, plots/*.png, fit_run.json.
 FitResult run_fit(const FitSpec& f, const std::string& dir, const FitOptions& o = {});
 
