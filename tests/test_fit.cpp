@@ -723,6 +723,20 @@ TEST(Predict, SamplesFollowTheScaledLaplacePosteriorAndThePriors) {
     }
   EXPECT_EQ(draw_samples(p, 50, 7), draw_samples(p, 50, 7));  // seeded
   EXPECT_NE(draw_samples(p, 50, 7), draw_samples(p, 50, 8));
+  // Searched on a log scale by its fit, the undetermined one is log-uniform over [2, 4]: its
+  // log is uniform (mean ln 2 + ln 2 / 2, sd ln 2 / sqrt 12), its median sqrt 8, not 3.
+  Posterior pl = p;
+  pl.params[3].log = true;
+  const auto sl = draw_samples(pl, 20001, 7);
+  double ml = 0, ml2 = 0, below = 0;
+  for (std::size_t i = 1; i < sl.size(); ++i) {
+    const double l = std::log(sl[i][3]);
+    ml += l, ml2 += l * l, below += sl[i][3] < std::sqrt(8.0);
+  }
+  ml /= 20000, ml2 /= 20000, below /= 20000;
+  EXPECT_NEAR(ml, 1.5 * std::log(2.0), 0.005);
+  EXPECT_NEAR(std::sqrt(ml2 - ml * ml), std::log(2.0) / std::sqrt(12.0), 0.005);
+  EXPECT_NEAR(below, 0.5, 0.01);
 }
 
 // The importance sampler against a likelihood known in closed form: a fit whose only

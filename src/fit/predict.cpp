@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <random>
 
 #include "baleka/base/number_text.hpp"
@@ -86,9 +87,9 @@ std::vector<std::vector<double>> draw(const Posterior& p, std::size_t n, std::ui
           const double g = gauss(rng);
           row[i] = q.prior_value + q.prior_sigma * g;
           lq -= 0.5 * g * g;
-        } else if (proposals && q.log && q.lo > 0) {
-          // Its prior is taken log-uniform too (a scale the fit searched in decades), so the
-          // proposal's density cancels the prior's: nothing to add to lq.
+        } else if (q.log && q.lo > 0) {
+          // Its prior is taken log-uniform (a scale the fit searched in decades); as a
+          // proposal its density cancels the prior's: nothing to add to lq.
           row[i] = q.lo * std::pow(q.hi / q.lo, unit(rng));
         } else {
           row[i] = q.lo + (q.hi - q.lo) * unit(rng);
@@ -149,6 +150,16 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
   r.posterior = load_posterior(calibration);
   r.calibration = std::filesystem::absolute(r.posterior.file).string();
   r.scenarios = scenarios;
+  // The fit's log scales, where the fit.yaml the calibration names is at hand: an undetermined
+  // parameter the fit searched in decades is drawn log-uniformly, by either sampler.
+  std::optional<FitSpec> spec;
+  std::error_code ec;
+  if (!r.posterior.fit_file.empty() && std::filesystem::exists(r.posterior.fit_file, ec)) {
+    spec = load_fit(r.posterior.fit_file);
+    for (PosteriorParam& q : r.posterior.params)
+      for (const FitParameter& fp : spec->parameters)
+        if (fp.key == q.key) q.log = fp.log && q.lo > 0;
+  }
   const Posterior& post = r.posterior;
   if (post.scale() > 1)
     r.notes.push_back("chi2/dof at the fit's optimum is " + rounded_text(post.chi2_per_dof, 3) +
@@ -160,27 +171,22 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
           q.key + ": undetermined by the fit, drawn from " +
           (q.has_prior
                ? "its prior " + number_text(q.prior_value) + " +- " + number_text(q.prior_sigma)
-               : "its bounds [" + number_text(q.lo) + ", " + number_text(q.hi) + "], uniformly"));
+               : "its bounds [" + number_text(q.lo) + ", " + number_text(q.hi) + "], " +
+                     (q.log ? "log-uniformly (the fit searched it on a log scale)" : "uniformly")));
   const std::size_t n = std::max<std::size_t>(1, o.samples);
   r.seed = o.seed;
   if (o.sampler == Sampler::laplace) {
     r.samples = draw_samples(post, n, o.seed);
   } else {
     // Importance: the fit's own chi-squared at each proposal, on the pool.
-    std::error_code ec;
-    if (post.fit_file.empty() || !std::filesystem::exists(post.fit_file, ec))
+    if (!spec)
       throw ScenarioError(
           post.file, 0, "fit_file",
           "the importance sampler needs the fit.yaml the calibration came from" +
               (post.fit_file.empty() ? std::string() : " (" + post.fit_file + ": no such file)"));
-    const FitSpec spec = load_fit(post.fit_file);
-    Posterior scaled = post;  // the fit's log scales, for the undetermined ones' proposals
-    for (PosteriorParam& q : scaled.params)
-      for (const FitParameter& fp : spec.parameters)
-        if (fp.key == q.key) q.log = fp.log;
     const std::size_t m = o.proposals ? o.proposals : 4 * n;
     std::vector<double> log_q;
-    const auto prop = draw_proposals(scaled, m, o.seed, &log_q);
+    const auto prop = draw_proposals(post, m, o.seed, &log_q);
     std::vector<std::string> keys;
     for (const PosteriorParam& q : post.params) keys.push_back(q.key);
     std::vector<double> chi2(m, INFINITY);
@@ -192,7 +198,7 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
     run_parallel(
         m,
         [&](std::size_t k) {
-          chi2[k] = fit_chi2(spec, keys, prop[k]);
+          chi2[k] = fit_chi2(*spec, keys, prop[k]);
           const std::size_t dn = ++done;
           if (o.progress) {
             std::lock_guard<std::mutex> lock(mu);
@@ -221,14 +227,12 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
     for (double& v : r.weights) v = sw > 0 ? v / sw : 0;
     r.samples = draw_samples(post, 1, o.seed);  // row 0: the fit's values
     for (std::size_t k : resample(w, n - 1, o.seed + 1)) r.samples.push_back(prop[k]);
-    r.notes.push_back(
-        "importance sampling: " + std::to_string(m) +
-        " proposals from the Laplace posterior weighted by the fit's own "
-        "likelihood (chi2 / " +
-        rounded_text(c, 3) + "), effective sample size " +
-        number_text(std::round(r.ess * 10) / 10) + "; " + std::to_string(n - 1) +
-        " resampled by weight; an undetermined parameter the fit searched on a log scale "
-        "proposed log-uniformly, its prior taken log-uniform");
+    r.notes.push_back("importance sampling: " + std::to_string(m) +
+                      " proposals from the Laplace posterior weighted by the fit's own "
+                      "likelihood (chi2 / " +
+                      rounded_text(c, 3) + "), effective sample size " +
+                      number_text(std::round(r.ess * 10) / 10) + "; " + std::to_string(n - 1) +
+                      " resampled by weight");
   }
   auto sets_of = [&](std::size_t s) { return sample_sets(r, s); };
   // Every scenario loads at the fit's values before anything runs (a bad file stops here).

@@ -19,7 +19,9 @@
 
 namespace baleka {
 
-// n parameter sets, one row per sample (the params' order); row 0 is the fit's values. Each
+// n parameter sets, one row per sample (the params' order); row 0 is the fit's values. An
+// undetermined parameter is drawn from its prior, or within its bounds where it has none:
+// log-uniformly where the fit searched it on a log scale (`log`), else uniformly. Each
 // draw is clipped into the parameter's bounds. The same posterior, n and seed give the same rows.
 std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
                                               std::uint64_t seed);

@@ -13,8 +13,8 @@ struct PosteriorParam {
   std::string key;
   double value = 0, sigma = 0, lo = 0, hi = 0;  // sigma: +inf or NaN where undetermined
   bool has_prior = false;
-  bool log = false;  // the fit searched it log-scaled (from the fit.yaml): an undetermined
-                     // one is proposed log-uniformly by the importance sampler
+  bool log = false;  // the fit searched it log-scaled (from the fit.yaml, lo > 0): an
+                     // undetermined one is drawn log-uniformly
   double prior_value = 0, prior_sigma = 0;
   bool determined() const;
 };
