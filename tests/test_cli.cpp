@@ -701,13 +701,25 @@ TEST(Cli, PredictWritesBandsAndRefusesABadCalibration) {
   const fs::path d = scratch("predict");
   fs::create_directories(d);
   std::string out;
-  ASSERT_EQ(run("predict thesis_rig " + kSrc + "/scenarios/drop_ks500_kd10.yaml --samples 3 " +
+  ASSERT_EQ(run("predict thesis_rig " + kSrc + "/scenarios/drop_ks500_kd10.yaml --samples 21 " +
                     "--jobs 2 --out " + (d / "p").string(),
                 &out),
             0)
       << out;
   EXPECT_NE(out.find("peak_grf_n"), std::string::npos) << out;
-  EXPECT_NE(out.find("every sigma is scaled"), std::string::npos) << out;  // chi2/dof 2.35
+  EXPECT_NE(out.find("every sigma is scaled"), std::string::npos) << out;  // chi2/dof 2.68
+  // The encoder noise, undetermined, as its fit searched it: in decades.
+  EXPECT_NE(out.find("drive.encoder_noise_counts: undetermined by the fit, drawn from its bounds "
+                     "[0.1, 60], log-uniformly"),
+            std::string::npos)
+      << out;
+  // The frictions' sigmas (1.4 and 1.5 N m, scaled by 1.64) reach far past their [0, 1] N m:
+  // most draws are clipped to a bound, and the notes say so.
+  const std::size_t clipped = out.find("note: draws clipped to a bound: ");
+  ASSERT_NE(clipped, std::string::npos) << out;
+  const std::string clip_line = out.substr(clipped, out.find('\n', clipped) - clipped);
+  EXPECT_NE(clip_line.find("model.knee_friction_nm "), std::string::npos) << clip_line;
+  EXPECT_EQ(clip_line.find("drive.kt_nm_per_a"), std::string::npos) << clip_line;  // 0.0011
   EXPECT_TRUE(fs::exists(d / "p" / "predict.md"));
   // Its own earlier result is replaced; a directory of anything else is not.
   const std::string again =
@@ -751,6 +763,13 @@ TEST(Cli, PredictWritesBandsAndRefusesABadCalibration) {
   EXPECT_EQ(run("predict " + (d / "nofit.yaml").string() + drop + " --sampler importance", &out),
             2);
   EXPECT_NE(out.find("fit_file"), std::string::npos) << out;
+  // Without its fit.yaml the Laplace sampler knows no log scale: uniform over the bounds.
+  EXPECT_EQ(run("predict " + (d / "nofit.yaml").string() + drop + " --samples 2 --out " +
+                    (d / "n").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("[0.1, 60], uniformly"), std::string::npos) << out;
   fs::remove_all(d);
 }
 

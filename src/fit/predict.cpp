@@ -177,6 +177,22 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
   r.seed = o.seed;
   if (o.sampler == Sampler::laplace) {
     r.samples = draw_samples(post, n, o.seed);
+    // A Gaussian that reaches well past a parameter's bounds piles its draws there, clipped:
+    // the bands then say more of the clipping than of the fit.
+    std::string piled;
+    for (std::size_t k = 0; k < post.params.size() && n > 1; ++k) {
+      const PosteriorParam& q = post.params[k];
+      std::size_t at = 0;
+      for (std::size_t s = 1; s < n; ++s) at += r.samples[s][k] == q.lo || r.samples[s][k] == q.hi;
+      if (q.determined() && at * 10 > n - 1)
+        piled += (piled.empty() ? "" : ", ") + q.key + " " + std::to_string(at) + " of " +
+                 std::to_string(n - 1);
+    }
+    if (!piled.empty())
+      r.notes.push_back("draws clipped to a bound: " + piled +
+                        ": the Laplace posterior reaches well past the bounds there, so these "
+                        "bands say as much of the clipping as of the fit; --sampler importance "
+                        "weighs each draw by the fit's own likelihood instead");
   } else {
     // Importance: the fit's own chi-squared at each proposal, on the pool.
     if (!spec)
