@@ -714,12 +714,14 @@ TEST(Cli, PredictWritesBandsAndRefusesABadCalibration) {
             std::string::npos)
       << out;
   // The frictions' sigmas (1.4 and 1.5 N m, scaled by 1.64) reach far past their [0, 1] N m:
-  // most draws are clipped to a bound, and the notes say so.
-  const std::size_t clipped = out.find("note: draws clipped to a bound: ");
-  ASSERT_NE(clipped, std::string::npos) << out;
-  const std::string clip_line = out.substr(clipped, out.find('\n', clipped) - clipped);
-  EXPECT_NE(clip_line.find("model.knee_friction_nm "), std::string::npos) << clip_line;
-  EXPECT_EQ(clip_line.find("drive.kt_nm_per_a"), std::string::npos) << clip_line;  // 0.0011
+  // most draws are thrown away, and the notes say how few are kept.
+  const std::size_t kept = out.find(
+      "note: the Laplace Gaussian reaches past the parameters' "
+      "bounds: ");
+  ASSERT_NE(kept, std::string::npos) << out;
+  const double pct = std::strtod(out.c_str() + out.find("bounds: ", kept) + 8, nullptr);
+  EXPECT_GT(pct, 0) << out.substr(kept, 200);
+  EXPECT_LT(pct, 10) << out.substr(kept, 200);
   EXPECT_TRUE(fs::exists(d / "p" / "predict.md"));
   // Its own earlier result is replaced; a directory of anything else is not.
   const std::string again =

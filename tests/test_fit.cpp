@@ -739,6 +739,43 @@ TEST(Predict, SamplesFollowTheScaledLaplacePosteriorAndThePriors) {
   EXPECT_NEAR(below, 0.5, 0.01);
 }
 
+// Bounds truncate the Laplace posterior (flat priors within them), they do not clip it: a
+// pair the fit ties together (correlation -0.999, each sigma 1 about 0.05, within [0, 1])
+// keeps its sum S near the fit's 0.1 (sd sqrt(2 - 2 x 0.999) = 0.045) in every set, where
+// clipping would set one at 1 and the other at 0 (a sum of 1) in many. Truncated, the
+// difference, nearly flat over its short allowed stretch |a - b| <= S, weighs each S by its
+// length: S's density is S N(S; 0.1, 0.045^2) for S > 0, whose mean is 0.1197 (numerically).
+TEST(Predict, TheBoundsTruncateTheLaplacePosteriorAndKeepItsCorrelations) {
+  const fs::path d = scratch("truncated");
+  put(d / "post.yaml",
+      "name: post\n"
+      "objective: {start: 10, best: 8, per_dof: 1}\n"
+      "values: {model.motor_friction_nm: 0.05, model.knee_friction_nm: 0.05}\n"
+      "physics: {physics.preset: accurate}\n"
+      "parameters:\n"
+      "  model.motor_friction_nm: {value: 0.05, sigma: 1, start: 0, lo: 0, hi: 1}\n"
+      "  model.knee_friction_nm: {value: 0.05, sigma: 1, start: 0, lo: 0, hi: 1}\n"
+      "correlations:\n"
+      "  - [1, -0.999]\n"
+      "  - [-0.999, 1]\n");
+  const Posterior p = load_posterior((d / "post.yaml").string());
+  DrawStats st;
+  const auto s = draw_samples(p, 2001, 3, &st);
+  double top = 0, mean = 0;
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    const double sum = s[i][0] + s[i][1];
+    top = std::max(top, sum), mean += sum / 2000;
+    for (double v : s[i]) EXPECT_TRUE(v > 0 && v < 1) << v;  // inside, never on a bound
+  }
+  EXPECT_LT(top, 0.35);              // 5.5 sd of the sum: clipped draws would reach 1
+  EXPECT_NEAR(mean, 0.1197, 0.004);  // 2000 sets: the mean's sd is 0.001
+  EXPECT_EQ(st.clipped, 0u);
+  // Most draws fall outside [0, 1]^2 (each value alone inside only 39 % of the time, and
+  // together only along the short stretch of the sum's line): thrown away, and counted.
+  EXPECT_GT(st.draws, 10u * 2000);
+  fs::remove_all(d);
+}
+
 // The importance sampler against a likelihood known in closed form: a fit whose only
 // non-zero residual is a prior on Kt, N(0.075, 0.003), on a run whose metric does not
 // depend on it. Proposed from that same Gaussian (Kt determined, sigma 0.003), every weight

@@ -28,11 +28,12 @@ namespace baleka {
 namespace {
 
 // n rows from the Laplace posterior (sigmas scaled, correlations kept; an undetermined
-// parameter from its prior or its bounds). Laplace: row 0 the fit's values, every draw clipped
-// into its bounds. Proposals: every row drawn, a draw outside the bounds drawn again, and
-// each row's log-density kept.
+// parameter from its prior or its bounds), each drawn again while it lies outside the bounds
+// (up to `tries` times, then clipped). Laplace: row 0 the fit's values. Proposals: every row
+// drawn, and each row's log-density kept.
 std::vector<std::vector<double>> draw(const Posterior& p, std::size_t n, std::uint64_t seed,
-                                      bool proposals, std::vector<double>* log_q) {
+                                      bool proposals, std::vector<double>* log_q, int tries,
+                                      DrawStats* stats) {
   const std::size_t m = p.params.size();
   // The determined parameters' covariance: sigma_i sigma_j rho_ij, the sigmas scaled.
   std::vector<std::size_t> det;
@@ -95,8 +96,12 @@ std::vector<std::vector<double>> draw(const Posterior& p, std::size_t n, std::ui
           row[i] = q.lo + (q.hi - q.lo) * unit(rng);
         }
       }
-      // A proposal outside the bounds is drawn again (up to 1000 times, then clipped).
-      if (!proposals || inside(row) || attempt == 1000) break;
+      if (stats) ++stats->draws;
+      if (inside(row)) break;
+      if (attempt + 1 >= tries) {
+        if (stats) ++stats->clipped;
+        break;
+      }
     }
     for (std::size_t i = 0; i < m; ++i) row[i] = std::clamp(row[i], p.params[i].lo, p.params[i].hi);
     out.push_back(std::move(row));
@@ -107,14 +112,14 @@ std::vector<std::vector<double>> draw(const Posterior& p, std::size_t n, std::ui
 
 }  // namespace
 
-std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
-                                              std::uint64_t seed) {
-  return draw(p, n, seed, false, nullptr);
+std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n, std::uint64_t seed,
+                                              DrawStats* stats) {
+  return draw(p, n, seed, false, nullptr, 100000, stats);
 }
 
 std::vector<std::vector<double>> draw_proposals(const Posterior& p, std::size_t n,
                                                 std::uint64_t seed, std::vector<double>* log_q) {
-  return draw(p, n, seed, true, log_q);
+  return draw(p, n, seed, true, log_q, 1001, nullptr);
 }
 
 std::vector<std::size_t> resample(const std::vector<double>& w, std::size_t n, std::uint64_t seed) {
@@ -176,23 +181,21 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
   const std::size_t n = std::max<std::size_t>(1, o.samples);
   r.seed = o.seed;
   if (o.sampler == Sampler::laplace) {
-    r.samples = draw_samples(post, n, o.seed);
-    // A Gaussian that reaches well past a parameter's bounds piles its draws there, clipped:
-    // the bands then say more of the clipping than of the fit.
-    std::string piled;
-    for (std::size_t k = 0; k < post.params.size() && n > 1; ++k) {
-      const PosteriorParam& q = post.params[k];
-      std::size_t at = 0;
-      for (std::size_t s = 1; s < n; ++s) at += r.samples[s][k] == q.lo || r.samples[s][k] == q.hi;
-      if (q.determined() && at * 10 > n - 1)
-        piled += (piled.empty() ? "" : ", ") + q.key + " " + std::to_string(at) + " of " +
-                 std::to_string(n - 1);
+    DrawStats st;
+    r.samples = draw_samples(post, n, o.seed, &st);
+    // A Gaussian that reaches well past the bounds: most of its draws are thrown away, and
+    // what is kept is the part of it inside them (the parameters' flat priors).
+    if (st.draws > 0 && st.draws > (n - 1) + (n - 1) / 10) {
+      std::string t =
+          "the Laplace Gaussian reaches past the parameters' bounds: " +
+          rounded_text(
+              100.0 * static_cast<double>(n - 1 - st.clipped) / static_cast<double>(st.draws), 2) +
+          " % of its draws fall inside them, and only those are kept";
+      if (st.clipped)
+        t += "; " + std::to_string(st.clipped) + " of " + std::to_string(n - 1) +
+             " sets found none inside in 100000 draws and were clipped into them";
+      r.notes.push_back(t + ": --sampler importance weighs each set by the fit's own likelihood");
     }
-    if (!piled.empty())
-      r.notes.push_back("draws clipped to a bound: " + piled +
-                        ": the Laplace posterior reaches well past the bounds there, so these "
-                        "bands say as much of the clipping as of the fit; --sampler importance "
-                        "weighs each draw by the fit's own likelihood instead");
   } else {
     // Importance: the fit's own chi-squared at each proposal, on the pool.
     if (!spec)

@@ -21,14 +21,20 @@ namespace baleka {
 
 // n parameter sets, one row per sample (the params' order); row 0 is the fit's values. An
 // undetermined parameter is drawn from its prior, or within its bounds where it has none:
-// log-uniformly where the fit searched it on a log scale (`log`), else uniformly. Each
-// draw is clipped into the parameter's bounds. The same posterior, n and seed give the same rows.
-std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n,
-                                              std::uint64_t seed);
+// log-uniformly where the fit searched it on a log scale (`log`), else uniformly. The
+// posterior is truncated to the bounds (the parameters' flat priors): a set with any value
+// outside them is drawn again, up to 100000 times, and then clipped into them. The same
+// posterior, n and seed give the same rows. `stats`: how many draws that took.
+struct DrawStats {
+  std::size_t draws = 0;    // sets drawn for rows 1.., those thrown away included
+  std::size_t clipped = 0;  // rows that found no set inside the bounds, clipped
+};
+std::vector<std::vector<double>> draw_samples(const Posterior& p, std::size_t n, std::uint64_t seed,
+                                              DrawStats* stats = nullptr);
 
-// n proposals for the importance sampler: the same draws, but each within its bounds (a draw
-// outside them is drawn again, not clipped) and row 0 drawn too; (*log_q)[s] is row s's
-// proposal log-density up to a constant (the Gaussian's -z'z/2, a prior's, a uniform's 0).
+// n proposals for the importance sampler: the same draws (a set outside the bounds drawn
+// again up to 1000 times, then clipped), row 0 drawn too; (*log_q)[s] is row s's proposal
+// log-density up to a constant (the Gaussian's -z'z/2, a prior's, a uniform's 0).
 std::vector<std::vector<double>> draw_proposals(const Posterior& p, std::size_t n,
                                                 std::uint64_t seed, std::vector<double>* log_q);
 
