@@ -773,6 +773,16 @@ TEST(Predict, TheBoundsTruncateTheLaplacePosteriorAndKeepItsCorrelations) {
   // Most draws fall outside [0, 1]^2 (each value alone inside only 39 % of the time, and
   // together only along the short stretch of the sum's line): thrown away, and counted.
   EXPECT_GT(st.draws, 10u * 2000);
+  // A Gaussian that almost never falls inside (each sigma 1e6 over a bound of 1): the first
+  // set that finds none in 100000 draws is clipped, and so is every set after it at once.
+  Posterior wide = p;
+  for (PosteriorParam& q : wide.params) q.sigma = 1e6;
+  DrawStats ws;
+  const auto w = draw_samples(wide, 51, 3, &ws);
+  EXPECT_EQ(ws.clipped, 50u);
+  EXPECT_EQ(ws.draws, 100000u + 49u);
+  for (std::size_t i = 1; i < w.size(); ++i)
+    for (double v : w[i]) EXPECT_TRUE(v == 0 || v == 1) << v;
   fs::remove_all(d);
 }
 

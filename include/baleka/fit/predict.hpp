@@ -23,8 +23,9 @@ namespace baleka {
 // undetermined parameter is drawn from its prior, or within its bounds where it has none:
 // log-uniformly where the fit searched it on a log scale (`log`), else uniformly. The
 // posterior is truncated to the bounds (the parameters' flat priors): a set with any value
-// outside them is drawn again, up to 100000 times, and then clipped into them. The same
-// posterior, n and seed give the same rows. `stats`: how many draws that took.
+// outside them is drawn again, up to 100000 times, and then clipped into them, as is every
+// row after one that found no set inside. The same posterior, n and seed give the same rows.
+// `stats`: how many draws that took.
 struct DrawStats {
   std::size_t draws = 0;    // sets drawn for rows 1.., those thrown away included
   std::size_t clipped = 0;  // rows that found no set inside the bounds, clipped
