@@ -96,31 +96,38 @@ void sil_irq_pend(int irqn) {
 }
 
 /* The vector table: the firmware's handlers, where it defines them. */
-#define SIL_VECTORS(X)                                                                             \
-  X(SysTick_IRQn, SysTick_Handler)                                                                 \
-  X(TIM2_IRQn, TIM2_IRQHandler)                                                                    \
-  X(TIM3_IRQn, TIM3_IRQHandler)                                                                    \
-  X(TIM4_IRQn, TIM4_IRQHandler)                                                                    \
-  X(TIM5_IRQn, TIM5_IRQHandler) X(TIM6_DAC_IRQn, TIM6_DAC_IRQHandler)                              \
-      X(TIM7_IRQn, TIM7_IRQHandler) X(USART1_IRQn, USART1_IRQHandler)                              \
-          X(USART2_IRQn, USART2_IRQHandler) X(USART3_IRQn, USART3_IRQHandler)                      \
-              X(UART4_IRQn, UART4_IRQHandler) X(UART5_IRQn, UART5_IRQHandler)                      \
-                  X(USART6_IRQn, USART6_IRQHandler) X(DMA1_Stream0_IRQn, DMA1_Stream0_IRQHandler)  \
-                      X(DMA1_Stream1_IRQn, DMA1_Stream1_IRQHandler)                                \
-                          X(DMA1_Stream2_IRQn, DMA1_Stream2_IRQHandler) X(DMA1_Stream3_IRQn,       \
-                                                                          DMA1_Stream3_IRQHandler) \
-                              X(DMA1_Stream4_IRQn, DMA1_Stream4_IRQHandler) X(                     \
-                                  DMA1_Stream5_IRQn, DMA1_Stream5_IRQHandler)                      \
-                                  X(DMA1_Stream6_IRQn, DMA1_Stream6_IRQHandler) X(                 \
-                                      DMA1_Stream7_IRQn, DMA1_Stream7_IRQHandler)                  \
-                                      X(DMA2_Stream0_IRQn, DMA2_Stream0_IRQHandler) X(             \
-                                          DMA2_Stream1_IRQn, DMA2_Stream1_IRQHandler)              \
-                                          X(DMA2_Stream2_IRQn, DMA2_Stream2_IRQHandler) X(         \
-                                              DMA2_Stream3_IRQn, DMA2_Stream3_IRQHandler)          \
-                                              X(DMA2_Stream4_IRQn, DMA2_Stream4_IRQHandler) X(     \
-                                                  DMA2_Stream5_IRQn, DMA2_Stream5_IRQHandler)      \
-                                                  X(DMA2_Stream6_IRQn, DMA2_Stream6_IRQHandler) X( \
-                                                      DMA2_Stream7_IRQn, DMA2_Stream7_IRQHandler)
+/* clang-format off: one vector a line */
+#define SIL_VECTORS(X)                          \
+  X(SysTick_IRQn, SysTick_Handler)              \
+  X(TIM2_IRQn, TIM2_IRQHandler)                 \
+  X(TIM3_IRQn, TIM3_IRQHandler)                 \
+  X(TIM4_IRQn, TIM4_IRQHandler)                 \
+  X(TIM5_IRQn, TIM5_IRQHandler)                 \
+  X(TIM6_DAC_IRQn, TIM6_DAC_IRQHandler)         \
+  X(TIM7_IRQn, TIM7_IRQHandler)                 \
+  X(USART1_IRQn, USART1_IRQHandler)             \
+  X(USART2_IRQn, USART2_IRQHandler)             \
+  X(USART3_IRQn, USART3_IRQHandler)             \
+  X(UART4_IRQn, UART4_IRQHandler)               \
+  X(UART5_IRQn, UART5_IRQHandler)               \
+  X(USART6_IRQn, USART6_IRQHandler)             \
+  X(DMA1_Stream0_IRQn, DMA1_Stream0_IRQHandler) \
+  X(DMA1_Stream1_IRQn, DMA1_Stream1_IRQHandler) \
+  X(DMA1_Stream2_IRQn, DMA1_Stream2_IRQHandler) \
+  X(DMA1_Stream3_IRQn, DMA1_Stream3_IRQHandler) \
+  X(DMA1_Stream4_IRQn, DMA1_Stream4_IRQHandler) \
+  X(DMA1_Stream5_IRQn, DMA1_Stream5_IRQHandler) \
+  X(DMA1_Stream6_IRQn, DMA1_Stream6_IRQHandler) \
+  X(DMA1_Stream7_IRQn, DMA1_Stream7_IRQHandler) \
+  X(DMA2_Stream0_IRQn, DMA2_Stream0_IRQHandler) \
+  X(DMA2_Stream1_IRQn, DMA2_Stream1_IRQHandler) \
+  X(DMA2_Stream2_IRQn, DMA2_Stream2_IRQHandler) \
+  X(DMA2_Stream3_IRQn, DMA2_Stream3_IRQHandler) \
+  X(DMA2_Stream4_IRQn, DMA2_Stream4_IRQHandler) \
+  X(DMA2_Stream5_IRQn, DMA2_Stream5_IRQHandler) \
+  X(DMA2_Stream6_IRQn, DMA2_Stream6_IRQHandler) \
+  X(DMA2_Stream7_IRQn, DMA2_Stream7_IRQHandler)
+/* clang-format on */
 
 #define SIL_DECLARE(n, h) extern void h(void) __attribute__((weak));
 SIL_VECTORS(SIL_DECLARE)

@@ -18,7 +18,7 @@ int sil_faulted(void);
 /* What the firmware hands the host (a transmission, a pin, a log line) is queued and given
  * to the host's callbacks once the CPU is back on the host's stack: host code never runs on
  * a task's stack. */
-void sil_emit_tx(int uart, int64_t t_start_ns, const uint8_t *bytes, uint32_t n, int64_t byte_ns);
+void sil_emit_tx(int uart, int64_t t_start_ns, const uint8_t* bytes, uint32_t n, int64_t byte_ns);
 void sil_emit_gpio(int port, int pin, int level);
 void sil_flush_to_host(void);
 void sil_fault(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
