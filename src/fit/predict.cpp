@@ -29,8 +29,9 @@ namespace {
 
 // n rows from the Laplace posterior (sigmas scaled, correlations kept; an undetermined
 // parameter from its prior or its bounds), each drawn again while it lies outside the bounds
-// (up to `tries` times, then clipped; Laplace: every row after it clipped at once). Laplace: row 0
-// the fit's values. Proposals: every row drawn, and each row's log-density kept.
+// (up to `tries` times, then clipped). Laplace: row 0 the fit's values, and every row after
+// one that found none inside clipped at once. Proposals: every row drawn, and each row's
+// log-density kept.
 std::vector<std::vector<double>> draw(const Posterior& p, std::size_t n, std::uint64_t seed,
                                       bool proposals, std::vector<double>* log_q, int tries,
                                       DrawStats* stats) {
