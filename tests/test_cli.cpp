@@ -772,6 +772,23 @@ TEST(Cli, PredictWritesBandsAndRefusesABadCalibration) {
             0)
       << out;
   EXPECT_NE(out.find("[0.1, 60], uniformly"), std::string::npos) << out;
+  // A fit.yaml that cannot be read: the Laplace sampler goes on without its log scales and
+  // says why; the importance sampler, which runs the fit, stops, naming the file.
+  std::ofstream(d / "broken.fit.yaml") << "name: broken\nparameters: [\n";
+  text.replace(text.find("fit_file: none/"), 15, "fit_file: broken.fit.yaml # ");
+  std::ofstream(d / "broken.yaml") << text;
+  EXPECT_EQ(run("predict " + (d / "broken.yaml").string() + drop + " --samples 2 --out " +
+                    (d / "b").string(),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(
+      out.find("the calibration's fit.yaml cannot be read (" + (d / "broken.fit.yaml").string()),
+      std::string::npos)
+      << out;
+  EXPECT_EQ(run("predict " + (d / "broken.yaml").string() + drop + " --sampler importance", &out),
+            2);
+  EXPECT_NE(out.find("broken.fit.yaml"), std::string::npos) << out;
   fs::remove_all(d);
 }
 

@@ -164,10 +164,19 @@ Prediction predict(const std::string& calibration, const std::vector<std::string
   std::optional<FitSpec> spec;
   std::error_code ec;
   if (!r.posterior.fit_file.empty() && std::filesystem::exists(r.posterior.fit_file, ec)) {
-    spec = load_fit(r.posterior.fit_file);
-    for (PosteriorParam& q : r.posterior.params)
-      for (const FitParameter& fp : spec->parameters)
-        if (fp.key == q.key) q.log = fp.log && q.lo > 0;
+    try {
+      spec = load_fit(r.posterior.fit_file);
+    } catch (const ScenarioError& e) {
+      // The importance sampler runs the fit: it cannot go on. The Laplace one reads only
+      // the log scales, and goes on without them.
+      if (o.sampler == Sampler::importance) throw;
+      r.notes.push_back(std::string("the calibration's fit.yaml cannot be read (") + e.what() +
+                        "): without its log scales an undetermined parameter is drawn uniformly");
+    }
+    if (spec)
+      for (PosteriorParam& q : r.posterior.params)
+        for (const FitParameter& fp : spec->parameters)
+          if (fp.key == q.key) q.log = fp.log && q.lo > 0;
   }
   const Posterior& post = r.posterior;
   if (post.scale() > 1)
