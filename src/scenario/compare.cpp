@@ -172,26 +172,32 @@ Comparison compare_runs(const std::vector<std::string>& dirs) {
   if (labelling.empty())
     for (const std::string& k : c.differing)
       if (k != "name") labelling.push_back(k);
-  auto tail = [](const std::string& k, int parts) {
-    std::size_t at = k.size();
-    for (int n = 0; n < parts && at != std::string::npos && at > 0; ++n) at = k.rfind('.', at - 1);
-    return at == std::string::npos ? k : k.substr(at + 1);
-  };
-  auto short_key = [&](const std::string& k) {
-    // From the last index's list on: 4 parts of controller.phases.1.radial.ks.
+  auto parts_of = [](const std::string& k) {
     std::vector<std::string> part;
     std::stringstream in(k);
     for (std::string p; std::getline(in, p, '.');) part.push_back(p);
-    int least = 2;
+    return part;
+  };
+  // The last n parts, joined (all of them where there are fewer).
+  auto tail = [](const std::vector<std::string>& part, std::size_t n) {
+    std::string t;
+    for (std::size_t i = part.size() - std::min(n, part.size()); i < part.size(); ++i)
+      t += (t.empty() ? "" : ".") + part[i];
+    return t;
+  };
+  auto short_key = [&](const std::string& k) {
+    // From the last index's list on: 4 parts of controller.phases.1.radial.ks.
+    const std::vector<std::string> part = parts_of(k);
+    std::size_t n = 2;
     for (std::size_t i = part.size(); i-- > 1;)
       if (!part[i].empty() && part[i].find_first_not_of("0123456789") == std::string::npos) {
-        least = std::max(least, static_cast<int>(part.size() - i + 1));
+        n = std::max(n, part.size() - i + 1);
         break;
       }
-    for (int parts = least;; ++parts) {
-      const std::string t = tail(k, parts);
-      if (t == k || std::none_of(labelling.begin(), labelling.end(), [&](const std::string& o) {
-            return o != k && tail(o, parts) == t;
+    for (;; ++n) {
+      const std::string t = tail(part, n);
+      if (n >= part.size() || std::none_of(labelling.begin(), labelling.end(), [&](const auto& o) {
+            return o != k && tail(parts_of(o), n) == t;
           }))
         return t;
     }
