@@ -145,6 +145,14 @@ int text_width(const mjrContext& con, const std::string& t) {
   for (char c : t) w += con.charWidth[static_cast<unsigned char>(c) & 0x7f];
   return w;
 }
+// Text with its lower left at pixel (x, y) of the whole image `vp`, grey (0 black, 1 white).
+// mjr_text draws in the last viewport set: an invisible full-size rectangle sets it first.
+void text_at(const mjrContext& con, const mjrRect& vp, const std::string& t, int x, int y,
+             float grey) {
+  mjr_rectangle(vp, 1, 1, 1, 0);
+  mjr_text(mjFONT_NORMAL, t.c_str(), &con, static_cast<float>(x) / vp.width,
+           static_cast<float>(y) / vp.height, grey, grey, grey);
+}
 // The string itself if it is at most `w` pixels wide, else cut to fit with "...".
 std::string cut_to_width(const mjrContext& con, std::string t, int w) {
   if (text_width(con, t) <= w) return t;
@@ -227,9 +235,7 @@ void FigureRenderer::draw(mjvFigure_* fig, int height) {
     mjr_rectangle(mjrRect{W - side + 4, y + line_h / 2 - 2, 22, 4}, c[0], c[1], c[2], 1);
     // A name longer than the strip (at most two fifths of the image) is cut, with "...".
     const std::string name = cut_to_width(p_->con, fig->linename[l], side - 36);
-    mjr_rectangle(p_->vp, 1, 1, 1, 0);  // mjr_text draws in the last viewport set
-    mjr_text(mjFONT_NORMAL, name.c_str(), &p_->con, static_cast<float>(W - side + 32) / W,
-             static_cast<float>(y + 3) / H, 0.1f, 0.1f, 0.1f);
+    text_at(p_->con, p_->vp, name, W - side + 32, y + 3, 0.1f);
   }
   p_->drawn_h = h;
   mjr_readPixels(p_->rgb.data(), nullptr, mjrRect{0, 0, W, h}, &p_->con);
@@ -271,13 +277,7 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
   const int left = 150, right = 170, top = 50, bottom = 70;
   const int gw = W - left - right, gh = H - top - bottom;
   const int nx = static_cast<int>(xs.size()), ny = static_cast<int>(ys.size());
-  // mjr_text draws in the last viewport set; an invisible full-size rectangle restores it.
-  auto full = [&] { mjr_rectangle(p_->vp, 1, 1, 1, 0); };
-  auto txt = [&](const std::string& t, int x, int y) {
-    full();
-    mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W,
-             static_cast<float>(y) / H, 0, 0, 0);
-  };
+  auto txt = [&](const std::string& t, int x, int y) { text_at(p_->con, p_->vp, t, x, y, 0); };
   char buf[64];
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j) {
@@ -289,10 +289,7 @@ void FigureRenderer::write_heat_map(const std::string& path, const std::string& 
       if (std::isfinite(v) && gw / nx > 50) {
         std::snprintf(buf, sizeof buf, "%.3g", v);
         const bool dark = (c[0] + c[1] + c[2]) < 1.4f;
-        full();
-        mjr_text(mjFONT_NORMAL, buf, &p_->con, static_cast<float>(r.left + 6) / W,
-                 static_cast<float>(r.bottom + r.height / 2 - 6) / H, dark ? 1.f : 0.f,
-                 dark ? 1.f : 0.f, dark ? 1.f : 0.f);
+        text_at(p_->con, p_->vp, buf, r.left + 6, r.bottom + r.height / 2 - 6, dark ? 1.f : 0.f);
       }
     }
   // Axis labels: every k-th where they would overlap (about 8 px a character, 18 px a line).
@@ -351,11 +348,8 @@ void FigureRenderer::write_forest(const std::string& path, const Forest& f) {
   const int H = top + bottom + shown * row_h;
   mjr_rectangle(p_->vp, 1, 1, 1, 1);
   auto width = [&](const std::string& t) { return text_width(p_->con, t); };
-  // mjr_text draws in the last viewport set; an invisible full-size rectangle restores it.
   auto txt = [&](const std::string& t, int x, int y, float grey = 0.05f) {
-    mjr_rectangle(p_->vp, 1, 1, 1, 0);
-    mjr_text(mjFONT_NORMAL, t.c_str(), &p_->con, static_cast<float>(x) / W,
-             static_cast<float>(y) / Hmax, grey, grey, grey);
+    text_at(p_->con, p_->vp, t, x, y, grey);
   };
   // Columns: the label right-aligned against the chart, the chart, the numbers, each column
   // as wide as its widest text and 20 px apart (the chart takes the rest, 200 px or more).
